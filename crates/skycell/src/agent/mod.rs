@@ -1,0 +1,169 @@
+//! Independent tabular Q-learners, one per ABS (Algorithm 1, MODEL.md 8).
+//!
+//! Choosing and learning are separate calls: [`QTable::select`] picks an
+//! action from the allowed set A(s, t) (epsilon-greedy: with probability
+//! epsilon uniform over A(s, t), else greedy with ties broken uniformly at
+//! random), and [`QTable::update`] applies
+//! Q(s,a) += alpha (r + gamma max_{a' in A(s', t+1)} Q(s',a') - Q(s,a)),
+//! with the target r alone when s' is terminal. The max never runs over an
+//! illegal action.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::ActionMask;
+use crate::rng::{below, unit_f64};
+
+/// Number of actions.
+pub const ACTIONS: usize = 4;
+
+/// One step of experience of one ABS.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition {
+    /// The cell the move was made from.
+    pub cell: usize,
+    /// The action index taken.
+    pub action: usize,
+    /// The reward earned.
+    pub reward: f64,
+    /// The cell reached.
+    pub next_cell: usize,
+    /// A(s', t+1), the actions the ABS will choose from next (ignored when
+    /// terminated).
+    pub next_mask: ActionMask,
+    /// s' is terminal (the ABS landed): no bootstrap.
+    pub terminated: bool,
+}
+
+/// A Q-table over M^2 cells x 4 actions, flat: `q[cell * 4 + action]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct QTable {
+    /// Number of cells.
+    pub cells: usize,
+    /// The values, `cells * 4`.
+    pub q: Vec<f64>,
+}
+
+impl QTable {
+    /// A table with every entry `q_init`.
+    pub fn new(cells: usize, q_init: f64) -> Self {
+        Self { cells, q: vec![q_init; cells * ACTIONS] }
+    }
+
+    /// The four values of a cell.
+    #[inline]
+    pub fn row(&self, cell: usize) -> &[f64] {
+        &self.q[cell * ACTIONS..(cell + 1) * ACTIONS]
+    }
+
+    /// max over `mask` of Q(cell, .); 0 for an empty mask.
+    #[inline]
+    pub fn max_value(&self, cell: usize, mask: ActionMask) -> f64 {
+        let row = self.row(cell);
+        let mut best = f64::NEG_INFINITY;
+        for a in mask.iter() {
+            best = best.max(row[a]);
+        }
+        if best == f64::NEG_INFINITY { 0.0 } else { best }
+    }
+
+    /// The greedy action over `mask` (non-empty), ties broken uniformly at
+    /// random with `rng`.
+    #[inline]
+    pub fn greedy<R: Rng + ?Sized>(&self, cell: usize, mask: ActionMask, rng: &mut R) -> usize {
+        debug_assert!(!mask.is_empty());
+        let row = self.row(cell);
+        let mut best = f64::NEG_INFINITY;
+        let mut ties = ActionMask::NONE;
+        for a in mask.iter() {
+            let v = row[a];
+            if v > best {
+                best = v;
+                ties = ActionMask::NONE;
+                ties.insert(a);
+            } else if v == best {
+                ties.insert(a);
+            }
+        }
+        let n = ties.count();
+        if n == 1 { ties.nth(0) } else { ties.nth(below(rng, n) as usize) }
+    }
+
+    /// Epsilon-greedy over `mask` (non-empty).
+    #[inline]
+    pub fn select<R: Rng + ?Sized>(&self, cell: usize, mask: ActionMask, epsilon: f64, rng: &mut R) -> usize {
+        if epsilon > 0.0 && unit_f64(rng) < epsilon {
+            mask.nth(below(rng, mask.count()) as usize)
+        } else {
+            self.greedy(cell, mask, rng)
+        }
+    }
+
+    /// The Q-learning update; returns the TD error.
+    #[inline]
+    pub fn update(&mut self, tr: &Transition, alpha: f64, gamma: f64) -> f64 {
+        let target = if tr.terminated {
+            tr.reward
+        } else {
+            tr.reward + gamma * self.max_value(tr.next_cell, tr.next_mask)
+        };
+        let q = &mut self.q[tr.cell * ACTIONS + tr.action];
+        let td = target - *q;
+        *q += alpha * td;
+        td
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{Stream, stream_rng};
+
+    #[test]
+    fn update_by_hand() {
+        let mut q = QTable::new(4, 0.0);
+        q.q[2 * 4 + 1] = 10.0; // Q(2, left)
+        q.q[2 * 4 + 3] = 50.0; // Q(2, backward), not allowed below
+        let mut mask = ActionMask::NONE;
+        mask.insert(0);
+        mask.insert(1);
+        let tr = Transition { cell: 0, action: 0, reward: 5.0, next_cell: 2, next_mask: mask, terminated: false };
+        // target = 5 + 0.9 * 10 = 14; Q = 0 + 0.1 * 14 = 1.4 (not 0.9 * 50).
+        let td = q.update(&tr, 0.1, 0.9);
+        assert_eq!(td, 14.0);
+        assert!((q.q[0] - 1.4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn terminal_does_not_bootstrap() {
+        let mut q = QTable::new(2, 0.0);
+        q.q[4..8].fill(100.0);
+        let tr = Transition { cell: 0, action: 2, reward: -3.0, next_cell: 1, next_mask: ActionMask(0b1111), terminated: true };
+        q.update(&tr, 0.5, 0.9);
+        assert_eq!(q.q[2], -1.5);
+    }
+
+    #[test]
+    fn greedy_respects_mask_and_breaks_ties_at_random() {
+        let mut q = QTable::new(1, 0.0);
+        q.q[3] = 9.0; // best, but masked out
+        let mask = ActionMask(0b0011);
+        let mut rng = stream_rng(1, Stream::Planner, &[]);
+        let mut seen = [0; 4];
+        for _ in 0..1000 {
+            seen[q.greedy(0, mask, &mut rng)] += 1;
+        }
+        assert_eq!(seen[2] + seen[3], 0);
+        assert!(seen[0] > 400 && seen[1] > 400, "{seen:?}");
+    }
+
+    #[test]
+    fn epsilon_draws_stay_in_the_mask() {
+        let q = QTable::new(1, 0.0);
+        let mask = ActionMask(0b1010);
+        let mut rng = stream_rng(2, Stream::Planner, &[]);
+        for _ in 0..1000 {
+            assert!(mask.contains(q.select(0, mask, 1.0, &mut rng)));
+        }
+    }
+}

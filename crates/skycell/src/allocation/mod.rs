@@ -1,0 +1,104 @@
+//! Joint power and sub-channel allocation of one ABS (paper eqs. 15-21,
+//! MODEL.md 6).
+//!
+//! Given the normalised gains h_kn = g_kn / (I_kn + sigma^2) of the ABS's K
+//! users on N sub-channels, maximise sum_n sum_k a_kn log2(1 + P_n h_kn)
+//! subject to sum_n P_n <= P_max, each sub-channel to at most one user.
+//!
+//! - [`exact`]: sub-channel n goes to its best user k*(n) = argmax_k h_kn
+//!   (ties to the lowest k), then water-filling over the N best gains. For any
+//!   powers, giving each sub-channel to its best user maximises every term, so
+//!   this is the exact optimum of the mixed-integer problem.
+//! - [`dual`]: the paper's Lagrange-dual method: powers from eq. 19 for the
+//!   current multiplier, assignment by the largest Psi (eq. 20), multiplier by
+//!   the sub-gradient step (eq. 21).
+//!
+//! Gains are laid out row-major, `h[k * n + s]` for user k and sub-channel s.
+//! Outputs are written into caller-owned slices; nothing allocates.
+
+pub mod dual;
+pub mod exact;
+
+pub use dual::{DualOutcome, dual};
+pub use exact::{exact, water_fill};
+
+use crate::config::{AllocationConfig, Method};
+
+/// Marks a sub-channel that carries no power (no user).
+pub const NO_USER: u32 = u32::MAX;
+
+/// The configured solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solver {
+    /// Best user and water-filling.
+    Exact,
+    /// The paper's dual method.
+    Dual {
+        /// Relative tolerance on the power budget.
+        tolerance: f64,
+        /// Iteration cap.
+        max_iterations: usize,
+    },
+}
+
+impl From<&AllocationConfig> for Solver {
+    fn from(c: &AllocationConfig) -> Self {
+        match c.method {
+            Method::Exact => Solver::Exact,
+            Method::Dual => Solver::Dual { tolerance: c.dual_tolerance, max_iterations: c.dual_max_iterations },
+        }
+    }
+}
+
+/// Reusable buffers of one solver (allocated once, sized for N).
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    /// Best gain per sub-channel.
+    pub best: Vec<f64>,
+    /// Sub-channel order by decreasing best gain.
+    pub order: Vec<usize>,
+}
+
+impl Scratch {
+    /// Buffers for `n` sub-channels.
+    pub fn new(n: usize) -> Self {
+        Self { best: vec![0.0; n], order: Vec::with_capacity(n) }
+    }
+}
+
+impl Solver {
+    /// Solves one instance: `h` is K x N; writes `power` (N, watts) and
+    /// `user` (N, index or [`NO_USER`]); returns the sum-rate (bits/s/Hz).
+    #[inline]
+    pub fn solve(
+        &self,
+        h: &[f64],
+        k: usize,
+        n: usize,
+        p_max: f64,
+        power: &mut [f64],
+        user: &mut [u32],
+        scratch: &mut Scratch,
+    ) -> f64 {
+        match *self {
+            Solver::Exact => exact(h, k, n, p_max, power, user, scratch),
+            Solver::Dual { tolerance, max_iterations } => {
+                dual(h, k, n, p_max, tolerance, max_iterations, power, user).sum_rate
+            }
+        }
+    }
+}
+
+/// The sum-rate of an allocation, bits/s/Hz: sum_n log2(1 + P_n h_{user(n), n}).
+pub fn sum_rate(h: &[f64], n: usize, power: &[f64], user: &[u32]) -> f64 {
+    let mut total = 0.0;
+    for s in 0..n {
+        if user[s] != NO_USER && power[s] > 0.0 {
+            total += (power[s] * h[user[s] as usize * n + s]).ln_1p();
+        }
+    }
+    total * std::f64::consts::LOG2_E
+}
+
+#[cfg(test)]
+mod tests;

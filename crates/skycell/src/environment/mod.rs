@@ -1,0 +1,385 @@
+//! One step of the multi-ABS system (MODEL.md 1-3, 5, 7).
+//!
+//! All ABSs act at once: each flying ABS makes its move, an ABS that reaches
+//! its final cell lands at once (terminal: it does not transmit, interferes
+//! with no one, is out of the collision test and earns 0), the fading of the
+//! step is drawn, every flying ABS allocates its power and sub-channels
+//! under the configured interference coupling, and each earns the reward of
+//! its users' achieved sum-rate.
+//!
+//! Fading: one Exp(1) draw per (transmitter, user, sub-channel) and step, for
+//! every transmitter (all J ABSs and the GBS) whether it flies or not, laid
+//! out `[transmitter][user][subchannel]`. So the draws of step t of a flight
+//! are the same whatever the policy (common random numbers across methods).
+//!
+//! Every buffer is allocated in [`Environment::new`]; [`Environment::step`]
+//! allocates nothing.
+
+pub mod reward;
+
+use crate::allocation::{NO_USER, Scratch};
+use crate::config::{Arrival, Fading, Interference};
+use crate::geometry::{Action, ActionMask};
+use crate::rng::fill_exp1;
+use crate::scenario::Scenario;
+use rand::Rng;
+pub use reward::RewardWeights;
+
+/// What one step produced, per ABS (indices 0..J).
+#[derive(Debug, Clone, Default)]
+pub struct StepOutcome {
+    /// The step just made, 1..=T.
+    pub t: usize,
+    /// Achieved sum-rate of each ABS's users (F1), bits/s/Hz; 0 if landed.
+    pub rate: Vec<f64>,
+    /// Reward of each ABS; 0 if landed (in this step or before).
+    pub reward: Vec<f64>,
+    /// Whether each ABS collided in this step (F3).
+    pub collided: Vec<bool>,
+    /// Whether each ABS moved in this step (it was flying before it).
+    pub acted: Vec<bool>,
+    /// Whether each ABS has landed (in this step or before): terminal.
+    pub landed: Vec<bool>,
+    /// The cell of each ABS after the step.
+    pub cell: Vec<usize>,
+    /// The episode is over: every ABS landed or t = T.
+    pub done: bool,
+    /// Best-response rounds hit their cap in this step.
+    pub best_response_capped: bool,
+}
+
+/// The simulator of one flight. Holds its buffers; borrows the scenario.
+#[derive(Debug, Clone)]
+pub struct Environment<'a> {
+    sc: &'a Scenario,
+    weights: RewardWeights,
+    /// Steps done so far (0 after reset).
+    t: usize,
+    cell: Vec<usize>,
+    landed: Vec<bool>,
+    /// Power of ABS j on sub-channel n in this step: `power[j * N + n]`.
+    power: Vec<f64>,
+    /// Powers of the previous step (equal split before the first).
+    prev_power: Vec<f64>,
+    /// Served user (global index) of ABS j on sub-channel n, or NO_USER.
+    user: Vec<u32>,
+    /// Fading draws, then gains: `gain[(tx * K + k) * N + n]`, tx = J for the GBS.
+    gain: Vec<f64>,
+    /// Normalised gains of one ABS's users, `h[u * N + n]`.
+    h: Vec<f64>,
+    /// One ABS's local assignment (user index within its own list).
+    local_user: Vec<u32>,
+    /// One ABS's candidate powers (best response).
+    trial_power: Vec<f64>,
+    scratch: Scratch,
+    out: StepOutcome,
+}
+
+impl<'a> Environment<'a> {
+    /// A new environment at the start of a flight.
+    pub fn new(sc: &'a Scenario) -> Self {
+        let j = sc.num_abs;
+        let k = sc.users.len();
+        let n = sc.subchannels;
+        let kmax = sc.users_of.iter().map(Vec::len).max().unwrap_or(0);
+        let mut env = Self {
+            sc,
+            weights: RewardWeights::from(&sc.config.reward),
+            t: 0,
+            cell: sc.start.clone(),
+            landed: vec![false; j],
+            power: vec![0.0; j * n],
+            prev_power: vec![0.0; j * n],
+            user: vec![NO_USER; j * n],
+            gain: vec![0.0; (j + 1) * k * n],
+            h: vec![0.0; kmax * n],
+            local_user: vec![NO_USER; n],
+            trial_power: vec![0.0; n],
+            scratch: Scratch::new(n),
+            out: StepOutcome {
+                t: 0,
+                rate: vec![0.0; j],
+                reward: vec![0.0; j],
+                collided: vec![false; j],
+                acted: vec![false; j],
+                landed: vec![false; j],
+                cell: sc.start.clone(),
+                done: false,
+                best_response_capped: false,
+            },
+        };
+        env.reset();
+        env
+    }
+
+    /// Back to the start of a flight: every ABS at its start cell, the
+    /// previous powers an equal split P_max / N.
+    pub fn reset(&mut self) {
+        self.t = 0;
+        self.cell.copy_from_slice(&self.sc.start);
+        self.landed.fill(false);
+        let split = self.sc.p_max_w / self.sc.subchannels as f64;
+        self.prev_power.fill(split);
+        self.power.fill(0.0);
+        self.user.fill(NO_USER);
+        self.out.done = false;
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &'a Scenario {
+        self.sc
+    }
+
+    /// Steps done so far.
+    pub fn t(&self) -> usize {
+        self.t
+    }
+
+    /// Current cell of each ABS.
+    pub fn cells(&self) -> &[usize] {
+        &self.cell
+    }
+
+    /// Whether each ABS has landed.
+    pub fn landed(&self) -> &[bool] {
+        &self.landed
+    }
+
+    /// Powers of the last step, `[j * N + n]`, watts.
+    pub fn powers(&self) -> &[f64] {
+        &self.power
+    }
+
+    /// Served users of the last step, `[j * N + n]` (global index or
+    /// [`NO_USER`]).
+    pub fn served_users(&self) -> &[u32] {
+        &self.user
+    }
+
+    /// Whether the episode is over.
+    pub fn done(&self) -> bool {
+        self.out.done
+    }
+
+    /// A(s, t) of ABS j for its next move (MODEL.md 2); empty once landed.
+    #[inline]
+    pub fn mask(&self, j: usize) -> ActionMask {
+        if self.landed[j] {
+            return ActionMask::NONE;
+        }
+        mask_at(self.sc, self.cell[j], self.sc.end[j], self.t + 1)
+    }
+
+    /// Makes one step. `actions[j]` is the action index of ABS j (ignored
+    /// for landed ABSs); it must be in `mask(j)`. Allocates nothing.
+    pub fn step<R: Rng + ?Sized>(&mut self, actions: &[usize], fading_rng: &mut R) -> &StepOutcome {
+        let sc = self.sc;
+        let j_abs = sc.num_abs;
+        // 1. Moves and landings.
+        for j in 0..j_abs {
+            self.out.acted[j] = !self.landed[j];
+            if self.landed[j] {
+                continue;
+            }
+            debug_assert!(self.mask(j).contains(actions[j]), "illegal action {} of ABS {j}", actions[j]);
+            let next = sc.grid.step(self.cell[j], Action::from_index(actions[j])).unwrap_or(self.cell[j]);
+            self.cell[j] = next;
+            if next == sc.end[j] {
+                self.landed[j] = true;
+            }
+        }
+        self.t += 1;
+        let t = self.t;
+        // 2. Fading and gains.
+        self.draw_gains(fading_rng);
+        // 3. Allocation under the interference coupling.
+        self.out.best_response_capped = false;
+        match sc.interference {
+            Interference::Previous => {
+                for j in 0..j_abs {
+                    if !self.landed[j] {
+                        self.allocate(j, true);
+                    }
+                }
+            }
+            Interference::BestResponse => self.best_response(),
+        }
+        // 4. Achieved rates, collisions, rewards.
+        for j in 0..j_abs {
+            let flying = !self.landed[j];
+            self.out.rate[j] = if flying { self.achieved_rate(j) } else { 0.0 };
+            self.out.collided[j] = flying && self.collides(j);
+        }
+        for j in 0..j_abs {
+            self.out.reward[j] = if self.landed[j] {
+                0.0
+            } else {
+                let d2 = sc.distance2(self.cell[j], sc.end[j]);
+                self.weights.reward(self.out.rate[j], d2, self.out.collided[j])
+            };
+            self.out.landed[j] = self.landed[j];
+            self.out.cell[j] = self.cell[j];
+        }
+        // 5. This step's powers become the previous ones.
+        let n = sc.subchannels;
+        for j in 0..j_abs {
+            let row = j * n..(j + 1) * n;
+            if self.landed[j] {
+                self.power[row.clone()].fill(0.0);
+                self.user[row.clone()].fill(NO_USER);
+            }
+            self.prev_power[row.clone()].copy_from_slice(&self.power[row]);
+        }
+        self.out.t = t;
+        self.out.done = t >= sc.steps || self.landed.iter().all(|&l| l);
+        &self.out
+    }
+
+    /// Fills `gain` with fading x mean gain for every transmitter.
+    #[inline]
+    fn draw_gains<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        let sc = self.sc;
+        let k = sc.users.len();
+        let n = sc.subchannels;
+        let tx = sc.num_abs + usize::from(sc.gbs.is_some());
+        let len = tx * k * n;
+        let gain = &mut self.gain[..len];
+        match sc.fading {
+            Fading::Rayleigh => fill_exp1(rng, gain),
+            Fading::None => gain.fill(1.0),
+        }
+        for j in 0..sc.num_abs {
+            let row = &sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k];
+            let block = &mut gain[j * k * n..(j + 1) * k * n];
+            for (u, chunk) in block.chunks_exact_mut(n).enumerate() {
+                let m = row[u];
+                chunk.iter_mut().for_each(|g| *g *= m);
+            }
+        }
+        if sc.gbs.is_some() {
+            let j = sc.num_abs;
+            let block = &mut gain[j * k * n..(j + 1) * k * n];
+            for (u, chunk) in block.chunks_exact_mut(n).enumerate() {
+                let m = sc.gbs_gain[u];
+                chunk.iter_mut().for_each(|g| *g *= m);
+            }
+        }
+    }
+
+    /// Allocates ABS j against the other ABSs' previous powers
+    /// (`against_previous`) or current ones; writes `power` and `user` of j.
+    /// Returns the largest change of j's powers.
+    fn allocate(&mut self, j: usize, against_previous: bool) -> f64 {
+        let sc = self.sc;
+        let n = sc.subchannels;
+        let kk = sc.users.len();
+        let mine = &sc.users_of[j];
+        let powers: &[f64] = if against_previous { &self.prev_power } else { &self.power };
+        for (u, &k) in mine.iter().enumerate() {
+            for s in 0..n {
+                let signal = self.gain[(j * kk + k) * n + s];
+                self.h[u * n + s] = signal / interference(sc, &self.landed, &self.gain, j, k, s, powers);
+            }
+        }
+        let h = &self.h[..mine.len() * n];
+        sc.solver.solve(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
+        let mut delta = 0.0f64;
+        for s in 0..n {
+            let p = self.trial_power[s];
+            delta = delta.max((p - self.power[j * n + s]).abs());
+            self.power[j * n + s] = p;
+            let lu = self.local_user[s];
+            self.user[j * n + s] = if lu == NO_USER { NO_USER } else { mine[lu as usize] as u32 };
+        }
+        delta
+    }
+
+    /// Best-response coupling: start from the previous powers and let the
+    /// flying ABSs re-allocate in turns until no power moves by more than the
+    /// tolerance, or the round cap.
+    fn best_response(&mut self) {
+        let sc = self.sc;
+        let n = sc.subchannels;
+        for j in 0..sc.num_abs {
+            let row = j * n..(j + 1) * n;
+            if self.landed[j] {
+                self.power[row].fill(0.0);
+            } else {
+                let (dst, src) = (&mut self.power[row.clone()], &self.prev_power[row]);
+                dst.copy_from_slice(src);
+            }
+        }
+        let mut converged = false;
+        for _ in 0..sc.br_max_rounds {
+            let mut delta = 0.0f64;
+            for j in 0..sc.num_abs {
+                if !self.landed[j] {
+                    delta = delta.max(self.allocate(j, false));
+                }
+            }
+            if delta <= sc.br_tolerance_w {
+                converged = true;
+                break;
+            }
+        }
+        self.out.best_response_capped = !converged;
+    }
+
+    /// F1 of ABS j: the achieved sum-rate of its users with this step's
+    /// powers of every flying ABS, bits/s/Hz.
+    #[inline]
+    fn achieved_rate(&self, j: usize) -> f64 {
+        let sc = self.sc;
+        let n = sc.subchannels;
+        let kk = sc.users.len();
+        let mut total = 0.0;
+        for s in 0..n {
+            let p = self.power[j * n + s];
+            let k = self.user[j * n + s];
+            if k == NO_USER || p <= 0.0 {
+                continue;
+            }
+            let k = k as usize;
+            let signal = p * self.gain[(j * kk + k) * n + s];
+            total += (signal / interference(sc, &self.landed, &self.gain, j, k, s, &self.power)).ln_1p();
+        }
+        total * std::f64::consts::LOG2_E
+    }
+
+    /// F3 of ABS j: another flying ABS closer than d_min.
+    #[inline]
+    fn collides(&self, j: usize) -> bool {
+        let sc = self.sc;
+        (0..sc.num_abs).any(|o| o != j && !self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
+    }
+}
+
+/// Interference plus noise (watts) at user k on sub-channel s: every flying
+/// ABS other than `me` with `powers[j * N + s]`, the GBS, and the noise.
+#[inline]
+fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, s: usize, powers: &[f64]) -> f64 {
+    let kk = sc.users.len();
+    let n = sc.subchannels;
+    let mut i = sc.noise_w;
+    for j in 0..sc.num_abs {
+        if j != me && !landed[j] {
+            i += powers[j * n + s] * gain[(j * kk + k) * n + s];
+        }
+    }
+    if let Some(g) = &sc.gbs {
+        i += g.power_w * gain[(sc.num_abs * kk + k) * n + s];
+    }
+    i
+}
+
+/// A(s, t) for the move made at step `t` from `cell` towards `target`.
+#[inline]
+pub fn mask_at(sc: &Scenario, cell: usize, target: usize, t: usize) -> ActionMask {
+    match sc.arrival {
+        Arrival::Free => sc.grid.inside_mask(cell),
+        Arrival::Deadline => sc.grid.deadline_mask(cell, target, sc.steps.saturating_sub(t)),
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,46 @@
+//! The reward (paper eqs. 13, 22, 23, MODEL.md 7):
+//! r_j = beta_rate F1_j - beta_distance F2_j - beta_collision F3_j, with F1
+//! the achieved sum-rate of ABS j's users in the step (bits/s/Hz), F2 the
+//! squared distance from the new position to the final one (in
+//! `[reward] distance_unit`) and F3 = 1 if any other flying ABS is closer than
+//! `[abs] d_min_m`. A landed ABS earns 0.
+
+use crate::config::RewardConfig;
+
+/// The reward weights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RewardWeights {
+    /// beta_rate, per bit/s/Hz.
+    pub rate: f64,
+    /// beta_distance, per squared distance unit.
+    pub distance: f64,
+    /// beta_collision.
+    pub collision: f64,
+}
+
+impl From<&RewardConfig> for RewardWeights {
+    fn from(r: &RewardConfig) -> Self {
+        Self { rate: r.beta_rate, distance: r.beta_distance, collision: r.beta_collision }
+    }
+}
+
+impl RewardWeights {
+    /// The reward of a flying ABS.
+    #[inline]
+    pub fn reward(&self, rate: f64, distance2: f64, collided: bool) -> f64 {
+        self.rate * rate - self.distance * distance2 - if collided { self.collision } else { 0.0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_weights() {
+        let w = RewardWeights::from(&RewardConfig::default());
+        assert_eq!(w.reward(3.0, 16.0, false), 30.0 - 4.0);
+        assert_eq!(w.reward(3.0, 16.0, true), 30.0 - 4.0 - 1000.0);
+        assert_eq!(w.reward(0.0, 0.0, false), 0.0);
+    }
+}

@@ -1,0 +1,251 @@
+//! Environment conformance: determinism, the deadline mask, landing,
+//! collisions, interference coupling.
+
+use super::*;
+use crate::config::{Config, Interference, Method};
+use crate::policy::Direct;
+use crate::rng::{Stream, below, stream_rng};
+use crate::training::fly;
+use proptest::prelude::*;
+
+fn four_corners() -> Config {
+    let mut c = Config::default();
+    // One ABS in each corner, each flying to the opposite corner: all start
+    // cells have even parity, so they can meet.
+    c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0], [50.0, 2950.0], [2950.0, 2950.0]];
+    c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0], [2950.0, 50.0], [50.0, 50.0]];
+    c
+}
+
+/// Flies random masked actions; returns (rates, rewards) per step.
+fn random_flight(sc: &Scenario, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<bool>) {
+    let mut env = Environment::new(sc);
+    let mut fading = stream_rng(seed, Stream::EvalFading, &[0]);
+    let mut pick = stream_rng(seed, Stream::EvalAgent, &[0]);
+    let mut actions = vec![0; sc.num_abs];
+    let mut rates = Vec::new();
+    let mut rewards = Vec::new();
+    loop {
+        for j in 0..sc.num_abs {
+            let m = env.mask(j);
+            if !env.landed()[j] {
+                assert!(!m.is_empty(), "empty mask for a flying ABS at t = {}", env.t());
+                actions[j] = m.nth(below(&mut pick, m.count()) as usize);
+            }
+        }
+        let out = env.step(&actions, &mut fading);
+        rates.extend_from_slice(&out.rate);
+        rewards.extend_from_slice(&out.reward);
+        if out.done {
+            break;
+        }
+    }
+    (rates, rewards, env.landed().to_vec())
+}
+
+#[test]
+fn same_seed_same_flight_other_seed_other_flight() {
+    let sc = Scenario::paper();
+    let a = random_flight(&sc, 5);
+    let b = random_flight(&sc, 5);
+    let c = random_flight(&sc, 6);
+    assert_eq!(a, b);
+    assert_ne!(a.0, c.0);
+}
+
+#[test]
+fn everything_is_finite_and_landed_abss_earn_nothing() {
+    let sc = Scenario::paper();
+    let (rates, rewards, landed) = random_flight(&sc, 9);
+    assert!(rates.iter().chain(&rewards).all(|x| x.is_finite()));
+    assert!(landed.iter().all(|&l| l));
+    assert!(rates.iter().all(|&r| r >= 0.0));
+}
+
+#[test]
+fn the_direct_flight_lands_at_the_manhattan_distance() {
+    let sc = Scenario::paper();
+    let f = fly(&sc, &Direct { grid: &sc.grid, end: &sc.end }, 0);
+    assert_eq!(f.steps, 58);
+    for j in 0..2 {
+        assert_eq!(f.path[j].len(), 59);
+        assert_eq!(*f.path[j].last().unwrap(), sc.end[j]);
+        assert!(f.abs[j].arrived);
+        for w in f.path[j].windows(2) {
+            assert_eq!(sc.grid.manhattan(w[0], w[1]), 1);
+        }
+    }
+}
+
+#[test]
+fn parity_keeps_the_default_abss_apart_but_not_four_corners() {
+    // MODEL.md 1: the two default ABSs start an odd number of moves apart
+    // and every move flips the parity of ix + iy, so they never share a cell.
+    let sc = Scenario::paper();
+    for seed in 0..50 {
+        let mut env = Environment::new(&sc);
+        let mut fading = stream_rng(seed, Stream::EvalFading, &[0]);
+        let mut pick = stream_rng(seed, Stream::EvalAgent, &[0]);
+        let mut actions = vec![0; 2];
+        loop {
+            for j in 0..2 {
+                let m = env.mask(j);
+                if !m.is_empty() {
+                    actions[j] = m.nth(below(&mut pick, m.count()) as usize);
+                }
+            }
+            let out = env.step(&actions, &mut fading);
+            assert!(out.collided.iter().all(|&c| !c));
+            if out.done {
+                break;
+            }
+        }
+    }
+    // Four corners: ABS 0 (0,0) and ABS 3 (29,29) are 58 moves apart, even:
+    // 29 moves right for 0 and 29 left for 3 put both at ... (29,0) and (0,29)?
+    // Instead: 0 goes right 15 and up 14, 3 goes left 14 and down 15: both at (15,14).
+    let sc = four_corners().validate().unwrap();
+    let mut env = Environment::new(&sc);
+    let mut fading = stream_rng(1, Stream::EvalFading, &[0]);
+    let (r, l, f, b) = (Action::Right as usize, Action::Left as usize, Action::Forward as usize, Action::Backward as usize);
+    let mut hit = false;
+    for s in 0..29 {
+        let a0 = if s < 15 { r } else { f };
+        let a3 = if s < 14 { l } else { b };
+        // ABSs 1 and 2 fly their staircase away from the meeting point.
+        let out = env.step(&[a0, f, b, a3], &mut fading);
+        if s == 28 {
+            assert_eq!(out.cell[0], out.cell[3]);
+            assert!(out.collided[0] && out.collided[3]);
+            hit = true;
+        } else {
+            assert!(!out.collided[0], "step {s}");
+        }
+    }
+    assert!(hit);
+}
+
+#[test]
+fn two_abss_sharing_a_cell_collide() {
+    // ABS 0 from (0,0) to (29,29) and ABS 1 from (2,0) to (0,29): two moves
+    // apart, so they can share a cell.
+    let mut c = Config::default();
+    c.abs.start = vec![[50.0, 50.0], [250.0, 50.0]];
+    c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
+    let sc = c.validate().unwrap();
+    let mut env = Environment::new(&sc);
+    let mut rng = stream_rng(1, Stream::EvalFading, &[0]);
+    let out = env.step(&[Action::Right as usize, Action::Left as usize], &mut rng).clone();
+    assert_eq!(out.cell[0], out.cell[1]);
+    assert!(out.collided[0] && out.collided[1]);
+    let d2 = sc.distance2(out.cell[0], sc.end[0]);
+    let w = RewardWeights::from(&sc.config.reward);
+    assert!((out.reward[0] - (w.rate * out.rate[0] - w.distance * d2 - 1000.0)).abs() < 1e-9);
+    let out = env.step(&[Action::Forward as usize, Action::Left as usize], &mut rng);
+    assert!(!out.collided[0] && !out.collided[1]);
+}
+
+#[test]
+fn landing_is_terminal_and_silent() {
+    // ABS 0 one move from its end.
+    let mut c = Config::default();
+    c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
+    c.abs.end = vec![[150.0, 50.0], [50.0, 2950.0]];
+    let sc = c.validate().unwrap();
+    let mut env = Environment::new(&sc);
+    let mut rng = stream_rng(3, Stream::EvalFading, &[0]);
+    let out = env.step(&[Action::Right as usize, Action::Forward as usize], &mut rng).clone();
+    assert!(out.landed[0] && !out.landed[1]);
+    assert_eq!(out.rate[0], 0.0);
+    assert_eq!(out.reward[0], 0.0);
+    assert!(env.mask(0).is_empty());
+    // The landed ABS puts no power on any sub-channel.
+    assert!(env.powers()[..sc.subchannels].iter().all(|&p| p == 0.0));
+    assert!(out.rate[1] > 0.0);
+}
+
+#[test]
+fn without_other_abss_and_gbs_previous_and_best_response_agree() {
+    // One ABS, no GBS: no interference coupling at all.
+    let mut c = Config::default();
+    c.abs.start = vec![[50.0, 50.0]];
+    c.abs.end = vec![[2950.0, 2950.0]];
+    c.gbs.enabled = false;
+    let a = c.validate().unwrap();
+    c.allocation.interference = Interference::BestResponse;
+    let b = c.validate().unwrap();
+    assert_eq!(random_flight(&a, 4).0, random_flight(&b, 4).0);
+}
+
+#[test]
+fn best_response_reaches_a_fixed_point() {
+    let mut c = Config::default();
+    c.allocation.interference = Interference::BestResponse;
+    let sc = c.validate().unwrap();
+    let mut env = Environment::new(&sc);
+    let mut rng = stream_rng(2, Stream::EvalFading, &[0]);
+    let mut capped = 0;
+    for _ in 0..20 {
+        let out = env.step(&[Action::Forward as usize, Action::Forward as usize], &mut rng);
+        capped += usize::from(out.best_response_capped);
+    }
+    assert_eq!(capped, 0, "best response hit its round cap");
+}
+
+#[test]
+fn dual_and_exact_give_the_same_flight_rates() {
+    let mut c = Config::default();
+    let a = c.validate().unwrap();
+    c.allocation.method = Method::Dual;
+    let b = c.validate().unwrap();
+    let (ra, _, _) = random_flight(&a, 8);
+    let (rb, _, _) = random_flight(&b, 8);
+    for (x, y) in ra.iter().zip(&rb) {
+        assert!((x - y).abs() <= 1e-6 * x.max(1.0), "{x} vs {y}");
+    }
+}
+
+#[test]
+fn no_fading_means_mean_gains() {
+    let mut c = Config::default();
+    c.channel.fading = crate::config::Fading::None;
+    c.gbs.enabled = false;
+    c.abs.start = vec![[50.0, 50.0]];
+    c.abs.end = vec![[2950.0, 2950.0]];
+    c.users.positions = vec![[150.0, 50.0]];
+    let sc = c.validate().unwrap();
+    let mut env = Environment::new(&sc);
+    let mut rng = stream_rng(1, Stream::EvalFading, &[0]);
+    let out = env.step(&[Action::Right as usize], &mut rng);
+    // Straight above the only user: N equal channels, each P/N.
+    let g = sc.channel.mean_gain(100.0, 0.0);
+    let n = sc.subchannels as f64;
+    let expect = n * (1.0 + sc.p_max_w / n * g / sc.noise_w).log2();
+    assert!((out.rate[0] - expect).abs() < 1e-9 * expect, "{} vs {expect}", out.rate[0]);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The deadline mask always lands: any sequence of allowed moves brings
+    /// every ABS to its final cell by step T, from any start and end.
+    #[test]
+    fn deadline_mask_always_lands(
+        m in 2usize..12,
+        steps_extra in 0usize..10,
+        cells in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0, 0.0f64..1.0), 1..4),
+        seed in any::<u64>(),
+    ) {
+        let mut c = Config::default();
+        c.area.grid = m;
+        c.abs.start = cells.iter().map(|p| [p.0 * 3000.0, p.1 * 3000.0]).collect();
+        c.abs.end = cells.iter().map(|p| [p.2 * 3000.0, p.3 * 3000.0]).collect();
+        let grid = crate::geometry::Grid::new(m, 0.0, 3000.0, 0.0, 3000.0);
+        let far = c.abs.start.iter().zip(&c.abs.end).map(|(a, b)| grid.manhattan(grid.snap(*a), grid.snap(*b))).max().unwrap();
+        prop_assume!(c.abs.start.iter().zip(&c.abs.end).all(|(a, b)| grid.snap(*a) != grid.snap(*b)));
+        c.flight.steps = far + steps_extra;
+        let sc = c.validate().unwrap();
+        let (_, _, landed) = random_flight(&sc, seed);
+        prop_assert!(landed.iter().all(|&l| l));
+    }
+}

@@ -1,0 +1,60 @@
+//! Typed errors of the library. Every message names the key or field, the
+//! value and the rule it breaks.
+
+use thiserror::Error;
+
+/// A configuration that cannot be run.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum ConfigError {
+    /// The TOML text does not parse or does not fit the schema (unknown key,
+    /// wrong type); the message names the key with line and column.
+    #[error("config: {0}")]
+    Parse(String),
+    /// A `--set` override is malformed or names an unknown key.
+    #[error("config override: {0}")]
+    Override(String),
+    /// A value is out of range or inconsistent with another.
+    #[error("config: `{key}` = {value}: {rule}")]
+    Invalid {
+        /// The key, as `[section] key` (with an index for list entries).
+        key: String,
+        /// The offending value, as written.
+        value: String,
+        /// The rule it breaks.
+        rule: String,
+    },
+}
+
+impl ConfigError {
+    /// An out-of-range value.
+    pub fn invalid(key: impl Into<String>, value: impl std::fmt::Display, rule: impl Into<String>) -> Self {
+        Self::Invalid { key: key.into(), value: value.to_string(), rule: rule.into() }
+    }
+}
+
+/// An allocation instance that cannot be solved (the `alloc` tool's input).
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum InstanceError {
+    /// A field has the wrong shape or a value that is not allowed.
+    #[error("instance: `{field}`: {rule}")]
+    Invalid {
+        /// The field, with an index where it helps (`gain[2][5]`).
+        field: String,
+        /// The rule it breaks.
+        rule: String,
+    },
+}
+
+/// A saved policy that does not fit the scenario, or cannot be read.
+#[derive(Debug, Error)]
+pub enum PolicyError {
+    /// The file is not a skycell policy, or is damaged.
+    #[error("policy: {0}")]
+    Format(String),
+    /// The policy was trained for another grid or number of ABSs.
+    #[error("policy: {0}")]
+    Mismatch(String),
+    /// Reading the file failed.
+    #[error("policy: {0}")]
+    Io(#[from] std::io::Error),
+}

@@ -1,0 +1,59 @@
+//! Trajectory policies: anything that picks a move for an ABS from A(s, t).
+//! The trained Q-tables and the planners of `skycell compare` implement
+//! [`Policy`], so one evaluator judges them all.
+
+use crate::agent::QTable;
+use crate::geometry::{Action, ActionMask, Grid};
+use crate::rng::SimRng;
+
+/// A stationary or time-dependent trajectory policy for every ABS.
+pub trait Policy: Sync {
+    /// The action index ABS `j` takes from `cell` at step `t` (1..=T), from
+    /// the non-empty allowed set `mask`. `rng` is the ABS's own stream (for
+    /// tie-breaking or randomised policies).
+    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize;
+}
+
+/// The greedy policy of trained Q-tables (epsilon = 0, random ties).
+#[derive(Debug, Clone, Copy)]
+pub struct Greedy<'a>(pub &'a [QTable]);
+
+impl Policy for Greedy<'_> {
+    #[inline]
+    fn act(&self, j: usize, cell: usize, _t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
+        self.0[j].greedy(cell, mask, rng)
+    }
+}
+
+/// Flying straight to the final cell: a shortest staircase path along the
+/// diagonal (the axis with more moves left first, x on ties), landing on
+/// arrival.
+#[derive(Debug, Clone)]
+pub struct Direct<'a> {
+    /// The grid.
+    pub grid: &'a Grid,
+    /// The final cell of each ABS.
+    pub end: &'a [usize],
+}
+
+impl Policy for Direct<'_> {
+    fn act(&self, j: usize, cell: usize, _t: usize, mask: ActionMask, _rng: &mut SimRng) -> usize {
+        let (x, y) = self.grid.coords(cell);
+        let (tx, ty) = self.grid.coords(self.end[j]);
+        let dx = tx as i64 - x as i64;
+        let dy = ty as i64 - y as i64;
+        let along_x = if dx > 0 { Action::Right } else { Action::Left };
+        let along_y = if dy > 0 { Action::Forward } else { Action::Backward };
+        let prefer = if dx.abs() >= dy.abs() && dx != 0 { [along_x, along_y] } else { [along_y, along_x] };
+        for a in prefer {
+            let moves = match a {
+                Action::Right | Action::Left => dx != 0,
+                _ => dy != 0,
+            };
+            if moves && mask.contains(a as usize) {
+                return a as usize;
+            }
+        }
+        mask.nth(0)
+    }
+}

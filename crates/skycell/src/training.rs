@@ -1,0 +1,309 @@
+//! The episode loop (Algorithm 1), the evaluation of policies, and the
+//! [`Observer`] through which progress and records leave the library.
+//!
+//! Randomness: training episode e draws its fading from the stream
+//! (seed, TrainFading, e) and ABS j explores with (seed, TrainAgent, e, j);
+//! evaluation flight f uses (seed, EvalFading, f) and (seed, EvalAgent, f, j).
+//! So a run is a pure function of the config and its seed, an interrupted
+//! run resumes bit for bit from (Q-tables, episode counter), and evaluation
+//! flights may run on any number of threads with the same result.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::{QTable, Transition};
+use crate::environment::{Environment, mask_at};
+use crate::geometry::ActionMask;
+use crate::policy::{Greedy, Policy};
+use crate::rng::{SimRng, Stream, stream_rng};
+use crate::scenario::Scenario;
+use crate::stats::MeanCi;
+
+/// Per-ABS figures of one episode or flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AbsRecord {
+    /// Average achieved sum-rate of the ABS's users over the window T,
+    /// bits/s/Hz (0 for the steps after landing).
+    pub rate: f64,
+    /// Sum of the ABS's rewards.
+    pub ret: f64,
+    /// Whether the ABS landed at its final cell by step T.
+    pub arrived: bool,
+    /// Steps in which the ABS collided.
+    pub collisions: u32,
+}
+
+/// One training episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRecord {
+    /// Episode index, from 0.
+    pub episode: usize,
+    /// Steps taken (<= T).
+    pub steps: usize,
+    /// (1/T) sum_t sum_j F1_j(t), bits/s/Hz.
+    pub avg_sum_rate: f64,
+    /// Per ABS.
+    pub abs: Vec<AbsRecord>,
+    /// Steps in which best-response coupling hit its round cap.
+    pub best_response_capped: u32,
+}
+
+/// Receives the training's progress; the library never prints.
+pub trait Observer {
+    /// Called after every episode; `Break` stops the training after it.
+    fn on_episode(&mut self, record: &EpisodeRecord) -> ControlFlow<()> {
+        let _ = record;
+        ControlFlow::Continue(())
+    }
+}
+
+/// An observer that does nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Silent;
+impl Observer for Silent {}
+
+/// Drives the training of one run: Q-tables and the episode counter are all
+/// its state.
+#[derive(Debug, Clone)]
+pub struct Trainer<'a> {
+    sc: &'a Scenario,
+    /// One Q-table per ABS.
+    pub agents: Vec<QTable>,
+    /// Episodes done.
+    pub episode: usize,
+    env: Environment<'a>,
+    actions: Vec<usize>,
+    from: Vec<usize>,
+    rngs: Vec<SimRng>,
+}
+
+impl<'a> Trainer<'a> {
+    /// A fresh trainer (Q = q_init).
+    pub fn new(sc: &'a Scenario) -> Self {
+        let agents = (0..sc.num_abs).map(|_| QTable::new(sc.grid.cells(), sc.config.learning.q_init)).collect();
+        Self::resume(sc, agents, 0)
+    }
+
+    /// A trainer that continues from saved Q-tables after `episode` episodes.
+    pub fn resume(sc: &'a Scenario, agents: Vec<QTable>, episode: usize) -> Self {
+        let j = sc.num_abs;
+        Self {
+            sc,
+            agents,
+            episode,
+            env: Environment::new(sc),
+            actions: vec![0; j],
+            from: vec![0; j],
+            rngs: (0..j).map(|_| stream_rng(0, Stream::TrainAgent, &[])).collect(),
+        }
+    }
+
+    /// Runs one training episode and returns its record.
+    pub fn run_episode(&mut self) -> EpisodeRecord {
+        let sc = self.sc;
+        let l = &sc.config.learning;
+        let (eps, alpha, gamma) = (l.epsilon, l.alpha, l.gamma);
+        let e = self.episode as u64;
+        let seed = sc.config.seed;
+        let mut fading = stream_rng(seed, Stream::TrainFading, &[e]);
+        for (j, r) in self.rngs.iter_mut().enumerate() {
+            *r = stream_rng(seed, Stream::TrainAgent, &[e, j as u64]);
+        }
+        let j_abs = sc.num_abs;
+        let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
+        let mut total_rate = 0.0;
+        let mut capped = 0;
+        self.env.reset();
+        loop {
+            let t = self.env.t() + 1;
+            for j in 0..j_abs {
+                if !self.env.landed()[j] {
+                    let cell = self.env.cells()[j];
+                    self.from[j] = cell;
+                    self.actions[j] = self.agents[j].select(cell, self.env.mask(j), eps, &mut self.rngs[j]);
+                }
+            }
+            let out = self.env.step(&self.actions, &mut fading);
+            capped += u32::from(out.best_response_capped);
+            let done = out.done;
+            for j in 0..j_abs {
+                if !out.acted[j] {
+                    continue;
+                }
+                let terminated = out.landed[j];
+                let next_cell = out.cell[j];
+                let next_mask = if terminated { ActionMask::NONE } else { mask_at(sc, next_cell, sc.end[j], t + 1) };
+                let reward = out.reward[j];
+                let tr = Transition { cell: self.from[j], action: self.actions[j], reward, next_cell, next_mask, terminated };
+                self.agents[j].update(&tr, alpha, gamma);
+                abs[j].rate += out.rate[j];
+                abs[j].ret += reward;
+                abs[j].collisions += u32::from(out.collided[j]);
+                total_rate += out.rate[j];
+            }
+            if done {
+                break;
+            }
+        }
+        let inv_t = 1.0 / sc.steps as f64;
+        for j in 0..j_abs {
+            abs[j].rate *= inv_t;
+            abs[j].arrived = self.env.landed()[j];
+        }
+        let record = EpisodeRecord {
+            episode: self.episode,
+            steps: self.env.t(),
+            avg_sum_rate: total_rate * inv_t,
+            abs,
+            best_response_capped: capped,
+        };
+        self.episode += 1;
+        record
+    }
+}
+
+/// The outcome of a training run.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    /// The learned Q-tables.
+    pub agents: Vec<QTable>,
+    /// One record per episode run.
+    pub records: Vec<EpisodeRecord>,
+    /// Training wall time, seconds.
+    pub wall_s: f64,
+    /// Environment steps taken (one step = all ABSs moving once).
+    pub env_steps: u64,
+    /// Whether the observer stopped the run early.
+    pub interrupted: bool,
+}
+
+/// Trains from `trainer`'s state until `[learning] episodes` episodes are
+/// done or the observer says stop.
+pub fn train_from(mut trainer: Trainer<'_>, observer: &mut dyn Observer) -> TrainOutcome {
+    let total = trainer.sc.config.learning.episodes;
+    let mut records = Vec::with_capacity(total.saturating_sub(trainer.episode));
+    let start = Instant::now();
+    let mut env_steps = 0u64;
+    let mut interrupted = false;
+    while trainer.episode < total {
+        let rec = trainer.run_episode();
+        env_steps += rec.steps as u64;
+        let flow = observer.on_episode(&rec);
+        records.push(rec);
+        if flow.is_break() {
+            interrupted = trainer.episode < total;
+            break;
+        }
+    }
+    TrainOutcome { agents: trainer.agents, records, wall_s: start.elapsed().as_secs_f64(), env_steps, interrupted }
+}
+
+/// Trains the scenario from scratch.
+pub fn train(sc: &Scenario, observer: &mut dyn Observer) -> TrainOutcome {
+    train_from(Trainer::new(sc), observer)
+}
+
+/// One evaluation flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flight {
+    /// (1/T) sum_t sum_j F1_j(t), bits/s/Hz.
+    pub avg_sum_rate: f64,
+    /// Per ABS.
+    pub abs: Vec<AbsRecord>,
+    /// The cells visited by each ABS, from its start to its landing (or T).
+    pub path: Vec<Vec<usize>>,
+    /// Steps taken.
+    pub steps: usize,
+}
+
+/// Flies `policy` once with evaluation flight `f`'s random streams.
+pub fn fly(sc: &Scenario, policy: &dyn Policy, f: u64) -> Flight {
+    let seed = sc.config.seed;
+    let mut fading = stream_rng(seed, Stream::EvalFading, &[f]);
+    let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
+    let mut env = Environment::new(sc);
+    let j_abs = sc.num_abs;
+    let mut actions = vec![0; j_abs];
+    let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
+    let mut path: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
+    let mut total = 0.0;
+    loop {
+        let t = env.t() + 1;
+        for j in 0..j_abs {
+            if !env.landed()[j] {
+                actions[j] = policy.act(j, env.cells()[j], t, env.mask(j), &mut rngs[j]);
+            }
+        }
+        let out = env.step(&actions, &mut fading);
+        let done = out.done;
+        for j in 0..j_abs {
+            if out.acted[j] {
+                abs[j].rate += out.rate[j];
+                abs[j].ret += out.reward[j];
+                abs[j].collisions += u32::from(out.collided[j]);
+                total += out.rate[j];
+                path[j].push(out.cell[j]);
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    let inv_t = 1.0 / sc.steps as f64;
+    for j in 0..j_abs {
+        abs[j].rate *= inv_t;
+        abs[j].arrived = env.landed()[j];
+    }
+    Flight { avg_sum_rate: total * inv_t, abs, path, steps: env.t() }
+}
+
+/// Evaluation of a policy over many flights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Average sum-rate per flight, bits/s/Hz: mean and 95% CI.
+    pub avg_sum_rate: MeanCi,
+    /// Total reward per flight (sum over ABSs and steps): mean and 95% CI.
+    pub reward: MeanCi,
+    /// Fraction of (flight, ABS) pairs that landed by T, 0..1.
+    pub arrival_rate: f64,
+    /// Collision events (ABS-steps with F3 = 1) over all flights.
+    pub collisions: u64,
+    /// Number of flights.
+    pub flights: usize,
+    /// Average rate of each ABS's users, bits/s/Hz: mean and 95% CI.
+    pub abs_rate: Vec<MeanCi>,
+}
+
+/// Flies `policy` over `flights` evaluation flights (in parallel, same result
+/// on any thread count); returns the statistics and every flight.
+pub fn evaluate(sc: &Scenario, policy: &dyn Policy, flights: usize) -> (Evaluation, Vec<Flight>) {
+    let all: Vec<Flight> = (0..flights as u64).into_par_iter().map(|f| fly(sc, policy, f)).collect();
+    (summarise(sc, &all), all)
+}
+
+/// The statistics of a set of flights.
+pub fn summarise(sc: &Scenario, all: &[Flight]) -> Evaluation {
+    let rates: Vec<f64> = all.iter().map(|f| f.avg_sum_rate).collect();
+    let rewards: Vec<f64> = all.iter().map(|f| f.abs.iter().map(|a| a.ret).sum()).collect();
+    let arrived = all.iter().flat_map(|f| f.abs.iter()).filter(|a| a.arrived).count();
+    let collisions = all.iter().flat_map(|f| f.abs.iter()).map(|a| a.collisions as u64).sum();
+    let abs_rate = (0..sc.num_abs)
+        .map(|j| MeanCi::of(&all.iter().map(|f| f.abs[j].rate).collect::<Vec<_>>()))
+        .collect();
+    Evaluation {
+        avg_sum_rate: MeanCi::of(&rates),
+        reward: MeanCi::of(&rewards),
+        arrival_rate: arrived as f64 / (all.len() * sc.num_abs).max(1) as f64,
+        collisions,
+        flights: all.len(),
+        abs_rate,
+    }
+}
+
+/// Evaluates trained Q-tables greedily.
+pub fn evaluate_greedy(sc: &Scenario, agents: &[QTable], flights: usize) -> (Evaluation, Vec<Flight>) {
+    evaluate(sc, &Greedy(agents), flights)
+}
