@@ -1,1 +1,94 @@
-fn main(){}
+//! Benchmarks of the hot loop: `cargo bench`.
+//!
+//! - the fading draws of one step of the paper scenario ((J+1) K N = 480
+//!   Exp(1) draws), with skycell's sampler and with `rand_distr::Exp1`;
+//! - the exact allocation (K = 10, N = 8);
+//! - one environment step of the paper scenario (all ABSs);
+//! - one Q-update;
+//! - one whole training episode.
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rand::RngExt;
+use skycell::agent::{QTable, Transition};
+use skycell::allocation::{NO_USER, Scratch, exact};
+use skycell::environment::Environment;
+use skycell::geometry::{Action, ActionMask};
+use skycell::rng::{Stream, fill_exp1, stream_rng};
+use skycell::scenario::Scenario;
+use skycell::training::Trainer;
+
+fn fading(c: &mut Criterion) {
+    let mut rng = stream_rng(1, Stream::TrainFading, &[0]);
+    let mut buf = vec![0.0; 480];
+    c.bench_function("fading_480_draws_skycell", |b| {
+        b.iter(|| {
+            fill_exp1(&mut rng, &mut buf);
+            black_box(&buf);
+        })
+    });
+    c.bench_function("fading_480_draws_rand_distr_exp1", |b| {
+        b.iter(|| {
+            for v in buf.iter_mut() {
+                *v = rng.sample(rand_distr::Exp1);
+            }
+            black_box(&buf);
+        })
+    });
+}
+
+fn allocation(c: &mut Criterion) {
+    let (k, n) = (10, 8);
+    let mut rng = stream_rng(2, Stream::Planner, &[]);
+    let mut h = vec![0.0; k * n];
+    fill_exp1(&mut rng, &mut h);
+    h.iter_mut().for_each(|x| *x *= 1e13);
+    let mut p = vec![0.0; n];
+    let mut u = vec![NO_USER; n];
+    let mut s = Scratch::new(n);
+    c.bench_function("exact_allocation_k10_n8", |b| b.iter(|| black_box(exact(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s))));
+}
+
+fn step(c: &mut Criterion) {
+    let sc = Scenario::paper();
+    let mut env = Environment::new(&sc);
+    let mut rng = stream_rng(3, Stream::TrainFading, &[0]);
+    // Hover between two cells in the middle of the flight: always two flying ABSs.
+    let mut flip = false;
+    c.bench_function("env_step_paper", |b| {
+        b.iter(|| {
+            if env.t() >= 40 {
+                env.reset();
+            }
+            flip = !flip;
+            let a = if flip { Action::Forward } else { Action::Right } as usize;
+            black_box(env.step(&[a, a], &mut rng).rate[0]);
+        })
+    });
+}
+
+fn q_update(c: &mut Criterion) {
+    let mut q = QTable::new(900, 0.0);
+    let mut i = 0usize;
+    c.bench_function("q_update", |b| {
+        b.iter(|| {
+            i = (i + 37) % 900;
+            let tr = Transition { cell: i, action: i % 4, reward: 3.0, next_cell: (i + 1) % 900, next_mask: ActionMask(0b1111), terminated: false };
+            black_box(q.update(black_box(&tr), 0.1, 0.9))
+        })
+    });
+}
+
+fn episode(c: &mut Criterion) {
+    let sc = Scenario::paper();
+    let mut t = Trainer::new(&sc);
+    c.bench_function("training_episode_paper", |b| b.iter(|| black_box(t.run_episode().avg_sum_rate)));
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = fading, allocation, step, q_update, episode
+}
+criterion_main!(benches);

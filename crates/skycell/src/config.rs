@@ -495,3 +495,160 @@ fn parse_value(raw: &str) -> toml::Value {
         Err(_) => toml::Value::String(raw.to_string()),
     }
 }
+
+/// One line of documentation per key, shown by `skycell config`:
+/// (section, key, text). A test checks every key has one.
+pub const KEY_DOCS: &[(&str, &str, &str)] = &[
+    ("", "seed", "One seed drives all randomness of training and evaluation."),
+    ("area", "x_min", "West edge of the area, m."),
+    ("area", "x_max", "East edge of the area, m."),
+    ("area", "y_min", "South edge of the area, m."),
+    ("area", "y_max", "North edge of the area, m."),
+    ("area", "grid", "Cells per side M (M x M states); a state's position is its cell centre."),
+    ("abs", "altitude_m", "Flight altitude of every ABS, m."),
+    ("abs", "speed_mps", "Speed, m/s; one move = one cell, so a step lasts cell size / speed."),
+    ("abs", "start", "Start positions [x, y] in m, snapped to their cells; J = number of entries."),
+    ("abs", "end", "Final positions [x, y] in m, one per ABS; reaching it lands the ABS (terminal)."),
+    ("abs", "p_max_w", "Transmit power budget of one ABS over all sub-channels, W."),
+    ("abs", "d_min_m", "Two flying ABSs closer than this collide (F3 = 1), m."),
+    ("flight", "steps", "Flight window T in steps."),
+    ("flight", "arrival", "\"deadline\": mask moves that could no longer land by T; \"free\": no mask, truncate at T."),
+    ("users", "layout", "\"positions\" (the list below), \"uniform\" or \"clustered\" (random, from [users] seed)."),
+    ("users", "positions", "User positions [x, y] in m for layout = \"positions\" (the paper scenario's fixed draw)."),
+    ("users", "count", "Number of users for the random layouts."),
+    ("users", "seed", "Seed of the random layouts (their own, independent of the training seed)."),
+    ("users", "clusters", "Cluster centres for layout = \"clustered\"."),
+    ("users", "cluster_radius_m", "Standard deviation of a cluster, m."),
+    ("users", "association", "Serving ABS of each user (0-based); empty: user k goes to ABS k mod J."),
+    ("channel", "los_a", "LoS probability parameter a (eq. 5)."),
+    ("channel", "los_b", "LoS probability parameter b (eq. 5)."),
+    ("channel", "carrier_hz", "Carrier frequency, Hz."),
+    ("channel", "eta_los", "Excess loss of LoS links, linear factor."),
+    ("channel", "eta_nlos", "Excess loss of NLoS links, linear factor."),
+    ("channel", "fading", "\"rayleigh\" (|rho|^2 ~ Exp(1) per transmitter, user, sub-channel, step) or \"none\"."),
+    ("channel", "subchannels", "Sub-channels N, shared by all ABSs."),
+    ("channel", "noise_dbm", "Noise power per sub-channel, dBm (-174 dBm/Hz over 1 MHz, 4 dB noise figure)."),
+    ("gbs", "enabled", "A ground base station interfering on every sub-channel."),
+    ("gbs", "position", "GBS position [x, y], m."),
+    ("gbs", "height_m", "GBS antenna height, m."),
+    ("gbs", "power_w", "GBS power per sub-channel, W."),
+    ("allocation", "method", "\"exact\" (best user + water-filling, the optimum) or \"dual\" (the paper's eqs. 19-21)."),
+    ("allocation", "interference", "\"previous\" (other ABSs' powers of the last step) or \"best-response\" (iterate in the step)."),
+    ("allocation", "dual_tolerance", "Dual method: relative tolerance on the power budget."),
+    ("allocation", "dual_max_iterations", "Dual method: iteration cap."),
+    ("allocation", "best_response_tolerance_w", "Best response: stop when no power moves by more than this, W."),
+    ("allocation", "best_response_max_rounds", "Best response: cap on rounds (hits are counted in summary.json)."),
+    ("reward", "beta_rate", "Weight of the achieved sum-rate F1 (bit/s/Hz)."),
+    ("reward", "beta_distance", "Weight of the squared distance to the final position F2."),
+    ("reward", "beta_collision", "Weight of the collision indicator F3."),
+    ("reward", "distance_unit", "Unit of the distance in F2: \"cell\", \"m\" or \"km\"."),
+    ("learning", "q_init", "Initial value of every Q entry."),
+    ("learning", "epsilon", "Exploration probability (uniform over the allowed moves)."),
+    ("learning", "alpha", "Learning rate."),
+    ("learning", "gamma", "Discount factor."),
+    ("learning", "episodes", "Training episodes."),
+    ("eval", "flights", "Greedy evaluation flights, each over its own fading draws."),
+];
+
+/// Section headers' documentation for `skycell config`.
+const SECTION_DOCS: &[(&str, &str)] = &[
+    ("area", "The service area and its grid (MODEL.md 1)."),
+    ("abs", "The aerial base stations (MODEL.md 1)."),
+    ("flight", "The flight window and how it ends (MODEL.md 2)."),
+    ("users", "Ground users and association (MODEL.md 3)."),
+    ("channel", "Air-to-ground channel, eqs. 4-8 (MODEL.md 4)."),
+    ("gbs", "Ground base station (MODEL.md 4, fill-in)."),
+    ("allocation", "Power and sub-channel allocation, eqs. 15-21 (MODEL.md 6)."),
+    ("reward", "r = beta_rate F1 - beta_distance F2 - beta_collision F3, eqs. 13, 22, 23 (MODEL.md 7)."),
+    ("learning", "Distributed tabular Q-learning, Algorithm 1 (MODEL.md 8)."),
+    ("eval", "Evaluation of the greedy policy (MODEL.md 9)."),
+];
+
+impl Config {
+    /// The configuration as a commented TOML document, ready to edit
+    /// (`skycell config`). Parses back to the same `Config`.
+    pub fn to_annotated_toml(&self) -> String {
+        let plain = self.to_toml_string();
+        let mut out = String::from(
+            "# skycell configuration. Every key is optional: a missing key takes the\n\
+             # default shown here (MODEL.md's table). Override one with\n\
+             # `--set section.key=value`.\n\n",
+        );
+        let mut section = String::new();
+        for line in plain.lines() {
+            let trimmed = line.trim();
+            if let Some(name) = trimmed.strip_prefix('[').and_then(|s| s.strip_suffix(']')) {
+                section = name.to_string();
+                if let Some((_, doc)) = SECTION_DOCS.iter().find(|(s, _)| *s == name) {
+                    out.push_str(&format!("# {doc}\n"));
+                }
+                out.push_str(line);
+                out.push('\n');
+                continue;
+            }
+            if let Some((key, value)) = trimmed.split_once(" = ") {
+                if let Some((_, _, doc)) = KEY_DOCS.iter().find(|(s, k, _)| *s == section && *k == key) {
+                    out.push_str(&format!("# {doc}\n"));
+                }
+                if value.starts_with("[[") && value.len() > 80 {
+                    // One point per line.
+                    let inner = &value[1..value.len() - 1];
+                    out.push_str(&format!("{key} = [\n"));
+                    for item in inner.split("], ") {
+                        let item = item.trim_end_matches(']');
+                        out.push_str(&format!("    {item}],\n"));
+                    }
+                    out.push_str("]\n");
+                    continue;
+                }
+            }
+            out.push_str(line);
+            out.push('\n');
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn annotated_default_parses_back_and_documents_every_key() {
+        let text = Config::default().to_annotated_toml();
+        assert_eq!(Config::from_toml_str(&text).unwrap(), Config::default());
+        let table: toml::Table = toml::from_str(&text).unwrap();
+        for (name, value) in &table {
+            match value {
+                toml::Value::Table(t) => {
+                    for key in t.keys() {
+                        assert!(KEY_DOCS.iter().any(|(s, k, _)| s == name && k == key), "no doc for [{name}] {key}");
+                    }
+                }
+                _ => assert!(KEY_DOCS.iter().any(|(s, k, _)| s.is_empty() && k == name), "no doc for {name}"),
+            }
+        }
+        assert_eq!(KEY_DOCS.len(), text.lines().filter(|l| l.contains(" = ") && !l.starts_with('#')).count());
+    }
+
+    #[test]
+    fn the_paper_config_file_equals_the_defaults() {
+        let text = include_str!("../../../configs/paper.toml");
+        assert_eq!(Config::from_toml_str(text).unwrap(), Config::default());
+        assert_eq!(text, Config::default().to_annotated_toml(), "regenerate with `skycell config > configs/paper.toml`");
+    }
+
+    #[test]
+    fn overrides_apply_and_typos_are_named() {
+        let c = Config::from_toml_with_overrides("", &["abs.p_max_w=0.1".into(), "flight.arrival=free".into(), "seed=7".into()]).unwrap();
+        assert_eq!(c.abs.p_max_w, 0.1);
+        assert_eq!(c.flight.arrival, Arrival::Free);
+        assert_eq!(c.seed, 7);
+        let e = Config::from_toml_with_overrides("", &["abs.p_maxw=0.1".into()]).unwrap_err().to_string();
+        assert!(e.contains("p_maxw") && e.contains("p_max_w"), "{e}");
+        let e = Config::from_toml_with_overrides("", &["abs.p_max_w=big".into()]).unwrap_err().to_string();
+        assert!(e.contains("p_max_w") || e.contains("big"), "{e}");
+        let e = Config::from_toml_str("[abs]\npmax = 1\n").unwrap_err().to_string();
+        assert!(e.contains("pmax") && e.contains("line 2"), "{e}");
+    }
+}

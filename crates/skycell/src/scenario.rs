@@ -4,7 +4,7 @@
 //! loop can fail. The mean gains 1/PL of every (cell, user) pair for the ABS
 //! altitude and of the GBS to every user are computed here, once.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::allocation::Solver;
 use crate::channel::{ChannelModel, dbm_to_w, horizontal_m};
@@ -35,7 +35,7 @@ pub struct Gbs {
 }
 
 /// The sizes of a scenario, as reported by `skycell bench`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Size {
     /// Number of ABSs.
     #[serde(rename = "J")]

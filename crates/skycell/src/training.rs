@@ -74,7 +74,8 @@ pub struct Trainer<'a> {
     pub agents: Vec<QTable>,
     /// Episodes done.
     pub episode: usize,
-    env: Environment<'a>,
+    /// The environment (its counters tell the work done).
+    pub env: Environment<'a>,
     actions: Vec<usize>,
     from: Vec<usize>,
     rngs: Vec<SimRng>,

@@ -18,9 +18,11 @@
 
 pub mod dual;
 pub mod exact;
+pub mod instance;
 
 pub use dual::{DualOutcome, dual};
 pub use exact::{exact, water_fill};
+pub use instance::{Instance, Solution};
 
 use crate::config::{AllocationConfig, Method};
 

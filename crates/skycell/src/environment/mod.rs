@@ -73,6 +73,10 @@ pub struct Environment<'a> {
     trial_power: Vec<f64>,
     scratch: Scratch,
     out: StepOutcome,
+    /// Allocation solver calls since construction.
+    pub alloc_calls: u64,
+    /// ABS moves since construction (one per flying ABS per step).
+    pub abs_steps: u64,
 }
 
 impl<'a> Environment<'a> {
@@ -107,6 +111,8 @@ impl<'a> Environment<'a> {
                 done: false,
                 best_response_capped: false,
             },
+            alloc_calls: 0,
+            abs_steps: 0,
         };
         env.reset();
         env
@@ -181,6 +187,7 @@ impl<'a> Environment<'a> {
             if self.landed[j] {
                 continue;
             }
+            self.abs_steps += 1;
             debug_assert!(self.mask(j).contains(actions[j]), "illegal action {} of ABS {j}", actions[j]);
             let next = sc.grid.step(self.cell[j], Action::from_index(actions[j])).unwrap_or(self.cell[j]);
             self.cell[j] = next;
@@ -281,6 +288,7 @@ impl<'a> Environment<'a> {
                 self.h[u * n + s] = signal / interference(sc, &self.landed, &self.gain, j, k, s, powers);
             }
         }
+        self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
         sc.solver.solve(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
         let mut delta = 0.0f64;

@@ -1,1 +1,150 @@
-//! Records and writers.
+//! Records and writers: flat `Serialize` structs and the bytes of the files
+//! a run writes (CSV, JSON, SVG, PNG). Writers only format: the binary owns
+//! the files. Everything written out uses ordered containers, so the same
+//! run gives the same bytes.
+
+pub mod figures;
+pub mod policy;
+
+use serde::{Deserialize, Serialize};
+
+use crate::scenario::{Scenario, Size};
+use crate::stats::MeanCi;
+use crate::training::{EpisodeRecord, Evaluation};
+
+/// `summary.json` of a training run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Summary {
+    /// skycell version.
+    pub version: String,
+    /// Name of the config (file stem, or "paper" for the built-in defaults).
+    pub config_name: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// J, K, N, M.
+    pub scenario: Size,
+    /// Evaluation of the greedy policy.
+    pub eval: Evaluation,
+    /// The training.
+    pub train: TrainSummary,
+    /// Baselines evaluated on the same fading draws.
+    pub baselines: Baselines,
+    /// Per ABS, the first greedy evaluation flight as `[x_m, y_m]` cell
+    /// centres from start to landing.
+    pub trajectories: Vec<Vec<[f64; 2]>>,
+}
+
+/// The training part of a summary.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TrainSummary {
+    /// Episodes trained.
+    pub episodes: usize,
+    /// Wall time of the training loop, seconds (not reproducible).
+    pub wall_s: f64,
+    /// Environment steps (one step = all ABSs moving once).
+    pub env_steps: u64,
+    /// Environment steps per second of wall time (not reproducible).
+    pub env_steps_per_s: f64,
+    /// Mean average sum-rate of the last 10% of episodes (exploring),
+    /// bits/s/Hz.
+    pub final_avg_sum_rate: MeanCi,
+    /// Steps in which best-response coupling hit its round cap.
+    pub best_response_capped: u64,
+}
+
+/// Baselines beside the learned policy.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Baselines {
+    /// Flying straight (staircase) to the final cell.
+    pub direct: Evaluation,
+}
+
+/// `metrics.csv`: one row per episode. Header `episode,steps,avg_sum_rate`,
+/// then per ABS j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j}`.
+pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut header = vec!["episode".to_string(), "steps".into(), "avg_sum_rate".into()];
+    for j in 0..num_abs {
+        header.extend([format!("rate_abs{j}"), format!("return_abs{j}"), format!("arrived_abs{j}"), format!("collisions_abs{j}")]);
+    }
+    w.write_record(&header).expect("write to memory");
+    let mut row: Vec<String> = Vec::with_capacity(header.len());
+    for r in records {
+        row.clear();
+        row.extend([r.episode.to_string(), r.steps.to_string(), r.avg_sum_rate.to_string()]);
+        for a in &r.abs {
+            row.extend([a.rate.to_string(), a.ret.to_string(), u8::from(a.arrived).to_string(), a.collisions.to_string()]);
+        }
+        w.write_record(&row).expect("write to memory");
+    }
+    w.into_inner().expect("flush to memory")
+}
+
+/// Parses `metrics.csv` back into records (for resuming a run).
+pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, String> {
+    let mut r = csv::Reader::from_reader(bytes);
+    let mut out = Vec::new();
+    for (i, row) in r.records().enumerate() {
+        let row = row.map_err(|e| format!("metrics.csv row {}: {e}", i + 1))?;
+        if row.len() != 3 + 4 * num_abs {
+            return Err(format!("metrics.csv row {}: {} columns, expected {}", i + 1, row.len(), 3 + 4 * num_abs));
+        }
+        let f = |k: usize| -> Result<f64, String> { row[k].parse::<f64>().map_err(|e| format!("metrics.csv row {} column {k}: {e}", i + 1)) };
+        let abs = (0..num_abs)
+            .map(|j| {
+                let b = 3 + 4 * j;
+                Ok(crate::training::AbsRecord { rate: f(b)?, ret: f(b + 1)?, arrived: f(b + 2)? != 0.0, collisions: f(b + 3)? as u32 })
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        out.push(EpisodeRecord { episode: f(0)? as usize, steps: f(1)? as usize, avg_sum_rate: f(2)?, abs, best_response_capped: 0 });
+    }
+    Ok(out)
+}
+
+/// Cell centres of a path of cells.
+pub fn path_m(sc: &Scenario, cells: &[usize]) -> Vec<[f64; 2]> {
+    cells.iter().map(|&c| sc.grid.centre(c)).collect()
+}
+
+/// Trailing moving average with window `w` (shorter at the start).
+pub fn moving_average(xs: &[f64], w: usize) -> Vec<f64> {
+    let w = w.max(1);
+    let mut out = Vec::with_capacity(xs.len());
+    let mut acc = 0.0;
+    for i in 0..xs.len() {
+        acc += xs[i];
+        if i >= w {
+            acc -= xs[i - w];
+        }
+        out.push(acc / (i + 1).min(w) as f64);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::training::AbsRecord;
+
+    #[test]
+    fn metrics_round_trip_and_header() {
+        let recs = vec![EpisodeRecord {
+            episode: 0,
+            steps: 58,
+            avg_sum_rate: 12.5,
+            abs: vec![AbsRecord { rate: 6.25, ret: -3.5, arrived: true, collisions: 0 }; 2],
+            best_response_capped: 0,
+        }];
+        let bytes = metrics_csv(2, &recs);
+        let text = String::from_utf8(bytes.clone()).unwrap();
+        assert!(text.starts_with(
+            "episode,steps,avg_sum_rate,rate_abs0,return_abs0,arrived_abs0,collisions_abs0,rate_abs1,return_abs1,arrived_abs1,collisions_abs1\n0,58,12.5,6.25,-3.5,1,0,"
+        ));
+        assert_eq!(parse_metrics_csv(2, &bytes).unwrap(), recs);
+    }
+
+    #[test]
+    fn moving_average_by_hand() {
+        assert_eq!(moving_average(&[1.0, 3.0, 5.0, 7.0], 2), vec![1.0, 2.0, 4.0, 6.0]);
+    }
+}

@@ -1,0 +1,119 @@
+//! The command line (clap derive). `--help` is the first documentation
+//! users read.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Trajectory design for aerial base stations by distributed Q-learning,
+/// with joint power and sub-channel allocation (Khamidehi & Sousa).
+#[derive(Debug, Parser)]
+#[command(name = "skycell", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Train the ABSs (the paper scenario by default) and write metrics,
+    /// summary, policy and the paper's two figures.
+    Train(TrainArgs),
+    /// Print the complete default config, commented, ready to edit.
+    Config,
+    /// Print the link budget as CSV: distance_m,elevation_deg,p_los,path_loss_db.
+    Channel(ChannelArgs),
+    /// Solve one allocation instance read as JSON from stdin; print JSON.
+    Alloc,
+    /// Measure the speed of the training loop; print JSON.
+    Bench(BenchArgs),
+    /// Evaluate a saved policy (greedy flights); write summary.json.
+    Eval(EvalArgs),
+}
+
+/// Where the config comes from.
+#[derive(Debug, Args, Clone, Default)]
+pub struct ConfigArgs {
+    /// A TOML config file (default: the built-in paper scenario).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Override one value, as `section.key=value` (TOML value syntax). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// `skycell train`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Training episodes (overrides `[learning] episodes`).
+    #[arg(long)]
+    pub episodes: Option<usize>,
+    /// The seed (overrides the top-level `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Train several independent seeds in parallel: a range `A..B`
+    /// (inclusive) or a list `A,B,C`. Writes DIR/seed-<s>/ and an aggregate.
+    #[arg(long, value_name = "SEEDS", conflicts_with = "seed")]
+    pub seeds: Option<String>,
+    /// Worker threads for evaluation and for --seeds (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output folder (default: runs/<config name>/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress bar and no report on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `skycell channel`.
+#[derive(Debug, Args)]
+pub struct ChannelArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Transmitter height, m (default: `[abs] altitude_m`).
+    #[arg(long)]
+    pub altitude_m: Option<f64>,
+    /// Largest horizontal distance, m.
+    #[arg(long, default_value_t = 3000.0)]
+    pub max_distance_m: f64,
+    /// Distance step, m.
+    #[arg(long, default_value_t = 100.0)]
+    pub step_m: f64,
+}
+
+/// `skycell bench`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Environment steps to time (per thread).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub steps: u64,
+    /// Independent trainings run at once, one per thread.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+}
+
+/// `skycell eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// A policy file written by `skycell train` (policy.json).
+    #[arg(long, value_name = "FILE")]
+    pub policy: PathBuf,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Greedy flights (overrides `[eval] flights`).
+    #[arg(long)]
+    pub flights: Option<usize>,
+    /// The seed of the evaluation's fading draws (overrides `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output folder (default: next to the policy).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}

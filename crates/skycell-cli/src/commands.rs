@@ -1,0 +1,409 @@
+//! One function per subcommand; each reads top to bottom as a pipeline:
+//! config -> scenario -> library -> writers.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, anyhow};
+use rayon::prelude::*;
+use serde::Serialize;
+use skycell::config::Config;
+use skycell::policy::Direct;
+use skycell::report::figures::{self, PathSet, Reference};
+use skycell::report::policy::PolicyFile;
+use skycell::report::{self, Baselines, Summary, TrainSummary};
+use skycell::scenario::Scenario;
+use skycell::stats::MeanCi;
+use skycell::training::{self, EpisodeRecord, Evaluation, Trainer};
+
+use crate::cli::{BenchArgs, ChannelArgs, Cli, Command, ConfigArgs, EvalArgs, TrainArgs};
+use crate::output::{json_bytes, write_atomic, write_figure};
+use crate::progress::Progress;
+use crate::{Failure, input};
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Train(a) => train(a),
+        Command::Config => {
+            print!("{}", Config::default().to_annotated_toml());
+            Ok(())
+        }
+        Command::Channel(a) => channel(a),
+        Command::Alloc => alloc(),
+        Command::Bench(a) => bench(a),
+        Command::Eval(a) => eval(a),
+    }
+}
+
+/// Loads the config file (or the defaults), applies `--set` and the extra
+/// overrides; returns it with its name (file stem, or "paper").
+fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure> {
+    let (text, name) = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read config {}", path.display())).map_err(input)?;
+            let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("config").to_string();
+            (text, name)
+        }
+        None => (String::new(), "paper".to_string()),
+    };
+    let mut sets = args.set.clone();
+    sets.extend_from_slice(extra);
+    let cfg = Config::from_toml_with_overrides(&text, &sets).map_err(|e| match &args.config {
+        Some(p) => input(anyhow!("{}: {e}", p.display())),
+        None => input(e),
+    })?;
+    Ok((cfg, name))
+}
+
+fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(input(anyhow!("`--threads` is 0; must be >= 1")));
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
+    }
+    Ok(())
+}
+
+/// Parses `A..B` (inclusive) or `A,B,C`.
+fn parse_seeds(s: &str) -> Result<Vec<u64>, Failure> {
+    let bad = || input(anyhow!("`--seeds {s}`: expected a range `A..B` (inclusive) or a list `A,B,C` of integers"));
+    let seeds: Vec<u64> = if let Some((a, b)) = s.split_once("..") {
+        let a: u64 = a.trim().parse().map_err(|_| bad())?;
+        let b: u64 = b.trim().trim_start_matches('=').parse().map_err(|_| bad())?;
+        if b < a || b - a >= 100_000 {
+            return Err(input(anyhow!("`--seeds {s}`: the range must be ascending and hold at most 100000 seeds")));
+        }
+        (a..=b).collect()
+    } else {
+        s.split(',').map(|x| x.trim().parse::<u64>().map_err(|_| bad())).collect::<Result<_, _>>()?
+    };
+    let mut sorted = seeds.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if sorted.len() != seeds.len() || seeds.is_empty() {
+        return Err(input(anyhow!("`--seeds {s}`: seeds must be distinct and at least one")));
+    }
+    Ok(seeds)
+}
+
+fn train(a: TrainArgs) -> Result<(), Failure> {
+    let mut extra = Vec::new();
+    if let Some(e) = a.episodes {
+        extra.push(format!("learning.episodes={e}"));
+    }
+    if let Some(s) = a.seed {
+        extra.push(format!("seed={s}"));
+    }
+    let (cfg, name) = load(&a.config, &extra)?;
+    let sc = cfg.validate().map_err(input)?;
+    let seeds = a.seeds.as_deref().map(parse_seeds).transpose()?;
+    set_threads(a.threads)?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    match seeds {
+        None => {
+            let progress = Progress::new(cfg.learning.episodes, 0, a.quiet);
+            let summary = run_single(&sc, &name, &out, progress)?;
+            if !a.quiet {
+                print_summary(&summary, &out);
+            }
+        }
+        Some(seeds) => run_seeds(&cfg, &name, &seeds, &out, a.quiet)?,
+    }
+    Ok(())
+}
+
+/// Trains one run, evaluates it and writes its folder.
+fn run_single(sc: &Scenario, name: &str, out: &Path, mut progress: Progress) -> Result<Summary, Failure> {
+    let run = training::train_from(Trainer::new(sc), &mut progress);
+    progress.finish();
+    let flights = sc.config.eval.flights;
+    let (eval, greedy_flights) = training::evaluate_greedy(sc, &run.agents, flights);
+    let (direct, _) = training::evaluate(sc, &Direct { grid: &sc.grid, end: &sc.end }, flights);
+    let rates: Vec<f64> = run.records.iter().map(|r| r.avg_sum_rate).collect();
+    let tail = &rates[rates.len() - (rates.len() / 10).max(1)..];
+    let summary = Summary {
+        version: skycell::VERSION.into(),
+        config_name: name.into(),
+        seed: sc.config.seed,
+        scenario: sc.size(),
+        train: TrainSummary {
+            episodes: run.records.len(),
+            wall_s: run.wall_s,
+            env_steps: run.env_steps,
+            env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-12),
+            final_avg_sum_rate: MeanCi::of(tail),
+            best_response_capped: run.records.iter().map(|r| r.best_response_capped as u64).sum(),
+        },
+        trajectories: greedy_flights[0].path.iter().map(|p| report::path_m(sc, p)).collect(),
+        eval,
+        baselines: Baselines { direct },
+    };
+    write_run(sc, out, &run.records, &summary, &run.agents)?;
+    Ok(summary)
+}
+
+fn smoothing_window(episodes: usize) -> usize {
+    (episodes / 50).clamp(1, 100)
+}
+
+/// Writes config.toml, metrics.csv, summary.json, policy.json and the two
+/// figures of one run.
+fn write_run(sc: &Scenario, out: &Path, records: &[EpisodeRecord], s: &Summary, agents: &[skycell::agent::QTable]) -> Result<(), Failure> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    write_atomic(&out.join("metrics.csv"), &report::metrics_csv(sc.num_abs, records))?;
+    write_atomic(&out.join("summary.json"), &json_bytes(s))?;
+    write_atomic(&out.join("policy.json"), &PolicyFile::new(sc, agents, records.len()).to_json())?;
+    let title = format!("Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)", s.train.episodes, s.eval.avg_sum_rate.mean);
+    let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }]).map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "trajectory", &map)?;
+    let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
+    let refs = [
+        Reference { label: "greedy policy, evaluation".into(), value: s.eval.avg_sum_rate.mean },
+        Reference { label: "direct flight, evaluation".into(), value: s.baselines.direct.avg_sum_rate.mean },
+    ];
+    let conv = figures::convergence(&rates, smoothing_window(rates.len()), &refs, "Average sum-rate over the training episodes")
+        .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "convergence", &conv)?;
+    Ok(())
+}
+
+fn print_summary(s: &Summary, out: &Path) {
+    let e = &s.eval;
+    let d = &s.baselines.direct;
+    println!(
+        "trained {} episodes in {:.2} s ({:.0} env-steps/s)",
+        s.train.episodes, s.train.wall_s, s.train.env_steps_per_s
+    );
+    println!(
+        "greedy policy: avg sum-rate {:.3} ± {:.3} bit/s/Hz over {} flights, arrival {:.0}%, {} collisions",
+        e.avg_sum_rate.mean,
+        e.avg_sum_rate.ci95,
+        e.flights,
+        e.arrival_rate * 100.0,
+        e.collisions
+    );
+    println!("direct flight: avg sum-rate {:.3} ± {:.3} bit/s/Hz", d.avg_sum_rate.mean, d.avg_sum_rate.ci95);
+    println!("wrote {}", out.display());
+}
+
+/// One row of the aggregate `metrics.csv` of `--seeds`.
+#[derive(Serialize)]
+struct SeedRow {
+    episode: usize,
+    mean_avg_sum_rate: f64,
+    ci95_avg_sum_rate: f64,
+    n_seeds: usize,
+}
+
+/// `train --seeds`: independent runs in parallel, each in DIR/seed-<s>/, then
+/// the aggregate over seeds.
+fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -> Result<(), Failure> {
+    let scenarios = seeds
+        .iter()
+        .map(|&s| {
+            let mut c = cfg.clone();
+            c.seed = s;
+            c.validate().map_err(input)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let start = Instant::now();
+    let summaries = scenarios
+        .par_iter()
+        .zip(seeds.par_iter())
+        .map(|(sc, s)| run_single(sc, name, &out.join(format!("seed-{s}")), Progress::new(0, 0, true)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let wall = start.elapsed().as_secs_f64();
+    // Aggregate from the per-seed metrics (what a user could also do).
+    let mut curves = Vec::new();
+    for s in seeds {
+        let bytes = std::fs::read(out.join(format!("seed-{s}/metrics.csv")))?;
+        let recs = report::parse_metrics_csv(cfg.abs.start.len(), &bytes).map_err(|e| anyhow!(e))?;
+        curves.push(recs.iter().map(|r| r.avg_sum_rate).collect::<Vec<_>>());
+    }
+    let episodes = curves.iter().map(Vec::len).min().unwrap_or(0);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut mean = Vec::with_capacity(episodes);
+    let mut half = Vec::with_capacity(episodes);
+    for e in 0..episodes {
+        let xs: Vec<f64> = curves.iter().map(|c| c[e]).collect();
+        let m = MeanCi::of(&xs);
+        w.serialize(SeedRow { episode: e, mean_avg_sum_rate: m.mean, ci95_avg_sum_rate: m.ci95, n_seeds: xs.len() })?;
+        mean.push(m.mean);
+        half.push(m.ci95);
+    }
+    write_atomic(&out.join("metrics.csv"), &w.into_inner().map_err(|e| anyhow!("{e}"))?)?;
+    let window = smoothing_window(episodes);
+    let sm = report::moving_average(&mean, window);
+    let sh = report::moving_average(&half, window);
+    let fig = figures::band(
+        &sm,
+        &sh,
+        &format!("Average sum-rate over {} seeds (moving average over {window} episodes)", seeds.len()),
+        "episode",
+        "average sum-rate (bit/s/Hz)",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "convergence", &fig)?;
+    if !quiet {
+        let evals: Vec<f64> = summaries.iter().map(|s| s.eval.avg_sum_rate.mean).collect();
+        let m = MeanCi::of(&evals);
+        println!(
+            "trained {} seeds x {} episodes in {wall:.2} s on {} threads; greedy avg sum-rate {:.3} ± {:.3} bit/s/Hz over seeds",
+            seeds.len(),
+            episodes,
+            rayon::current_num_threads(),
+            m.mean,
+            m.ci95
+        );
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn channel(a: ChannelArgs) -> Result<(), Failure> {
+    let (cfg, _) = load(&a.config, &[])?;
+    let sc = cfg.validate().map_err(input)?;
+    let h = a.altitude_m.unwrap_or(sc.altitude_m);
+    if !(h.is_finite() && h > 0.0) {
+        return Err(input(anyhow!("`--altitude-m` is {h}; must be finite and > 0")));
+    }
+    if !(a.max_distance_m.is_finite() && a.max_distance_m >= 0.0 && a.max_distance_m <= 1e7) {
+        return Err(input(anyhow!("`--max-distance-m` is {}; must be in 0..=1e7", a.max_distance_m)));
+    }
+    if !(a.step_m.is_finite() && a.step_m > 0.0) || a.max_distance_m / a.step_m > 1e7 {
+        return Err(input(anyhow!("`--step-m` is {}; must be > 0 and give at most 1e7 rows", a.step_m)));
+    }
+    let mut w = csv::Writer::from_writer(std::io::stdout().lock());
+    let rows = (a.max_distance_m / a.step_m + 1e-9).floor() as usize;
+    for i in 0..=rows {
+        w.serialize(sc.channel.budget(h, i as f64 * a.step_m))?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
+fn alloc() -> Result<(), Failure> {
+    let mut text = String::new();
+    std::io::stdin().read_to_string(&mut text).context("cannot read stdin")?;
+    let inst: skycell::allocation::Instance =
+        serde_json::from_str(&text).map_err(|e| input(anyhow!("alloc input is not a valid instance: {e}")))?;
+    let sol = inst.solve().map_err(input)?;
+    println!("{}", serde_json::to_string(&sol)?);
+    Ok(())
+}
+
+/// `skycell bench` output.
+#[derive(Serialize)]
+struct Bench {
+    env_steps_per_s: f64,
+    abs_steps_per_s: f64,
+    alloc_calls_per_s: f64,
+    threads: usize,
+    scenario: skycell::scenario::Size,
+    env_steps: u64,
+    wall_s: f64,
+    version: &'static str,
+}
+
+fn bench(a: BenchArgs) -> Result<(), Failure> {
+    let (cfg, _) = load(&a.config, &[])?;
+    let sc = cfg.validate().map_err(input)?;
+    if a.threads == 0 || a.steps == 0 {
+        return Err(input(anyhow!("`--threads` and `--steps` must be >= 1")));
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build().map_err(|e| anyhow!("{e}"))?;
+    let start = Instant::now();
+    let counts: Vec<(u64, u64, u64)> = pool.install(|| {
+        (0..a.threads)
+            .into_par_iter()
+            .map(|i| {
+                let mut c = sc.config.clone();
+                c.seed = c.seed.wrapping_add(i as u64);
+                let sc = c.validate().expect("validated above with another seed");
+                let mut t = Trainer::new(&sc);
+                let mut steps = 0;
+                while steps < a.steps {
+                    steps += t.run_episode().steps as u64;
+                }
+                (steps, t.env.abs_steps, t.env.alloc_calls)
+            })
+            .collect()
+    });
+    let wall = start.elapsed().as_secs_f64();
+    let total = |f: fn(&(u64, u64, u64)) -> u64| counts.iter().map(f).sum::<u64>() as f64 / wall;
+    let out = Bench {
+        env_steps_per_s: total(|c| c.0),
+        abs_steps_per_s: total(|c| c.1),
+        alloc_calls_per_s: total(|c| c.2),
+        threads: a.threads,
+        scenario: sc.size(),
+        env_steps: counts.iter().map(|c| c.0).sum(),
+        wall_s: wall,
+        version: skycell::VERSION,
+    };
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+/// `skycell eval` output.
+#[derive(Serialize)]
+struct EvalSummary {
+    version: &'static str,
+    policy: String,
+    seed: u64,
+    scenario: skycell::scenario::Size,
+    eval: Evaluation,
+    baselines: Baselines,
+    trajectories: Vec<Vec<[f64; 2]>>,
+}
+
+fn eval(a: EvalArgs) -> Result<(), Failure> {
+    let bytes = std::fs::read(&a.policy).with_context(|| format!("cannot read policy {}", a.policy.display())).map_err(input)?;
+    let policy = PolicyFile::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", a.policy.display())))?;
+    let mut extra = Vec::new();
+    if let Some(f) = a.flights {
+        extra.push(format!("eval.flights={f}"));
+    }
+    if let Some(s) = a.seed {
+        extra.push(format!("seed={s}"));
+    }
+    // Without --config, the policy's own config is the base.
+    let (cfg, _) = match &a.config.config {
+        Some(_) => load(&a.config, &extra)?,
+        None => {
+            let base = policy.config.to_toml_string();
+            let mut sets = a.config.set.clone();
+            sets.extend(extra);
+            (Config::from_toml_with_overrides(&base, &sets).map_err(input)?, String::new())
+        }
+    };
+    let sc = cfg.validate().map_err(input)?;
+    let agents = policy.tables_for(&sc).map_err(input)?;
+    let out = a.out.clone().unwrap_or_else(|| a.policy.parent().unwrap_or(Path::new(".")).join("eval"));
+    let (ev, flights) = training::evaluate_greedy(&sc, &agents, sc.config.eval.flights);
+    let (direct, _) = training::evaluate(&sc, &Direct { grid: &sc.grid, end: &sc.end }, sc.config.eval.flights);
+    let s = EvalSummary {
+        version: skycell::VERSION,
+        policy: a.policy.display().to_string(),
+        seed: sc.config.seed,
+        scenario: sc.size(),
+        trajectories: flights[0].path.iter().map(|p| report::path_m(&sc, p)).collect(),
+        eval: ev,
+        baselines: Baselines { direct },
+    };
+    write_atomic(&out.join("summary.json"), &json_bytes(&s))?;
+    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    println!(
+        "greedy policy: avg sum-rate {:.3} ± {:.3} bit/s/Hz over {} flights, arrival {:.0}%; wrote {}",
+        s.eval.avg_sum_rate.mean,
+        s.eval.avg_sum_rate.ci95,
+        s.eval.flights,
+        s.eval.arrival_rate * 100.0,
+        out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,37 @@
+//! Files: every output is written to a temporary file and renamed, so a crash
+//! never leaves a half-written file.
+
+use std::fs;
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::Context;
+
+/// Writes `bytes` to `path` atomically (temporary file in the same folder,
+/// fsync, rename).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("out");
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    {
+        let mut f = fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.write_all(bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.sync_all().ok();
+    }
+    fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
+    Ok(())
+}
+
+/// Writes a figure as `<stem>.svg` and `<stem>.png` in `dir`.
+pub fn write_figure(dir: &Path, stem: &str, fig: &skycell::report::figures::Figure) -> anyhow::Result<()> {
+    write_atomic(&dir.join(format!("{stem}.svg")), fig.svg.as_bytes())?;
+    write_atomic(&dir.join(format!("{stem}.png")), &fig.png)
+}
+
+/// Pretty JSON with a final newline.
+pub fn json_bytes<T: serde::Serialize>(v: &T) -> Vec<u8> {
+    let mut b = serde_json::to_vec_pretty(v).expect("records serialise");
+    b.push(b'\n');
+    b
+}

@@ -1,0 +1,446 @@
+//! The paper's figures, drawn with a font embedded in the library (DejaVu
+//! Sans, see `assets/DejaVuSans-LICENSE.txt`): no system font is needed, so
+//! labelled SVG and PNG figures come out on any machine.
+//!
+//! - [`trajectory_map`]: Fig. 1, the area and grid, users coloured by their
+//!   ABS, the GBS, each ABS's path with start and end marked.
+//! - [`convergence`]: Fig. 2, the average sum-rate per episode, raw and
+//!   smoothed, with reference lines.
+//! - [`band`]: mean and 95% band over seeds.
+//! - [`bars`]: a bar chart with confidence intervals.
+
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use crate::scenario::Scenario;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// Registers the embedded font under every family name the figures use.
+pub fn register_fonts() {
+    REGISTER.call_once(|| {
+        for family in ["sans-serif", "DejaVu Sans"] {
+            for style in [FontStyle::Normal, FontStyle::Bold] {
+                // The font is valid (a test draws with it).
+                let _ = plotters::style::register_font(family, style, FONT);
+            }
+        }
+    });
+}
+
+/// A figure in both formats.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// SVG document.
+    pub svg: String,
+    /// PNG file bytes.
+    pub png: Vec<u8>,
+}
+
+/// Something that can draw itself on any plotters backend.
+trait Draw {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+}
+
+fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, String> {
+    register_fonts();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        what.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        what.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let mut png_bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut png_bytes, size.0, size.1);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut w = enc.write_header().map_err(|e| e.to_string())?;
+        w.write_image_data(&rgb).map_err(|e| e.to_string())?;
+    }
+    Ok(Figure { svg, png: png_bytes })
+}
+
+fn err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// The colour of ABS j (or series j).
+pub fn colour(j: usize) -> RGBColor {
+    const C: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    C[j % C.len()]
+}
+
+/// One panel of a trajectory map: a title and each ABS's path in metres.
+#[derive(Debug, Clone)]
+pub struct PathSet {
+    /// Panel title.
+    pub title: String,
+    /// Per ABS, the cell centres visited, metres.
+    pub paths: Vec<Vec<[f64; 2]>>,
+}
+
+struct Map<'a> {
+    sc: &'a Scenario,
+    panels: &'a [PathSet],
+}
+
+impl Draw for Map<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let n = self.panels.len().max(1);
+        let cols = (n as f64).sqrt().ceil() as usize;
+        let rows = n.div_ceil(cols);
+        let areas = root.split_evenly((rows, cols));
+        for (panel, area) in self.panels.iter().zip(areas.iter()) {
+            draw_map(self.sc, panel, area, n == 1)?;
+        }
+        Ok(())
+    }
+}
+
+fn draw_map<DB: DrawingBackend>(sc: &Scenario, panel: &PathSet, area: &DrawingArea<DB, Shift>, legend: bool) -> Result<(), String> {
+    let a = &sc.config.area;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 22))
+        .margin(10)
+        .margin_right(30)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(a.x_min..a.x_max, a.y_min..a.y_max)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .x_labels(7)
+        .y_labels(7)
+        .light_line_style(RGBColor(238, 238, 238))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .draw()
+        .map_err(err)?;
+    // The grid's cells.
+    let g = &sc.grid;
+    let grid_style = RGBColor(232, 232, 232).stroke_width(1);
+    if g.m <= 60 {
+        for i in 0..=g.m {
+            let x = a.x_min + i as f64 * g.dx;
+            let y = a.y_min + i as f64 * g.dy;
+            chart.draw_series(LineSeries::new([(x, a.y_min), (x, a.y_max)], grid_style)).map_err(err)?;
+            chart.draw_series(LineSeries::new([(a.x_min, y), (a.x_max, y)], grid_style)).map_err(err)?;
+        }
+    }
+    // Users, coloured by their ABS.
+    for j in 0..sc.num_abs {
+        let c = colour(j);
+        let pts: Vec<(f64, f64)> = sc.users_of[j].iter().map(|&k| (sc.users[k][0], sc.users[k][1])).collect();
+        let s = chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.mix(0.55).filled())))
+            .map_err(err)?;
+        if legend {
+            s.label(format!("users of ABS {j}")).legend(move |(x, y)| Circle::new((x + 10, y), 5, c.mix(0.55).filled()));
+        }
+    }
+    if let Some(gbs) = &sc.gbs {
+        let p = (gbs.position[0], gbs.position[1]);
+        let s = chart
+            .draw_series(std::iter::once(TriangleMarker::new(p, 10, BLACK.filled())))
+            .map_err(err)?;
+        if legend {
+            s.label("GBS").legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
+        }
+    }
+    // Paths with start (square) and end (cross) marks.
+    for (j, path) in panel.paths.iter().enumerate() {
+        let c = colour(j);
+        let pts: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
+        let s = chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(3))).map_err(err)?;
+        if legend {
+            s.label(format!("ABS {j} path")).legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
+        }
+        if let (Some(&first), Some(_)) = (pts.first(), pts.last()) {
+            let sx = sc.grid.dx * 0.35;
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(first.0 - sx, first.1 - sx), (first.0 + sx, first.1 + sx)], c.filled())))
+                .map_err(err)?;
+        }
+        let end = sc.grid.centre(sc.end[j]);
+        chart.draw_series(std::iter::once(Cross::new((end[0], end[1]), 9, c.stroke_width(3)))).map_err(err)?;
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperMiddle)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .draw()
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// Fig. 1: the trajectories over the users (one panel per path set).
+/// Starts are squares, final cells crosses, the GBS a triangle.
+pub fn trajectory_map(sc: &Scenario, panels: &[PathSet]) -> Result<Figure, String> {
+    let n = panels.len().max(1);
+    let cols = (n as f64).sqrt().ceil() as u32;
+    let rows = (n as u32).div_ceil(cols);
+    let side = if n == 1 { 820 } else { 520 };
+    render((side * cols, side * rows), &Map { sc, panels })
+}
+
+/// A horizontal reference line on a chart.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    /// Legend label.
+    pub label: String,
+    /// The value, in the y unit.
+    pub value: f64,
+}
+
+struct Convergence<'a> {
+    raw: &'a [f64],
+    smooth: &'a [f64],
+    window: usize,
+    refs: &'a [Reference],
+    title: &'a str,
+}
+
+fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.06).max(1e-9);
+    ((lo - pad).max(if lo >= 0.0 { 0.0 } else { f64::NEG_INFINITY }), hi + pad)
+}
+
+impl Draw for Convergence<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let n = self.raw.len().max(2);
+        let (lo, hi) = y_range(self.raw.iter().copied().chain(self.refs.iter().map(|r| r.value)));
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, ("sans-serif", 22))
+            .margin(12)
+            .margin_right(40)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0f64..(n - 1) as f64, lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("episode")
+            .y_desc("average sum-rate (bit/s/Hz)")
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(err)?;
+        let raw = RGBColor(31, 119, 180).mix(0.25);
+        chart
+            .draw_series(LineSeries::new(self.raw.iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
+            .map_err(err)?
+            .label("per episode")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], raw.stroke_width(2)));
+        let dark = RGBColor(31, 119, 180);
+        chart
+            .draw_series(LineSeries::new(self.smooth.iter().enumerate().map(|(i, &v)| (i as f64, v)), dark.stroke_width(3)))
+            .map_err(err)?
+            .label(format!("moving average ({} episodes)", self.window))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
+        for (i, r) in self.refs.iter().enumerate() {
+            let c = colour(i + 1);
+            chart
+                .draw_series(DashedLineSeries::new([(0.0, r.value), ((n - 1) as f64, r.value)], 8, 5, c.stroke_width(2)))
+                .map_err(err)?
+                .label(format!("{} ({:.2})", r.label, r.value))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// Fig. 2: the average sum-rate per episode, raw and smoothed over
+/// `window` episodes, with horizontal reference lines.
+pub fn convergence(raw: &[f64], window: usize, refs: &[Reference], title: &str) -> Result<Figure, String> {
+    let smooth = super::moving_average(raw, window);
+    render((960, 540), &Convergence { raw, smooth: &smooth, window, refs, title })
+}
+
+struct Band<'a> {
+    mean: &'a [f64],
+    half: &'a [f64],
+    title: &'a str,
+    y_desc: &'a str,
+    x_desc: &'a str,
+}
+
+impl Draw for Band<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let n = self.mean.len().max(2);
+        let (lo, hi) = y_range(self.mean.iter().zip(self.half).flat_map(|(m, h)| [m - h, m + h]));
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, ("sans-serif", 22))
+            .margin(12)
+            .margin_right(40)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0f64..(n - 1) as f64, lo..hi)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(self.x_desc)
+            .y_desc(self.y_desc)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(err)?;
+        let c = RGBColor(31, 119, 180);
+        let upper: Vec<(f64, f64)> = self.mean.iter().zip(self.half).enumerate().map(|(i, (m, h))| (i as f64, m + h)).collect();
+        let lower: Vec<(f64, f64)> = self.mean.iter().zip(self.half).enumerate().rev().map(|(i, (m, h))| (i as f64, m - h)).collect();
+        let poly: Vec<(f64, f64)> = upper.into_iter().chain(lower).collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.2).filled())))
+            .map_err(err)?
+            .label("95% confidence band")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], c.mix(0.2).filled()));
+        chart
+            .draw_series(LineSeries::new(self.mean.iter().enumerate().map(|(i, &v)| (i as f64, v)), c.stroke_width(2)))
+            .map_err(err)?
+            .label("mean over seeds")
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font(("sans-serif", 14))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(180, 180, 180))
+            .draw()
+            .map_err(err)?;
+        Ok(())
+    }
+}
+
+/// A mean curve with its 95% band (half-widths `half`).
+pub fn band(mean: &[f64], half: &[f64], title: &str, x_desc: &str, y_desc: &str) -> Result<Figure, String> {
+    render((960, 540), &Band { mean, half, title, y_desc, x_desc })
+}
+
+struct Bars<'a> {
+    labels: &'a [String],
+    mean: &'a [f64],
+    half: &'a [f64],
+    title: &'a str,
+    y_desc: &'a str,
+}
+
+impl Draw for Bars<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let n = self.labels.len();
+        let hi = self.mean.iter().zip(self.half).map(|(m, h)| m + h).fold(0.0f64, f64::max) * 1.1 + 1e-9;
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, ("sans-serif", 22))
+            .margin(12)
+            .margin_right(40)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((0..n).into_segmented(), 0f64..hi)
+            .map_err(err)?;
+        let labels = self.labels.to_vec();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .y_desc(self.y_desc)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_labels(n)
+            .x_label_formatter(&move |v| match v {
+                SegmentValue::CenterOf(i) => labels.get(*i).cloned().unwrap_or_default(),
+                _ => String::new(),
+            })
+            .draw()
+            .map_err(err)?;
+        for (i, (&m, &h)) in self.mean.iter().zip(self.half).enumerate() {
+            let c = colour(i);
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), m)],
+                    c.mix(0.75).filled(),
+                )))
+                .map_err(err)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    [(SegmentValue::CenterOf(i), m - h), (SegmentValue::CenterOf(i), m + h)],
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
+        Ok(())
+    }
+}
+
+/// A bar chart with 95% confidence intervals as whiskers.
+pub fn bars(labels: &[String], mean: &[f64], half: &[f64], title: &str, y_desc: &str) -> Result<Figure, String> {
+    render((960, 540), &Bars { labels, mean, half, title, y_desc })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figures_render_with_the_embedded_font() {
+        let sc = Scenario::paper();
+        let path: Vec<[f64; 2]> = (0..30).map(|i| sc.grid.centre(sc.grid.cell(i, i.min(29)))).collect();
+        let fig = trajectory_map(&sc, &[PathSet { title: "test".into(), paths: vec![path.clone(), path] }]).unwrap();
+        assert!(fig.svg.contains("<svg") && fig.svg.contains("x (m)"));
+        assert_eq!(&fig.png[1..4], b"PNG");
+        let raw: Vec<f64> = (0..100).map(|i| (i as f64).sqrt()).collect();
+        let fig = convergence(&raw, 10, &[Reference { label: "direct".into(), value: 3.0 }], "c").unwrap();
+        assert!(fig.svg.contains("average sum-rate"));
+        let fig = bars(&["a".into(), "b".into()], &[1.0, 2.0], &[0.1, 0.2], "b", "y").unwrap();
+        assert!(fig.png.len() > 1000);
+        let fig = band(&raw, &vec![0.5; 100], "band", "episode", "y").unwrap();
+        assert!(fig.svg.contains("mean over seeds"));
+    }
+}

@@ -1,0 +1,149 @@
+//! Policies as files: the Q-tables of a training run, with the config that
+//! produced them and a checksum.
+//!
+//! Format `skycell-policy` version 1, a JSON object:
+//! `{"format": "skycell-policy", "format_version": 1, "skycell_version",
+//! "episodes_trained", "grid": M, "num_abs": J, "config": {...the full
+//! config...}, "checksum": "<16 hex digits>", "q": [[Q(cell, action) for
+//! cell in 0..M^2 for action in right, left, forward, backward] per ABS]}`.
+//! Numbers round-trip exactly (shortest representation). The checksum is
+//! FNV-1a 64 over the bit patterns of every Q value, in order, then J and M.
+
+use serde::{Deserialize, Serialize};
+
+use crate::agent::QTable;
+use crate::config::Config;
+use crate::error::PolicyError;
+use crate::scenario::Scenario;
+
+/// The format name.
+pub const FORMAT: &str = "skycell-policy";
+/// The format version this library writes and reads.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A saved policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolicyFile {
+    /// Always "skycell-policy".
+    pub format: String,
+    /// Format version.
+    pub format_version: u32,
+    /// The skycell version that wrote it.
+    pub skycell_version: String,
+    /// Training episodes behind the Q-tables.
+    pub episodes_trained: usize,
+    /// Grid side M.
+    pub grid: usize,
+    /// Number of ABSs J.
+    pub num_abs: usize,
+    /// The config of the training.
+    pub config: Config,
+    /// FNV-1a 64 of the Q values, hex.
+    pub checksum: String,
+    /// Q values per ABS, `cell * 4 + action`.
+    pub q: Vec<Vec<f64>>,
+}
+
+fn checksum(q: &[Vec<f64>], grid: usize) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    for t in q {
+        for v in t {
+            eat(v.to_bits());
+        }
+    }
+    eat(q.len() as u64);
+    eat(grid as u64);
+    format!("{h:016x}")
+}
+
+impl PolicyFile {
+    /// The file of trained Q-tables.
+    pub fn new(sc: &Scenario, agents: &[QTable], episodes_trained: usize) -> Self {
+        let q: Vec<Vec<f64>> = agents.iter().map(|a| a.q.clone()).collect();
+        Self {
+            format: FORMAT.into(),
+            format_version: FORMAT_VERSION,
+            skycell_version: crate::VERSION.into(),
+            episodes_trained,
+            grid: sc.grid.m,
+            num_abs: sc.num_abs,
+            config: sc.config.clone(),
+            checksum: checksum(&q, sc.grid.m),
+            q,
+        }
+    }
+
+    /// The JSON bytes.
+    pub fn to_json(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("a policy serialises")
+    }
+
+    /// Reads and checks a policy file.
+    pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
+        let p: PolicyFile = serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell policy file: {e}")))?;
+        if p.format != FORMAT {
+            return Err(PolicyError::Format(format!("`format` is {:?}, expected {FORMAT:?}", p.format)));
+        }
+        if p.format_version != FORMAT_VERSION {
+            return Err(PolicyError::Format(format!("`format_version` is {}, this skycell reads {FORMAT_VERSION}", p.format_version)));
+        }
+        if p.q.len() != p.num_abs || p.q.iter().any(|t| t.len() != p.grid * p.grid * 4) {
+            return Err(PolicyError::Format(format!("the Q-tables do not have J = {} tables of M^2 x 4 = {} values", p.num_abs, p.grid * p.grid * 4)));
+        }
+        if p.q.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(PolicyError::Format("a Q value is not finite".into()));
+        }
+        let sum = checksum(&p.q, p.grid);
+        if sum != p.checksum {
+            return Err(PolicyError::Format(format!("checksum mismatch: file says {}, content gives {sum} (damaged file?)", p.checksum)));
+        }
+        Ok(p)
+    }
+
+    /// The Q-tables, checked against a scenario's grid and ABS count.
+    pub fn tables_for(&self, sc: &Scenario) -> Result<Vec<QTable>, PolicyError> {
+        if self.grid != sc.grid.m {
+            return Err(PolicyError::Mismatch(format!(
+                "trained on a {0} x {0} grid, but the scenario's `[area] grid` = {1}",
+                self.grid, sc.grid.m
+            )));
+        }
+        if self.num_abs != sc.num_abs {
+            return Err(PolicyError::Mismatch(format!(
+                "trained for {} ABSs, but the scenario has {} (`[abs] start`)",
+                self.num_abs, sc.num_abs
+            )));
+        }
+        Ok(self.q.iter().map(|q| QTable { cells: sc.grid.cells(), q: q.clone() }).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_and_damage_detection() {
+        let sc = Scenario::paper();
+        let mut agents = vec![QTable::new(900, 0.0); 2];
+        agents[1].q[17] = 0.1 + 0.2; // a value with a long decimal form
+        let p = PolicyFile::new(&sc, &agents, 12);
+        let bytes = p.to_json();
+        let back = PolicyFile::from_json(&bytes).unwrap();
+        assert_eq!(back, p);
+        assert_eq!(back.tables_for(&sc).unwrap(), agents);
+        let text = String::from_utf8(bytes).unwrap().replacen("0.30000000000000004", "0.3", 1);
+        let e = PolicyFile::from_json(text.as_bytes()).unwrap_err().to_string();
+        assert!(e.contains("checksum"), "{e}");
+        let mut c = sc.config.clone();
+        c.area.grid = 20;
+        let e = back.tables_for(&c.validate().unwrap()).unwrap_err().to_string();
+        assert!(e.contains("30 x 30") && e.contains("20"), "{e}");
+    }
+}
