@@ -15,16 +15,38 @@ use skycell::agent::{QTable, Transition};
 use skycell::allocation::{NO_USER, Scratch, exact};
 use skycell::environment::Environment;
 use skycell::geometry::{Action, ActionMask};
-use skycell::rng::{Stream, fill_exp1, stream_rng};
+use skycell::rng::{FadingRng, Stream, fill_exp1, stream_rng};
 use skycell::scenario::Scenario;
 use skycell::training::Trainer;
 
 fn fading(c: &mut Criterion) {
+    let mut frng = FadingRng::for_stream(1, Stream::TrainFading, &[0]);
     let mut rng = stream_rng(1, Stream::TrainFading, &[0]);
     let mut buf = vec![0.0; 480];
     c.bench_function("fading_480_draws_skycell", |b| {
         b.iter(|| {
+            frng.fill_exp1(&mut buf);
+            black_box(&buf);
+        })
+    });
+    c.bench_function("fading_480_draws_one_stream_then_ln", |b| {
+        b.iter(|| {
             fill_exp1(&mut rng, &mut buf);
+            black_box(&buf);
+        })
+    });
+    c.bench_function("uniform_480_draws", |b| {
+        b.iter(|| {
+            for v in buf.iter_mut() {
+                *v = ((rand::Rng::next_u64(&mut rng) >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64);
+            }
+            black_box(&buf);
+        })
+    });
+    c.bench_function("ln_480", |b| {
+        b.iter(|| {
+            skycell::rng::neg_ln_in_place(&mut buf);
+            buf.iter_mut().for_each(|v| *v = 1.0 / (1.0 + *v));
             black_box(&buf);
         })
     });
@@ -47,13 +69,17 @@ fn allocation(c: &mut Criterion) {
     let mut p = vec![0.0; n];
     let mut u = vec![NO_USER; n];
     let mut s = Scratch::new(n);
+    let mut order = Vec::with_capacity(n);
+    let g8: Vec<f64> = h[..n].to_vec();
+    c.bench_function("water_fill_n8", |b| b.iter(|| skycell::allocation::water_fill_powers(black_box(&g8), 0.2, &mut p, &mut order)));
+    c.bench_function("exact_powers_k10_n8", |b| b.iter(|| skycell::allocation::exact_powers(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s)));
     c.bench_function("exact_allocation_k10_n8", |b| b.iter(|| black_box(exact(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s))));
 }
 
 fn step(c: &mut Criterion) {
     let sc = Scenario::paper();
     let mut env = Environment::new(&sc);
-    let mut rng = stream_rng(3, Stream::TrainFading, &[0]);
+    let mut rng = FadingRng::for_stream(3, Stream::TrainFading, &[0]);
     // Hover between two cells in the middle of the flight: always two flying ABSs.
     let mut flip = false;
     c.bench_function("env_step_paper", |b| {

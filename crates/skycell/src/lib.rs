@@ -32,6 +32,7 @@ pub mod config;
 pub mod environment;
 pub mod error;
 pub mod geometry;
+pub mod math;
 pub mod policy;
 pub mod report;
 pub mod rng;

@@ -10,6 +10,9 @@
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, SeedableRng};
 
+pub use crate::math::ln_positive;
+use crate::math::LN2;
+
 /// The generator used everywhere.
 pub type SimRng = Xoshiro256PlusPlus;
 
@@ -75,54 +78,314 @@ pub fn below<R: Rng + ?Sized>(rng: &mut R, n: u32) -> u32 {
     }
 }
 
-/// ln 2.
-const LN2: f64 = std::f64::consts::LN_2;
-
-/// Natural logarithm of a normal, positive, finite `x`, to about 1 ulp,
-/// written so that a loop over a slice vectorises (no branches, no calls):
-/// x = 2^e m with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s), s = (m-1)/(m+1).
-#[inline(always)]
-pub fn ln_positive(x: f64) -> f64 {
-    let bits = x.to_bits();
-    // The exponent as an f64, exactly, without an integer conversion.
-    let e_bits = (bits >> 52) | 0x4330_0000_0000_0000;
-    let mut e = f64::from_bits(e_bits) - (4_503_599_627_370_496.0 + 1023.0);
-    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    let big = m > std::f64::consts::SQRT_2;
-    m = if big { m * 0.5 } else { m };
-    e += if big { 1.0 } else { 0.0 };
-    let s = (m - 1.0) / (m + 1.0);
-    let z = s * s;
-    // 2 atanh(s) = 2 s (1 + z/3 + z^2/5 + ...), |z| <= 0.0295: 11 terms reach
-    // below 1e-17 relative.
-    let p = 1.0
-        + z * (1.0 / 3.0
-            + z * (1.0 / 5.0
-                + z * (1.0 / 7.0
-                    + z * (1.0 / 9.0
-                        + z * (1.0 / 11.0
-                            + z * (1.0 / 13.0
-                                + z * (1.0 / 15.0
-                                    + z * (1.0 / 17.0 + z * (1.0 / 19.0 + z * (1.0 / 21.0))))))))));
-    e * LN2 + 2.0 * s * p
+/// The generator of the fading draws: four interleaved Xoshiro256++
+/// streams (lanes), so that four draws can be made at once in SIMD
+/// registers. Lane i is a standard Xoshiro256++ seeded like
+/// `Xoshiro256PlusPlus::seed_from_u64(mix64(seed + i))` (a test checks it
+/// against rand's implementation); chunk c of a buffer takes the c-th output
+/// of every lane, lanes in order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FadingRng {
+    /// `s[word][lane]`.
+    s: [[u64; 4]; 4],
 }
 
-/// Fills `out` with i.i.d. Exp(1) draws (the power gain |rho|^2 of a Rayleigh
-/// channel), as -ln(U) with U uniform on (0, 1] from 53 random bits.
-///
-/// Two passes: the generator fills the buffer with uniforms (sequential), then
-/// one branch-free pass takes the logarithms (vectorised by the compiler).
-/// This is about twice as fast as a per-draw ziggurat here (see the
-/// benchmarks) and, unlike it, consumes exactly one `u64` per draw, so the
-/// stream position after a step is fixed.
-pub fn fill_exp1<R: Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
-    const SCALE: f64 = 1.0 / (1u64 << 53) as f64;
-    for v in out.iter_mut() {
-        *v = ((rng.next_u64() >> 11) + 1) as f64 * SCALE;
+/// rand's `seed_from_u64` for Xoshiro256PlusPlus (SplitMix64 expansion).
+fn xoshiro_state(mut state: u64) -> [u64; 4] {
+    const PHI: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut s = [0u64; 4];
+    for w in s.iter_mut() {
+        state = state.wrapping_add(PHI);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        *w = z ^ (z >> 31);
     }
+    s
+}
+
+impl FadingRng {
+    /// Four lanes from one seed.
+    pub fn new(seed: u64) -> Self {
+        let mut s = [[0u64; 4]; 4];
+        for lane in 0..4 {
+            let st = xoshiro_state(mix64(seed.wrapping_add(lane as u64)));
+            for w in 0..4 {
+                s[w][lane] = st[w];
+            }
+        }
+        Self { s }
+    }
+
+    /// The fading stream `stream` for the unit of work `units`.
+    pub fn for_stream(seed: u64, stream: Stream, units: &[u64]) -> Self {
+        Self::new(derive_seed(seed, stream, units))
+    }
+
+    /// The next output of one lane (Xoshiro256++).
+    #[inline(always)]
+    fn next_lane(&mut self, lane: usize) -> u64 {
+        let s = &mut self.s;
+        let result = s[0][lane].wrapping_add(s[3][lane]).rotate_left(23).wrapping_add(s[0][lane]);
+        let t = s[1][lane] << 17;
+        s[2][lane] ^= s[0][lane];
+        s[3][lane] ^= s[1][lane];
+        s[1][lane] ^= s[2][lane];
+        s[0][lane] ^= s[3][lane];
+        s[2][lane] ^= t;
+        s[3][lane] = s[3][lane].rotate_left(45);
+        result
+    }
+
+    /// Fills `out` with i.i.d. Exp(1) draws (the power gain |rho|^2 of a
+    /// Rayleigh channel) as -ln(U), U = k 2^-52 uniform on (0, 1] from 52
+    /// random bits (so a draw is at most 36.04). Four lanes at a time, with
+    /// AVX2 where the CPU has it; both paths give the same bits.
+    pub fn fill_exp1(&mut self, out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX-512F and AVX2 (checked just above).
+                unsafe { self.fill_exp1_avx512(out) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { self.fill_exp1_avx2(out) };
+                return;
+            }
+        }
+        self.fill_exp1_portable(out);
+    }
+
+    #[inline(always)]
+    fn fill_exp1_portable(&mut self, out: &mut [f64]) {
+        let mut chunks = out.chunks_exact_mut(4);
+        for c in &mut chunks {
+            for (lane, v) in c.iter_mut().enumerate() {
+                *v = -ln_positive(uniform52(self.next_lane(lane)));
+            }
+        }
+        self.fill_remainder(chunks.into_remainder());
+    }
+
+    #[inline(always)]
+    fn fill_remainder(&mut self, rest: &mut [f64]) {
+        for (lane, v) in rest.iter_mut().enumerate() {
+            *v = -ln_positive(uniform52(self.next_lane(lane)));
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fill_exp1_avx2(&mut self, out: &mut [f64]) {
+        use std::arch::x86_64::*;
+        let mut chunks = out.chunks_exact_mut(4);
+        // SAFETY: AVX2 is enabled for this function; loads and stores are
+        // unaligned and within `self.s` and `out`'s chunks of 4.
+        unsafe {
+            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
+            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
+            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
+            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
+            for c in &mut chunks {
+                let sum = _mm256_add_epi64(s0, s3);
+                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
+                let x = _mm256_add_epi64(rot, s0);
+                let t = _mm256_slli_epi64::<17>(s1);
+                s2 = _mm256_xor_si256(s2, s0);
+                s3 = _mm256_xor_si256(s3, s1);
+                s1 = _mm256_xor_si256(s1, s2);
+                s0 = _mm256_xor_si256(s0, s3);
+                s2 = _mm256_xor_si256(s2, t);
+                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
+                // U = 2 - [1, 2) from the top 52 bits.
+                let f = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), _mm256_set1_epi64x(0x3ff0_0000_0000_0000)));
+                let u = _mm256_sub_pd(_mm256_set1_pd(2.0), f);
+                _mm256_storeu_pd(c.as_mut_ptr(), neg_ln_pd(u));
+            }
+            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
+            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
+            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
+            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
+        }
+        self.fill_remainder(chunks.into_remainder());
+    }
+}
+
+impl FadingRng {
+    /// The uniforms of [`FadingRng::fill_exp1`] with AVX2, the logarithms
+    /// 8-wide with AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f")]
+    unsafe fn fill_exp1_avx512(&mut self, out: &mut [f64]) {
+        use std::arch::x86_64::*;
+        let mut chunks = out.chunks_exact_mut(4);
+        // SAFETY: AVX2 is enabled; loads and stores are unaligned and in bounds.
+        unsafe {
+            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
+            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
+            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
+            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
+            for c in &mut chunks {
+                let sum = _mm256_add_epi64(s0, s3);
+                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
+                let x = _mm256_add_epi64(rot, s0);
+                let t = _mm256_slli_epi64::<17>(s1);
+                s2 = _mm256_xor_si256(s2, s0);
+                s3 = _mm256_xor_si256(s3, s1);
+                s1 = _mm256_xor_si256(s1, s2);
+                s0 = _mm256_xor_si256(s0, s3);
+                s2 = _mm256_xor_si256(s2, t);
+                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
+                let f = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), _mm256_set1_epi64x(0x3ff0_0000_0000_0000)));
+                _mm256_storeu_pd(c.as_mut_ptr(), _mm256_sub_pd(_mm256_set1_pd(2.0), f));
+            }
+            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
+            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
+            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
+            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
+        }
+        let done = out.len() / 4 * 4;
+        let (body, rest) = out.split_at_mut(done);
+        self.fill_remainder(rest);
+        // SAFETY: AVX-512F is enabled for this function.
+        unsafe { neg_ln_avx512(body) };
+    }
+}
+
+/// x <- -ln(x), 8 lanes at a time with AVX-512F (same operations and order
+/// as [`ln_positive`]: same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn neg_ln_avx512(xs: &mut [f64]) {
+    use std::arch::x86_64::*;
+    let mut chunks = xs.chunks_exact_mut(8);
+    for ch in &mut chunks {
+        // SAFETY: `ch` holds exactly 8 f64; unaligned loads and stores.
+        unsafe {
+            let x = _mm512_loadu_pd(ch.as_ptr());
+            let c = |v: f64| _mm512_set1_pd(v);
+            let bits = _mm512_castpd_si512(x);
+            let e_bits = _mm512_or_si512(_mm512_srli_epi64::<52>(bits), _mm512_set1_epi64(0x4330_0000_0000_0000));
+            let mut e = _mm512_sub_pd(_mm512_castsi512_pd(e_bits), c(4_503_599_627_370_496.0 + 1023.0));
+            let m_bits = _mm512_or_si512(
+                _mm512_and_si512(bits, _mm512_set1_epi64(0x000f_ffff_ffff_ffff)),
+                _mm512_set1_epi64(0x3ff0_0000_0000_0000),
+            );
+            let mut m = _mm512_castsi512_pd(m_bits);
+            let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(m, c(std::f64::consts::SQRT_2));
+            m = _mm512_mask_mul_pd(m, big, m, c(0.5));
+            e = _mm512_mask_add_pd(e, big, e, c(1.0));
+            let one = c(1.0);
+            let s = _mm512_div_pd(_mm512_sub_pd(m, one), _mm512_add_pd(m, one));
+            let z = _mm512_mul_pd(s, s);
+            let z2 = _mm512_mul_pd(z, z);
+            let z4 = _mm512_mul_pd(z2, z2);
+            let z8 = _mm512_mul_pd(z4, z4);
+            let q0 = _mm512_add_pd(one, _mm512_mul_pd(c(1.0 / 3.0), z));
+            let q1 = _mm512_add_pd(c(1.0 / 5.0), _mm512_mul_pd(c(1.0 / 7.0), z));
+            let q2 = _mm512_add_pd(c(1.0 / 9.0), _mm512_mul_pd(c(1.0 / 11.0), z));
+            let q3 = _mm512_add_pd(c(1.0 / 13.0), _mm512_mul_pd(c(1.0 / 15.0), z));
+            let q4 = _mm512_add_pd(c(1.0 / 17.0), _mm512_mul_pd(c(1.0 / 19.0), z));
+            let r0 = _mm512_add_pd(q0, _mm512_mul_pd(q1, z2));
+            let r1 = _mm512_add_pd(q2, _mm512_mul_pd(q3, z2));
+            let p = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(r1, z4)), _mm512_mul_pd(q4, z8));
+            let ln = _mm512_add_pd(_mm512_mul_pd(e, c(LN2)), _mm512_mul_pd(_mm512_mul_pd(c(2.0), s), p));
+            _mm512_storeu_pd(ch.as_mut_ptr(), _mm512_sub_pd(_mm512_setzero_pd(), ln));
+        }
+    }
+    neg_ln_portable(chunks.into_remainder());
+}
+
+/// U = 2 - f with f in [1, 2) from the top 52 bits of `x`: a uniform on
+/// (0, 1], exactly k 2^-52.
+#[inline(always)]
+fn uniform52(x: u64) -> f64 {
+    2.0 - f64::from_bits((x >> 12) | 0x3ff0_0000_0000_0000)
+}
+
+/// Fills `out` with i.i.d. Exp(1) draws from any generator (one `u64` per
+/// draw), as -ln(U) with U uniform on (0, 1] from 52 random bits. The
+/// environment uses the faster [`FadingRng::fill_exp1`].
+pub fn fill_exp1<R: Rng + ?Sized>(rng: &mut R, out: &mut [f64]) {
     for v in out.iter_mut() {
+        *v = uniform52(rng.next_u64());
+    }
+    neg_ln_in_place(out);
+}
+
+/// x <- -ln(x) over a slice of normal positive values. On x86-64 with AVX2
+/// (detected at run time) it runs 4-wide; no fused multiply-add is used on
+/// either path, so both give the same bits.
+pub fn neg_ln_in_place(xs: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            unsafe { neg_ln_avx2(xs) };
+            return;
+        }
+    }
+    neg_ln_portable(xs);
+}
+
+#[inline(always)]
+fn neg_ln_portable(xs: &mut [f64]) {
+    for v in xs.iter_mut() {
         *v = -ln_positive(*v);
     }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn neg_ln_avx2(xs: &mut [f64]) {
+    use std::arch::x86_64::*;
+    let mut chunks = xs.chunks_exact_mut(4);
+    for c in &mut chunks {
+        // SAFETY: `c` holds exactly 4 f64; unaligned loads and stores.
+        unsafe { _mm256_storeu_pd(c.as_mut_ptr(), neg_ln_pd(_mm256_loadu_pd(c.as_ptr()))) };
+    }
+    neg_ln_portable(chunks.into_remainder());
+}
+
+/// -[`ln_positive`] on four lanes with AVX2: the same operations in the same
+/// order (no fused multiply-add), so the same bits as the scalar code.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn neg_ln_pd(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
+    use std::arch::x86_64::*;
+    let bits = _mm256_castpd_si256(x);
+    let e_bits = _mm256_or_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x4330_0000_0000_0000));
+    let mut e = _mm256_sub_pd(_mm256_castsi256_pd(e_bits), _mm256_set1_pd(4_503_599_627_370_496.0 + 1023.0));
+    let m_bits = _mm256_or_si256(
+        _mm256_and_si256(bits, _mm256_set1_epi64x(0x000f_ffff_ffff_ffff)),
+        _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
+    );
+    let mut m = _mm256_castsi256_pd(m_bits);
+    let big = _mm256_cmp_pd::<_CMP_GT_OQ>(m, _mm256_set1_pd(std::f64::consts::SQRT_2));
+    m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
+    e = _mm256_add_pd(e, _mm256_and_pd(big, _mm256_set1_pd(1.0)));
+    let one = _mm256_set1_pd(1.0);
+    let s = _mm256_div_pd(_mm256_sub_pd(m, one), _mm256_add_pd(m, one));
+    let z = _mm256_mul_pd(s, s);
+    // atanh_series(z), Estrin, in the scalar code's order.
+    let c = |v: f64| _mm256_set1_pd(v);
+    let z2 = _mm256_mul_pd(z, z);
+    let z4 = _mm256_mul_pd(z2, z2);
+    let z8 = _mm256_mul_pd(z4, z4);
+    let q0 = _mm256_add_pd(one, _mm256_mul_pd(c(1.0 / 3.0), z));
+    let q1 = _mm256_add_pd(c(1.0 / 5.0), _mm256_mul_pd(c(1.0 / 7.0), z));
+    let q2 = _mm256_add_pd(c(1.0 / 9.0), _mm256_mul_pd(c(1.0 / 11.0), z));
+    let q3 = _mm256_add_pd(c(1.0 / 13.0), _mm256_mul_pd(c(1.0 / 15.0), z));
+    let q4 = _mm256_add_pd(c(1.0 / 17.0), _mm256_mul_pd(c(1.0 / 19.0), z));
+    let r0 = _mm256_add_pd(q0, _mm256_mul_pd(q1, z2));
+    let r1 = _mm256_add_pd(q2, _mm256_mul_pd(q3, z2));
+    let p = _mm256_add_pd(_mm256_add_pd(r0, _mm256_mul_pd(r1, z4)), _mm256_mul_pd(q4, z8));
+    let two_s = _mm256_mul_pd(c(2.0), s);
+    let ln = _mm256_add_pd(_mm256_mul_pd(e, c(LN2)), _mm256_mul_pd(two_s, p));
+    _mm256_sub_pd(_mm256_setzero_pd(), ln)
 }
 
 #[cfg(test)]
@@ -146,6 +409,16 @@ mod tests {
     }
 
     #[test]
+    fn simd_and_portable_paths_give_the_same_bits() {
+        let mut rng = stream_rng(8, Stream::Planner, &[0]);
+        let xs: Vec<f64> = (0..10_003).map(|_| unit_f64(&mut rng) + 1e-300).collect();
+        let mut a = xs.clone();
+        neg_ln_in_place(&mut a);
+        let b: Vec<f64> = xs.iter().map(|&x| -ln_positive(x)).collect();
+        assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+
+    #[test]
     fn streams_differ_and_repeat() {
         assert_eq!(derive_seed(1, Stream::TrainFading, &[3]), derive_seed(1, Stream::TrainFading, &[3]));
         assert_ne!(derive_seed(1, Stream::TrainFading, &[3]), derive_seed(1, Stream::TrainFading, &[4]));
@@ -166,13 +439,47 @@ mod tests {
         }
     }
 
+    #[test]
+    fn fading_lanes_are_standard_xoshiro256plusplus() {
+        use rand::rngs::Xoshiro256PlusPlus;
+        let mut f = FadingRng::new(42);
+        let mut lanes: Vec<Xoshiro256PlusPlus> = (0..4).map(|i| Xoshiro256PlusPlus::seed_from_u64(mix64(42 + i))).collect();
+        for _ in 0..100 {
+            for (i, lane) in lanes.iter_mut().enumerate() {
+                assert_eq!(f.next_lane(i), lane.next_u64());
+            }
+        }
+    }
+
+    #[test]
+    fn fading_simd_and_portable_paths_agree() {
+        for len in [0, 1, 3, 4, 7, 480, 1001] {
+            let mut a = FadingRng::new(5);
+            let mut b = a.clone();
+            let mut x = vec![0.0; len];
+            let mut y = vec![0.0; len];
+            a.fill_exp1(&mut x);
+            b.fill_exp1_portable(&mut y);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let mut c = FadingRng::new(5);
+                let mut w = vec![0.0; len];
+                // SAFETY: AVX2 checked just above.
+                unsafe { c.fill_exp1_avx2(&mut w) };
+                assert!(w.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "avx2, len {len}");
+            }
+            assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "len {len}");
+            assert_eq!(a, b);
+        }
+    }
+
     /// A statistical test of the fading draws: moments and a
     /// Kolmogorov-Smirnov test against Exp(1) on 100,000 draws.
     #[test]
     fn exp1_draws_follow_exp1() {
-        let mut rng = stream_rng(11, Stream::TrainFading, &[0]);
+        let mut rng = FadingRng::for_stream(11, Stream::TrainFading, &[0]);
         let mut v = vec![0.0; 100_000];
-        fill_exp1(&mut rng, &mut v);
+        rng.fill_exp1(&mut v);
         let n = v.len() as f64;
         let mean = v.iter().sum::<f64>() / n;
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);

@@ -18,7 +18,7 @@ use crate::agent::{QTable, Transition};
 use crate::environment::{Environment, mask_at};
 use crate::geometry::ActionMask;
 use crate::policy::{Greedy, Policy};
-use crate::rng::{SimRng, Stream, stream_rng};
+use crate::rng::{FadingRng, SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
 use crate::stats::MeanCi;
 
@@ -109,7 +109,7 @@ impl<'a> Trainer<'a> {
         let (eps, alpha, gamma) = (l.epsilon, l.alpha, l.gamma);
         let e = self.episode as u64;
         let seed = sc.config.seed;
-        let mut fading = stream_rng(seed, Stream::TrainFading, &[e]);
+        let mut fading = FadingRng::for_stream(seed, Stream::TrainFading, &[e]);
         for (j, r) in self.rngs.iter_mut().enumerate() {
             *r = stream_rng(seed, Stream::TrainAgent, &[e, j as u64]);
         }
@@ -223,7 +223,7 @@ pub struct Flight {
 /// Flies `policy` once with evaluation flight `f`'s random streams.
 pub fn fly(sc: &Scenario, policy: &dyn Policy, f: u64) -> Flight {
     let seed = sc.config.seed;
-    let mut fading = stream_rng(seed, Stream::EvalFading, &[f]);
+    let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
     let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
     let mut env = Environment::new(sc);
     let j_abs = sc.num_abs;

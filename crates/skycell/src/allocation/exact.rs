@@ -8,6 +8,7 @@
 //! rounding even when 1/h >> P_max (MODEL.md 6).
 
 use super::{NO_USER, Scratch};
+use crate::math::log2_1p;
 
 /// Exact allocation of K users on N sub-channels (see the module docs of
 /// [`crate::allocation`]). Returns the sum-rate, bits/s/Hz.
@@ -33,29 +34,35 @@ pub fn exact(
     user: &mut [u32],
     scratch: &mut Scratch,
 ) -> f64 {
+    exact_powers(h, k, n, p_max, power, user, scratch);
+    super::sum_rate(h, n, power, user)
+}
+
+/// [`exact`] without the sum-rate: the powers and the assignment only (the
+/// environment computes the achieved rate itself).
+#[inline]
+pub fn exact_powers(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
     debug_assert!(h.len() >= k * n && power.len() >= n && user.len() >= n);
     scratch.best.resize(n, 0.0);
-    for s in 0..n {
-        let mut best = 0.0;
-        let mut who = NO_USER;
-        for u in 0..k {
-            let v = h[u * n + s];
-            if v > best {
-                best = v;
-                who = u as u32;
-            }
+    let best = &mut scratch.best[..n];
+    let user = &mut user[..n];
+    best.fill(0.0);
+    user.fill(NO_USER);
+    // Users outer, sub-channels inner: contiguous rows, vectorisable.
+    // Branch-free (the best user is random: branches would mispredict).
+    for (u, row) in h.chunks_exact(n).take(k).enumerate() {
+        for s in 0..n {
+            let better = row[s] > best[s];
+            best[s] = if better { row[s] } else { best[s] };
+            user[s] = if better { u as u32 } else { user[s] };
         }
-        scratch.best[s] = best;
-        user[s] = who;
     }
-    let Scratch { best, order } = scratch;
-    let rate = water_fill(best, p_max, power, order);
+    water_fill_powers(best, p_max, power, &mut scratch.order);
     for s in 0..n {
         if power[s] <= 0.0 {
             user[s] = NO_USER;
         }
     }
-    rate
 }
 
 /// Water-filling of `p_max` over channels with gains `gain` (non-positive
@@ -63,6 +70,13 @@ pub fn exact(
 /// `order` is a reusable buffer.
 #[inline]
 pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<usize>) -> f64 {
+    water_fill_powers(gain, p_max, power, order);
+    gain.iter().zip(power.iter()).filter(|(_, p)| **p > 0.0).map(|(g, p)| log2_1p(p * g)).sum()
+}
+
+/// The powers of [`water_fill`] only.
+#[inline]
+pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<usize>) {
     let n = gain.len();
     order.clear();
     for s in 0..n {
@@ -72,7 +86,7 @@ pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<u
         }
     }
     if order.is_empty() || p_max <= 0.0 {
-        return 0.0;
+        return;
     }
     // Insertion sort by decreasing gain: N is small, and this is stable.
     for i in 1..order.len() {
@@ -83,26 +97,22 @@ pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<u
         }
     }
     let a0 = 1.0 / gain[order[0]];
-    // Find the number of active channels m and the level above a0.
+    // Find the number of active channels m and the level w above a0:
+    // channel m joins only if the level with the first m channels lies
+    // above its floor a_m - a0.
     let mut excess_sum = 0.0; // sum_{i<m} (a_i - a0)
-    let mut m = 0;
-    let mut w = 0.0;
+    let mut m = 1;
+    let mut w = p_max;
     while m < order.len() {
-        let ai = 1.0 / gain[order[m]] - a0;
-        // Channel m joins only if the level with the first m channels is
-        // above its floor ai.
-        if m > 0 && w <= ai {
+        let am = 1.0 / gain[order[m]] - a0;
+        if w <= am {
             break;
         }
-        excess_sum += ai;
+        excess_sum += am;
         m += 1;
         w = (p_max + excess_sum) / m as f64;
     }
-    let mut rate = 0.0;
     for &s in &order[..m] {
-        let p = (w - (1.0 / gain[s] - a0)).max(0.0);
-        power[s] = p;
-        rate += (p * gain[s]).ln_1p();
+        power[s] = (w - (1.0 / gain[s] - a0)).max(0.0);
     }
-    rate * std::f64::consts::LOG2_E
 }

@@ -21,7 +21,7 @@ pub mod exact;
 pub mod instance;
 
 pub use dual::{DualOutcome, dual};
-pub use exact::{exact, water_fill};
+pub use exact::{exact, exact_powers, water_fill, water_fill_powers};
 pub use instance::{Instance, Solution};
 
 use crate::config::{AllocationConfig, Method};
@@ -59,12 +59,14 @@ pub struct Scratch {
     pub best: Vec<f64>,
     /// Sub-channel order by decreasing best gain.
     pub order: Vec<usize>,
+    /// Best user per sub-channel, as f64 (-1: none).
+    pub who: Vec<f64>,
 }
 
 impl Scratch {
     /// Buffers for `n` sub-channels.
     pub fn new(n: usize) -> Self {
-        Self { best: vec![0.0; n], order: Vec::with_capacity(n) }
+        Self { best: vec![0.0; n], order: Vec::with_capacity(n), who: vec![-1.0; n] }
     }
 }
 
@@ -72,6 +74,7 @@ impl Solver {
     /// Solves one instance: `h` is K x N; writes `power` (N, watts) and
     /// `user` (N, index or [`NO_USER`]); returns the sum-rate (bits/s/Hz).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &self,
         h: &[f64],
@@ -89,6 +92,27 @@ impl Solver {
             }
         }
     }
+
+    /// Like [`Solver::solve`] but the exact method skips the sum-rate.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_powers(
+        &self,
+        h: &[f64],
+        k: usize,
+        n: usize,
+        p_max: f64,
+        power: &mut [f64],
+        user: &mut [u32],
+        scratch: &mut Scratch,
+    ) {
+        match *self {
+            Solver::Exact => exact_powers(h, k, n, p_max, power, user, scratch),
+            Solver::Dual { tolerance, max_iterations } => {
+                dual(h, k, n, p_max, tolerance, max_iterations, power, user);
+            }
+        }
+    }
 }
 
 /// The sum-rate of an allocation, bits/s/Hz: sum_n log2(1 + P_n h_{user(n), n}).
@@ -96,7 +120,7 @@ pub fn sum_rate(h: &[f64], n: usize, power: &[f64], user: &[u32]) -> f64 {
     let mut total = 0.0;
     for s in 0..n {
         if user[s] != NO_USER && power[s] > 0.0 {
-            total += (power[s] * h[user[s] as usize * n + s]).ln_1p();
+            total += crate::math::ln1p(power[s] * h[user[s] as usize * n + s]);
         }
     }
     total * std::f64::consts::LOG2_E

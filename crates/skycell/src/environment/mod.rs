@@ -20,9 +20,8 @@ pub mod reward;
 use crate::allocation::{NO_USER, Scratch};
 use crate::config::{Arrival, Fading, Interference};
 use crate::geometry::{Action, ActionMask};
-use crate::rng::fill_exp1;
+use crate::rng::FadingRng;
 use crate::scenario::Scenario;
-use rand::Rng;
 pub use reward::RewardWeights;
 
 /// What one step produced, per ABS (indices 0..J).
@@ -178,7 +177,7 @@ impl<'a> Environment<'a> {
 
     /// Makes one step. `actions[j]` is the action index of ABS j (ignored
     /// for landed ABSs); it must be in `mask(j)`. Allocates nothing.
-    pub fn step<R: Rng + ?Sized>(&mut self, actions: &[usize], fading_rng: &mut R) -> &StepOutcome {
+    pub fn step(&mut self, actions: &[usize], fading_rng: &mut FadingRng) -> &StepOutcome {
         let sc = self.sc;
         let j_abs = sc.num_abs;
         // 1. Moves and landings.
@@ -244,7 +243,7 @@ impl<'a> Environment<'a> {
 
     /// Fills `gain` with fading x mean gain for every transmitter.
     #[inline]
-    fn draw_gains<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+    fn draw_gains(&mut self, rng: &mut FadingRng) {
         let sc = self.sc;
         let k = sc.users.len();
         let n = sc.subchannels;
@@ -252,7 +251,7 @@ impl<'a> Environment<'a> {
         let len = tx * k * n;
         let gain = &mut self.gain[..len];
         match sc.fading {
-            Fading::Rayleigh => fill_exp1(rng, gain),
+            Fading::Rayleigh => rng.fill_exp1(gain),
             Fading::None => gain.fill(1.0),
         }
         for j in 0..sc.num_abs {
@@ -283,14 +282,16 @@ impl<'a> Environment<'a> {
         let mine = &sc.users_of[j];
         let powers: &[f64] = if against_previous { &self.prev_power } else { &self.power };
         for (u, &k) in mine.iter().enumerate() {
+            let row = &mut self.h[u * n..(u + 1) * n];
+            interference_row(sc, &self.landed, &self.gain, j, k, powers, row);
+            let own = &self.gain[(j * kk + k) * n..(j * kk + k + 1) * n];
             for s in 0..n {
-                let signal = self.gain[(j * kk + k) * n + s];
-                self.h[u * n + s] = signal / interference(sc, &self.landed, &self.gain, j, k, s, powers);
+                row[s] = own[s] / row[s];
             }
         }
         self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
-        sc.solver.solve(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
+        sc.solver.solve_powers(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
         let mut delta = 0.0f64;
         for s in 0..n {
             let p = self.trial_power[s];
@@ -349,7 +350,7 @@ impl<'a> Environment<'a> {
             }
             let k = k as usize;
             let signal = p * self.gain[(j * kk + k) * n + s];
-            total += (signal / interference(sc, &self.landed, &self.gain, j, k, s, &self.power)).ln_1p();
+            total += crate::math::ln1p(signal / interference(sc, &self.landed, &self.gain, j, k, s, &self.power));
         }
         total * std::f64::consts::LOG2_E
     }
@@ -378,6 +379,30 @@ fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usiz
         i += g.power_w * gain[(sc.num_abs * kk + k) * n + s];
     }
     i
+}
+
+/// [`interference`] for user k on every sub-channel at once, into `out`
+/// (same terms, same order of additions).
+#[inline]
+fn interference_row(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, powers: &[f64], out: &mut [f64]) {
+    let kk = sc.users.len();
+    let n = sc.subchannels;
+    out.fill(sc.noise_w);
+    for j in 0..sc.num_abs {
+        if j != me && !landed[j] {
+            let p = &powers[j * n..(j + 1) * n];
+            let g = &gain[(j * kk + k) * n..(j * kk + k + 1) * n];
+            for s in 0..n {
+                out[s] += p[s] * g[s];
+            }
+        }
+    }
+    if let Some(gbs) = &sc.gbs {
+        let g = &gain[(sc.num_abs * kk + k) * n..(sc.num_abs * kk + k + 1) * n];
+        for s in 0..n {
+            out[s] += gbs.power_w * g[s];
+        }
+    }
 }
 
 /// A(s, t) for the move made at step `t` from `cell` towards `target`.

@@ -4,7 +4,7 @@
 use super::*;
 use crate::config::{Config, Interference, Method};
 use crate::policy::Direct;
-use crate::rng::{Stream, below, stream_rng};
+use crate::rng::{FadingRng, Stream, below, stream_rng};
 use crate::training::fly;
 use proptest::prelude::*;
 
@@ -20,7 +20,7 @@ fn four_corners() -> Config {
 /// Flies random masked actions; returns (rates, rewards) per step.
 fn random_flight(sc: &Scenario, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<bool>) {
     let mut env = Environment::new(sc);
-    let mut fading = stream_rng(seed, Stream::EvalFading, &[0]);
+    let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[0]);
     let mut pick = stream_rng(seed, Stream::EvalAgent, &[0]);
     let mut actions = vec![0; sc.num_abs];
     let mut rates = Vec::new();
@@ -84,7 +84,7 @@ fn parity_keeps_the_default_abss_apart_but_not_four_corners() {
     let sc = Scenario::paper();
     for seed in 0..50 {
         let mut env = Environment::new(&sc);
-        let mut fading = stream_rng(seed, Stream::EvalFading, &[0]);
+        let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[0]);
         let mut pick = stream_rng(seed, Stream::EvalAgent, &[0]);
         let mut actions = vec![0; 2];
         loop {
@@ -106,7 +106,7 @@ fn parity_keeps_the_default_abss_apart_but_not_four_corners() {
     // Instead: 0 goes right 15 and up 14, 3 goes left 14 and down 15: both at (15,14).
     let sc = four_corners().validate().unwrap();
     let mut env = Environment::new(&sc);
-    let mut fading = stream_rng(1, Stream::EvalFading, &[0]);
+    let mut fading = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
     let (r, l, f, b) = (Action::Right as usize, Action::Left as usize, Action::Forward as usize, Action::Backward as usize);
     let mut hit = false;
     for s in 0..29 {
@@ -134,7 +134,7 @@ fn two_abss_sharing_a_cell_collide() {
     c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
     let sc = c.validate().unwrap();
     let mut env = Environment::new(&sc);
-    let mut rng = stream_rng(1, Stream::EvalFading, &[0]);
+    let mut rng = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
     let out = env.step(&[Action::Right as usize, Action::Left as usize], &mut rng).clone();
     assert_eq!(out.cell[0], out.cell[1]);
     assert!(out.collided[0] && out.collided[1]);
@@ -153,7 +153,7 @@ fn landing_is_terminal_and_silent() {
     c.abs.end = vec![[150.0, 50.0], [50.0, 2950.0]];
     let sc = c.validate().unwrap();
     let mut env = Environment::new(&sc);
-    let mut rng = stream_rng(3, Stream::EvalFading, &[0]);
+    let mut rng = FadingRng::for_stream(3, Stream::EvalFading, &[0]);
     let out = env.step(&[Action::Right as usize, Action::Forward as usize], &mut rng).clone();
     assert!(out.landed[0] && !out.landed[1]);
     assert_eq!(out.rate[0], 0.0);
@@ -183,7 +183,7 @@ fn best_response_reaches_a_fixed_point() {
     c.allocation.interference = Interference::BestResponse;
     let sc = c.validate().unwrap();
     let mut env = Environment::new(&sc);
-    let mut rng = stream_rng(2, Stream::EvalFading, &[0]);
+    let mut rng = FadingRng::for_stream(2, Stream::EvalFading, &[0]);
     let mut capped = 0;
     for _ in 0..20 {
         let out = env.step(&[Action::Forward as usize, Action::Forward as usize], &mut rng);
@@ -215,7 +215,7 @@ fn no_fading_means_mean_gains() {
     c.users.positions = vec![[150.0, 50.0]];
     let sc = c.validate().unwrap();
     let mut env = Environment::new(&sc);
-    let mut rng = stream_rng(1, Stream::EvalFading, &[0]);
+    let mut rng = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
     let out = env.step(&[Action::Right as usize], &mut rng);
     // Straight above the only user: N equal channels, each P/N.
     let g = sc.channel.mean_gain(100.0, 0.0);

@@ -1,0 +1,77 @@
+//! Elementary functions of our own, so results do not depend on the
+//! platform's libm (glibc picks FMA or non-FMA code paths by CPU, which can
+//! change the last bits) and so the hot loop can vectorise them.
+
+/// ln 2.
+pub const LN2: f64 = std::f64::consts::LN_2;
+
+/// Natural logarithm of a normal, positive, finite `x`, to about 1 ulp,
+/// written so that a loop over a slice vectorises (no branches, no calls):
+/// x = 2^e m with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s), s = (m-1)/(m+1).
+#[inline(always)]
+pub fn ln_positive(x: f64) -> f64 {
+    let bits = x.to_bits();
+    // The exponent as an f64, exactly, without an integer conversion.
+    let e_bits = (bits >> 52) | 0x4330_0000_0000_0000;
+    let mut e = f64::from_bits(e_bits) - (4_503_599_627_370_496.0 + 1023.0);
+    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    let big = m > std::f64::consts::SQRT_2;
+    m = if big { m * 0.5 } else { m };
+    e += if big { 1.0 } else { 0.0 };
+    let s = (m - 1.0) / (m + 1.0);
+    let z = s * s;
+    e * LN2 + (2.0 * s) * atanh_series(z)
+}
+
+/// 1 + z/3 + z^2/5 + ... + z^9/19 by Estrin's scheme (short dependency
+/// chains); for z <= 0.0295 the truncation is below 3e-17 relative.
+#[inline(always)]
+pub fn atanh_series(z: f64) -> f64 {
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let z8 = z4 * z4;
+    let q0 = 1.0 + (1.0 / 3.0) * z;
+    let q1 = 1.0 / 5.0 + (1.0 / 7.0) * z;
+    let q2 = 1.0 / 9.0 + (1.0 / 11.0) * z;
+    let q3 = 1.0 / 13.0 + (1.0 / 15.0) * z;
+    let q4 = 1.0 / 17.0 + (1.0 / 19.0) * z;
+    let r0 = q0 + q1 * z2;
+    let r1 = q2 + q3 * z2;
+    (r0 + r1 * z4) + q4 * z8
+}
+
+
+/// ln(1 + x) for x >= 0, to a few ulps: ln(u) with u = 1 + x rounded, plus
+/// the first-order correction of the rounding (x - (u - 1)) / u.
+#[inline(always)]
+pub fn ln1p(x: f64) -> f64 {
+    let u = 1.0 + x;
+    if u == 1.0 {
+        return x;
+    }
+    ln_positive(u) + (x - (u - 1.0)) / u
+}
+
+/// log2(1 + x) for x >= 0.
+#[inline(always)]
+pub fn log2_1p(x: f64) -> f64 {
+    ln1p(x) * std::f64::consts::LOG2_E
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ln1p_matches_std() {
+        let mut worst = 0.0f64;
+        for i in 0..100_000 {
+            let x = 10f64.powf(-20.0 + 40.0 * i as f64 / 100_000.0);
+            let a = ln1p(x);
+            let b = x.ln_1p();
+            worst = worst.max((a - b).abs() / b);
+        }
+        assert!(worst < 1e-14, "worst relative error {worst}");
+        assert_eq!(ln1p(0.0), 0.0);
+    }
+}
