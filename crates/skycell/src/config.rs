@@ -409,7 +409,7 @@ impl Config {
     /// Parses a TOML document. Unknown keys and wrong types are errors that
     /// name the key, with line and column.
     pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
-        toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))
+        toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))
     }
 
     /// Parses a TOML document, then applies `section.key=value` overrides
@@ -417,8 +417,7 @@ impl Config {
     pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Self, ConfigError> {
         // Parse the file alone first, so its errors point at its own lines.
         Self::from_toml_str(text)?;
-        let mut table: toml::Table =
-            toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))?;
         for item in overrides {
             apply_override(&mut table, item)?;
         }
@@ -429,6 +428,20 @@ impl Config {
     /// The configuration as a TOML document (what `config.toml` holds).
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("a Config always serialises to TOML")
+    }
+}
+
+/// A TOML error on one line: `line L, column C: message`.
+fn one_line(e: &toml::de::Error, text: &str) -> String {
+    let msg = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {col}: {msg}")
+        }
+        None => msg,
     }
 }
 

@@ -1,0 +1,253 @@
+//! The command line end to end, on tiny configs.
+
+use std::path::Path;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn skycell() -> Command {
+    Command::cargo_bin("skycell").unwrap()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("skycell-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn first_line(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).lines().next().unwrap_or("").to_string()
+}
+
+fn train_tiny(out: &Path, extra: &[&str]) {
+    let mut cmd = skycell();
+    cmd.args(["train", "--quiet", "--episodes", "40", "--set", "eval.flights=6", "--out"]).arg(out).args(extra);
+    cmd.assert().success();
+}
+
+fn read_json(p: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(p).unwrap()).unwrap()
+}
+
+fn strip_wall(mut v: Value) -> Value {
+    let t = v["train"].as_object_mut().unwrap();
+    t.remove("wall_s");
+    t.remove("env_steps_per_s");
+    v
+}
+
+#[test]
+fn train_writes_every_output_and_lands() {
+    let out = tmp("train");
+    train_tiny(&out, &[]);
+    for f in ["config.toml", "metrics.csv", "summary.json", "policy.json", "trajectory.svg", "trajectory.png", "convergence.svg", "convergence.png"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "episode,steps,avg_sum_rate,rate_abs0,return_abs0,arrived_abs0,collisions_abs0,rate_abs1,return_abs1,arrived_abs1,collisions_abs1"
+    );
+    assert_eq!(lines.count(), 40);
+    let s = read_json(&out.join("summary.json"));
+    assert_eq!(s["eval"]["flights"], 6);
+    assert_eq!(s["eval"]["arrival_rate"], 1.0);
+    assert_eq!(s["train"]["episodes"], 40);
+    assert!(s["eval"]["avg_sum_rate"]["mean"].as_f64().unwrap() > 0.0);
+    assert!(s["eval"]["avg_sum_rate"]["ci95"].as_f64().unwrap() >= 0.0);
+    assert!(s["train"]["env_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert!(s["version"].is_string());
+    // Each greedy trajectory runs from the start cell centre to the end cell centre.
+    let t = s["trajectories"].as_array().unwrap();
+    assert_eq!(t.len(), 2);
+    assert_eq!(t[0][0], serde_json::json!([50.0, 50.0]));
+    assert_eq!(t[0].as_array().unwrap().last().unwrap(), &serde_json::json!([2950.0, 2950.0]));
+    assert_eq!(t[1].as_array().unwrap().last().unwrap(), &serde_json::json!([50.0, 2950.0]));
+    // The written config is the one used and loads back.
+    let used = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    assert!(used.contains("episodes = 40"));
+    let again = tmp("train-again");
+    skycell()
+        .args(["train", "--quiet", "--config"])
+        .arg(out.join("config.toml"))
+        .arg("--out")
+        .arg(&again)
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(out.join("metrics.csv")).unwrap(), std::fs::read(again.join("metrics.csv")).unwrap());
+    let png = std::fs::read(out.join("trajectory.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn same_seed_same_numbers_other_seed_other_numbers() {
+    let a = tmp("seed-a");
+    let b = tmp("seed-b");
+    let c = tmp("seed-c");
+    train_tiny(&a, &[]);
+    train_tiny(&b, &["--threads", "1"]);
+    train_tiny(&c, &["--seed", "2"]);
+    assert_eq!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(b.join("metrics.csv")).unwrap());
+    assert_eq!(strip_wall(read_json(&a.join("summary.json"))), strip_wall(read_json(&b.join("summary.json"))));
+    assert_ne!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(c.join("metrics.csv")).unwrap());
+}
+
+#[test]
+fn deadline_flights_land_for_any_seed() {
+    for seed in 3..7 {
+        let out = tmp(&format!("land-{seed}"));
+        train_tiny(&out, &["--seed", &seed.to_string(), "--set", "flight.steps=70"]);
+        let s = read_json(&out.join("summary.json"));
+        assert_eq!(s["eval"]["arrival_rate"], 1.0, "seed {seed}");
+    }
+}
+
+#[test]
+fn config_prints_the_commented_defaults() {
+    let out = skycell().arg("config").assert().success().get_output().stdout.clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("# Training episodes."));
+    let paper = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
+    assert_eq!(text, paper);
+}
+
+#[test]
+fn bad_config_is_rejected_with_exit_2_and_nothing_written() {
+    let dir = tmp("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("bad.toml");
+    std::fs::write(&cfg, "[abs]\np_maxw = 0.1\n").unwrap();
+    let out = dir.join("out");
+    let a = skycell().args(["train", "--quiet", "--config"]).arg(&cfg).arg("--out").arg(&out).assert().code(2);
+    let err = first_line(&a.get_output().stderr);
+    assert!(err.contains("p_maxw"), "{err}");
+    assert!(!out.exists());
+    let cases: &[(&[&str], &str)] = &[
+        (&["--set", "abs.p_max_w=-1"], "p_max_w"),
+        (&["--set", "learning.epsilon=2"], "epsilon"),
+        (&["--set", "flight.steps=10"], "start[0]"),
+        (&["--set", "nosuch.key=1"], "nosuch"),
+        (&["--set", "abs.p_max_w"], "section.key=value"),
+        (&["--set", "channel.fading=\"rician\""], "rician"),
+        (&["--episodes", "0"], "episodes"),
+        (&["--seeds", "5..2"], "--seeds"),
+        (&["--threads", "0"], "--threads"),
+    ];
+    for (args, needle) in cases {
+        let a = skycell().args(["train", "--quiet", "--out"]).arg(&out).args(*args).assert().code(2);
+        let err = first_line(&a.get_output().stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!out.exists(), "{args:?} wrote output");
+    }
+    skycell().args(["train", "--no-such-flag"]).assert().code(2);
+}
+
+#[test]
+fn channel_prints_the_link_budget() {
+    let a = skycell().args(["channel", "--altitude-m", "100", "--max-distance-m", "1000", "--step-m", "250"]).assert().success();
+    let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "distance_m,elevation_deg,p_los,path_loss_db");
+    assert_eq!(lines.len(), 6);
+    assert!(lines[1].starts_with("0.0,90.0,"));
+    skycell().args(["channel", "--step-m", "0"]).assert().code(2);
+}
+
+#[test]
+fn alloc_solves_and_rejects_bad_json() {
+    let input = r#"{"gain": [[1e-12, 1e-12], [4e-12, 2e-12]], "interference_w": [[0, 0], [0, 0]], "noise_w": 1e-12, "p_max_w": 1.0, "method": "exact"}"#;
+    let a = skycell().arg("alloc").write_stdin(input).assert().success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert_eq!(v["user"], serde_json::json!([1, 1]));
+    let p: Vec<f64> = v["power_w"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((p[0] - 0.625).abs() < 1e-12 && (p[1] - 0.375).abs() < 1e-12);
+    let r = v["sum_rate"].as_f64().unwrap();
+    assert!((r - (3.5f64.log2() + 1.75f64.log2())).abs() < 1e-12);
+    let dual = input.replace("exact", "dual");
+    let a = skycell().arg("alloc").write_stdin(dual).assert().success();
+    let d: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert!((d["sum_rate"].as_f64().unwrap() - r).abs() < 1e-8);
+    for (bad, needle) in [
+        ("{", "alloc input"),
+        (r#"{"gain": [[1, 2], [3]], "noise_w": 1, "p_max_w": 1}"#, "gain[1]"),
+        (r#"{"gain": [[1, -2]], "noise_w": 1, "p_max_w": 1}"#, "gain[0][1]"),
+        (r#"{"gain": [[1, 2]], "noise_w": 0, "p_max_w": 1}"#, "noise_w"),
+        (r#"{"gain": [[1, 2]], "noise_w": 1, "p_max_w": 1e999}"#, "alloc input"),
+        (r#"{"gain": [], "noise_w": 1, "p_max_w": 1}"#, "gain"),
+        (r#"{"gain": [[1]], "noise_w": 1, "p_max_w": 1, "extra": 3}"#, "extra"),
+        (r#"{"gain": [[1]], "interference_w": [[1],[2]], "noise_w": 1, "p_max_w": 1}"#, "interference_w"),
+    ] {
+        let a = skycell().arg("alloc").write_stdin(bad).assert().code(2);
+        let err = first_line(&a.get_output().stderr);
+        assert!(err.contains(needle), "{bad}: {err}");
+    }
+}
+
+#[test]
+fn bench_prints_its_json() {
+    let a = skycell().args(["bench", "--steps", "2000", "--threads", "2"]).assert().success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    for k in ["env_steps_per_s", "abs_steps_per_s", "alloc_calls_per_s"] {
+        assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
+    }
+    assert_eq!(v["threads"], 2);
+    assert_eq!(v["scenario"], serde_json::json!({"J": 2, "K": 20, "N": 8, "M": 30}));
+}
+
+#[test]
+fn eval_reads_a_saved_policy_and_refuses_another_grid() {
+    let out = tmp("policy");
+    train_tiny(&out, &[]);
+    let ev = tmp("policy-eval");
+    skycell()
+        .args(["eval", "--policy"])
+        .arg(out.join("policy.json"))
+        .args(["--flights", "6", "--out"])
+        .arg(&ev)
+        .assert()
+        .success();
+    let a = read_json(&out.join("summary.json"));
+    let b = read_json(&ev.join("summary.json"));
+    assert_eq!(a["eval"], b["eval"], "same policy, same seed, same flights");
+    let ev2 = tmp("policy-eval-2");
+    skycell()
+        .args(["eval", "--policy"])
+        .arg(out.join("policy.json"))
+        .args(["--flights", "6", "--seed", "9", "--out"])
+        .arg(&ev2)
+        .assert()
+        .success();
+    assert_ne!(read_json(&ev2.join("summary.json"))["eval"], a["eval"]);
+    let ev3 = tmp("policy-eval-3");
+    let r = skycell()
+        .args(["eval", "--policy"])
+        .arg(out.join("policy.json"))
+        .args(["--set", "area.grid=20", "--out"])
+        .arg(&ev3)
+        .assert()
+        .code(2);
+    assert!(first_line(&r.get_output().stderr).contains("grid"));
+    assert!(!ev3.exists());
+}
+
+#[test]
+fn many_seeds_in_parallel_match_single_runs() {
+    let out = tmp("seeds");
+    skycell()
+        .args(["train", "--quiet", "--episodes", "30", "--set", "eval.flights=4", "--seeds", "1..3", "--threads", "2", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let agg = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert!(agg.starts_with("episode,mean_avg_sum_rate,ci95_avg_sum_rate,n_seeds\n0,"));
+    assert_eq!(agg.lines().count(), 31);
+    assert!(out.join("convergence.png").is_file() && out.join("convergence.svg").is_file());
+    let single = tmp("seeds-single");
+    skycell()
+        .args(["train", "--quiet", "--episodes", "30", "--set", "eval.flights=4", "--seed", "2", "--threads", "1", "--out"])
+        .arg(&single)
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(out.join("seed-2/metrics.csv")).unwrap(), std::fs::read(single.join("metrics.csv")).unwrap());
+}
