@@ -31,6 +31,34 @@ pub enum Command {
     Bench(BenchArgs),
     /// Evaluate a saved policy (greedy flights); write summary.json.
     Eval(EvalArgs),
+    /// Put the trained Q-learning flights beside baselines and the true
+    /// optimum, on the same fading draws; write a table and figures.
+    Compare(CompareArgs),
+}
+
+/// `skycell compare`.
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Evaluation flights per method (default: `[eval] flights`).
+    #[arg(long)]
+    pub flights: Option<usize>,
+    /// Methods, comma-separated: direct,hover,greedy,random,qlearning,optimum.
+    #[arg(long, default_value = "direct,hover,greedy,random,qlearning,optimum")]
+    pub methods: String,
+    /// Monte-Carlo fading samples per expected rate (hover, greedy, optimum).
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Use a policy saved by `skycell train` for qlearning instead of training.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// Output folder (default: runs/<config name>/compare/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress bar and no table on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Where the config comes from.

@@ -17,7 +17,7 @@ use skycell::scenario::Scenario;
 use skycell::stats::MeanCi;
 use skycell::training::{self, EpisodeRecord, Evaluation, Trainer};
 
-use crate::cli::{BenchArgs, ChannelArgs, Cli, Command, ConfigArgs, EvalArgs, TrainArgs};
+use crate::cli::{BenchArgs, ChannelArgs, Cli, Command, CompareArgs, ConfigArgs, EvalArgs, TrainArgs};
 use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::progress::Progress;
 use crate::{Failure, input};
@@ -34,6 +34,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Alloc => alloc(),
         Command::Bench(a) => bench(a),
         Command::Eval(a) => eval(a),
+        Command::Compare(a) => compare(a),
     }
 }
 
@@ -405,5 +406,100 @@ fn eval(a: EvalArgs) -> Result<(), Failure> {
         s.eval.arrival_rate * 100.0,
         out.display()
     );
+    Ok(())
+}
+
+/// Peak resident memory of this process, MiB (Linux; 0 elsewhere).
+fn peak_memory_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .map_or(0.0, |kb| kb / 1024.0)
+}
+
+fn compare(a: CompareArgs) -> Result<(), Failure> {
+    let mut extra = Vec::new();
+    if let Some(f) = a.flights {
+        extra.push(format!("eval.flights={f}"));
+    }
+    let (cfg, name) = load(&a.config, &extra)?;
+    let sc = cfg.validate().map_err(input)?;
+    let methods: Vec<String> = a.methods.split(',').map(|m| m.trim().to_string()).filter(|m| !m.is_empty()).collect();
+    if methods.is_empty() {
+        return Err(input(anyhow!("`--methods` is empty; choose from {}", skycell::compare::METHODS.join(","))));
+    }
+    for m in &methods {
+        if !skycell::compare::METHODS.contains(&m.as_str()) {
+            return Err(input(anyhow!("`--methods`: unknown method `{m}`; choose from {}", skycell::compare::METHODS.join(","))));
+        }
+    }
+    if a.samples == 0 || a.samples > 100_000 {
+        return Err(input(anyhow!("`--samples` is {}; must be in 1..=100000", a.samples)));
+    }
+    let policy = match &a.policy {
+        Some(p) => {
+            let bytes = std::fs::read(p).with_context(|| format!("cannot read policy {}", p.display())).map_err(input)?;
+            let file = PolicyFile::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
+            Some(file.tables_for(&sc).map_err(input)?)
+        }
+        None => None,
+    };
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("compare"));
+    // Q-learning: the saved policy, or a training with the config's budget.
+    let (tables, train_wall) = if methods.iter().any(|m| m == "qlearning") {
+        match policy {
+            Some(t) => (Some(t), 0.0),
+            None => {
+                let mut progress = Progress::new(sc.config.learning.episodes, 0, a.quiet);
+                let run = training::train(&sc, &mut progress);
+                progress.finish();
+                (Some(run.agents), run.wall_s)
+            }
+        }
+    } else {
+        (None, 0.0)
+    };
+    let mut cmp = skycell::compare::compare(&sc, &methods, sc.config.eval.flights, a.samples, tables.as_deref().map(|t| (t, train_wall)));
+    if let Some(o) = &mut cmp.optimum {
+        o.peak_memory_mb = peak_memory_mb();
+    }
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("compare.json"), &json_bytes(&cmp))?;
+    write_atomic(&out.join("compare.csv"), &skycell::compare::csv(&cmp))?;
+    let md = skycell::compare::markdown(&cmp);
+    write_atomic(&out.join("compare.md"), md.as_bytes())?;
+    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    let panels: Vec<PathSet> = cmp
+        .methods
+        .iter()
+        .map(|r| PathSet { title: format!("{} ({:.1} bit/s/Hz)", r.name, r.avg_sum_rate.mean), paths: r.trajectories.clone() })
+        .collect();
+    let map = figures::trajectory_map(&sc, &panels).map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(&out, "trajectories", &map)?;
+    let labels: Vec<String> = cmp.methods.iter().map(|r| r.name.clone()).collect();
+    let means: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.mean).collect();
+    let halves: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.ci95).collect();
+    let bars = figures::bars(
+        &labels,
+        &means,
+        &halves,
+        &format!("Average sum-rate over {} flights (95% CI)", cmp.flights),
+        "average sum-rate (bit/s/Hz)",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(&out, "compare", &bars)?;
+    if !a.quiet {
+        print!("{md}");
+        if let Some(o) = &cmp.optimum {
+            println!(
+                "optimum: {} ({:.1} s, peak memory {:.0} MiB, {} samples per expected rate)",
+                if o.proven { "proven" } else { "best-response fixed point, not proven" },
+                o.wall_s,
+                o.peak_memory_mb,
+                o.samples
+            );
+        }
+        println!("wrote {}", out.display());
+    }
     Ok(())
 }

@@ -28,11 +28,13 @@
 pub mod agent;
 pub mod allocation;
 pub mod channel;
+pub mod compare;
 pub mod config;
 pub mod environment;
 pub mod error;
 pub mod geometry;
 pub mod math;
+pub mod planning;
 pub mod policy;
 pub mod report;
 pub mod rng;

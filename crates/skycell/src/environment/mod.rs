@@ -241,19 +241,33 @@ impl<'a> Environment<'a> {
         &self.out
     }
 
+    /// Number of fading draws of one step: (J + GBS) x K x N.
+    pub fn draws_per_step(&self) -> usize {
+        let sc = self.sc;
+        (sc.num_abs + usize::from(sc.gbs.is_some())) * sc.users.len() * sc.subchannels
+    }
+
     /// Fills `gain` with fading x mean gain for every transmitter.
     #[inline]
     fn draw_gains(&mut self, rng: &mut FadingRng) {
         let sc = self.sc;
-        let k = sc.users.len();
-        let n = sc.subchannels;
-        let tx = sc.num_abs + usize::from(sc.gbs.is_some());
-        let len = tx * k * n;
+        let len = self.draws_per_step();
         let gain = &mut self.gain[..len];
         match sc.fading {
             Fading::Rayleigh => rng.fill_exp1(gain),
             Fading::None => gain.fill(1.0),
         }
+        self.apply_mean_gains();
+    }
+
+    /// Multiplies the fading draws in `gain` by the mean gains of the
+    /// current positions.
+    #[inline]
+    fn apply_mean_gains(&mut self) {
+        let sc = self.sc;
+        let k = sc.users.len();
+        let n = sc.subchannels;
+        let gain = &mut self.gain;
         for j in 0..sc.num_abs {
             let row = &sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k];
             let block = &mut gain[j * k * n..(j + 1) * k * n];
@@ -332,6 +346,39 @@ impl<'a> Environment<'a> {
             }
         }
         self.out.best_response_capped = !converged;
+    }
+
+    /// The expected achieved rate of each ABS's users (bits/s/Hz) with the
+    /// ABSs held at `cells` (those with `landed[j]` silent), averaged over
+    /// the fading samples in `fades` (consecutive blocks of
+    /// [`Environment::draws_per_step`] Exp(1) draws; with `fading = "none"`
+    /// one block of ones). Each sample is allocated with best-response
+    /// coupling from an equal split. Writes `out[j]`; returns the rounds
+    /// that hit the cap.
+    pub fn expected_rates(&mut self, cells: &[usize], landed: &[bool], fades: &[f64], out: &mut [f64]) -> usize {
+        let sc = self.sc;
+        let n = sc.subchannels;
+        let len = self.draws_per_step();
+        self.cell.copy_from_slice(cells);
+        self.landed.copy_from_slice(landed);
+        out.fill(0.0);
+        let mut capped = 0;
+        let samples = fades.len() / len.max(1);
+        let split = sc.p_max_w / n as f64;
+        for sample in fades.chunks_exact(len) {
+            self.gain[..len].copy_from_slice(sample);
+            self.apply_mean_gains();
+            self.prev_power.fill(split);
+            self.best_response();
+            capped += usize::from(self.out.best_response_capped);
+            for j in 0..sc.num_abs {
+                if !self.landed[j] {
+                    out[j] += self.achieved_rate(j);
+                }
+            }
+        }
+        out.iter_mut().for_each(|r| *r /= samples.max(1) as f64);
+        capped
     }
 
     /// F1 of ABS j: the achieved sum-rate of its users with this step's

@@ -1,0 +1,265 @@
+//! `skycell compare`: every method through one evaluator.
+//!
+//! Each method is a [`Policy`]; all are flown by [`training::evaluate`] on the
+//! same scenario with the configured interference coupling and the same
+//! fading draws (flight f uses the stream (seed, EvalFading, f) whatever the
+//! method: common random numbers). The planners' own expectations use a
+//! separate stream (see [`crate::planning`]).
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::agent::QTable;
+use crate::planning::{self, Oracle, RandomMoves};
+use crate::policy::{Direct, Greedy, Policy};
+use crate::report::path_m;
+use crate::scenario::Scenario;
+use crate::stats::MeanCi;
+use crate::training::{self, Evaluation};
+
+/// The methods, in the order of the table.
+pub const METHODS: [&str; 6] = ["direct", "hover", "greedy", "random", "qlearning", "optimum"];
+
+/// One row of the comparison.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MethodRow {
+    /// Method name (one of [`METHODS`]).
+    pub name: String,
+    /// Average sum-rate per flight, bits/s/Hz: mean and 95% CI.
+    pub avg_sum_rate: MeanCi,
+    /// Fraction of (flight, ABS) pairs landed by T.
+    pub arrival_rate: f64,
+    /// Collision events over all flights.
+    pub collisions: u64,
+    /// The RL reward (MODEL.md 7) summed over ABSs and steps, per flight.
+    pub reward: MeanCi,
+    /// 100 (optimum - this) / optimum of the mean average sum-rate, percent
+    /// (null when the optimum was not run).
+    pub gap_to_optimum_pct: Option<f64>,
+    /// Per ABS, the first evaluation flight as `[x_m, y_m]` cell centres.
+    pub trajectories: Vec<Vec<[f64; 2]>>,
+    /// Time to plan or train the method, seconds (not reproducible).
+    pub plan_wall_s: f64,
+}
+
+/// What the optimum reports about itself.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct OptimumInfo {
+    /// Proven optimum (J <= 2) or best-response fixed point (J > 2).
+    pub proven: bool,
+    /// Wall time of the DP, seconds (not reproducible).
+    pub wall_s: f64,
+    /// Peak resident memory of the process after the DP, MiB (filled in by
+    /// the binary; 0 if unknown).
+    pub peak_memory_mb: f64,
+    /// Fading samples per expected rate.
+    pub samples: usize,
+    /// The DP's own value: expected average sum-rate under the oracle.
+    pub expected_avg_sum_rate: f64,
+    /// Joint positions whose expected rate was computed.
+    pub positions_evaluated: usize,
+    /// DP states visited.
+    pub states: usize,
+    /// Best-response rounds (J > 2).
+    pub rounds: usize,
+    /// What the optimum is, in words.
+    pub note: String,
+}
+
+/// `compare.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Comparison {
+    /// skycell version.
+    pub version: String,
+    /// Evaluation flights per method.
+    pub flights: usize,
+    /// Monte-Carlo samples of the planners' expectations.
+    pub samples: usize,
+    /// One row per method.
+    pub methods: Vec<MethodRow>,
+    /// The optimum's report, if it was run.
+    pub optimum: Option<OptimumInfo>,
+}
+
+fn row(sc: &Scenario, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
+    let (e, all): (Evaluation, _) = training::evaluate(sc, policy, flights);
+    MethodRow {
+        name: name.into(),
+        avg_sum_rate: e.avg_sum_rate,
+        arrival_rate: e.arrival_rate,
+        collisions: e.collisions,
+        reward: e.reward,
+        gap_to_optimum_pct: None,
+        trajectories: all[0].path.iter().map(|p| path_m(sc, p)).collect(),
+        plan_wall_s,
+    }
+}
+
+/// Runs the comparison. `methods` are names from [`METHODS`];
+/// `qtables` are the trained Q-tables for "qlearning" (with their training
+/// time). Returns the rows in the order of `methods`.
+pub fn compare(
+    sc: &Scenario,
+    methods: &[String],
+    flights: usize,
+    samples: usize,
+    qtables: Option<(&[QTable], f64)>,
+) -> Comparison {
+    let mut rows = Vec::new();
+    let mut optimum = None;
+    let mut oracle = Oracle::new(sc, samples);
+    for name in methods {
+        let start = Instant::now();
+        let r = match name.as_str() {
+            "direct" => row(sc, name, &Direct { grid: &sc.grid, end: &sc.end }, flights, 0.0),
+            "random" => row(sc, name, &RandomMoves, flights, 0.0),
+            "hover" => {
+                let (plan, _) = planning::hover_plan(sc, &mut oracle);
+                row(sc, name, &plan, flights, start.elapsed().as_secs_f64())
+            }
+            "greedy" => {
+                let plan = planning::greedy_plan(sc, &mut oracle);
+                row(sc, name, &plan, flights, start.elapsed().as_secs_f64())
+            }
+            "qlearning" => match qtables {
+                Some((q, wall)) => row(sc, name, &Greedy(q), flights, wall),
+                None => continue,
+            },
+            "optimum" => {
+                let opt = planning::optimum(sc, samples);
+                let wall = start.elapsed().as_secs_f64();
+                optimum = Some(OptimumInfo {
+                    proven: opt.proven,
+                    wall_s: wall,
+                    peak_memory_mb: 0.0,
+                    samples: opt.samples,
+                    expected_avg_sum_rate: opt.value,
+                    positions_evaluated: opt.positions_evaluated,
+                    states: opt.states,
+                    rounds: opt.rounds,
+                    note: if opt.proven {
+                        format!(
+                            "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
+                            opt.samples
+                        )
+                    } else {
+                        format!(
+                            "best-response DP (J = {} > 2): each ABS optimal against the others' fixed paths until none improves; not a proven optimum",
+                            sc.num_abs
+                        )
+                    },
+                });
+                row(sc, name, &opt.plan, flights, wall)
+            }
+            _ => continue,
+        };
+        rows.push(r);
+    }
+    if let Some(opt) = rows.iter().find(|r| r.name == "optimum").map(|r| r.avg_sum_rate.mean) {
+        for r in &mut rows {
+            r.gap_to_optimum_pct = Some(100.0 * (opt - r.avg_sum_rate.mean) / opt);
+        }
+    }
+    Comparison { version: crate::VERSION.into(), flights, samples: oracle.samples, methods: rows, optimum }
+}
+
+/// `compare.md`: a ready table.
+pub fn markdown(c: &Comparison) -> String {
+    let mut s = String::from(
+        "| method | avg sum-rate (bit/s/Hz) | 95% CI | gap to optimum | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for r in &c.methods {
+        let gap = r.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%"));
+        s.push_str(&format!(
+            "| {} | {:.3} | ± {:.3} | {} | {:.0}% | {} | {:.0} ± {:.0} |\n",
+            r.name,
+            r.avg_sum_rate.mean,
+            r.avg_sum_rate.ci95,
+            gap,
+            r.arrival_rate * 100.0,
+            r.collisions,
+            r.reward.mean,
+            r.reward.ci95
+        ));
+    }
+    s
+}
+
+/// `compare.csv`: one row per method (trajectories left out).
+pub fn csv(c: &Comparison) -> Vec<u8> {
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "method",
+        "avg_sum_rate_mean",
+        "avg_sum_rate_ci95",
+        "gap_to_optimum_pct",
+        "arrival_rate",
+        "collisions",
+        "reward_mean",
+        "reward_ci95",
+        "plan_wall_s",
+    ])
+    .expect("memory");
+    for r in &c.methods {
+        w.write_record([
+            r.name.clone(),
+            r.avg_sum_rate.mean.to_string(),
+            r.avg_sum_rate.ci95.to_string(),
+            r.gap_to_optimum_pct.map_or(String::new(), |g| g.to_string()),
+            r.arrival_rate.to_string(),
+            r.collisions.to_string(),
+            r.reward.mean.to_string(),
+            r.reward.ci95.to_string(),
+            r.plan_wall_s.to_string(),
+        ])
+        .expect("memory");
+    }
+    w.into_inner().expect("memory")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    #[test]
+    fn identical_trajectories_give_identical_numbers_and_planners_stay_legal() {
+        let mut c = Config::default();
+        c.area.grid = 6;
+        c.area.x_max = 600.0;
+        c.area.y_max = 600.0;
+        c.abs.start = vec![[50.0, 50.0], [550.0, 50.0]];
+        c.abs.end = vec![[550.0, 550.0], [50.0, 550.0]];
+        c.flight.steps = 14;
+        c.users.positions = vec![[100.0, 400.0], [500.0, 200.0], [300.0, 300.0], [50.0, 550.0]];
+        c.gbs.position = [300.0, 300.0];
+        let sc = c.validate().unwrap();
+        let methods: Vec<String> = METHODS.iter().map(|s| s.to_string()).collect();
+        let a = compare(&sc, &methods, 8, 8, None);
+        let b = compare(&sc, &methods, 8, 8, None);
+        for (x, y) in a.methods.iter().zip(&b.methods) {
+            assert_eq!(x.avg_sum_rate, y.avg_sum_rate, "{}", x.name);
+            assert_eq!(x.trajectories, y.trajectories);
+        }
+        // The direct plan flown as a policy and as a fixed plan: same numbers.
+        let direct = a.methods.iter().find(|r| r.name == "direct").unwrap();
+        let cells: Vec<Vec<usize>> = direct.trajectories.iter().map(|p| p.iter().map(|&q| sc.grid.snap(q)).collect()).collect();
+        let plan = planning::Plan { paths: cells, grid: sc.grid.clone() };
+        let (e, _) = training::evaluate(&sc, &plan, 8);
+        assert_eq!(e.avg_sum_rate, direct.avg_sum_rate);
+        let opt = a.methods.iter().find(|r| r.name == "optimum").unwrap().avg_sum_rate;
+        for r in &a.methods {
+            assert_eq!(r.arrival_rate, 1.0, "{} lands", r.name);
+            // Every move is one cell.
+            for p in &r.trajectories {
+                for w in p.windows(2) {
+                    let d = (w[0][0] - w[1][0]).abs() + (w[0][1] - w[1][1]).abs();
+                    assert!((d - 100.0).abs() < 1e-9, "{}: illegal move {w:?}", r.name);
+                }
+            }
+            assert!(r.avg_sum_rate.mean <= opt.mean + opt.ci95 + r.avg_sum_rate.ci95, "{} beats the optimum", r.name);
+        }
+        assert!(a.optimum.as_ref().unwrap().proven);
+    }
+}
