@@ -93,9 +93,15 @@ pub struct TrainArgs {
     /// Output folder (default: runs/<config name>/).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// No progress bar and no report on stderr.
+    /// No progress bar and no report on stdout.
     #[arg(long)]
     pub quiet: bool,
+    /// Write DIR/checkpoint.json every N episodes (and on Ctrl-C/SIGTERM).
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    pub checkpoint_every: usize,
+    /// Continue the interrupted run in DIR with its own config.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["seeds", "seed", "episodes"])]
+    pub resume: Option<PathBuf>,
 }
 
 /// `skycell channel`.

@@ -11,7 +11,10 @@ use serde::Serialize;
 use skycell::config::Config;
 use skycell::policy::Direct;
 use skycell::report::figures::{self, PathSet, Reference};
-use skycell::report::policy::PolicyFile;
+use skycell::report::policy::{Checkpoint, PolicyFile};
+use skycell::training::Observer;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use skycell::report::{self, Baselines, Summary, TrainSummary};
 use skycell::scenario::Scenario;
 use skycell::stats::MeanCi;
@@ -91,6 +94,12 @@ fn parse_seeds(s: &str) -> Result<Vec<u64>, Failure> {
 }
 
 fn train(a: TrainArgs) -> Result<(), Failure> {
+    if a.checkpoint_every == 0 {
+        return Err(input(anyhow!("`--checkpoint-every` is 0; must be >= 1")));
+    }
+    if let Some(dir) = &a.resume {
+        return resume(dir, &a);
+    }
     let mut extra = Vec::new();
     if let Some(e) = a.episodes {
         extra.push(format!("learning.episodes={e}"));
@@ -105,8 +114,8 @@ fn train(a: TrainArgs) -> Result<(), Failure> {
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
     match seeds {
         None => {
-            let progress = Progress::new(cfg.learning.episodes, 0, a.quiet);
-            let summary = run_single(&sc, &name, &out, progress)?;
+            let stop = stop_flag();
+            let summary = run_single(&sc, &name, &out, Trainer::new(&sc), Vec::new(), a.quiet, a.checkpoint_every, Some(stop))?;
             if !a.quiet {
                 print_summary(&summary, &out);
             }
@@ -116,14 +125,86 @@ fn train(a: TrainArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Trains one run, evaluates it and writes its folder.
-fn run_single(sc: &Scenario, name: &str, out: &Path, mut progress: Progress) -> Result<Summary, Failure> {
-    let run = training::train_from(Trainer::new(sc), &mut progress);
+/// A flag set by Ctrl-C (SIGINT) or SIGTERM.
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // Only one handler per process; a second call (tests) keeps the first.
+    let _ = ctrlc::set_handler(move || f.store(true, Ordering::SeqCst));
+    flag
+}
+
+/// `train --resume DIR`: the run's own config, Q-tables and metrics.
+fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
+    if a.config.config.is_some() || !a.config.set.is_empty() {
+        return Err(input(anyhow!("`--resume` continues a run with its own config: drop `--config` and `--set`")));
+    }
+    let path = dir.join("checkpoint.json");
+    let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display())).map_err(input)?;
+    let ck = Checkpoint::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
+    let sc = ck.policy.config.validate().map_err(input)?;
+    let agents = ck.policy.tables_for(&sc).map_err(input)?;
+    set_threads(a.threads)?;
+    let out = a.out.clone().unwrap_or_else(|| dir.to_path_buf());
+    let trainer = Trainer::resume(&sc, agents, ck.policy.episodes_trained);
+    let summary = run_single(&sc, &ck.config_name, &out, trainer, ck.records, a.quiet, a.checkpoint_every, Some(stop_flag()))?;
+    if !a.quiet {
+        print_summary(&summary, &out);
+    }
+    Ok(())
+}
+
+fn write_checkpoint(sc: &Scenario, name: &str, out: &Path, t: &Trainer<'_>, records: &[EpisodeRecord]) -> Result<(), Failure> {
+    let ck = Checkpoint { policy: PolicyFile::new(sc, &t.agents, t.episode), config_name: name.into(), records: records.to_vec() };
+    write_atomic(&out.join("checkpoint.json"), &ck.to_json())?;
+    Ok(())
+}
+
+/// Trains (from `trainer`'s state, after `records`), checkpointing every
+/// `every` episodes, then evaluates and writes the run's folder.
+#[allow(clippy::too_many_arguments)]
+fn run_single(
+    sc: &Scenario,
+    name: &str,
+    out: &Path,
+    mut trainer: Trainer<'_>,
+    mut records: Vec<EpisodeRecord>,
+    quiet: bool,
+    every: usize,
+    stop: Option<Arc<AtomicBool>>,
+) -> Result<Summary, Failure> {
+    let total = sc.config.learning.episodes;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    let mut progress = Progress::new(total, trainer.episode, quiet);
+    let start = Instant::now();
+    let steps_before: u64 = records.iter().map(|r| r.steps as u64).sum();
+    let mut steps_now = 0u64;
+    while trainer.episode < total {
+        let rec = trainer.run_episode();
+        steps_now += rec.steps as u64;
+        let _ = progress.on_episode(&rec);
+        records.push(rec);
+        let interrupted = stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+        if trainer.episode % every == 0 || interrupted {
+            write_checkpoint(sc, name, out, &trainer, &records)?;
+        }
+        if interrupted {
+            progress.finish();
+            return Err(Failure::Interrupted(anyhow!(
+                "interrupted after episode {} of {total}; checkpoint written: resume with `skycell train --resume {}`",
+                trainer.episode,
+                out.display()
+            )));
+        }
+    }
     progress.finish();
+    let wall_s = start.elapsed().as_secs_f64();
+    let agents = &trainer.agents;
     let flights = sc.config.eval.flights;
-    let (eval, greedy_flights) = training::evaluate_greedy(sc, &run.agents, flights);
+    let (eval, greedy_flights) = training::evaluate_greedy(sc, agents, flights);
     let (direct, _) = training::evaluate(sc, &Direct { grid: &sc.grid, end: &sc.end }, flights);
-    let rates: Vec<f64> = run.records.iter().map(|r| r.avg_sum_rate).collect();
+    let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
     let tail = &rates[rates.len() - (rates.len() / 10).max(1)..];
     let summary = Summary {
         version: skycell::VERSION.into(),
@@ -131,18 +212,19 @@ fn run_single(sc: &Scenario, name: &str, out: &Path, mut progress: Progress) -> 
         seed: sc.config.seed,
         scenario: sc.size(),
         train: TrainSummary {
-            episodes: run.records.len(),
-            wall_s: run.wall_s,
-            env_steps: run.env_steps,
-            env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-12),
+            episodes: records.len(),
+            wall_s,
+            env_steps: steps_before + steps_now,
+            env_steps_per_s: steps_now as f64 / wall_s.max(1e-12),
             final_avg_sum_rate: MeanCi::of(tail),
-            best_response_capped: run.records.iter().map(|r| r.best_response_capped as u64).sum(),
+            best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
         },
         trajectories: greedy_flights[0].path.iter().map(|p| report::path_m(sc, p)).collect(),
         eval,
         baselines: Baselines { direct },
     };
-    write_run(sc, out, &run.records, &summary, &run.agents)?;
+    write_run(sc, out, &records, &summary, agents)?;
+    write_checkpoint(sc, name, out, &trainer, &records)?;
     Ok(summary)
 }
 
@@ -153,8 +235,6 @@ fn smoothing_window(episodes: usize) -> usize {
 /// Writes config.toml, metrics.csv, summary.json, policy.json and the two
 /// figures of one run.
 fn write_run(sc: &Scenario, out: &Path, records: &[EpisodeRecord], s: &Summary, agents: &[skycell::agent::QTable]) -> Result<(), Failure> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
     write_atomic(&out.join("metrics.csv"), &report::metrics_csv(sc.num_abs, records))?;
     write_atomic(&out.join("summary.json"), &json_bytes(s))?;
     write_atomic(&out.join("policy.json"), &PolicyFile::new(sc, agents, records.len()).to_json())?;
@@ -215,7 +295,7 @@ fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -
     let summaries = scenarios
         .par_iter()
         .zip(seeds.par_iter())
-        .map(|(sc, s)| run_single(sc, name, &out.join(format!("seed-{s}")), Progress::new(0, 0, true)))
+        .map(|(sc, s)| run_single(sc, name, &out.join(format!("seed-{s}")), Trainer::new(sc), Vec::new(), true, usize::MAX, None))
         .collect::<Result<Vec<_>, _>>()?;
     let wall = start.elapsed().as_secs_f64();
     // Aggregate from the per-seed metrics (what a user could also do).

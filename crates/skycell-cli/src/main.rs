@@ -17,6 +17,8 @@ pub enum Failure {
     Input(anyhow::Error),
     /// Anything else (I/O): exit code 1.
     Runtime(anyhow::Error),
+    /// Stopped by SIGINT/SIGTERM after writing a checkpoint: exit code 130.
+    Interrupted(anyhow::Error),
 }
 
 impl<E: Into<anyhow::Error>> From<E> for Failure {
@@ -41,6 +43,10 @@ fn main() -> ExitCode {
         Err(Failure::Runtime(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(e)) => {
+            eprintln!("{e:#}");
+            ExitCode::from(130)
         }
     }
 }

@@ -1,8 +1,6 @@
 //! Progress on the terminal: an observer of the training.
 
 use std::ops::ControlFlow;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use skycell::training::{EpisodeRecord, Observer};
@@ -13,7 +11,6 @@ pub struct Progress {
     bar: ProgressBar,
     window: Vec<f64>,
     next: usize,
-    stop: Option<Arc<AtomicBool>>,
 }
 
 impl Progress {
@@ -25,13 +22,7 @@ impl Progress {
                 .expect("a valid template"),
         );
         bar.set_position(done as u64);
-        Self { bar, window: Vec::with_capacity(100), next: 0, stop: None }
-    }
-
-    /// Stops the training when `flag` is set (Ctrl-C).
-    pub fn with_stop(mut self, flag: Arc<AtomicBool>) -> Self {
-        self.stop = Some(flag);
-        self
+        Self { bar, window: Vec::with_capacity(100), next: 0 }
     }
 
     /// Removes the bar.
@@ -53,9 +44,6 @@ impl Observer for Progress {
             self.bar.set_message(format!("{avg:.2} bit/s/Hz"));
         }
         self.bar.inc(1);
-        match &self.stop {
-            Some(f) if f.load(Ordering::Relaxed) => ControlFlow::Break(()),
-            _ => ControlFlow::Continue(()),
-        }
+        ControlFlow::Continue(())
     }
 }

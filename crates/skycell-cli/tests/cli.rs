@@ -251,3 +251,63 @@ fn many_seeds_in_parallel_match_single_runs() {
         .success();
     assert_eq!(std::fs::read(out.join("seed-2/metrics.csv")).unwrap(), std::fs::read(single.join("metrics.csv")).unwrap());
 }
+
+/// Starts a training, waits for its first checkpoint, sends `signal`, and
+/// returns the exit status.
+fn interrupt_run(out: &Path, signal: &str) -> std::process::ExitStatus {
+    let bin = assert_cmd::cargo::cargo_bin("skycell");
+    let mut child = std::process::Command::new(bin)
+        .args(["train", "--quiet", "--episodes", "4000", "--checkpoint-every", "100", "--set", "eval.flights=4", "--out"])
+        .arg(out)
+        .spawn()
+        .unwrap();
+    let ck = out.join("checkpoint.json");
+    let t0 = std::time::Instant::now();
+    while !ck.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no checkpoint");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    child.wait().unwrap()
+}
+
+#[test]
+fn interrupted_and_resumed_runs_equal_an_uninterrupted_one() {
+    let full = tmp("full");
+    skycell()
+        .args(["train", "--quiet", "--episodes", "4000", "--set", "eval.flights=4", "--out"])
+        .arg(&full)
+        .assert()
+        .success();
+    for signal in ["-INT", "-KILL"] {
+        let out = tmp(&format!("cut{signal}"));
+        let status = interrupt_run(&out, signal);
+        if signal == "-INT" {
+            assert_eq!(status.code(), Some(130), "SIGINT exits with 130 after a checkpoint");
+        }
+        let ck: Value = read_json(&out.join("checkpoint.json"));
+        let done = ck["policy"]["episodes_trained"].as_u64().unwrap();
+        if done >= 4000 {
+            continue; // the run finished before the signal: nothing to resume
+        }
+        skycell().args(["train", "--quiet", "--resume"]).arg(&out).assert().success();
+        assert_eq!(
+            std::fs::read(full.join("metrics.csv")).unwrap(),
+            std::fs::read(out.join("metrics.csv")).unwrap(),
+            "{signal}: metrics differ after resume from episode {done}"
+        );
+        let mut a = strip_wall(read_json(&full.join("summary.json")));
+        let mut b = strip_wall(read_json(&out.join("summary.json")));
+        a["train"].as_object_mut().unwrap().remove("env_steps");
+        b["train"].as_object_mut().unwrap().remove("env_steps");
+        assert_eq!(a, b, "{signal}");
+        assert_eq!(std::fs::read(full.join("policy.json")).unwrap(), std::fs::read(out.join("policy.json")).unwrap());
+        // No temporary file is left behind by a clean stop (a SIGKILL during
+        // a write may leave one beside the intact previous file).
+        for e in std::fs::read_dir(&out).unwrap().filter(|_| signal == "-INT") {
+            let n = e.unwrap().file_name().into_string().unwrap();
+            assert!(!n.contains(".tmp-"), "left {n}");
+        }
+    }
+}

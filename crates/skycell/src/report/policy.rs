@@ -147,3 +147,39 @@ mod tests {
         assert!(e.contains("30 x 30") && e.contains("20"), "{e}");
     }
 }
+
+/// A training checkpoint: the policy so far and the metrics of every
+/// episode done (`checkpoint.json`, written atomically). Randomness needs no
+/// state: episode e's streams derive from (seed, e), so resuming from a
+/// checkpoint continues bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// The Q-tables after `policy.episodes_trained` episodes, with the config.
+    pub policy: PolicyFile,
+    /// Name of the config (for the summary).
+    pub config_name: String,
+    /// One record per episode done.
+    pub records: Vec<crate::training::EpisodeRecord>,
+}
+
+impl Checkpoint {
+    /// The JSON bytes.
+    pub fn to_json(&self) -> Vec<u8> {
+        serde_json::to_vec(self).expect("a checkpoint serialises")
+    }
+
+    /// Reads and checks a checkpoint.
+    pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
+        let c: Checkpoint = serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
+        // Re-check the embedded policy (format, shape, checksum).
+        PolicyFile::from_json(&c.policy.to_json())?;
+        if c.records.len() != c.policy.episodes_trained {
+            return Err(PolicyError::Format(format!(
+                "{} episode records for {} episodes trained",
+                c.records.len(),
+                c.policy.episodes_trained
+            )));
+        }
+        Ok(c)
+    }
+}
