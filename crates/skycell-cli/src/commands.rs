@@ -224,7 +224,8 @@ fn run_single(
         baselines: Baselines { direct },
     };
     write_run(sc, out, &records, &summary, agents)?;
-    write_checkpoint(sc, name, out, &trainer, &records)?;
+    // The run is complete: its results supersede the checkpoint.
+    let _ = std::fs::remove_file(out.join("checkpoint.json"));
     Ok(summary)
 }
 

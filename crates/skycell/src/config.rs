@@ -418,11 +418,25 @@ impl Config {
         // Parse the file alone first, so its errors point at its own lines.
         Self::from_toml_str(text)?;
         let mut table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))?;
+        let base = table.clone();
         for item in overrides {
             apply_override(&mut table, item)?;
         }
-        let merged = toml::to_string(&table).map_err(|e| ConfigError::Parse(e.to_string()))?;
-        toml::from_str(&merged).map_err(|e| ConfigError::Override(describe_toml_error(&e)))
+        let parse = |t: &toml::Table| -> Result<Config, toml::de::Error> {
+            let merged = toml::to_string(t).expect("a TOML table serialises");
+            toml::from_str(&merged)
+        };
+        parse(&table).map_err(|e| {
+            // Name the override that breaks the schema (type, variant).
+            let culprit = overrides.iter().find(|item| {
+                let mut single = base.clone();
+                apply_override(&mut single, item).is_ok() && parse(&single).is_err()
+            });
+            match culprit {
+                Some(item) => ConfigError::Override(format!("`--set {item}`: {}", describe_toml_error(&e))),
+                None => ConfigError::Override(describe_toml_error(&e)),
+            }
+        })
     }
 
     /// The configuration as a TOML document (what `config.toml` holds).
@@ -448,7 +462,7 @@ fn one_line(e: &toml::de::Error, text: &str) -> String {
 /// The message of a TOML error without its source excerpt (the excerpt would
 /// show the merged document, not anything the user wrote).
 fn describe_toml_error(e: &toml::de::Error) -> String {
-    e.message().to_string()
+    e.message().trim().replace('\n', " ")
 }
 
 /// Applies one `section.key=value` (or `key=value` for top-level keys).

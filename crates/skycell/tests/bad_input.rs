@@ -1,0 +1,97 @@
+//! The table of bad inputs: every one is rejected before anything runs, with
+//! a message that names the key (and the value where there is one).
+
+use skycell::allocation::Instance;
+use skycell::config::Config;
+
+/// (overrides, text the message must contain).
+const CASES: &[(&[&str], &[&str])] = &[
+    (&["area.grid=1"], &["[area] grid", "1"]),
+    (&["area.grid=5000"], &["[area] grid", "5000"]),
+    (&["area.x_max=-5"], &["[area] x_max", "-5"]),
+    (&["area.y_max=0"], &["[area] y_max"]),
+    (&["area.x_min=nan"], &["[area] x_min", "finite"]),
+    (&["abs.altitude_m=0"], &["[abs] altitude_m", "> 0"]),
+    (&["abs.altitude_m=-10"], &["[abs] altitude_m", "-10"]),
+    (&["abs.speed_mps=0"], &["[abs] speed_mps"]),
+    (&["abs.p_max_w=0"], &["[abs] p_max_w"]),
+    (&["abs.p_max_w=inf"], &["[abs] p_max_w", "finite"]),
+    (&["abs.d_min_m=-1"], &["[abs] d_min_m"]),
+    (&["abs.start=[]"], &["[abs] start"]),
+    (&["abs.end=[[1.0, 1.0]]"], &["[abs] end", "1 entries"]),
+    (&["abs.start=[[5000.0, 50.0], [2950.0, 50.0]]"], &["[abs] start[0]", "5000"]),
+    (&["abs.end=[[60.0, 40.0], [50.0, 2950.0]]"], &["[abs] end[0]", "start and end must differ"]),
+    (&["flight.steps=0"], &["[flight] steps"]),
+    (&["flight.steps=20"], &["[abs] start[0]", "58 moves", "steps` = 20"]),
+    (&["flight.arrival=\"soon\""], &["soon"]),
+    (&["users.positions=[]"], &["[users] positions"]),
+    (&["users.positions=[[10.0, 99999.0]]"], &["[users] positions[0]", "99999"]),
+    (&["users.layout=\"uniform\"", "users.count=0"], &["[users] count"]),
+    (&["users.layout=\"clustered\"", "users.clusters=0"], &["[users] clusters"]),
+    (&["users.layout=\"clustered\"", "users.cluster_radius_m=0"], &["[users] cluster_radius_m"]),
+    (&["users.association=[0, 1]"], &["[users] association", "2 entries"]),
+    (&["users.association=[0,1,0,1,0,1,0,1,0,1,0,1,0,1,0,1,0,1,0,5]"], &["[users] association[19]", "5"]),
+    (&["users.layout=\"hexagonal\""], &["hexagonal"]),
+    (&["channel.carrier_hz=0"], &["[channel] carrier_hz"]),
+    (&["channel.eta_nlos=0"], &["[channel] eta_nlos"]),
+    (&["channel.subchannels=0"], &["[channel] subchannels"]),
+    (&["channel.noise_dbm=500"], &["[channel] noise_dbm", "500"]),
+    (&["channel.fading=\"rician\""], &["rician"]),
+    (&["channel.los_a=-1"], &["[channel] los_a"]),
+    (&["gbs.height_m=0"], &["[gbs] height_m"]),
+    (&["gbs.power_w=-1"], &["[gbs] power_w"]),
+    (&["allocation.method=\"greedy\""], &["greedy"]),
+    (&["allocation.dual_tolerance=0"], &["[allocation] dual_tolerance"]),
+    (&["allocation.best_response_max_rounds=0"], &["[allocation] best_response_max_rounds"]),
+    (&["reward.distance_unit=\"mile\""], &["mile"]),
+    (&["reward.beta_rate=nan"], &["[reward] beta_rate", "finite"]),
+    (&["learning.epsilon=1.5"], &["[learning] epsilon", "1.5"]),
+    (&["learning.alpha=0"], &["[learning] alpha", "(0, 1]"]),
+    (&["learning.gamma=1.2"], &["[learning] gamma"]),
+    (&["learning.episodes=0"], &["[learning] episodes"]),
+    (&["eval.flights=0"], &["[eval] flights"]),
+    (&["area.grid=1900", "flight.arrival=\"free\""], &["[area] grid", "512 MiB"]),
+    (&["abs.pmax=1"], &["pmax", "p_max_w"]),
+    (&["area.grid=\"thirty\""], &["thirty"]),
+    (&["seed=-1"], &["seed"]),
+    (&["nosection.key=1"], &["nosection"]),
+    (&["abs=1"], &["section"]),
+];
+
+#[test]
+fn every_bad_config_is_rejected_with_a_message_naming_it() {
+    assert!(CASES.len() >= 30);
+    for (sets, needles) in CASES {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let err = match Config::from_toml_with_overrides("", &sets) {
+            Err(e) => e.to_string(),
+            Ok(c) => match c.validate() {
+                Err(e) => e.to_string(),
+                Ok(_) => panic!("{sets:?} was accepted"),
+            },
+        };
+        assert!(!err.contains('\n'), "{sets:?}: message on several lines: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{sets:?}: {err:?} does not contain {n:?}");
+        }
+    }
+}
+
+#[test]
+fn bad_alloc_instances_name_the_field() {
+    let cases: &[(&str, &str)] = &[
+        (r#"{"gain": [[1, 2], [3]], "noise_w": 1, "p_max_w": 1}"#, "gain[1]"),
+        (r#"{"gain": [[1, -2]], "noise_w": 1, "p_max_w": 1}"#, "gain[0][1]"),
+        (r#"{"gain": [[1, 2]], "noise_w": -1, "p_max_w": 1}"#, "noise_w"),
+        (r#"{"gain": [[1, 2]], "noise_w": 1, "p_max_w": 0}"#, "p_max_w"),
+        (r#"{"gain": [[]], "noise_w": 1, "p_max_w": 1}"#, "gain[0]"),
+        (r#"{"gain": [[1]], "interference_w": [[-1]], "noise_w": 1, "p_max_w": 1}"#, "interference_w[0][0]"),
+        (r#"{"gain": [[1, 1]], "interference_w": [[1]], "noise_w": 1, "p_max_w": 1}"#, "interference_w[0]"),
+        (r#"{"gain": [[1e308]], "noise_w": 1e-308, "p_max_w": 1}"#, "infinite SINR"),
+    ];
+    for (json, needle) in cases {
+        let inst: Instance = serde_json::from_str(json).unwrap();
+        let err = inst.solve().unwrap_err().to_string();
+        assert!(err.contains(needle), "{json}: {err}");
+    }
+}
