@@ -52,6 +52,21 @@ pub fn ln1p(x: f64) -> f64 {
     ln_positive(u) + (x - (u - 1.0)) / u
 }
 
+/// sum_i ln(1 + x_i) for x_i >= 0 (`scratch` as long as `xs`; `xs` is
+/// overwritten): the logarithms of 1 + x run vectorised
+/// ([`crate::rng::neg_ln_in_place`]), each with the rounding correction of
+/// [`ln1p`]; for x below half an ulp of 1 the correction alone gives x.
+#[inline]
+pub fn sum_ln1p(xs: &mut [f64], scratch: &mut [f64]) -> f64 {
+    let mut corr = 0.0;
+    for (x, u) in xs.iter().zip(scratch.iter_mut()) {
+        *u = 1.0 + *x;
+        corr += (*x - (*u - 1.0)) / *u;
+    }
+    crate::rng::neg_ln_in_place(scratch);
+    scratch.iter().fold(corr, |acc, v| acc - v)
+}
+
 /// log2(1 + x) for x >= 0.
 #[inline(always)]
 pub fn log2_1p(x: f64) -> f64 {
@@ -73,5 +88,10 @@ mod tests {
         }
         assert!(worst < 1e-14, "worst relative error {worst}");
         assert_eq!(ln1p(0.0), 0.0);
+        let mut xs = vec![1e-20, 0.5, 3.0, 1e6, 0.0];
+        let want: f64 = xs.iter().map(|x: &f64| x.ln_1p()).sum();
+        let mut buf = vec![0.0; 5];
+        let got = sum_ln1p(&mut xs, &mut buf);
+        assert!((got - want).abs() < 1e-13 * want, "{got} vs {want}");
     }
 }

@@ -69,42 +69,38 @@ pub fn exact_powers(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64]
 /// gains get nothing). Writes `power`, returns sum_n log2(1 + P_n g_n).
 /// `order` is a reusable buffer.
 #[inline]
-pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<usize>) -> f64 {
+pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<f64>) -> f64 {
     water_fill_powers(gain, p_max, power, order);
     gain.iter().zip(power.iter()).filter(|(_, p)| **p > 0.0).map(|(g, p)| log2_1p(p * g)).sum()
 }
 
-/// The powers of [`water_fill`] only.
+/// The powers of [`water_fill`] only. `sorted` is a reusable buffer: it
+/// receives the finite 1/g of the usable channels, sorted ascending.
 #[inline]
-pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<usize>) {
-    let n = gain.len();
-    order.clear();
-    for s in 0..n {
-        power[s] = 0.0;
-        if gain[s] > 0.0 {
-            order.push(s);
+pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &mut Vec<f64>) {
+    sorted.clear();
+    for &g in gain {
+        let inv = 1.0 / g;
+        if g > 0.0 && inv.is_finite() {
+            sorted.push(inv);
         }
     }
-    if order.is_empty() || p_max <= 0.0 {
+    power[..gain.len()].fill(0.0);
+    if sorted.is_empty() || p_max <= 0.0 {
         return;
     }
-    // Insertion sort by decreasing gain: N is small, and this is stable.
-    for i in 1..order.len() {
-        let mut j = i;
-        while j > 0 && gain[order[j - 1]] < gain[order[j]] {
-            order.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-    let a0 = 1.0 / gain[order[0]];
-    // Find the number of active channels m and the level w above a0:
-    // channel m joins only if the level with the first m channels lies
-    // above its floor a_m - a0.
+    // N is small: an insertion sort of the values (no indices needed: the
+    // powers follow from the level alone).
+    sorted.sort_unstable_by(f64::total_cmp);
+    let a0 = sorted[0];
+    // The number of active channels m and the level w above a0: channel m
+    // joins only if the level with the first m channels lies above its floor
+    // a_m - a0.
     let mut excess_sum = 0.0; // sum_{i<m} (a_i - a0)
     let mut m = 1;
     let mut w = p_max;
-    while m < order.len() {
-        let am = 1.0 / gain[order[m]] - a0;
+    while m < sorted.len() {
+        let am = sorted[m] - a0;
         if w <= am {
             break;
         }
@@ -112,7 +108,10 @@ pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], order: &mu
         m += 1;
         w = (p_max + excess_sum) / m as f64;
     }
-    for &s in &order[..m] {
-        power[s] = (w - (1.0 / gain[s] - a0)).max(0.0);
+    for (p, &g) in power.iter_mut().zip(gain) {
+        let inv = 1.0 / g;
+        if g > 0.0 && inv.is_finite() {
+            *p = (w - (inv - a0)).max(0.0);
+        }
     }
 }

@@ -57,8 +57,8 @@ impl From<&AllocationConfig> for Solver {
 pub struct Scratch {
     /// Best gain per sub-channel.
     pub best: Vec<f64>,
-    /// Sub-channel order by decreasing best gain.
-    pub order: Vec<usize>,
+    /// Sorted inverse gains of the water-filling.
+    pub order: Vec<f64>,
     /// Best user per sub-channel, as f64 (-1: none).
     pub who: Vec<f64>,
 }

@@ -71,6 +71,10 @@ pub struct Environment<'a> {
     /// One ABS's candidate powers (best response).
     trial_power: Vec<f64>,
     scratch: Scratch,
+    /// SINRs of one ABS's served sub-channels.
+    sinr: Vec<f64>,
+    /// Scratch for their logarithms.
+    ln_buf: Vec<f64>,
     out: StepOutcome,
     /// Allocation solver calls since construction.
     pub alloc_calls: u64,
@@ -99,6 +103,8 @@ impl<'a> Environment<'a> {
             local_user: vec![NO_USER; n],
             trial_power: vec![0.0; n],
             scratch: Scratch::new(n),
+            sinr: vec![0.0; n],
+            ln_buf: vec![0.0; n],
             out: StepOutcome {
                 t: 0,
                 rate: vec![0.0; j],
@@ -384,11 +390,13 @@ impl<'a> Environment<'a> {
     /// F1 of ABS j: the achieved sum-rate of its users with this step's
     /// powers of every flying ABS, bits/s/Hz.
     #[inline]
-    fn achieved_rate(&self, j: usize) -> f64 {
+    fn achieved_rate(&mut self, j: usize) -> f64 {
         let sc = self.sc;
         let n = sc.subchannels;
         let kk = sc.users.len();
-        let mut total = 0.0;
+        // SINRs of the served sub-channels first, then all logarithms at once.
+        let sinr = &mut self.sinr;
+        let mut m = 0;
         for s in 0..n {
             let p = self.power[j * n + s];
             let k = self.user[j * n + s];
@@ -397,9 +405,10 @@ impl<'a> Environment<'a> {
             }
             let k = k as usize;
             let signal = p * self.gain[(j * kk + k) * n + s];
-            total += crate::math::ln1p(signal / interference(sc, &self.landed, &self.gain, j, k, s, &self.power));
+            sinr[m] = signal / interference(sc, &self.landed, &self.gain, j, k, s, &self.power);
+            m += 1;
         }
-        total * std::f64::consts::LOG2_E
+        crate::math::sum_ln1p(&mut sinr[..m], &mut self.ln_buf[..m]) * std::f64::consts::LOG2_E
     }
 
     /// F3 of ABS j: another flying ABS closer than d_min.
