@@ -67,6 +67,14 @@ pub fn sum_ln1p(xs: &mut [f64], scratch: &mut [f64]) -> f64 {
     scratch.iter().fold(corr, |acc, v| acc - v)
 }
 
+/// log2(1 + p g) for p, g >= 0 finite, also when the product overflows
+/// (then log2(1 + p g) = log2 p + log2 g to rounding).
+#[inline]
+pub fn log2_1p_mul(p: f64, g: f64) -> f64 {
+    let x = p * g;
+    if x.is_finite() { log2_1p(x) } else { (ln_positive(p) + ln_positive(g)) * std::f64::consts::LOG2_E }
+}
+
 /// log2(1 + x) for x >= 0.
 #[inline(always)]
 pub fn log2_1p(x: f64) -> f64 {

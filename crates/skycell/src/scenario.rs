@@ -127,6 +127,12 @@ fn in_unit(key: &str, v: f64, open_low: bool) -> Result<f64, ConfigError> {
     if ok { Ok(v) } else { Err(ConfigError::invalid(key, v, rule)) }
 }
 
+/// A finite value in [lo, hi] (keeps every SINR inside f64's range).
+fn in_range(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    finite(key, v)?;
+    if (lo..=hi).contains(&v) { Ok(v) } else { Err(ConfigError::invalid(key, v, format!("must be in [{lo}, {hi}] {unit}"))) }
+}
+
 fn fmt_pos(p: [f64; 2]) -> String {
     format!("[{}, {}]", p[0], p[1])
 }
@@ -155,9 +161,10 @@ impl Config {
 
         // [abs]
         let b = &c.abs;
-        let altitude_m = positive("[abs] altitude_m", b.altitude_m)?;
+        let altitude_m = in_range("[abs] altitude_m", b.altitude_m, 1.0, 1e5, "m")?;
         let speed = positive("[abs] speed_mps", b.speed_mps)?;
         let p_max_w = positive("[abs] p_max_w", b.p_max_w)?;
+        in_range("[abs] p_max_w", p_max_w, 1e-30, 1e6, "W")?;
         let d_min = non_negative("[abs] d_min_m", b.d_min_m)?;
         if b.start.is_empty() {
             return Err(ConfigError::invalid("[abs] start", "[]", "needs at least one ABS"));
@@ -292,8 +299,9 @@ impl Config {
             if !(g.position[0].is_finite() && g.position[1].is_finite()) {
                 return Err(ConfigError::invalid("[gbs] position", fmt_pos(g.position), "must be finite"));
             }
-            positive("[gbs] height_m", g.height_m)?;
+            in_range("[gbs] height_m", g.height_m, 1.0, 1e5, "m")?;
             non_negative("[gbs] power_w", g.power_w)?;
+            in_range("[gbs] power_w", g.power_w, 0.0, 1e6, "W")?;
             Some(Gbs { position: g.position, height_m: g.height_m, power_w: g.power_w })
         } else {
             None

@@ -53,7 +53,7 @@ fn primal(h: &[f64], k: usize, n: usize, lambda: f64, power: &mut [f64], user: &
             if p <= 0.0 {
                 continue;
             }
-            let psi = crate::math::log2_1p(p * g) - lambda * p;
+            let psi = crate::math::log2_1p_mul(p, g) - lambda * p;
             if who == NO_USER || psi > best_psi {
                 best_psi = psi;
                 best_p = p;

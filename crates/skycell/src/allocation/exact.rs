@@ -8,7 +8,7 @@
 //! rounding even when 1/h >> P_max (MODEL.md 6).
 
 use super::{NO_USER, Scratch};
-use crate::math::log2_1p;
+use crate::math::log2_1p_mul;
 
 /// Exact allocation of K users on N sub-channels (see the module docs of
 /// [`crate::allocation`]). Returns the sum-rate, bits/s/Hz.
@@ -71,7 +71,7 @@ pub fn exact_powers(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64]
 #[inline]
 pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<f64>) -> f64 {
     water_fill_powers(gain, p_max, power, order);
-    gain.iter().zip(power.iter()).filter(|(_, p)| **p > 0.0).map(|(g, p)| log2_1p(p * g)).sum()
+    gain.iter().zip(power.iter()).filter(|(_, p)| **p > 0.0).map(|(g, p)| log2_1p_mul(*p, *g)).sum()
 }
 
 /// The powers of [`water_fill`] only. `sorted` is a reusable buffer: it

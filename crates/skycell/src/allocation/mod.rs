@@ -120,10 +120,10 @@ pub fn sum_rate(h: &[f64], n: usize, power: &[f64], user: &[u32]) -> f64 {
     let mut total = 0.0;
     for s in 0..n {
         if user[s] != NO_USER && power[s] > 0.0 {
-            total += crate::math::ln1p(power[s] * h[user[s] as usize * n + s]);
+            total += crate::math::log2_1p_mul(power[s], h[user[s] as usize * n + s]);
         }
     }
-    total * std::f64::consts::LOG2_E
+    total
 }
 
 #[cfg(test)]
