@@ -176,80 +176,65 @@ impl FadingRng {
         }
     }
 
+    /// The four lanes 4-wide in AVX2 registers over the whole chunks of
+    /// `out`: each chunk gets U = 2 - [1, 2) from the top 52 bits of the
+    /// lanes' next outputs, or -ln(U) with `take_ln`. Returns the number of
+    /// values written. Inlined into the `target_feature` callers below.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn lanes_avx2(&mut self, out: &mut [f64], take_ln: bool) -> usize {
+        use std::arch::x86_64::*;
+        let mut chunks = out.chunks_exact_mut(4);
+        // SAFETY: the caller guarantees AVX2; loads and stores are unaligned
+        // and within `self.s` and `out`'s chunks of 4.
+        unsafe {
+            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
+            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
+            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
+            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
+            for c in &mut chunks {
+                let sum = _mm256_add_epi64(s0, s3);
+                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
+                let x = _mm256_add_epi64(rot, s0);
+                let t = _mm256_slli_epi64::<17>(s1);
+                s2 = _mm256_xor_si256(s2, s0);
+                s3 = _mm256_xor_si256(s3, s1);
+                s1 = _mm256_xor_si256(s1, s2);
+                s0 = _mm256_xor_si256(s0, s3);
+                s2 = _mm256_xor_si256(s2, t);
+                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
+                let f = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), _mm256_set1_epi64x(0x3ff0_0000_0000_0000)));
+                let u = _mm256_sub_pd(_mm256_set1_pd(2.0), f);
+                _mm256_storeu_pd(c.as_mut_ptr(), if take_ln { neg_ln_pd(u) } else { u });
+            }
+            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
+            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
+            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
+            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
+        }
+        out.len() / 4 * 4
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_exp1_avx2(&mut self, out: &mut [f64]) {
-        use std::arch::x86_64::*;
-        let mut chunks = out.chunks_exact_mut(4);
-        // SAFETY: AVX2 is enabled for this function; loads and stores are
-        // unaligned and within `self.s` and `out`'s chunks of 4.
-        unsafe {
-            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
-            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
-            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
-            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
-            for c in &mut chunks {
-                let sum = _mm256_add_epi64(s0, s3);
-                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
-                let x = _mm256_add_epi64(rot, s0);
-                let t = _mm256_slli_epi64::<17>(s1);
-                s2 = _mm256_xor_si256(s2, s0);
-                s3 = _mm256_xor_si256(s3, s1);
-                s1 = _mm256_xor_si256(s1, s2);
-                s0 = _mm256_xor_si256(s0, s3);
-                s2 = _mm256_xor_si256(s2, t);
-                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
-                // U = 2 - [1, 2) from the top 52 bits.
-                let f = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), _mm256_set1_epi64x(0x3ff0_0000_0000_0000)));
-                let u = _mm256_sub_pd(_mm256_set1_pd(2.0), f);
-                _mm256_storeu_pd(c.as_mut_ptr(), neg_ln_pd(u));
-            }
-            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
-            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
-            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
-            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
-        }
-        self.fill_remainder(chunks.into_remainder());
+        // SAFETY: AVX2 is enabled for this function.
+        let done = unsafe { self.lanes_avx2(out, true) };
+        self.fill_remainder(&mut out[done..]);
     }
-}
 
-impl FadingRng {
-    /// The uniforms of [`FadingRng::fill_exp1`] with AVX2, the logarithms
-    /// 8-wide with AVX-512F.
+    /// The uniforms with AVX2, then the logarithms 8-wide with AVX-512F.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,avx512f")]
     unsafe fn fill_exp1_avx512(&mut self, out: &mut [f64]) {
-        use std::arch::x86_64::*;
-        let mut chunks = out.chunks_exact_mut(4);
-        // SAFETY: AVX2 is enabled; loads and stores are unaligned and in bounds.
-        unsafe {
-            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
-            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
-            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
-            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
-            for c in &mut chunks {
-                let sum = _mm256_add_epi64(s0, s3);
-                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
-                let x = _mm256_add_epi64(rot, s0);
-                let t = _mm256_slli_epi64::<17>(s1);
-                s2 = _mm256_xor_si256(s2, s0);
-                s3 = _mm256_xor_si256(s3, s1);
-                s1 = _mm256_xor_si256(s1, s2);
-                s0 = _mm256_xor_si256(s0, s3);
-                s2 = _mm256_xor_si256(s2, t);
-                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
-                let f = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), _mm256_set1_epi64x(0x3ff0_0000_0000_0000)));
-                _mm256_storeu_pd(c.as_mut_ptr(), _mm256_sub_pd(_mm256_set1_pd(2.0), f));
-            }
-            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
-            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
-            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
-            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
-        }
-        let done = out.len() / 4 * 4;
+        // SAFETY: AVX2 and AVX-512F are enabled for this function.
+        let done = unsafe { self.lanes_avx2(out, false) };
         let (body, rest) = out.split_at_mut(done);
         self.fill_remainder(rest);
-        // SAFETY: AVX-512F is enabled for this function.
+        // SAFETY: as above.
         unsafe { neg_ln_avx512(body) };
     }
 }

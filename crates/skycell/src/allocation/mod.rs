@@ -85,12 +85,8 @@ impl Solver {
         user: &mut [u32],
         scratch: &mut Scratch,
     ) -> f64 {
-        match *self {
-            Solver::Exact => exact(h, k, n, p_max, power, user, scratch),
-            Solver::Dual { tolerance, max_iterations } => {
-                dual(h, k, n, p_max, tolerance, max_iterations, power, user).sum_rate
-            }
-        }
+        self.solve_powers(h, k, n, p_max, power, user, scratch);
+        sum_rate(h, n, power, user)
     }
 
     /// Like [`Solver::solve`] but the exact method skips the sum-rate.
