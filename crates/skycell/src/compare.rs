@@ -123,7 +123,7 @@ pub fn compare(
                 row(sc, name, &plan, flights, start.elapsed().as_secs_f64())
             }
             "qlearning" => match qtables {
-                Some((q, wall)) => row(sc, name, &Greedy(q), flights, wall),
+                Some((q, wall)) => row(sc, name, &Greedy { tables: q, states: sc.states() }, flights, wall),
                 None => continue,
             },
             "optimum" => {

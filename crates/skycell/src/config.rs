@@ -383,11 +383,71 @@ pub struct LearningConfig {
     pub gamma: f64,
     /// Training episodes.
     pub episodes: usize,
+    /// What an ABS's Q-table is indexed by.
+    pub state: StateKind,
+    /// How epsilon moves from `epsilon` (first episode) to `epsilon_final`
+    /// (last episode).
+    pub epsilon_schedule: Schedule,
+    /// Exploration probability of the last episode (decaying schedules).
+    pub epsilon_final: f64,
+    /// How alpha moves from `alpha` to `alpha_final`.
+    pub alpha_schedule: Schedule,
+    /// Learning rate of the last episode (decaying schedules).
+    pub alpha_final: f64,
 }
 
 impl Default for LearningConfig {
     fn default() -> Self {
-        Self { q_init: 0.0, epsilon: 0.1, alpha: 0.1, gamma: 0.9, episodes: 5000 }
+        Self {
+            q_init: 0.0,
+            epsilon: 0.1,
+            alpha: 0.1,
+            gamma: 0.9,
+            episodes: 5000,
+            state: StateKind::Cell,
+            epsilon_schedule: Schedule::Constant,
+            epsilon_final: 0.01,
+            alpha_schedule: Schedule::Constant,
+            alpha_final: 0.01,
+        }
+    }
+}
+
+/// The state of an ABS's learner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StateKind {
+    /// Its cell only (the paper): M^2 states.
+    Cell,
+    /// Its cell and the steps done (so it knows the steps left, natural
+    /// under the deadline): M^2 (T + 1) states. Needs only the ABS's own
+    /// clock.
+    CellTime,
+}
+
+/// A per-episode schedule of a hyper-parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Schedule {
+    /// The initial value throughout (the paper).
+    Constant,
+    /// Linear from the initial to the final value over the episodes.
+    Linear,
+    /// Geometric from the initial to the final value over the episodes.
+    Exponential,
+}
+
+impl Schedule {
+    /// The value at episode `e` of `episodes`, from `start` to `end`.
+    pub fn at(self, start: f64, end: f64, e: usize, episodes: usize) -> f64 {
+        let x = if episodes <= 1 { 0.0 } else { e.min(episodes - 1) as f64 / (episodes - 1) as f64 };
+        match self {
+            Schedule::Constant => start,
+            Schedule::Linear => start + (end - start) * x,
+            Schedule::Exponential => {
+                if start > 0.0 && end > 0.0 { start * (end / start).powf(x) } else { start + (end - start) * x }
+            }
+        }
     }
 }
 
@@ -574,6 +634,11 @@ pub const KEY_DOCS: &[(&str, &str, &str)] = &[
     ("learning", "alpha", "Learning rate."),
     ("learning", "gamma", "Discount factor."),
     ("learning", "episodes", "Training episodes."),
+    ("learning", "state", "Learner state: \"cell\" (the paper) or \"cell-time\" (cell and steps done: knows the steps left)."),
+    ("learning", "epsilon_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from epsilon to epsilon_final."),
+    ("learning", "epsilon_final", "Exploration probability of the last episode (decaying schedules)."),
+    ("learning", "alpha_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from alpha to alpha_final."),
+    ("learning", "alpha_final", "Learning rate of the last episode (decaying schedules)."),
     ("eval", "flights", "Greedy evaluation flights, each over its own fading draws."),
 ];
 
@@ -663,6 +728,18 @@ mod tests {
         let text = include_str!("../../../configs/paper.toml");
         assert_eq!(Config::from_toml_str(text).unwrap(), Config::default());
         assert_eq!(text, Config::default().to_annotated_toml(), "regenerate with `skycell config > configs/paper.toml`");
+    }
+
+    #[test]
+    fn the_shipped_configs_are_valid() {
+        let learner = Config::from_toml_str(include_str!("../../../configs/skycell-learner.toml")).unwrap();
+        learner.validate().unwrap();
+        assert_eq!(learner.learning.state, StateKind::CellTime);
+        assert_eq!(learner.learning.episodes, 100_000);
+        // Only the learner differs from the paper scenario.
+        let mut same = learner.clone();
+        same.learning = LearningConfig::default();
+        assert_eq!(same, Config::default());
     }
 
     #[test]

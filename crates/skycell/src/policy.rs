@@ -2,7 +2,7 @@
 //! The trained Q-tables and the planners of `skycell compare` implement
 //! [`Policy`], so one evaluator judges them all.
 
-use crate::agent::QTable;
+use crate::agent::{QTable, StateSpace};
 use crate::geometry::{Action, ActionMask, Grid};
 use crate::rng::SimRng;
 
@@ -16,12 +16,17 @@ pub trait Policy: Sync {
 
 /// The greedy policy of trained Q-tables (epsilon = 0, random ties).
 #[derive(Debug, Clone, Copy)]
-pub struct Greedy<'a>(pub &'a [QTable]);
+pub struct Greedy<'a> {
+    /// One table per ABS.
+    pub tables: &'a [QTable],
+    /// What the tables' rows stand for.
+    pub states: StateSpace,
+}
 
 impl Policy for Greedy<'_> {
     #[inline]
-    fn act(&self, j: usize, cell: usize, _t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
-        self.0[j].greedy(cell, mask, rng)
+    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
+        self.tables[j].greedy(self.states.index(cell, t - 1), mask, rng)
     }
 }
 

@@ -333,6 +333,8 @@ impl Config {
         in_unit("[learning] epsilon", l.epsilon, false)?;
         in_unit("[learning] alpha", l.alpha, true)?;
         in_unit("[learning] gamma", l.gamma, false)?;
+        in_unit("[learning] epsilon_final", l.epsilon_final, false)?;
+        in_unit("[learning] alpha_final", l.alpha_final, true)?;
         if l.episodes == 0 {
             return Err(ConfigError::invalid("[learning] episodes", 0, "must be >= 1"));
         }
@@ -431,6 +433,11 @@ impl Scenario {
     /// J, K, N, M.
     pub fn size(&self) -> Size {
         Size { j: self.num_abs, k: self.users.len(), n: self.subchannels, m: self.grid.m }
+    }
+
+    /// The learners' state space.
+    pub fn states(&self) -> crate::agent::StateSpace {
+        crate::agent::StateSpace { kind: self.config.learning.state, cells: self.grid.cells(), steps: self.steps }
     }
 
     /// The squared distance between two cells in the configured unit of F2.

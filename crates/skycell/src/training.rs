@@ -84,7 +84,7 @@ pub struct Trainer<'a> {
 impl<'a> Trainer<'a> {
     /// A fresh trainer (Q = q_init).
     pub fn new(sc: &'a Scenario) -> Self {
-        let agents = (0..sc.num_abs).map(|_| QTable::new(sc.grid.cells(), sc.config.learning.q_init)).collect();
+        let agents = (0..sc.num_abs).map(|_| QTable::new(sc.states().count(), sc.config.learning.q_init)).collect();
         Self::resume(sc, agents, 0)
     }
 
@@ -106,7 +106,10 @@ impl<'a> Trainer<'a> {
     pub fn run_episode(&mut self) -> EpisodeRecord {
         let sc = self.sc;
         let l = &sc.config.learning;
-        let (eps, alpha, gamma) = (l.epsilon, l.alpha, l.gamma);
+        let eps = l.epsilon_schedule.at(l.epsilon, l.epsilon_final, self.episode, l.episodes);
+        let alpha = l.alpha_schedule.at(l.alpha, l.alpha_final, self.episode, l.episodes);
+        let gamma = l.gamma;
+        let states = sc.states();
         let e = self.episode as u64;
         let seed = sc.config.seed;
         let mut fading = FadingRng::for_stream(seed, Stream::TrainFading, &[e]);
@@ -122,9 +125,9 @@ impl<'a> Trainer<'a> {
             let t = self.env.t() + 1;
             for j in 0..j_abs {
                 if !self.env.landed()[j] {
-                    let cell = self.env.cells()[j];
-                    self.from[j] = cell;
-                    self.actions[j] = self.agents[j].select(cell, self.env.mask(j), eps, &mut self.rngs[j]);
+                    let state = states.index(self.env.cells()[j], t - 1);
+                    self.from[j] = state;
+                    self.actions[j] = self.agents[j].select(state, self.env.mask(j), eps, &mut self.rngs[j]);
                 }
             }
             let out = self.env.step(&self.actions, &mut fading);
@@ -138,7 +141,8 @@ impl<'a> Trainer<'a> {
                 let next_cell = out.cell[j];
                 let next_mask = if terminated { ActionMask::NONE } else { mask_at(sc, next_cell, sc.end[j], t + 1) };
                 let reward = out.reward[j];
-                let tr = Transition { cell: self.from[j], action: self.actions[j], reward, next_cell, next_mask, terminated };
+                let next_state = states.index(next_cell, t);
+                let tr = Transition { cell: self.from[j], action: self.actions[j], reward, next_cell: next_state, next_mask, terminated };
                 self.agents[j].update(&tr, alpha, gamma);
                 abs[j].rate += out.rate[j];
                 abs[j].ret += reward;
@@ -306,5 +310,5 @@ pub fn summarise(sc: &Scenario, all: &[Flight]) -> Evaluation {
 
 /// Evaluates trained Q-tables greedily.
 pub fn evaluate_greedy(sc: &Scenario, agents: &[QTable], flights: usize) -> (Evaluation, Vec<Flight>) {
-    evaluate(sc, &Greedy(agents), flights)
+    evaluate(sc, &Greedy { tables: agents, states: sc.states() }, flights)
 }

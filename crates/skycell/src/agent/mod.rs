@@ -11,22 +11,53 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::config::StateKind;
 use crate::geometry::ActionMask;
 use crate::rng::{below, unit_f64};
 
 /// Number of actions.
 pub const ACTIONS: usize = 4;
 
+/// What a Q-table row stands for: `[learning] state`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StateSpace {
+    /// Cell only, or cell and steps done.
+    pub kind: StateKind,
+    /// Number of cells, M^2.
+    pub cells: usize,
+    /// The flight window T.
+    pub steps: usize,
+}
+
+impl StateSpace {
+    /// Number of states.
+    pub fn count(&self) -> usize {
+        match self.kind {
+            StateKind::Cell => self.cells,
+            StateKind::CellTime => self.cells * (self.steps + 1),
+        }
+    }
+
+    /// The state of an ABS at `cell` after `done` steps (0..=T).
+    #[inline]
+    pub fn index(&self, cell: usize, done: usize) -> usize {
+        match self.kind {
+            StateKind::Cell => cell,
+            StateKind::CellTime => done.min(self.steps) * self.cells + cell,
+        }
+    }
+}
+
 /// One step of experience of one ABS.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition {
-    /// The cell the move was made from.
+    /// The state the move was made from (see [`StateSpace::index`]).
     pub cell: usize,
     /// The action index taken.
     pub action: usize,
     /// The reward earned.
     pub reward: f64,
-    /// The cell reached.
+    /// The state reached.
     pub next_cell: usize,
     /// A(s', t+1), the actions the ABS will choose from next (ignored when
     /// terminated).
@@ -35,10 +66,11 @@ pub struct Transition {
     pub terminated: bool,
 }
 
-/// A Q-table over M^2 cells x 4 actions, flat: `q[cell * 4 + action]`.
+/// A Q-table over S states x 4 actions, flat: `q[state * 4 + action]`
+/// (S = M^2 cells, or cells x (T + 1) with `state = "cell-time"`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QTable {
-    /// Number of cells.
+    /// Number of states.
     pub cells: usize,
     /// The values, `cells * 4`.
     pub q: Vec<f64>,
@@ -132,6 +164,34 @@ mod tests {
         let td = q.update(&tr, 0.1, 0.9);
         assert_eq!(td, 14.0);
         assert!((q.q[0] - 1.4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cell_time_states_by_hand() {
+        let s = StateSpace { kind: StateKind::CellTime, cells: 900, steps: 100 };
+        assert_eq!(s.count(), 900 * 101);
+        assert_eq!(s.index(5, 0), 5);
+        assert_eq!(s.index(5, 3), 3 * 900 + 5);
+        let c = StateSpace { kind: StateKind::Cell, ..s };
+        assert_eq!((c.count(), c.index(5, 3)), (900, 5));
+        // An update in the cell-time space bootstraps from the next state's
+        // own row (cell 7 at time 4), over its mask, not from time 3's row.
+        let mut q = QTable::new(s.count(), 0.0);
+        q.q[s.index(7, 4) * 4 + 2] = 10.0;
+        q.q[s.index(7, 3) * 4 + 2] = 99.0;
+        let tr = Transition { cell: s.index(6, 3), action: 0, reward: 1.0, next_cell: s.index(7, 4), next_mask: ActionMask(0b0100), terminated: false };
+        q.update(&tr, 0.5, 0.9);
+        assert!((q.q[s.index(6, 3) * 4] - 0.5 * (1.0 + 9.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn schedules_by_hand() {
+        use crate::config::Schedule;
+        assert_eq!(Schedule::Constant.at(0.1, 0.01, 7, 10), 0.1);
+        assert_eq!(Schedule::Linear.at(0.1, 0.0, 0, 11), 0.1);
+        assert!((Schedule::Linear.at(0.1, 0.0, 5, 11) - 0.05).abs() < 1e-15);
+        assert!((Schedule::Linear.at(0.1, 0.0, 10, 11)).abs() < 1e-15);
+        assert!((Schedule::Exponential.at(0.1, 0.001, 5, 11) - 0.01).abs() < 1e-15);
     }
 
     #[test]

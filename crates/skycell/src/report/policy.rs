@@ -93,8 +93,12 @@ impl PolicyFile {
         if p.format_version != FORMAT_VERSION {
             return Err(PolicyError::Format(format!("`format_version` is {}, this skycell reads {FORMAT_VERSION}", p.format_version)));
         }
-        if p.q.len() != p.num_abs || p.q.iter().any(|t| t.len() != p.grid * p.grid * 4) {
-            return Err(PolicyError::Format(format!("the Q-tables do not have J = {} tables of M^2 x 4 = {} values", p.num_abs, p.grid * p.grid * 4)));
+        let states = match p.config.validate() {
+            Ok(sc) => sc.states().count(),
+            Err(e) => return Err(PolicyError::Format(format!("its config is not valid: {e}"))),
+        };
+        if p.q.len() != p.num_abs || p.q.iter().any(|t| t.len() != states * 4) {
+            return Err(PolicyError::Format(format!("the Q-tables do not have J = {} tables of {states} states x 4 values", p.num_abs)));
         }
         if p.q.iter().flatten().any(|v| !v.is_finite()) {
             return Err(PolicyError::Format("a Q value is not finite".into()));
@@ -120,7 +124,14 @@ impl PolicyFile {
                 self.num_abs, sc.num_abs
             )));
         }
-        Ok(self.q.iter().map(|q| QTable { cells: sc.grid.cells(), q: q.clone() }).collect())
+        let states = sc.states().count();
+        if self.q.iter().any(|t| t.len() != states * 4) {
+            return Err(PolicyError::Mismatch(format!(
+                "its Q-tables have {} states, the scenario's `[learning] state` and `[flight] steps` give {states}",
+                self.q.first().map_or(0, |t| t.len() / 4)
+            )));
+        }
+        Ok(self.q.iter().map(|q| QTable { cells: states, q: q.clone() }).collect())
     }
 }
 
