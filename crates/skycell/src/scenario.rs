@@ -157,7 +157,7 @@ impl Config {
             return Err(ConfigError::invalid("[area] grid", a.grid, format!("must be in 2..={MAX_GRID}")));
         }
         let grid = Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
-        let inside = |p: [f64; 2]| p[0] >= a.x_min && p[0] <= a.x_max && p[1] >= a.y_min && p[1] <= a.y_max;
+        let inside = |p: [f64; 2]| p[0].is_finite() && p[1].is_finite() && p[0] >= a.x_min && p[0] <= a.x_max && p[1] >= a.y_min && p[1] <= a.y_max;
 
         // [abs]
         let b = &c.abs;
@@ -184,7 +184,7 @@ impl Config {
         for (list, name, out) in [(&b.start, "start", &mut start), (&b.end, "end", &mut end)] {
             for (j, &p) in list.iter().enumerate() {
                 let key = format!("[abs] {name}[{j}]");
-                if !(p[0].is_finite() && p[1].is_finite()) || !inside(p) {
+                if !inside(p) {
                     return Err(ConfigError::invalid(
                         key,
                         fmt_pos(p),
@@ -230,7 +230,7 @@ impl Config {
                     return Err(ConfigError::invalid("[users] positions", "[]", "needs at least one user with layout = \"positions\""));
                 }
                 for (k, &p) in u.positions.iter().enumerate() {
-                    if !(p[0].is_finite() && p[1].is_finite()) || !inside(p) {
+                    if !inside(p) {
                         return Err(ConfigError::invalid(format!("[users] positions[{k}]"), fmt_pos(p), "must lie inside the area"));
                     }
                 }
@@ -343,7 +343,7 @@ impl Config {
         }
 
         // Memory: the (cell, user) mean-gain table.
-        let entries = grid.cells().checked_mul(k_users).unwrap_or(usize::MAX);
+        let entries = grid.cells().saturating_mul(k_users);
         if entries > MAX_GAIN_TABLE {
             return Err(ConfigError::invalid(
                 "[area] grid",

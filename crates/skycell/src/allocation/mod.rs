@@ -5,11 +5,11 @@
 //! users on N sub-channels, maximise sum_n sum_k a_kn log2(1 + P_n h_kn)
 //! subject to sum_n P_n <= P_max, each sub-channel to at most one user.
 //!
-//! - [`exact`]: sub-channel n goes to its best user k*(n) = argmax_k h_kn
+//! - [`exact()`]: sub-channel n goes to its best user k*(n) = argmax_k h_kn
 //!   (ties to the lowest k), then water-filling over the N best gains. For any
 //!   powers, giving each sub-channel to its best user maximises every term, so
 //!   this is the exact optimum of the mixed-integer problem.
-//! - [`dual`]: the paper's Lagrange-dual method: powers from eq. 19 for the
+//! - [`dual()`]: the paper's Lagrange-dual method: powers from eq. 19 for the
 //!   current multiplier, assignment by the largest Psi (eq. 20), multiplier by
 //!   the sub-gradient step (eq. 21).
 //!

@@ -106,6 +106,7 @@ fn best_single_move(
 }
 
 /// Follows the single-ABS DP from (t, c) to the landing; appends the cells.
+#[allow(clippy::too_many_arguments)]
 fn single_path(
     sc: &Scenario,
     j: usize,
