@@ -34,6 +34,35 @@ pub enum Command {
     /// Put the trained Q-learning flights beside baselines and the true
     /// optimum, on the same fading draws; write a table and figures.
     Compare(CompareArgs),
+    /// Train learner variants over seeds and episode budgets; report each as
+    /// a percentage of the optimum (table and figure).
+    Study(StudyArgs),
+}
+
+/// `skycell study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Episode budgets, comma-separated.
+    #[arg(long, default_value = "2000,5000,20000")]
+    pub budgets: String,
+    /// Seeds: a range `A..B` (inclusive) or a list `A,B,C`.
+    #[arg(long, default_value = "1..10")]
+    pub seeds: String,
+    /// Take the optimum (and greedy) from a `compare.json` of the same
+    /// scenario instead of recomputing it.
+    #[arg(long, value_name = "FILE")]
+    pub optimum: Option<PathBuf>,
+    /// Monte-Carlo fading samples per expected rate (optimum, greedy).
+    #[arg(long, default_value_t = 64)]
+    pub samples: usize,
+    /// Output folder (default: runs/<config name>/study/).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No table on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `skycell compare`.

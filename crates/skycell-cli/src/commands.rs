@@ -20,7 +20,7 @@ use skycell::scenario::Scenario;
 use skycell::stats::MeanCi;
 use skycell::training::{self, EpisodeRecord, Evaluation, Trainer};
 
-use crate::cli::{BenchArgs, ChannelArgs, Cli, Command, CompareArgs, ConfigArgs, EvalArgs, TrainArgs};
+use crate::cli::{BenchArgs, ChannelArgs, Cli, Command, CompareArgs, ConfigArgs, EvalArgs, StudyArgs, TrainArgs};
 use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::progress::Progress;
 use crate::{Failure, input};
@@ -38,6 +38,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Bench(a) => bench(a),
         Command::Eval(a) => eval(a),
         Command::Compare(a) => compare(a),
+        Command::Study(a) => study(a),
     }
 }
 
@@ -580,6 +581,82 @@ fn compare(a: CompareArgs) -> Result<(), Failure> {
                 o.samples
             );
         }
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+fn study(a: StudyArgs) -> Result<(), Failure> {
+    let (cfg, name) = load(&a.config, &[])?;
+    let sc = cfg.validate().map_err(input)?;
+    let seeds = parse_seeds(&a.seeds)?;
+    let budgets: Vec<usize> = a
+        .budgets
+        .split(',')
+        .map(|b| b.trim().parse::<usize>().ok().filter(|&b| b > 0))
+        .collect::<Option<_>>()
+        .ok_or_else(|| input(anyhow!("`--budgets {}`: expected positive integers, comma-separated", a.budgets)))?;
+    if a.samples == 0 || a.samples > 100_000 {
+        return Err(input(anyhow!("`--samples` is {}; must be in 1..=100000", a.samples)));
+    }
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("study"));
+    let (optimum, greedy) = match &a.optimum {
+        Some(p) => {
+            let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display())).map_err(input)?;
+            let c: skycell::compare::Comparison =
+                serde_json::from_slice(&bytes).map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
+            let get = |m: &str| c.methods.iter().find(|r| r.name == m).map(|r| r.avg_sum_rate.mean);
+            match (get("optimum"), get("greedy")) {
+                (Some(o), Some(g)) => (o, g),
+                _ => return Err(input(anyhow!("{}: needs the methods `optimum` and `greedy`", p.display()))),
+            }
+        }
+        None => {
+            let methods = vec!["greedy".to_string(), "optimum".to_string()];
+            let c = skycell::compare::compare(&sc, &methods, sc.config.eval.flights, a.samples, None);
+            (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean)
+        }
+    };
+    let variants = skycell::study::default_variants();
+    let rows = skycell::study::run(&cfg, &variants, &budgets, &seeds, optimum).map_err(input)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["variant", "episodes", "n_seeds", "mean_avg_sum_rate", "ci95_avg_sum_rate", "mean_pct_of_optimum", "ci95_pct_of_optimum"])?;
+    for r in &rows {
+        w.write_record([
+            r.variant.clone(),
+            r.episodes.to_string(),
+            r.n_seeds.to_string(),
+            r.avg_sum_rate.mean.to_string(),
+            r.avg_sum_rate.ci95.to_string(),
+            r.pct_of_optimum.mean.to_string(),
+            r.pct_of_optimum.ci95.to_string(),
+        ])?;
+    }
+    write_atomic(&out.join("study.csv"), &w.into_inner().map_err(|e| anyhow!("{e}"))?)?;
+    let md = skycell::study::markdown(&rows, optimum, greedy);
+    write_atomic(&out.join("study.md"), md.as_bytes())?;
+    write_atomic(&out.join("study.json"), &json_bytes(&rows))?;
+    let series: Vec<figures::Series> = variants
+        .iter()
+        .map(|v| figures::Series {
+            label: v.name.clone(),
+            points: rows.iter().filter(|r| r.variant == v.name).map(|r| (r.episodes as f64, r.pct_of_optimum.mean, r.pct_of_optimum.ci95)).collect(),
+        })
+        .collect();
+    let refs = [Reference { label: "one-step greedy planner".into(), value: 100.0 * greedy / optimum }];
+    let fig = figures::lines(
+        &series,
+        &refs,
+        &format!("Learners over {} seeds: % of the optimum (95% CI)", seeds.len()),
+        "training episodes",
+        "% of the optimum's avg sum-rate",
+        true,
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(&out, "study", &fig)?;
+    if !a.quiet {
+        print!("{md}");
         println!("wrote {}", out.display());
     }
     Ok(())

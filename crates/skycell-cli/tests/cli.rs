@@ -311,3 +311,68 @@ fn interrupted_and_resumed_runs_equal_an_uninterrupted_one() {
         }
     }
 }
+
+const TINY: &str = r#"
+[area]
+x_max = 600.0
+y_max = 600.0
+grid = 6
+[abs]
+start = [[50.0, 50.0], [550.0, 50.0]]
+end = [[550.0, 550.0], [50.0, 550.0]]
+[flight]
+steps = 14
+[users]
+positions = [[100.0, 400.0], [500.0, 200.0], [300.0, 300.0], [50.0, 550.0]]
+[gbs]
+position = [300.0, 300.0]
+[eval]
+flights = 8
+"#;
+
+#[test]
+fn compare_and_study_on_a_tiny_scenario() {
+    let dir = tmp("tiny");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let cmp = dir.join("compare");
+    skycell()
+        .args(["compare", "--quiet", "--samples", "8", "--set", "learning.episodes=300", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&cmp)
+        .assert()
+        .success();
+    let c = read_json(&cmp.join("compare.json"));
+    let names: Vec<&str> = c["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
+    assert_eq!(c["optimum"]["proven"], true);
+    assert!(c["optimum"]["peak_memory_mb"].as_f64().unwrap() > 0.0);
+    let opt = &c["methods"][5]["avg_sum_rate"];
+    for m in c["methods"].as_array().unwrap() {
+        assert_eq!(m["arrival_rate"], 1.0, "{}", m["name"]);
+        let mean = m["avg_sum_rate"]["mean"].as_f64().unwrap();
+        let ci = m["avg_sum_rate"]["ci95"].as_f64().unwrap();
+        assert!(mean <= opt["mean"].as_f64().unwrap() + opt["ci95"].as_f64().unwrap() + ci, "{} beats the optimum", m["name"]);
+        assert!(m["gap_to_optimum_pct"].is_number());
+    }
+    for f in ["compare.csv", "compare.md", "trajectories.png", "trajectories.svg", "compare.png", "compare.svg"] {
+        assert!(cmp.join(f).is_file(), "{f}");
+    }
+    let st = dir.join("study");
+    skycell()
+        .args(["study", "--quiet", "--budgets", "50,100", "--seeds", "1..3", "--config"])
+        .arg(&cfg)
+        .arg("--optimum")
+        .arg(cmp.join("compare.json"))
+        .arg("--out")
+        .arg(&st)
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(st.join("study.csv")).unwrap();
+    assert!(csv.starts_with("variant,episodes,n_seeds,mean_avg_sum_rate"));
+    assert_eq!(csv.lines().count(), 1 + 3 * 2);
+    assert!(st.join("study.png").is_file());
+    skycell().args(["compare", "--methods", "direct,teleport"]).assert().code(2);
+}

@@ -40,6 +40,7 @@ pub mod report;
 pub mod rng;
 pub mod scenario;
 pub mod stats;
+pub mod study;
 pub mod training;
 
 /// The version of this library (written into every summary).

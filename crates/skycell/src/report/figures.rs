@@ -439,3 +439,81 @@ mod tests {
         assert!(fig.svg.contains("mean over seeds"));
     }
 }
+
+/// One curve of [`lines`]: a label and (x, mean, 95% half-width) points.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// (x, mean, half-width of the 95% CI).
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+struct Lines<'a> {
+    series: &'a [Series],
+    refs: &'a [Reference],
+    title: &'a str,
+    x_desc: &'a str,
+    y_desc: &'a str,
+    log_x: bool,
+}
+
+impl Draw for Lines<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let tx = |x: f64| if self.log_x { x.log10() } else { x };
+        let xs: Vec<f64> = self.series.iter().flat_map(|s| s.points.iter().map(|p| tx(p.0))).collect();
+        let (x0, x1) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        let (x0, x1) = if x1 > x0 { (x0 - 0.05 * (x1 - x0), x1 + 0.05 * (x1 - x0)) } else { (x0 - 1.0, x0 + 1.0) };
+        let (lo, hi) = y_range(
+            self.series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).chain(self.refs.iter().map(|r| r.value)),
+        );
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, ("sans-serif", 22))
+            .margin(12)
+            .margin_right(40)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, lo..hi)
+            .map_err(err)?;
+        let log_x = self.log_x;
+        chart
+            .configure_mesh()
+            .x_desc(self.x_desc)
+            .y_desc(self.y_desc)
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 17))
+            .x_label_formatter(&move |v| if log_x { format!("{:.0}", 10f64.powf(*v)) } else { format!("{v:.0}") })
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(err)?;
+        for (i, s) in self.series.iter().enumerate() {
+            let c = colour(i);
+            let pts: Vec<(f64, f64)> = s.points.iter().map(|p| (tx(p.0), p.1)).collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
+                .map_err(err)?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(err)?;
+            chart
+                .draw_series(s.points.iter().map(|p| PathElement::new([(tx(p.0), p.1 - p.2), (tx(p.0), p.1 + p.2)], c.stroke_width(2))))
+                .map_err(err)?;
+        }
+        for (i, r) in self.refs.iter().enumerate() {
+            let c = colour(self.series.len() + i);
+            chart
+                .draw_series(DashedLineSeries::new([(x0, r.value), (x1, r.value)], 8, 5, c.stroke_width(2)))
+                .map_err(err)?
+                .label(format!("{} ({:.2})", r.label, r.value))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+    }
+}
+
+/// Curves with 95% whiskers and horizontal reference lines (`log_x`: the x
+/// axis in decades).
+pub fn lines(series: &[Series], refs: &[Reference], title: &str, x_desc: &str, y_desc: &str, log_x: bool) -> Result<Figure, String> {
+    render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x })
+}
