@@ -11,6 +11,7 @@
 
 use std::sync::Once;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -85,6 +86,38 @@ fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(chart: &mut Char
         .border_style(RGBColor(180, 180, 180))
         .draw()
         .map_err(err)
+}
+
+/// A line chart with the common frame: caption, margins, labelled axes,
+/// light mesh.
+fn line_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+    x_fmt: &dyn Fn(&f64) -> String,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .margin_right(40)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x, y)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(x_fmt)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
 }
 
 /// The colour of ABS j (or series j).
@@ -255,24 +288,8 @@ impl Draw for Convergence<'_> {
         root.fill(&WHITE).map_err(err)?;
         let n = self.raw.len().max(2);
         let (lo, hi) = y_range(self.raw.iter().copied().chain(self.refs.iter().map(|r| r.value)));
-        let mut chart = ChartBuilder::on(root)
-            .caption(self.title, ("sans-serif", 22))
-            .margin(12)
-            .margin_right(40)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0f64..(n - 1) as f64, lo..hi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("episode")
-            .y_desc("average sum-rate (bit/s/Hz)")
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .light_line_style(RGBColor(240, 240, 240))
-            .draw()
-            .map_err(err)?;
+        let int = |v: &f64| format!("{v:.0}");
+        let mut chart = line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, "episode", "average sum-rate (bit/s/Hz)", &int)?;
         let raw = RGBColor(31, 119, 180).mix(0.25);
         chart
             .draw_series(LineSeries::new(self.raw.iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
@@ -318,24 +335,8 @@ impl Draw for Band<'_> {
         root.fill(&WHITE).map_err(err)?;
         let n = self.mean.len().max(2);
         let (lo, hi) = y_range(self.mean.iter().zip(self.half).flat_map(|(m, h)| [m - h, m + h]));
-        let mut chart = ChartBuilder::on(root)
-            .caption(self.title, ("sans-serif", 22))
-            .margin(12)
-            .margin_right(40)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0f64..(n - 1) as f64, lo..hi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_desc)
-            .y_desc(self.y_desc)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .light_line_style(RGBColor(240, 240, 240))
-            .draw()
-            .map_err(err)?;
+        let int = |v: &f64| format!("{v:.0}");
+        let mut chart = line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, self.x_desc, self.y_desc, &int)?;
         let c = RGBColor(31, 119, 180);
         let upper: Vec<(f64, f64)> = self.mean.iter().zip(self.half).enumerate().map(|(i, (m, h))| (i as f64, m + h)).collect();
         let lower: Vec<(f64, f64)> = self.mean.iter().zip(self.half).enumerate().rev().map(|(i, (m, h))| (i as f64, m - h)).collect();
@@ -468,25 +469,9 @@ impl Draw for Lines<'_> {
         let (lo, hi) = y_range(
             self.series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).chain(self.refs.iter().map(|r| r.value)),
         );
-        let mut chart = ChartBuilder::on(root)
-            .caption(self.title, ("sans-serif", 22))
-            .margin(12)
-            .margin_right(40)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, lo..hi)
-            .map_err(err)?;
         let log_x = self.log_x;
-        chart
-            .configure_mesh()
-            .x_desc(self.x_desc)
-            .y_desc(self.y_desc)
-            .label_style(("sans-serif", 15))
-            .axis_desc_style(("sans-serif", 17))
-            .x_label_formatter(&move |v| if log_x { format!("{:.0}", 10f64.powf(*v)) } else { format!("{v:.0}") })
-            .light_line_style(RGBColor(240, 240, 240))
-            .draw()
-            .map_err(err)?;
+        let fmt = move |v: &f64| if log_x { two_significant(10f64.powf(*v)) } else { format!("{v:.0}") };
+        let mut chart = line_chart(root, self.title, x0..x1, lo..hi, self.x_desc, self.y_desc, &fmt)?;
         for (i, s) in self.series.iter().enumerate() {
             let c = colour(i);
             let pts: Vec<(f64, f64)> = s.points.iter().map(|p| (tx(p.0), p.1)).collect();
@@ -510,6 +495,15 @@ impl Draw for Lines<'_> {
         }
         draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
     }
+}
+
+/// A tick label with two significant digits (1995 -> "2000").
+fn two_significant(x: f64) -> String {
+    if x <= 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let scale = 10f64.powi(x.log10().floor() as i32 - 1);
+    format!("{:.0}", (x / scale).round() * scale)
 }
 
 /// Curves with 95% whiskers and horizontal reference lines (`log_x`: the x
