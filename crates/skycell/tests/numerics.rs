@@ -50,6 +50,16 @@ proptest! {
     }
 }
 
+/// Found by the property test above: a budget of 1e-300 W against a 1e-22
+/// gain made the dual method's scaling factor subnormal.
+#[test]
+fn dual_with_a_tiny_budget_stays_feasible() {
+    let mut p = [0.0];
+    let mut u = [NO_USER];
+    dual(&[8.427522002604249e-23], 1, 1, 1e-300, 1e-9, 10_000, &mut p, &mut u);
+    assert!(p[0] <= 1e-300 * (1.0 + 1e-12), "{p:?}");
+}
+
 /// Trains a few episodes and checks every number that comes out.
 fn check(c: Config) {
     let sc = c.validate().unwrap();

@@ -123,9 +123,10 @@ pub fn dual(
     }
     let used = primal(h, k, n, lambda, power, user);
     if used > p_max {
-        let scale = p_max / used;
+        // Share first, then scale: p_max / used can be subnormal (and lose
+        // precision) when the level's rounding dwarfs a tiny budget.
         for p in power.iter_mut().take(n) {
-            *p *= scale;
+            *p = (*p / used) * p_max;
         }
     }
     let sum_rate = super::sum_rate(h, n, power, user);
