@@ -372,7 +372,7 @@ fn compare_and_study_on_a_tiny_scenario() {
         .success();
     let csv = std::fs::read_to_string(st.join("study.csv")).unwrap();
     assert!(csv.starts_with("variant,episodes,n_seeds,mean_avg_sum_rate"));
-    assert_eq!(csv.lines().count(), 1 + 3 * 2);
+    assert_eq!(csv.lines().count(), 1 + 4 * 2);
     assert!(st.join("study.png").is_file());
     skycell().args(["compare", "--methods", "direct,teleport"]).assert().code(2);
 }

@@ -735,7 +735,8 @@ mod tests {
         let learner = Config::from_toml_str(include_str!("../../../configs/skycell-learner.toml")).unwrap();
         learner.validate().unwrap();
         assert_eq!(learner.learning.state, StateKind::CellTime);
-        assert_eq!(learner.learning.episodes, 100_000);
+        assert_eq!(learner.learning.episodes, 20_000);
+        assert_eq!(learner.learning.q_init, 5000.0);
         // Only the learner differs from the paper scenario.
         let mut same = learner.clone();
         same.learning = LearningConfig::default();

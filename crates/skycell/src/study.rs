@@ -18,25 +18,27 @@ pub struct Variant {
     pub set: Vec<String>,
 }
 
-/// The built-in variants: the paper's learner, the cell-time state, and the
-/// cell-time state with decaying epsilon and alpha (configs/skycell-learner.toml).
+/// The built-in variants: the paper's learner, the same with optimistic
+/// initial values, the cell-time state with decaying epsilon and alpha, and
+/// that with optimistic initial values (configs/skycell-learner.toml).
 pub fn default_variants() -> Vec<Variant> {
     let v = |name: &str, set: &[&str]| Variant { name: name.into(), set: set.iter().map(|s| s.to_string()).collect() };
+    let decaying = [
+        "learning.state=\"cell-time\"",
+        "learning.epsilon=0.3",
+        "learning.epsilon_schedule=\"linear\"",
+        "learning.epsilon_final=0.0",
+        "learning.alpha=0.3",
+        "learning.alpha_schedule=\"linear\"",
+        "learning.alpha_final=0.01",
+    ];
+    let mut optimistic = decaying.to_vec();
+    optimistic.push("learning.q_init=5000");
     vec![
         v("paper (cell, constant)", &[]),
-        v("cell-time, constant", &["learning.state=\"cell-time\""]),
-        v(
-            "cell-time, decaying",
-            &[
-                "learning.state=\"cell-time\"",
-                "learning.epsilon=0.3",
-                "learning.epsilon_schedule=\"linear\"",
-                "learning.epsilon_final=0.0",
-                "learning.alpha=0.3",
-                "learning.alpha_schedule=\"linear\"",
-                "learning.alpha_final=0.01",
-            ],
-        ),
+        v("paper + q_init 5000", &["learning.q_init=5000"]),
+        v("cell-time, decaying", &decaying),
+        v("cell-time, decaying, q_init 5000", &optimistic),
     ]
 }
 
