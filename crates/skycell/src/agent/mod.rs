@@ -185,6 +185,23 @@ mod tests {
     }
 
     #[test]
+    fn optimistic_values_by_hand() {
+        // q_init = 5000 everywhere: a terminal move learns r alone, a
+        // non-terminal one bootstraps from the allowed actions only.
+        let mut q = QTable::new(3, 5000.0);
+        q.q[2 * 4 + 1] = 7000.0; // Q(2, left): not allowed below
+        let tr = Transition { cell: 0, action: 1, reward: 100.0, next_cell: 1, next_mask: ActionMask::NONE, terminated: true };
+        q.update(&tr, 0.5, 0.9);
+        assert_eq!(q.q[1], 5000.0 + 0.5 * (100.0 - 5000.0));
+        let tr = Transition { cell: 0, action: 2, reward: 100.0, next_cell: 2, next_mask: ActionMask(0b0001), terminated: false };
+        q.update(&tr, 0.5, 0.9);
+        assert_eq!(q.q[2], 5000.0 + 0.5 * (100.0 + 0.9 * 5000.0 - 5000.0));
+        // The greedy choice never leaves the mask, however high a masked value.
+        let mut rng = stream_rng(4, Stream::Planner, &[]);
+        assert_eq!(q.greedy(2, ActionMask(0b0101), &mut rng) % 2, 0);
+    }
+
+    #[test]
     fn schedules_by_hand() {
         use crate::config::Schedule;
         assert_eq!(Schedule::Constant.at(0.1, 0.01, 7, 10), 0.1);
