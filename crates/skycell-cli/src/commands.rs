@@ -116,7 +116,7 @@ fn train(a: TrainArgs) -> Result<(), Failure> {
     match seeds {
         None => {
             let stop = stop_flag();
-            let summary = run_single(&sc, &name, &out, Trainer::new(&sc), Vec::new(), a.quiet, a.checkpoint_every, Some(stop))?;
+            let (summary, _) = run_single(&sc, &name, &out, Trainer::new(&sc), Vec::new(), a.quiet, a.checkpoint_every, Some(stop))?;
             if !a.quiet {
                 print_summary(&summary, &out);
             }
@@ -148,7 +148,7 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
     set_threads(a.threads)?;
     let out = a.out.clone().unwrap_or_else(|| dir.to_path_buf());
     let trainer = Trainer::resume(&sc, agents, ck.policy.episodes_trained);
-    let summary = run_single(&sc, &ck.config_name, &out, trainer, ck.records, a.quiet, a.checkpoint_every, Some(stop_flag()))?;
+    let (summary, _) = run_single(&sc, &ck.config_name, &out, trainer, ck.records, a.quiet, a.checkpoint_every, Some(stop_flag()))?;
     if !a.quiet {
         print_summary(&summary, &out);
     }
@@ -161,47 +161,67 @@ fn write_checkpoint(sc: &Scenario, name: &str, out: &Path, t: &Trainer<'_>, reco
     Ok(())
 }
 
+/// The training's observer in the binary: the progress bar, a checkpoint
+/// every `every` episodes, and a stop on SIGINT/SIGTERM after writing one.
+struct RunObserver<'x> {
+    progress: Progress,
+    sc: &'x Scenario,
+    name: &'x str,
+    out: &'x Path,
+    every: usize,
+    stop: Option<Arc<AtomicBool>>,
+    stopped: bool,
+    error: Option<Failure>,
+}
+
+impl Observer for RunObserver<'_> {
+    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer<'_>) -> std::ops::ControlFlow<()> {
+        let _ = self.progress.on_episode(records, trainer);
+        self.stopped = self.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+        if trainer.episode % self.every == 0 || self.stopped {
+            if let Err(e) = write_checkpoint(self.sc, self.name, self.out, trainer, records) {
+                self.error = Some(e);
+                return std::ops::ControlFlow::Break(());
+            }
+        }
+        if self.stopped { std::ops::ControlFlow::Break(()) } else { std::ops::ControlFlow::Continue(()) }
+    }
+}
+
 /// Trains (from `trainer`'s state, after `records`), checkpointing every
-/// `every` episodes, then evaluates and writes the run's folder.
+/// `every` episodes, then evaluates and writes the run's folder. Returns the
+/// summary and every episode's record.
 #[allow(clippy::too_many_arguments)]
 fn run_single(
     sc: &Scenario,
     name: &str,
     out: &Path,
-    mut trainer: Trainer<'_>,
-    mut records: Vec<EpisodeRecord>,
+    trainer: Trainer<'_>,
+    records: Vec<EpisodeRecord>,
     quiet: bool,
     every: usize,
     stop: Option<Arc<AtomicBool>>,
-) -> Result<Summary, Failure> {
+) -> Result<(Summary, Vec<EpisodeRecord>), Failure> {
     let total = sc.config.learning.episodes;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
-    let mut progress = Progress::new(total, trainer.episode, quiet);
-    let start = Instant::now();
-    let steps_before: u64 = records.iter().map(|r| r.steps as u64).sum();
-    let mut steps_now = 0u64;
-    while trainer.episode < total {
-        let rec = trainer.run_episode();
-        steps_now += rec.steps as u64;
-        let _ = progress.on_episode(&rec);
-        records.push(rec);
-        let interrupted = stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
-        if trainer.episode % every == 0 || interrupted {
-            write_checkpoint(sc, name, out, &trainer, &records)?;
-        }
-        if interrupted {
-            progress.finish();
-            return Err(Failure::Interrupted(anyhow!(
-                "interrupted after episode {} of {total}; checkpoint written: resume with `skycell train --resume {}`",
-                trainer.episode,
-                out.display()
-            )));
-        }
+    let progress = Progress::new(total, trainer.episode, quiet);
+    let mut obs = RunObserver { progress, sc, name, out, every, stop, stopped: false, error: None };
+    let run = training::train_from(trainer, records, &mut obs);
+    obs.progress.finish();
+    if let Some(e) = obs.error {
+        return Err(e);
     }
-    progress.finish();
-    let wall_s = start.elapsed().as_secs_f64();
-    let agents = &trainer.agents;
+    if obs.stopped && run.interrupted {
+        return Err(Failure::Interrupted(anyhow!(
+            "interrupted after episode {} of {total}; checkpoint written: resume with `skycell train --resume {}`",
+            run.records.len(),
+            out.display()
+        )));
+    }
+    let records = run.records;
+    let wall_s = run.wall_s;
+    let agents = &run.agents;
     let flights = sc.config.eval.flights;
     let (eval, greedy_flights) = training::evaluate_greedy(sc, agents, flights);
     let (direct, _) = training::evaluate(sc, &Direct { grid: &sc.grid, end: &sc.end }, flights);
@@ -215,8 +235,8 @@ fn run_single(
         train: TrainSummary {
             episodes: records.len(),
             wall_s,
-            env_steps: steps_before + steps_now,
-            env_steps_per_s: steps_now as f64 / wall_s.max(1e-12),
+            env_steps: records.iter().map(|r| r.steps as u64).sum(),
+            env_steps_per_s: run.env_steps as f64 / wall_s.max(1e-12),
             final_avg_sum_rate: MeanCi::of(tail),
             best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
         },
@@ -227,7 +247,7 @@ fn run_single(
     write_run(sc, out, &records, &summary, agents)?;
     // The run is complete: its results supersede the checkpoint.
     let _ = std::fs::remove_file(out.join("checkpoint.json"));
-    Ok(summary)
+    Ok((summary, records))
 }
 
 fn smoothing_window(episodes: usize) -> usize {
@@ -294,19 +314,13 @@ fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -
         })
         .collect::<Result<Vec<_>, _>>()?;
     let start = Instant::now();
-    let summaries = scenarios
+    let runs = scenarios
         .par_iter()
         .zip(seeds.par_iter())
         .map(|(sc, s)| run_single(sc, name, &out.join(format!("seed-{s}")), Trainer::new(sc), Vec::new(), true, usize::MAX, None))
         .collect::<Result<Vec<_>, _>>()?;
     let wall = start.elapsed().as_secs_f64();
-    // Aggregate from the per-seed metrics (what a user could also do).
-    let mut curves = Vec::new();
-    for s in seeds {
-        let bytes = std::fs::read(out.join(format!("seed-{s}/metrics.csv")))?;
-        let recs = report::parse_metrics_csv(cfg.abs.start.len(), &bytes).map_err(|e| anyhow!(e))?;
-        curves.push(recs.iter().map(|r| r.avg_sum_rate).collect::<Vec<_>>());
-    }
+    let curves: Vec<Vec<f64>> = runs.iter().map(|(_, recs)| recs.iter().map(|r| r.avg_sum_rate).collect()).collect();
     let episodes = curves.iter().map(Vec::len).min().unwrap_or(0);
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut mean = Vec::with_capacity(episodes);
@@ -332,7 +346,7 @@ fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -
     .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "convergence", &fig)?;
     if !quiet {
-        let evals: Vec<f64> = summaries.iter().map(|s| s.eval.avg_sum_rate.mean).collect();
+        let evals: Vec<f64> = runs.iter().map(|(s, _)| s.eval.avg_sum_rate.mean).collect();
         let m = MeanCi::of(&evals);
         println!(
             "trained {} seeds x {} episodes in {wall:.2} s on {} threads; greedy avg sum-rate {:.3} ± {:.3} bit/s/Hz over seeds",

@@ -3,7 +3,7 @@
 use std::ops::ControlFlow;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use skycell::training::{EpisodeRecord, Observer};
+use skycell::training::{EpisodeRecord, Observer, Trainer};
 
 /// A progress bar with episodes/s, the running average sum-rate and the ETA.
 /// Draws nothing when `quiet` or when stderr is not a terminal.
@@ -32,7 +32,8 @@ impl Progress {
 }
 
 impl Observer for Progress {
-    fn on_episode(&mut self, r: &EpisodeRecord) -> ControlFlow<()> {
+    fn on_episode(&mut self, records: &[EpisodeRecord], _trainer: &Trainer<'_>) -> ControlFlow<()> {
+        let Some(r) = records.last() else { return ControlFlow::Continue(()) };
         if self.window.len() < 100 {
             self.window.push(r.avg_sum_rate);
         } else {

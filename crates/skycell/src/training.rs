@@ -53,9 +53,11 @@ pub struct EpisodeRecord {
 
 /// Receives the training's progress; the library never prints.
 pub trait Observer {
-    /// Called after every episode; `Break` stops the training after it.
-    fn on_episode(&mut self, record: &EpisodeRecord) -> ControlFlow<()> {
-        let _ = record;
+    /// Called after every episode with every record so far (the newest
+    /// last) and the trainer's state (Q-tables, episode counter: enough to
+    /// checkpoint); `Break` stops the training after it.
+    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer<'_>) -> ControlFlow<()> {
+        let _ = (records, trainer);
         ControlFlow::Continue(())
     }
 }
@@ -185,20 +187,21 @@ pub struct TrainOutcome {
     pub interrupted: bool,
 }
 
-/// Trains from `trainer`'s state until `[learning] episodes` episodes are
-/// done or the observer says stop.
-pub fn train_from(mut trainer: Trainer<'_>, observer: &mut dyn Observer) -> TrainOutcome {
+/// Trains from `trainer`'s state (after the episodes of `records`) until
+/// `[learning] episodes` episodes are done or the observer says stop. The
+/// outcome's records are the earlier ones followed by the new ones;
+/// `env_steps` and `wall_s` count this call only.
+pub fn train_from(mut trainer: Trainer<'_>, mut records: Vec<EpisodeRecord>, observer: &mut dyn Observer) -> TrainOutcome {
     let total = trainer.sc.config.learning.episodes;
-    let mut records = Vec::with_capacity(total.saturating_sub(trainer.episode));
+    records.reserve(total.saturating_sub(trainer.episode));
     let start = Instant::now();
     let mut env_steps = 0u64;
     let mut interrupted = false;
     while trainer.episode < total {
         let rec = trainer.run_episode();
         env_steps += rec.steps as u64;
-        let flow = observer.on_episode(&rec);
         records.push(rec);
-        if flow.is_break() {
+        if observer.on_episode(&records, &trainer).is_break() {
             interrupted = trainer.episode < total;
             break;
         }
@@ -208,7 +211,7 @@ pub fn train_from(mut trainer: Trainer<'_>, observer: &mut dyn Observer) -> Trai
 
 /// Trains the scenario from scratch.
 pub fn train(sc: &Scenario, observer: &mut dyn Observer) -> TrainOutcome {
-    train_from(Trainer::new(sc), observer)
+    train_from(Trainer::new(sc), Vec::new(), observer)
 }
 
 /// One evaluation flight.

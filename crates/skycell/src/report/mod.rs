@@ -80,7 +80,7 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
     w.into_inner().expect("flush to memory")
 }
 
-/// Parses `metrics.csv` back into records (for resuming a run).
+/// Parses `metrics.csv` back into records (for tools that read a run).
 pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, String> {
     let mut r = csv::Reader::from_reader(bytes);
     let mut out = Vec::new();
