@@ -120,6 +120,25 @@ fn line_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// Dashed horizontal reference lines across `x`, labelled with their
+/// values, coloured from `colour(first_colour)` on.
+fn draw_references<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    refs: &[Reference],
+    x: std::ops::Range<f64>,
+    first_colour: usize,
+) -> Result<(), String> {
+    for (i, r) in refs.iter().enumerate() {
+        let c = colour(first_colour + i);
+        chart
+            .draw_series(DashedLineSeries::new([(x.start, r.value), (x.end, r.value)], 8, 5, c.stroke_width(2)))
+            .map_err(err)?
+            .label(format!("{} ({:.2})", r.label, r.value))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    Ok(())
+}
+
 /// The colour of ABS j (or series j).
 pub fn colour(j: usize) -> RGBColor {
     const C: [RGBColor; 10] = [
@@ -302,14 +321,7 @@ impl Draw for Convergence<'_> {
             .map_err(err)?
             .label(format!("moving average ({} episodes)", self.window))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
-        for (i, r) in self.refs.iter().enumerate() {
-            let c = colour(i + 1);
-            chart
-                .draw_series(DashedLineSeries::new([(0.0, r.value), ((n - 1) as f64, r.value)], 8, 5, c.stroke_width(2)))
-                .map_err(err)?
-                .label(format!("{} ({:.2})", r.label, r.value))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        }
+        draw_references(&mut chart, self.refs, 0.0..(n - 1) as f64, 1)?;
         draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
         Ok(())
     }
@@ -485,14 +497,7 @@ impl Draw for Lines<'_> {
                 .draw_series(s.points.iter().map(|p| PathElement::new([(tx(p.0), p.1 - p.2), (tx(p.0), p.1 + p.2)], c.stroke_width(2))))
                 .map_err(err)?;
         }
-        for (i, r) in self.refs.iter().enumerate() {
-            let c = colour(self.series.len() + i);
-            chart
-                .draw_series(DashedLineSeries::new([(x0, r.value), (x1, r.value)], 8, 5, c.stroke_width(2)))
-                .map_err(err)?
-                .label(format!("{} ({:.2})", r.label, r.value))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        }
+        draw_references(&mut chart, self.refs, x0..x1, self.series.len())?;
         draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
     }
 }
