@@ -37,6 +37,52 @@ pub enum Command {
     /// Train learner variants over seeds and episode budgets; report each as
     /// a percentage of the optimum (table and figure).
     Study(StudyArgs),
+    /// Run the jobs (runs x seeds) of a sweep manifest, or one shard of them.
+    Sweep(SweepArgs),
+    /// Merge sweep folders (from any shards) into one table and figure.
+    Aggregate(AggregateArgs),
+}
+
+/// `skycell sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Base config under every run's overrides (or `config = "..."` in the
+    /// manifest).
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// The manifest: `seeds = [...]` and `[[runs]]` with `name` and `set`.
+    #[arg(long, value_name = "FILE")]
+    pub manifest: PathBuf,
+    /// This shard: runs the jobs whose index % shard-count == shard-index.
+    #[arg(long, default_value_t = 0)]
+    pub shard_index: usize,
+    /// Number of shards.
+    #[arg(long, default_value_t = 1)]
+    pub shard_count: usize,
+    /// Worker threads (default: all cores; RAYON_NUM_THREADS also works).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Output folder: OUT/<run>/seed-<s>/.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Nothing on stdout.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `skycell aggregate`.
+#[derive(Debug, Args)]
+pub struct AggregateArgs {
+    /// Sweep output folders (or single run folders holding run.json).
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Where aggregate.csv, aggregate.json, aggregate-curves.csv and
+    /// aggregate.svg/png go.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Nothing on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `skycell study`.

@@ -39,12 +39,14 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Eval(a) => eval(a),
         Command::Compare(a) => compare(a),
         Command::Study(a) => study(a),
+        Command::Sweep(a) => crate::sweep::sweep(a),
+        Command::Aggregate(a) => crate::sweep::aggregate(a),
     }
 }
 
 /// Loads the config file (or the defaults), applies `--set` and the extra
 /// overrides; returns it with its name (file stem, or "paper").
-fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure> {
+pub(crate) fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure> {
     let (text, name) = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("cannot read config {}", path.display())).map_err(input)?;
@@ -62,7 +64,7 @@ fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure
     Ok((cfg, name))
 }
 
-fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
+pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
     if let Some(t) = threads {
         if t == 0 {
             return Err(input(anyhow!("`--threads` is 0; must be >= 1")));
@@ -192,7 +194,7 @@ impl Observer for RunObserver<'_> {
 /// `every` episodes, then evaluates and writes the run's folder. Returns the
 /// summary and every episode's record.
 #[allow(clippy::too_many_arguments)]
-fn run_single(
+pub(crate) fn run_single(
     sc: &Scenario,
     name: &str,
     out: &Path,

@@ -5,6 +5,7 @@ mod cli;
 mod commands;
 mod output;
 mod progress;
+mod sweep;
 
 use std::process::ExitCode;
 
