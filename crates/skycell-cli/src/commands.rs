@@ -15,7 +15,7 @@ use skycell::report::policy::{Checkpoint, PolicyFile};
 use skycell::training::Observer;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use skycell::report::{self, Baselines, Summary, TrainSummary};
+use skycell::report::{self, Baselines, Summary};
 use skycell::scenario::Scenario;
 use skycell::stats::MeanCi;
 use skycell::training::{self, EpisodeRecord, Evaluation, Trainer};
@@ -221,35 +221,11 @@ pub(crate) fn run_single(
             out.display()
         )));
     }
-    let records = run.records;
-    let wall_s = run.wall_s;
-    let agents = &run.agents;
-    let flights = sc.config.eval.flights;
-    let (eval, greedy_flights) = training::evaluate_greedy(sc, agents, flights);
-    let (direct, _) = training::evaluate(sc, &Direct { grid: &sc.grid, end: &sc.end }, flights);
-    let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
-    let tail = &rates[rates.len() - (rates.len() / 10).max(1)..];
-    let summary = Summary {
-        version: skycell::VERSION.into(),
-        config_name: name.into(),
-        seed: sc.config.seed,
-        scenario: sc.size(),
-        train: TrainSummary {
-            episodes: records.len(),
-            wall_s,
-            env_steps: records.iter().map(|r| r.steps as u64).sum(),
-            env_steps_per_s: run.env_steps as f64 / wall_s.max(1e-12),
-            final_avg_sum_rate: MeanCi::of(tail),
-            best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
-        },
-        trajectories: greedy_flights[0].path.iter().map(|p| report::path_m(sc, p)).collect(),
-        eval,
-        baselines: Baselines { direct },
-    };
-    write_run(sc, out, &records, &summary, agents)?;
+    let summary = Summary::of_training(sc, name, &run);
+    write_run(sc, out, &run.records, &summary, &run.agents)?;
     // The run is complete: its results supersede the checkpoint.
     let _ = std::fs::remove_file(out.join("checkpoint.json"));
-    Ok((summary, records))
+    Ok((summary, run.records))
 }
 
 fn smoothing_window(episodes: usize) -> usize {

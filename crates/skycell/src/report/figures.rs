@@ -47,6 +47,18 @@ trait Draw {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
 }
 
+/// Draws `what` into an RGB buffer (row-major, 3 bytes a pixel).
+fn render_rgb(size: (u32, u32), what: &impl Draw) -> Result<Vec<u8>, String> {
+    register_fonts();
+    let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        what.draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(rgb)
+}
+
 fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, String> {
     register_fonts();
     let mut svg = String::new();
@@ -55,12 +67,7 @@ fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, String> {
         what.draw(&root)?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        what.draw(&root)?;
-        root.present().map_err(|e| e.to_string())?;
-    }
+    let rgb = render_rgb(size, what)?;
     let mut png_bytes = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut png_bytes, size.0, size.1);
@@ -270,6 +277,13 @@ pub fn trajectory_map(sc: &Scenario, panels: &[PathSet]) -> Result<Figure, Strin
     let rows = (n as u32).div_ceil(cols);
     let side = if n == 1 { 820 } else { 520 };
     render((side * cols, side * rows), &Map { sc, panels })
+}
+
+/// The trajectory map of one panel as an RGB image of `side` x `side`
+/// pixels (row-major, 3 bytes a pixel): what an environment's `render()`
+/// shows.
+pub fn trajectory_rgb(sc: &Scenario, panel: &PathSet, side: u32) -> Result<Vec<u8>, String> {
+    render_rgb((side, side), &Map { sc, panels: std::slice::from_ref(panel) })
 }
 
 /// A horizontal reference line on a chart.

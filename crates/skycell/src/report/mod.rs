@@ -59,6 +59,38 @@ pub struct Baselines {
     pub direct: Evaluation,
 }
 
+impl Summary {
+    /// Evaluates a finished training (greedy policy and direct flight on
+    /// the same evaluation draws) and summarises it: what `summary.json`
+    /// holds, for the CLI and the Python bindings alike.
+    pub fn of_training(sc: &Scenario, config_name: &str, run: &crate::training::TrainOutcome) -> Summary {
+        let flights = sc.config.eval.flights;
+        let (eval, greedy_flights) = crate::training::evaluate_greedy(sc, &run.agents, flights);
+        let direct_policy = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
+        let (direct, _) = crate::training::evaluate(sc, &direct_policy, flights);
+        let records = &run.records;
+        let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
+        let tail = &rates[rates.len() - (rates.len() / 10).max(1).min(rates.len())..];
+        Summary {
+            version: crate::VERSION.into(),
+            config_name: config_name.into(),
+            seed: sc.config.seed,
+            scenario: sc.size(),
+            train: TrainSummary {
+                episodes: records.len(),
+                wall_s: run.wall_s,
+                env_steps: records.iter().map(|r| r.steps as u64).sum(),
+                env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-12),
+                final_avg_sum_rate: MeanCi::of(tail),
+                best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
+            },
+            trajectories: greedy_flights.first().map(|f| f.path.iter().map(|p| path_m(sc, p)).collect()).unwrap_or_default(),
+            eval,
+            baselines: Baselines { direct },
+        }
+    }
+}
+
 /// `metrics.csv`: one row per episode. Header `episode,steps,avg_sum_rate`,
 /// then per ABS j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j}`.
 pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
