@@ -1,0 +1,66 @@
+"""skycell: trajectory design for aerial base stations (Khamidehi & Sousa)
+on a Rust simulator.
+
+- :class:`ParallelEnv`: PettingZoo ``ParallelEnv``, one agent per ABS;
+- :class:`GymEnv`: Gymnasium ``Env`` for one ABS (the others follow a policy);
+- :class:`BatchEnv`: many environments per call, NumPy arrays in and out;
+- :func:`train`, :func:`compare`: the Rust trainer and comparison, returning
+  the records the CLI writes (plain dicts and lists).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Sequence
+
+from . import _core
+from ._config import SECTIONS, resolve, toml_value
+from .envs import ACTIONS, BatchEnv, GymEnv, ParallelEnv
+
+__version__ = _core.VERSION
+
+# `gymnasium.make("skycell/Skycell-v0", others="direct")` works too.
+import gymnasium as _gym
+
+if "skycell/Skycell-v0" not in _gym.registry:
+    _gym.register(id="skycell/Skycell-v0", entry_point="skycell.envs:GymEnv")
+
+METHODS = ("direct", "hover", "greedy", "random", "qlearning", "optimum")
+
+
+def default_config() -> str:
+    """The complete default config, commented TOML (``skycell config``)."""
+    return _core.default_config_toml()
+
+
+def train(config: Any = None, **overrides) -> dict:
+    """Trains with the Rust trainer (the GIL is released). Returns
+    ``{"summary": ..., "records": [...], "policy": ...}``: summary.json, one
+    dict per row of metrics.csv (``episode``, ``steps``, ``avg_sum_rate``,
+    ``abs`` with ``rate``, ``ret``, ``arrived``, ``collisions``) and
+    policy.json of ``skycell train``."""
+    text, sets = resolve(config, overrides)
+    return json.loads(_core.train(text, sets))
+
+
+def compare(config: Any = None, methods: Sequence[str] = METHODS, samples: int = 64, **overrides) -> dict:
+    """``skycell compare``: the methods on the same evaluation draws, with
+    the exact optimum. Returns compare.json as a dict (``methods``: one row
+    per method with ``avg_sum_rate``, ``gap_to_optimum_pct``, ...)."""
+    text, sets = resolve(config, overrides)
+    return json.loads(_core.compare(text, sets, list(methods), int(samples)))
+
+
+__all__ = [
+    "ACTIONS",
+    "BatchEnv",
+    "GymEnv",
+    "METHODS",
+    "ParallelEnv",
+    "SECTIONS",
+    "compare",
+    "default_config",
+    "resolve",
+    "toml_value",
+    "train",
+]

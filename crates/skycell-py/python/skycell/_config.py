@@ -1,0 +1,89 @@
+"""Configs from Python: a TOML file, a nested dict, or keyword overrides
+named like the config keys (``abs_p_max_w=0.2`` is ``[abs] p_max_w``).
+Everything becomes the CLI's ``section.key=value`` overrides, so the Rust
+side checks every key and value with the same messages as ``skycell --set``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tomllib
+from typing import Any, Mapping
+
+from . import _core
+
+_DEFAULTS = tomllib.loads(_core.default_config_toml())
+#: The config's sections (``[abs]``, ``[learning]``, ...).
+SECTIONS = tuple(k for k, v in _DEFAULTS.items() if isinstance(v, dict))
+#: Top-level keys (``seed``).
+TOP_LEVEL = tuple(k for k, v in _DEFAULTS.items() if not isinstance(v, dict))
+
+
+def toml_value(v: Any) -> str:
+    """A TOML literal for a Python value (bool, int, float, str, list, dict,
+    NumPy scalars and arrays)."""
+    if hasattr(v, "tolist"):  # NumPy scalars and arrays
+        v = v.tolist()
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        r = repr(v)
+        return r if any(c in r for c in ".en") else r + ".0"
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        return "{" + ", ".join(f"{json.dumps(str(k))} = {toml_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(f"cannot write {type(v).__name__} value {v!r} as TOML")
+
+
+def _flatten(config: Mapping[str, Any]) -> list[str]:
+    out = []
+    for key, value in config.items():
+        if isinstance(value, Mapping) and key in SECTIONS:
+            for k, v in value.items():
+                out.append(f"{key}.{k}={toml_value(v)}")
+        else:
+            out.append(f"{key}={toml_value(value)}")
+    return out
+
+
+def _keyword(name: str) -> str:
+    if name in TOP_LEVEL:
+        return name
+    # Longest section first (none is a prefix of another today).
+    for s in sorted(SECTIONS, key=len, reverse=True):
+        if name.startswith(s + "_") and len(name) > len(s) + 1:
+            return f"{s}.{name[len(s) + 1:]}"
+    raise TypeError(
+        f"unknown keyword {name!r}: use <section>_<key> with a section of {list(SECTIONS)} "
+        f"(e.g. abs_p_max_w=0.2) or one of {list(TOP_LEVEL)}"
+    )
+
+
+def resolve(config: Any = None, overrides: Mapping[str, Any] | None = None) -> tuple[str, list[str]]:
+    """(TOML text, override list) for ``config`` (None: the paper's defaults;
+    a path to a TOML file; or a nested dict) and keyword ``overrides``."""
+    text = ""
+    sets: list[str] = []
+    if config is None:
+        pass
+    elif isinstance(config, (str, os.PathLike)):
+        with open(config, encoding="utf-8") as f:
+            text = f.read()
+    elif isinstance(config, Mapping):
+        sets.extend(_flatten(config))
+    else:
+        raise TypeError(f"config must be None, a path or a dict, not {type(config).__name__}")
+    for name, value in (overrides or {}).items():
+        sets.append(f"{_keyword(name)}={toml_value(value)}")
+    return text, sets

@@ -1,0 +1,343 @@
+"""PettingZoo and Gymnasium environments on skycell's Rust simulator.
+
+Observation of an ABS (a ``gymnasium.spaces.Dict``, one cached space object
+per agent):
+
+- ``cell``: its grid cell, ``iy * M + ix`` (``Discrete(M * M)``);
+- ``step``: steps done in the flight, 0..T (``Discrete(T + 1)``);
+- ``position``: the cell centre, metres (``Box``, float32);
+- ``target``: the centre of its final cell, metres;
+- ``action_mask``: A(s, t) as four 0/1 int8 values (MODEL.md 2: inside the
+  area and, in deadline mode, still able to land by T); all 0 once landed.
+
+Actions: ``Discrete(4)``: 0 right (+x), 1 left (-x), 2 forward (+y),
+3 backward (-y). An action outside the mask is replaced by the legal action
+that brings the ABS closest to its final cell (reported as
+``info["action_replaced"]``), or raises ``ValueError`` with
+``strict_actions=True``.
+
+Rewards are MODEL.md 7 (sum-rate, distance to the final cell, collision
+penalty); an ABS that lands earns 0 from that step on. ``terminations``: the
+ABS landed; ``truncations``: step T was reached before landing (free mode).
+
+Seeding: ``reset(seed=s)`` makes the environment's NumPy generator from
+``s``; every reset draws the Rust fading seed from that generator (so two
+environments reset with the same seed and fed the same actions are equal).
+``reset(options={"fading_seed": u})`` uses a Rust seed directly and
+``reset(options={"eval_flight": f})`` replays evaluation flight ``f`` of the
+config's seed, the draws of ``skycell train``'s evaluation.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Callable
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo.utils.env import ParallelEnv as _PZParallelEnv
+
+from . import _core
+from ._config import resolve
+
+ACTIONS = ("right", "left", "forward", "backward")
+
+
+def _fading_seed(rng: np.random.Generator) -> int:
+    return int(rng.integers(0, 2**63 - 1, dtype=np.int64))
+
+
+class _Sim:
+    """What both environments share: the Rust core, spaces and observations."""
+
+    def __init__(self, config, overrides, strict_actions, render_mode, render_size):
+        text, sets = resolve(config, overrides)
+        self.core = _core.Core(text, sets, strict_actions)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode {render_mode!r}: only 'rgb_array' (or None) is supported")
+        self.render_mode = render_mode
+        self.render_size = int(render_size)
+        c = self.core
+        self.num_abs = c.num_abs
+        self.m = c.grid_m
+        self.steps = c.steps
+        x0, y0, x1, y1 = c.area
+        self.lo = np.array([x0, y0], dtype=np.float32)
+        self.hi = np.array([x1, y1], dtype=np.float32)
+        self.span = np.array([x1 - x0, y1 - y0], dtype=np.float64)
+        self.origin = np.array([x0, y0], dtype=np.float64)
+        self.centres = [tuple(c.centre(cell)) for cell in range(self.m * self.m)] if self.m <= 300 else None
+        self.targets = [self.centre(e) for e in c.end_cells]
+
+    def centre(self, cell: int):
+        return self.centres[cell] if self.centres is not None else tuple(self.core.centre(cell))
+
+    def observation_space(self) -> spaces.Dict:
+        return spaces.Dict(
+            {
+                "cell": spaces.Discrete(self.m * self.m),
+                "step": spaces.Discrete(self.steps + 1),
+                "position": spaces.Box(self.lo, self.hi, dtype=np.float32),
+                "target": spaces.Box(self.lo, self.hi, dtype=np.float32),
+                "action_mask": spaces.Box(0, 1, shape=(4,), dtype=np.int8),
+            }
+        )
+
+    def observe(self, j: int, cells, masks, t: int) -> dict:
+        return {
+            "cell": np.int64(cells[j]),
+            "step": np.int64(t),
+            "position": np.array(self.centre(cells[j]), dtype=np.float32),
+            "target": np.array(self.targets[j], dtype=np.float32),
+            "action_mask": np.array(masks[j], dtype=np.int8),
+        }
+
+    def reset_core(self, rng: np.random.Generator, options: dict | None) -> dict:
+        options = options or {}
+        if "eval_flight" in options:
+            f = int(options["eval_flight"])
+            self.core.reset_eval_flight(f)
+            return {"eval_flight": f}
+        seed = int(options["fading_seed"]) if "fading_seed" in options else _fading_seed(rng)
+        self.core.reset(seed)
+        return {"fading_seed": seed}
+
+    def state(self) -> np.ndarray:
+        cells = self.core.cells()
+        landed = self.core.landed()
+        out = np.empty(3 * self.num_abs + 1, dtype=np.float32)
+        for j, cell in enumerate(cells):
+            p = (np.array(self.centre(cell)) - self.origin) / self.span
+            out[3 * j : 3 * j + 2] = p
+            out[3 * j + 2] = float(landed[j])
+        out[-1] = self.core.t() / self.steps
+        return out
+
+    def state_space(self) -> spaces.Box:
+        return spaces.Box(0.0, 1.0, shape=(3 * self.num_abs + 1,), dtype=np.float32)
+
+    def render(self):
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() without render_mode: pass render_mode='rgb_array'")
+            return None
+        side = self.render_size
+        rgb = self.core.render_rgb(side)
+        return np.frombuffer(rgb, dtype=np.uint8).reshape(side, side, 3).copy()
+
+
+def _info(step_out, j: int) -> dict:
+    rate, _reward, collided, _landed, _cells, _done, replaced, power, served, used = step_out
+    return {
+        "rate": float(rate[j]),
+        "sum_rate": float(sum(rate)),
+        "collided": bool(collided[j]),
+        "action_replaced": bool(replaced[j]),
+        "power_w": float(power[j]),
+        "users_served": int(served[j]),
+        "subchannels_used": int(used[j]),
+    }
+
+
+class ParallelEnv(_PZParallelEnv):
+    """PettingZoo ``ParallelEnv``: one agent per ABS (``"abs_0"``, ...).
+
+    ``ParallelEnv(config=None, render_mode=None, strict_actions=False,
+    render_size=512, **overrides)``: ``config`` is None (the paper's
+    scenario), a TOML path or a nested dict ``{"abs": {...}}``; keyword
+    overrides are named ``<section>_<key>`` (``abs_p_max_w=0.2``,
+    ``learning_episodes=300``) or ``seed``.
+    """
+
+    metadata = {"name": "skycell_v0", "render_modes": ["rgb_array"], "render_fps": 4, "is_parallelizable": True}
+
+    def __init__(self, config: Any = None, *, render_mode: str | None = None, strict_actions: bool = False,
+                 render_size: int = 512, **overrides):
+        self._sim = _Sim(config, overrides, strict_actions, render_mode, render_size)
+        self.render_mode = render_mode
+        self.possible_agents = [f"abs_{j}" for j in range(self._sim.num_abs)]
+        self.agents: list[str] = []
+        self._index = {a: j for j, a in enumerate(self.possible_agents)}
+        self._obs_spaces = {a: self._sim.observation_space() for a in self.possible_agents}
+        self._act_spaces = {a: spaces.Discrete(4) for a in self.possible_agents}
+        self.state_space = self._sim.state_space()
+        self._np_random: np.random.Generator | None = None
+
+    @property
+    def core(self):
+        """The Rust simulator (``skycell._core.Core``)."""
+        return self._sim.core
+
+    def observation_space(self, agent: str) -> spaces.Dict:
+        return self._obs_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Discrete:
+        return self._act_spaces[agent]
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        if seed is not None or self._np_random is None:
+            self._np_random, _ = seeding.np_random(seed)
+        info = self._sim.reset_core(self._np_random, options)
+        self.agents = self.possible_agents[:]
+        cells, masks = self.core.cells(), self.core.masks()
+        obs = {a: self._sim.observe(j, cells, masks, 0) for j, a in enumerate(self.agents)}
+        return obs, {a: dict(info) for a in self.agents}
+
+    def step(self, actions: dict):
+        if not self.agents:
+            raise RuntimeError("every agent is done: call reset()")
+        live = self.agents
+        acts = [0] * self._sim.num_abs
+        for a in live:
+            if a not in actions:
+                raise ValueError(f"no action for live agent {a!r}")
+            acts[self._index[a]] = int(actions[a])
+        out = self.core.step(acts)
+        _rate, reward, _collided, landed, cells, done, _r, _p, _s, _u = out
+        t = self.core.t()
+        masks = self.core.masks()
+        obs, rew, term, trunc, infos = {}, {}, {}, {}, {}
+        for a in live:
+            j = self._index[a]
+            obs[a] = self._sim.observe(j, cells, masks, t)
+            rew[a] = float(reward[j])
+            term[a] = bool(landed[j])
+            trunc[a] = bool(done and not landed[j])
+            infos[a] = _info(out, j)
+        self.agents = [a for a in live if not (term[a] or trunc[a])]
+        return obs, rew, term, trunc, infos
+
+    def state(self) -> np.ndarray:
+        """Global state for centralised critics: per ABS (x, y) in [0, 1]
+        and landed, then t / T."""
+        return self._sim.state()
+
+    def render(self):
+        return self._sim.render()
+
+    def close(self):
+        pass
+
+
+Follower = Callable[[str, dict], int]
+
+
+class GymEnv(gymnasium.Env):
+    """Gymnasium ``Env`` controlling one ABS.
+
+    ``GymEnv(config=None, agent=0, others=None, render_mode=None,
+    strict_actions=False, render_size=512, **overrides)``. With J = 1 no
+    ``others`` is needed. With J > 1 the ABS ``agent`` is controlled and the
+    others follow ``others``: ``"direct"`` (the straight flight to their
+    final cells), a path to a ``policy.json`` of ``skycell train`` (its
+    greedy policy), or a callable ``f(agent_name, observation) -> action``.
+    The episode ends for the controlled ABS when it lands (terminated) or at
+    T (truncated); ``info["sum_rate"]`` is the sum over every ABS.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, config: Any = None, *, agent: int = 0, others: str | os.PathLike | Follower | None = None,
+                 render_mode: str | None = None, strict_actions: bool = False, render_size: int = 512, **overrides):
+        self._sim = _Sim(config, overrides, strict_actions, render_mode, render_size)
+        self.render_mode = render_mode
+        j_abs = self._sim.num_abs
+        if not 0 <= agent < j_abs:
+            raise ValueError(f"agent = {agent}; must be in 0..{j_abs - 1} (J = {j_abs})")
+        self.agent = agent
+        self._follow: Callable[[], list[int]] | None = None
+        if j_abs > 1:
+            if others is None:
+                raise ValueError(
+                    f"J = {j_abs}: GymEnv controls one ABS; say what the others do with others='direct', "
+                    "a policy.json path, or a callable f(agent_name, observation) -> action (or use ParallelEnv)"
+                )
+            if isinstance(others, str) and others == "direct":
+                self._follow = self.core.direct_actions
+            elif isinstance(others, (str, os.PathLike)):
+                with open(others, encoding="utf-8") as f:
+                    self.core.load_policy(f.read())
+                self._follow = self.core.greedy_actions
+            elif callable(others):
+                def follow(fn=others):
+                    cells, masks, t = self.core.cells(), self.core.masks(), self.core.t()
+                    return [0 if j == self.agent else int(fn(f"abs_{j}", self._sim.observe(j, cells, masks, t)))
+                            for j in range(j_abs)]
+                self._follow = follow
+            else:
+                raise TypeError(f"others must be 'direct', a policy.json path or a callable, not {type(others).__name__}")
+        self.observation_space = self._sim.observation_space()
+        self.action_space = spaces.Discrete(4)
+
+    @property
+    def core(self):
+        """The Rust simulator (``skycell._core.Core``)."""
+        return self._sim.core
+
+    def _obs(self) -> dict:
+        return self._sim.observe(self.agent, self.core.cells(), self.core.masks(), self.core.t())
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        info = self._sim.reset_core(self.np_random, options)
+        return self._obs(), info
+
+    def step(self, action):
+        acts = self._follow() if self._follow is not None else [0] * self._sim.num_abs
+        acts[self.agent] = int(action)
+        out = self.core.step(acts)
+        reward, landed, done = out[1], out[3], out[5]
+        j = self.agent
+        info = _info(out, j)
+        info["rewards"] = [float(r) for r in reward]
+        return self._obs(), float(reward[j]), bool(landed[j]), bool(done and not landed[j]), info
+
+    def render(self):
+        return self._sim.render()
+
+    def state(self) -> np.ndarray:
+        return self._sim.state()
+
+
+class BatchEnv:
+    """Many environments of one config stepped in one call (NumPy in and
+    out), for throughput. Not a PettingZoo / Gymnasium class: a thin batched
+    API for your own learners.
+
+    ``BatchEnv(num_envs, config=None, seed=0, strict_actions=False,
+    **overrides)``. ``reset()`` and ``step(actions)`` (an ``(n, J)`` integer
+    array) return observation arrays ``{"cell": (n, J), "step": (n,),
+    "action_mask": (n, J, 4)}``; ``step`` also returns rewards, terminated
+    and truncated ``(n, J)`` and info (``rate`` (n, J), ``done`` (n,),
+    ``action_replaced`` (n, J)). A finished environment starts its next
+    flight at once; the observation returned is that of the new flight.
+    """
+
+    def __init__(self, num_envs: int, config: Any = None, *, seed: int = 0, strict_actions: bool = False, **overrides):
+        text, sets = resolve(config, overrides)
+        self.core = _core.BatchCore(text, sets, int(num_envs), int(seed), strict_actions)
+        probe = _core.Core(text, sets)
+        self.num_envs = int(num_envs)
+        self.num_abs = probe.num_abs
+
+    def _obs(self, cells, t, masks) -> dict:
+        n, j = self.num_envs, self.num_abs
+        return {"cell": cells.reshape(n, j), "step": t, "action_mask": masks.reshape(n, j, 4)}
+
+    def reset(self, seed: int | None = None) -> dict:
+        return self._obs(*self.core.reset(seed))
+
+    def step(self, actions):
+        n, j = self.num_envs, self.num_abs
+        a = np.ascontiguousarray(actions, dtype=np.int64).reshape(n, j)
+        obs, reward, rate, term, trunc, done, repl = self.core.step(a)
+        info = {"rate": rate.reshape(n, j), "done": done, "action_replaced": repl.reshape(n, j)}
+        return self._obs(*obs), reward.reshape(n, j), term.reshape(n, j), trunc.reshape(n, j), info
+
+    @staticmethod
+    def sample_actions(action_mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Uniformly random legal actions for an ``(n, J, 4)`` mask (0 where
+        nothing is legal)."""
+        u = rng.random(action_mask.shape) * action_mask
+        return u.argmax(axis=-1)

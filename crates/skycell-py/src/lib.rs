@@ -1,0 +1,622 @@
+//! `skycell._core`: the Python side of skycell, a thin layer over the Rust
+//! library. The PettingZoo / Gymnasium classes are written in Python
+//! (`python/skycell/`) on top of two classes here:
+//!
+//! - [`Core`]: one simulator (scenario + environment + fading stream), one
+//!   call per step;
+//! - [`BatchCore`]: many simulators stepped in one call with NumPy arrays in
+//!   and out, auto-resetting, for throughput.
+//!
+//! and of functions that run the Rust trainer and comparison and return
+//! their records as JSON text (the same records as the CLI's files).
+//!
+//! Actions outside A(s, t) (the deadline mask): with `strict` they raise
+//! `ValueError`; otherwise they are replaced by the legal action that brings
+//! the ABS closest (Manhattan) to its final cell, the lowest action index on
+//! ties, and the replacement is reported. Generic RL checkers sample
+//! unmasked actions, so the environments need a rule; this one keeps every
+//! deadline flight landing.
+
+use numpy::{PyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use self_cell::self_cell;
+use skycell::agent::QTable;
+use skycell::allocation::NO_USER;
+use skycell::config::{Arrival, Config};
+use skycell::environment::Environment;
+use skycell::geometry::{Action, ActionMask};
+use skycell::policy::{Direct, Greedy, Policy};
+use skycell::report::figures::{PathSet, trajectory_rgb};
+use skycell::report::policy::PolicyFile;
+use skycell::report::{Summary, path_m};
+use skycell::rng::{FadingRng, SimRng, Stream, derive_seed, stream_rng};
+use skycell::scenario::Scenario;
+use skycell::training::{self, Silent};
+
+type Env<'a> = Environment<'a>;
+
+self_cell!(
+    /// A scenario and the environment that borrows it.
+    struct Sim {
+        owner: Scenario,
+        #[covariant]
+        dependent: Env,
+    }
+);
+
+fn value_error<E: std::fmt::Display>(e: E) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Parses and validates a config: TOML text plus `section.key=value`
+/// overrides (the CLI's `--set`).
+fn scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Scenario> {
+    let cfg = Config::from_toml_with_overrides(config_text, overrides).map_err(value_error)?;
+    cfg.validate().map_err(value_error)
+}
+
+fn new_sim(sc: Scenario) -> Sim {
+    Sim::new(sc, |sc| Environment::new(sc))
+}
+
+/// The legal action that brings ABS `j` closest to its final cell (lowest
+/// index on ties).
+fn closest_legal(env: &Environment<'_>, j: usize, mask: ActionMask) -> usize {
+    let sc = env.scenario();
+    let cell = env.cells()[j];
+    mask.iter()
+        .min_by_key(|&a| {
+            let next = sc.grid.step(cell, Action::from_index(a)).unwrap_or(cell);
+            (sc.grid.manhattan(next, sc.end[j]), a)
+        })
+        .unwrap_or(0)
+}
+
+/// Checks and, unless `strict`, repairs the actions of the flying ABSs.
+/// `raw(j)` is the action given for ABS j (ignored once landed).
+fn sanitize(
+    env: &Environment<'_>,
+    raw: impl Fn(usize) -> i64,
+    strict: bool,
+    out: &mut [usize],
+    replaced: &mut [bool],
+) -> Result<(), String> {
+    for j in 0..out.len() {
+        replaced[j] = false;
+        if env.landed()[j] {
+            out[j] = 0;
+            continue;
+        }
+        let a = raw(j);
+        if !(0..4).contains(&a) {
+            return Err(format!("action of abs_{j} is {a}; must be 0..=3 (0 right/+x, 1 left/-x, 2 forward/+y, 3 backward/-y)"));
+        }
+        let mask = env.mask(j);
+        if mask.contains(a as usize) {
+            out[j] = a as usize;
+        } else if strict {
+            return Err(format!(
+                "action {a} of abs_{j} is not allowed at step {} (allowed: {:?}); pass only actions of the observation's action_mask",
+                env.t() + 1,
+                mask.iter().collect::<Vec<_>>()
+            ));
+        } else {
+            out[j] = closest_legal(env, j, mask);
+            replaced[j] = true;
+        }
+    }
+    Ok(())
+}
+
+/// The four mask bits of ABS j as 0/1 bytes.
+fn mask_bytes(env: &Environment<'_>, j: usize) -> [i8; 4] {
+    let m = env.mask(j);
+    [0, 1, 2, 3].map(|a| i8::from(m.contains(a)))
+}
+
+/// What one step of [`Core::step`] returns (a tuple on the Python side).
+type StepTuple = (Vec<f64>, Vec<f64>, Vec<bool>, Vec<bool>, Vec<usize>, bool, Vec<bool>, Vec<f64>, Vec<u32>, Vec<u32>);
+
+/// One simulator: the scenario of a config, its environment and the fading
+/// stream of the current flight.
+#[pyclass(module = "skycell._core")]
+struct Core {
+    sim: Sim,
+    fading: FadingRng,
+    /// Tie-breaking streams of the follower policy, one per ABS.
+    tie: Vec<SimRng>,
+    actions: Vec<usize>,
+    replaced: Vec<bool>,
+    paths: Vec<Vec<usize>>,
+    tables: Option<Vec<QTable>>,
+    strict: bool,
+}
+
+impl Core {
+    fn sc(&self) -> &Scenario {
+        self.sim.borrow_owner()
+    }
+
+    fn env(&self) -> &Environment<'_> {
+        self.sim.borrow_dependent()
+    }
+
+    fn restart(&mut self, fading: FadingRng, tie: Vec<SimRng>) {
+        self.fading = fading;
+        self.tie = tie;
+        self.sim.with_dependent_mut(|_, env| env.reset());
+        let starts = self.sc().start.clone();
+        self.paths = starts.into_iter().map(|c| vec![c]).collect();
+    }
+
+    fn policy_actions(&mut self, policy: &dyn Policy) -> Vec<usize> {
+        let Core { sim, tie, .. } = self;
+        let env = sim.borrow_dependent();
+        (0..env.cells().len())
+            .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut tie[j]) })
+            .collect()
+    }
+}
+
+#[pymethods]
+impl Core {
+    /// A simulator of `config_text` (TOML; empty = the paper's defaults)
+    /// with `overrides` (`section.key=value`, TOML values). `strict`: raise
+    /// on actions outside the mask instead of replacing them.
+    #[new]
+    #[pyo3(signature = (config_text, overrides, strict = false))]
+    fn new(config_text: &str, overrides: Vec<String>, strict: bool) -> PyResult<Self> {
+        let sc = scenario_of(config_text, &overrides)?;
+        let j = sc.num_abs;
+        let seed = sc.config.seed;
+        let starts: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
+        let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[0, a as u64])).collect();
+        Ok(Core {
+            sim: new_sim(sc),
+            fading: FadingRng::for_stream(seed, Stream::EvalFading, &[0]),
+            tie,
+            actions: vec![0; j],
+            replaced: vec![false; j],
+            paths: starts,
+            tables: None,
+            strict,
+        })
+    }
+
+    /// The validated config as commented TOML.
+    fn config_toml(&self) -> String {
+        self.sc().config.to_annotated_toml()
+    }
+
+    /// J.
+    #[getter]
+    fn num_abs(&self) -> usize {
+        self.sc().num_abs
+    }
+
+    /// M (cells per side).
+    #[getter]
+    fn grid_m(&self) -> usize {
+        self.sc().grid.m
+    }
+
+    /// T (steps per episode).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.sc().steps
+    }
+
+    /// N.
+    #[getter]
+    fn subchannels(&self) -> usize {
+        self.sc().subchannels
+    }
+
+    /// K.
+    #[getter]
+    fn num_users(&self) -> usize {
+        self.sc().users.len()
+    }
+
+    /// Whether `[flight] arrival = "deadline"` (else "free").
+    #[getter]
+    fn deadline(&self) -> bool {
+        matches!(self.sc().arrival, Arrival::Deadline)
+    }
+
+    /// `(x_min, y_min, x_max, y_max)`, metres.
+    #[getter]
+    fn area(&self) -> (f64, f64, f64, f64) {
+        let g = &self.sc().grid;
+        (g.x_min, g.y_min, g.x_min + g.m as f64 * g.dx, g.y_min + g.m as f64 * g.dy)
+    }
+
+    /// Start cell of each ABS.
+    #[getter]
+    fn start_cells(&self) -> Vec<usize> {
+        self.sc().start.clone()
+    }
+
+    /// Final cell of each ABS.
+    #[getter]
+    fn end_cells(&self) -> Vec<usize> {
+        self.sc().end.clone()
+    }
+
+    /// The config's top-level seed.
+    #[getter]
+    fn config_seed(&self) -> u64 {
+        self.sc().config.seed
+    }
+
+    /// User positions, metres.
+    #[getter]
+    fn users(&self) -> Vec<[f64; 2]> {
+        self.sc().users.clone()
+    }
+
+    /// Centre of a cell, metres.
+    fn centre(&self, cell: usize) -> PyResult<[f64; 2]> {
+        if cell >= self.sc().grid.cells() {
+            return Err(value_error(format!("cell {cell} is outside the {0} x {0} grid", self.sc().grid.m)));
+        }
+        Ok(self.sc().grid.centre(cell))
+    }
+
+    /// Starts a flight whose fading is the stream of `fading_seed`
+    /// (`FadingRng::new`; follower ties from the same seed).
+    fn reset(&mut self, fading_seed: u64) {
+        let j = self.sc().num_abs;
+        let tie = (0..j).map(|a| stream_rng(fading_seed, Stream::EvalAgent, &[a as u64])).collect();
+        self.restart(FadingRng::new(fading_seed), tie);
+    }
+
+    /// Starts evaluation flight `f` of the config's seed: the same fading
+    /// and tie-breaking streams as flight `f` of `skycell eval` / `train`.
+    fn reset_eval_flight(&mut self, f: u64) {
+        let seed = self.sc().config.seed;
+        let j = self.sc().num_abs;
+        let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[f, a as u64])).collect();
+        self.restart(FadingRng::for_stream(seed, Stream::EvalFading, &[f]), tie);
+    }
+
+    /// Steps done in this flight.
+    fn t(&self) -> usize {
+        self.env().t()
+    }
+
+    /// Current cell of each ABS.
+    fn cells(&self) -> Vec<usize> {
+        self.env().cells().to_vec()
+    }
+
+    /// Whether each ABS has landed.
+    fn landed(&self) -> Vec<bool> {
+        self.env().landed().to_vec()
+    }
+
+    /// Whether the flight is over.
+    fn done(&self) -> bool {
+        self.env().done()
+    }
+
+    /// A(s, t) of each ABS as four 0/1 values (all 0 once landed).
+    fn masks(&self) -> Vec<[i8; 4]> {
+        (0..self.sc().num_abs).map(|j| mask_bytes(self.env(), j)).collect()
+    }
+
+    /// Cells visited by each ABS in this flight, from its start.
+    fn paths(&self) -> Vec<Vec<usize>> {
+        self.paths.clone()
+    }
+
+    /// One step with `actions[j]` for ABS j (ignored for landed ABSs).
+    /// Returns (rate, reward, collided, landed, cell, done, replaced,
+    /// power_w, users_served, subchannels_used), per ABS but `done`.
+    fn step(&mut self, actions: Vec<i64>) -> PyResult<StepTuple> {
+        let j_abs = self.sc().num_abs;
+        if actions.len() != j_abs {
+            return Err(value_error(format!("got {} actions; need one per ABS ({j_abs})", actions.len())));
+        }
+        if self.env().done() {
+            return Err(PyRuntimeError::new_err("the flight is over; call reset() first"));
+        }
+        let strict = self.strict;
+        let Core { sim, fading, actions: acts, replaced, paths, .. } = self;
+        let n = sim.borrow_owner().subchannels;
+        sim.with_dependent_mut(|_, env| -> PyResult<StepTuple> {
+            sanitize(env, |j| actions[j], strict, acts, replaced).map_err(value_error)?;
+            let out = env.step(acts, fading).clone();
+            for j in 0..j_abs {
+                if out.acted[j] {
+                    paths[j].push(out.cell[j]);
+                }
+            }
+            let powers = env.powers();
+            let users = env.served_users();
+            let power_w = (0..j_abs).map(|j| powers[j * n..(j + 1) * n].iter().sum()).collect();
+            let mut served = Vec::with_capacity(j_abs);
+            let mut used = Vec::with_capacity(j_abs);
+            for j in 0..j_abs {
+                let mut row: Vec<u32> = users[j * n..(j + 1) * n].iter().copied().filter(|&u| u != NO_USER).collect();
+                used.push(row.len() as u32);
+                row.sort_unstable();
+                row.dedup();
+                served.push(row.len() as u32);
+            }
+            Ok((out.rate, out.reward, out.collided, out.landed, out.cell, out.done, replaced.to_vec(), power_w, served, used))
+        })
+    }
+
+    /// Loads a `policy.json` of `skycell train` (checked against this
+    /// scenario) for [`Core::greedy_actions`].
+    fn load_policy(&mut self, json_text: &str) -> PyResult<()> {
+        let file = PolicyFile::from_json(json_text.as_bytes()).map_err(value_error)?;
+        self.tables = Some(file.tables_for(self.sc()).map_err(value_error)?);
+        Ok(())
+    }
+
+    /// The loaded policy's greedy action of every ABS (0 for landed ones),
+    /// random ties from the flight's tie-breaking streams.
+    fn greedy_actions(&mut self) -> PyResult<Vec<usize>> {
+        let tables = self.tables.take().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
+        let states = self.sc().states();
+        let acts = self.policy_actions(&Greedy { tables: &tables, states });
+        self.tables = Some(tables);
+        Ok(acts)
+    }
+
+    /// The direct-flight action of every ABS (0 for landed ones).
+    fn direct_actions(&mut self) -> Vec<usize> {
+        let sc = self.sim.borrow_owner();
+        let grid = sc.grid.clone();
+        let end = sc.end.clone();
+        self.policy_actions(&Direct { grid: &grid, end: &end })
+    }
+
+    /// The trajectory map of this flight so far as RGB bytes, `side` x
+    /// `side` pixels, row-major.
+    fn render_rgb<'py>(&self, py: Python<'py>, side: u32) -> PyResult<Bound<'py, PyBytes>> {
+        let sc = self.sc();
+        let panel = PathSet {
+            title: format!("step {} of {}", self.env().t(), sc.steps),
+            paths: self.paths.iter().map(|p| path_m(sc, p)).collect(),
+        };
+        let rgb = trajectory_rgb(sc, &panel, side.clamp(64, 4096)).map_err(PyRuntimeError::new_err)?;
+        Ok(PyBytes::new(py, &rgb))
+    }
+}
+
+/// Many simulators of one config, stepped together: actions in as an
+/// `(n_envs, J)` integer array, observations and rewards out as arrays.
+/// An environment whose flight ends is reset at once (its next flight's
+/// observation is returned, with the flags of the one that ended); flight
+/// e of environment i has the fading stream of (seed, i, e).
+#[pyclass(module = "skycell._core")]
+struct BatchCore {
+    sims: Vec<Sim>,
+    fading: Vec<FadingRng>,
+    flights: Vec<u64>,
+    seed: u64,
+    actions: Vec<usize>,
+    replaced: Vec<bool>,
+    strict: bool,
+}
+
+/// Observation arrays of a batch: cells (n, J), steps done (n), masks (n, J, 4).
+type BatchObs<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i8>>);
+
+impl BatchCore {
+    fn fading_of(seed: u64, i: usize, f: u64) -> FadingRng {
+        FadingRng::new(derive_seed(seed, Stream::TrainFading, &[i as u64, f]))
+    }
+
+    fn observe<'py>(&self, py: Python<'py>) -> BatchObs<'py> {
+        let j = self.actions.len();
+        let mut cells = Vec::with_capacity(self.sims.len() * j);
+        let mut t = Vec::with_capacity(self.sims.len());
+        let mut masks = Vec::with_capacity(self.sims.len() * j * 4);
+        for s in &self.sims {
+            let env = s.borrow_dependent();
+            cells.extend(env.cells().iter().map(|&c| c as i64));
+            t.push(env.t() as i64);
+            for a in 0..j {
+                masks.extend_from_slice(&mask_bytes(env, a));
+            }
+        }
+        (PyArray1::from_vec(py, cells), PyArray1::from_vec(py, t), PyArray1::from_vec(py, masks))
+    }
+}
+
+#[pymethods]
+impl BatchCore {
+    #[new]
+    #[pyo3(signature = (config_text, overrides, n_envs, seed, strict = false))]
+    fn new(config_text: &str, overrides: Vec<String>, n_envs: usize, seed: u64, strict: bool) -> PyResult<Self> {
+        if n_envs == 0 || n_envs > 65_536 {
+            return Err(value_error(format!("num_envs is {n_envs}; must be in 1..=65536")));
+        }
+        let sc = scenario_of(config_text, &overrides)?;
+        let j = sc.num_abs;
+        let sims = (0..n_envs).map(|_| new_sim(sc.clone())).collect();
+        let fading = (0..n_envs).map(|i| Self::fading_of(seed, i, 0)).collect();
+        Ok(BatchCore { sims, fading, flights: vec![0; n_envs], seed, actions: vec![0; j], replaced: vec![false; j], strict })
+    }
+
+    /// Restarts every environment (flight counters back to 0, or the
+    /// streams of `seed` if given); returns the observation arrays.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> BatchObs<'py> {
+        if let Some(s) = seed {
+            self.seed = s;
+        }
+        for (i, s) in self.sims.iter_mut().enumerate() {
+            s.with_dependent_mut(|_, env| env.reset());
+            self.flights[i] = 0;
+            self.fading[i] = Self::fading_of(self.seed, i, 0);
+        }
+        self.observe(py)
+    }
+
+    /// One step of every environment. Returns (cells, t, masks, reward (n, J),
+    /// rate (n, J), terminated (n, J), truncated (n, J), done (n), replaced
+    /// (n, J)), flat arrays the Python side reshapes.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, i64>,
+    ) -> PyResult<(
+        BatchObs<'py>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let n_envs = self.sims.len();
+        let j_abs = self.actions.len();
+        let a = actions.as_array();
+        if a.shape() != [n_envs, j_abs] {
+            return Err(value_error(format!("actions have shape {:?}; need ({n_envs}, {j_abs})", a.shape())));
+        }
+        let mut reward = Vec::with_capacity(n_envs * j_abs);
+        let mut rate = Vec::with_capacity(n_envs * j_abs);
+        let mut term = Vec::with_capacity(n_envs * j_abs);
+        let mut trunc = Vec::with_capacity(n_envs * j_abs);
+        let mut done = Vec::with_capacity(n_envs);
+        let mut repl = Vec::with_capacity(n_envs * j_abs);
+        let strict = self.strict;
+        let seed = self.seed;
+        for i in 0..n_envs {
+            let BatchCore { sims, fading, flights, actions: acts, replaced, .. } = self;
+            let finished = sims[i].with_dependent_mut(|_, env| -> PyResult<bool> {
+                sanitize(env, |j| a[[i, j]], strict, acts, replaced).map_err(|e| value_error(format!("env {i}: {e}")))?;
+                let was_flying: Vec<bool> = env.landed().iter().map(|l| !l).collect();
+                let out = env.step(acts, &mut fading[i]);
+                for j in 0..j_abs {
+                    reward.push(out.reward[j]);
+                    rate.push(out.rate[j]);
+                    let landed_now = was_flying[j] && out.landed[j];
+                    term.push(landed_now);
+                    trunc.push(out.done && was_flying[j] && !out.landed[j]);
+                }
+                repl.extend_from_slice(replaced);
+                Ok(out.done)
+            })?;
+            done.push(finished);
+            if finished {
+                flights[i] += 1;
+                fading[i] = Self::fading_of(seed, i, flights[i]);
+                sims[i].with_dependent_mut(|_, env| env.reset());
+            }
+        }
+        Ok((
+            self.observe(py),
+            PyArray1::from_vec(py, reward),
+            PyArray1::from_vec(py, rate),
+            PyArray1::from_vec(py, term),
+            PyArray1::from_vec(py, trunc),
+            PyArray1::from_vec(py, done),
+            PyArray1::from_vec(py, repl),
+        ))
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.sims.len()
+    }
+}
+
+/// The complete default config as commented TOML.
+#[pyfunction]
+fn default_config_toml() -> String {
+    Config::default().to_annotated_toml()
+}
+
+/// Trains with the Rust trainer; returns JSON text `{"summary": ...,
+/// "records": [...], "policy": ...}`: summary.json, the rows of
+/// metrics.csv and policy.json of `skycell train`.
+#[pyfunction]
+#[pyo3(signature = (config_text, overrides, name = "python".to_string()))]
+fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, name: String) -> PyResult<String> {
+    let sc = scenario_of(config_text, &overrides)?;
+    py.detach(move || {
+        let run = training::train(&sc, &mut Silent);
+        let summary = Summary::of_training(&sc, &name, &run);
+        let policy: serde_json::Value =
+            serde_json::from_slice(&PolicyFile::new(&sc, &run.agents, run.records.len()).to_json()).map_err(value_error)?;
+        let out = serde_json::json!({ "summary": summary, "records": run.records, "policy": policy });
+        serde_json::to_string(&out).map_err(value_error)
+    })
+}
+
+/// Runs `skycell compare` (methods in order; "qlearning" trains with the
+/// config's budget); returns compare.json as text.
+#[pyfunction]
+#[pyo3(signature = (config_text, overrides, methods, samples = 64))]
+fn compare(py: Python<'_>, config_text: &str, overrides: Vec<String>, methods: Vec<String>, samples: usize) -> PyResult<String> {
+    let sc = scenario_of(config_text, &overrides)?;
+    for m in &methods {
+        if !skycell::compare::METHODS.contains(&m.as_str()) {
+            return Err(value_error(format!("unknown method {m:?}; choose from {}", skycell::compare::METHODS.join(","))));
+        }
+    }
+    if samples == 0 || samples > 100_000 {
+        return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
+    }
+    py.detach(move || {
+        let tables = methods.iter().any(|m| m == "qlearning").then(|| training::train(&sc, &mut Silent));
+        let q = tables.as_ref().map(|r| (r.agents.as_slice(), r.wall_s));
+        let cmp = skycell::compare::compare(&sc, &methods, sc.config.eval.flights, samples, q);
+        serde_json::to_string(&cmp).map_err(value_error)
+    })
+}
+
+/// The pure-Rust environment driven by a fixed action sequence, for tests:
+/// `FadingRng::new(fading_seed)`, `actions[t][j]` (must be legal); returns
+/// per step (cells, rewards, rates, masks after the step, landed).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn rollout(
+    config_text: &str,
+    overrides: Vec<String>,
+    fading_seed: u64,
+    actions: Vec<Vec<usize>>,
+) -> PyResult<Vec<(Vec<usize>, Vec<f64>, Vec<f64>, Vec<u8>, Vec<bool>)>> {
+    let sc = scenario_of(config_text, &overrides)?;
+    let mut env = Environment::new(&sc);
+    let mut fading = FadingRng::new(fading_seed);
+    let mut out = Vec::new();
+    for (t, a) in actions.iter().enumerate() {
+        if env.done() {
+            break;
+        }
+        for j in 0..sc.num_abs {
+            if !env.landed()[j] && !env.mask(j).contains(a[j]) {
+                return Err(value_error(format!("step {t}: action {} of ABS {j} is illegal", a[j])));
+            }
+        }
+        let o = env.step(a, &mut fading).clone();
+        let masks = (0..sc.num_abs).map(|j| env.mask(j).0).collect();
+        out.push((o.cell, o.reward, o.rate, masks, o.landed));
+    }
+    Ok(out)
+}
+
+/// skycell's Python extension.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Core>()?;
+    m.add_class::<BatchCore>()?;
+    m.add_function(wrap_pyfunction!(default_config_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(train, m)?)?;
+    m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(rollout, m)?)?;
+    m.add("VERSION", skycell::VERSION)?;
+    Ok(())
+}

@@ -1,0 +1,243 @@
+"""The Python environments: their libraries' own checkers, equality with
+the Rust environment, seeding, configs and actions."""
+
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+import skycell
+from skycell import _core
+
+FOUR = dict(
+    abs_start=[[50, 50], [2950, 50], [50, 2950], [2950, 2950]],
+    abs_end=[[2950, 2950], [50, 2950], [2950, 50], [50, 50]],
+)
+SMALL = dict(area_grid=6, flight_steps=14, users_count=8, channel_subchannels=4)
+
+
+@pytest.mark.parametrize("kw", [{}, FOUR], ids=["paper", "J=4"])
+def test_pettingzoo_checkers_pass(kw):
+    parallel_api_test(skycell.ParallelEnv(**kw), num_cycles=1000)
+    parallel_seed_test(lambda: skycell.ParallelEnv(**kw))
+
+
+def test_pettingzoo_checkers_pass_in_free_arrival_mode():
+    parallel_api_test(skycell.ParallelEnv(flight_arrival="free", flight_steps=20), num_cycles=100)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(abs_start=[[50, 50]], abs_end=[[2950, 2950]]),
+        dict(others="direct"),
+        dict(others="direct", agent=2, **FOUR),
+        dict(others=lambda name, obs: int(np.flatnonzero(obs["action_mask"])[0]), agent=1, **FOUR),
+    ],
+    ids=["J=1", "paper, others direct", "J=4, others direct", "J=4, others callable"],
+)
+def test_gymnasium_check_env_passes(kw):
+    check_env(skycell.GymEnv(render_mode="rgb_array", **kw))
+
+
+def random_legal(obs, agents, rng):
+    return {a: int(rng.choice(np.flatnonzero(obs[a]["action_mask"]))) for a in agents}
+
+
+@pytest.mark.parametrize("kw", [{}, FOUR, dict(flight_arrival="free", flight_steps=40)], ids=["paper", "J=4", "free"])
+def test_python_env_equals_the_rust_env(kw):
+    """Same Rust seed, same actions: identical observations and rewards."""
+    env = skycell.ParallelEnv(**kw)
+    rng = np.random.default_rng(7)
+    obs, _ = env.reset(options={"fading_seed": 12345})
+    j_abs = len(env.possible_agents)
+    actions, seen = [], []
+    while env.agents:
+        act = random_legal(obs, env.agents, rng)
+        full = [act.get(f"abs_{j}", 0) for j in range(j_abs)]
+        actions.append(full)
+        obs, rew, term, trunc, info = env.step(act)
+        seen.append((obs, rew))
+    text, sets = skycell.resolve(None, kw)
+    rust = _core.rollout(text, sets, 12345, actions)
+    assert len(rust) == len(seen) == len(actions)
+    for (obs, rew), (cells, rewards, rates, masks, landed) in zip(seen, rust):
+        for a in obs:
+            j = int(a.split("_")[1])
+            assert obs[a]["cell"] == cells[j]
+            assert rew[a] == rewards[j]  # bit for bit
+            expect = [(masks[j] >> b) & 1 for b in range(4)]
+            assert obs[a]["action_mask"].tolist() == expect
+
+
+def direct_action(obs, m):
+    """Python re-implementation of the Rust direct flight (the axis with more
+    moves left first, x on ties)."""
+    x, y = int(obs["cell"]) % m, int(obs["cell"]) // m
+    tx = int((obs["target"][0] - 0) // (3000 / m))
+    ty = int((obs["target"][1] - 0) // (3000 / m))
+    dx, dy = tx - x, ty - y
+    along_x = 0 if dx > 0 else 1
+    along_y = 2 if dy > 0 else 3
+    prefer = [along_x, along_y] if abs(dx) >= abs(dy) and dx != 0 else [along_y, along_x]
+    mask = obs["action_mask"]
+    for a in prefer:
+        moves = dx != 0 if a < 2 else dy != 0
+        if moves and mask[a]:
+            return a
+    return int(np.flatnonzero(mask)[0])
+
+
+def test_eval_flights_replay_the_rust_evaluation_bit_for_bit():
+    """The trainer's summary (direct baseline and greedy policy), recomputed
+    by flying the Python environment on the same evaluation flights."""
+    flights = 5
+    result = skycell.train(learning_episodes=200, eval_flights=flights)
+    s = result["summary"]
+    env = skycell.ParallelEnv()
+    m, steps = env.core.grid_m, env.core.steps
+
+    def fly(choose):
+        per_flight = []
+        for f in range(flights):
+            obs, _ = env.reset(options={"eval_flight": f})
+            total = 0.0
+            while env.agents:
+                obs, _, _, _, info = env.step(choose(obs))
+                for j in range(len(env.possible_agents)):
+                    a = f"abs_{j}"
+                    if a in info:
+                        total += info[a]["rate"]
+            per_flight.append(total * (1.0 / steps))
+        return sum(per_flight) / flights
+
+    direct = fly(lambda obs: {a: direct_action(o, m) for a, o in obs.items() if o["action_mask"].any()})
+    assert direct == s["baselines"]["direct"]["avg_sum_rate"]["mean"]
+    import json
+    env.core.load_policy(json.dumps(result["policy"]))
+
+    def greedy(obs):
+        acts = env.core.greedy_actions()
+        return {a: acts[int(a.split("_")[1])] for a in obs if obs[a]["action_mask"].any()}
+
+    assert fly(greedy) == s["eval"]["avg_sum_rate"]["mean"]
+    assert len(result["records"]) == 200
+    assert set(result["records"][0]) >= {"episode", "steps", "avg_sum_rate", "abs"}
+
+
+def test_seeding_follows_the_python_generator():
+    env = skycell.ParallelEnv(**SMALL)
+    _, i1 = env.reset(seed=5)
+    _, i2 = env.reset()
+    _, i3 = env.reset(seed=5)
+    s1, s2, s3 = (i["abs_0"]["fading_seed"] for i in (i1, i2, i3))
+    assert s1 == s3 and s1 != s2
+    g = skycell.GymEnv(abs_start=[[50, 50]], abs_end=[[2950, 2950]])
+    _, a = g.reset(seed=5)
+    _, b = g.reset(seed=6)
+    assert a["fading_seed"] != b["fading_seed"]
+
+
+def test_configs_by_keyword_dict_and_file_agree(tmp_path):
+    a = skycell.ParallelEnv(abs_p_max_w=0.2, seed=3)
+    b = skycell.ParallelEnv(config={"abs": {"p_max_w": 0.2}, "seed": 3})
+    p = tmp_path / "c.toml"
+    p.write_text("seed = 3\n[abs]\np_max_w = 0.2\n")
+    c = skycell.ParallelEnv(config=str(p))
+    assert a.core.config_toml() == b.core.config_toml() == c.core.config_toml()
+    assert "p_max_w = 0.2" in a.core.config_toml()
+
+
+def test_bad_configs_name_the_key_and_value():
+    with pytest.raises(ValueError, match="p_max_w"):
+        skycell.ParallelEnv(abs_p_max_w=-1.0)
+    with pytest.raises(ValueError, match="no_such_key"):
+        skycell.ParallelEnv(abs_no_such_key=1)
+    with pytest.raises(TypeError, match="wibble"):
+        skycell.ParallelEnv(wibble=1)
+    with pytest.raises(ValueError, match="GymEnv controls one ABS"):
+        skycell.GymEnv()
+
+
+def test_unmasked_actions_are_replaced_and_every_flight_lands():
+    env = skycell.ParallelEnv(**SMALL)
+    rng = np.random.default_rng(1)
+    replaced = 0
+    for ep in range(20):
+        env.reset(seed=ep)
+        while env.agents:
+            obs, rew, term, trunc, info = env.step({a: int(rng.integers(4)) for a in env.agents})
+            replaced += sum(i["action_replaced"] for i in info.values())
+            assert not any(trunc.values())
+        assert env.core.landed() == [True, True]
+    assert replaced > 0
+    strict = skycell.ParallelEnv(strict_actions=True, **SMALL)
+    obs, _ = strict.reset(seed=0)
+    illegal = int(np.flatnonzero(obs["abs_0"]["action_mask"] == 0)[0])
+    with pytest.raises(ValueError, match="not allowed"):
+        strict.step({"abs_0": illegal, "abs_1": 0})
+    with pytest.raises(ValueError, match="must be 0..=3"):
+        env.reset(seed=0)
+        env.step({"abs_0": 7, "abs_1": 0})
+
+
+def test_returned_arrays_are_fresh_and_spaces_cached():
+    env = skycell.ParallelEnv()
+    o1, _ = env.reset(seed=0)
+    o2, *_ = env.step(random_legal(o1, env.agents, np.random.default_rng(0)))
+    assert o1["abs_0"]["action_mask"] is not o2["abs_0"]["action_mask"]
+    assert env.observation_space("abs_0") is env.observation_space("abs_0")
+    assert env.observation_space("abs_0") is not env.observation_space("abs_1")
+    assert env.state().shape == env.state_space.shape
+    assert env.state_space.contains(env.state())
+
+
+def test_render_draws_the_trajectory_map():
+    env = skycell.ParallelEnv(render_mode="rgb_array", render_size=256)
+    obs, _ = env.reset(seed=0)
+    blank = env.render()
+    while env.agents:
+        obs, *_ = env.step(random_legal(obs, env.agents, np.random.default_rng(0)))
+    img = env.render()
+    assert img.shape == (256, 256, 3) and img.dtype == np.uint8
+    assert (img != blank).any()  # the paths were drawn
+    assert skycell.ParallelEnv().render() is None
+
+
+def test_batch_env_steps_many_envs_and_auto_resets():
+    n = 8
+    b = skycell.BatchEnv(n, seed=1, **SMALL)
+    obs = b.reset()
+    assert obs["cell"].shape == (n, 2) and obs["action_mask"].shape == (n, 2, 4)
+    rng = np.random.default_rng(0)
+    flights, rewards = 0, []
+    for _ in range(3 * 14):
+        a = b.sample_actions(obs["action_mask"], rng)
+        obs, rew, term, trunc, info = b.step(a)
+        rewards.append(rew)
+        assert not info["action_replaced"].any()
+        flights += int(info["done"].sum())
+    assert flights == 3 * n  # deadline: every flight ends at T = 14
+    # Same seed and actions: same numbers; other envs of the batch differ.
+    b2 = skycell.BatchEnv(n, seed=1, **SMALL)
+    o2 = b2.reset()
+    a = np.zeros((n, 2), dtype=np.int64)
+    a[:] = np.argmax(o2["action_mask"], axis=-1)
+    r1 = b2.step(a)[1]
+    b3 = skycell.BatchEnv(n, seed=1, **SMALL)
+    b3.reset()
+    assert (b3.step(a)[1] == r1).all()
+    assert len({tuple(r) for r in r1}) > 1
+    with pytest.raises(ValueError, match="shape"):
+        b3.step(np.zeros((n, 3), dtype=np.int64))
+
+
+def test_compare_returns_the_cli_records():
+    c = skycell.compare(methods=["direct", "greedy", "optimum"], samples=8, eval_flights=4, **SMALL)
+    names = [r["name"] for r in c["methods"]]
+    assert names == ["direct", "greedy", "optimum"]
+    opt = c["methods"][2]["avg_sum_rate"]["mean"]
+    assert all(r["avg_sum_rate"]["mean"] <= opt + 1e-9 + r["avg_sum_rate"]["ci95"] + c["methods"][2]["avg_sum_rate"]["ci95"] for r in c["methods"])
+    assert c["optimum"]["proven"] is True
+    with pytest.raises(ValueError, match="unknown method"):
+        skycell.compare(methods=["nope"])
