@@ -149,7 +149,11 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
     let agents = ck.policy.tables_for(&sc).map_err(input)?;
     set_threads(a.threads)?;
     let out = a.out.clone().unwrap_or_else(|| dir.to_path_buf());
-    let trainer = Trainer::resume(&sc, agents, ck.policy.episodes_trained);
+    let trainer = if ck.learners.len() == agents.len() {
+        Trainer::resume_with(&sc, agents, ck.learners, ck.policy.episodes_trained)
+    } else {
+        Trainer::resume(&sc, agents, ck.policy.episodes_trained)
+    };
     let (summary, _) = run_single(&sc, &ck.config_name, &out, trainer, ck.records, a.quiet, a.checkpoint_every, Some(stop_flag()))?;
     if !a.quiet {
         print_summary(&summary, &out);
@@ -158,7 +162,12 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
 }
 
 fn write_checkpoint(sc: &Scenario, name: &str, out: &Path, t: &Trainer<'_>, records: &[EpisodeRecord]) -> Result<(), Failure> {
-    let ck = Checkpoint { policy: PolicyFile::new(sc, &t.agents, t.episode), config_name: name.into(), records: records.to_vec() };
+    let ck = Checkpoint {
+        policy: PolicyFile::new(sc, &t.agents, t.episode),
+        config_name: name.into(),
+        records: records.to_vec(),
+        learners: t.learners.clone(),
+    };
     write_atomic(&out.join("checkpoint.json"), &ck.to_json())?;
     Ok(())
 }

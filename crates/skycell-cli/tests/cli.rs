@@ -372,7 +372,7 @@ fn compare_and_study_on_a_tiny_scenario() {
         .success();
     let csv = std::fs::read_to_string(st.join("study.csv")).unwrap();
     assert!(csv.starts_with("variant,episodes,n_seeds,mean_avg_sum_rate"));
-    assert_eq!(csv.lines().count(), 1 + 4 * 2);
+    assert_eq!(csv.lines().count(), 1 + skycell_variants() * 2);
     assert!(st.join("study.png").is_file());
     skycell().args(["compare", "--methods", "direct,teleport"]).assert().code(2);
 }
@@ -470,4 +470,9 @@ fn bad_manifests_are_rejected_before_anything_runs() {
     let m = dir.join("m0.toml");
     let o = skycell().args(["sweep", "--shard-index", "3", "--shard-count", "3", "--manifest"]).arg(&m).arg("--out").arg(dir.join("x")).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// Number of built-in study variants.
+fn skycell_variants() -> usize {
+    7
 }

@@ -392,8 +392,25 @@ pub struct LearningConfig {
     pub epsilon_final: f64,
     /// How alpha moves from `alpha` to `alpha_final`.
     pub alpha_schedule: Schedule,
-    /// Learning rate of the last episode (decaying schedules).
+    /// Learning rate of the last episode (decaying schedules), and the
+    /// floor of the 1/visits rate.
     pub alpha_final: f64,
+    /// The update rule.
+    pub update: Update,
+    /// n of `update = "n-step"`.
+    pub n_step: usize,
+}
+
+/// `[learning] update`: how a move is learned from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Update {
+    /// One-step Q-learning (the paper).
+    Q,
+    /// Double Q-learning (two tables, act on their mean).
+    DoubleQ,
+    /// n-step Q-learning (`n_step` rewards, then bootstrap).
+    NStep,
 }
 
 impl Default for LearningConfig {
@@ -409,6 +426,8 @@ impl Default for LearningConfig {
             epsilon_final: 0.01,
             alpha_schedule: Schedule::Constant,
             alpha_final: 0.01,
+            update: Update::Q,
+            n_step: 3,
         }
     }
 }
@@ -435,6 +454,9 @@ pub enum Schedule {
     Linear,
     /// Geometric from the initial to the final value over the episodes.
     Exponential,
+    /// alpha only: alpha / (visits of the state-action pair), floored at
+    /// `alpha_final`.
+    Visits,
 }
 
 impl Schedule {
@@ -442,7 +464,7 @@ impl Schedule {
     pub fn at(self, start: f64, end: f64, e: usize, episodes: usize) -> f64 {
         let x = if episodes <= 1 { 0.0 } else { e.min(episodes - 1) as f64 / (episodes - 1) as f64 };
         match self {
-            Schedule::Constant => start,
+            Schedule::Constant | Schedule::Visits => start,
             Schedule::Linear => start + (end - start) * x,
             Schedule::Exponential => {
                 if start > 0.0 && end > 0.0 { start * (end / start).powf(x) } else { start + (end - start) * x }
@@ -637,8 +659,10 @@ pub const KEY_DOCS: &[(&str, &str, &str)] = &[
     ("learning", "state", "Learner state: \"cell\" (the paper) or \"cell-time\" (cell and steps done: knows the steps left)."),
     ("learning", "epsilon_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from epsilon to epsilon_final."),
     ("learning", "epsilon_final", "Exploration probability of the last episode (decaying schedules)."),
-    ("learning", "alpha_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from alpha to alpha_final."),
-    ("learning", "alpha_final", "Learning rate of the last episode (decaying schedules)."),
+    ("learning", "alpha_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from alpha to alpha_final, or \"visits\": alpha / visits of (s, a), floored at alpha_final (needs a counter per entry)."),
+    ("learning", "alpha_final", "Learning rate of the last episode (decaying schedules); floor of \"visits\"."),
+    ("learning", "update", "\"q\" (the paper), \"double-q\" (two tables, act on their mean: no max bias; twice the memory) or \"n-step\" (n_step rewards then bootstrap; needs the ABS's last n moves)."),
+    ("learning", "n_step", "n of update = \"n-step\" (1 = the paper's one-step update)."),
     ("eval", "flights", "Greedy evaluation flights, each over its own fading draws."),
 ];
 

@@ -338,6 +338,12 @@ impl Config {
         if l.episodes == 0 {
             return Err(ConfigError::invalid("[learning] episodes", 0, "must be >= 1"));
         }
+        if l.epsilon_schedule == crate::config::Schedule::Visits {
+            return Err(ConfigError::invalid("[learning] epsilon_schedule", "\"visits\"", "is for alpha_schedule only; choose \"constant\", \"linear\" or \"exponential\""));
+        }
+        if !(1..=64).contains(&l.n_step) {
+            return Err(ConfigError::invalid("[learning] n_step", l.n_step, "must be in 1..=64"));
+        }
         if c.eval.flights == 0 {
             return Err(ConfigError::invalid("[eval] flights", 0, "must be >= 1"));
         }

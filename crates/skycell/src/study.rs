@@ -19,8 +19,10 @@ pub struct Variant {
 }
 
 /// The built-in variants: the paper's learner, the same with optimistic
-/// initial values, the cell-time state with decaying epsilon and alpha, and
-/// that with optimistic initial values (configs/skycell-learner.toml).
+/// initial values, the cell-time state with decaying epsilon and alpha, that
+/// with optimistic initial values (configs/skycell-learner.toml), and that
+/// with each other update: double Q-learning, 3-step returns, and a 1/visits
+/// learning rate.
 pub fn default_variants() -> Vec<Variant> {
     let v = |name: &str, set: &[&str]| Variant { name: name.into(), set: set.iter().map(|s| s.to_string()).collect() };
     let decaying = [
@@ -34,11 +36,19 @@ pub fn default_variants() -> Vec<Variant> {
     ];
     let mut optimistic = decaying.to_vec();
     optimistic.push("learning.q_init=5000");
+    let with = |extra: &[&'static str]| {
+        let mut s = optimistic.clone();
+        s.extend_from_slice(extra);
+        s
+    };
     vec![
         v("paper (cell, constant)", &[]),
         v("paper + q_init 5000", &["learning.q_init=5000"]),
         v("cell-time, decaying", &decaying),
         v("cell-time, decaying, q_init 5000", &optimistic),
+        v("... + double-q", &with(&["learning.update=\"double-q\""])),
+        v("... + n-step 3", &with(&["learning.update=\"n-step\"", "learning.n_step=3"])),
+        v("... + alpha 0.3/visits", &with(&["learning.alpha_schedule=\"visits\""])),
     ]
 }
 

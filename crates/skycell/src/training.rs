@@ -17,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{QTable, Transition};
 use crate::environment::{Environment, mask_at};
 use crate::geometry::ActionMask;
+use crate::agent::learner::Learner;
 use crate::policy::{Greedy, Policy};
 use crate::rng::{FadingRng, SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
@@ -72,8 +73,11 @@ impl Observer for Silent {}
 #[derive(Debug, Clone)]
 pub struct Trainer<'a> {
     sc: &'a Scenario,
-    /// One Q-table per ABS.
+    /// One Q-table per ABS (the acting table and the policy).
     pub agents: Vec<QTable>,
+    /// What each ABS learns with beyond its table (`[learning] update`,
+    /// 1/visits rates).
+    pub learners: Vec<Learner>,
     /// Episodes done.
     pub episode: usize,
     /// The environment (its counters tell the work done).
@@ -90,12 +94,21 @@ impl<'a> Trainer<'a> {
         Self::resume(sc, agents, 0)
     }
 
-    /// A trainer that continues from saved Q-tables after `episode` episodes.
+    /// A trainer that continues from saved Q-tables after `episode`
+    /// episodes, with fresh learner state (exact for `update = "q"` without
+    /// visit counts; see [`Trainer::resume_with`]).
     pub fn resume(sc: &'a Scenario, agents: Vec<QTable>, episode: usize) -> Self {
+        let learners = agents.iter().map(|q| Learner::new(&sc.config.learning, q)).collect();
+        Self::resume_with(sc, agents, learners, episode)
+    }
+
+    /// A trainer that continues from saved Q-tables and learner state.
+    pub fn resume_with(sc: &'a Scenario, agents: Vec<QTable>, learners: Vec<Learner>, episode: usize) -> Self {
         let j = sc.num_abs;
         Self {
             sc,
             agents,
+            learners,
             episode,
             env: Environment::new(sc),
             actions: vec![0; j],
@@ -145,7 +158,7 @@ impl<'a> Trainer<'a> {
                 let reward = out.reward[j];
                 let next_state = states.index(next_cell, t);
                 let tr = Transition { cell: self.from[j], action: self.actions[j], reward, next_cell: next_state, next_mask, terminated };
-                self.agents[j].update(&tr, alpha, gamma);
+                self.learners[j].learn(&mut self.agents[j], tr, alpha, l.alpha_final, gamma, done, &mut self.rngs[j]);
                 abs[j].rate += out.rate[j];
                 abs[j].ret += reward;
                 abs[j].collisions += u32::from(out.collided[j]);

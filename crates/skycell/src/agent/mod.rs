@@ -8,6 +8,11 @@
 //! with the target r alone when s' is terminal. The max never runs over an
 //! illegal action.
 
+pub mod double_q;
+pub mod learner;
+pub mod nstep;
+pub mod visits;
+
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 

@@ -171,6 +171,10 @@ pub struct Checkpoint {
     pub config_name: String,
     /// One record per episode done.
     pub records: Vec<crate::training::EpisodeRecord>,
+    /// Each ABS's learner state beyond its table (double-Q tables, visit
+    /// counts); empty in checkpoints of older versions.
+    #[serde(default)]
+    pub learners: Vec<crate::agent::learner::Learner>,
 }
 
 impl Checkpoint {

@@ -1,0 +1,94 @@
+//! Every learner variant trains inside the mask (the environment's debug
+//! assertion fails on an illegal move), lands every episode under the
+//! deadline, is deterministic, and resumes exactly from its saved state.
+
+use skycell::config::{Config, Schedule, StateKind, Update};
+use skycell::training::{self, Silent, Trainer};
+
+fn variants() -> Vec<(&'static str, Config)> {
+    let base = || {
+        let mut c = Config::default();
+        c.area.grid = 8;
+        c.flight.steps = 20;
+        c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
+        c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
+        c.learning.episodes = 60;
+        c
+    };
+    let mut out = vec![("q", base())];
+    let mut c = base();
+    c.learning.update = Update::DoubleQ;
+    out.push(("double-q", c));
+    for n in [1, 3, 8] {
+        let mut c = base();
+        c.learning.update = Update::NStep;
+        c.learning.n_step = n;
+        let name = match n {
+            1 => "n-step 1",
+            3 => "n-step 3",
+            _ => "n-step 8",
+        };
+        out.push((name, c));
+    }
+    let mut c = base();
+    c.learning.alpha_schedule = Schedule::Visits;
+    c.learning.alpha = 1.0;
+    c.learning.alpha_final = 0.05;
+    out.push(("visits", c));
+    let mut c = base();
+    c.learning.state = StateKind::CellTime;
+    c.learning.update = Update::DoubleQ;
+    c.learning.alpha_schedule = Schedule::Visits;
+    c.learning.q_init = 500.0;
+    out.push(("cell-time double-q visits", c));
+    out
+}
+
+#[test]
+fn every_variant_lands_every_episode_and_is_deterministic() {
+    for (name, c) in variants() {
+        let sc = c.validate().unwrap();
+        let a = training::train(&sc, &mut Silent);
+        for r in &a.records {
+            assert!(r.abs.iter().all(|x| x.arrived), "{name}: episode {} did not land", r.episode);
+            assert!(r.avg_sum_rate.is_finite());
+        }
+        assert!(a.agents.iter().all(|t| t.q.iter().all(|v| v.is_finite())), "{name}");
+        let b = training::train(&sc, &mut Silent);
+        assert_eq!(a.records, b.records, "{name}: not deterministic");
+        assert_eq!(a.agents, b.agents, "{name}");
+        let (e, _) = training::evaluate_greedy(&sc, &a.agents, 4);
+        assert_eq!(e.arrival_rate, 1.0, "{name}");
+    }
+}
+
+#[test]
+fn variants_differ_from_the_paper_update() {
+    let v = variants();
+    let q = training::train(&v[0].1.validate().unwrap(), &mut Silent);
+    for (name, c) in &v[1..] {
+        let r = training::train(&c.validate().unwrap(), &mut Silent);
+        if *name == "n-step 1" {
+            assert_eq!(r.agents, q.agents, "n-step with n = 1 is the one-step update");
+        } else {
+            assert_ne!(r.agents, q.agents, "{name} changed nothing");
+        }
+    }
+}
+
+#[test]
+fn resuming_with_the_learner_state_equals_an_uninterrupted_run() {
+    for (name, c) in variants() {
+        let sc = c.validate().unwrap();
+        let full = training::train(&sc, &mut Silent);
+        let mut t = Trainer::new(&sc);
+        let mut records: Vec<_> = (0..25).map(|_| t.run_episode()).collect();
+        // Through the checkpoint's JSON, as the CLI does.
+        let saved = serde_json::to_string(&t.learners).unwrap();
+        let learners = serde_json::from_str(&saved).unwrap();
+        let mut t2 = Trainer::resume_with(&sc, t.agents.clone(), learners, t.episode);
+        records.extend((25..60).map(|_| t2.run_episode()));
+        assert_eq!(records, full.records, "{name}");
+        assert_eq!(t2.agents, full.agents, "{name}");
+    }
+}
