@@ -21,6 +21,7 @@ use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
+use rayon::prelude::*;
 use self_cell::self_cell;
 use skycell::agent::QTable;
 use skycell::allocation::NO_USER;
@@ -389,19 +390,79 @@ impl Core {
     }
 }
 
-/// Many simulators of one config, stepped together: actions in as an
-/// `(n_envs, J)` integer array, observations and rewards out as arrays.
-/// An environment whose flight ends is reset at once (its next flight's
-/// observation is returned, with the flags of the one that ended); flight
-/// e of environment i has the fading stream of (seed, i, e).
-#[pyclass(module = "skycell._core")]
-struct BatchCore {
-    sims: Vec<Sim>,
-    fading: Vec<FadingRng>,
-    flights: Vec<u64>,
-    seed: u64,
+/// One environment of a [`BatchCore`] with its stream and scratch.
+struct Slot {
+    sim: Sim,
+    fading: FadingRng,
+    flight: u64,
     actions: Vec<usize>,
     replaced: Vec<bool>,
+}
+
+/// What one step of one slot writes: per ABS reward, rate, terminated,
+/// truncated, replaced; and whether its flight ended.
+struct SlotOut<'o> {
+    reward: &'o mut [f64],
+    rate: &'o mut [f64],
+    term: &'o mut [bool],
+    trunc: &'o mut [bool],
+    repl: &'o mut [bool],
+    done: &'o mut bool,
+}
+
+impl Slot {
+    fn restart(&mut self, seed: u64, i: usize, flight: u64) {
+        self.flight = flight;
+        self.fading = BatchCore::fading_of(seed, i, flight);
+        self.sim.with_dependent_mut(|_, env| env.reset());
+    }
+
+    /// Checks (and, unless `strict`, repairs) this slot's J actions `raw`.
+    fn prepare(&mut self, i: usize, raw: &[i64], strict: bool) -> Result<(), String> {
+        let Slot { sim, actions, replaced, .. } = self;
+        sanitize(sim.borrow_dependent(), |j| raw[j], strict, actions, replaced).map_err(|e| format!("env {i}: {e}"))
+    }
+
+    /// One step with the prepared actions; resets when the flight ends.
+    fn advance(&mut self, i: usize, seed: u64, o: SlotOut<'_>) {
+        let Slot { sim, fading, actions, replaced, .. } = self;
+        let finished = sim.with_dependent_mut(|_, env| {
+            for j in 0..actions.len() {
+                // Flying before the step: its flags are about this step.
+                o.term[j] = !env.landed()[j];
+            }
+            let out = env.step(actions, fading);
+            for j in 0..actions.len() {
+                let was_flying = o.term[j];
+                o.reward[j] = out.reward[j];
+                o.rate[j] = out.rate[j];
+                o.term[j] = was_flying && out.landed[j];
+                o.trunc[j] = out.done && was_flying && !out.landed[j];
+            }
+            o.repl.copy_from_slice(replaced);
+            out.done
+        });
+        *o.done = finished;
+        if finished {
+            let next = self.flight + 1;
+            self.restart(seed, i, next);
+        }
+    }
+}
+
+/// Many simulators of one config, stepped together: actions in as an
+/// `(n_envs, J)` integer array, observations and rewards out as arrays. The
+/// step runs without the GIL, the environments spread over rayon's threads
+/// (`RAYON_NUM_THREADS`); each has its own streams, so the numbers do not
+/// depend on the thread count. An environment whose flight ends is reset at
+/// once (its next flight's observation is returned, with the flags of the
+/// one that ended); flight e of environment i has the fading stream of
+/// (seed, i, e).
+#[pyclass(module = "skycell._core")]
+struct BatchCore {
+    slots: Vec<Slot>,
+    seed: u64,
+    j: usize,
     strict: bool,
 }
 
@@ -414,12 +475,12 @@ impl BatchCore {
     }
 
     fn observe<'py>(&self, py: Python<'py>) -> BatchObs<'py> {
-        let j = self.actions.len();
-        let mut cells = Vec::with_capacity(self.sims.len() * j);
-        let mut t = Vec::with_capacity(self.sims.len());
-        let mut masks = Vec::with_capacity(self.sims.len() * j * 4);
-        for s in &self.sims {
-            let env = s.borrow_dependent();
+        let j = self.j;
+        let mut cells = Vec::with_capacity(self.slots.len() * j);
+        let mut t = Vec::with_capacity(self.slots.len());
+        let mut masks = Vec::with_capacity(self.slots.len() * j * 4);
+        for s in &self.slots {
+            let env = s.sim.borrow_dependent();
             cells.extend(env.cells().iter().map(|&c| c as i64));
             t.push(env.t() as i64);
             for a in 0..j {
@@ -440,22 +501,22 @@ impl BatchCore {
         }
         let sc = scenario_of(config_text, &overrides)?;
         let j = sc.num_abs;
-        let sims = (0..n_envs).map(|_| new_sim(sc.clone())).collect();
-        let fading = (0..n_envs).map(|i| Self::fading_of(seed, i, 0)).collect();
-        Ok(BatchCore { sims, fading, flights: vec![0; n_envs], seed, actions: vec![0; j], replaced: vec![false; j], strict })
+        let slots = (0..n_envs)
+            .map(|i| Slot { sim: new_sim(sc.clone()), fading: Self::fading_of(seed, i, 0), flight: 0, actions: vec![0; j], replaced: vec![false; j] })
+            .collect();
+        Ok(BatchCore { slots, seed, j, strict })
     }
 
-    /// Restarts every environment (flight counters back to 0, or the
+    /// Restarts every environment (flight counters back to 0, with the
     /// streams of `seed` if given); returns the observation arrays.
     #[pyo3(signature = (seed = None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> BatchObs<'py> {
         if let Some(s) = seed {
             self.seed = s;
         }
-        for (i, s) in self.sims.iter_mut().enumerate() {
-            s.with_dependent_mut(|_, env| env.reset());
-            self.flights[i] = 0;
-            self.fading[i] = Self::fading_of(self.seed, i, 0);
+        let seed = self.seed;
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            s.restart(seed, i, 0);
         }
         self.observe(py)
     }
@@ -477,43 +538,39 @@ impl BatchCore {
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
     )> {
-        let n_envs = self.sims.len();
-        let j_abs = self.actions.len();
-        let a = actions.as_array();
-        if a.shape() != [n_envs, j_abs] {
-            return Err(value_error(format!("actions have shape {:?}; need ({n_envs}, {j_abs})", a.shape())));
+        let n_envs = self.slots.len();
+        let j = self.j;
+        let view = actions.as_array();
+        if view.shape() != [n_envs, j] {
+            return Err(value_error(format!("actions have shape {:?}; need ({n_envs}, {j})", view.shape())));
         }
-        let mut reward = Vec::with_capacity(n_envs * j_abs);
-        let mut rate = Vec::with_capacity(n_envs * j_abs);
-        let mut term = Vec::with_capacity(n_envs * j_abs);
-        let mut trunc = Vec::with_capacity(n_envs * j_abs);
-        let mut done = Vec::with_capacity(n_envs);
-        let mut repl = Vec::with_capacity(n_envs * j_abs);
-        let strict = self.strict;
-        let seed = self.seed;
-        for i in 0..n_envs {
-            let BatchCore { sims, fading, flights, actions: acts, replaced, .. } = self;
-            let finished = sims[i].with_dependent_mut(|_, env| -> PyResult<bool> {
-                sanitize(env, |j| a[[i, j]], strict, acts, replaced).map_err(|e| value_error(format!("env {i}: {e}")))?;
-                let was_flying: Vec<bool> = env.landed().iter().map(|l| !l).collect();
-                let out = env.step(acts, &mut fading[i]);
-                for j in 0..j_abs {
-                    reward.push(out.reward[j]);
-                    rate.push(out.rate[j]);
-                    let landed_now = was_flying[j] && out.landed[j];
-                    term.push(landed_now);
-                    trunc.push(out.done && was_flying[j] && !out.landed[j]);
-                }
-                repl.extend_from_slice(replaced);
-                Ok(out.done)
-            })?;
-            done.push(finished);
-            if finished {
-                flights[i] += 1;
-                fading[i] = Self::fading_of(seed, i, flights[i]);
-                sims[i].with_dependent_mut(|_, env| env.reset());
-            }
+        let raw: Vec<i64> = view.iter().copied().collect();
+        let mut reward = vec![0.0; n_envs * j];
+        let mut rate = vec![0.0; n_envs * j];
+        let mut term = vec![false; n_envs * j];
+        let mut trunc = vec![false; n_envs * j];
+        let mut repl = vec![false; n_envs * j];
+        let mut done = vec![false; n_envs];
+        let (seed, strict) = (self.seed, self.strict);
+        let slots = &mut self.slots;
+        // Every action is checked before any environment moves.
+        for (i, (slot, raw)) in slots.iter_mut().zip(raw.chunks(j)).enumerate() {
+            slot.prepare(i, raw, strict).map_err(value_error)?;
         }
+        py.detach(|| {
+            slots
+                .par_iter_mut()
+                .zip(reward.par_chunks_mut(j))
+                .zip(rate.par_chunks_mut(j))
+                .zip(term.par_chunks_mut(j))
+                .zip(trunc.par_chunks_mut(j))
+                .zip(repl.par_chunks_mut(j))
+                .zip(done.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, ((((((slot, reward), rate), term), trunc), repl), done))| {
+                    slot.advance(i, seed, SlotOut { reward, rate, term, trunc, repl, done })
+                })
+        });
         Ok((
             self.observe(py),
             PyArray1::from_vec(py, reward),
@@ -528,7 +585,7 @@ impl BatchCore {
     /// Number of environments.
     #[getter]
     fn num_envs(&self) -> usize {
-        self.sims.len()
+        self.slots.len()
     }
 }
 

@@ -241,3 +241,40 @@ def test_compare_returns_the_cli_records():
     assert c["optimum"]["proven"] is True
     with pytest.raises(ValueError, match="unknown method"):
         skycell.compare(methods=["nope"])
+
+
+BATCH_SCRIPT = """
+import numpy as np, skycell
+b = skycell.BatchEnv(64, seed=3, area_grid=6, flight_steps=14, users_count=8, channel_subchannels=4)
+obs = b.reset()
+rng = np.random.default_rng(0)
+acc = []
+for _ in range(30):
+    obs, rew, term, trunc, info = b.step(b.sample_actions(obs["action_mask"], rng))
+    acc.append(rew.copy())
+print(np.concatenate(acc).tobytes().hex())
+"""
+
+
+def test_batch_env_numbers_do_not_depend_on_the_thread_count():
+    import os
+    import subprocess
+    import sys
+
+    outs = []
+    for threads in ("1", "2"):
+        env = dict(os.environ, RAYON_NUM_THREADS=threads)
+        outs.append(subprocess.run([sys.executable, "-c", BATCH_SCRIPT], env=env, check=True, capture_output=True, text=True).stdout)
+    assert outs[0] == outs[1] and len(outs[0]) > 1000
+
+
+def test_batch_env_checks_every_action_before_moving():
+    b = skycell.BatchEnv(4, seed=0, strict_actions=True, **SMALL)
+    obs = b.reset()
+    a = np.argmax(obs["action_mask"], axis=-1)
+    a[3, 1] = int(np.flatnonzero(obs["action_mask"][3, 1] == 0)[0])
+    with pytest.raises(ValueError, match="env 3"):
+        b.step(a)
+    a[3, 1] = int(np.argmax(obs["action_mask"][3, 1]))
+    obs2, *_ = b.step(a)
+    assert (obs2["step"] == 1).all()  # nobody moved on the refused call
