@@ -765,6 +765,14 @@ mod tests {
         let mut same = learner.clone();
         same.learning = LearningConfig::default();
         assert_eq!(same, Config::default());
+        // The fast learner: the same with 3-step returns and 2,000 episodes.
+        let fast = Config::from_toml_str(include_str!("../../../configs/skycell-learner-fast.toml")).unwrap();
+        fast.validate().unwrap();
+        let mut expect = learner.clone();
+        expect.learning.update = Update::NStep;
+        expect.learning.n_step = 3;
+        expect.learning.episodes = 2000;
+        assert_eq!(fast, expect);
     }
 
     #[test]
