@@ -390,6 +390,9 @@ impl Core {
     }
 }
 
+/// Batches at least this large are stepped on rayon's threads.
+const PARALLEL_MIN_ENVS: usize = 64;
+
 /// One environment of a [`BatchCore`] with its stream and scratch.
 struct Slot {
     sim: Sim,
@@ -557,20 +560,25 @@ impl BatchCore {
         for (i, (slot, raw)) in slots.iter_mut().zip(raw.chunks(j)).enumerate() {
             slot.prepare(i, raw, strict).map_err(value_error)?;
         }
-        py.detach(|| {
-            slots
-                .par_iter_mut()
-                .zip(reward.par_chunks_mut(j))
-                .zip(rate.par_chunks_mut(j))
-                .zip(term.par_chunks_mut(j))
-                .zip(trunc.par_chunks_mut(j))
-                .zip(repl.par_chunks_mut(j))
-                .zip(done.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, ((((((slot, reward), rate), term), trunc), repl), done))| {
-                    slot.advance(i, seed, SlotOut { reward, rate, term, trunc, repl, done })
-                })
-        });
+        let step_all = || {
+            let outs = reward
+                .chunks_mut(j)
+                .zip(rate.chunks_mut(j))
+                .zip(term.chunks_mut(j))
+                .zip(trunc.chunks_mut(j))
+                .zip(repl.chunks_mut(j))
+                .zip(done.iter_mut())
+                .map(|(((((reward, rate), term), trunc), repl), done)| SlotOut { reward, rate, term, trunc, repl, done });
+            // Waking rayon's workers costs tens of microseconds: small batches
+            // (or one thread) run on the calling thread.
+            if n_envs < PARALLEL_MIN_ENVS || rayon::current_num_threads() == 1 {
+                slots.iter_mut().zip(outs).enumerate().for_each(|(i, (slot, o))| slot.advance(i, seed, o));
+            } else {
+                let outs: Vec<SlotOut<'_>> = outs.collect();
+                slots.par_iter_mut().zip(outs).enumerate().for_each(|(i, (slot, o))| slot.advance(i, seed, o));
+            }
+        };
+        py.detach(step_all);
         Ok((
             self.observe(py),
             PyArray1::from_vec(py, reward),
