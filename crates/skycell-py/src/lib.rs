@@ -117,6 +117,13 @@ fn mask_bytes(env: &Environment<'_>, j: usize) -> [i8; 4] {
     [0, 1, 2, 3].map(|a| i8::from(m.contains(a)))
 }
 
+/// The action of `policy` for every ABS of `env` (0 for landed ones).
+fn policy_actions(env: &Environment<'_>, policy: &dyn Policy, tie: &mut [SimRng]) -> Vec<usize> {
+    (0..env.cells().len())
+        .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut tie[j]) })
+        .collect()
+}
+
 /// What one step of [`Core::step`] returns (a tuple on the Python side).
 type StepTuple = (Vec<f64>, Vec<f64>, Vec<bool>, Vec<bool>, Vec<usize>, bool, Vec<bool>, Vec<f64>, Vec<u32>, Vec<u32>);
 
@@ -150,14 +157,6 @@ impl Core {
         self.sim.with_dependent_mut(|_, env| env.reset());
         let starts = self.sc().start.clone();
         self.paths = starts.into_iter().map(|c| vec![c]).collect();
-    }
-
-    fn policy_actions(&mut self, policy: &dyn Policy) -> Vec<usize> {
-        let Core { sim, tie, .. } = self;
-        let env = sim.borrow_dependent();
-        (0..env.cells().len())
-            .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut tie[j]) })
-            .collect()
     }
 }
 
@@ -362,19 +361,17 @@ impl Core {
     /// The loaded policy's greedy action of every ABS (0 for landed ones),
     /// random ties from the flight's tie-breaking streams.
     fn greedy_actions(&mut self) -> PyResult<Vec<usize>> {
-        let tables = self.tables.take().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
-        let states = self.sc().states();
-        let acts = self.policy_actions(&Greedy { tables: &tables, states });
-        self.tables = Some(tables);
-        Ok(acts)
+        let Core { sim, tie, tables, .. } = self;
+        let tables = tables.as_deref().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
+        let states = sim.borrow_owner().states();
+        Ok(policy_actions(sim.borrow_dependent(), &Greedy { tables, states }, tie))
     }
 
     /// The direct-flight action of every ABS (0 for landed ones).
     fn direct_actions(&mut self) -> Vec<usize> {
-        let sc = self.sim.borrow_owner();
-        let grid = sc.grid.clone();
-        let end = sc.end.clone();
-        self.policy_actions(&Direct { grid: &grid, end: &end })
+        let Core { sim, tie, .. } = self;
+        let sc = sim.borrow_owner();
+        policy_actions(sim.borrow_dependent(), &Direct { grid: &sc.grid, end: &sc.end }, tie)
     }
 
     /// The trajectory map of this flight so far as RGB bytes, `side` x
@@ -594,6 +591,12 @@ impl BatchCore {
     #[getter]
     fn num_envs(&self) -> usize {
         self.slots.len()
+    }
+
+    /// J.
+    #[getter]
+    fn num_abs(&self) -> usize {
+        self.j
     }
 }
 

@@ -317,9 +317,8 @@ class BatchEnv:
     def __init__(self, num_envs: int, config: Any = None, *, seed: int = 0, strict_actions: bool = False, **overrides):
         text, sets = resolve(config, overrides)
         self.core = _core.BatchCore(text, sets, int(num_envs), int(seed), strict_actions)
-        probe = _core.Core(text, sets)
-        self.num_envs = int(num_envs)
-        self.num_abs = probe.num_abs
+        self.num_envs = self.core.num_envs
+        self.num_abs = self.core.num_abs
 
     def _obs(self, cells, t, masks) -> dict:
         n, j = self.num_envs, self.num_abs
