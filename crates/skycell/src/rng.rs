@@ -158,6 +158,36 @@ impl FadingRng {
         self.fill_exp1_portable(out);
     }
 
+    /// [`FadingRng::fill_exp1`], then row r of `n` values times
+    /// `scales[r]` (the mean gains): the same bits, in one pass where the
+    /// CPU has AVX-512 and `n` is a multiple of 8.
+    pub fn fill_exp1_scaled(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
+        debug_assert!(n > 0 && out.len() == n * scales.len());
+        #[cfg(target_arch = "x86_64")]
+        {
+            if n % 8 == 0 && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX-512F and AVX2 (checked just above).
+                unsafe { self.fill_exp1_scaled_avx512(out, n, scales) };
+                return;
+            }
+        }
+        self.fill_exp1(out);
+        for (row, &m) in out.chunks_exact_mut(n).zip(scales) {
+            row.iter_mut().for_each(|g| *g *= m);
+        }
+    }
+
+    /// The uniforms with AVX2, then the scaled logarithms with AVX-512F.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f")]
+    unsafe fn fill_exp1_scaled_avx512(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
+        // SAFETY: AVX2 and AVX-512F are enabled for this function; the
+        // length is a multiple of 8, so every value is in a whole chunk.
+        let done = unsafe { self.lanes_avx2(out, false) };
+        debug_assert_eq!(done, out.len());
+        unsafe { neg_ln_scaled_avx512(out, n, scales) };
+    }
+
     #[inline(always)]
     fn fill_exp1_portable(&mut self, out: &mut [f64]) {
         let mut chunks = out.chunks_exact_mut(4);
@@ -239,6 +269,43 @@ impl FadingRng {
     }
 }
 
+/// -ln(x) of 8 lanes with AVX-512F (same operations and order as
+/// [`ln_positive`]: same bits), as 0 - ln(x).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn neg_ln_512(x: std::arch::x86_64::__m512d) -> std::arch::x86_64::__m512d {
+    use std::arch::x86_64::*;
+    let c = |v: f64| _mm512_set1_pd(v);
+    let bits = _mm512_castpd_si512(x);
+    let e_bits = _mm512_or_si512(_mm512_srli_epi64::<52>(bits), _mm512_set1_epi64(0x4330_0000_0000_0000));
+    let mut e = _mm512_sub_pd(_mm512_castsi512_pd(e_bits), c(4_503_599_627_370_496.0 + 1023.0));
+    let m_bits = _mm512_or_si512(
+        _mm512_and_si512(bits, _mm512_set1_epi64(0x000f_ffff_ffff_ffff)),
+        _mm512_set1_epi64(0x3ff0_0000_0000_0000),
+    );
+    let mut m = _mm512_castsi512_pd(m_bits);
+    let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(m, c(std::f64::consts::SQRT_2));
+    m = _mm512_mask_mul_pd(m, big, m, c(0.5));
+    e = _mm512_mask_add_pd(e, big, e, c(1.0));
+    let one = c(1.0);
+    let s = _mm512_div_pd(_mm512_sub_pd(m, one), _mm512_add_pd(m, one));
+    let z = _mm512_mul_pd(s, s);
+    let z2 = _mm512_mul_pd(z, z);
+    let z4 = _mm512_mul_pd(z2, z2);
+    let z8 = _mm512_mul_pd(z4, z4);
+    let q0 = _mm512_add_pd(one, _mm512_mul_pd(c(1.0 / 3.0), z));
+    let q1 = _mm512_add_pd(c(1.0 / 5.0), _mm512_mul_pd(c(1.0 / 7.0), z));
+    let q2 = _mm512_add_pd(c(1.0 / 9.0), _mm512_mul_pd(c(1.0 / 11.0), z));
+    let q3 = _mm512_add_pd(c(1.0 / 13.0), _mm512_mul_pd(c(1.0 / 15.0), z));
+    let q4 = _mm512_add_pd(c(1.0 / 17.0), _mm512_mul_pd(c(1.0 / 19.0), z));
+    let r0 = _mm512_add_pd(q0, _mm512_mul_pd(q1, z2));
+    let r1 = _mm512_add_pd(q2, _mm512_mul_pd(q3, z2));
+    let p = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(r1, z4)), _mm512_mul_pd(q4, z8));
+    let ln = _mm512_add_pd(_mm512_mul_pd(e, c(LN2)), _mm512_mul_pd(_mm512_mul_pd(c(2.0), s), p));
+    _mm512_sub_pd(_mm512_setzero_pd(), ln)
+}
+
 /// x <- -ln(x), 8 lanes at a time with AVX-512F (same operations and order
 /// as [`ln_positive`]: same bits).
 #[cfg(target_arch = "x86_64")]
@@ -248,39 +315,26 @@ unsafe fn neg_ln_avx512(xs: &mut [f64]) {
     let mut chunks = xs.chunks_exact_mut(8);
     for ch in &mut chunks {
         // SAFETY: `ch` holds exactly 8 f64; unaligned loads and stores.
-        unsafe {
-            let x = _mm512_loadu_pd(ch.as_ptr());
-            let c = |v: f64| _mm512_set1_pd(v);
-            let bits = _mm512_castpd_si512(x);
-            let e_bits = _mm512_or_si512(_mm512_srli_epi64::<52>(bits), _mm512_set1_epi64(0x4330_0000_0000_0000));
-            let mut e = _mm512_sub_pd(_mm512_castsi512_pd(e_bits), c(4_503_599_627_370_496.0 + 1023.0));
-            let m_bits = _mm512_or_si512(
-                _mm512_and_si512(bits, _mm512_set1_epi64(0x000f_ffff_ffff_ffff)),
-                _mm512_set1_epi64(0x3ff0_0000_0000_0000),
-            );
-            let mut m = _mm512_castsi512_pd(m_bits);
-            let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(m, c(std::f64::consts::SQRT_2));
-            m = _mm512_mask_mul_pd(m, big, m, c(0.5));
-            e = _mm512_mask_add_pd(e, big, e, c(1.0));
-            let one = c(1.0);
-            let s = _mm512_div_pd(_mm512_sub_pd(m, one), _mm512_add_pd(m, one));
-            let z = _mm512_mul_pd(s, s);
-            let z2 = _mm512_mul_pd(z, z);
-            let z4 = _mm512_mul_pd(z2, z2);
-            let z8 = _mm512_mul_pd(z4, z4);
-            let q0 = _mm512_add_pd(one, _mm512_mul_pd(c(1.0 / 3.0), z));
-            let q1 = _mm512_add_pd(c(1.0 / 5.0), _mm512_mul_pd(c(1.0 / 7.0), z));
-            let q2 = _mm512_add_pd(c(1.0 / 9.0), _mm512_mul_pd(c(1.0 / 11.0), z));
-            let q3 = _mm512_add_pd(c(1.0 / 13.0), _mm512_mul_pd(c(1.0 / 15.0), z));
-            let q4 = _mm512_add_pd(c(1.0 / 17.0), _mm512_mul_pd(c(1.0 / 19.0), z));
-            let r0 = _mm512_add_pd(q0, _mm512_mul_pd(q1, z2));
-            let r1 = _mm512_add_pd(q2, _mm512_mul_pd(q3, z2));
-            let p = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(r1, z4)), _mm512_mul_pd(q4, z8));
-            let ln = _mm512_add_pd(_mm512_mul_pd(e, c(LN2)), _mm512_mul_pd(_mm512_mul_pd(c(2.0), s), p));
-            _mm512_storeu_pd(ch.as_mut_ptr(), _mm512_sub_pd(_mm512_setzero_pd(), ln));
-        }
+        unsafe { _mm512_storeu_pd(ch.as_mut_ptr(), neg_ln_512(_mm512_loadu_pd(ch.as_ptr()))) };
     }
     neg_ln_portable(chunks.into_remainder());
+}
+
+/// x <- -ln(x) * scale of its row, rows of `n` values (n a multiple of 8, so
+/// a chunk of 8 lies in one row): the same bits as [`neg_ln_avx512`]
+/// followed by the multiplication.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn neg_ln_scaled_avx512(xs: &mut [f64], n: usize, scales: &[f64]) {
+    use std::arch::x86_64::*;
+    debug_assert!(n % 8 == 0 && xs.len() % n == 0);
+    for (row, &m) in xs.chunks_exact_mut(n).zip(scales) {
+        let m = _mm512_set1_pd(m);
+        for ch in row.chunks_exact_mut(8) {
+            // SAFETY: `ch` holds exactly 8 f64; unaligned loads and stores.
+            unsafe { _mm512_storeu_pd(ch.as_mut_ptr(), _mm512_mul_pd(neg_ln_512(_mm512_loadu_pd(ch.as_ptr())), m)) };
+        }
+    }
 }
 
 /// U = 2 - f with f in [1, 2) from the top 52 bits of `x`: a uniform on
@@ -455,6 +509,24 @@ mod tests {
             }
             assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "len {len}");
             assert_eq!(a, b);
+        }
+    }
+
+    #[test]
+    fn scaled_fading_equals_draws_then_multiplication() {
+        for (n, rows) in [(8, 60), (16, 7), (5, 9), (1, 3), (24, 1)] {
+            let scales: Vec<f64> = (0..rows).map(|r| 1e-9 * (1.0 + r as f64 * 0.37) + if r % 3 == 0 { 1e-300 } else { 0.0 }).collect();
+            let mut a = FadingRng::new(11);
+            let mut b = a.clone();
+            let mut x = vec![0.0; n * rows];
+            let mut y = vec![0.0; n * rows];
+            a.fill_exp1_scaled(&mut x, n, &scales);
+            b.fill_exp1_portable(&mut y);
+            for (row, &m) in y.chunks_exact_mut(n).zip(&scales) {
+                row.iter_mut().for_each(|g| *g *= m);
+            }
+            assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "n {n}");
+            assert_eq!(a, b, "n {n}: the streams advance alike");
         }
     }
 

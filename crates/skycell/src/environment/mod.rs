@@ -64,6 +64,8 @@ pub struct Environment<'a> {
     user: Vec<u32>,
     /// Fading draws, then gains: `gain[(tx * K + k) * N + n]`, tx = J for the GBS.
     gain: Vec<f64>,
+    /// Mean gain of each (transmitter, user) row of `gain` for this step.
+    row_scale: Vec<f64>,
     /// Normalised gains of one ABS's users, `h[u * N + n]`.
     h: Vec<f64>,
     /// One ABS's local assignment (user index within its own list).
@@ -99,6 +101,7 @@ impl<'a> Environment<'a> {
             prev_power: vec![0.0; j * n],
             user: vec![NO_USER; j * n],
             gain: vec![0.0; (j + 1) * k * n],
+            row_scale: vec![0.0; (j + 1) * k],
             h: vec![0.0; kmax * n],
             local_user: vec![NO_USER; n],
             trial_power: vec![0.0; n],
@@ -258,12 +261,25 @@ impl<'a> Environment<'a> {
     fn draw_gains(&mut self, rng: &mut FadingRng) {
         let sc = self.sc;
         let len = self.draws_per_step();
-        let gain = &mut self.gain[..len];
         match sc.fading {
-            Fading::Rayleigh => rng.fill_exp1(gain),
-            Fading::None => gain.fill(1.0),
+            Fading::Rayleigh => {
+                // The mean gains of the current positions, one per row of N
+                // draws, multiplied in as the draws are made.
+                let k = sc.users.len();
+                let rows = len / sc.subchannels;
+                for j in 0..sc.num_abs {
+                    self.row_scale[j * k..(j + 1) * k].copy_from_slice(&sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k]);
+                }
+                if sc.gbs.is_some() {
+                    self.row_scale[sc.num_abs * k..rows].copy_from_slice(&sc.gbs_gain);
+                }
+                rng.fill_exp1_scaled(&mut self.gain[..len], sc.subchannels, &self.row_scale[..rows]);
+            }
+            Fading::None => {
+                self.gain[..len].fill(1.0);
+                self.apply_mean_gains();
+            }
         }
-        self.apply_mean_gains();
     }
 
     /// Multiplies the fading draws in `gain` by the mean gains of the
