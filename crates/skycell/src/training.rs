@@ -84,6 +84,9 @@ pub struct Trainer<'a> {
     pub env: Environment<'a>,
     actions: Vec<usize>,
     from: Vec<usize>,
+    /// A(s, t) of each ABS for its next move (computed once, for the
+    /// update's bootstrap and the next choice).
+    masks: Vec<ActionMask>,
     rngs: Vec<SimRng>,
 }
 
@@ -113,6 +116,7 @@ impl<'a> Trainer<'a> {
             env: Environment::new(sc),
             actions: vec![0; j],
             from: vec![0; j],
+            masks: vec![ActionMask::NONE; j],
             rngs: (0..j).map(|_| stream_rng(0, Stream::TrainAgent, &[])).collect(),
         }
     }
@@ -136,13 +140,16 @@ impl<'a> Trainer<'a> {
         let mut total_rate = 0.0;
         let mut capped = 0;
         self.env.reset();
+        for j in 0..j_abs {
+            self.masks[j] = self.env.mask(j);
+        }
         loop {
             let t = self.env.t() + 1;
             for j in 0..j_abs {
                 if !self.env.landed()[j] {
                     let state = states.index(self.env.cells()[j], t - 1);
                     self.from[j] = state;
-                    self.actions[j] = self.agents[j].select(state, self.env.mask(j), eps, &mut self.rngs[j]);
+                    self.actions[j] = self.agents[j].select(state, self.masks[j], eps, &mut self.rngs[j]);
                 }
             }
             let out = self.env.step(&self.actions, &mut fading);
@@ -155,6 +162,7 @@ impl<'a> Trainer<'a> {
                 let terminated = out.landed[j];
                 let next_cell = out.cell[j];
                 let next_mask = if terminated { ActionMask::NONE } else { mask_at(sc, next_cell, sc.end[j], t + 1) };
+                self.masks[j] = next_mask;
                 let reward = out.reward[j];
                 let next_state = states.index(next_cell, t);
                 let tr = Transition { cell: self.from[j], action: self.actions[j], reward, next_cell: next_state, next_mask, terminated };
