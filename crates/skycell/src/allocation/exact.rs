@@ -42,6 +42,27 @@ pub fn exact(
 /// environment computes the achieved rate itself).
 #[inline]
 pub fn exact_powers(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+    exact_powers_w::<0>(h, k, n, p_max, power, user, scratch);
+}
+
+/// `n` as a compile-time constant when `W > 0` (then `W == n`), so the
+/// loops over sub-channels unroll; `W = 0` is any `n`. One body, two
+/// instantiations: the paper's N = 8 and the rest.
+#[inline(always)]
+pub fn width<const W: usize>(n: usize) -> usize {
+    if W == 0 {
+        n
+    } else {
+        debug_assert_eq!(W, n);
+        W
+    }
+}
+
+/// [`exact_powers`] with the sub-channel count fixed at compile time when
+/// `W > 0` ([`width`]); the same operations in the same order.
+#[inline]
+pub fn exact_powers_w<const W: usize>(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+    let n = width::<W>(n);
     debug_assert!(h.len() >= k * n && power.len() >= n && user.len() >= n);
     scratch.best.resize(n, 0.0);
     let best = &mut scratch.best[..n];
@@ -57,7 +78,7 @@ pub fn exact_powers(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64]
             user[s] = if better { u as u32 } else { user[s] };
         }
     }
-    water_fill_powers(best, p_max, power, &mut scratch.order);
+    water_fill_powers_w::<W>(best, p_max, power, &mut scratch.order);
     for s in 0..n {
         if power[s] <= 0.0 {
             user[s] = NO_USER;
@@ -78,6 +99,14 @@ pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<f
 /// receives the finite 1/g of the usable channels, sorted ascending.
 #[inline]
 pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &mut Vec<f64>) {
+    water_fill_powers_w::<0>(gain, p_max, power, sorted);
+}
+
+/// [`water_fill_powers`] with N fixed at compile time when `W > 0` (see
+/// [`width`]; then `gain` holds exactly `W` values).
+#[inline]
+pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &mut Vec<f64>) {
+    let gain = &gain[..width::<W>(gain.len())];
     sorted.clear();
     for &g in gain {
         let inv = 1.0 / g;

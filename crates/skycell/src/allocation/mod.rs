@@ -21,7 +21,7 @@ pub mod exact;
 pub mod instance;
 
 pub use dual::{DualOutcome, dual};
-pub use exact::{exact, exact_powers, water_fill, water_fill_powers};
+pub use exact::{exact, exact_powers, exact_powers_w, water_fill, water_fill_powers, width};
 pub use instance::{Instance, Solution};
 
 use crate::config::{AllocationConfig, Method};

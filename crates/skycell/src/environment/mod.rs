@@ -17,7 +17,7 @@
 
 pub mod reward;
 
-use crate::allocation::{NO_USER, Scratch};
+use crate::allocation::{NO_USER, Scratch, Solver, exact_powers_w, width};
 use crate::config::{Arrival, Fading, Interference};
 use crate::geometry::{Action, ActionMask};
 use crate::rng::FadingRng;
@@ -312,14 +312,21 @@ impl<'a> Environment<'a> {
     /// (`against_previous`) or current ones; writes `power` and `user` of j.
     /// Returns the largest change of j's powers.
     fn allocate(&mut self, j: usize, against_previous: bool) -> f64 {
+        if self.sc.subchannels == 8 { self.allocate_w::<8>(j, against_previous) } else { self.allocate_w::<0>(j, against_previous) }
+    }
+
+    /// [`Environment::allocate`] with N fixed at compile time when `W > 0`
+    /// (see [`width`]).
+    #[inline]
+    fn allocate_w<const W: usize>(&mut self, j: usize, against_previous: bool) -> f64 {
         let sc = self.sc;
-        let n = sc.subchannels;
+        let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
         let mine = &sc.users_of[j];
         let powers: &[f64] = if against_previous { &self.prev_power } else { &self.power };
         for (u, &k) in mine.iter().enumerate() {
             let row = &mut self.h[u * n..(u + 1) * n];
-            interference_row(sc, &self.landed, &self.gain, j, k, powers, row);
+            interference_row::<W>(sc, &self.landed, &self.gain, j, k, powers, row);
             let own = &self.gain[(j * kk + k) * n..(j * kk + k + 1) * n];
             for s in 0..n {
                 row[s] = own[s] / row[s];
@@ -327,7 +334,10 @@ impl<'a> Environment<'a> {
         }
         self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
-        sc.solver.solve_powers(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
+        match sc.solver {
+            Solver::Exact => exact_powers_w::<W>(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch),
+            _ => sc.solver.solve_powers(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch),
+        }
         let mut delta = 0.0f64;
         for s in 0..n {
             let p = self.trial_power[s];
@@ -407,8 +417,15 @@ impl<'a> Environment<'a> {
     /// powers of every flying ABS, bits/s/Hz.
     #[inline]
     fn achieved_rate(&mut self, j: usize) -> f64 {
+        if self.sc.subchannels == 8 { self.achieved_rate_w::<8>(j) } else { self.achieved_rate_w::<0>(j) }
+    }
+
+    /// [`Environment::achieved_rate`] with N fixed at compile time when
+    /// `W > 0` (see [`width`]).
+    #[inline]
+    fn achieved_rate_w<const W: usize>(&mut self, j: usize) -> f64 {
         let sc = self.sc;
-        let n = sc.subchannels;
+        let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
         // SINRs of the served sub-channels first, then all logarithms at once.
         let sinr = &mut self.sinr;
@@ -456,9 +473,10 @@ fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usiz
 /// [`interference`] for user k on every sub-channel at once, into `out`
 /// (same terms, same order of additions).
 #[inline]
-fn interference_row(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, powers: &[f64], out: &mut [f64]) {
+fn interference_row<const W: usize>(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, powers: &[f64], out: &mut [f64]) {
     let kk = sc.users.len();
-    let n = sc.subchannels;
+    let n = width::<W>(sc.subchannels);
+    let out = &mut out[..n];
     out.fill(sc.noise_w);
     for j in 0..sc.num_abs {
         if j != me && !landed[j] {
