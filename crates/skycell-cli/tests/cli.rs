@@ -476,3 +476,25 @@ fn bad_manifests_are_rejected_before_anything_runs() {
 fn skycell_variants() -> usize {
     7
 }
+
+#[test]
+fn a_manifest_can_name_its_base_config_relative_to_itself() {
+    let dir = tmp("sweep-base");
+    std::fs::create_dir_all(dir.join("m")).unwrap();
+    std::fs::write(dir.join("m/base.toml"), "[learning]\nepisodes = 12\n[eval]\nflights = 3\n").unwrap();
+    std::fs::write(dir.join("m/sweep.toml"), "seeds = [5]\nconfig = \"base.toml\"\n[[runs]]\nname = \"base\"\n").unwrap();
+    skycell().args(["sweep", "--quiet", "--manifest"]).arg(dir.join("m/sweep.toml")).arg("--out").arg(dir.join("out")).assert().success();
+    let s = read_json(&dir.join("out/base/seed-5/summary.json"));
+    assert_eq!((s["train"]["episodes"].as_u64(), s["eval"]["flights"].as_u64(), s["seed"].as_u64()), (Some(12), Some(3), Some(5)));
+    // Naming a config twice is refused.
+    let o = skycell()
+        .args(["sweep", "--config"])
+        .arg(dir.join("m/base.toml"))
+        .arg("--manifest")
+        .arg(dir.join("m/sweep.toml"))
+        .arg("--out")
+        .arg(dir.join("out2"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
