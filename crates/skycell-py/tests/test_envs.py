@@ -278,3 +278,12 @@ def test_batch_env_checks_every_action_before_moving():
     a[3, 1] = int(np.argmax(obs["action_mask"][3, 1]))
     obs2, *_ = b.step(a)
     assert (obs2["step"] == 1).all()  # nobody moved on the refused call
+
+
+def test_gymnasium_make_finds_the_registered_env():
+    import gymnasium as gym
+
+    env = gym.make("skycell/Skycell-v0", others="direct", render_mode="rgb_array")
+    check_env(env.unwrapped)
+    obs, _ = env.reset(seed=1)
+    assert env.observation_space.contains(obs)
