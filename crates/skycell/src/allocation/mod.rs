@@ -102,8 +102,25 @@ impl Solver {
         user: &mut [u32],
         scratch: &mut Scratch,
     ) {
+        self.solve_powers_w::<0>(h, k, n, p_max, power, user, scratch);
+    }
+
+    /// [`Solver::solve_powers`] with N fixed at compile time when `W > 0`
+    /// (see [`width`]): the exact method's loops unroll.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_powers_w<const W: usize>(
+        &self,
+        h: &[f64],
+        k: usize,
+        n: usize,
+        p_max: f64,
+        power: &mut [f64],
+        user: &mut [u32],
+        scratch: &mut Scratch,
+    ) {
         match *self {
-            Solver::Exact => exact_powers(h, k, n, p_max, power, user, scratch),
+            Solver::Exact => exact_powers_w::<W>(h, k, n, p_max, power, user, scratch),
             Solver::Dual { tolerance, max_iterations } => {
                 dual(h, k, n, p_max, tolerance, max_iterations, power, user);
             }

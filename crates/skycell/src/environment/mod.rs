@@ -17,7 +17,7 @@
 
 pub mod reward;
 
-use crate::allocation::{NO_USER, Scratch, Solver, exact_powers_w, width};
+use crate::allocation::{NO_USER, Scratch, width};
 use crate::config::{Arrival, Fading, Interference};
 use crate::geometry::{Action, ActionMask};
 use crate::rng::FadingRng;
@@ -334,10 +334,7 @@ impl<'a> Environment<'a> {
         }
         self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
-        match sc.solver {
-            Solver::Exact => exact_powers_w::<W>(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch),
-            _ => sc.solver.solve_powers(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch),
-        }
+        sc.solver.solve_powers_w::<W>(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
         let mut delta = 0.0f64;
         for s in 0..n {
             let p = self.trial_power[s];
