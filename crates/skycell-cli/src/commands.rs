@@ -12,13 +12,13 @@ use skycell::config::Config;
 use skycell::policy::Direct;
 use skycell::report::figures::{self, PathSet, Reference};
 use skycell::report::policy::{Checkpoint, PolicyFile};
-use skycell::training::Observer;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use skycell::report::{self, Baselines, Summary};
 use skycell::scenario::Scenario;
 use skycell::stats::MeanCi;
+use skycell::training::Observer;
 use skycell::training::{self, EpisodeRecord, Evaluation, Trainer};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::cli::{BenchArgs, ChannelArgs, Cli, Command, CompareArgs, ConfigArgs, EvalArgs, StudyArgs, TrainArgs};
 use crate::output::{json_bytes, write_atomic, write_figure};
@@ -49,7 +49,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
 pub(crate) fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure> {
     let (text, name) = match &args.config {
         Some(path) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("cannot read config {}", path.display())).map_err(input)?;
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read config {}", path.display()))
+                .map_err(input)?;
             let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("config").to_string();
             (text, name)
         }
@@ -118,7 +120,8 @@ fn train(a: TrainArgs) -> Result<(), Failure> {
     match seeds {
         None => {
             let stop = stop_flag();
-            let (summary, _) = run_single(&sc, &name, &out, Trainer::new(&sc), Vec::new(), a.quiet, a.checkpoint_every, Some(stop))?;
+            let (summary, _) =
+                run_single(&sc, &name, &out, Trainer::new(&sc), Vec::new(), a.quiet, a.checkpoint_every, Some(stop))?;
             if !a.quiet {
                 print_summary(&summary, &out);
             }
@@ -154,14 +157,21 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
     } else {
         Trainer::resume(&sc, agents, ck.policy.episodes_trained)
     };
-    let (summary, _) = run_single(&sc, &ck.config_name, &out, trainer, ck.records, a.quiet, a.checkpoint_every, Some(stop_flag()))?;
+    let (summary, _) =
+        run_single(&sc, &ck.config_name, &out, trainer, ck.records, a.quiet, a.checkpoint_every, Some(stop_flag()))?;
     if !a.quiet {
         print_summary(&summary, &out);
     }
     Ok(())
 }
 
-fn write_checkpoint(sc: &Scenario, name: &str, out: &Path, t: &Trainer<'_>, records: &[EpisodeRecord]) -> Result<(), Failure> {
+fn write_checkpoint(
+    sc: &Scenario,
+    name: &str,
+    out: &Path,
+    t: &Trainer<'_>,
+    records: &[EpisodeRecord],
+) -> Result<(), Failure> {
     let ck = Checkpoint {
         policy: PolicyFile::new(sc, &t.agents, t.episode),
         config_name: name.into(),
@@ -243,20 +253,35 @@ fn smoothing_window(episodes: usize) -> usize {
 
 /// Writes config.toml, metrics.csv, summary.json, policy.json and the two
 /// figures of one run.
-fn write_run(sc: &Scenario, out: &Path, records: &[EpisodeRecord], s: &Summary, agents: &[skycell::agent::QTable]) -> Result<(), Failure> {
+fn write_run(
+    sc: &Scenario,
+    out: &Path,
+    records: &[EpisodeRecord],
+    s: &Summary,
+    agents: &[skycell::agent::QTable],
+) -> Result<(), Failure> {
     write_atomic(&out.join("metrics.csv"), &report::metrics_csv(sc.num_abs, records))?;
     write_atomic(&out.join("summary.json"), &json_bytes(s))?;
     write_atomic(&out.join("policy.json"), &PolicyFile::new(sc, agents, records.len()).to_json())?;
-    let title = format!("Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)", s.train.episodes, s.eval.avg_sum_rate.mean);
-    let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }]).map_err(|e| anyhow!("figure: {e}"))?;
+    let title = format!(
+        "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",
+        s.train.episodes, s.eval.avg_sum_rate.mean
+    );
+    let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }])
+        .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectory", &map)?;
     let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
     let refs = [
         Reference { label: "greedy policy, evaluation".into(), value: s.eval.avg_sum_rate.mean },
         Reference { label: "direct flight, evaluation".into(), value: s.baselines.direct.avg_sum_rate.mean },
     ];
-    let conv = figures::convergence(&rates, smoothing_window(rates.len()), &refs, "Average sum-rate over the training episodes")
-        .map_err(|e| anyhow!("figure: {e}"))?;
+    let conv = figures::convergence(
+        &rates,
+        smoothing_window(rates.len()),
+        &refs,
+        "Average sum-rate over the training episodes",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "convergence", &conv)?;
     Ok(())
 }
@@ -304,7 +329,9 @@ fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -
     let runs = scenarios
         .par_iter()
         .zip(seeds.par_iter())
-        .map(|(sc, s)| run_single(sc, name, &out.join(format!("seed-{s}")), Trainer::new(sc), Vec::new(), true, usize::MAX, None))
+        .map(|(sc, s)| {
+            run_single(sc, name, &out.join(format!("seed-{s}")), Trainer::new(sc), Vec::new(), true, usize::MAX, None)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let wall = start.elapsed().as_secs_f64();
     let curves: Vec<Vec<f64>> = runs.iter().map(|(_, recs)| recs.iter().map(|r| r.avg_sum_rate).collect()).collect();
@@ -446,7 +473,9 @@ struct EvalSummary {
 }
 
 fn eval(a: EvalArgs) -> Result<(), Failure> {
-    let bytes = std::fs::read(&a.policy).with_context(|| format!("cannot read policy {}", a.policy.display())).map_err(input)?;
+    let bytes = std::fs::read(&a.policy)
+        .with_context(|| format!("cannot read policy {}", a.policy.display()))
+        .map_err(input)?;
     let policy = PolicyFile::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", a.policy.display())))?;
     let mut extra = Vec::new();
     if let Some(f) = a.flights {
@@ -496,7 +525,9 @@ fn eval(a: EvalArgs) -> Result<(), Failure> {
 fn peak_memory_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok()))
+        .and_then(|s| {
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
         .map_or(0.0, |kb| kb / 1024.0)
 }
 
@@ -513,7 +544,10 @@ fn compare(a: CompareArgs) -> Result<(), Failure> {
     }
     for m in &methods {
         if !skycell::compare::METHODS.contains(&m.as_str()) {
-            return Err(input(anyhow!("`--methods`: unknown method `{m}`; choose from {}", skycell::compare::METHODS.join(","))));
+            return Err(input(anyhow!(
+                "`--methods`: unknown method `{m}`; choose from {}",
+                skycell::compare::METHODS.join(",")
+            )));
         }
     }
     if a.samples == 0 || a.samples > 100_000 {
@@ -521,7 +555,8 @@ fn compare(a: CompareArgs) -> Result<(), Failure> {
     }
     let policy = match &a.policy {
         Some(p) => {
-            let bytes = std::fs::read(p).with_context(|| format!("cannot read policy {}", p.display())).map_err(input)?;
+            let bytes =
+                std::fs::read(p).with_context(|| format!("cannot read policy {}", p.display())).map_err(input)?;
             let file = PolicyFile::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
             Some(file.tables_for(&sc).map_err(input)?)
         }
@@ -542,7 +577,13 @@ fn compare(a: CompareArgs) -> Result<(), Failure> {
     } else {
         (None, 0.0)
     };
-    let mut cmp = skycell::compare::compare(&sc, &methods, sc.config.eval.flights, a.samples, tables.as_deref().map(|t| (t, train_wall)));
+    let mut cmp = skycell::compare::compare(
+        &sc,
+        &methods,
+        sc.config.eval.flights,
+        a.samples,
+        tables.as_deref().map(|t| (t, train_wall)),
+    );
     if let Some(o) = &mut cmp.optimum {
         o.peak_memory_mb = peak_memory_mb();
     }
@@ -555,7 +596,10 @@ fn compare(a: CompareArgs) -> Result<(), Failure> {
     let panels: Vec<PathSet> = cmp
         .methods
         .iter()
-        .map(|r| PathSet { title: format!("{} ({:.1} bit/s/Hz)", r.name, r.avg_sum_rate.mean), paths: r.trajectories.clone() })
+        .map(|r| PathSet {
+            title: format!("{} ({:.1} bit/s/Hz)", r.name, r.avg_sum_rate.mean),
+            paths: r.trajectories.clone(),
+        })
         .collect();
     let map = figures::trajectory_map(&sc, &panels).map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(&out, "trajectories", &map)?;
@@ -604,8 +648,8 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
     let (optimum, greedy) = match &a.optimum {
         Some(p) => {
             let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display())).map_err(input)?;
-            let c: skycell::compare::Comparison =
-                serde_json::from_slice(&bytes).map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
+            let c: skycell::compare::Comparison = serde_json::from_slice(&bytes)
+                .map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
             let get = |m: &str| c.methods.iter().find(|r| r.name == m).map(|r| r.avg_sum_rate.mean);
             match (get("optimum"), get("greedy")) {
                 (Some(o), Some(g)) => (o, g),
@@ -622,7 +666,15 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
     let rows = skycell::study::run(&cfg, &variants, &budgets, &seeds, optimum).map_err(input)?;
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(["variant", "episodes", "n_seeds", "mean_avg_sum_rate", "ci95_avg_sum_rate", "mean_pct_of_optimum", "ci95_pct_of_optimum"])?;
+    w.write_record([
+        "variant",
+        "episodes",
+        "n_seeds",
+        "mean_avg_sum_rate",
+        "ci95_avg_sum_rate",
+        "mean_pct_of_optimum",
+        "ci95_pct_of_optimum",
+    ])?;
     for r in &rows {
         w.write_record([
             r.variant.clone(),
@@ -642,7 +694,11 @@ fn study(a: StudyArgs) -> Result<(), Failure> {
         .iter()
         .map(|v| figures::Series {
             label: v.name.clone(),
-            points: rows.iter().filter(|r| r.variant == v.name).map(|r| (r.episodes as f64, r.pct_of_optimum.mean, r.pct_of_optimum.ci95)).collect(),
+            points: rows
+                .iter()
+                .filter(|r| r.variant == v.name)
+                .map(|r| (r.episodes as f64, r.pct_of_optimum.mean, r.pct_of_optimum.ci95))
+                .collect(),
         })
         .collect();
     let refs = [Reference { label: "one-step greedy planner".into(), value: 100.0 * greedy / optimum }];

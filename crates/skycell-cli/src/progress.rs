@@ -16,7 +16,11 @@ pub struct Progress {
 impl Progress {
     /// A bar over `total` episodes (starting at `done`).
     pub fn new(total: usize, done: usize, quiet: bool) -> Self {
-        let bar = if quiet { ProgressBar::hidden() } else { ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr()) };
+        let bar = if quiet {
+            ProgressBar::hidden()
+        } else {
+            ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr())
+        };
         bar.set_style(
             ProgressStyle::with_template("{bar:30} {pos}/{len} episodes  {per_sec}  avg sum-rate {msg}  ETA {eta}")
                 .expect("a valid template"),

@@ -81,7 +81,9 @@ fn valid_name(s: &str) -> bool {
 }
 
 fn read_manifest(path: &Path) -> Result<Manifest, Failure> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read manifest {}", path.display())).map_err(input)?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read manifest {}", path.display()))
+        .map_err(input)?;
     let m: Manifest = toml::from_str(&text).map_err(|e| input(anyhow!("manifest {}: {e}", path.display())))?;
     if m.seeds.is_empty() || m.runs.is_empty() {
         return Err(input(anyhow!("manifest {}: `seeds` and `runs` must not be empty", path.display())));
@@ -158,7 +160,8 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         .par_iter()
         .map(|job| -> Result<bool, Failure> {
             let dir = a.out.join(&job.spec.name).join(format!("seed-{}", job.seed));
-            let same_config = std::fs::read_to_string(dir.join("config.toml")).ok().as_deref() == Some(job.cfg.to_annotated_toml().as_str());
+            let same_config = std::fs::read_to_string(dir.join("config.toml")).ok().as_deref()
+                == Some(job.cfg.to_annotated_toml().as_str());
             if same_config && dir.join("summary.json").is_file() {
                 return Ok(false);
             }
@@ -232,7 +235,8 @@ fn run_folders(dir: &Path) -> Result<Vec<PathBuf>, Failure> {
         return Ok(vec![dir.to_path_buf()]);
     }
     let entries = std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display())).map_err(input)?;
-    let mut out: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.join("run.json").is_file()).collect();
+    let mut out: Vec<PathBuf> =
+        entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.join("run.json").is_file()).collect();
     out.sort();
     if out.is_empty() {
         return Err(input(anyhow!("{}: no sweep runs in it (no <run>/run.json)", dir.display())));
@@ -241,10 +245,13 @@ fn run_folders(dir: &Path) -> Result<Vec<PathBuf>, Failure> {
 }
 
 fn read_seed(dir: &Path) -> Result<SeedResult, Failure> {
-    let text = std::fs::read_to_string(dir.join("summary.json")).with_context(|| format!("cannot read {}/summary.json", dir.display()))?;
+    let text = std::fs::read_to_string(dir.join("summary.json"))
+        .with_context(|| format!("cannot read {}/summary.json", dir.display()))?;
     let summary: Summary = serde_json::from_str(&text).with_context(|| format!("{}/summary.json", dir.display()))?;
-    let bytes = std::fs::read(dir.join("metrics.csv")).with_context(|| format!("cannot read {}/metrics.csv", dir.display()))?;
-    let records = report::parse_metrics_csv(summary.scenario.j, &bytes).map_err(|e| anyhow!("{}/metrics.csv: {e}", dir.display()))?;
+    let bytes =
+        std::fs::read(dir.join("metrics.csv")).with_context(|| format!("cannot read {}/metrics.csv", dir.display()))?;
+    let records = report::parse_metrics_csv(summary.scenario.j, &bytes)
+        .map_err(|e| anyhow!("{}/metrics.csv: {e}", dir.display()))?;
     Ok(SeedResult { summary, curve: records.iter().map(|r| r.avg_sum_rate).collect() })
 }
 
@@ -254,15 +261,26 @@ pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
     let mut runs: BTreeMap<String, (RunInfo, BTreeMap<u64, SeedResult>)> = BTreeMap::new();
     for dir in &a.dirs {
         for folder in run_folders(dir)? {
-            let text = std::fs::read_to_string(folder.join("run.json")).with_context(|| format!("cannot read {}/run.json", folder.display()))?;
-            let info: RunInfo = serde_json::from_str(&text).with_context(|| format!("{}/run.json", folder.display())).map_err(input)?;
+            let text = std::fs::read_to_string(folder.join("run.json"))
+                .with_context(|| format!("cannot read {}/run.json", folder.display()))?;
+            let info: RunInfo =
+                serde_json::from_str(&text).with_context(|| format!("{}/run.json", folder.display())).map_err(input)?;
             let entry = runs.entry(info.name.clone()).or_insert_with(|| (info.clone(), BTreeMap::new()));
             if entry.0 != info {
-                return Err(input(anyhow!("{}: run {:?} was seen with other overrides ({:?} vs {:?})", folder.display(), info.name, entry.0.set, info.set)));
+                return Err(input(anyhow!(
+                    "{}: run {:?} was seen with other overrides ({:?} vs {:?})",
+                    folder.display(),
+                    info.name,
+                    entry.0.set,
+                    info.set
+                )));
             }
             let mut seeds: Vec<PathBuf> = std::fs::read_dir(&folder)?
                 .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("seed-")) && p.join("summary.json").is_file())
+                .filter(|p| {
+                    p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("seed-"))
+                        && p.join("summary.json").is_file()
+                })
                 .collect();
             seeds.sort();
             for s in seeds {
@@ -270,7 +288,11 @@ pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
                 let seed = r.summary.seed;
                 if let Some(prev) = entry.1.get(&seed) {
                     if prev.curve != r.curve || prev.summary.eval.avg_sum_rate != r.summary.eval.avg_sum_rate {
-                        return Err(input(anyhow!("run {:?} seed {seed} appears twice with different results ({})", info.name, s.display())));
+                        return Err(input(anyhow!(
+                            "run {:?} seed {seed} appears twice with different results ({})",
+                            info.name,
+                            s.display()
+                        )));
                     }
                     continue;
                 }
@@ -289,11 +311,22 @@ pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
     for (info, seeds) in &ordered {
         let of = |f: &dyn Fn(&Summary) -> f64| MeanCi::of(&seeds.values().map(|r| f(&r.summary)).collect::<Vec<_>>());
         let m = of(&|s| s.eval.avg_sum_rate.mean);
-        table.serialize(AggRow { run: info.name.clone(), n_seeds: seeds.len(), mean_avg_sum_rate: m.mean, ci95_avg_sum_rate: m.ci95 })?;
+        table.serialize(AggRow {
+            run: info.name.clone(),
+            n_seeds: seeds.len(),
+            mean_avg_sum_rate: m.mean,
+            ci95_avg_sum_rate: m.ci95,
+        })?;
         let episodes = seeds.values().map(|r| r.curve.len()).min().unwrap_or(0);
         for e in 0..episodes {
             let c = MeanCi::of(&seeds.values().map(|r| r.curve[e]).collect::<Vec<_>>());
-            curves.serialize(CurveRow { run: &info.name, episode: e, mean_avg_sum_rate: c.mean, ci95_avg_sum_rate: c.ci95, n_seeds: seeds.len() })?;
+            curves.serialize(CurveRow {
+                run: &info.name,
+                episode: e,
+                mean_avg_sum_rate: c.mean,
+                ci95_avg_sum_rate: c.ci95,
+                n_seeds: seeds.len(),
+            })?;
         }
         json.push(AggRun {
             run: info.name.clone(),
@@ -313,12 +346,24 @@ pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
     let labels: Vec<String> = json.iter().map(|r| format!("{} (n={})", r.run, r.seeds.len())).collect();
     let mean: Vec<f64> = json.iter().map(|r| r.avg_sum_rate.mean).collect();
     let half: Vec<f64> = json.iter().map(|r| r.avg_sum_rate.ci95).collect();
-    let fig = figures::bars(&labels, &mean, &half, "Greedy policy per configuration (mean and 95% CI over seeds)", "average sum-rate (bit/s/Hz)")
-        .map_err(|e| anyhow!("figure: {e}"))?;
+    let fig = figures::bars(
+        &labels,
+        &mean,
+        &half,
+        "Greedy policy per configuration (mean and 95% CI over seeds)",
+        "average sum-rate (bit/s/Hz)",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(&a.out, "aggregate", &fig)?;
     if !a.quiet {
         for r in &json {
-            println!("{:<24} n={:<3} avg sum-rate {:.3} ± {:.3} bit/s/Hz", r.run, r.seeds.len(), r.avg_sum_rate.mean, r.avg_sum_rate.ci95);
+            println!(
+                "{:<24} n={:<3} avg sum-rate {:.3} ± {:.3} bit/s/Hz",
+                r.run,
+                r.seeds.len(),
+                r.avg_sum_rate.mean,
+                r.avg_sum_rate.ci95
+            );
         }
         println!("wrote {}", a.out.display());
     }

@@ -40,7 +40,16 @@ fn strip_wall(mut v: Value) -> Value {
 fn train_writes_every_output_and_lands() {
     let out = tmp("train");
     train_tiny(&out, &[]);
-    for f in ["config.toml", "metrics.csv", "summary.json", "policy.json", "trajectory.svg", "trajectory.png", "convergence.svg", "convergence.png"] {
+    for f in [
+        "config.toml",
+        "metrics.csv",
+        "summary.json",
+        "policy.json",
+        "trajectory.svg",
+        "trajectory.png",
+        "convergence.svg",
+        "convergence.png",
+    ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
@@ -145,7 +154,10 @@ fn bad_config_is_rejected_with_exit_2_and_nothing_written() {
 
 #[test]
 fn channel_prints_the_link_budget() {
-    let a = skycell().args(["channel", "--altitude-m", "100", "--max-distance-m", "1000", "--step-m", "250"]).assert().success();
+    let a = skycell()
+        .args(["channel", "--altitude-m", "100", "--max-distance-m", "1000", "--step-m", "250"])
+        .assert()
+        .success();
     let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "distance_m,elevation_deg,p_los,path_loss_db");
@@ -235,7 +247,19 @@ fn eval_reads_a_saved_policy_and_refuses_another_grid() {
 fn many_seeds_in_parallel_match_single_runs() {
     let out = tmp("seeds");
     skycell()
-        .args(["train", "--quiet", "--episodes", "30", "--set", "eval.flights=4", "--seeds", "1..3", "--threads", "2", "--out"])
+        .args([
+            "train",
+            "--quiet",
+            "--episodes",
+            "30",
+            "--set",
+            "eval.flights=4",
+            "--seeds",
+            "1..3",
+            "--threads",
+            "2",
+            "--out",
+        ])
         .arg(&out)
         .assert()
         .success();
@@ -245,11 +269,26 @@ fn many_seeds_in_parallel_match_single_runs() {
     assert!(out.join("convergence.png").is_file() && out.join("convergence.svg").is_file());
     let single = tmp("seeds-single");
     skycell()
-        .args(["train", "--quiet", "--episodes", "30", "--set", "eval.flights=4", "--seed", "2", "--threads", "1", "--out"])
+        .args([
+            "train",
+            "--quiet",
+            "--episodes",
+            "30",
+            "--set",
+            "eval.flights=4",
+            "--seed",
+            "2",
+            "--threads",
+            "1",
+            "--out",
+        ])
         .arg(&single)
         .assert()
         .success();
-    assert_eq!(std::fs::read(out.join("seed-2/metrics.csv")).unwrap(), std::fs::read(single.join("metrics.csv")).unwrap());
+    assert_eq!(
+        std::fs::read(out.join("seed-2/metrics.csv")).unwrap(),
+        std::fs::read(single.join("metrics.csv")).unwrap()
+    );
 }
 
 /// Starts a training, waits for its first checkpoint, sends `signal`, and
@@ -257,7 +296,17 @@ fn many_seeds_in_parallel_match_single_runs() {
 fn interrupt_run(out: &Path, signal: &str) -> std::process::ExitStatus {
     let bin = assert_cmd::cargo::cargo_bin("skycell");
     let mut child = std::process::Command::new(bin)
-        .args(["train", "--quiet", "--episodes", "4000", "--checkpoint-every", "100", "--set", "eval.flights=4", "--out"])
+        .args([
+            "train",
+            "--quiet",
+            "--episodes",
+            "4000",
+            "--checkpoint-every",
+            "100",
+            "--set",
+            "eval.flights=4",
+            "--out",
+        ])
         .arg(out)
         .spawn()
         .unwrap();
@@ -354,7 +403,11 @@ fn compare_and_study_on_a_tiny_scenario() {
         assert_eq!(m["arrival_rate"], 1.0, "{}", m["name"]);
         let mean = m["avg_sum_rate"]["mean"].as_f64().unwrap();
         let ci = m["avg_sum_rate"]["ci95"].as_f64().unwrap();
-        assert!(mean <= opt["mean"].as_f64().unwrap() + opt["ci95"].as_f64().unwrap() + ci, "{} beats the optimum", m["name"]);
+        assert!(
+            mean <= opt["mean"].as_f64().unwrap() + opt["ci95"].as_f64().unwrap() + ci,
+            "{} beats the optimum",
+            m["name"]
+        );
         assert!(m["gap_to_optimum_pct"].is_number());
     }
     for f in ["compare.csv", "compare.md", "trajectories.png", "trajectories.svg", "compare.png", "compare.svg"] {
@@ -393,12 +446,28 @@ fn sharded_sweep_aggregates_to_the_unsharded_one_bit_for_bit() {
     std::fs::create_dir_all(&dir).unwrap();
     let manifest = dir.join("manifest.toml");
     std::fs::write(&manifest, MANIFEST).unwrap();
-    skycell().args(["sweep", "--quiet", "--manifest"]).arg(&manifest).arg("--out").arg(dir.join("full")).assert().success();
+    skycell()
+        .args(["sweep", "--quiet", "--manifest"])
+        .arg(&manifest)
+        .arg("--out")
+        .arg(dir.join("full"))
+        .assert()
+        .success();
     // Three shards into three folders, merged by aggregate.
     for i in 0..3 {
         let out = dir.join(format!("shard-{i}"));
         skycell()
-            .args(["sweep", "--quiet", "--threads", "1", "--shard-count", "3", "--shard-index", &i.to_string(), "--manifest"])
+            .args([
+                "sweep",
+                "--quiet",
+                "--threads",
+                "1",
+                "--shard-count",
+                "3",
+                "--shard-index",
+                &i.to_string(),
+                "--manifest",
+            ])
             .arg(&manifest)
             .arg("--out")
             .arg(&out)
@@ -409,7 +478,13 @@ fn sharded_sweep_aggregates_to_the_unsharded_one_bit_for_bit() {
     assert!(dir.join("shard-0/pmax-200mW/seed-1/summary.json").is_file());
     assert!(dir.join("shard-2/pmax-100mW/seed-2/summary.json").is_file());
     assert!(!dir.join("shard-1/pmax-200mW/seed-1").exists());
-    skycell().args(["aggregate", "--quiet"]).arg(dir.join("full")).arg("--out").arg(dir.join("agg-full")).assert().success();
+    skycell()
+        .args(["aggregate", "--quiet"])
+        .arg(dir.join("full"))
+        .arg("--out")
+        .arg(dir.join("agg-full"))
+        .assert()
+        .success();
     skycell()
         .args(["aggregate", "--quiet"])
         .args((0..3).map(|i| dir.join(format!("shard-{i}"))))
@@ -428,7 +503,11 @@ fn sharded_sweep_aggregates_to_the_unsharded_one_bit_for_bit() {
     assert!(lines[1].starts_with("pmax-200mW,4,") && lines[2].starts_with("pmax-100mW,4,"), "{csv}");
     // The aggregate is the mean of the seeds' greedy evaluations.
     let evals: Vec<f64> = (1..=4)
-        .map(|s| read_json(&dir.join(format!("full/pmax-100mW/seed-{s}/summary.json")))["eval"]["avg_sum_rate"]["mean"].as_f64().unwrap())
+        .map(|s| {
+            read_json(&dir.join(format!("full/pmax-100mW/seed-{s}/summary.json")))["eval"]["avg_sum_rate"]["mean"]
+                .as_f64()
+                .unwrap()
+        })
         .collect();
     let mean: f64 = lines[2].split(',').nth(2).unwrap().parse().unwrap();
     assert!((mean - evals.iter().sum::<f64>() / 4.0).abs() < 1e-12);
@@ -442,7 +521,11 @@ fn sharded_sweep_aggregates_to_the_unsharded_one_bit_for_bit() {
         .arg(dir.join("shard-1"))
         .output()
         .unwrap();
-    assert!(String::from_utf8_lossy(&o.stdout).contains("0 trained, 3 already done"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("0 trained, 3 already done"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     assert_eq!(before, std::fs::read(dir.join("shard-1/pmax-200mW/seed-2/summary.json")).unwrap());
 }
 
@@ -468,7 +551,13 @@ fn bad_manifests_are_rejected_before_anything_runs() {
         assert!(!out.exists(), "case {i} wrote output");
     }
     let m = dir.join("m0.toml");
-    let o = skycell().args(["sweep", "--shard-index", "3", "--shard-count", "3", "--manifest"]).arg(&m).arg("--out").arg(dir.join("x")).output().unwrap();
+    let o = skycell()
+        .args(["sweep", "--shard-index", "3", "--shard-count", "3", "--manifest"])
+        .arg(&m)
+        .arg("--out")
+        .arg(dir.join("x"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
 
@@ -482,10 +571,20 @@ fn a_manifest_can_name_its_base_config_relative_to_itself() {
     let dir = tmp("sweep-base");
     std::fs::create_dir_all(dir.join("m")).unwrap();
     std::fs::write(dir.join("m/base.toml"), "[learning]\nepisodes = 12\n[eval]\nflights = 3\n").unwrap();
-    std::fs::write(dir.join("m/sweep.toml"), "seeds = [5]\nconfig = \"base.toml\"\n[[runs]]\nname = \"base\"\n").unwrap();
-    skycell().args(["sweep", "--quiet", "--manifest"]).arg(dir.join("m/sweep.toml")).arg("--out").arg(dir.join("out")).assert().success();
+    std::fs::write(dir.join("m/sweep.toml"), "seeds = [5]\nconfig = \"base.toml\"\n[[runs]]\nname = \"base\"\n")
+        .unwrap();
+    skycell()
+        .args(["sweep", "--quiet", "--manifest"])
+        .arg(dir.join("m/sweep.toml"))
+        .arg("--out")
+        .arg(dir.join("out"))
+        .assert()
+        .success();
     let s = read_json(&dir.join("out/base/seed-5/summary.json"));
-    assert_eq!((s["train"]["episodes"].as_u64(), s["eval"]["flights"].as_u64(), s["seed"].as_u64()), (Some(12), Some(3), Some(5)));
+    assert_eq!(
+        (s["train"]["episodes"].as_u64(), s["eval"]["flights"].as_u64(), s["seed"].as_u64()),
+        (Some(12), Some(3), Some(5))
+    );
     // Naming a config twice is refused.
     let o = skycell()
         .args(["sweep", "--config"])

@@ -92,7 +92,9 @@ fn sanitize(
         }
         let a = raw(j);
         if !(0..4).contains(&a) {
-            return Err(format!("action of abs_{j} is {a}; must be 0..=3 (0 right/+x, 1 left/-x, 2 forward/+y, 3 backward/-y)"));
+            return Err(format!(
+                "action of abs_{j} is {a}; must be 0..=3 (0 right/+x, 1 left/-x, 2 forward/+y, 3 backward/-y)"
+            ));
         }
         let mask = env.mask(j);
         if mask.contains(a as usize) {
@@ -346,7 +348,18 @@ impl Core {
                 row.dedup();
                 served.push(row.len() as u32);
             }
-            Ok((out.rate, out.reward, out.collided, out.landed, out.cell, out.done, replaced.to_vec(), power_w, served, used))
+            Ok((
+                out.rate,
+                out.reward,
+                out.collided,
+                out.landed,
+                out.cell,
+                out.done,
+                replaced.to_vec(),
+                power_w,
+                served,
+                used,
+            ))
         })
     }
 
@@ -362,7 +375,8 @@ impl Core {
     /// random ties from the flight's tie-breaking streams.
     fn greedy_actions(&mut self) -> PyResult<Vec<usize>> {
         let Core { sim, tie, tables, .. } = self;
-        let tables = tables.as_deref().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
+        let tables =
+            tables.as_deref().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
         let states = sim.borrow_owner().states();
         Ok(policy_actions(sim.borrow_dependent(), &Greedy { tables, states }, tie))
     }
@@ -502,7 +516,13 @@ impl BatchCore {
         let sc = scenario_of(config_text, &overrides)?;
         let j = sc.num_abs;
         let slots = (0..n_envs)
-            .map(|i| Slot { sim: new_sim(sc.clone()), fading: Self::fading_of(seed, i, 0), flight: 0, actions: vec![0; j], replaced: vec![false; j] })
+            .map(|i| Slot {
+                sim: new_sim(sc.clone()),
+                fading: Self::fading_of(seed, i, 0),
+                flight: 0,
+                actions: vec![0; j],
+                replaced: vec![false; j],
+            })
             .collect();
         Ok(BatchCore { slots, seed, j, strict })
     }
@@ -565,7 +585,14 @@ impl BatchCore {
                 .zip(trunc.chunks_mut(j))
                 .zip(repl.chunks_mut(j))
                 .zip(done.iter_mut())
-                .map(|(((((reward, rate), term), trunc), repl), done)| SlotOut { reward, rate, term, trunc, repl, done });
+                .map(|(((((reward, rate), term), trunc), repl), done)| SlotOut {
+                    reward,
+                    rate,
+                    term,
+                    trunc,
+                    repl,
+                    done,
+                });
             // Waking rayon's workers costs tens of microseconds: small batches
             // (or one thread) run on the calling thread.
             if n_envs < PARALLEL_MIN_ENVS || rayon::current_num_threads() == 1 {
@@ -617,7 +644,8 @@ fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, name: String
         let run = training::train(&sc, &mut Silent);
         let summary = Summary::of_training(&sc, &name, &run);
         let policy: serde_json::Value =
-            serde_json::from_slice(&PolicyFile::new(&sc, &run.agents, run.records.len()).to_json()).map_err(value_error)?;
+            serde_json::from_slice(&PolicyFile::new(&sc, &run.agents, run.records.len()).to_json())
+                .map_err(value_error)?;
         let out = serde_json::json!({ "summary": summary, "records": run.records, "policy": policy });
         serde_json::to_string(&out).map_err(value_error)
     })
@@ -627,11 +655,20 @@ fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, name: String
 /// config's budget); returns compare.json as text.
 #[pyfunction]
 #[pyo3(signature = (config_text, overrides, methods, samples = 64))]
-fn compare(py: Python<'_>, config_text: &str, overrides: Vec<String>, methods: Vec<String>, samples: usize) -> PyResult<String> {
+fn compare(
+    py: Python<'_>,
+    config_text: &str,
+    overrides: Vec<String>,
+    methods: Vec<String>,
+    samples: usize,
+) -> PyResult<String> {
     let sc = scenario_of(config_text, &overrides)?;
     for m in &methods {
         if !skycell::compare::METHODS.contains(&m.as_str()) {
-            return Err(value_error(format!("unknown method {m:?}; choose from {}", skycell::compare::METHODS.join(","))));
+            return Err(value_error(format!(
+                "unknown method {m:?}; choose from {}",
+                skycell::compare::METHODS.join(",")
+            )));
         }
     }
     if samples == 0 || samples > 100_000 {

@@ -71,9 +71,15 @@ fn allocation(c: &mut Criterion) {
     let mut s = Scratch::new(n);
     let mut order = Vec::with_capacity(n);
     let g8: Vec<f64> = h[..n].to_vec();
-    c.bench_function("water_fill_n8", |b| b.iter(|| skycell::allocation::water_fill_powers(black_box(&g8), 0.2, &mut p, &mut order)));
-    c.bench_function("exact_powers_k10_n8", |b| b.iter(|| skycell::allocation::exact_powers(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s)));
-    c.bench_function("exact_allocation_k10_n8", |b| b.iter(|| black_box(exact(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s))));
+    c.bench_function("water_fill_n8", |b| {
+        b.iter(|| skycell::allocation::water_fill_powers(black_box(&g8), 0.2, &mut p, &mut order))
+    });
+    c.bench_function("exact_powers_k10_n8", |b| {
+        b.iter(|| skycell::allocation::exact_powers(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s))
+    });
+    c.bench_function("exact_allocation_k10_n8", |b| {
+        b.iter(|| black_box(exact(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s)))
+    });
 }
 
 fn step(c: &mut Criterion) {
@@ -100,7 +106,14 @@ fn q_update(c: &mut Criterion) {
     c.bench_function("q_update", |b| {
         b.iter(|| {
             i = (i + 37) % 900;
-            let tr = Transition { cell: i, action: i % 4, reward: 3.0, next_cell: (i + 1) % 900, next_mask: ActionMask(0b1111), terminated: false };
+            let tr = Transition {
+                cell: i,
+                action: i % 4,
+                reward: 3.0,
+                next_cell: (i + 1) % 900,
+                next_mask: ActionMask(0b1111),
+                terminated: false,
+            };
             black_box(q.update(black_box(&tr), 0.1, 0.9))
         })
     });

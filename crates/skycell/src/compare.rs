@@ -244,7 +244,8 @@ mod tests {
         }
         // The direct plan flown as a policy and as a fixed plan: same numbers.
         let direct = a.methods.iter().find(|r| r.name == "direct").unwrap();
-        let cells: Vec<Vec<usize>> = direct.trajectories.iter().map(|p| p.iter().map(|&q| sc.grid.snap(q)).collect()).collect();
+        let cells: Vec<Vec<usize>> =
+            direct.trajectories.iter().map(|p| p.iter().map(|&q| sc.grid.snap(q)).collect()).collect();
         let plan = planning::Plan { paths: cells, grid: sc.grid.clone() };
         let (e, _) = training::evaluate(&sc, &plan, 8);
         assert_eq!(e.avg_sum_rate, direct.avg_sum_rate);

@@ -360,12 +360,7 @@ pub struct RewardConfig {
 
 impl Default for RewardConfig {
     fn default() -> Self {
-        Self {
-            beta_rate: 10.0,
-            beta_distance: 0.25,
-            beta_collision: 1000.0,
-            distance_unit: DistanceUnit::Cell,
-        }
+        Self { beta_rate: 10.0, beta_distance: 0.25, beta_collision: 1000.0, distance_unit: DistanceUnit::Cell }
     }
 }
 
@@ -467,7 +462,11 @@ impl Schedule {
             Schedule::Constant | Schedule::Visits => start,
             Schedule::Linear => start + (end - start) * x,
             Schedule::Exponential => {
-                if start > 0.0 && end > 0.0 { start * (end / start).powf(x) } else { start + (end - start) * x }
+                if start > 0.0 && end > 0.0 {
+                    start * (end / start).powf(x)
+                } else {
+                    start + (end - start) * x
+                }
             }
         }
     }
@@ -561,9 +560,7 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError
     let value = parse_value(raw);
     let mut node = table;
     for section in &keys[..keys.len() - 1] {
-        let entry = node
-            .entry(section.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = node.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
         node = entry.as_table_mut().ok_or_else(|| bad("that section is not a table"))?;
     }
     node.insert(keys[keys.len() - 1].to_string(), value);
@@ -573,8 +570,7 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError
 /// Checks a `--set` key against the default configuration's keys, so a typo
 /// is named before anything else.
 fn check_known_key(keys: &[&str]) -> Result<(), String> {
-    let defaults: toml::Table = toml::from_str(&Config::default().to_toml_string())
-        .expect("the default config parses");
+    let defaults: toml::Table = toml::from_str(&Config::default().to_toml_string()).expect("the default config parses");
     match keys {
         [key] => match defaults.get(*key) {
             Some(toml::Value::Table(_)) => Err(format!("`{key}` is a section; name one of its keys")),
@@ -641,8 +637,16 @@ pub const KEY_DOCS: &[(&str, &str, &str)] = &[
     ("gbs", "position", "GBS position [x, y], m."),
     ("gbs", "height_m", "GBS antenna height, m."),
     ("gbs", "power_w", "GBS power per sub-channel, W."),
-    ("allocation", "method", "\"exact\" (best user + water-filling, the optimum) or \"dual\" (the paper's eqs. 19-21)."),
-    ("allocation", "interference", "\"previous\" (other ABSs' powers of the last step) or \"best-response\" (iterate in the step)."),
+    (
+        "allocation",
+        "method",
+        "\"exact\" (best user + water-filling, the optimum) or \"dual\" (the paper's eqs. 19-21).",
+    ),
+    (
+        "allocation",
+        "interference",
+        "\"previous\" (other ABSs' powers of the last step) or \"best-response\" (iterate in the step).",
+    ),
     ("allocation", "dual_tolerance", "Dual method: relative tolerance on the power budget."),
     ("allocation", "dual_max_iterations", "Dual method: iteration cap."),
     ("allocation", "best_response_tolerance_w", "Best response: stop when no power moves by more than this, W."),
@@ -656,12 +660,28 @@ pub const KEY_DOCS: &[(&str, &str, &str)] = &[
     ("learning", "alpha", "Learning rate."),
     ("learning", "gamma", "Discount factor."),
     ("learning", "episodes", "Training episodes."),
-    ("learning", "state", "Learner state: \"cell\" (the paper) or \"cell-time\" (cell and steps done: knows the steps left)."),
-    ("learning", "epsilon_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from epsilon to epsilon_final."),
+    (
+        "learning",
+        "state",
+        "Learner state: \"cell\" (the paper) or \"cell-time\" (cell and steps done: knows the steps left).",
+    ),
+    (
+        "learning",
+        "epsilon_schedule",
+        "\"constant\" (the paper), \"linear\" or \"exponential\" decay from epsilon to epsilon_final.",
+    ),
     ("learning", "epsilon_final", "Exploration probability of the last episode (decaying schedules)."),
-    ("learning", "alpha_schedule", "\"constant\" (the paper), \"linear\" or \"exponential\" decay from alpha to alpha_final, or \"visits\": alpha / visits of (s, a), floored at alpha_final (needs a counter per entry)."),
+    (
+        "learning",
+        "alpha_schedule",
+        "\"constant\" (the paper), \"linear\" or \"exponential\" decay from alpha to alpha_final, or \"visits\": alpha / visits of (s, a), floored at alpha_final (needs a counter per entry).",
+    ),
     ("learning", "alpha_final", "Learning rate of the last episode (decaying schedules); floor of \"visits\"."),
-    ("learning", "update", "\"q\" (the paper), \"double-q\" (two tables, act on their mean: no max bias; twice the memory) or \"n-step\" (n_step rewards then bootstrap; needs the ABS's last n moves)."),
+    (
+        "learning",
+        "update",
+        "\"q\" (the paper), \"double-q\" (two tables, act on their mean: no max bias; twice the memory) or \"n-step\" (n_step rewards then bootstrap; needs the ABS's last n moves).",
+    ),
     ("learning", "n_step", "n of update = \"n-step\" (1 = the paper's one-step update)."),
     ("eval", "flights", "Greedy evaluation flights, each over its own fading draws."),
 ];
@@ -751,7 +771,11 @@ mod tests {
     fn the_paper_config_file_equals_the_defaults() {
         let text = include_str!("../../../configs/paper.toml");
         assert_eq!(Config::from_toml_str(text).unwrap(), Config::default());
-        assert_eq!(text, Config::default().to_annotated_toml(), "regenerate with `skycell config > configs/paper.toml`");
+        assert_eq!(
+            text,
+            Config::default().to_annotated_toml(),
+            "regenerate with `skycell config > configs/paper.toml`"
+        );
     }
 
     #[test]
@@ -777,7 +801,11 @@ mod tests {
 
     #[test]
     fn overrides_apply_and_typos_are_named() {
-        let c = Config::from_toml_with_overrides("", &["abs.p_max_w=0.1".into(), "flight.arrival=free".into(), "seed=7".into()]).unwrap();
+        let c = Config::from_toml_with_overrides(
+            "",
+            &["abs.p_max_w=0.1".into(), "flight.arrival=free".into(), "seed=7".into()],
+        )
+        .unwrap();
         assert_eq!(c.abs.p_max_w, 0.1);
         assert_eq!(c.flight.arrival, Arrival::Free);
         assert_eq!(c.seed, 7);

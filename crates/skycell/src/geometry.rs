@@ -160,11 +160,7 @@ impl Grid {
         let nx = ix as i64 + ddx;
         let ny = iy as i64 + ddy;
         let m = self.m as i64;
-        if nx < 0 || ny < 0 || nx >= m || ny >= m {
-            None
-        } else {
-            Some(self.cell(nx as usize, ny as usize))
-        }
+        if nx < 0 || ny < 0 || nx >= m || ny >= m { None } else { Some(self.cell(nx as usize, ny as usize)) }
     }
 
     /// The moves that stay inside the grid.

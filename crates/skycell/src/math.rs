@@ -40,7 +40,6 @@ pub fn atanh_series(z: f64) -> f64 {
     (r0 + r1 * z4) + q4 * z8
 }
 
-
 /// ln(1 + x) for x >= 0, to a few ulps: ln(u) with u = 1 + x rounded, plus
 /// the first-order correction of the rounding (x - (u - 1)) / u.
 #[inline(always)]

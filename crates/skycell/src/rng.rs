@@ -10,8 +10,8 @@
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, SeedableRng};
 
-pub use crate::math::ln_positive;
 use crate::math::LN2;
+pub use crate::math::ln_positive;
 
 /// The generator used everywhere.
 pub type SimRng = Xoshiro256PlusPlus;
@@ -165,7 +165,10 @@ impl FadingRng {
         debug_assert!(n > 0 && out.len() == n * scales.len());
         #[cfg(target_arch = "x86_64")]
         {
-            if n % 8 == 0 && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
+            if n % 8 == 0
+                && std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx2")
+            {
                 // SAFETY: the CPU supports AVX-512F and AVX2 (checked just above).
                 unsafe { self.fill_exp1_scaled_avx512(out, n, scales) };
                 return;
@@ -236,7 +239,10 @@ impl FadingRng {
                 s0 = _mm256_xor_si256(s0, s3);
                 s2 = _mm256_xor_si256(s2, t);
                 s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
-                let f = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), _mm256_set1_epi64x(0x3ff0_0000_0000_0000)));
+                let f = _mm256_castsi256_pd(_mm256_or_si256(
+                    _mm256_srli_epi64::<12>(x),
+                    _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
+                ));
                 let u = _mm256_sub_pd(_mm256_set1_pd(2.0), f);
                 _mm256_storeu_pd(c.as_mut_ptr(), if take_ln { neg_ln_pd(u) } else { u });
             }
@@ -482,7 +488,8 @@ mod tests {
     fn fading_lanes_are_standard_xoshiro256plusplus() {
         use rand::rngs::Xoshiro256PlusPlus;
         let mut f = FadingRng::new(42);
-        let mut lanes: Vec<Xoshiro256PlusPlus> = (0..4).map(|i| Xoshiro256PlusPlus::seed_from_u64(mix64(42 + i))).collect();
+        let mut lanes: Vec<Xoshiro256PlusPlus> =
+            (0..4).map(|i| Xoshiro256PlusPlus::seed_from_u64(mix64(42 + i))).collect();
         for _ in 0..100 {
             for (i, lane) in lanes.iter_mut().enumerate() {
                 assert_eq!(f.next_lane(i), lane.next_u64());
@@ -515,7 +522,8 @@ mod tests {
     #[test]
     fn scaled_fading_equals_draws_then_multiplication() {
         for (n, rows) in [(8, 60), (16, 7), (5, 9), (1, 3), (24, 1)] {
-            let scales: Vec<f64> = (0..rows).map(|r| 1e-9 * (1.0 + r as f64 * 0.37) + if r % 3 == 0 { 1e-300 } else { 0.0 }).collect();
+            let scales: Vec<f64> =
+                (0..rows).map(|r| 1e-9 * (1.0 + r as f64 * 0.37) + if r % 3 == 0 { 1e-300 } else { 0.0 }).collect();
             let mut a = FadingRng::new(11);
             let mut b = a.clone();
             let mut x = vec![0.0; n * rows];

@@ -130,7 +130,11 @@ fn in_unit(key: &str, v: f64, open_low: bool) -> Result<f64, ConfigError> {
 /// A finite value in [lo, hi] (keeps every SINR inside f64's range).
 fn in_range(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
     finite(key, v)?;
-    if (lo..=hi).contains(&v) { Ok(v) } else { Err(ConfigError::invalid(key, v, format!("must be in [{lo}, {hi}] {unit}"))) }
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(ConfigError::invalid(key, v, format!("must be in [{lo}, {hi}] {unit}")))
+    }
 }
 
 fn fmt_pos(p: [f64; 2]) -> String {
@@ -144,20 +148,37 @@ impl Config {
         let c = self;
         // [area]
         let a = &c.area;
-        for (k, v) in [("[area] x_min", a.x_min), ("[area] x_max", a.x_max), ("[area] y_min", a.y_min), ("[area] y_max", a.y_max)] {
+        for (k, v) in
+            [("[area] x_min", a.x_min), ("[area] x_max", a.x_max), ("[area] y_min", a.y_min), ("[area] y_max", a.y_max)]
+        {
             finite(k, v)?;
         }
         if a.x_max <= a.x_min {
-            return Err(ConfigError::invalid("[area] x_max", a.x_max, format!("must be > `[area] x_min` = {}", a.x_min)));
+            return Err(ConfigError::invalid(
+                "[area] x_max",
+                a.x_max,
+                format!("must be > `[area] x_min` = {}", a.x_min),
+            ));
         }
         if a.y_max <= a.y_min {
-            return Err(ConfigError::invalid("[area] y_max", a.y_max, format!("must be > `[area] y_min` = {}", a.y_min)));
+            return Err(ConfigError::invalid(
+                "[area] y_max",
+                a.y_max,
+                format!("must be > `[area] y_min` = {}", a.y_min),
+            ));
         }
         if a.grid < 2 || a.grid > MAX_GRID {
             return Err(ConfigError::invalid("[area] grid", a.grid, format!("must be in 2..={MAX_GRID}")));
         }
         let grid = Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
-        let inside = |p: [f64; 2]| p[0].is_finite() && p[1].is_finite() && p[0] >= a.x_min && p[0] <= a.x_max && p[1] >= a.y_min && p[1] <= a.y_max;
+        let inside = |p: [f64; 2]| {
+            p[0].is_finite()
+                && p[1].is_finite()
+                && p[0] >= a.x_min
+                && p[0] <= a.x_max
+                && p[1] >= a.y_min
+                && p[1] <= a.y_max
+        };
 
         // [abs]
         let b = &c.abs;
@@ -170,7 +191,11 @@ impl Config {
             return Err(ConfigError::invalid("[abs] start", "[]", "needs at least one ABS"));
         }
         if b.start.len() > MAX_ABS {
-            return Err(ConfigError::invalid("[abs] start", format!("{} entries", b.start.len()), format!("at most {MAX_ABS} ABSs")));
+            return Err(ConfigError::invalid(
+                "[abs] start",
+                format!("{} entries", b.start.len()),
+                format!("at most {MAX_ABS} ABSs"),
+            ));
         }
         if b.end.len() != b.start.len() {
             return Err(ConfigError::invalid(
@@ -216,7 +241,10 @@ impl Config {
                     return Err(ConfigError::invalid(
                         format!("[abs] start[{j}]"),
                         fmt_pos(b.start[j]),
-                        format!("is {d} moves from its end cell but `[flight] steps` = {} (arrival = \"deadline\")", f.steps),
+                        format!(
+                            "is {d} moves from its end cell but `[flight] steps` = {} (arrival = \"deadline\")",
+                            f.steps
+                        ),
                     ));
                 }
             }
@@ -227,11 +255,19 @@ impl Config {
         let users: Vec<[f64; 2]> = match u.layout {
             Layout::Positions => {
                 if u.positions.is_empty() {
-                    return Err(ConfigError::invalid("[users] positions", "[]", "needs at least one user with layout = \"positions\""));
+                    return Err(ConfigError::invalid(
+                        "[users] positions",
+                        "[]",
+                        "needs at least one user with layout = \"positions\"",
+                    ));
                 }
                 for (k, &p) in u.positions.iter().enumerate() {
                     if !inside(p) {
-                        return Err(ConfigError::invalid(format!("[users] positions[{k}]"), fmt_pos(p), "must lie inside the area"));
+                        return Err(ConfigError::invalid(
+                            format!("[users] positions[{k}]"),
+                            fmt_pos(p),
+                            "must lie inside the area",
+                        ));
                     }
                 }
                 u.positions.clone()
@@ -242,7 +278,11 @@ impl Config {
                 }
                 if u.layout == Layout::Clustered {
                     if u.clusters == 0 || u.clusters > u.count {
-                        return Err(ConfigError::invalid("[users] clusters", u.clusters, format!("must be in 1..=`[users] count` ({})", u.count)));
+                        return Err(ConfigError::invalid(
+                            "[users] clusters",
+                            u.clusters,
+                            format!("must be in 1..=`[users] count` ({})", u.count),
+                        ));
                     }
                     positive("[users] cluster_radius_m", u.cluster_radius_m)?;
                 }
@@ -263,7 +303,11 @@ impl Config {
             }
             for (k, &o) in u.association.iter().enumerate() {
                 if o >= j_abs {
-                    return Err(ConfigError::invalid(format!("[users] association[{k}]"), o, format!("must be an ABS index in 0..{j_abs}")));
+                    return Err(ConfigError::invalid(
+                        format!("[users] association[{k}]"),
+                        o,
+                        format!("must be an ABS index in 0..{j_abs}"),
+                    ));
                 }
             }
             u.association.clone()
@@ -284,7 +328,11 @@ impl Config {
         positive("[channel] eta_los", ch.eta_los)?;
         positive("[channel] eta_nlos", ch.eta_nlos)?;
         if ch.subchannels == 0 || ch.subchannels > MAX_SUBCHANNELS {
-            return Err(ConfigError::invalid("[channel] subchannels", ch.subchannels, format!("must be in 1..={MAX_SUBCHANNELS}")));
+            return Err(ConfigError::invalid(
+                "[channel] subchannels",
+                ch.subchannels,
+                format!("must be in 1..={MAX_SUBCHANNELS}"),
+            ));
         }
         finite("[channel] noise_dbm", ch.noise_dbm)?;
         if !(-300.0..=100.0).contains(&ch.noise_dbm) {
@@ -339,7 +387,11 @@ impl Config {
             return Err(ConfigError::invalid("[learning] episodes", 0, "must be >= 1"));
         }
         if l.epsilon_schedule == crate::config::Schedule::Visits {
-            return Err(ConfigError::invalid("[learning] epsilon_schedule", "\"visits\"", "is for alpha_schedule only; choose \"constant\", \"linear\" or \"exponential\""));
+            return Err(ConfigError::invalid(
+                "[learning] epsilon_schedule",
+                "\"visits\"",
+                "is for alpha_schedule only; choose \"constant\", \"linear\" or \"exponential\"",
+            ));
         }
         if !(1..=64).contains(&l.n_step) {
             return Err(ConfigError::invalid("[learning] n_step", l.n_step, "must be in 1..=64"));
@@ -419,10 +471,7 @@ fn draw_users(c: &Config) -> Vec<[f64; 2]> {
                     // Box-Muller: two independent normals.
                     let r = (-2.0 * (1.0 - unit_f64(&mut rng)).ln()).sqrt() * u.cluster_radius_m;
                     let phi = 2.0 * std::f64::consts::PI * unit_f64(&mut rng);
-                    [
-                        (c0[0] + r * phi.cos()).clamp(a.x_min, a.x_max),
-                        (c0[1] + r * phi.sin()).clamp(a.y_min, a.y_max),
-                    ]
+                    [(c0[0] + r * phi.cos()).clamp(a.x_min, a.x_max), (c0[1] + r * phi.sin()).clamp(a.y_min, a.y_max)]
                 })
                 .collect()
         }

@@ -70,7 +70,13 @@ pub struct StudyRow {
 /// Trains every variant for every budget and seed (in parallel; the numbers
 /// of each run do not depend on the thread count) and evaluates it greedily
 /// on `[eval] flights`. `optimum` is the optimum's evaluated average sum-rate.
-pub fn run(base: &Config, variants: &[Variant], budgets: &[usize], seeds: &[u64], optimum: f64) -> Result<Vec<StudyRow>, ConfigError> {
+pub fn run(
+    base: &Config,
+    variants: &[Variant],
+    budgets: &[usize],
+    seeds: &[u64],
+    optimum: f64,
+) -> Result<Vec<StudyRow>, ConfigError> {
     let base_text = base.to_toml_string();
     let mut jobs = Vec::new();
     for (vi, v) in variants.iter().enumerate() {
@@ -97,7 +103,13 @@ pub fn run(base: &Config, variants: &[Variant], budgets: &[usize], seeds: &[u64]
         for (bi, &b) in budgets.iter().enumerate() {
             let xs: Vec<f64> = rates.iter().filter(|r| r.0 == vi && r.1 == bi).map(|r| r.2).collect();
             let pct: Vec<f64> = xs.iter().map(|x| 100.0 * x / optimum).collect();
-            rows.push(StudyRow { variant: v.name.clone(), episodes: b, n_seeds: xs.len(), avg_sum_rate: MeanCi::of(&xs), pct_of_optimum: MeanCi::of(&pct) });
+            rows.push(StudyRow {
+                variant: v.name.clone(),
+                episodes: b,
+                n_seeds: xs.len(),
+                avg_sum_rate: MeanCi::of(&xs),
+                pct_of_optimum: MeanCi::of(&pct),
+            });
         }
     }
     Ok(rows)
@@ -112,7 +124,13 @@ pub fn markdown(rows: &[StudyRow], optimum: f64, greedy: f64) -> String {
     for r in rows {
         s.push_str(&format!(
             "| {} | {} | {} | {:.3} ± {:.3} | {:.2}% ± {:.2} |\n",
-            r.variant, r.episodes, r.n_seeds, r.avg_sum_rate.mean, r.avg_sum_rate.ci95, r.pct_of_optimum.mean, r.pct_of_optimum.ci95
+            r.variant,
+            r.episodes,
+            r.n_seeds,
+            r.avg_sum_rate.mean,
+            r.avg_sum_rate.ci95,
+            r.pct_of_optimum.mean,
+            r.pct_of_optimum.ci95
         ));
     }
     s

@@ -14,10 +14,10 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::agent::learner::Learner;
 use crate::agent::{QTable, Transition};
 use crate::environment::{Environment, mask_at};
 use crate::geometry::ActionMask;
-use crate::agent::learner::Learner;
 use crate::policy::{Greedy, Policy};
 use crate::rng::{FadingRng, SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
@@ -165,7 +165,14 @@ impl<'a> Trainer<'a> {
                 self.masks[j] = next_mask;
                 let reward = out.reward[j];
                 let next_state = states.index(next_cell, t);
-                let tr = Transition { cell: self.from[j], action: self.actions[j], reward, next_cell: next_state, next_mask, terminated };
+                let tr = Transition {
+                    cell: self.from[j],
+                    action: self.actions[j],
+                    reward,
+                    next_cell: next_state,
+                    next_mask,
+                    terminated,
+                };
                 self.learners[j].learn(&mut self.agents[j], tr, alpha, l.alpha_final, gamma, done, &mut self.rngs[j]);
                 abs[j].rate += out.rate[j];
                 abs[j].ret += reward;
@@ -212,7 +219,11 @@ pub struct TrainOutcome {
 /// `[learning] episodes` episodes are done or the observer says stop. The
 /// outcome's records are the earlier ones followed by the new ones;
 /// `env_steps` and `wall_s` count this call only.
-pub fn train_from(mut trainer: Trainer<'_>, mut records: Vec<EpisodeRecord>, observer: &mut dyn Observer) -> TrainOutcome {
+pub fn train_from(
+    mut trainer: Trainer<'_>,
+    mut records: Vec<EpisodeRecord>,
+    observer: &mut dyn Observer,
+) -> TrainOutcome {
     let total = trainer.sc.config.learning.episodes;
     records.reserve(total.saturating_sub(trainer.episode));
     let start = Instant::now();
@@ -319,9 +330,8 @@ pub fn summarise(sc: &Scenario, all: &[Flight]) -> Evaluation {
     let rewards: Vec<f64> = all.iter().map(|f| f.abs.iter().map(|a| a.ret).sum()).collect();
     let arrived = all.iter().flat_map(|f| f.abs.iter()).filter(|a| a.arrived).count();
     let collisions = all.iter().flat_map(|f| f.abs.iter()).map(|a| a.collisions as u64).sum();
-    let abs_rate = (0..sc.num_abs)
-        .map(|j| MeanCi::of(&all.iter().map(|f| f.abs[j].rate).collect::<Vec<_>>()))
-        .collect();
+    let abs_rate =
+        (0..sc.num_abs).map(|j| MeanCi::of(&all.iter().map(|f| f.abs[j].rate).collect::<Vec<_>>())).collect();
     Evaluation {
         avg_sum_rate: MeanCi::of(&rates),
         reward: MeanCi::of(&rewards),

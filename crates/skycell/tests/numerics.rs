@@ -9,7 +9,14 @@ use skycell::config::{Config, Interference, Method};
 use skycell::training::{self, Silent};
 
 fn extreme() -> impl Strategy<Value = f64> {
-    prop_oneof![Just(0.0), Just(f64::MIN_POSITIVE), Just(1e-300), Just(1e300), Just(f64::MAX), (-300.0f64..300.0).prop_map(|e| 10f64.powf(e))]
+    prop_oneof![
+        Just(0.0),
+        Just(f64::MIN_POSITIVE),
+        Just(1e-300),
+        Just(1e300),
+        Just(f64::MAX),
+        (-300.0f64..300.0).prop_map(|e| 10f64.powf(e))
+    ]
 }
 
 proptest! {

@@ -60,7 +60,14 @@ impl DoubleQ {
     }
 
     /// One update, the table chosen by a fair coin from `rng`.
-    pub fn update<R: Rng + ?Sized>(&mut self, acting: &mut QTable, tr: &Transition, alpha: f64, gamma: f64, rng: &mut R) -> f64 {
+    pub fn update<R: Rng + ?Sized>(
+        &mut self,
+        acting: &mut QTable,
+        tr: &Transition,
+        alpha: f64,
+        gamma: f64,
+        rng: &mut R,
+    ) -> f64 {
         let coin = rng.next_u64() >> 63 == 1;
         self.update_with(acting, tr, alpha, gamma, coin)
     }

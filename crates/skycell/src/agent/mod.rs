@@ -139,11 +139,8 @@ impl QTable {
     /// The Q-learning update; returns the TD error.
     #[inline]
     pub fn update(&mut self, tr: &Transition, alpha: f64, gamma: f64) -> f64 {
-        let target = if tr.terminated {
-            tr.reward
-        } else {
-            tr.reward + gamma * self.max_value(tr.next_cell, tr.next_mask)
-        };
+        let target =
+            if tr.terminated { tr.reward } else { tr.reward + gamma * self.max_value(tr.next_cell, tr.next_mask) };
         let q = &mut self.q[tr.cell * ACTIONS + tr.action];
         let td = target - *q;
         *q += alpha * td;
@@ -184,7 +181,14 @@ mod tests {
         let mut q = QTable::new(s.count(), 0.0);
         q.q[s.index(7, 4) * 4 + 2] = 10.0;
         q.q[s.index(7, 3) * 4 + 2] = 99.0;
-        let tr = Transition { cell: s.index(6, 3), action: 0, reward: 1.0, next_cell: s.index(7, 4), next_mask: ActionMask(0b0100), terminated: false };
+        let tr = Transition {
+            cell: s.index(6, 3),
+            action: 0,
+            reward: 1.0,
+            next_cell: s.index(7, 4),
+            next_mask: ActionMask(0b0100),
+            terminated: false,
+        };
         q.update(&tr, 0.5, 0.9);
         assert!((q.q[s.index(6, 3) * 4] - 0.5 * (1.0 + 9.0)).abs() < 1e-12);
     }
@@ -195,10 +199,24 @@ mod tests {
         // non-terminal one bootstraps from the allowed actions only.
         let mut q = QTable::new(3, 5000.0);
         q.q[2 * 4 + 1] = 7000.0; // Q(2, left): not allowed below
-        let tr = Transition { cell: 0, action: 1, reward: 100.0, next_cell: 1, next_mask: ActionMask::NONE, terminated: true };
+        let tr = Transition {
+            cell: 0,
+            action: 1,
+            reward: 100.0,
+            next_cell: 1,
+            next_mask: ActionMask::NONE,
+            terminated: true,
+        };
         q.update(&tr, 0.5, 0.9);
         assert_eq!(q.q[1], 5000.0 + 0.5 * (100.0 - 5000.0));
-        let tr = Transition { cell: 0, action: 2, reward: 100.0, next_cell: 2, next_mask: ActionMask(0b0001), terminated: false };
+        let tr = Transition {
+            cell: 0,
+            action: 2,
+            reward: 100.0,
+            next_cell: 2,
+            next_mask: ActionMask(0b0001),
+            terminated: false,
+        };
         q.update(&tr, 0.5, 0.9);
         assert_eq!(q.q[2], 5000.0 + 0.5 * (100.0 + 0.9 * 5000.0 - 5000.0));
         // The greedy choice never leaves the mask, however high a masked value.
@@ -220,7 +238,14 @@ mod tests {
     fn terminal_does_not_bootstrap() {
         let mut q = QTable::new(2, 0.0);
         q.q[4..8].fill(100.0);
-        let tr = Transition { cell: 0, action: 2, reward: -3.0, next_cell: 1, next_mask: ActionMask(0b1111), terminated: true };
+        let tr = Transition {
+            cell: 0,
+            action: 2,
+            reward: -3.0,
+            next_cell: 1,
+            next_mask: ActionMask(0b1111),
+            terminated: true,
+        };
         q.update(&tr, 0.5, 0.9);
         assert_eq!(q.q[2], -1.5);
     }

@@ -45,7 +45,14 @@ impl From<NStep> for Saved {
 impl NStep {
     /// An empty buffer for n-step returns.
     pub fn new(n: usize) -> Self {
-        let blank = Transition { cell: 0, action: 0, reward: 0.0, next_cell: 0, next_mask: crate::geometry::ActionMask::NONE, terminated: true };
+        let blank = Transition {
+            cell: 0,
+            action: 0,
+            reward: 0.0,
+            next_cell: 0,
+            next_mask: crate::geometry::ActionMask::NONE,
+            terminated: true,
+        };
         Self { n: n.max(1), buf: vec![blank; n.max(1)], head: 0, len: 0 }
     }
 

@@ -46,7 +46,14 @@ mod tests {
         let mut v = Visits::new(2);
         let mut q = QTable::new(2, 100.0);
         for (i, r) in [2.0, 4.0, 9.0].into_iter().enumerate() {
-            let tr = Transition { cell: 1, action: 3, reward: r, next_cell: 0, next_mask: ActionMask::NONE, terminated: true };
+            let tr = Transition {
+                cell: 1,
+                action: 3,
+                reward: r,
+                next_cell: 0,
+                next_mask: ActionMask::NONE,
+                terminated: true,
+            };
             let a = v.rate(1, 3, 1.0, 0.0);
             assert_eq!(a, 1.0 / (i + 1) as f64);
             q.update(&tr, a, 0.9);

@@ -41,7 +41,15 @@ pub fn exact(
 /// [`exact`] without the sum-rate: the powers and the assignment only (the
 /// environment computes the achieved rate itself).
 #[inline]
-pub fn exact_powers(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+pub fn exact_powers(
+    h: &[f64],
+    k: usize,
+    n: usize,
+    p_max: f64,
+    power: &mut [f64],
+    user: &mut [u32],
+    scratch: &mut Scratch,
+) {
     exact_powers_w::<0>(h, k, n, p_max, power, user, scratch);
 }
 
@@ -61,7 +69,15 @@ pub fn width<const W: usize>(n: usize) -> usize {
 /// [`exact_powers`] with the sub-channel count fixed at compile time when
 /// `W > 0` ([`width`]); the same operations in the same order.
 #[inline]
-pub fn exact_powers_w<const W: usize>(h: &[f64], k: usize, n: usize, p_max: f64, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+pub fn exact_powers_w<const W: usize>(
+    h: &[f64],
+    k: usize,
+    n: usize,
+    p_max: f64,
+    power: &mut [f64],
+    user: &mut [u32],
+    scratch: &mut Scratch,
+) {
     let n = width::<W>(n);
     debug_assert!(h.len() >= k * n && power.len() >= n && user.len() >= n);
     scratch.best.resize(n, 0.0);

@@ -66,18 +66,27 @@ impl Instance {
         }
         if let Some(i) = &self.interference_w {
             if i.len() != k {
-                return Err(bad("interference_w", format!("has {} rows; must have one per user ({k}), like `gain`", i.len())));
+                return Err(bad(
+                    "interference_w",
+                    format!("has {} rows; must have one per user ({k}), like `gain`", i.len()),
+                ));
             }
         }
         let mut h = Vec::with_capacity(k * n);
         for (u, row) in self.gain.iter().enumerate() {
             if row.len() != n {
-                return Err(bad(format!("gain[{u}]"), format!("has {} entries; every row must have N = {n}", row.len())));
+                return Err(bad(
+                    format!("gain[{u}]"),
+                    format!("has {} entries; every row must have N = {n}", row.len()),
+                ));
             }
             let irow = self.interference_w.as_ref().map(|i| &i[u]);
             if let Some(ir) = irow {
                 if ir.len() != n {
-                    return Err(bad(format!("interference_w[{u}]"), format!("has {} entries; must have N = {n}", ir.len())));
+                    return Err(bad(
+                        format!("interference_w[{u}]"),
+                        format!("has {} entries; must have N = {n}", ir.len()),
+                    ));
                 }
             }
             for s in 0..n {

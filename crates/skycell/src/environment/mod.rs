@@ -268,7 +268,8 @@ impl<'a> Environment<'a> {
                 let k = sc.users.len();
                 let rows = len / sc.subchannels;
                 for j in 0..sc.num_abs {
-                    self.row_scale[j * k..(j + 1) * k].copy_from_slice(&sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k]);
+                    self.row_scale[j * k..(j + 1) * k]
+                        .copy_from_slice(&sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k]);
                 }
                 if sc.gbs.is_some() {
                     self.row_scale[sc.num_abs * k..rows].copy_from_slice(&sc.gbs_gain);
@@ -312,7 +313,11 @@ impl<'a> Environment<'a> {
     /// (`against_previous`) or current ones; writes `power` and `user` of j.
     /// Returns the largest change of j's powers.
     fn allocate(&mut self, j: usize, against_previous: bool) -> f64 {
-        if self.sc.subchannels == 8 { self.allocate_w::<8>(j, against_previous) } else { self.allocate_w::<0>(j, against_previous) }
+        if self.sc.subchannels == 8 {
+            self.allocate_w::<8>(j, against_previous)
+        } else {
+            self.allocate_w::<0>(j, against_previous)
+        }
     }
 
     /// [`Environment::allocate`] with N fixed at compile time when `W > 0`
@@ -334,7 +339,15 @@ impl<'a> Environment<'a> {
         }
         self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
-        sc.solver.solve_powers_w::<W>(h, mine.len(), n, sc.p_max_w, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
+        sc.solver.solve_powers_w::<W>(
+            h,
+            mine.len(),
+            n,
+            sc.p_max_w,
+            &mut self.trial_power,
+            &mut self.local_user,
+            &mut self.scratch,
+        );
         let mut delta = 0.0f64;
         for s in 0..n {
             let p = self.trial_power[s];
@@ -445,7 +458,8 @@ impl<'a> Environment<'a> {
     #[inline]
     fn collides(&self, j: usize) -> bool {
         let sc = self.sc;
-        (0..sc.num_abs).any(|o| o != j && !self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
+        (0..sc.num_abs)
+            .any(|o| o != j && !self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
     }
 }
 
@@ -470,7 +484,15 @@ fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usiz
 /// [`interference`] for user k on every sub-channel at once, into `out`
 /// (same terms, same order of additions).
 #[inline]
-fn interference_row<const W: usize>(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, powers: &[f64], out: &mut [f64]) {
+fn interference_row<const W: usize>(
+    sc: &Scenario,
+    landed: &[bool],
+    gain: &[f64],
+    me: usize,
+    k: usize,
+    powers: &[f64],
+    out: &mut [f64],
+) {
     let kk = sc.users.len();
     let n = width::<W>(sc.subchannels);
     let out = &mut out[..n];

@@ -107,7 +107,8 @@ fn parity_keeps_the_default_abss_apart_but_not_four_corners() {
     let sc = four_corners().validate().unwrap();
     let mut env = Environment::new(&sc);
     let mut fading = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
-    let (r, l, f, b) = (Action::Right as usize, Action::Left as usize, Action::Forward as usize, Action::Backward as usize);
+    let (r, l, f, b) =
+        (Action::Right as usize, Action::Left as usize, Action::Forward as usize, Action::Backward as usize);
     let mut hit = false;
     for s in 0..29 {
         let a0 = if s < 15 { r } else { f };

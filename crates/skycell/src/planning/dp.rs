@@ -61,7 +61,12 @@ fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
 /// Single-ABS DP with a time-dependent reward `r(t, cell)` for being at
 /// `cell` after move t (flying) and forbidden cells. Returns
 /// `V[t * C + c]`: the best total from (t, c) on (NEG where infeasible).
-fn single_values(sc: &Scenario, j: usize, r: &dyn Fn(usize, usize) -> f64, forbidden: &dyn Fn(usize, usize) -> bool) -> Vec<f64> {
+fn single_values(
+    sc: &Scenario,
+    j: usize,
+    r: &dyn Fn(usize, usize) -> f64,
+    forbidden: &dyn Fn(usize, usize) -> bool,
+) -> Vec<f64> {
     let c_n = sc.grid.cells();
     let t_n = sc.steps;
     let mut v = vec![NEG; (t_n + 1) * c_n];
@@ -393,7 +398,8 @@ fn best_response_dp(sc: &Scenario, samples: usize) -> Optimum {
             // Reward relative to j landed: sum_rate(j at c) - sum_rate(j landed);
             // the constant sum of landed_total is added back by plan_value.
             let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
-            let forbidden = |t: usize, c: usize| (0..sc.num_abs).any(|k| k != j && others[k][t].1 && others[k][t].0 == c);
+            let forbidden =
+                |t: usize, c: usize| (0..sc.num_abs).any(|k| k != j && others[k][t].1 && others[k][t].0 == c);
             let v = single_values(sc, j, &r, &forbidden);
             states += v.iter().filter(|x| x.is_finite()).count();
             let mut path = vec![sc.start[j]];
@@ -467,7 +473,12 @@ mod tests {
 
     /// plan_value with a memo of the oracle's answers (brute force calls it
     /// for the same positions many times).
-    fn memo_value(sc: &Scenario, paths: &[&Vec<usize>], oracle: &mut Oracle<'_>, memo: &mut std::collections::BTreeMap<(Vec<usize>, Vec<bool>), f64>) -> f64 {
+    fn memo_value(
+        sc: &Scenario,
+        paths: &[&Vec<usize>],
+        oracle: &mut Oracle<'_>,
+        memo: &mut std::collections::BTreeMap<(Vec<usize>, Vec<bool>), f64>,
+    ) -> f64 {
         let mut total = 0.0;
         for t in 1..=sc.steps {
             let (cells, flying): (Vec<usize>, Vec<bool>) = paths.iter().map(|p| at(p, t)).unzip();

@@ -157,7 +157,9 @@ pub fn hover_plan(sc: &Scenario, oracle: &mut Oracle<'_>) -> (Plan, Vec<usize>) 
                     // Circle: step to the neighbour closest to the end.
                     towards(sc, cell, sc.end[j], mask).or_else(|| mask.iter().next())
                 } else {
-                    towards(sc, cell, target, mask).or_else(|| towards(sc, cell, sc.end[j], mask)).or_else(|| mask.iter().next())
+                    towards(sc, cell, target, mask)
+                        .or_else(|| towards(sc, cell, sc.end[j], mask))
+                        .or_else(|| mask.iter().next())
                 };
                 let Some(a) = a else { break };
                 cell = sc.grid.step(cell, Action::from_index(a)).unwrap_or(cell);

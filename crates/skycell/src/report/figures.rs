@@ -84,7 +84,10 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
 }
 
 /// The legend box, the same on every chart.
-fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(chart: &mut ChartContext<'a, DB, CT>, position: SeriesLabelPosition) -> Result<(), String> {
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> Result<(), String> {
     chart
         .configure_series_labels()
         .position(position)
@@ -191,7 +194,12 @@ impl Draw for Map<'_> {
     }
 }
 
-fn draw_map<DB: DrawingBackend>(sc: &Scenario, panel: &PathSet, area: &DrawingArea<DB, Shift>, legend: bool) -> Result<(), String> {
+fn draw_map<DB: DrawingBackend>(
+    sc: &Scenario,
+    panel: &PathSet,
+    area: &DrawingArea<DB, Shift>,
+    legend: bool,
+) -> Result<(), String> {
     let a = &sc.config.area;
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 22))
@@ -230,18 +238,15 @@ fn draw_map<DB: DrawingBackend>(sc: &Scenario, panel: &PathSet, area: &DrawingAr
     for j in 0..sc.num_abs {
         let c = colour(j);
         let pts: Vec<(f64, f64)> = sc.users_of[j].iter().map(|&k| (sc.users[k][0], sc.users[k][1])).collect();
-        let s = chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.mix(0.55).filled())))
-            .map_err(err)?;
+        let s = chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.mix(0.55).filled()))).map_err(err)?;
         if legend {
-            s.label(format!("users of ABS {j}")).legend(move |(x, y)| Circle::new((x + 10, y), 5, c.mix(0.55).filled()));
+            s.label(format!("users of ABS {j}"))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.mix(0.55).filled()));
         }
     }
     if let Some(gbs) = &sc.gbs {
         let p = (gbs.position[0], gbs.position[1]);
-        let s = chart
-            .draw_series(std::iter::once(TriangleMarker::new(p, 10, BLACK.filled())))
-            .map_err(err)?;
+        let s = chart.draw_series(std::iter::once(TriangleMarker::new(p, 10, BLACK.filled()))).map_err(err)?;
         if legend {
             s.label("GBS").legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
         }
@@ -252,12 +257,16 @@ fn draw_map<DB: DrawingBackend>(sc: &Scenario, panel: &PathSet, area: &DrawingAr
         let pts: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
         let s = chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(3))).map_err(err)?;
         if legend {
-            s.label(format!("ABS {j} path")).legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
+            s.label(format!("ABS {j} path"))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
         }
         if let (Some(&first), Some(_)) = (pts.first(), pts.last()) {
             let sx = sc.grid.dx * 0.35;
             chart
-                .draw_series(std::iter::once(Rectangle::new([(first.0 - sx, first.1 - sx), (first.0 + sx, first.1 + sx)], c.filled())))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(first.0 - sx, first.1 - sx), (first.0 + sx, first.1 + sx)],
+                    c.filled(),
+                )))
                 .map_err(err)?;
         }
         let end = sc.grid.centre(sc.end[j]);
@@ -322,7 +331,8 @@ impl Draw for Convergence<'_> {
         let n = self.raw.len().max(2);
         let (lo, hi) = y_range(self.raw.iter().copied().chain(self.refs.iter().map(|r| r.value)));
         let int = |v: &f64| format!("{v:.0}");
-        let mut chart = line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, "episode", "average sum-rate (bit/s/Hz)", &int)?;
+        let mut chart =
+            line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, "episode", "average sum-rate (bit/s/Hz)", &int)?;
         let raw = RGBColor(31, 119, 180).mix(0.25);
         chart
             .draw_series(LineSeries::new(self.raw.iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
@@ -331,7 +341,10 @@ impl Draw for Convergence<'_> {
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], raw.stroke_width(2)));
         let dark = RGBColor(31, 119, 180);
         chart
-            .draw_series(LineSeries::new(self.smooth.iter().enumerate().map(|(i, &v)| (i as f64, v)), dark.stroke_width(3)))
+            .draw_series(LineSeries::new(
+                self.smooth.iter().enumerate().map(|(i, &v)| (i as f64, v)),
+                dark.stroke_width(3),
+            ))
             .map_err(err)?
             .label(format!("moving average ({} episodes)", self.window))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
@@ -364,8 +377,10 @@ impl Draw for Band<'_> {
         let int = |v: &f64| format!("{v:.0}");
         let mut chart = line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, self.x_desc, self.y_desc, &int)?;
         let c = RGBColor(31, 119, 180);
-        let upper: Vec<(f64, f64)> = self.mean.iter().zip(self.half).enumerate().map(|(i, (m, h))| (i as f64, m + h)).collect();
-        let lower: Vec<(f64, f64)> = self.mean.iter().zip(self.half).enumerate().rev().map(|(i, (m, h))| (i as f64, m - h)).collect();
+        let upper: Vec<(f64, f64)> =
+            self.mean.iter().zip(self.half).enumerate().map(|(i, (m, h))| (i as f64, m + h)).collect();
+        let lower: Vec<(f64, f64)> =
+            self.mean.iter().zip(self.half).enumerate().rev().map(|(i, (m, h))| (i as f64, m - h)).collect();
         let poly: Vec<(f64, f64)> = upper.into_iter().chain(lower).collect();
         chart
             .draw_series(std::iter::once(Polygon::new(poly, c.mix(0.2).filled())))
@@ -493,7 +508,10 @@ impl Draw for Lines<'_> {
         let (x0, x1) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
         let (x0, x1) = if x1 > x0 { (x0 - 0.05 * (x1 - x0), x1 + 0.05 * (x1 - x0)) } else { (x0 - 1.0, x0 + 1.0) };
         let (lo, hi) = y_range(
-            self.series.iter().flat_map(|s| s.points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2])).chain(self.refs.iter().map(|r| r.value)),
+            self.series
+                .iter()
+                .flat_map(|s| s.points.iter().flat_map(|p| [p.1 - p.2, p.1 + p.2]))
+                .chain(self.refs.iter().map(|r| r.value)),
         );
         let log_x = self.log_x;
         let fmt = move |v: &f64| if log_x { two_significant(10f64.powf(*v)) } else { format!("{v:.0}") };
@@ -508,7 +526,11 @@ impl Draw for Lines<'_> {
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(err)?;
             chart
-                .draw_series(s.points.iter().map(|p| PathElement::new([(tx(p.0), p.1 - p.2), (tx(p.0), p.1 + p.2)], c.stroke_width(2))))
+                .draw_series(
+                    s.points
+                        .iter()
+                        .map(|p| PathElement::new([(tx(p.0), p.1 - p.2), (tx(p.0), p.1 + p.2)], c.stroke_width(2))),
+                )
                 .map_err(err)?;
         }
         draw_references(&mut chart, self.refs, x0..x1, self.series.len())?;
@@ -527,6 +549,13 @@ fn two_significant(x: f64) -> String {
 
 /// Curves with 95% whiskers and horizontal reference lines (`log_x`: the x
 /// axis in decades).
-pub fn lines(series: &[Series], refs: &[Reference], title: &str, x_desc: &str, y_desc: &str, log_x: bool) -> Result<Figure, String> {
+pub fn lines(
+    series: &[Series],
+    refs: &[Reference],
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    log_x: bool,
+) -> Result<Figure, String> {
     render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x })
 }

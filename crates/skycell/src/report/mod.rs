@@ -84,7 +84,10 @@ impl Summary {
                 final_avg_sum_rate: MeanCi::of(tail),
                 best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
             },
-            trajectories: greedy_flights.first().map(|f| f.path.iter().map(|p| path_m(sc, p)).collect()).unwrap_or_default(),
+            trajectories: greedy_flights
+                .first()
+                .map(|f| f.path.iter().map(|p| path_m(sc, p)).collect())
+                .unwrap_or_default(),
             eval,
             baselines: Baselines { direct },
         }
@@ -97,7 +100,12 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["episode".to_string(), "steps".into(), "avg_sum_rate".into()];
     for j in 0..num_abs {
-        header.extend([format!("rate_abs{j}"), format!("return_abs{j}"), format!("arrived_abs{j}"), format!("collisions_abs{j}")]);
+        header.extend([
+            format!("rate_abs{j}"),
+            format!("return_abs{j}"),
+            format!("arrived_abs{j}"),
+            format!("collisions_abs{j}"),
+        ]);
     }
     w.write_record(&header).expect("write to memory");
     let mut row: Vec<String> = Vec::with_capacity(header.len());
@@ -105,7 +113,12 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
         row.clear();
         row.extend([r.episode.to_string(), r.steps.to_string(), r.avg_sum_rate.to_string()]);
         for a in &r.abs {
-            row.extend([a.rate.to_string(), a.ret.to_string(), u8::from(a.arrived).to_string(), a.collisions.to_string()]);
+            row.extend([
+                a.rate.to_string(),
+                a.ret.to_string(),
+                u8::from(a.arrived).to_string(),
+                a.collisions.to_string(),
+            ]);
         }
         w.write_record(&row).expect("write to memory");
     }
@@ -121,14 +134,27 @@ pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeReco
         if row.len() != 3 + 4 * num_abs {
             return Err(format!("metrics.csv row {}: {} columns, expected {}", i + 1, row.len(), 3 + 4 * num_abs));
         }
-        let f = |k: usize| -> Result<f64, String> { row[k].parse::<f64>().map_err(|e| format!("metrics.csv row {} column {k}: {e}", i + 1)) };
+        let f = |k: usize| -> Result<f64, String> {
+            row[k].parse::<f64>().map_err(|e| format!("metrics.csv row {} column {k}: {e}", i + 1))
+        };
         let abs = (0..num_abs)
             .map(|j| {
                 let b = 3 + 4 * j;
-                Ok(crate::training::AbsRecord { rate: f(b)?, ret: f(b + 1)?, arrived: f(b + 2)? != 0.0, collisions: f(b + 3)? as u32 })
+                Ok(crate::training::AbsRecord {
+                    rate: f(b)?,
+                    ret: f(b + 1)?,
+                    arrived: f(b + 2)? != 0.0,
+                    collisions: f(b + 3)? as u32,
+                })
             })
             .collect::<Result<Vec<_>, String>>()?;
-        out.push(EpisodeRecord { episode: f(0)? as usize, steps: f(1)? as usize, avg_sum_rate: f(2)?, abs, best_response_capped: 0 });
+        out.push(EpisodeRecord {
+            episode: f(0)? as usize,
+            steps: f(1)? as usize,
+            avg_sum_rate: f(2)?,
+            abs,
+            best_response_capped: 0,
+        });
     }
     Ok(out)
 }

@@ -86,26 +86,36 @@ impl PolicyFile {
 
     /// Reads and checks a policy file.
     pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
-        let p: PolicyFile = serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell policy file: {e}")))?;
+        let p: PolicyFile = serde_json::from_slice(bytes)
+            .map_err(|e| PolicyError::Format(format!("not a skycell policy file: {e}")))?;
         if p.format != FORMAT {
             return Err(PolicyError::Format(format!("`format` is {:?}, expected {FORMAT:?}", p.format)));
         }
         if p.format_version != FORMAT_VERSION {
-            return Err(PolicyError::Format(format!("`format_version` is {}, this skycell reads {FORMAT_VERSION}", p.format_version)));
+            return Err(PolicyError::Format(format!(
+                "`format_version` is {}, this skycell reads {FORMAT_VERSION}",
+                p.format_version
+            )));
         }
         let states = match p.config.validate() {
             Ok(sc) => sc.states().count(),
             Err(e) => return Err(PolicyError::Format(format!("its config is not valid: {e}"))),
         };
         if p.q.len() != p.num_abs || p.q.iter().any(|t| t.len() != states * 4) {
-            return Err(PolicyError::Format(format!("the Q-tables do not have J = {} tables of {states} states x 4 values", p.num_abs)));
+            return Err(PolicyError::Format(format!(
+                "the Q-tables do not have J = {} tables of {states} states x 4 values",
+                p.num_abs
+            )));
         }
         if p.q.iter().flatten().any(|v| !v.is_finite()) {
             return Err(PolicyError::Format("a Q value is not finite".into()));
         }
         let sum = checksum(&p.q, p.grid);
         if sum != p.checksum {
-            return Err(PolicyError::Format(format!("checksum mismatch: file says {}, content gives {sum} (damaged file?)", p.checksum)));
+            return Err(PolicyError::Format(format!(
+                "checksum mismatch: file says {}, content gives {sum} (damaged file?)",
+                p.checksum
+            )));
         }
         Ok(p)
     }
@@ -185,7 +195,8 @@ impl Checkpoint {
 
     /// Reads and checks a checkpoint.
     pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
-        let c: Checkpoint = serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
+        let c: Checkpoint =
+            serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
         // Re-check the embedded policy (format, shape, checksum).
         PolicyFile::from_json(&c.policy.to_json())?;
         if c.records.len() != c.policy.episodes_trained {
