@@ -199,11 +199,11 @@ impl Observer for RunObserver<'_> {
     fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer<'_>) -> std::ops::ControlFlow<()> {
         let _ = self.progress.on_episode(records, trainer);
         self.stopped = self.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
-        if trainer.episode % self.every == 0 || self.stopped {
-            if let Err(e) = write_checkpoint(self.sc, self.name, self.out, trainer, records) {
-                self.error = Some(e);
-                return std::ops::ControlFlow::Break(());
-            }
+        if (trainer.episode.is_multiple_of(self.every) || self.stopped)
+            && let Err(e) = write_checkpoint(self.sc, self.name, self.out, trainer, records)
+        {
+            self.error = Some(e);
+            return std::ops::ControlFlow::Break(());
         }
         if self.stopped { std::ops::ControlFlow::Break(()) } else { std::ops::ControlFlow::Continue(()) }
     }

@@ -63,6 +63,8 @@ fn train_writes_every_output_and_lands() {
     assert_eq!(s["eval"]["flights"], 6);
     assert_eq!(s["eval"]["arrival_rate"], 1.0);
     assert_eq!(s["train"]["episodes"], 40);
+    // 100 m cells at the default 10 m/s: a step lasts 10 s.
+    assert_eq!(s["scenario"]["step_s"], 10.0);
     assert!(s["eval"]["avg_sum_rate"]["mean"].as_f64().unwrap() > 0.0);
     assert!(s["eval"]["avg_sum_rate"]["ci95"].as_f64().unwrap() >= 0.0);
     assert!(s["train"]["env_steps_per_s"].as_f64().unwrap() > 0.0);
@@ -204,7 +206,7 @@ fn bench_prints_its_json() {
         assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
     }
     assert_eq!(v["threads"], 2);
-    assert_eq!(v["scenario"], serde_json::json!({"J": 2, "K": 20, "N": 8, "M": 30}));
+    assert_eq!(v["scenario"], serde_json::json!({"J": 2, "K": 20, "N": 8, "M": 30, "step_s": 10.0}));
 }
 
 #[test]

@@ -12,7 +12,7 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::RngExt;
 use skycell::agent::{QTable, Transition};
-use skycell::allocation::{NO_USER, Scratch, exact};
+use skycell::allocation::{NO_USER, Problem, Scratch, exact};
 use skycell::environment::Environment;
 use skycell::geometry::{Action, ActionMask};
 use skycell::rng::{FadingRng, Stream, fill_exp1, stream_rng};
@@ -75,10 +75,12 @@ fn allocation(c: &mut Criterion) {
         b.iter(|| skycell::allocation::water_fill_powers(black_box(&g8), 0.2, &mut p, &mut order))
     });
     c.bench_function("exact_powers_k10_n8", |b| {
-        b.iter(|| skycell::allocation::exact_powers(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s))
+        b.iter(|| {
+            skycell::allocation::exact_powers(Problem { h: black_box(&h), k, n, p_max: 0.2 }, &mut p, &mut u, &mut s)
+        })
     });
     c.bench_function("exact_allocation_k10_n8", |b| {
-        b.iter(|| black_box(exact(black_box(&h), k, n, 0.2, &mut p, &mut u, &mut s)))
+        b.iter(|| black_box(exact(Problem { h: black_box(&h), k, n, p_max: 0.2 }, &mut p, &mut u, &mut s)))
     });
 }
 

@@ -183,21 +183,6 @@ impl Grid {
         mask
     }
 
-    /// A(s, t) in deadline mode (MODEL.md 2): the moves inside the grid after
-    /// which the Manhattan distance to `target` is at most `steps_left_after`
-    /// (= T - t for the move made at step t).
-    #[inline]
-    pub fn deadline_mask(&self, cell: usize, target: usize, steps_left_after: usize) -> ActionMask {
-        let mut mask = ActionMask::NONE;
-        for a in self.inside_mask(cell).iter() {
-            let next = self.step(cell, Action::from_index(a)).expect("inside the grid");
-            if self.manhattan(next, target) <= steps_left_after {
-                mask.insert(a);
-            }
-        }
-        mask
-    }
-
     /// Squared Euclidean distance between the centres of two cells, metres^2.
     #[inline]
     pub fn distance2_m(&self, a: usize, b: usize) -> f64 {
@@ -245,19 +230,6 @@ mod tests {
         assert_eq!(g.step(0, Action::Forward), Some(30));
         assert_eq!(g.inside_mask(0).count(), 2);
         assert_eq!(g.inside_mask(g.cell(5, 5)).count(), 4);
-    }
-
-    #[test]
-    fn deadline_mask_keeps_only_moves_that_can_still_land() {
-        let g = paper();
-        let target = g.cell(29, 29);
-        // 58 moves away with 58 steps left after the move: only moves towards.
-        let m = g.deadline_mask(0, target, 57);
-        assert_eq!(m.iter().collect::<Vec<_>>(), vec![0, 2]);
-        let m = g.deadline_mask(0, target, 59);
-        assert_eq!(m.count(), 2, "corner: only two moves exist");
-        let c = g.cell(10, 10);
-        assert_eq!(g.deadline_mask(c, target, 100).count(), 4);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use rand::rngs::Xoshiro256PlusPlus;
 use rand::{Rng, SeedableRng};
 
 use crate::math::LN2;
-pub use crate::math::ln_positive;
+use crate::math::ln_positive;
 
 /// The generator used everywhere.
 pub type SimRng = Xoshiro256PlusPlus;
@@ -165,7 +165,7 @@ impl FadingRng {
         debug_assert!(n > 0 && out.len() == n * scales.len());
         #[cfg(target_arch = "x86_64")]
         {
-            if n % 8 == 0
+            if n.is_multiple_of(8)
                 && std::arch::is_x86_feature_detected!("avx512f")
                 && std::arch::is_x86_feature_detected!("avx2")
             {
@@ -333,7 +333,7 @@ unsafe fn neg_ln_avx512(xs: &mut [f64]) {
 #[target_feature(enable = "avx512f")]
 unsafe fn neg_ln_scaled_avx512(xs: &mut [f64], n: usize, scales: &[f64]) {
     use std::arch::x86_64::*;
-    debug_assert!(n % 8 == 0 && xs.len() % n == 0);
+    debug_assert!(n.is_multiple_of(8) && xs.len().is_multiple_of(n));
     for (row, &m) in xs.chunks_exact_mut(n).zip(scales) {
         let m = _mm512_set1_pd(m);
         for ch in row.chunks_exact_mut(8) {

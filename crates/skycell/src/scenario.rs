@@ -34,8 +34,9 @@ pub struct Gbs {
     pub power_w: f64,
 }
 
-/// The sizes of a scenario, as reported by `skycell bench`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// The sizes of a scenario, as reported by `skycell bench` and in
+/// `summary.json`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Size {
     /// Number of ABSs.
     #[serde(rename = "J")]
@@ -49,6 +50,8 @@ pub struct Size {
     /// Grid side.
     #[serde(rename = "M")]
     pub m: usize,
+    /// Duration of one step (one move of one cell), seconds.
+    pub step_s: f64,
 }
 
 /// Everything the simulator needs, checked and pre-computed.
@@ -70,8 +73,6 @@ pub struct Scenario {
     pub arrival: Arrival,
     /// User positions, metres.
     pub users: Vec<[f64; 2]>,
-    /// Serving ABS of each user.
-    pub owner: Vec<usize>,
     /// Users of each ABS, ascending.
     pub users_of: Vec<Vec<usize>>,
     /// Sub-channels, N.
@@ -102,8 +103,9 @@ pub struct Scenario {
     pub br_tolerance_w: f64,
     /// Best response: round cap.
     pub br_max_rounds: usize,
-    /// Step duration, seconds (cell size / speed).
-    pub dt_s: f64,
+    /// Step duration dt, seconds: cell side / `[abs] speed_mps` (the time
+    /// a move takes; what moving users will advance by).
+    pub step_s: f64,
 }
 
 fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
@@ -426,7 +428,7 @@ impl Config {
 
         Ok(Scenario {
             config: c.clone(),
-            dt_s: grid.dx / speed,
+            step_s: grid.dx / speed,
             grid,
             num_abs: j_abs,
             start,
@@ -434,7 +436,6 @@ impl Config {
             steps: f.steps,
             arrival: f.arrival,
             users,
-            owner,
             users_of,
             subchannels: ch.subchannels,
             noise_w,
@@ -487,7 +488,7 @@ impl Scenario {
 
     /// J, K, N, M.
     pub fn size(&self) -> Size {
-        Size { j: self.num_abs, k: self.users.len(), n: self.subchannels, m: self.grid.m }
+        Size { j: self.num_abs, k: self.users.len(), n: self.subchannels, m: self.grid.m, step_s: self.step_s }
     }
 
     /// The learners' state space.

@@ -14,9 +14,9 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::learner::Learner;
+use crate::agent::learner::{Learner, Rates};
 use crate::agent::{QTable, Transition};
-use crate::environment::{Environment, mask_at};
+use crate::environment::{Environment, mask};
 use crate::geometry::ActionMask;
 use crate::policy::{Greedy, Policy};
 use crate::rng::{FadingRng, SimRng, Stream, stream_rng};
@@ -127,7 +127,7 @@ impl<'a> Trainer<'a> {
         let l = &sc.config.learning;
         let eps = l.epsilon_schedule.at(l.epsilon, l.epsilon_final, self.episode, l.episodes);
         let alpha = l.alpha_schedule.at(l.alpha, l.alpha_final, self.episode, l.episodes);
-        let gamma = l.gamma;
+        let rates = Rates { alpha, alpha_final: l.alpha_final, gamma: l.gamma };
         let states = sc.states();
         let e = self.episode as u64;
         let seed = sc.config.seed;
@@ -161,7 +161,8 @@ impl<'a> Trainer<'a> {
                 }
                 let terminated = out.landed[j];
                 let next_cell = out.cell[j];
-                let next_mask = if terminated { ActionMask::NONE } else { mask_at(sc, next_cell, sc.end[j], t + 1) };
+                let next_mask =
+                    if terminated { ActionMask::NONE } else { mask::allowed(sc, j, next_cell, t + 1, sc.arrival) };
                 self.masks[j] = next_mask;
                 let reward = out.reward[j];
                 let next_state = states.index(next_cell, t);
@@ -173,7 +174,7 @@ impl<'a> Trainer<'a> {
                     next_mask,
                     terminated,
                 };
-                self.learners[j].learn(&mut self.agents[j], tr, alpha, l.alpha_final, gamma, done, &mut self.rngs[j]);
+                self.learners[j].learn(&mut self.agents[j], tr, rates, done, &mut self.rngs[j]);
                 abs[j].rate += out.rate[j];
                 abs[j].ret += reward;
                 abs[j].collisions += u32::from(out.collided[j]);

@@ -92,3 +92,49 @@ fn resuming_with_the_learner_state_equals_an_uninterrupted_run() {
         assert_eq!(t2.agents, full.agents, "{name}");
     }
 }
+
+/// Free arrival: a flight that has not landed at T is truncated, not
+/// terminated, so the last move still bootstraps from the next state.
+#[test]
+fn truncation_at_t_bootstraps_in_free_mode() {
+    let mut c = Config::default();
+    c.abs.start = vec![[50.0, 50.0]];
+    c.abs.end = vec![[2950.0, 2950.0]];
+    c.flight.steps = 1;
+    c.flight.arrival = skycell::config::Arrival::Free;
+    c.learning.q_init = 100.0;
+    c.learning.episodes = 1;
+    let sc = c.validate().unwrap();
+    let mut t = Trainer::new(&sc);
+    let rec = t.run_episode();
+    assert_eq!((rec.steps, rec.abs[0].arrived), (1, false));
+    let r = rec.abs[0].ret;
+    let (alpha, gamma, q0) = (0.1, 0.9, 100.0);
+    // The one updated entry: Q(start, a) = q0 + alpha (r + gamma q0 - q0); a
+    // terminal target would give q0 + alpha (r - q0).
+    let changed: Vec<f64> = t.agents[0].q.iter().copied().filter(|&v| v != q0).collect();
+    assert_eq!(changed.len(), 1);
+    assert!((changed[0] - (q0 + alpha * (r + gamma * q0 - q0))).abs() < 1e-9, "{changed:?}, r = {r}");
+}
+
+/// A golden value of a short training run of the paper scenario: any change
+/// to the channel, the allocation, the learner or a random stream moves it.
+#[test]
+fn a_short_paper_training_is_stable() {
+    let mut c = Config::default();
+    c.learning.episodes = 30;
+    let sc = c.validate().unwrap();
+    let run = training::train(&sc, &mut Silent);
+    let last = run.records.last().unwrap();
+    let sum: f64 = run.records.iter().map(|r| r.avg_sum_rate).sum();
+    let q: f64 = run.agents.iter().flat_map(|a| a.q.iter()).sum();
+    assert_eq!(
+        (last.steps, sum.to_bits(), q.to_bits()),
+        GOLDEN_TRAINING,
+        "steps {}, sum of avg sum-rates {sum:.17}, sum of Q {q:.17}",
+        last.steps
+    );
+}
+
+/// Sum of avg sum-rates 2746.32846261311897251, sum of Q 128935.88001253479160368.
+const GOLDEN_TRAINING: (usize, u64, u64) = (100, 4658257655230392988, 4683596819417531920);

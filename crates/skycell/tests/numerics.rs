@@ -3,10 +3,12 @@
 //! positions.
 
 use proptest::prelude::*;
-use skycell::allocation::{NO_USER, Scratch, dual, exact};
+use skycell::allocation::{DualStop, NO_USER, Problem, Scratch, dual, exact};
 use skycell::channel::ChannelModel;
 use skycell::config::{Config, Interference, Method};
 use skycell::training::{self, Silent};
+
+const STOP: DualStop = DualStop { tolerance: 1e-9, max_iterations: 10_000 };
 
 fn extreme() -> impl Strategy<Value = f64> {
     prop_oneof![
@@ -32,11 +34,12 @@ proptest! {
         let h = &h[..k * n];
         let mut p = vec![0.0; n];
         let mut u = vec![NO_USER; n];
-        let r = exact(h, k, n, p_max, &mut p, &mut u, &mut Scratch::new(n));
+        let problem = Problem { h, k, n, p_max };
+        let r = exact(problem, &mut p, &mut u, &mut Scratch::new(n));
         prop_assert!(r.is_finite() && r >= 0.0, "rate {r}");
         prop_assert!(p.iter().all(|x| x.is_finite() && *x >= 0.0));
         prop_assert!(p.iter().sum::<f64>() <= p_max * (1.0 + 1e-12));
-        let d = dual(h, k, n, p_max, 1e-9, 10_000, &mut p, &mut u);
+        let d = dual(problem, STOP, &mut p, &mut u);
         prop_assert!(d.sum_rate.is_finite() && d.sum_rate >= 0.0, "dual rate {}", d.sum_rate);
         prop_assert!(p.iter().all(|x| x.is_finite() && *x >= 0.0));
         prop_assert!(p.iter().sum::<f64>() <= p_max * (1.0 + 1e-12));
@@ -63,7 +66,7 @@ proptest! {
 fn dual_with_a_tiny_budget_stays_feasible() {
     let mut p = [0.0];
     let mut u = [NO_USER];
-    dual(&[8.427522002604249e-23], 1, 1, 1e-300, 1e-9, 10_000, &mut p, &mut u);
+    dual(Problem { h: &[8.427522002604249e-23], k: 1, n: 1, p_max: 1e-300 }, STOP, &mut p, &mut u);
     assert!(p[0] <= 1e-300 * (1.0 + 1e-12), "{p:?}");
 }
 

@@ -45,33 +45,82 @@ impl Learner {
         Self { rule, visits }
     }
 
-    /// Learns from one move. `alpha` is the episode's rate (or, with visits,
-    /// the numerator of alpha / n); `episode_over`: the last step of the
-    /// episode (n-step flushes its pending moves).
+    /// Learns from one move. `rates.alpha` is the episode's rate (or, with
+    /// visits, the numerator of alpha / n); `episode_over`: the last step of
+    /// the episode (n-step flushes its pending moves). With visit counts, the
+    /// rate is that of the (state, action) the update changes: for n-step,
+    /// the oldest pending move, not the newest.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub fn learn<R: Rng + ?Sized>(
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        alpha: f64,
-        alpha_final: f64,
-        gamma: f64,
+        rates: Rates,
         episode_over: bool,
         rng: &mut R,
     ) {
-        let a = match &mut self.visits {
-            Some(v) => v.rate(tr.cell, tr.action, alpha, alpha_final),
-            None => alpha,
+        let visits = &mut self.visits;
+        let mut rate = |state: usize, action: usize| match visits {
+            Some(v) => v.rate(state, action, rates.alpha, rates.alpha_final),
+            None => rates.alpha,
         };
         match &mut self.rule {
             Rule::Q => {
-                q.update(&tr, a, gamma);
+                q.update(&tr, rate(tr.cell, tr.action), rates.gamma);
             }
             Rule::DoubleQ(d) => {
-                d.update(q, &tr, a, gamma, rng);
+                d.update(q, &tr, rate(tr.cell, tr.action), rates.gamma, rng);
             }
-            Rule::NStep(b) => b.push(q, tr, a, gamma, episode_over),
+            Rule::NStep(b) => b.push(q, tr, &mut rate, rates.gamma, episode_over),
         }
+    }
+}
+
+/// The step sizes of one episode's updates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    /// The episode's learning rate (the numerator of alpha / visits).
+    pub alpha: f64,
+    /// The floor of alpha / visits.
+    pub alpha_final: f64,
+    /// The discount factor.
+    pub gamma: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::LearningConfig;
+    use crate::geometry::ActionMask;
+    use crate::rng::{Stream, stream_rng};
+
+    fn tr(cell: usize, action: usize, reward: f64, next: usize, terminated: bool) -> Transition {
+        Transition { cell, action, reward, next_cell: next, next_mask: ActionMask(0b1111), terminated }
+    }
+
+    #[test]
+    fn n_step_with_visits_rates_the_move_it_updates() {
+        let l = LearningConfig {
+            update: Update::NStep,
+            n_step: 2,
+            alpha_schedule: Schedule::Visits,
+            ..LearningConfig::default()
+        };
+        let mut q = QTable::new(3, 0.0);
+        let mut learner = Learner::new(&l, &q);
+        let rates = Rates { alpha: 1.0, alpha_final: 0.0, gamma: 0.5 };
+        let mut rng = stream_rng(1, Stream::Planner, &[]);
+        // Episode 1: X = (state 0, action 0) lands at once: Q(X) = 4, visits(X) = 1.
+        learner.learn(&mut q, tr(0, 0, 4.0, 2, true), rates, true, &mut rng);
+        assert_eq!(q.q[0], 4.0);
+        // Episode 2: Y = (1, 1), first visit, then X again, landing.
+        learner.learn(&mut q, tr(1, 1, 2.0, 0, false), rates, false, &mut rng);
+        learner.learn(&mut q, tr(0, 0, 6.0, 2, true), rates, true, &mut rng);
+        // Y's 2-step return is 2 + 0.5 * 6 = 5, learned at Y's own rate 1/1
+        // (not X's 1/2, which would give 2.5); X: 4 + (1/2)(6 - 4) = 5.
+        assert_eq!(q.q[4 + 1], 5.0);
+        assert_eq!(q.q[0], 5.0);
+        let v = learner.visits.as_ref().unwrap();
+        assert_eq!((v.count(0, 0), v.count(1, 1)), (2, 1));
     }
 }

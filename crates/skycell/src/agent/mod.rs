@@ -35,11 +35,18 @@ pub struct StateSpace {
 }
 
 impl StateSpace {
-    /// Number of states.
+    /// The state space a config's keys give (`[area] grid`, `[flight]
+    /// steps`, `[learning] state`), without validating the config.
+    pub fn of_config(c: &crate::config::Config) -> Self {
+        Self { kind: c.learning.state, cells: c.area.grid.saturating_mul(c.area.grid), steps: c.flight.steps }
+    }
+
+    /// Number of states (saturating: a config that overflows is refused by
+    /// validation).
     pub fn count(&self) -> usize {
         match self.kind {
             StateKind::Cell => self.cells,
-            StateKind::CellTime => self.cells * (self.steps + 1),
+            StateKind::CellTime => self.cells.saturating_mul(self.steps.saturating_add(1)),
         }
     }
 

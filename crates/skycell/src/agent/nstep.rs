@@ -57,14 +57,16 @@ impl NStep {
     }
 
     /// Learns the oldest pending move from the pending rewards and the
-    /// newest move's next state.
-    fn learn_oldest(&mut self, q: &mut QTable, alpha: f64, gamma: f64) {
+    /// newest move's next state, at the rate `rate(state, action)` gives
+    /// for that oldest move.
+    fn learn_oldest(&mut self, q: &mut QTable, rate: &mut impl FnMut(usize, usize) -> f64, gamma: f64) {
         let newest = &self.buf[(self.head + self.len - 1) % self.n];
         let mut g = if newest.terminated { 0.0 } else { q.max_value(newest.next_cell, newest.next_mask) };
         for i in (0..self.len).rev() {
             g = self.buf[(self.head + i) % self.n].reward + gamma * g;
         }
         let oldest = self.buf[self.head];
+        let alpha = rate(oldest.cell, oldest.action);
         let v = &mut q.q[oldest.cell * ACTIONS + oldest.action];
         *v += alpha * (g - *v);
         self.head = (self.head + 1) % self.n;
@@ -72,23 +74,31 @@ impl NStep {
     }
 
     /// Adds a move; learns the move n steps back once n are pending, and
-    /// every pending move when this one landed or `episode_over`.
-    pub fn push(&mut self, q: &mut QTable, tr: Transition, alpha: f64, gamma: f64, episode_over: bool) {
+    /// every pending move when this one landed or `episode_over`. `rate`
+    /// gives the learning rate of the (state, action) being updated.
+    pub fn push(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut impl FnMut(usize, usize) -> f64,
+        gamma: f64,
+        episode_over: bool,
+    ) {
         let slot = (self.head + self.len) % self.n;
         self.buf[slot] = tr;
         self.len += 1;
         if self.len == self.n {
-            self.learn_oldest(q, alpha, gamma);
+            self.learn_oldest(q, rate, gamma);
         }
         if tr.terminated || episode_over {
-            self.flush(q, alpha, gamma);
+            self.flush(q, rate, gamma);
         }
     }
 
     /// Learns every pending move (end of the episode).
-    pub fn flush(&mut self, q: &mut QTable, alpha: f64, gamma: f64) {
+    pub fn flush(&mut self, q: &mut QTable, rate: &mut impl FnMut(usize, usize) -> f64, gamma: f64) {
         while self.len > 0 {
-            self.learn_oldest(q, alpha, gamma);
+            self.learn_oldest(q, rate, gamma);
         }
         self.head = 0;
     }
@@ -114,13 +124,13 @@ mod tests {
         q.q[2 * 4] = 8.0; // Q(2, 0), allowed below
         q.q[2 * 4 + 3] = 80.0; // Q(2, 3), masked: never bootstrapped from
         let mut b = NStep::new(2);
-        b.push(&mut q, tr(0, 1, 1.0, 1, 0b1111, false), 1.0, 0.5, false);
+        b.push(&mut q, tr(0, 1, 1.0, 1, 0b1111, false), &mut |_, _| 1.0, 0.5, false);
         assert_eq!((b.pending(), q.q[1]), (1, 0.0));
         // Second move: Q(0, 1) = 1 + 0.5 * 2 + 0.25 * max_{a in {0}} Q(2, a) = 4.
-        b.push(&mut q, tr(1, 2, 2.0, 2, 0b0001, false), 1.0, 0.5, false);
+        b.push(&mut q, tr(1, 2, 2.0, 2, 0b0001, false), &mut |_, _| 1.0, 0.5, false);
         assert_eq!(q.q[1], 4.0);
         // Landing: Q(1, 2) = 2 + 0.5 * 3 (no bootstrap), then Q(2, 0) = 3.
-        b.push(&mut q, tr(2, 0, 3.0, 3, 0, true), 1.0, 0.5, false);
+        b.push(&mut q, tr(2, 0, 3.0, 3, 0, true), &mut |_, _| 1.0, 0.5, false);
         assert_eq!(q.q[4 + 2], 3.5);
         assert_eq!(q.q[2 * 4], 3.0);
         assert_eq!(b.pending(), 0);
@@ -134,7 +144,7 @@ mod tests {
         q2.q[9] = 5.0;
         let mut b = NStep::new(1);
         let t = tr(0, 0, 1.5, 2, 0b0010, false);
-        b.push(&mut q1, t, 0.3, 0.9, false);
+        b.push(&mut q1, t, &mut |_, _| 0.3, 0.9, false);
         q2.update(&t, 0.3, 0.9);
         assert_eq!(q1, q2);
     }
@@ -144,8 +154,8 @@ mod tests {
         let mut q = QTable::new(3, 0.0);
         q.q[2 * 4 + 1] = 10.0;
         let mut b = NStep::new(5);
-        b.push(&mut q, tr(0, 0, 1.0, 1, 0b1111, false), 1.0, 0.5, false);
-        b.push(&mut q, tr(1, 0, 1.0, 2, 0b0010, false), 1.0, 0.5, true);
+        b.push(&mut q, tr(0, 0, 1.0, 1, 0b1111, false), &mut |_, _| 1.0, 0.5, false);
+        b.push(&mut q, tr(1, 0, 1.0, 2, 0b0010, false), &mut |_, _| 1.0, 0.5, true);
         // Q(0, 0) = 1 + 0.5 (1 + 0.5 * 10) = 4; Q(1, 0) = 1 + 0.5 * 10 = 6.
         assert_eq!((q.q[0], q.q[4]), (4.0, 6.0));
     }

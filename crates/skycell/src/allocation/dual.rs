@@ -19,7 +19,7 @@
 //! Feasibility: if the final powers exceed P_max by rounding, they are scaled
 //! down onto the budget, so the result is always feasible.
 
-use super::NO_USER;
+use super::{NO_USER, Problem};
 
 /// What the dual method reports besides the allocation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,18 +67,20 @@ fn primal(h: &[f64], k: usize, n: usize, lambda: f64, power: &mut [f64], user: &
     total
 }
 
+/// When the dual method stops: the relative budget tolerance and the
+/// iteration cap (`[allocation] dual_tolerance`, `dual_max_iterations`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DualStop {
+    /// Relative tolerance on the power budget.
+    pub tolerance: f64,
+    /// Iteration cap.
+    pub max_iterations: usize,
+}
+
 /// The dual method on K users and N sub-channels, `h[k * n + s]`.
-#[allow(clippy::too_many_arguments)]
-pub fn dual(
-    h: &[f64],
-    k: usize,
-    n: usize,
-    p_max: f64,
-    tolerance: f64,
-    max_iterations: usize,
-    power: &mut [f64],
-    user: &mut [u32],
-) -> DualOutcome {
+pub fn dual(problem: Problem<'_>, stop: DualStop, power: &mut [f64], user: &mut [u32]) -> DualOutcome {
+    let Problem { h, k, n, p_max } = problem;
+    let DualStop { tolerance, max_iterations } = stop;
     let best = (0..k * n).map(|i| h[i]).fold(0.0f64, f64::max);
     if best <= 0.0 || p_max <= 0.0 || k == 0 {
         for s in 0..n {

@@ -7,50 +7,35 @@
 //! level is kept relative to the best channel (a_0), so the budget is met to
 //! rounding even when 1/h >> P_max (MODEL.md 6).
 
-use super::{NO_USER, Scratch};
+use super::{NO_USER, Problem, Scratch};
 use crate::math::log2_1p_mul;
 
 /// Exact allocation of K users on N sub-channels (see the module docs of
 /// [`crate::allocation`]). Returns the sum-rate, bits/s/Hz.
 ///
 /// ```
-/// use skycell::allocation::{exact, Scratch, NO_USER};
+/// use skycell::allocation::{exact, Problem, Scratch, NO_USER};
 /// // Two users, two sub-channels; user 1 is best on both.
 /// let h = [1.0, 1.0, 4.0, 2.0];
 /// let (mut p, mut u) = ([0.0; 2], [NO_USER; 2]);
-/// let rate = exact(&h, 2, 2, 1.0, &mut p, &mut u, &mut Scratch::new(2));
+/// let problem = Problem { h: &h, k: 2, n: 2, p_max: 1.0 };
+/// let rate = exact(problem, &mut p, &mut u, &mut Scratch::new(2));
 /// assert_eq!(u, [1, 1]);
 /// // mu = (1 + 1/4 + 1/2) / 2 = 0.875: P = [0.625, 0.375].
 /// assert!((p[0] - 0.625).abs() < 1e-15 && (p[1] - 0.375).abs() < 1e-15);
 /// assert!((rate - (3.5f64.log2() + 1.75f64.log2())).abs() < 1e-12);
 /// ```
 #[inline]
-pub fn exact(
-    h: &[f64],
-    k: usize,
-    n: usize,
-    p_max: f64,
-    power: &mut [f64],
-    user: &mut [u32],
-    scratch: &mut Scratch,
-) -> f64 {
-    exact_powers(h, k, n, p_max, power, user, scratch);
-    super::sum_rate(h, n, power, user)
+pub fn exact(problem: Problem<'_>, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) -> f64 {
+    exact_powers(problem, power, user, scratch);
+    super::sum_rate(problem.h, problem.n, power, user)
 }
 
 /// [`exact`] without the sum-rate: the powers and the assignment only (the
 /// environment computes the achieved rate itself).
 #[inline]
-pub fn exact_powers(
-    h: &[f64],
-    k: usize,
-    n: usize,
-    p_max: f64,
-    power: &mut [f64],
-    user: &mut [u32],
-    scratch: &mut Scratch,
-) {
-    exact_powers_w::<0>(h, k, n, p_max, power, user, scratch);
+pub fn exact_powers(problem: Problem<'_>, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+    exact_powers_w::<0>(problem, power, user, scratch);
 }
 
 /// `n` as a compile-time constant when `W > 0` (then `W == n`), so the
@@ -70,14 +55,12 @@ pub fn width<const W: usize>(n: usize) -> usize {
 /// `W > 0` ([`width`]); the same operations in the same order.
 #[inline]
 pub fn exact_powers_w<const W: usize>(
-    h: &[f64],
-    k: usize,
-    n: usize,
-    p_max: f64,
+    problem: Problem<'_>,
     power: &mut [f64],
     user: &mut [u32],
     scratch: &mut Scratch,
 ) {
+    let Problem { h, k, n, p_max } = problem;
     let n = width::<W>(n);
     debug_assert!(h.len() >= k * n && power.len() >= n && user.len() >= n);
     scratch.best.resize(n, 0.0);

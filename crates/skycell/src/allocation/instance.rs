@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{NO_USER, Scratch, dual, exact};
+use super::{DualStop, NO_USER, Problem, Scratch, dual, exact};
 use crate::config::Method;
 use crate::error::InstanceError;
 
@@ -64,13 +64,13 @@ impl Instance {
         if !(self.p_max_w.is_finite() && self.p_max_w > 0.0) {
             return Err(bad("p_max_w", format!("is {}; must be finite and > 0", self.p_max_w)));
         }
-        if let Some(i) = &self.interference_w {
-            if i.len() != k {
-                return Err(bad(
-                    "interference_w",
-                    format!("has {} rows; must have one per user ({k}), like `gain`", i.len()),
-                ));
-            }
+        if let Some(i) = &self.interference_w
+            && i.len() != k
+        {
+            return Err(bad(
+                "interference_w",
+                format!("has {} rows; must have one per user ({k}), like `gain`", i.len()),
+            ));
         }
         let mut h = Vec::with_capacity(k * n);
         for (u, row) in self.gain.iter().enumerate() {
@@ -81,13 +81,13 @@ impl Instance {
                 ));
             }
             let irow = self.interference_w.as_ref().map(|i| &i[u]);
-            if let Some(ir) = irow {
-                if ir.len() != n {
-                    return Err(bad(
-                        format!("interference_w[{u}]"),
-                        format!("has {} entries; must have N = {n}", ir.len()),
-                    ));
-                }
+            if let Some(ir) = irow
+                && ir.len() != n
+            {
+                return Err(bad(
+                    format!("interference_w[{u}]"),
+                    format!("has {} entries; must have N = {n}", ir.len()),
+                ));
             }
             for s in 0..n {
                 let g = row[s];
@@ -113,11 +113,13 @@ impl Instance {
         let (k, n, h) = self.normalised()?;
         let mut power = vec![0.0; n];
         let mut user = vec![NO_USER; n];
+        let problem = Problem { h: &h, k, n, p_max: self.p_max_w };
         let (sum_rate, iterations) = match self.method.unwrap_or(Method::Exact) {
-            Method::Exact => (exact(&h, k, n, self.p_max_w, &mut power, &mut user, &mut Scratch::new(n)), None),
+            Method::Exact => (exact(problem, &mut power, &mut user, &mut Scratch::new(n)), None),
             Method::Dual => {
                 let d = crate::config::AllocationConfig::default();
-                let out = dual(&h, k, n, self.p_max_w, d.dual_tolerance, d.dual_max_iterations, &mut power, &mut user);
+                let stop = DualStop { tolerance: d.dual_tolerance, max_iterations: d.dual_max_iterations };
+                let out = dual(problem, stop, &mut power, &mut user);
                 (out.sum_rate, Some(out.iterations))
             }
         };

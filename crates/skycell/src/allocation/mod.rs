@@ -20,7 +20,7 @@ pub mod dual;
 pub mod exact;
 pub mod instance;
 
-pub use dual::{DualOutcome, dual};
+pub use dual::{DualOutcome, DualStop, dual};
 pub use exact::{exact, exact_powers, exact_powers_w, water_fill, water_fill_powers, width};
 pub use instance::{Instance, Solution};
 
@@ -29,25 +29,36 @@ use crate::config::{AllocationConfig, Method};
 /// Marks a sub-channel that carries no power (no user).
 pub const NO_USER: u32 = u32::MAX;
 
+/// One allocation problem of one ABS: the normalised gains `h[k * n + s]`
+/// of its `k` users on `n` sub-channels and its power budget, watts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Problem<'a> {
+    /// Normalised gains h_kn = g_kn / (I_kn + sigma^2), K x N, row-major.
+    pub h: &'a [f64],
+    /// Number of users K.
+    pub k: usize,
+    /// Number of sub-channels N.
+    pub n: usize,
+    /// Power budget P_max, watts.
+    pub p_max: f64,
+}
+
 /// The configured solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Solver {
     /// Best user and water-filling.
     Exact,
-    /// The paper's dual method.
-    Dual {
-        /// Relative tolerance on the power budget.
-        tolerance: f64,
-        /// Iteration cap.
-        max_iterations: usize,
-    },
+    /// The paper's dual method, with its stopping rule.
+    Dual(DualStop),
 }
 
 impl From<&AllocationConfig> for Solver {
     fn from(c: &AllocationConfig) -> Self {
         match c.method {
             Method::Exact => Solver::Exact,
-            Method::Dual => Solver::Dual { tolerance: c.dual_tolerance, max_iterations: c.dual_max_iterations },
+            Method::Dual => {
+                Solver::Dual(DualStop { tolerance: c.dual_tolerance, max_iterations: c.dual_max_iterations })
+            }
         }
     }
 }
@@ -59,70 +70,32 @@ pub struct Scratch {
     pub best: Vec<f64>,
     /// Sorted inverse gains of the water-filling.
     pub order: Vec<f64>,
-    /// Best user per sub-channel, as f64 (-1: none).
-    pub who: Vec<f64>,
 }
 
 impl Scratch {
     /// Buffers for `n` sub-channels.
     pub fn new(n: usize) -> Self {
-        Self { best: vec![0.0; n], order: Vec::with_capacity(n), who: vec![-1.0; n] }
+        Self { best: vec![0.0; n], order: Vec::with_capacity(n) }
     }
 }
 
 impl Solver {
-    /// Solves one instance: `h` is K x N; writes `power` (N, watts) and
-    /// `user` (N, index or [`NO_USER`]); returns the sum-rate (bits/s/Hz).
+    /// Solves one problem: writes `power` (N, watts) and `user` (N, index
+    /// or [`NO_USER`]); the caller computes the rate it needs. With `W > 0`
+    /// the sub-channel count is fixed at compile time (see [`width`]) and the
+    /// exact method's loops unroll.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &self,
-        h: &[f64],
-        k: usize,
-        n: usize,
-        p_max: f64,
-        power: &mut [f64],
-        user: &mut [u32],
-        scratch: &mut Scratch,
-    ) -> f64 {
-        self.solve_powers(h, k, n, p_max, power, user, scratch);
-        sum_rate(h, n, power, user)
-    }
-
-    /// Like [`Solver::solve`] but the exact method skips the sum-rate.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve_powers(
-        &self,
-        h: &[f64],
-        k: usize,
-        n: usize,
-        p_max: f64,
-        power: &mut [f64],
-        user: &mut [u32],
-        scratch: &mut Scratch,
-    ) {
-        self.solve_powers_w::<0>(h, k, n, p_max, power, user, scratch);
-    }
-
-    /// [`Solver::solve_powers`] with N fixed at compile time when `W > 0`
-    /// (see [`width`]): the exact method's loops unroll.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub fn solve_powers_w<const W: usize>(
         &self,
-        h: &[f64],
-        k: usize,
-        n: usize,
-        p_max: f64,
+        problem: Problem<'_>,
         power: &mut [f64],
         user: &mut [u32],
         scratch: &mut Scratch,
     ) {
         match *self {
-            Solver::Exact => exact_powers_w::<W>(h, k, n, p_max, power, user, scratch),
-            Solver::Dual { tolerance, max_iterations } => {
-                dual(h, k, n, p_max, tolerance, max_iterations, power, user);
+            Solver::Exact => exact_powers_w::<W>(problem, power, user, scratch),
+            Solver::Dual(stop) => {
+                dual(problem, stop, power, user);
             }
         }
     }

@@ -26,10 +26,14 @@ fn brute_force(h: &[f64], k: usize, n: usize, p_max: f64) -> f64 {
     best
 }
 
+fn stop(tolerance: f64) -> DualStop {
+    DualStop { tolerance, max_iterations: 10_000 }
+}
+
 fn solve_exact(h: &[f64], k: usize, n: usize, p_max: f64) -> (Vec<f64>, Vec<u32>, f64) {
     let mut p = vec![0.0; n];
     let mut u = vec![NO_USER; n];
-    let r = exact(h, k, n, p_max, &mut p, &mut u, &mut Scratch::new(n));
+    let r = exact(Problem { h, k, n, p_max }, &mut p, &mut u, &mut Scratch::new(n));
     (p, u, r)
 }
 
@@ -81,7 +85,7 @@ fn dual_matches_exact_on_a_hand_case() {
     let h = [1.0, 1.0, 4.0, 2.0];
     let mut p = [0.0; 2];
     let mut u = [NO_USER; 2];
-    let out = dual(&h, 2, 2, 1.0, 1e-12, 10_000, &mut p, &mut u);
+    let out = dual(Problem { h: &h, k: 2, n: 2, p_max: 1.0 }, stop(1e-12), &mut p, &mut u);
     assert!(out.converged);
     assert_eq!(u, [1, 1]);
     assert!((p[0] - 0.625).abs() < 1e-9 && (p[1] - 0.375).abs() < 1e-9, "{p:?}");
@@ -148,7 +152,7 @@ proptest! {
         let (_, _, r) = solve_exact(&h, k, n, p_max);
         let mut p = vec![0.0; n];
         let mut u = vec![NO_USER; n];
-        let out = dual(&h, k, n, p_max, 1e-9, 10_000, &mut p, &mut u);
+        let out = dual(Problem { h: &h, k, n, p_max }, stop(1e-9), &mut p, &mut u);
         prop_assert!(out.converged, "no convergence in {} iterations", out.iterations);
         prop_assert!(p.iter().sum::<f64>() <= p_max * (1.0 + 1e-12));
         // Budget met to 1e-9 relative: the rate is within ~1e-9 * rate.

@@ -15,14 +15,28 @@
 //! Every buffer is allocated in [`Environment::new`]; [`Environment::step`]
 //! allocates nothing.
 
+pub mod mask;
 pub mod reward;
 
-use crate::allocation::{NO_USER, Scratch, width};
-use crate::config::{Arrival, Fading, Interference};
+use crate::allocation::{NO_USER, Problem, Scratch, width};
+use crate::config::{Fading, Interference};
 use crate::geometry::{Action, ActionMask};
 use crate::rng::FadingRng;
 use crate::scenario::Scenario;
 pub use reward::RewardWeights;
+
+/// The sub-channel count the step's loops are also compiled for (the
+/// paper's N = 8: one AVX-512 register of f64): loops unroll and bounds
+/// checks go. Any other N runs the same body with the width at run time.
+pub const FIXED_WIDTH: usize = 8;
+
+/// The one width dispatch: calls `$self.$method::<FIXED_WIDTH>(..)` when
+/// `$fixed`, else the generic `::<0>` instantiation (see [`width`]).
+macro_rules! by_width {
+    ($fixed:expr, $self:ident . $method:ident ( $($arg:expr),* )) => {
+        if $fixed { $self.$method::<FIXED_WIDTH>($($arg),*) } else { $self.$method::<0>($($arg),*) }
+    };
+}
 
 /// What one step produced, per ABS (indices 0..J).
 #[derive(Debug, Clone, Default)]
@@ -78,6 +92,8 @@ pub struct Environment<'a> {
     /// Scratch for their logarithms.
     ln_buf: Vec<f64>,
     out: StepOutcome,
+    /// Whether N = [`FIXED_WIDTH`]: the step runs the loops compiled for it.
+    fixed_width: bool,
     /// Allocation solver calls since construction.
     pub alloc_calls: u64,
     /// ABS moves since construction (one per flying ABS per step).
@@ -119,6 +135,7 @@ impl<'a> Environment<'a> {
                 done: false,
                 best_response_capped: false,
             },
+            fixed_width: n == FIXED_WIDTH,
             alloc_calls: 0,
             abs_steps: 0,
         };
@@ -181,7 +198,7 @@ impl<'a> Environment<'a> {
         if self.landed[j] {
             return ActionMask::NONE;
         }
-        mask_at(self.sc, self.cell[j], self.sc.end[j], self.t + 1)
+        mask::allowed(self.sc, j, self.cell[j], self.t + 1, self.sc.arrival)
     }
 
     /// Makes one step. `actions[j]` is the action index of ABS j (ignored
@@ -313,11 +330,7 @@ impl<'a> Environment<'a> {
     /// (`against_previous`) or current ones; writes `power` and `user` of j.
     /// Returns the largest change of j's powers.
     fn allocate(&mut self, j: usize, against_previous: bool) -> f64 {
-        if self.sc.subchannels == 8 {
-            self.allocate_w::<8>(j, against_previous)
-        } else {
-            self.allocate_w::<0>(j, against_previous)
-        }
+        by_width!(self.fixed_width, self.allocate_w(j, against_previous))
     }
 
     /// [`Environment::allocate`] with N fixed at compile time when `W > 0`
@@ -339,15 +352,8 @@ impl<'a> Environment<'a> {
         }
         self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
-        sc.solver.solve_powers_w::<W>(
-            h,
-            mine.len(),
-            n,
-            sc.p_max_w,
-            &mut self.trial_power,
-            &mut self.local_user,
-            &mut self.scratch,
-        );
+        let problem = Problem { h, k: mine.len(), n, p_max: sc.p_max_w };
+        sc.solver.solve_powers_w::<W>(problem, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
         let mut delta = 0.0f64;
         for s in 0..n {
             let p = self.trial_power[s];
@@ -427,7 +433,7 @@ impl<'a> Environment<'a> {
     /// powers of every flying ABS, bits/s/Hz.
     #[inline]
     fn achieved_rate(&mut self, j: usize) -> f64 {
-        if self.sc.subchannels == 8 { self.achieved_rate_w::<8>(j) } else { self.achieved_rate_w::<0>(j) }
+        by_width!(self.fixed_width, self.achieved_rate_w(j))
     }
 
     /// [`Environment::achieved_rate`] with N fixed at compile time when
@@ -511,15 +517,6 @@ fn interference_row<const W: usize>(
         for s in 0..n {
             out[s] += gbs.power_w * g[s];
         }
-    }
-}
-
-/// A(s, t) for the move made at step `t` from `cell` towards `target`.
-#[inline]
-pub fn mask_at(sc: &Scenario, cell: usize, target: usize, t: usize) -> ActionMask {
-    match sc.arrival {
-        Arrival::Free => sc.grid.inside_mask(cell),
-        Arrival::Deadline => sc.grid.deadline_mask(cell, target, sc.steps.saturating_sub(t)),
     }
 }
 

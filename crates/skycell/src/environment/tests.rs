@@ -250,3 +250,50 @@ proptest! {
         prop_assert!(landed.iter().all(|&l| l));
     }
 }
+
+/// Flies random masked actions with the loops compiled for N = 8 or with the
+/// generic width; returns every number of every step.
+fn flight_with_width(sc: &Scenario, fixed: bool) -> Vec<u64> {
+    let mut env = Environment::new(sc);
+    assert_eq!(env.fixed_width, sc.subchannels == FIXED_WIDTH);
+    env.fixed_width = fixed;
+    let mut fading = FadingRng::for_stream(3, Stream::EvalFading, &[0]);
+    let mut pick = stream_rng(3, Stream::EvalAgent, &[0]);
+    let mut actions = vec![0; sc.num_abs];
+    let mut bits = Vec::new();
+    while !env.done() {
+        for (j, a) in actions.iter_mut().enumerate() {
+            let m = env.mask(j);
+            if !m.is_empty() {
+                *a = m.nth(below(&mut pick, m.count()) as usize);
+            }
+        }
+        let out = env.step(&actions, &mut fading);
+        bits.extend(out.rate.iter().chain(&out.reward).map(|x| x.to_bits()));
+        bits.extend(env.powers().iter().map(|x| x.to_bits()));
+        bits.extend(env.served_users().iter().map(|&u| u64::from(u)));
+    }
+    bits
+}
+
+#[test]
+fn the_n8_loops_give_the_same_bits_as_the_generic_width() {
+    for interference in [Interference::Previous, Interference::BestResponse] {
+        let mut c = four_corners();
+        c.allocation.interference = interference;
+        let sc = c.validate().unwrap();
+        let fixed = flight_with_width(&sc, true);
+        let generic = flight_with_width(&sc, false);
+        assert!(fixed.len() > 1000);
+        assert_eq!(fixed, generic, "{interference:?}");
+    }
+}
+
+#[test]
+fn the_step_lasts_one_cell_at_the_abs_speed() {
+    let mut c = Config::default();
+    assert_eq!(c.validate().unwrap().step_s, 10.0);
+    c.abs.speed_mps = 20.0;
+    let sc = c.validate().unwrap();
+    assert_eq!((sc.step_s, sc.size().step_s), (5.0, 5.0));
+}

@@ -20,8 +20,8 @@
 
 use rayon::prelude::*;
 
-use super::{Oracle, Plan, feasible_cell, hover_plan};
-use crate::geometry::{Action, ActionMask};
+use super::{Oracle, Plan, feasible_cell, hover_plan, landing_mask};
+use crate::geometry::Action;
 use crate::scenario::Scenario;
 
 /// The result of [`optimum`].
@@ -47,15 +47,14 @@ pub struct Optimum {
 
 const NEG: f64 = f64::NEG_INFINITY;
 
-/// Moves of ABS j from `cell` at step t that can still land by T.
-fn moves(sc: &Scenario, j: usize, cell: usize, t: usize) -> ActionMask {
-    sc.grid.deadline_mask(cell, sc.end[j], sc.steps.saturating_sub(t))
-}
+/// Cap on the best-response DP's rounds over all ABSs (J > 2); each round
+/// re-plans every ABS against the others' paths. Reported in `rounds`.
+pub const MAX_BEST_RESPONSE_ROUNDS: usize = 20;
 
 /// Whether ABS j can be flying at `cell` after t moves.
 fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
     let d0 = sc.grid.manhattan(sc.start[j], cell);
-    cell != sc.end[j] && d0 <= t && (t - d0) % 2 == 0 && sc.grid.manhattan(cell, sc.end[j]) <= sc.steps - t
+    cell != sc.end[j] && d0 <= t && (t - d0).is_multiple_of(2) && sc.grid.manhattan(cell, sc.end[j]) <= sc.steps - t
 }
 
 /// Single-ABS DP with a time-dependent reward `r(t, cell)` for being at
@@ -93,7 +92,7 @@ fn best_single_move(
 ) -> (f64, usize) {
     let c_n = sc.grid.cells();
     let mut best = (NEG, c);
-    for a in moves(sc, j, c, t + 1).iter() {
+    for a in landing_mask(sc, j, c, t + 1).iter() {
         let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
         let value = if n == sc.end[j] {
             0.0
@@ -245,9 +244,9 @@ fn optimum_two(sc: &Scenario, samples: usize) -> Optimum {
                     }
                     count += 1;
                     let mut best = (NEG, u8::MAX);
-                    for a0 in moves(sc, 0, c1, t + 1).iter() {
+                    for a0 in landing_mask(sc, 0, c1, t + 1).iter() {
                         let n0 = sc.grid.step(c1, Action::from_index(a0)).expect("inside");
-                        for a1 in moves(sc, 1, c2, t + 1).iter() {
+                        for a1 in landing_mask(sc, 1, c2, t + 1).iter() {
                             let n1 = sc.grid.step(c2, Action::from_index(a1)).expect("inside");
                             let land0 = n0 == sc.end[0];
                             let land1 = n1 == sc.end[1];
@@ -413,7 +412,7 @@ fn best_response_dp(sc: &Scenario, samples: usize) -> Optimum {
                 improved = true;
             }
         }
-        if !improved || rounds >= 20 {
+        if !improved || rounds >= MAX_BEST_RESPONSE_ROUNDS {
             break;
         }
     }
@@ -462,7 +461,7 @@ mod tests {
             if t == sc.steps {
                 continue;
             }
-            for a in moves(sc, j, c, t + 1).iter() {
+            for a in landing_mask(sc, j, c, t + 1).iter() {
                 let mut q = p.clone();
                 q.push(sc.grid.step(c, Action::from_index(a)).unwrap());
                 stack.push(q);

@@ -21,8 +21,8 @@ pub mod dp;
 
 pub use dp::{Optimum, optimum};
 
-use crate::config::Fading;
-use crate::environment::{Environment, RewardWeights};
+use crate::config::{Arrival, Fading};
+use crate::environment::{Environment, RewardWeights, mask};
 use crate::geometry::{Action, ActionMask};
 use crate::policy::Policy;
 use crate::rng::{FadingRng, SimRng, Stream, below};
@@ -106,8 +106,8 @@ impl Policy for RandomMoves {
 
 /// The moves of ABS j from `cell` at step t (1..=T) that still land by T
 /// (whatever the arrival mode: every planner lands by T).
-fn landing_mask(sc: &Scenario, j: usize, cell: usize, t: usize) -> ActionMask {
-    sc.grid.deadline_mask(cell, sc.end[j], sc.steps.saturating_sub(t))
+pub(crate) fn landing_mask(sc: &Scenario, j: usize, cell: usize, t: usize) -> ActionMask {
+    mask::allowed(sc, j, cell, t, Arrival::Deadline)
 }
 
 /// The allowed move from `cell` that brings ABS j closest to `target`

@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::agent::QTable;
+use crate::agent::{QTable, StateSpace};
 use crate::config::Config;
 use crate::error::PolicyError;
 use crate::scenario::Scenario;
@@ -97,10 +97,15 @@ impl PolicyFile {
                 p.format_version
             )));
         }
-        let states = match p.config.validate() {
-            Ok(sc) => sc.states().count(),
-            Err(e) => return Err(PolicyError::Format(format!("its config is not valid: {e}"))),
-        };
+        if p.grid != p.config.area.grid {
+            return Err(PolicyError::Format(format!(
+                "`grid` is {} but its config's `[area] grid` is {}",
+                p.grid, p.config.area.grid
+            )));
+        }
+        // The shape from the config's keys alone: the caller validates the
+        // config (and builds its gain table) once, when it needs a scenario.
+        let states = StateSpace::of_config(&p.config).count();
         if p.q.len() != p.num_abs || p.q.iter().any(|t| t.len() != states * 4) {
             return Err(PolicyError::Format(format!(
                 "the Q-tables do not have J = {} tables of {states} states x 4 values",

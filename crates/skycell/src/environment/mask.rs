@@ -1,0 +1,70 @@
+//! The allowed moves A(s, t) (MODEL.md 2), written once for the learners,
+//! the environment, the planners and the DP.
+//!
+//! The move made at step t (1..=T) must stay inside the grid; in deadline
+//! mode it must also leave the ABS at most T - t moves (Manhattan distance in
+//! cells) from its final cell, so that every ABS lands by step T.
+
+use crate::config::Arrival;
+use crate::geometry::{Action, ActionMask};
+use crate::scenario::Scenario;
+
+/// A(s, t) of ABS j for the move made at step `t` (1..=T) from `cell`,
+/// under the arrival rule `arrival` (the environment passes the configured
+/// one; the planners pass [`Arrival::Deadline`]: every plan lands by T).
+#[inline]
+pub fn allowed(sc: &Scenario, j: usize, cell: usize, t: usize, arrival: Arrival) -> ActionMask {
+    let inside = sc.grid.inside_mask(cell);
+    match arrival {
+        Arrival::Free => inside,
+        Arrival::Deadline => {
+            let left_after = sc.steps.saturating_sub(t);
+            let mut mask = ActionMask::NONE;
+            for a in inside.iter() {
+                let next = sc.grid.step(cell, Action::from_index(a)).expect("inside the grid");
+                if sc.grid.manhattan(next, sc.end[j]) <= left_after {
+                    mask.insert(a);
+                }
+            }
+            mask
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    /// The paper grid with ABS 0 from the corner cell 0 to the far corner,
+    /// 58 moves away, and T steps.
+    fn corner_to_corner(steps: usize) -> Scenario {
+        let mut c = Config::default();
+        c.flight.steps = steps;
+        c.abs.start = vec![[50.0, 50.0]];
+        c.abs.end = vec![[2950.0, 2950.0]];
+        c.validate().unwrap()
+    }
+
+    #[test]
+    fn the_deadline_drops_exactly_the_moves_that_could_no_longer_land() {
+        let sc = corner_to_corner(60);
+        let (right, fwd) = (0, 2);
+        let middle = sc.grid.cell(10, 10); // 38 moves from the end cell (29, 29)
+        // Step 22 leaves 38 steps after the move: moves away (to 39) are dropped.
+        let m = allowed(&sc, 0, middle, 22, Arrival::Deadline);
+        assert_eq!(m.iter().collect::<Vec<_>>(), vec![right, fwd]);
+        // Step 21 leaves 39: every move still lands.
+        assert_eq!(allowed(&sc, 0, middle, 21, Arrival::Deadline).count(), 4);
+        // Free mode never drops a move inside the grid.
+        assert_eq!(allowed(&sc, 0, middle, 60, Arrival::Free).count(), 4);
+        // Two moves from the end at step T: no move lands in time.
+        let near = sc.grid.cell(28, 28);
+        assert!(allowed(&sc, 0, near, 60, Arrival::Deadline).is_empty());
+        // One move from the end at step T: only the landing move.
+        let next_to = sc.grid.cell(28, 29);
+        assert_eq!(allowed(&sc, 0, next_to, 60, Arrival::Deadline).iter().collect::<Vec<_>>(), vec![right]);
+        // The corner start: only two moves exist at all.
+        assert_eq!(allowed(&sc, 0, 0, 1, Arrival::Deadline).count(), 2);
+    }
+}
