@@ -166,10 +166,10 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
 }
 
 fn write_checkpoint(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     name: &str,
     out: &Path,
-    t: &Trainer<'_>,
+    t: &Trainer,
     records: &[EpisodeRecord],
 ) -> Result<(), Failure> {
     let ck = Checkpoint {
@@ -186,7 +186,7 @@ fn write_checkpoint(
 /// every `every` episodes, and a stop on SIGINT/SIGTERM after writing one.
 struct RunObserver<'x> {
     progress: Progress,
-    sc: &'x Scenario,
+    sc: &'x Arc<Scenario>,
     name: &'x str,
     out: &'x Path,
     every: usize,
@@ -196,7 +196,7 @@ struct RunObserver<'x> {
 }
 
 impl Observer for RunObserver<'_> {
-    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer<'_>) -> std::ops::ControlFlow<()> {
+    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> std::ops::ControlFlow<()> {
         let _ = self.progress.on_episode(records, trainer);
         self.stopped = self.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
         if (trainer.episode.is_multiple_of(self.every) || self.stopped)
@@ -214,10 +214,10 @@ impl Observer for RunObserver<'_> {
 /// summary and every episode's record.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn run_single(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     name: &str,
     out: &Path,
-    trainer: Trainer<'_>,
+    trainer: Trainer,
     records: Vec<EpisodeRecord>,
     quiet: bool,
     every: usize,
@@ -254,7 +254,7 @@ fn smoothing_window(episodes: usize) -> usize {
 /// Writes config.toml, metrics.csv, summary.json, policy.json and the two
 /// figures of one run.
 fn write_run(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     out: &Path,
     records: &[EpisodeRecord],
     s: &Summary,
@@ -440,7 +440,7 @@ fn bench(a: BenchArgs) -> Result<(), Failure> {
                 while steps < a.steps {
                     steps += t.run_episode().steps as u64;
                 }
-                (steps, t.env.abs_steps, t.env.alloc_calls)
+                (steps, t.env.abs_steps(), t.env.alloc_calls())
             })
             .collect()
     });

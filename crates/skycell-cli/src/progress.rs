@@ -36,7 +36,7 @@ impl Progress {
 }
 
 impl Observer for Progress {
-    fn on_episode(&mut self, records: &[EpisodeRecord], _trainer: &Trainer<'_>) -> ControlFlow<()> {
+    fn on_episode(&mut self, records: &[EpisodeRecord], _trainer: &Trainer) -> ControlFlow<()> {
         let Some(r) = records.last() else { return ControlFlow::Continue(()) };
         if self.window.len() < 100 {
             self.window.push(r.avg_sum_rate);

@@ -17,12 +17,13 @@
 //! unmasked actions, so the environments need a rule; this one keeps every
 //! deadline flight landing.
 
+use std::sync::Arc;
+
 use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 use rayon::prelude::*;
-use self_cell::self_cell;
 use skycell::agent::QTable;
 use skycell::allocation::NO_USER;
 use skycell::config::{Arrival, Config};
@@ -36,35 +37,20 @@ use skycell::rng::{FadingRng, SimRng, Stream, derive_seed, stream_rng};
 use skycell::scenario::Scenario;
 use skycell::training::{self, Silent};
 
-type Env<'a> = Environment<'a>;
-
-self_cell!(
-    /// A scenario and the environment that borrows it.
-    struct Sim {
-        owner: Scenario,
-        #[covariant]
-        dependent: Env,
-    }
-);
-
 fn value_error<E: std::fmt::Display>(e: E) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
 /// Parses and validates a config: TOML text plus `section.key=value`
 /// overrides (the CLI's `--set`).
-fn scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Scenario> {
+fn scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Arc<Scenario>> {
     let cfg = Config::from_toml_with_overrides(config_text, overrides).map_err(value_error)?;
     cfg.validate().map_err(value_error)
 }
 
-fn new_sim(sc: Scenario) -> Sim {
-    Sim::new(sc, |sc| Environment::new(sc))
-}
-
 /// The legal action that brings ABS `j` closest to its final cell (lowest
 /// index on ties).
-fn closest_legal(env: &Environment<'_>, j: usize, mask: ActionMask) -> usize {
+fn closest_legal(env: &Environment, j: usize, mask: ActionMask) -> usize {
     let sc = env.scenario();
     let cell = env.cells()[j];
     mask.iter()
@@ -78,7 +64,7 @@ fn closest_legal(env: &Environment<'_>, j: usize, mask: ActionMask) -> usize {
 /// Checks and, unless `strict`, repairs the actions of the flying ABSs.
 /// `raw(j)` is the action given for ABS j (ignored once landed).
 fn sanitize(
-    env: &Environment<'_>,
+    env: &Environment,
     raw: impl Fn(usize) -> i64,
     strict: bool,
     out: &mut [usize],
@@ -114,13 +100,13 @@ fn sanitize(
 }
 
 /// The four mask bits of ABS j as 0/1 bytes.
-fn mask_bytes(env: &Environment<'_>, j: usize) -> [i8; 4] {
+fn mask_bytes(env: &Environment, j: usize) -> [i8; 4] {
     let m = env.mask(j);
     [0, 1, 2, 3].map(|a| i8::from(m.contains(a)))
 }
 
 /// The action of `policy` for every ABS of `env` (0 for landed ones).
-fn policy_actions(env: &Environment<'_>, policy: &dyn Policy, tie: &mut [SimRng]) -> Vec<usize> {
+fn policy_actions(env: &Environment, policy: &dyn Policy, tie: &mut [SimRng]) -> Vec<usize> {
     (0..env.cells().len())
         .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut tie[j]) })
         .collect()
@@ -133,7 +119,7 @@ type StepTuple = (Vec<f64>, Vec<f64>, Vec<bool>, Vec<bool>, Vec<usize>, bool, Ve
 /// stream of the current flight.
 #[pyclass(module = "skycell._core")]
 struct Core {
-    sim: Sim,
+    env: Environment,
     fading: FadingRng,
     /// Tie-breaking streams of the follower policy, one per ABS.
     tie: Vec<SimRng>,
@@ -146,17 +132,13 @@ struct Core {
 
 impl Core {
     fn sc(&self) -> &Scenario {
-        self.sim.borrow_owner()
-    }
-
-    fn env(&self) -> &Environment<'_> {
-        self.sim.borrow_dependent()
+        self.env.scenario()
     }
 
     fn restart(&mut self, fading: FadingRng, tie: Vec<SimRng>) {
         self.fading = fading;
         self.tie = tie;
-        self.sim.with_dependent_mut(|_, env| env.reset());
+        self.env.reset();
         let starts = self.sc().start.clone();
         self.paths = starts.into_iter().map(|c| vec![c]).collect();
     }
@@ -176,7 +158,7 @@ impl Core {
         let starts: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
         let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[0, a as u64])).collect();
         Ok(Core {
-            sim: new_sim(sc),
+            env: Environment::new(&sc),
             fading: FadingRng::for_stream(seed, Stream::EvalFading, &[0]),
             tie,
             actions: vec![0; j],
@@ -286,27 +268,27 @@ impl Core {
 
     /// Steps done in this flight.
     fn t(&self) -> usize {
-        self.env().t()
+        self.env.t()
     }
 
     /// Current cell of each ABS.
     fn cells(&self) -> Vec<usize> {
-        self.env().cells().to_vec()
+        self.env.cells().to_vec()
     }
 
     /// Whether each ABS has landed.
     fn landed(&self) -> Vec<bool> {
-        self.env().landed().to_vec()
+        self.env.landed().to_vec()
     }
 
     /// Whether the flight is over.
     fn done(&self) -> bool {
-        self.env().done()
+        self.env.done()
     }
 
     /// A(s, t) of each ABS as four 0/1 values (all 0 once landed).
     fn masks(&self) -> Vec<[i8; 4]> {
-        (0..self.sc().num_abs).map(|j| mask_bytes(self.env(), j)).collect()
+        (0..self.sc().num_abs).map(|j| mask_bytes(&self.env, j)).collect()
     }
 
     /// Cells visited by each ABS in this flight, from its start.
@@ -322,13 +304,13 @@ impl Core {
         if actions.len() != j_abs {
             return Err(value_error(format!("got {} actions; need one per ABS ({j_abs})", actions.len())));
         }
-        if self.env().done() {
+        if self.env.done() {
             return Err(PyRuntimeError::new_err("the flight is over; call reset() first"));
         }
         let strict = self.strict;
-        let Core { sim, fading, actions: acts, replaced, paths, .. } = self;
-        let n = sim.borrow_owner().subchannels;
-        sim.with_dependent_mut(|_, env| -> PyResult<StepTuple> {
+        let Core { env, fading, actions: acts, replaced, paths, .. } = self;
+        let n = env.scenario().subchannels;
+        (|| -> PyResult<StepTuple> {
             sanitize(env, |j| actions[j], strict, acts, replaced).map_err(value_error)?;
             let out = env.step(acts, fading).clone();
             for j in 0..j_abs {
@@ -360,7 +342,7 @@ impl Core {
                 served,
                 used,
             ))
-        })
+        })()
     }
 
     /// Loads a `policy.json` of `skycell train` (checked against this
@@ -374,18 +356,18 @@ impl Core {
     /// The loaded policy's greedy action of every ABS (0 for landed ones),
     /// random ties from the flight's tie-breaking streams.
     fn greedy_actions(&mut self) -> PyResult<Vec<usize>> {
-        let Core { sim, tie, tables, .. } = self;
+        let Core { env, tie, tables, .. } = self;
         let tables =
             tables.as_deref().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
-        let states = sim.borrow_owner().states();
-        Ok(policy_actions(sim.borrow_dependent(), &Greedy { tables, states }, tie))
+        let states = env.scenario().states();
+        Ok(policy_actions(env, &Greedy { tables, states }, tie))
     }
 
     /// The direct-flight action of every ABS (0 for landed ones).
     fn direct_actions(&mut self) -> Vec<usize> {
-        let Core { sim, tie, .. } = self;
-        let sc = sim.borrow_owner();
-        policy_actions(sim.borrow_dependent(), &Direct { grid: &sc.grid, end: &sc.end }, tie)
+        let Core { env, tie, .. } = self;
+        let sc = env.scenario();
+        policy_actions(env, &Direct { grid: &sc.grid, end: &sc.end }, tie)
     }
 
     /// The trajectory map of this flight so far as RGB bytes, `side` x
@@ -393,7 +375,7 @@ impl Core {
     fn render_rgb<'py>(&self, py: Python<'py>, side: u32) -> PyResult<Bound<'py, PyBytes>> {
         let sc = self.sc();
         let panel = PathSet {
-            title: format!("step {} of {}", self.env().t(), sc.steps),
+            title: format!("step {} of {}", self.env.t(), sc.steps),
             paths: self.paths.iter().map(|p| path_m(sc, p)).collect(),
         };
         let rgb = trajectory_rgb(sc, &panel, side.clamp(64, 4096)).map_err(PyRuntimeError::new_err)?;
@@ -406,7 +388,7 @@ const PARALLEL_MIN_ENVS: usize = 64;
 
 /// One environment of a [`BatchCore`] with its stream and scratch.
 struct Slot {
-    sim: Sim,
+    env: Environment,
     fading: FadingRng,
     flight: u64,
     actions: Vec<usize>,
@@ -428,19 +410,19 @@ impl Slot {
     fn restart(&mut self, seed: u64, i: usize, flight: u64) {
         self.flight = flight;
         self.fading = BatchCore::fading_of(seed, i, flight);
-        self.sim.with_dependent_mut(|_, env| env.reset());
+        self.env.reset();
     }
 
     /// Checks (and, unless `strict`, repairs) this slot's J actions `raw`.
     fn prepare(&mut self, i: usize, raw: &[i64], strict: bool) -> Result<(), String> {
-        let Slot { sim, actions, replaced, .. } = self;
-        sanitize(sim.borrow_dependent(), |j| raw[j], strict, actions, replaced).map_err(|e| format!("env {i}: {e}"))
+        let Slot { env, actions, replaced, .. } = self;
+        sanitize(env, |j| raw[j], strict, actions, replaced).map_err(|e| format!("env {i}: {e}"))
     }
 
     /// One step with the prepared actions; resets when the flight ends.
     fn advance(&mut self, i: usize, seed: u64, o: SlotOut<'_>) {
-        let Slot { sim, fading, actions, replaced, .. } = self;
-        let finished = sim.with_dependent_mut(|_, env| {
+        let Slot { env, fading, actions, replaced, .. } = self;
+        let finished = {
             for j in 0..actions.len() {
                 // Flying before the step: its flags are about this step.
                 o.term[j] = !env.landed()[j];
@@ -455,7 +437,7 @@ impl Slot {
             }
             o.repl.copy_from_slice(replaced);
             out.done
-        });
+        };
         *o.done = finished;
         if finished {
             let next = self.flight + 1;
@@ -494,7 +476,7 @@ impl BatchCore {
         let mut t = Vec::with_capacity(self.slots.len());
         let mut masks = Vec::with_capacity(self.slots.len() * j * 4);
         for s in &self.slots {
-            let env = s.sim.borrow_dependent();
+            let env = &s.env;
             cells.extend(env.cells().iter().map(|&c| c as i64));
             t.push(env.t() as i64);
             for a in 0..j {
@@ -517,7 +499,7 @@ impl BatchCore {
         let j = sc.num_abs;
         let slots = (0..n_envs)
             .map(|i| Slot {
-                sim: new_sim(sc.clone()),
+                env: Environment::new(&sc),
                 fading: Self::fading_of(seed, i, 0),
                 flight: 0,
                 actions: vec![0; j],

@@ -6,6 +6,7 @@
 //! method: common random numbers). The planners' own expectations use a
 //! separate stream (see [`crate::planning`]).
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -82,7 +83,7 @@ pub struct Comparison {
     pub optimum: Option<OptimumInfo>,
 }
 
-fn row(sc: &Scenario, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
+fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
     let (e, all): (Evaluation, _) = training::evaluate(sc, policy, flights);
     MethodRow {
         name: name.into(),
@@ -100,7 +101,7 @@ fn row(sc: &Scenario, name: &str, policy: &dyn Policy, flights: usize, plan_wall
 /// `qtables` are the trained Q-tables for "qlearning" (with their training
 /// time). Returns the rows in the order of `methods`.
 pub fn compare(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     methods: &[String],
     flights: usize,
     samples: usize,

@@ -4,6 +4,8 @@
 //! loop can fail. The mean gains 1/PL of every (cell, user) pair for the ABS
 //! altitude and of the GBS to every user are computed here, once.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::allocation::Solver;
@@ -146,7 +148,7 @@ fn fmt_pos(p: [f64; 2]) -> String {
 impl Config {
     /// Checks every key and builds the scenario. The error names the key, the
     /// value and the rule.
-    pub fn validate(&self) -> Result<Scenario, ConfigError> {
+    pub fn validate(&self) -> Result<Arc<Scenario>, ConfigError> {
         let c = self;
         // [area]
         let a = &c.area;
@@ -426,7 +428,7 @@ impl Config {
             None => Vec::new(),
         };
 
-        Ok(Scenario {
+        Ok(Arc::new(Scenario {
             config: c.clone(),
             step_s: grid.dx / speed,
             grid,
@@ -451,7 +453,7 @@ impl Config {
             interference: al.interference,
             br_tolerance_w,
             br_max_rounds: al.best_response_max_rounds,
-        })
+        }))
     }
 }
 
@@ -482,8 +484,15 @@ fn draw_users(c: &Config) -> Vec<[f64; 2]> {
 
 impl Scenario {
     /// The paper scenario with MODEL.md's defaults.
-    pub fn paper() -> Scenario {
+    pub fn paper() -> Arc<Scenario> {
         Config::default().validate().expect("the default config is valid")
+    }
+
+    /// Rows of fading draws in one step, one per (transmitter, user) pair:
+    /// (J + 1 if there is a GBS) x K.
+    #[inline]
+    pub fn transmitter_rows(&self) -> usize {
+        (self.num_abs + usize::from(self.gbs.is_some())) * self.users.len()
     }
 
     /// J, K, N, M.

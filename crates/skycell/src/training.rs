@@ -9,6 +9,7 @@
 //! flights may run on any number of threads with the same result.
 
 use std::ops::ControlFlow;
+use std::sync::Arc;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -57,7 +58,7 @@ pub trait Observer {
     /// Called after every episode with every record so far (the newest
     /// last) and the trainer's state (Q-tables, episode counter: enough to
     /// checkpoint); `Break` stops the training after it.
-    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer<'_>) -> ControlFlow<()> {
+    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> ControlFlow<()> {
         let _ = (records, trainer);
         ControlFlow::Continue(())
     }
@@ -71,8 +72,8 @@ impl Observer for Silent {}
 /// Drives the training of one run: Q-tables and the episode counter are all
 /// its state.
 #[derive(Debug, Clone)]
-pub struct Trainer<'a> {
-    sc: &'a Scenario,
+pub struct Trainer {
+    sc: Arc<Scenario>,
     /// One Q-table per ABS (the acting table and the policy).
     pub agents: Vec<QTable>,
     /// What each ABS learns with beyond its table (`[learning] update`,
@@ -81,7 +82,7 @@ pub struct Trainer<'a> {
     /// Episodes done.
     pub episode: usize,
     /// The environment (its counters tell the work done).
-    pub env: Environment<'a>,
+    pub env: Environment,
     actions: Vec<usize>,
     from: Vec<usize>,
     /// A(s, t) of each ABS for its next move (computed once, for the
@@ -90,9 +91,9 @@ pub struct Trainer<'a> {
     rngs: Vec<SimRng>,
 }
 
-impl<'a> Trainer<'a> {
+impl Trainer {
     /// A fresh trainer (Q = q_init).
-    pub fn new(sc: &'a Scenario) -> Self {
+    pub fn new(sc: &Arc<Scenario>) -> Self {
         let agents = (0..sc.num_abs).map(|_| QTable::new(sc.states().count(), sc.config.learning.q_init)).collect();
         Self::resume(sc, agents, 0)
     }
@@ -100,16 +101,16 @@ impl<'a> Trainer<'a> {
     /// A trainer that continues from saved Q-tables after `episode`
     /// episodes, with fresh learner state (exact for `update = "q"` without
     /// visit counts; see [`Trainer::resume_with`]).
-    pub fn resume(sc: &'a Scenario, agents: Vec<QTable>, episode: usize) -> Self {
+    pub fn resume(sc: &Arc<Scenario>, agents: Vec<QTable>, episode: usize) -> Self {
         let learners = agents.iter().map(|q| Learner::new(&sc.config.learning, q)).collect();
         Self::resume_with(sc, agents, learners, episode)
     }
 
     /// A trainer that continues from saved Q-tables and learner state.
-    pub fn resume_with(sc: &'a Scenario, agents: Vec<QTable>, learners: Vec<Learner>, episode: usize) -> Self {
+    pub fn resume_with(sc: &Arc<Scenario>, agents: Vec<QTable>, learners: Vec<Learner>, episode: usize) -> Self {
         let j = sc.num_abs;
         Self {
-            sc,
+            sc: Arc::clone(sc),
             agents,
             learners,
             episode,
@@ -123,7 +124,7 @@ impl<'a> Trainer<'a> {
 
     /// Runs one training episode and returns its record.
     pub fn run_episode(&mut self) -> EpisodeRecord {
-        let sc = self.sc;
+        let sc = &*self.sc;
         let l = &sc.config.learning;
         let eps = l.epsilon_schedule.at(l.epsilon, l.epsilon_final, self.episode, l.episodes);
         let alpha = l.alpha_schedule.at(l.alpha, l.alpha_final, self.episode, l.episodes);
@@ -220,11 +221,7 @@ pub struct TrainOutcome {
 /// `[learning] episodes` episodes are done or the observer says stop. The
 /// outcome's records are the earlier ones followed by the new ones;
 /// `env_steps` and `wall_s` count this call only.
-pub fn train_from(
-    mut trainer: Trainer<'_>,
-    mut records: Vec<EpisodeRecord>,
-    observer: &mut dyn Observer,
-) -> TrainOutcome {
+pub fn train_from(mut trainer: Trainer, mut records: Vec<EpisodeRecord>, observer: &mut dyn Observer) -> TrainOutcome {
     let total = trainer.sc.config.learning.episodes;
     records.reserve(total.saturating_sub(trainer.episode));
     let start = Instant::now();
@@ -243,7 +240,7 @@ pub fn train_from(
 }
 
 /// Trains the scenario from scratch.
-pub fn train(sc: &Scenario, observer: &mut dyn Observer) -> TrainOutcome {
+pub fn train(sc: &Arc<Scenario>, observer: &mut dyn Observer) -> TrainOutcome {
     train_from(Trainer::new(sc), Vec::new(), observer)
 }
 
@@ -261,7 +258,7 @@ pub struct Flight {
 }
 
 /// Flies `policy` once with evaluation flight `f`'s random streams.
-pub fn fly(sc: &Scenario, policy: &dyn Policy, f: u64) -> Flight {
+pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
     let seed = sc.config.seed;
     let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
     let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
@@ -320,7 +317,7 @@ pub struct Evaluation {
 
 /// Flies `policy` over `flights` evaluation flights (in parallel, same result
 /// on any thread count); returns the statistics and every flight.
-pub fn evaluate(sc: &Scenario, policy: &dyn Policy, flights: usize) -> (Evaluation, Vec<Flight>) {
+pub fn evaluate(sc: &Arc<Scenario>, policy: &dyn Policy, flights: usize) -> (Evaluation, Vec<Flight>) {
     let all: Vec<Flight> = (0..flights as u64).into_par_iter().map(|f| fly(sc, policy, f)).collect();
     (summarise(sc, &all), all)
 }
@@ -344,6 +341,6 @@ pub fn summarise(sc: &Scenario, all: &[Flight]) -> Evaluation {
 }
 
 /// Evaluates trained Q-tables greedily.
-pub fn evaluate_greedy(sc: &Scenario, agents: &[QTable], flights: usize) -> (Evaluation, Vec<Flight>) {
+pub fn evaluate_greedy(sc: &Arc<Scenario>, agents: &[QTable], flights: usize) -> (Evaluation, Vec<Flight>) {
     evaluate(sc, &Greedy { tables: agents, states: sc.states() }, flights)
 }

@@ -35,10 +35,11 @@ pub fn allowed(sc: &Scenario, j: usize, cell: usize, t: usize, arrival: Arrival)
 mod tests {
     use super::*;
     use crate::config::Config;
+    use std::sync::Arc;
 
     /// The paper grid with ABS 0 from the corner cell 0 to the far corner,
     /// 58 moves away, and T steps.
-    fn corner_to_corner(steps: usize) -> Scenario {
+    fn corner_to_corner(steps: usize) -> Arc<Scenario> {
         let mut c = Config::default();
         c.flight.steps = steps;
         c.abs.start = vec![[50.0, 50.0]];

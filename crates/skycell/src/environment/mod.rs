@@ -15,14 +15,18 @@
 //! Every buffer is allocated in [`Environment::new`]; [`Environment::step`]
 //! allocates nothing.
 
+pub mod gains;
 pub mod mask;
 pub mod reward;
+
+use std::sync::Arc;
 
 use crate::allocation::{NO_USER, Problem, Scratch, width};
 use crate::config::{Fading, Interference};
 use crate::geometry::{Action, ActionMask};
 use crate::rng::FadingRng;
 use crate::scenario::Scenario;
+pub use gains::{GainSource, StaticUsers};
 pub use reward::RewardWeights;
 
 /// The sub-channel count the step's loops are also compiled for (the
@@ -61,10 +65,21 @@ pub struct StepOutcome {
     pub best_response_capped: bool,
 }
 
-/// The simulator of one flight. Holds its buffers; borrows the scenario.
+/// The simulator of one flight. Holds its buffers and a shared handle on
+/// the scenario (so environments can be built, cloned and moved freely,
+/// for example by the Python bindings, without copying the gain table).
 #[derive(Debug, Clone)]
-pub struct Environment<'a> {
-    sc: &'a Scenario,
+pub struct Environment {
+    sc: Arc<Scenario>,
+    /// Where the step's mean gains come from.
+    gains: Arc<dyn GainSource>,
+    s: State,
+}
+
+/// The mutable state and buffers of an [`Environment`], apart from the
+/// scenario so the step can read the one while it writes the other.
+#[derive(Debug, Clone)]
+struct State {
     weights: RewardWeights,
     /// Steps done so far (0 after reset).
     t: usize,
@@ -95,20 +110,186 @@ pub struct Environment<'a> {
     /// Whether N = [`FIXED_WIDTH`]: the step runs the loops compiled for it.
     fixed_width: bool,
     /// Allocation solver calls since construction.
-    pub alloc_calls: u64,
+    alloc_calls: u64,
     /// ABS moves since construction (one per flying ABS per step).
-    pub abs_steps: u64,
+    abs_steps: u64,
 }
 
-impl<'a> Environment<'a> {
-    /// A new environment at the start of a flight.
-    pub fn new(sc: &'a Scenario) -> Self {
+impl Environment {
+    /// A new environment at the start of a flight, with the scenario's
+    /// static users ([`StaticUsers`]).
+    pub fn new(sc: &Arc<Scenario>) -> Self {
+        Self::with_gains(sc, Arc::new(StaticUsers))
+    }
+
+    /// A new environment whose mean gains come from `gains`.
+    pub fn with_gains(sc: &Arc<Scenario>, gains: Arc<dyn GainSource>) -> Self {
+        let mut env = Self { sc: Arc::clone(sc), gains, s: State::new(sc) };
+        env.reset();
+        env
+    }
+
+    /// Back to the start of a flight: every ABS at its start cell, the
+    /// previous powers an equal split P_max / N.
+    pub fn reset(&mut self) {
+        let (sc, s) = (&*self.sc, &mut self.s);
+        s.t = 0;
+        s.cell.copy_from_slice(&sc.start);
+        s.landed.fill(false);
+        let split = sc.p_max_w / sc.subchannels as f64;
+        s.prev_power.fill(split);
+        s.power.fill(0.0);
+        s.user.fill(NO_USER);
+        s.out.done = false;
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Arc<Scenario> {
+        &self.sc
+    }
+
+    /// Steps done so far.
+    pub fn t(&self) -> usize {
+        self.s.t
+    }
+
+    /// Current cell of each ABS.
+    pub fn cells(&self) -> &[usize] {
+        &self.s.cell
+    }
+
+    /// Whether each ABS has landed.
+    pub fn landed(&self) -> &[bool] {
+        &self.s.landed
+    }
+
+    /// Powers of the last step, `[j * N + n]`, watts.
+    pub fn powers(&self) -> &[f64] {
+        &self.s.power
+    }
+
+    /// Served users of the last step, `[j * N + n]` (global index or
+    /// [`NO_USER`]).
+    pub fn served_users(&self) -> &[u32] {
+        &self.s.user
+    }
+
+    /// Whether the episode is over.
+    pub fn done(&self) -> bool {
+        self.s.out.done
+    }
+
+    /// Allocation solver calls since construction.
+    pub fn alloc_calls(&self) -> u64 {
+        self.s.alloc_calls
+    }
+
+    /// ABS moves since construction (one per flying ABS per step).
+    pub fn abs_steps(&self) -> u64 {
+        self.s.abs_steps
+    }
+
+    /// A(s, t) of ABS j for its next move (MODEL.md 2); empty once landed.
+    #[inline]
+    pub fn mask(&self, j: usize) -> ActionMask {
+        if self.s.landed[j] {
+            return ActionMask::NONE;
+        }
+        mask::allowed(&self.sc, j, self.s.cell[j], self.s.t + 1, self.sc.arrival)
+    }
+
+    /// Makes one step. `actions[j]` is the action index of ABS j (ignored
+    /// for landed ABSs); it must be in `mask(j)`. Allocates nothing.
+    pub fn step(&mut self, actions: &[usize], fading_rng: &mut FadingRng) -> &StepOutcome {
+        #[cfg(debug_assertions)]
+        for j in 0..self.sc.num_abs {
+            debug_assert!(
+                self.s.landed[j] || self.mask(j).contains(actions[j]),
+                "illegal action {} of ABS {j}",
+                actions[j]
+            );
+        }
+        let (sc, s) = (&*self.sc, &mut self.s);
+        // 1. Moves and landings.
+        s.make_moves(sc, actions);
+        s.t += 1;
+        // 2. Fading and gains.
+        self.gains.fill(sc, &s.cell, s.t, &mut s.row_scale[..sc.transmitter_rows()]);
+        s.draw_gains(sc, fading_rng);
+        // 3. Allocation under the interference coupling.
+        s.out.best_response_capped = false;
+        match sc.interference {
+            Interference::Previous => {
+                for j in 0..sc.num_abs {
+                    if !s.landed[j] {
+                        s.allocate(sc, j, true);
+                    }
+                }
+            }
+            Interference::BestResponse => s.best_response(sc),
+        }
+        // 4. Achieved rates, collisions, rewards; 5. powers carried over.
+        s.score(sc);
+        s.carry_powers(sc);
+        s.out.t = s.t;
+        s.out.done = s.t >= sc.steps || s.landed.iter().all(|&l| l);
+        &s.out
+    }
+
+    /// Number of fading draws of one step: (J + GBS) x K x N.
+    pub fn draws_per_step(&self) -> usize {
+        self.sc.transmitter_rows() * self.sc.subchannels
+    }
+
+    /// The expected achieved rate of each ABS's users (bits/s/Hz) with the
+    /// ABSs held at `cells` (those with `landed[j]` silent), averaged over
+    /// the fading samples in `fades` (consecutive blocks of
+    /// [`Environment::draws_per_step`] Exp(1) draws; with `fading = "none"`
+    /// one block of ones). The mean gains are those of step `t`. Each sample
+    /// is allocated with best-response coupling from an equal split. Writes
+    /// `out[j]`; returns the rounds that hit the cap.
+    pub fn expected_rates(
+        &mut self,
+        cells: &[usize],
+        landed: &[bool],
+        t: usize,
+        fades: &[f64],
+        out: &mut [f64],
+    ) -> usize {
+        let len = self.draws_per_step();
+        let (sc, s) = (&*self.sc, &mut self.s);
+        s.cell.copy_from_slice(cells);
+        s.landed.copy_from_slice(landed);
+        self.gains.fill(sc, &s.cell, t, &mut s.row_scale[..sc.transmitter_rows()]);
+        out.fill(0.0);
+        let mut capped = 0;
+        let samples = fades.len() / len.max(1);
+        let split = sc.p_max_w / sc.subchannels as f64;
+        for sample in fades.chunks_exact(len) {
+            s.gain[..len].copy_from_slice(sample);
+            s.scale_rows(sc);
+            s.prev_power.fill(split);
+            s.best_response(sc);
+            capped += usize::from(s.out.best_response_capped);
+            for j in 0..sc.num_abs {
+                if !s.landed[j] {
+                    out[j] += s.achieved_rate(sc, j);
+                }
+            }
+        }
+        out.iter_mut().for_each(|r| *r /= samples.max(1) as f64);
+        capped
+    }
+}
+
+impl State {
+    /// Buffers sized for the scenario.
+    fn new(sc: &Scenario) -> Self {
         let j = sc.num_abs;
         let k = sc.users.len();
         let n = sc.subchannels;
         let kmax = sc.users_of.iter().map(Vec::len).max().unwrap_or(0);
-        let mut env = Self {
-            sc,
+        Self {
             weights: RewardWeights::from(&sc.config.reward),
             t: 0,
             cell: sc.start.clone(),
@@ -138,111 +319,62 @@ impl<'a> Environment<'a> {
             fixed_width: n == FIXED_WIDTH,
             alloc_calls: 0,
             abs_steps: 0,
-        };
-        env.reset();
-        env
-    }
-
-    /// Back to the start of a flight: every ABS at its start cell, the
-    /// previous powers an equal split P_max / N.
-    pub fn reset(&mut self) {
-        self.t = 0;
-        self.cell.copy_from_slice(&self.sc.start);
-        self.landed.fill(false);
-        let split = self.sc.p_max_w / self.sc.subchannels as f64;
-        self.prev_power.fill(split);
-        self.power.fill(0.0);
-        self.user.fill(NO_USER);
-        self.out.done = false;
-    }
-
-    /// The scenario.
-    pub fn scenario(&self) -> &'a Scenario {
-        self.sc
-    }
-
-    /// Steps done so far.
-    pub fn t(&self) -> usize {
-        self.t
-    }
-
-    /// Current cell of each ABS.
-    pub fn cells(&self) -> &[usize] {
-        &self.cell
-    }
-
-    /// Whether each ABS has landed.
-    pub fn landed(&self) -> &[bool] {
-        &self.landed
-    }
-
-    /// Powers of the last step, `[j * N + n]`, watts.
-    pub fn powers(&self) -> &[f64] {
-        &self.power
-    }
-
-    /// Served users of the last step, `[j * N + n]` (global index or
-    /// [`NO_USER`]).
-    pub fn served_users(&self) -> &[u32] {
-        &self.user
-    }
-
-    /// Whether the episode is over.
-    pub fn done(&self) -> bool {
-        self.out.done
-    }
-
-    /// A(s, t) of ABS j for its next move (MODEL.md 2); empty once landed.
-    #[inline]
-    pub fn mask(&self, j: usize) -> ActionMask {
-        if self.landed[j] {
-            return ActionMask::NONE;
         }
-        mask::allowed(self.sc, j, self.cell[j], self.t + 1, self.sc.arrival)
     }
 
-    /// Makes one step. `actions[j]` is the action index of ABS j (ignored
-    /// for landed ABSs); it must be in `mask(j)`. Allocates nothing.
-    pub fn step(&mut self, actions: &[usize], fading_rng: &mut FadingRng) -> &StepOutcome {
-        let sc = self.sc;
-        let j_abs = sc.num_abs;
-        // 1. Moves and landings.
-        for j in 0..j_abs {
+    /// Every flying ABS makes its move; one that reaches its final cell
+    /// lands at once.
+    #[inline]
+    fn make_moves(&mut self, sc: &Scenario, actions: &[usize]) {
+        for j in 0..sc.num_abs {
             self.out.acted[j] = !self.landed[j];
             if self.landed[j] {
                 continue;
             }
             self.abs_steps += 1;
-            debug_assert!(self.mask(j).contains(actions[j]), "illegal action {} of ABS {j}", actions[j]);
             let next = sc.grid.step(self.cell[j], Action::from_index(actions[j])).unwrap_or(self.cell[j]);
             self.cell[j] = next;
             if next == sc.end[j] {
                 self.landed[j] = true;
             }
         }
-        self.t += 1;
-        let t = self.t;
-        // 2. Fading and gains.
-        self.draw_gains(fading_rng);
-        // 3. Allocation under the interference coupling.
-        self.out.best_response_capped = false;
-        match sc.interference {
-            Interference::Previous => {
-                for j in 0..j_abs {
-                    if !self.landed[j] {
-                        self.allocate(j, true);
-                    }
-                }
+    }
+
+    /// Fills `gain` with fading x mean gain (`row_scale`) for every
+    /// transmitter.
+    #[inline]
+    fn draw_gains(&mut self, sc: &Scenario, rng: &mut FadingRng) {
+        let rows = sc.transmitter_rows();
+        let len = rows * sc.subchannels;
+        match sc.fading {
+            // The mean gains multiplied in as the draws are made.
+            Fading::Rayleigh => rng.fill_exp1_scaled(&mut self.gain[..len], sc.subchannels, &self.row_scale[..rows]),
+            Fading::None => {
+                self.gain[..len].fill(1.0);
+                self.scale_rows(sc);
             }
-            Interference::BestResponse => self.best_response(),
         }
-        // 4. Achieved rates, collisions, rewards.
-        for j in 0..j_abs {
+    }
+
+    /// Multiplies each row of N fading draws in `gain` by its mean gain.
+    #[inline]
+    fn scale_rows(&mut self, sc: &Scenario) {
+        let n = sc.subchannels;
+        let rows = sc.transmitter_rows();
+        for (chunk, &m) in self.gain[..rows * n].chunks_exact_mut(n).zip(&self.row_scale[..rows]) {
+            chunk.iter_mut().for_each(|g| *g *= m);
+        }
+    }
+
+    /// Achieved rates (F1), collisions (F3) and rewards of every ABS.
+    #[inline]
+    fn score(&mut self, sc: &Scenario) {
+        for j in 0..sc.num_abs {
             let flying = !self.landed[j];
-            self.out.rate[j] = if flying { self.achieved_rate(j) } else { 0.0 };
-            self.out.collided[j] = flying && self.collides(j);
+            self.out.rate[j] = if flying { self.achieved_rate(sc, j) } else { 0.0 };
+            self.out.collided[j] = flying && self.collides(sc, j);
         }
-        for j in 0..j_abs {
+        for j in 0..sc.num_abs {
             self.out.reward[j] = if self.landed[j] {
                 0.0
             } else {
@@ -252,9 +384,13 @@ impl<'a> Environment<'a> {
             self.out.landed[j] = self.landed[j];
             self.out.cell[j] = self.cell[j];
         }
-        // 5. This step's powers become the previous ones.
+    }
+
+    /// This step's powers become the previous ones (a landed ABS's are 0).
+    #[inline]
+    fn carry_powers(&mut self, sc: &Scenario) {
         let n = sc.subchannels;
-        for j in 0..j_abs {
+        for j in 0..sc.num_abs {
             let row = j * n..(j + 1) * n;
             if self.landed[j] {
                 self.power[row.clone()].fill(0.0);
@@ -262,82 +398,19 @@ impl<'a> Environment<'a> {
             }
             self.prev_power[row.clone()].copy_from_slice(&self.power[row]);
         }
-        self.out.t = t;
-        self.out.done = t >= sc.steps || self.landed.iter().all(|&l| l);
-        &self.out
-    }
-
-    /// Number of fading draws of one step: (J + GBS) x K x N.
-    pub fn draws_per_step(&self) -> usize {
-        let sc = self.sc;
-        (sc.num_abs + usize::from(sc.gbs.is_some())) * sc.users.len() * sc.subchannels
-    }
-
-    /// Fills `gain` with fading x mean gain for every transmitter.
-    #[inline]
-    fn draw_gains(&mut self, rng: &mut FadingRng) {
-        let sc = self.sc;
-        let len = self.draws_per_step();
-        match sc.fading {
-            Fading::Rayleigh => {
-                // The mean gains of the current positions, one per row of N
-                // draws, multiplied in as the draws are made.
-                let k = sc.users.len();
-                let rows = len / sc.subchannels;
-                for j in 0..sc.num_abs {
-                    self.row_scale[j * k..(j + 1) * k]
-                        .copy_from_slice(&sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k]);
-                }
-                if sc.gbs.is_some() {
-                    self.row_scale[sc.num_abs * k..rows].copy_from_slice(&sc.gbs_gain);
-                }
-                rng.fill_exp1_scaled(&mut self.gain[..len], sc.subchannels, &self.row_scale[..rows]);
-            }
-            Fading::None => {
-                self.gain[..len].fill(1.0);
-                self.apply_mean_gains();
-            }
-        }
-    }
-
-    /// Multiplies the fading draws in `gain` by the mean gains of the
-    /// current positions.
-    #[inline]
-    fn apply_mean_gains(&mut self) {
-        let sc = self.sc;
-        let k = sc.users.len();
-        let n = sc.subchannels;
-        let gain = &mut self.gain;
-        for j in 0..sc.num_abs {
-            let row = &sc.abs_gain[self.cell[j] * k..(self.cell[j] + 1) * k];
-            let block = &mut gain[j * k * n..(j + 1) * k * n];
-            for (u, chunk) in block.chunks_exact_mut(n).enumerate() {
-                let m = row[u];
-                chunk.iter_mut().for_each(|g| *g *= m);
-            }
-        }
-        if sc.gbs.is_some() {
-            let j = sc.num_abs;
-            let block = &mut gain[j * k * n..(j + 1) * k * n];
-            for (u, chunk) in block.chunks_exact_mut(n).enumerate() {
-                let m = sc.gbs_gain[u];
-                chunk.iter_mut().for_each(|g| *g *= m);
-            }
-        }
     }
 
     /// Allocates ABS j against the other ABSs' previous powers
     /// (`against_previous`) or current ones; writes `power` and `user` of j.
     /// Returns the largest change of j's powers.
-    fn allocate(&mut self, j: usize, against_previous: bool) -> f64 {
-        by_width!(self.fixed_width, self.allocate_w(j, against_previous))
+    fn allocate(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
+        by_width!(self.fixed_width, self.allocate_w(sc, j, against_previous))
     }
 
-    /// [`Environment::allocate`] with N fixed at compile time when `W > 0`
-    /// (see [`width`]).
+    /// [`State::allocate`] with N fixed at compile time when `W > 0` (see
+    /// [`width`]).
     #[inline]
-    fn allocate_w<const W: usize>(&mut self, j: usize, against_previous: bool) -> f64 {
-        let sc = self.sc;
+    fn allocate_w<const W: usize>(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
         let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
         let mine = &sc.users_of[j];
@@ -368,8 +441,7 @@ impl<'a> Environment<'a> {
     /// Best-response coupling: start from the previous powers and let the
     /// flying ABSs re-allocate in turns until no power moves by more than the
     /// tolerance, or the round cap.
-    fn best_response(&mut self) {
-        let sc = self.sc;
+    fn best_response(&mut self, sc: &Scenario) {
         let n = sc.subchannels;
         for j in 0..sc.num_abs {
             let row = j * n..(j + 1) * n;
@@ -385,7 +457,7 @@ impl<'a> Environment<'a> {
             let mut delta = 0.0f64;
             for j in 0..sc.num_abs {
                 if !self.landed[j] {
-                    delta = delta.max(self.allocate(j, false));
+                    delta = delta.max(self.allocate(sc, j, false));
                 }
             }
             if delta <= sc.br_tolerance_w {
@@ -396,51 +468,17 @@ impl<'a> Environment<'a> {
         self.out.best_response_capped = !converged;
     }
 
-    /// The expected achieved rate of each ABS's users (bits/s/Hz) with the
-    /// ABSs held at `cells` (those with `landed[j]` silent), averaged over
-    /// the fading samples in `fades` (consecutive blocks of
-    /// [`Environment::draws_per_step`] Exp(1) draws; with `fading = "none"`
-    /// one block of ones). Each sample is allocated with best-response
-    /// coupling from an equal split. Writes `out[j]`; returns the rounds
-    /// that hit the cap.
-    pub fn expected_rates(&mut self, cells: &[usize], landed: &[bool], fades: &[f64], out: &mut [f64]) -> usize {
-        let sc = self.sc;
-        let n = sc.subchannels;
-        let len = self.draws_per_step();
-        self.cell.copy_from_slice(cells);
-        self.landed.copy_from_slice(landed);
-        out.fill(0.0);
-        let mut capped = 0;
-        let samples = fades.len() / len.max(1);
-        let split = sc.p_max_w / n as f64;
-        for sample in fades.chunks_exact(len) {
-            self.gain[..len].copy_from_slice(sample);
-            self.apply_mean_gains();
-            self.prev_power.fill(split);
-            self.best_response();
-            capped += usize::from(self.out.best_response_capped);
-            for j in 0..sc.num_abs {
-                if !self.landed[j] {
-                    out[j] += self.achieved_rate(j);
-                }
-            }
-        }
-        out.iter_mut().for_each(|r| *r /= samples.max(1) as f64);
-        capped
-    }
-
     /// F1 of ABS j: the achieved sum-rate of its users with this step's
     /// powers of every flying ABS, bits/s/Hz.
     #[inline]
-    fn achieved_rate(&mut self, j: usize) -> f64 {
-        by_width!(self.fixed_width, self.achieved_rate_w(j))
+    fn achieved_rate(&mut self, sc: &Scenario, j: usize) -> f64 {
+        by_width!(self.fixed_width, self.achieved_rate_w(sc, j))
     }
 
-    /// [`Environment::achieved_rate`] with N fixed at compile time when
-    /// `W > 0` (see [`width`]).
+    /// [`State::achieved_rate`] with N fixed at compile time when `W > 0`
+    /// (see [`width`]).
     #[inline]
-    fn achieved_rate_w<const W: usize>(&mut self, j: usize) -> f64 {
-        let sc = self.sc;
+    fn achieved_rate_w<const W: usize>(&mut self, sc: &Scenario, j: usize) -> f64 {
         let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
         // SINRs of the served sub-channels first, then all logarithms at once.
@@ -462,8 +500,7 @@ impl<'a> Environment<'a> {
 
     /// F3 of ABS j: another flying ABS closer than d_min.
     #[inline]
-    fn collides(&self, j: usize) -> bool {
-        let sc = self.sc;
+    fn collides(&self, sc: &Scenario, j: usize) -> bool {
         (0..sc.num_abs)
             .any(|o| o != j && !self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
     }

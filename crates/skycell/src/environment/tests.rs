@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::config::{Config, Interference, Method};
-use crate::policy::Direct;
+use crate::policy::{Direct, Policy};
 use crate::rng::{FadingRng, Stream, below, stream_rng};
 use crate::training::fly;
 use proptest::prelude::*;
@@ -18,7 +18,7 @@ fn four_corners() -> Config {
 }
 
 /// Flies random masked actions; returns (rates, rewards) per step.
-fn random_flight(sc: &Scenario, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<bool>) {
+fn random_flight(sc: &Arc<Scenario>, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<bool>) {
     let mut env = Environment::new(sc);
     let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[0]);
     let mut pick = stream_rng(seed, Stream::EvalAgent, &[0]);
@@ -253,10 +253,10 @@ proptest! {
 
 /// Flies random masked actions with the loops compiled for N = 8 or with the
 /// generic width; returns every number of every step.
-fn flight_with_width(sc: &Scenario, fixed: bool) -> Vec<u64> {
+fn flight_with_width(sc: &Arc<Scenario>, fixed: bool) -> Vec<u64> {
     let mut env = Environment::new(sc);
-    assert_eq!(env.fixed_width, sc.subchannels == FIXED_WIDTH);
-    env.fixed_width = fixed;
+    assert_eq!(env.s.fixed_width, sc.subchannels == FIXED_WIDTH);
+    env.s.fixed_width = fixed;
     let mut fading = FadingRng::for_stream(3, Stream::EvalFading, &[0]);
     let mut pick = stream_rng(3, Stream::EvalAgent, &[0]);
     let mut actions = vec![0; sc.num_abs];
@@ -296,4 +296,43 @@ fn the_step_lasts_one_cell_at_the_abs_speed() {
     c.abs.speed_mps = 20.0;
     let sc = c.validate().unwrap();
     assert_eq!((sc.step_s, sc.size().step_s), (5.0, 5.0));
+}
+
+/// A mean-gain source that scales the static users' gains by `factor`.
+#[derive(Debug)]
+struct Scaled(f64);
+
+impl GainSource for Scaled {
+    fn fill(&self, sc: &Scenario, cells: &[usize], t: usize, out: &mut [f64]) {
+        StaticUsers.fill(sc, cells, t, out);
+        out.iter_mut().for_each(|g| *g *= self.0);
+    }
+}
+
+#[test]
+fn a_gain_source_plugs_in_without_touching_the_step() {
+    let sc = Scenario::paper();
+    let fly_with = |gains: Arc<dyn GainSource>| {
+        let mut env = Environment::with_gains(&sc, gains);
+        let mut fading = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
+        let direct = Direct { grid: &sc.grid, end: &sc.end };
+        let mut rng = stream_rng(1, Stream::EvalAgent, &[0]);
+        let mut rates = Vec::new();
+        while !env.done() {
+            let acts: Vec<usize> = (0..sc.num_abs)
+                .map(|j| {
+                    if env.landed()[j] { 0 } else { direct.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut rng) }
+                })
+                .collect();
+            rates.extend(env.step(&acts, &mut fading).rate.iter().map(|r| r.to_bits()));
+        }
+        rates
+    };
+    let plain = fly_with(Arc::new(StaticUsers));
+    assert_eq!(plain, fly_with(Arc::new(Scaled(1.0))), "the same gains, the same bits");
+    // Every link (own, other ABS, GBS) 1000x stronger: the noise matters less,
+    // so the rates go up, and nothing else had to change.
+    let strong = fly_with(Arc::new(Scaled(1000.0)));
+    let total = |v: &[u64]| v.iter().map(|&b| f64::from_bits(b)).sum::<f64>();
+    assert!(total(&strong) > total(&plain), "{} vs {}", total(&strong), total(&plain));
 }

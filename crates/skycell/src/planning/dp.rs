@@ -18,6 +18,8 @@
 //!   against the others' fixed paths (maximising the total sum-rate), until
 //!   no ABS improves. Not a proven optimum.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use super::{Oracle, Plan, feasible_cell, hover_plan, landing_mask};
@@ -52,7 +54,7 @@ const NEG: f64 = f64::NEG_INFINITY;
 pub const MAX_BEST_RESPONSE_ROUNDS: usize = 20;
 
 /// Whether ABS j can be flying at `cell` after t moves.
-fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
+fn state_ok(sc: &Arc<Scenario>, j: usize, cell: usize, t: usize) -> bool {
     let d0 = sc.grid.manhattan(sc.start[j], cell);
     cell != sc.end[j] && d0 <= t && (t - d0).is_multiple_of(2) && sc.grid.manhattan(cell, sc.end[j]) <= sc.steps - t
 }
@@ -61,7 +63,7 @@ fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
 /// `cell` after move t (flying) and forbidden cells. Returns
 /// `V[t * C + c]`: the best total from (t, c) on (NEG where infeasible).
 fn single_values(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     j: usize,
     r: &dyn Fn(usize, usize) -> f64,
     forbidden: &dyn Fn(usize, usize) -> bool,
@@ -82,7 +84,7 @@ fn single_values(
 
 /// The best move of ABS j from (t, c): (value, next cell).
 fn best_single_move(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     j: usize,
     c: usize,
     t: usize,
@@ -112,7 +114,7 @@ fn best_single_move(
 /// Follows the single-ABS DP from (t, c) to the landing; appends the cells.
 #[allow(clippy::too_many_arguments)]
 fn single_path(
-    sc: &Scenario,
+    sc: &Arc<Scenario>,
     j: usize,
     mut t: usize,
     mut c: usize,
@@ -130,7 +132,7 @@ fn single_path(
 }
 
 /// Expected rate of ABS j's users with j alone in the sky, per cell.
-fn alone_rates(sc: &Scenario, j: usize, samples: usize) -> Vec<f64> {
+fn alone_rates(sc: &Arc<Scenario>, j: usize, samples: usize) -> Vec<f64> {
     let c_n = sc.grid.cells();
     (0..c_n)
         .into_par_iter()
@@ -152,7 +154,7 @@ fn alone_rates(sc: &Scenario, j: usize, samples: usize) -> Vec<f64> {
 
 /// The optimum of the scenario (see the module docs), with `samples` fading
 /// samples per expected rate.
-pub fn optimum(sc: &Scenario, samples: usize) -> Optimum {
+pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     match sc.num_abs {
         1 => optimum_one(sc, samples),
         2 => optimum_two(sc, samples),
@@ -160,7 +162,7 @@ pub fn optimum(sc: &Scenario, samples: usize) -> Optimum {
     }
 }
 
-fn optimum_one(sc: &Scenario, samples: usize) -> Optimum {
+fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     let rates = alone_rates(sc, 0, samples);
     let r = |_t: usize, c: usize| rates[c];
     let no = |_t: usize, _c: usize| false;
@@ -179,7 +181,7 @@ fn optimum_one(sc: &Scenario, samples: usize) -> Optimum {
     }
 }
 
-fn optimum_two(sc: &Scenario, samples: usize) -> Optimum {
+fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     let c_n = sc.grid.cells();
     let t_n = sc.steps;
     let alone: Vec<Vec<f64>> = (0..2).map(|j| alone_rates(sc, j, samples)).collect();
@@ -324,7 +326,7 @@ fn at(path: &[usize], t: usize) -> (usize, bool) {
 }
 
 /// Total expected sum-rate of a joint plan under the oracle.
-fn plan_value(sc: &Scenario, plan: &Plan, oracle: &mut Oracle<'_>) -> f64 {
+fn plan_value(sc: &Arc<Scenario>, plan: &Plan, oracle: &mut Oracle) -> f64 {
     let mut total = 0.0;
     let mut cells = sc.start.clone();
     let mut landed = vec![false; sc.num_abs];
@@ -342,7 +344,7 @@ fn plan_value(sc: &Scenario, plan: &Plan, oracle: &mut Oracle<'_>) -> f64 {
     total
 }
 
-fn best_response_dp(sc: &Scenario, samples: usize) -> Optimum {
+fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     let c_n = sc.grid.cells();
     let mut oracle = Oracle::new(sc, samples);
     let (mut plan, _) = hover_plan(sc, &mut oracle);
@@ -433,7 +435,7 @@ mod tests {
     use crate::config::Config;
 
     /// A tiny scenario: 4 x 4 grid, T steps, the given starts and ends (cells).
-    fn tiny(starts: &[(usize, usize)], ends: &[(usize, usize)], steps: usize) -> Scenario {
+    fn tiny(starts: &[(usize, usize)], ends: &[(usize, usize)], steps: usize) -> Arc<Scenario> {
         let mut c = Config::default();
         c.area.grid = 4;
         c.area.x_max = 400.0;
@@ -448,7 +450,7 @@ mod tests {
     }
 
     /// Every path of ABS j that lands by T (as cell lists).
-    fn all_paths(sc: &Scenario, j: usize) -> Vec<Vec<usize>> {
+    fn all_paths(sc: &Arc<Scenario>, j: usize) -> Vec<Vec<usize>> {
         let mut out = Vec::new();
         let mut stack = vec![vec![sc.start[j]]];
         while let Some(p) = stack.pop() {
@@ -473,9 +475,9 @@ mod tests {
     /// plan_value with a memo of the oracle's answers (brute force calls it
     /// for the same positions many times).
     fn memo_value(
-        sc: &Scenario,
+        sc: &Arc<Scenario>,
         paths: &[&Vec<usize>],
-        oracle: &mut Oracle<'_>,
+        oracle: &mut Oracle,
         memo: &mut std::collections::BTreeMap<(Vec<usize>, Vec<bool>), f64>,
     ) -> f64 {
         let mut total = 0.0;

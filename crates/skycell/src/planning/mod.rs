@@ -21,6 +21,8 @@ pub mod dp;
 
 pub use dp::{Optimum, optimum};
 
+use std::sync::Arc;
+
 use crate::config::{Arrival, Fading};
 use crate::environment::{Environment, RewardWeights, mask};
 use crate::geometry::{Action, ActionMask};
@@ -30,8 +32,8 @@ use crate::scenario::Scenario;
 
 /// Expected rates at fixed positions (see the module docs).
 #[derive(Debug, Clone)]
-pub struct Oracle<'a> {
-    env: Environment<'a>,
+pub struct Oracle {
+    env: Environment,
     fades: Vec<f64>,
     /// Fading samples per expectation.
     pub samples: usize,
@@ -40,9 +42,9 @@ pub struct Oracle<'a> {
     pub capped: usize,
 }
 
-impl<'a> Oracle<'a> {
+impl Oracle {
     /// An oracle with `samples` fading samples (one if fading is off).
-    pub fn new(sc: &'a Scenario, samples: usize) -> Self {
+    pub fn new(sc: &Arc<Scenario>, samples: usize) -> Self {
         let env = Environment::new(sc);
         let len = env.draws_per_step();
         let samples = if sc.fading == Fading::None { 1 } else { samples.max(1) };
@@ -56,7 +58,7 @@ impl<'a> Oracle<'a> {
     /// Expected rate of each ABS's users (bits/s/Hz) at `cells`, with the
     /// `landed` ABSs silent.
     pub fn rates(&mut self, cells: &[usize], landed: &[bool]) -> &[f64] {
-        self.capped += self.env.expected_rates(cells, landed, &self.fades, &mut self.out);
+        self.capped += self.env.expected_rates(cells, landed, 1, &self.fades, &mut self.out);
         &self.out
     }
 
@@ -126,7 +128,7 @@ pub fn feasible_cell(sc: &Scenario, j: usize, cell: usize) -> bool {
 /// Fly-hover-fly: each ABS flies to the feasible cell with the best expected
 /// rate for its users (alone in the sky), circles between it and a
 /// neighbour, and leaves just in time to land at step T.
-pub fn hover_plan(sc: &Scenario, oracle: &mut Oracle<'_>) -> (Plan, Vec<usize>) {
+pub fn hover_plan(sc: &Scenario, oracle: &mut Oracle) -> (Plan, Vec<usize>) {
     let j_abs = sc.num_abs;
     let mut best_cells = Vec::with_capacity(j_abs);
     for j in 0..j_abs {
@@ -178,7 +180,7 @@ pub fn hover_plan(sc: &Scenario, oracle: &mut Oracle<'_>) -> (Plan, Vec<usize>) 
 /// with the best expected immediate reward (MODEL.md 7; expectation by the
 /// oracle, the other ABSs held at their current cells, a landing move worth
 /// 0), all ABSs moving at once.
-pub fn greedy_plan(sc: &Scenario, oracle: &mut Oracle<'_>) -> Plan {
+pub fn greedy_plan(sc: &Scenario, oracle: &mut Oracle) -> Plan {
     let j_abs = sc.num_abs;
     let w = RewardWeights::from(&sc.config.reward);
     let mut cells = sc.start.clone();

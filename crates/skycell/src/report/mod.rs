@@ -63,7 +63,11 @@ impl Summary {
     /// Evaluates a finished training (greedy policy and direct flight on
     /// the same evaluation draws) and summarises it: what `summary.json`
     /// holds, for the CLI and the Python bindings alike.
-    pub fn of_training(sc: &Scenario, config_name: &str, run: &crate::training::TrainOutcome) -> Summary {
+    pub fn of_training(
+        sc: &std::sync::Arc<Scenario>,
+        config_name: &str,
+        run: &crate::training::TrainOutcome,
+    ) -> Summary {
         let flights = sc.config.eval.flights;
         let (eval, greedy_flights) = crate::training::evaluate_greedy(sc, &run.agents, flights);
         let direct_policy = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
