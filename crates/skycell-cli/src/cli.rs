@@ -3,7 +3,43 @@
 
 use std::path::PathBuf;
 
+use clap::builder::{PossibleValue, PossibleValuesParser};
 use clap::{Args, Parser, Subcommand};
+
+/// The planners of `compare --methods`, named and described by their
+/// registration ([`skycell::planning::PLANNERS`]).
+fn methods() -> PossibleValuesParser {
+    PossibleValuesParser::new(skycell::planning::PLANNERS.iter().map(|p| PossibleValue::new(p.name()).help(p.about())))
+}
+
+/// Distinct seeds, in the order given.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Seeds(pub Vec<u64>);
+
+/// Most seeds one `A..B` range may hold.
+const MAX_SEEDS: u64 = 100_000;
+
+/// Parses `A..B` (inclusive) or `A,B,C` into distinct seeds.
+pub fn parse_seeds(s: &str) -> Result<Seeds, String> {
+    let bad = || format!("expected a range `A..B` (inclusive) or a list `A,B,C` of integers, got `{s}`");
+    let seeds: Vec<u64> = if let Some((a, b)) = s.split_once("..") {
+        let a: u64 = a.trim().parse().map_err(|_| bad())?;
+        let b: u64 = b.trim().trim_start_matches('=').parse().map_err(|_| bad())?;
+        if b < a || b - a >= MAX_SEEDS {
+            return Err(format!("the range must be ascending and hold at most {MAX_SEEDS} seeds, got `{s}`"));
+        }
+        (a..=b).collect()
+    } else {
+        s.split(',').map(|x| x.trim().parse::<u64>().map_err(|_| bad())).collect::<Result<_, _>>()?
+    };
+    let mut sorted = seeds.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    if sorted.len() != seeds.len() || seeds.is_empty() {
+        return Err(format!("seeds must be distinct and at least one, got `{s}`"));
+    }
+    Ok(Seeds(seeds))
+}
 
 /// Trajectory design for aerial base stations by distributed Q-learning,
 /// with joint power and sub-channel allocation (Khamidehi & Sousa).
@@ -91,11 +127,11 @@ pub struct StudyArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// Episode budgets, comma-separated.
-    #[arg(long, default_value = "2000,5000,20000")]
-    pub budgets: String,
+    #[arg(long, value_delimiter = ',', default_value = "2000,5000,20000", value_parser = clap::value_parser!(u64).range(1..))]
+    pub budgets: Vec<u64>,
     /// Seeds: a range `A..B` (inclusive) or a list `A,B,C`.
-    #[arg(long, default_value = "1..10")]
-    pub seeds: String,
+    #[arg(long, default_value = "1..10", value_parser = parse_seeds)]
+    pub seeds: Seeds,
     /// Take the optimum (and greedy) from a `compare.json` of the same
     /// scenario instead of recomputing it.
     #[arg(long, value_name = "FILE")]
@@ -119,9 +155,9 @@ pub struct CompareArgs {
     /// Evaluation flights per method (default: `[eval] flights`).
     #[arg(long)]
     pub flights: Option<usize>,
-    /// Methods, comma-separated: direct,hover,greedy,random,qlearning,optimum.
-    #[arg(long, default_value = "direct,hover,greedy,random,qlearning,optimum")]
-    pub methods: String,
+    /// Methods, comma-separated, in table order (default: all).
+    #[arg(long, value_delimiter = ',', value_parser = methods(), default_values_t = skycell::planning::names().map(String::from))]
+    pub methods: Vec<String>,
     /// Monte-Carlo fading samples per expected rate (hover, greedy, optimum).
     #[arg(long, default_value_t = 64)]
     pub samples: usize,
@@ -160,8 +196,8 @@ pub struct TrainArgs {
     pub seed: Option<u64>,
     /// Train several independent seeds in parallel: a range `A..B`
     /// (inclusive) or a list `A,B,C`. Writes DIR/seed-<s>/ and an aggregate.
-    #[arg(long, value_name = "SEEDS", conflicts_with = "seed")]
-    pub seeds: Option<String>,
+    #[arg(long, value_name = "SEEDS", conflicts_with = "seed", value_parser = parse_seeds)]
+    pub seeds: Option<Seeds>,
     /// Worker threads for evaluation and for --seeds (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

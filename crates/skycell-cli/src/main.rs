@@ -5,7 +5,8 @@ mod cli;
 mod commands;
 mod output;
 mod progress;
-mod sweep;
+mod run;
+mod setup;
 
 use std::process::ExitCode;
 

@@ -633,6 +633,13 @@ fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, name: String
     })
 }
 
+/// The methods of `skycell compare`, `(name, about)` in table order, from
+/// the library's planner registry.
+#[pyfunction]
+fn methods() -> Vec<(&'static str, &'static str)> {
+    skycell::planning::PLANNERS.iter().map(|p| (p.name(), p.about())).collect()
+}
+
 /// Runs `skycell compare` (methods in order; "qlearning" trains with the
 /// config's budget); returns compare.json as text.
 #[pyfunction]
@@ -645,21 +652,21 @@ fn compare(
     samples: usize,
 ) -> PyResult<String> {
     let sc = scenario_of(config_text, &overrides)?;
-    for m in &methods {
-        if !skycell::compare::METHODS.contains(&m.as_str()) {
-            return Err(value_error(format!(
-                "unknown method {m:?}; choose from {}",
-                skycell::compare::METHODS.join(",")
-            )));
-        }
-    }
+    let planners = methods
+        .iter()
+        .map(|m| {
+            skycell::planning::find(m).ok_or_else(|| {
+                let known: Vec<&str> = skycell::planning::names().collect();
+                value_error(format!("unknown method {m:?}; choose from {}", known.join(",")))
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     if samples == 0 || samples > 100_000 {
         return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
     }
     py.detach(move || {
-        let tables = methods.iter().any(|m| m == "qlearning").then(|| training::train(&sc, &mut Silent));
-        let q = tables.as_ref().map(|r| (r.agents.as_slice(), r.wall_s));
-        let cmp = skycell::compare::compare(&sc, &methods, sc.config.eval.flights, samples, q);
+        // "qlearning" trains with the config's budget itself.
+        let cmp = skycell::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
         serde_json::to_string(&cmp).map_err(value_error)
     })
 }
@@ -703,6 +710,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(default_config_toml, m)?)?;
     m.add_function(wrap_pyfunction!(train, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(methods, m)?)?;
     m.add_function(wrap_pyfunction!(rollout, m)?)?;
     m.add("VERSION", skycell::VERSION)?;
     Ok(())

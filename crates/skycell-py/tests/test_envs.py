@@ -232,6 +232,12 @@ def test_batch_env_steps_many_envs_and_auto_resets():
         b3.step(np.zeros((n, 3), dtype=np.int64))
 
 
+def test_methods_come_from_the_rust_registry():
+    assert skycell.METHODS == ("direct", "hover", "greedy", "random", "qlearning", "optimum")
+    about = dict(skycell._core.methods())
+    assert set(about) == set(skycell.METHODS) and all(about.values())
+
+
 def test_compare_returns_the_cli_records():
     c = skycell.compare(methods=["direct", "greedy", "optimum"], samples=8, eval_flights=4, **SMALL)
     names = [r["name"] for r in c["methods"]]

@@ -12,20 +12,19 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::QTable;
-use crate::planning::{self, Oracle, RandomMoves};
-use crate::policy::{Direct, Greedy, Policy};
+pub use crate::planning::OptimumInfo;
+use crate::planning::{Context, Oracle, Planner};
+use crate::policy::Policy;
+use crate::report::csv::{records, shortest, shortest_opt};
 use crate::report::path_m;
 use crate::scenario::Scenario;
 use crate::stats::MeanCi;
 use crate::training::{self, Evaluation};
 
-/// The methods, in the order of the table.
-pub const METHODS: [&str; 6] = ["direct", "hover", "greedy", "random", "qlearning", "optimum"];
-
 /// One row of the comparison.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MethodRow {
-    /// Method name (one of [`METHODS`]).
+    /// Method name (a [`Planner::name`]).
     pub name: String,
     /// Average sum-rate per flight, bits/s/Hz: mean and 95% CI.
     pub avg_sum_rate: MeanCi,
@@ -42,30 +41,6 @@ pub struct MethodRow {
     pub trajectories: Vec<Vec<[f64; 2]>>,
     /// Time to plan or train the method, seconds (not reproducible).
     pub plan_wall_s: f64,
-}
-
-/// What the optimum reports about itself.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct OptimumInfo {
-    /// Proven optimum (J <= 2) or best-response fixed point (J > 2).
-    pub proven: bool,
-    /// Wall time of the DP, seconds (not reproducible).
-    pub wall_s: f64,
-    /// Peak resident memory of the process after the DP, MiB (filled in by
-    /// the binary; 0 if unknown).
-    pub peak_memory_mb: f64,
-    /// Fading samples per expected rate.
-    pub samples: usize,
-    /// The DP's own value: expected average sum-rate under the oracle.
-    pub expected_avg_sum_rate: f64,
-    /// Joint positions whose expected rate was computed.
-    pub positions_evaluated: usize,
-    /// DP states visited.
-    pub states: usize,
-    /// Best-response rounds (J > 2).
-    pub rounds: usize,
-    /// What the optimum is, in words.
-    pub note: String,
 }
 
 /// `compare.json`.
@@ -97,65 +72,28 @@ fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan
     }
 }
 
-/// Runs the comparison. `methods` are names from [`METHODS`];
-/// `qtables` are the trained Q-tables for "qlearning" (with their training
-/// time). Returns the rows in the order of `methods`.
+/// Runs the comparison of `planners`, in their order, each flown over
+/// `flights` evaluation flights. `learned`: trained Q-tables for the
+/// learner (with their training time), if the caller has them.
 pub fn compare(
     sc: &Arc<Scenario>,
-    methods: &[String],
+    planners: &[&dyn Planner],
     flights: usize,
     samples: usize,
-    qtables: Option<(&[QTable], f64)>,
+    learned: Option<(&[QTable], f64)>,
 ) -> Comparison {
     let mut rows = Vec::new();
     let mut optimum = None;
     let mut oracle = Oracle::new(sc, samples);
-    for name in methods {
+    for planner in planners {
         let start = Instant::now();
-        let r = match name.as_str() {
-            "direct" => row(sc, name, &Direct { grid: &sc.grid, end: &sc.end }, flights, 0.0),
-            "random" => row(sc, name, &RandomMoves, flights, 0.0),
-            "hover" => {
-                let (plan, _) = planning::hover_plan(sc, &mut oracle);
-                row(sc, name, &plan, flights, start.elapsed().as_secs_f64())
-            }
-            "greedy" => {
-                let plan = planning::greedy_plan(sc, &mut oracle);
-                row(sc, name, &plan, flights, start.elapsed().as_secs_f64())
-            }
-            "qlearning" => match qtables {
-                Some((q, wall)) => row(sc, name, &Greedy { tables: q, states: sc.states() }, flights, wall),
-                None => continue,
-            },
-            "optimum" => {
-                let opt = planning::optimum(sc, samples);
-                let wall = start.elapsed().as_secs_f64();
-                optimum = Some(OptimumInfo {
-                    proven: opt.proven,
-                    wall_s: wall,
-                    peak_memory_mb: 0.0,
-                    samples: opt.samples,
-                    expected_avg_sum_rate: opt.value,
-                    positions_evaluated: opt.positions_evaluated,
-                    states: opt.states,
-                    rounds: opt.rounds,
-                    note: if opt.proven {
-                        format!(
-                            "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
-                            opt.samples
-                        )
-                    } else {
-                        format!(
-                            "best-response DP (J = {} > 2): each ABS optimal against the others' fixed paths until none improves; not a proven optimum",
-                            sc.num_abs
-                        )
-                    },
-                });
-                row(sc, name, &opt.plan, flights, wall)
-            }
-            _ => continue,
-        };
-        rows.push(r);
+        let mut ctx = Context { sc, oracle: &mut oracle, samples, learned };
+        let planned = planner.plan(&mut ctx);
+        let wall = planned.wall_s.unwrap_or_else(|| start.elapsed().as_secs_f64());
+        rows.push(row(sc, planner.name(), planned.policy.as_ref(), flights, wall));
+        if planned.optimum.is_some() {
+            optimum = planned.optimum;
+        }
     }
     if let Some(opt) = rows.iter().find(|r| r.name == "optimum").map(|r| r.avg_sum_rate.mean) {
         for r in &mut rows {
@@ -189,40 +127,43 @@ pub fn markdown(c: &Comparison) -> String {
 
 /// `compare.csv`: one row per method (trajectories left out).
 pub fn csv(c: &Comparison) -> Vec<u8> {
-    let mut w = ::csv::Writer::from_writer(Vec::new());
-    w.write_record([
-        "method",
-        "avg_sum_rate_mean",
-        "avg_sum_rate_ci95",
-        "gap_to_optimum_pct",
-        "arrival_rate",
-        "collisions",
-        "reward_mean",
-        "reward_ci95",
-        "plan_wall_s",
-    ])
-    .expect("memory");
-    for r in &c.methods {
-        w.write_record([
-            r.name.clone(),
-            r.avg_sum_rate.mean.to_string(),
-            r.avg_sum_rate.ci95.to_string(),
-            r.gap_to_optimum_pct.map_or(String::new(), |g| g.to_string()),
-            r.arrival_rate.to_string(),
-            r.collisions.to_string(),
-            r.reward.mean.to_string(),
-            r.reward.ci95.to_string(),
-            r.plan_wall_s.to_string(),
-        ])
-        .expect("memory");
+    #[derive(Serialize)]
+    struct Row<'a> {
+        method: &'a str,
+        #[serde(serialize_with = "shortest")]
+        avg_sum_rate_mean: f64,
+        #[serde(serialize_with = "shortest")]
+        avg_sum_rate_ci95: f64,
+        #[serde(serialize_with = "shortest_opt")]
+        gap_to_optimum_pct: Option<f64>,
+        #[serde(serialize_with = "shortest")]
+        arrival_rate: f64,
+        collisions: u64,
+        #[serde(serialize_with = "shortest")]
+        reward_mean: f64,
+        #[serde(serialize_with = "shortest")]
+        reward_ci95: f64,
+        #[serde(serialize_with = "shortest")]
+        plan_wall_s: f64,
     }
-    w.into_inner().expect("memory")
+    records(c.methods.iter().map(|r| Row {
+        method: &r.name,
+        avg_sum_rate_mean: r.avg_sum_rate.mean,
+        avg_sum_rate_ci95: r.avg_sum_rate.ci95,
+        gap_to_optimum_pct: r.gap_to_optimum_pct,
+        arrival_rate: r.arrival_rate,
+        collisions: r.collisions,
+        reward_mean: r.reward.mean,
+        reward_ci95: r.reward.ci95,
+        plan_wall_s: r.plan_wall_s,
+    }))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::config::Config;
+    use crate::planning;
 
     #[test]
     fn identical_trajectories_give_identical_numbers_and_planners_stay_legal() {
@@ -236,9 +177,8 @@ mod tests {
         c.users.positions = vec![[100.0, 400.0], [500.0, 200.0], [300.0, 300.0], [50.0, 550.0]];
         c.gbs.position = [300.0, 300.0];
         let sc = c.validate().unwrap();
-        let methods: Vec<String> = METHODS.iter().map(|s| s.to_string()).collect();
-        let a = compare(&sc, &methods, 8, 8, None);
-        let b = compare(&sc, &methods, 8, 8, None);
+        let a = compare(&sc, planning::PLANNERS, 8, 8, None);
+        let b = compare(&sc, planning::PLANNERS, 8, 8, None);
         for (x, y) in a.methods.iter().zip(&b.methods) {
             assert_eq!(x.avg_sum_rate, y.avg_sum_rate, "{}", x.name);
             assert_eq!(x.trajectories, y.trajectories);

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::Config;
 use crate::error::ConfigError;
+use crate::report::csv::{records, shortest};
 use crate::stats::MeanCi;
 use crate::training::{self, Silent};
 
@@ -113,6 +114,33 @@ pub fn run(
         }
     }
     Ok(rows)
+}
+
+/// `study.csv`: one row per (variant, budget).
+pub fn csv(rows: &[StudyRow]) -> Vec<u8> {
+    #[derive(Serialize)]
+    struct Row<'a> {
+        variant: &'a str,
+        episodes: usize,
+        n_seeds: usize,
+        #[serde(serialize_with = "shortest")]
+        mean_avg_sum_rate: f64,
+        #[serde(serialize_with = "shortest")]
+        ci95_avg_sum_rate: f64,
+        #[serde(serialize_with = "shortest")]
+        mean_pct_of_optimum: f64,
+        #[serde(serialize_with = "shortest")]
+        ci95_pct_of_optimum: f64,
+    }
+    records(rows.iter().map(|r| Row {
+        variant: &r.variant,
+        episodes: r.episodes,
+        n_seeds: r.n_seeds,
+        mean_avg_sum_rate: r.avg_sum_rate.mean,
+        ci95_avg_sum_rate: r.avg_sum_rate.ci95,
+        mean_pct_of_optimum: r.pct_of_optimum.mean,
+        ci95_pct_of_optimum: r.pct_of_optimum.ci95,
+    }))
 }
 
 /// `study.md`.

@@ -25,7 +25,8 @@ import gymnasium as _gym
 if "skycell/Skycell-v0" not in _gym.registry:
     _gym.register(id="skycell/Skycell-v0", entry_point="skycell.envs:GymEnv")
 
-METHODS = ("direct", "hover", "greedy", "random", "qlearning", "optimum")
+# The methods of `skycell compare`, from the Rust planner registry.
+METHODS = tuple(name for name, _about in _core.methods())
 
 
 def default_config() -> str:

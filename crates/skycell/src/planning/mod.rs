@@ -1,5 +1,11 @@
-//! Planners: baselines and the true optimum of a scenario (`skycell
-//! compare`).
+//! Planners: the methods of `skycell compare`, each one file and one line
+//! in [`PLANNERS`].
+//!
+//! A [`Planner`] turns a scenario into a [`Policy`] (and may report on
+//! itself); [`crate::compare`] flies every planner's policy through one
+//! evaluator on the same fading draws. The name a planner gives is the one
+//! `compare --methods`, `compare.json`, the CLI help and the Python package
+//! show; they all read it from [`PLANNERS`].
 //!
 //! All model-based planners see the channel through one [`Oracle`]: the
 //! expected achieved rate of each ABS's users with the ABSs held at given
@@ -9,26 +15,93 @@
 //! stream is their own (seed, Planner), so no planner sees the evaluation's
 //! draws.
 //!
-//! - [`direct`](crate::policy::Direct): a shortest staircase path;
-//! - [`hover_plan`]: fly to the cell with the best expected rate for the
-//!   ABS's users, circle between it and a neighbour, leave just in time;
-//! - [`greedy_plan`]: each step, every ABS takes the allowed move with the
-//!   best expected immediate reward (others held at their current cells);
-//! - [`RandomMoves`]: uniformly random allowed moves;
-//! - [`optimum`]: dynamic programming over joint trajectories.
+//! **Adding a planner**: write `planning/NAME.rs` with a unit struct that
+//! implements [`Planner`] (its `plan` returns a [`Planned`] whose policy is
+//! any [`Policy`], often a fixed [`Plan`]), declare the module below and add
+//! one line to [`PLANNERS`]. `crates/skycell/examples/custom_planner.rs`
+//! shows a planner written outside the library and compared beside these.
 
-pub mod dp;
-
-pub use dp::{Optimum, optimum};
+pub mod direct;
+pub mod greedy;
+pub mod hover;
+pub mod optimum;
+pub mod qlearning;
+pub mod random;
 
 use std::sync::Arc;
 
+pub use optimum::{Optimum, OptimumInfo, optimum};
+
+use crate::agent::QTable;
 use crate::config::{Arrival, Fading};
-use crate::environment::{Environment, RewardWeights, mask};
+use crate::environment::{Environment, mask};
 use crate::geometry::{Action, ActionMask};
 use crate::policy::Policy;
-use crate::rng::{FadingRng, SimRng, Stream, below};
+use crate::rng::{FadingRng, SimRng, Stream};
 use crate::scenario::Scenario;
+
+/// Every built-in planner, in the order of the comparison table.
+pub static PLANNERS: &[&dyn Planner] = &[
+    &direct::DirectPlanner,
+    &hover::HoverPlanner,
+    &greedy::GreedyPlanner,
+    &random::RandomPlanner,
+    &qlearning::QLearningPlanner,
+    &optimum::OptimumPlanner,
+];
+
+/// The names of the built-in planners, in table order.
+pub fn names() -> impl Iterator<Item = &'static str> {
+    PLANNERS.iter().map(|p| p.name())
+}
+
+/// The built-in planner called `name`.
+pub fn find(name: &str) -> Option<&'static dyn Planner> {
+    PLANNERS.iter().copied().find(|p| p.name() == name)
+}
+
+/// A method of `skycell compare`: builds the policy to fly.
+pub trait Planner: Sync {
+    /// The method's name (`compare --methods`, `compare.json`).
+    fn name(&self) -> &'static str;
+    /// One line on what it does, for the CLI help and the docs.
+    fn about(&self) -> &'static str;
+    /// Plans for `ctx.sc`. The returned policy may borrow the scenario and
+    /// the context's learned tables.
+    fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a>;
+}
+
+/// What a planner gets.
+pub struct Context<'a> {
+    /// The scenario.
+    pub sc: &'a Arc<Scenario>,
+    /// Expected rates at fixed positions, shared by the planners of one
+    /// comparison.
+    pub oracle: &'a mut Oracle,
+    /// Fading samples per expected rate (`--samples`).
+    pub samples: usize,
+    /// Trained Q-tables the caller already has (a saved policy, or a
+    /// training it ran with a progress bar), with the training's wall time;
+    /// `None`: a learner trains itself.
+    pub learned: Option<(&'a [QTable], f64)>,
+}
+
+/// A planned method, ready to fly.
+pub struct Planned<'a> {
+    /// The policy the evaluator flies.
+    pub policy: Box<dyn Policy + 'a>,
+    /// Time to plan or train, seconds; `None`: the comparison times `plan`.
+    pub wall_s: Option<f64>,
+    /// The optimum's report on itself (only the optimum gives one).
+    pub optimum: Option<OptimumInfo>,
+}
+
+impl<'a> Planned<'a> {
+    /// A policy with nothing more to report.
+    pub fn policy(policy: impl Policy + 'a) -> Self {
+        Self { policy: Box::new(policy), wall_s: None, optimum: None }
+    }
+}
 
 /// Expected rates at fixed positions (see the module docs).
 #[derive(Debug, Clone)]
@@ -96,27 +169,10 @@ impl Policy for Plan {
     }
 }
 
-/// Uniformly random allowed moves.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct RandomMoves;
-
-impl Policy for RandomMoves {
-    fn act(&self, _j: usize, _cell: usize, _t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
-        mask.nth(below(rng, mask.count()) as usize)
-    }
-}
-
 /// The moves of ABS j from `cell` at step t (1..=T) that still land by T
 /// (whatever the arrival mode: every planner lands by T).
 pub(crate) fn landing_mask(sc: &Scenario, j: usize, cell: usize, t: usize) -> ActionMask {
     mask::allowed(sc, j, cell, t, Arrival::Deadline)
-}
-
-/// The allowed move from `cell` that brings ABS j closest to `target`
-/// (ties: the lowest action index); `None` if none gets closer.
-fn towards(sc: &Scenario, cell: usize, target: usize, mask: ActionMask) -> Option<usize> {
-    let now = sc.grid.manhattan(cell, target);
-    mask.iter().find(|&a| sc.grid.step(cell, Action::from_index(a)).is_some_and(|n| sc.grid.manhattan(n, target) < now))
 }
 
 /// Cells a flight of ABS j can visit: reachable from its start and able to
@@ -125,102 +181,18 @@ pub fn feasible_cell(sc: &Scenario, j: usize, cell: usize) -> bool {
     sc.grid.manhattan(sc.start[j], cell) + sc.grid.manhattan(cell, sc.end[j]) <= sc.steps
 }
 
-/// Fly-hover-fly: each ABS flies to the feasible cell with the best expected
-/// rate for its users (alone in the sky), circles between it and a
-/// neighbour, and leaves just in time to land at step T.
-pub fn hover_plan(sc: &Scenario, oracle: &mut Oracle) -> (Plan, Vec<usize>) {
-    let j_abs = sc.num_abs;
-    let mut best_cells = Vec::with_capacity(j_abs);
-    for j in 0..j_abs {
-        let mut landed = vec![true; j_abs];
-        landed[j] = false;
-        let mut cells = sc.start.clone();
-        let mut best = (f64::NEG_INFINITY, sc.start[j]);
-        for c in 0..sc.grid.cells() {
-            if c == sc.end[j] || !feasible_cell(sc, j, c) {
-                continue;
-            }
-            cells[j] = c;
-            let r = oracle.rates(&cells, &landed)[j];
-            if r > best.0 {
-                best = (r, c);
-            }
-        }
-        best_cells.push(best.1);
-    }
-    let paths = (0..j_abs)
-        .map(|j| {
-            let target = best_cells[j];
-            let mut path = vec![sc.start[j]];
-            let mut cell = sc.start[j];
-            for t in 1..=sc.steps {
-                let mask = landing_mask(sc, j, cell, t);
-                let a = if cell == target {
-                    // Circle: step to the neighbour closest to the end.
-                    towards(sc, cell, sc.end[j], mask).or_else(|| mask.iter().next())
-                } else {
-                    towards(sc, cell, target, mask)
-                        .or_else(|| towards(sc, cell, sc.end[j], mask))
-                        .or_else(|| mask.iter().next())
-                };
-                let Some(a) = a else { break };
-                cell = sc.grid.step(cell, Action::from_index(a)).unwrap_or(cell);
-                path.push(cell);
-                if cell == sc.end[j] {
-                    break;
-                }
-            }
-            path
-        })
-        .collect();
-    (Plan { paths, grid: sc.grid.clone() }, best_cells)
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// One-step greedy: at every step each flying ABS takes the allowed move
-/// with the best expected immediate reward (MODEL.md 7; expectation by the
-/// oracle, the other ABSs held at their current cells, a landing move worth
-/// 0), all ABSs moving at once.
-pub fn greedy_plan(sc: &Scenario, oracle: &mut Oracle) -> Plan {
-    let j_abs = sc.num_abs;
-    let w = RewardWeights::from(&sc.config.reward);
-    let mut cells = sc.start.clone();
-    let mut landed = vec![false; j_abs];
-    let mut paths: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
-    let mut next = cells.clone();
-    for t in 1..=sc.steps {
-        for j in 0..j_abs {
-            if landed[j] {
-                continue;
-            }
-            let mask = landing_mask(sc, j, cells[j], t);
-            let mut best = (f64::NEG_INFINITY, cells[j]);
-            for a in mask.iter() {
-                let n = sc.grid.step(cells[j], Action::from_index(a)).expect("inside");
-                let value = if n == sc.end[j] {
-                    0.0
-                } else {
-                    let mut trial = cells.clone();
-                    trial[j] = n;
-                    let rate = oracle.rates(&trial, &landed)[j];
-                    let collide = (0..j_abs).any(|o| o != j && !landed[o] && cells[o] == n);
-                    w.reward(rate, sc.distance2(n, sc.end[j]), collide)
-                };
-                if value > best.0 {
-                    best = (value, n);
-                }
-            }
-            next[j] = best.1;
+    #[test]
+    fn every_planner_has_one_unique_name_and_is_found_by_it() {
+        let all: Vec<&str> = names().collect();
+        assert_eq!(all, ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
+        for p in PLANNERS {
+            assert_eq!(find(p.name()).unwrap().name(), p.name());
+            assert!(!p.about().is_empty());
         }
-        for j in 0..j_abs {
-            if !landed[j] {
-                cells[j] = next[j];
-                paths[j].push(cells[j]);
-                landed[j] = cells[j] == sc.end[j];
-            }
-        }
-        if landed.iter().all(|&l| l) {
-            break;
-        }
+        assert!(find("nope").is_none());
     }
-    Plan { paths, grid: sc.grid.clone() }
 }

@@ -3,6 +3,7 @@
 //! the files. Everything written out uses ordered containers, so the same
 //! run gives the same bytes.
 
+pub mod csv;
 pub mod figures;
 pub mod policy;
 
@@ -101,7 +102,22 @@ impl Summary {
 /// `metrics.csv`: one row per episode. Header `episode,steps,avg_sum_rate`,
 /// then per ABS j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j}`.
 pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
+    /// The columns of one ABS.
+    #[derive(Serialize)]
+    struct AbsColumns(
+        #[serde(serialize_with = "csv::shortest")] f64,
+        #[serde(serialize_with = "csv::shortest")] f64,
+        u8,
+        u32,
+    );
+    #[derive(Serialize)]
+    struct Row {
+        episode: usize,
+        steps: usize,
+        #[serde(serialize_with = "csv::shortest")]
+        avg_sum_rate: f64,
+        abs: Vec<AbsColumns>,
+    }
     let mut header = vec!["episode".to_string(), "steps".into(), "avg_sum_rate".into()];
     for j in 0..num_abs {
         header.extend([
@@ -111,27 +127,18 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
             format!("collisions_abs{j}"),
         ]);
     }
-    w.write_record(&header).expect("write to memory");
-    let mut row: Vec<String> = Vec::with_capacity(header.len());
-    for r in records {
-        row.clear();
-        row.extend([r.episode.to_string(), r.steps.to_string(), r.avg_sum_rate.to_string()]);
-        for a in &r.abs {
-            row.extend([
-                a.rate.to_string(),
-                a.ret.to_string(),
-                u8::from(a.arrived).to_string(),
-                a.collisions.to_string(),
-            ]);
-        }
-        w.write_record(&row).expect("write to memory");
-    }
-    w.into_inner().expect("flush to memory")
+    let rows = records.iter().map(|r| Row {
+        episode: r.episode,
+        steps: r.steps,
+        avg_sum_rate: r.avg_sum_rate,
+        abs: r.abs.iter().map(|a| AbsColumns(a.rate, a.ret, u8::from(a.arrived), a.collisions)).collect(),
+    });
+    csv::records_with_header(&header, rows)
 }
 
 /// Parses `metrics.csv` back into records (for tools that read a run).
 pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, String> {
-    let mut r = csv::Reader::from_reader(bytes);
+    let mut r = ::csv::Reader::from_reader(bytes);
     let mut out = Vec::new();
     for (i, row) in r.records().enumerate() {
         let row = row.map_err(|e| format!("metrics.csv row {}: {e}", i + 1))?;

@@ -1,0 +1,65 @@
+//! `skycell bench`: the training loop's speed, as JSON.
+
+use std::time::Instant;
+
+use anyhow::anyhow;
+use rayon::prelude::*;
+use serde::Serialize;
+use skycell::training::Trainer;
+
+use crate::cli::BenchArgs;
+use crate::setup::load;
+use crate::{Failure, input};
+
+/// `skycell bench` output.
+#[derive(Serialize)]
+struct Bench {
+    env_steps_per_s: f64,
+    abs_steps_per_s: f64,
+    alloc_calls_per_s: f64,
+    threads: usize,
+    scenario: skycell::scenario::Size,
+    env_steps: u64,
+    wall_s: f64,
+    version: &'static str,
+}
+
+pub fn bench(a: BenchArgs) -> Result<(), Failure> {
+    let (cfg, _) = load(&a.config, &[])?;
+    let sc = cfg.validate().map_err(input)?;
+    if a.threads == 0 || a.steps == 0 {
+        return Err(input(anyhow!("`--threads` and `--steps` must be >= 1")));
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build().map_err(|e| anyhow!("{e}"))?;
+    let start = Instant::now();
+    let counts: Vec<(u64, u64, u64)> = pool.install(|| {
+        (0..a.threads)
+            .into_par_iter()
+            .map(|i| {
+                let mut c = sc.config.clone();
+                c.seed = c.seed.wrapping_add(i as u64);
+                let sc = c.validate().expect("validated above with another seed");
+                let mut t = Trainer::new(&sc);
+                let mut steps = 0;
+                while steps < a.steps {
+                    steps += t.run_episode().steps as u64;
+                }
+                (steps, t.env.abs_steps(), t.env.alloc_calls())
+            })
+            .collect()
+    });
+    let wall = start.elapsed().as_secs_f64();
+    let total = |f: fn(&(u64, u64, u64)) -> u64| counts.iter().map(f).sum::<u64>() as f64 / wall;
+    let out = Bench {
+        env_steps_per_s: total(|c| c.0),
+        abs_steps_per_s: total(|c| c.1),
+        alloc_calls_per_s: total(|c| c.2),
+        threads: a.threads,
+        scenario: sc.size(),
+        env_steps: counts.iter().map(|c| c.0).sum(),
+        wall_s: wall,
+        version: skycell::VERSION,
+    };
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}

@@ -1,0 +1,36 @@
+//! One module per subcommand; each reads top to bottom as a pipeline:
+//! config -> scenario -> library -> writers.
+
+mod aggregate;
+mod alloc;
+mod bench;
+mod channel;
+mod compare;
+mod eval;
+mod study;
+mod sweep;
+mod train;
+
+use skycell::config::Config;
+
+use crate::Failure;
+use crate::cli::{Cli, Command};
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Train(a) => train::train(a),
+        Command::Config => {
+            print!("{}", Config::default().to_annotated_toml());
+            Ok(())
+        }
+        Command::Channel(a) => channel::channel(a),
+        Command::Alloc => alloc::alloc(),
+        Command::Bench(a) => bench::bench(a),
+        Command::Eval(a) => eval::eval(a),
+        Command::Compare(a) => compare::compare(a),
+        Command::Study(a) => study::study(a),
+        Command::Sweep(a) => sweep::sweep(a),
+        Command::Aggregate(a) => aggregate::aggregate(a),
+    }
+}

@@ -1,0 +1,81 @@
+//! `skycell study`: learner variants over seeds and budgets, as % of the
+//! optimum.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow};
+use skycell::planning::Planner;
+use skycell::planning::greedy::GreedyPlanner;
+use skycell::planning::optimum::OptimumPlanner;
+use skycell::report::figures::{self, Reference};
+
+use super::compare::check_samples;
+
+use crate::cli::StudyArgs;
+use crate::output::{json_bytes, write_atomic, write_figure};
+use crate::setup::load;
+use crate::{Failure, input};
+
+pub fn study(a: StudyArgs) -> Result<(), Failure> {
+    let (cfg, name) = load(&a.config, &[])?;
+    let sc = cfg.validate().map_err(input)?;
+    let seeds = &a.seeds.0;
+    let budgets: Vec<usize> = a.budgets.iter().map(|&b| b as usize).collect();
+    check_samples(a.samples)?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("study"));
+    let (optimum, greedy) = match &a.optimum {
+        Some(p) => references_from(p)?,
+        None => {
+            let planners = [&GreedyPlanner as &dyn Planner, &OptimumPlanner];
+            let c = skycell::compare::compare(&sc, &planners, sc.config.eval.flights, a.samples, None);
+            (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean)
+        }
+    };
+    let variants = skycell::study::default_variants();
+    let rows = skycell::study::run(&cfg, &variants, &budgets, seeds, optimum).map_err(input)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("study.csv"), &skycell::study::csv(&rows))?;
+    let md = skycell::study::markdown(&rows, optimum, greedy);
+    write_atomic(&out.join("study.md"), md.as_bytes())?;
+    write_atomic(&out.join("study.json"), &json_bytes(&rows))?;
+    let series: Vec<figures::Series> = variants
+        .iter()
+        .map(|v| figures::Series {
+            label: v.name.clone(),
+            points: rows
+                .iter()
+                .filter(|r| r.variant == v.name)
+                .map(|r| (r.episodes as f64, r.pct_of_optimum.mean, r.pct_of_optimum.ci95))
+                .collect(),
+        })
+        .collect();
+    let refs = [Reference { label: "one-step greedy planner".into(), value: 100.0 * greedy / optimum }];
+    let fig = figures::lines(
+        &series,
+        &refs,
+        &format!("Learners over {} seeds: % of the optimum (95% CI)", seeds.len()),
+        "training episodes",
+        "% of the optimum's avg sum-rate",
+        true,
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(&out, "study", &fig)?;
+    if !a.quiet {
+        print!("{md}");
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// The optimum's and the greedy planner's evaluated sum-rates from a
+/// `compare.json` of the same scenario.
+fn references_from(p: &Path) -> Result<(f64, f64), Failure> {
+    let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display())).map_err(input)?;
+    let c: skycell::compare::Comparison =
+        serde_json::from_slice(&bytes).map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
+    let get = |m: &str| c.methods.iter().find(|r| r.name == m).map(|r| r.avg_sum_rate.mean);
+    match (get("optimum"), get("greedy")) {
+        (Some(o), Some(g)) => Ok((o, g)),
+        _ => Err(input(anyhow!("{}: needs the methods `optimum` and `greedy`", p.display()))),
+    }
+}

@@ -1,0 +1,179 @@
+//! `skycell train`: one run, a resumed run, or many seeds in parallel.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, anyhow};
+use rayon::prelude::*;
+use serde::Serialize;
+use skycell::config::Config;
+use skycell::report::figures;
+use skycell::report::policy::Checkpoint;
+use skycell::report::{self, Summary};
+use skycell::stats::MeanCi;
+use skycell::training::Trainer;
+
+use crate::cli::TrainArgs;
+use crate::output::{write_atomic, write_figure};
+use crate::run::{RunOptions, run_single, smoothing_window, stop_flag};
+use crate::setup::{load, set_threads};
+use crate::{Failure, input};
+
+pub fn train(a: TrainArgs) -> Result<(), Failure> {
+    if a.checkpoint_every == 0 {
+        return Err(input(anyhow!("`--checkpoint-every` is 0; must be >= 1")));
+    }
+    if let Some(dir) = &a.resume {
+        return resume(dir, &a);
+    }
+    let mut extra = Vec::new();
+    if let Some(e) = a.episodes {
+        extra.push(format!("learning.episodes={e}"));
+    }
+    if let Some(s) = a.seed {
+        extra.push(format!("seed={s}"));
+    }
+    let (cfg, name) = load(&a.config, &extra)?;
+    let sc = cfg.validate().map_err(input)?;
+    set_threads(a.threads)?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
+    match &a.seeds {
+        None => {
+            let opts = RunOptions {
+                name: &name,
+                out: &out,
+                quiet: a.quiet,
+                checkpoint_every: a.checkpoint_every,
+                stop: Some(stop_flag()),
+            };
+            let (summary, _) = run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
+            if !a.quiet {
+                print_summary(&summary, &out);
+            }
+        }
+        Some(seeds) => run_seeds(&cfg, &name, &seeds.0, &out, a.quiet)?,
+    }
+    Ok(())
+}
+
+/// `train --resume DIR`: the run's own config, Q-tables and metrics.
+fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
+    if a.config.config.is_some() || !a.config.set.is_empty() {
+        return Err(input(anyhow!("`--resume` continues a run with its own config: drop `--config` and `--set`")));
+    }
+    let path = dir.join("checkpoint.json");
+    let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display())).map_err(input)?;
+    let ck = Checkpoint::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
+    let sc = ck.policy.config.validate().map_err(input)?;
+    let agents = ck.policy.tables_for(&sc).map_err(input)?;
+    set_threads(a.threads)?;
+    let out = a.out.clone().unwrap_or_else(|| dir.to_path_buf());
+    let trainer = if ck.learners.len() == agents.len() {
+        Trainer::resume_with(&sc, agents, ck.learners, ck.policy.episodes_trained)
+    } else {
+        Trainer::resume(&sc, agents, ck.policy.episodes_trained)
+    };
+    let opts = RunOptions {
+        name: &ck.config_name,
+        out: &out,
+        quiet: a.quiet,
+        checkpoint_every: a.checkpoint_every,
+        stop: Some(stop_flag()),
+    };
+    let (summary, _) = run_single(&sc, trainer, ck.records, &opts)?;
+    if !a.quiet {
+        print_summary(&summary, &out);
+    }
+    Ok(())
+}
+
+fn print_summary(s: &Summary, out: &Path) {
+    let e = &s.eval;
+    let d = &s.baselines.direct;
+    println!(
+        "trained {} episodes in {:.2} s ({:.0} env-steps/s)",
+        s.train.episodes, s.train.wall_s, s.train.env_steps_per_s
+    );
+    println!(
+        "greedy policy: avg sum-rate {:.3} ± {:.3} bit/s/Hz over {} flights, arrival {:.0}%, {} collisions",
+        e.avg_sum_rate.mean,
+        e.avg_sum_rate.ci95,
+        e.flights,
+        e.arrival_rate * 100.0,
+        e.collisions
+    );
+    println!("direct flight: avg sum-rate {:.3} ± {:.3} bit/s/Hz", d.avg_sum_rate.mean, d.avg_sum_rate.ci95);
+    println!("wrote {}", out.display());
+}
+
+/// One row of the aggregate `metrics.csv` of `--seeds`.
+#[derive(Serialize)]
+struct SeedRow {
+    episode: usize,
+    mean_avg_sum_rate: f64,
+    ci95_avg_sum_rate: f64,
+    n_seeds: usize,
+}
+
+/// `train --seeds`: independent runs in parallel, each in DIR/seed-<s>/, then
+/// the aggregate over seeds.
+fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -> Result<(), Failure> {
+    let scenarios = seeds
+        .iter()
+        .map(|&s| {
+            let mut c = cfg.clone();
+            c.seed = s;
+            c.validate().map_err(input)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let start = Instant::now();
+    let runs = scenarios
+        .par_iter()
+        .zip(seeds.par_iter())
+        .map(|(sc, s)| {
+            let dir = out.join(format!("seed-{s}"));
+            let opts = RunOptions { name, out: &dir, quiet: true, checkpoint_every: usize::MAX, stop: None };
+            run_single(sc, Trainer::new(sc), Vec::new(), &opts)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let wall = start.elapsed().as_secs_f64();
+    let curves: Vec<Vec<f64>> = runs.iter().map(|(_, recs)| recs.iter().map(|r| r.avg_sum_rate).collect()).collect();
+    let episodes = curves.iter().map(Vec::len).min().unwrap_or(0);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut mean = Vec::with_capacity(episodes);
+    let mut half = Vec::with_capacity(episodes);
+    for e in 0..episodes {
+        let xs: Vec<f64> = curves.iter().map(|c| c[e]).collect();
+        let m = MeanCi::of(&xs);
+        w.serialize(SeedRow { episode: e, mean_avg_sum_rate: m.mean, ci95_avg_sum_rate: m.ci95, n_seeds: xs.len() })?;
+        mean.push(m.mean);
+        half.push(m.ci95);
+    }
+    write_atomic(&out.join("metrics.csv"), &w.into_inner().map_err(|e| anyhow!("{e}"))?)?;
+    let window = smoothing_window(episodes);
+    let sm = report::moving_average(&mean, window);
+    let sh = report::moving_average(&half, window);
+    let fig = figures::band(
+        &sm,
+        &sh,
+        &format!("Average sum-rate over {} seeds (moving average over {window} episodes)", seeds.len()),
+        "episode",
+        "average sum-rate (bit/s/Hz)",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "convergence", &fig)?;
+    if !quiet {
+        let evals: Vec<f64> = runs.iter().map(|(s, _)| s.eval.avg_sum_rate.mean).collect();
+        let m = MeanCi::of(&evals);
+        println!(
+            "trained {} seeds x {} episodes in {wall:.2} s on {} threads; greedy avg sum-rate {:.3} ± {:.3} bit/s/Hz over seeds",
+            seeds.len(),
+            episodes,
+            rayon::current_num_threads(),
+            m.mean,
+            m.ci95
+        );
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,157 @@
+//! One training run in the binary: checkpoints on the way, the stop on
+//! SIGINT/SIGTERM, and the run's folder at the end (`train`, `train
+//! --seeds`, `sweep`).
+
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, anyhow};
+use skycell::report::figures::{self, PathSet, Reference};
+use skycell::report::policy::{Checkpoint, PolicyFile};
+use skycell::report::{self, Summary};
+use skycell::scenario::Scenario;
+use skycell::training::{self, EpisodeRecord, Observer, Trainer};
+
+use crate::Failure;
+use crate::output::{json_bytes, write_atomic, write_figure};
+use crate::progress::Progress;
+
+/// A flag set by Ctrl-C (SIGINT) or SIGTERM.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    // Only one handler per process; a second call (tests) keeps the first.
+    let _ = ctrlc::set_handler(move || f.store(true, Ordering::SeqCst));
+    flag
+}
+
+fn write_checkpoint(
+    sc: &Arc<Scenario>,
+    name: &str,
+    out: &Path,
+    t: &Trainer,
+    records: &[EpisodeRecord],
+) -> Result<(), Failure> {
+    let ck = Checkpoint {
+        policy: PolicyFile::new(sc, &t.agents, t.episode),
+        config_name: name.into(),
+        records: records.to_vec(),
+        learners: t.learners.clone(),
+    };
+    write_atomic(&out.join("checkpoint.json"), &ck.to_json())?;
+    Ok(())
+}
+
+/// How one run is written and watched.
+pub struct RunOptions<'x> {
+    /// The config's name (for the summary and the checkpoint).
+    pub name: &'x str,
+    /// The run's folder.
+    pub out: &'x Path,
+    /// No progress bar.
+    pub quiet: bool,
+    /// A checkpoint every this many episodes.
+    pub checkpoint_every: usize,
+    /// Set by SIGINT/SIGTERM: checkpoint and stop.
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// The training's observer in the binary: the progress bar, a checkpoint
+/// every `checkpoint_every` episodes, and a stop on SIGINT/SIGTERM after
+/// writing one.
+struct RunObserver<'x> {
+    progress: Progress,
+    sc: &'x Arc<Scenario>,
+    opts: &'x RunOptions<'x>,
+    stopped: bool,
+    error: Option<Failure>,
+}
+
+impl Observer for RunObserver<'_> {
+    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> std::ops::ControlFlow<()> {
+        let _ = self.progress.on_episode(records, trainer);
+        self.stopped = self.opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
+        if (trainer.episode.is_multiple_of(self.opts.checkpoint_every) || self.stopped)
+            && let Err(e) = write_checkpoint(self.sc, self.opts.name, self.opts.out, trainer, records)
+        {
+            self.error = Some(e);
+            return std::ops::ControlFlow::Break(());
+        }
+        if self.stopped { std::ops::ControlFlow::Break(()) } else { std::ops::ControlFlow::Continue(()) }
+    }
+}
+
+/// Trains (from `trainer`'s state, after `records`), checkpointing on the
+/// way, then evaluates and writes the run's folder. Returns the summary and
+/// every episode's record.
+pub fn run_single(
+    sc: &Arc<Scenario>,
+    trainer: Trainer,
+    records: Vec<EpisodeRecord>,
+    opts: &RunOptions<'_>,
+) -> Result<(Summary, Vec<EpisodeRecord>), Failure> {
+    let (name, out) = (opts.name, opts.out);
+    let total = sc.config.learning.episodes;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    let progress = Progress::new(total, trainer.episode, opts.quiet);
+    let mut obs = RunObserver { progress, sc, opts, stopped: false, error: None };
+    let run = training::train_from(trainer, records, &mut obs);
+    obs.progress.finish();
+    if let Some(e) = obs.error {
+        return Err(e);
+    }
+    if obs.stopped && run.interrupted {
+        return Err(Failure::Interrupted(anyhow!(
+            "interrupted after episode {} of {total}; checkpoint written: resume with `skycell train --resume {}`",
+            run.records.len(),
+            out.display()
+        )));
+    }
+    let summary = Summary::of_training(sc, name, &run);
+    write_run(sc, out, &run.records, &summary, &run.agents)?;
+    // The run is complete: its results supersede the checkpoint.
+    let _ = std::fs::remove_file(out.join("checkpoint.json"));
+    Ok((summary, run.records))
+}
+
+/// The moving-average window of a convergence figure over `episodes`.
+pub fn smoothing_window(episodes: usize) -> usize {
+    (episodes / 50).clamp(1, 100)
+}
+
+/// Writes config.toml, metrics.csv, summary.json, policy.json and the two
+/// figures of one run.
+fn write_run(
+    sc: &Arc<Scenario>,
+    out: &Path,
+    records: &[EpisodeRecord],
+    s: &Summary,
+    agents: &[skycell::agent::QTable],
+) -> Result<(), Failure> {
+    write_atomic(&out.join("metrics.csv"), &report::metrics_csv(sc.num_abs, records))?;
+    write_atomic(&out.join("summary.json"), &json_bytes(s))?;
+    write_atomic(&out.join("policy.json"), &PolicyFile::new(sc, agents, records.len()).to_json())?;
+    let title = format!(
+        "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",
+        s.train.episodes, s.eval.avg_sum_rate.mean
+    );
+    let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }])
+        .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "trajectory", &map)?;
+    let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
+    let refs = [
+        Reference { label: "greedy policy, evaluation".into(), value: s.eval.avg_sum_rate.mean },
+        Reference { label: "direct flight, evaluation".into(), value: s.baselines.direct.avg_sum_rate.mean },
+    ];
+    let conv = figures::convergence(
+        &rates,
+        smoothing_window(rates.len()),
+        &refs,
+        "Average sum-rate over the training episodes",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "convergence", &conv)?;
+    Ok(())
+}

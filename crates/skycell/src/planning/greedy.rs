@@ -1,0 +1,83 @@
+//! `greedy`: one-step lookahead. At every step each flying ABS takes the
+//! allowed move with the best expected immediate reward (MODEL.md 7;
+//! expectation by the oracle, the other ABSs held at their current cells, a
+//! landing move worth 0), all ABSs moving at once.
+
+use super::{Context, Oracle, Plan, Planned, Planner, landing_mask};
+use crate::environment::RewardWeights;
+use crate::geometry::Action;
+use crate::scenario::Scenario;
+
+/// The `greedy` method.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GreedyPlanner;
+
+impl Planner for GreedyPlanner {
+    fn name(&self) -> &'static str {
+        "greedy"
+    }
+
+    fn about(&self) -> &'static str {
+        "each step, the allowed move with the best expected immediate reward"
+    }
+
+    fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
+        Planned::policy(greedy_plan(ctx.sc, ctx.oracle))
+    }
+}
+
+/// ABS j's best next cell from `cells` at step t.
+fn best_move(
+    sc: &Scenario,
+    w: &RewardWeights,
+    oracle: &mut Oracle,
+    cells: &[usize],
+    landed: &[bool],
+    j: usize,
+    t: usize,
+) -> usize {
+    let mut best = (f64::NEG_INFINITY, cells[j]);
+    for a in landing_mask(sc, j, cells[j], t).iter() {
+        let n = sc.grid.step(cells[j], Action::from_index(a)).expect("inside");
+        let value = if n == sc.end[j] {
+            0.0
+        } else {
+            let mut trial = cells.to_vec();
+            trial[j] = n;
+            let rate = oracle.rates(&trial, landed)[j];
+            let collide = (0..sc.num_abs).any(|o| o != j && !landed[o] && cells[o] == n);
+            w.reward(rate, sc.distance2(n, sc.end[j]), collide)
+        };
+        if value > best.0 {
+            best = (value, n);
+        }
+    }
+    best.1
+}
+
+/// The one-step greedy plan.
+pub fn greedy_plan(sc: &Scenario, oracle: &mut Oracle) -> Plan {
+    let w = RewardWeights::from(&sc.config.reward);
+    let mut cells = sc.start.clone();
+    let mut landed = vec![false; sc.num_abs];
+    let mut paths: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
+    let mut next = cells.clone();
+    for t in 1..=sc.steps {
+        for j in 0..sc.num_abs {
+            if !landed[j] {
+                next[j] = best_move(sc, &w, oracle, &cells, &landed, j, t);
+            }
+        }
+        for j in 0..sc.num_abs {
+            if !landed[j] {
+                cells[j] = next[j];
+                paths[j].push(cells[j]);
+                landed[j] = cells[j] == sc.end[j];
+            }
+        }
+        if landed.iter().all(|&l| l) {
+            break;
+        }
+    }
+    Plan { paths, grid: sc.grid.clone() }
+}

@@ -1,0 +1,122 @@
+//! J > 2: the best-response DP. Each ABS in turn takes its optimal path
+//! against the others' fixed paths (maximising the total sum-rate) until no
+//! ABS improves or [`MAX_BEST_RESPONSE_ROUNDS`] rounds. Not a proven optimum.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use super::single::SingleDp;
+use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_value, state_ok};
+use crate::planning::hover::hover_plan;
+use crate::planning::{Oracle, Plan};
+use crate::scenario::Scenario;
+
+/// Where every ABS is after each move t of a plan: `(cell, flying)`.
+type Positions = Vec<Vec<(usize, bool)>>;
+
+/// The total expected sum-rate with ABS j at cell c after move t and the
+/// others on their paths, `table[t * C + c]` (0 where j cannot be).
+fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, samples: usize) -> Vec<f64> {
+    let c_n = sc.grid.cells();
+    (0..(sc.steps + 1) * c_n)
+        .into_par_iter()
+        .map_init(
+            || (Oracle::new(sc, samples), sc.start.clone(), vec![false; sc.num_abs]),
+            |(o, cells, landed), i| {
+                let (t, c) = (i / c_n, i % c_n);
+                if t == 0 || !state_ok(sc, j, c, t) {
+                    return 0.0;
+                }
+                for k in 0..sc.num_abs {
+                    (cells[k], landed[k]) = (others[k][t].0, !others[k][t].1);
+                }
+                cells[j] = c;
+                landed[j] = false;
+                o.sum_rate(cells, landed)
+            },
+        )
+        .collect()
+}
+
+/// The others' total after each move t when j has landed (a constant for
+/// j's DP, but it makes landing early cost what it really costs).
+fn without_j(sc: &Scenario, j: usize, others: &Positions, oracle: &mut Oracle) -> Vec<f64> {
+    (0..=sc.steps)
+        .map(|t| {
+            if t == 0 {
+                return 0.0;
+            }
+            let mut cells = sc.start.clone();
+            let mut landed = vec![true; sc.num_abs];
+            for k in 0..sc.num_abs {
+                if k != j {
+                    (cells[k], landed[k]) = (others[k][t].0, !others[k][t].1);
+                }
+            }
+            if landed.iter().all(|&l| l) { 0.0 } else { oracle.sum_rate(&cells, &landed) }
+        })
+        .collect()
+}
+
+/// ABS j's best path against the others' paths in `plan`; with the
+/// positions evaluated and the DP states.
+fn best_path(
+    sc: &Arc<Scenario>,
+    j: usize,
+    plan: &Plan,
+    oracle: &mut Oracle,
+    samples: usize,
+) -> (Vec<usize>, usize, usize) {
+    let c_n = sc.grid.cells();
+    let others: Positions = (0..sc.num_abs).map(|o| (0..=sc.steps).map(|t| at(&plan.paths[o], t)).collect()).collect();
+    let table = with_j_at(sc, j, &others, samples);
+    let evaluated = table.iter().filter(|&&x| x != 0.0).count();
+    let landed_total = without_j(sc, j, &others, oracle);
+    // Reward relative to j landed: sum_rate(j at c) - sum_rate(j landed);
+    // the constant sum of landed_total is added back by plan_value.
+    let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
+    let forbidden = |t: usize, c: usize| (0..sc.num_abs).any(|k| k != j && others[k][t].1 && others[k][t].0 == c);
+    let dp = SingleDp { sc, j, r: &r, forbidden: &forbidden };
+    let v = dp.values();
+    let mut path = vec![sc.start[j]];
+    dp.follow(0, sc.start[j], &v, &mut path);
+    (path, evaluated, v.iter().filter(|x| x.is_finite()).count())
+}
+
+/// The best-response DP from the fly-hover-fly plan.
+pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
+    let mut oracle = Oracle::new(sc, samples);
+    let (mut plan, _) = hover_plan(sc, &mut oracle);
+    let mut value = plan_value(sc, &plan, &mut oracle);
+    let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
+    loop {
+        rounds += 1;
+        let mut improved = false;
+        for j in 0..sc.num_abs {
+            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, samples);
+            evaluated += e;
+            states += s;
+            let mut trial = plan.clone();
+            trial.paths[j] = path;
+            let trial_value = plan_value(sc, &trial, &mut oracle);
+            if trial_value > value * (1.0 + 1e-12) + 1e-12 {
+                plan = trial;
+                value = trial_value;
+                improved = true;
+            }
+        }
+        if !improved || rounds >= MAX_BEST_RESPONSE_ROUNDS {
+            break;
+        }
+    }
+    Optimum {
+        plan,
+        value: value / sc.steps as f64,
+        proven: false,
+        samples: oracle.samples,
+        positions_evaluated: evaluated,
+        states,
+        rounds,
+    }
+}

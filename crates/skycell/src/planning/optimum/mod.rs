@@ -1,0 +1,203 @@
+//! `optimum`: the true optimum of a scenario by dynamic programming.
+//!
+//! Objective (the mission, not the RL reward): the users' total expected
+//! sum-rate over the flight window, sum_{t=1..T} sum_j E[F1_j(t)], over all
+//! joint trajectories: moves on the grid from the start cells, every ABS
+//! landed at its final cell by T (a landed ABS is silent and earns 0), never
+//! two flying ABSs in one cell. The expected rate at a joint position comes
+//! from the [`Oracle`] (Monte Carlo, best-response coupling); it does not
+//! depend on t, so:
+//!
+//! - J = 1: a DP over (t, cell), exact ([`single`]);
+//! - J = 2: a DP over (t, cell_1, cell_2), exact for the oracle's rates
+//!   ([`joint`]);
+//! - J > 2: the best-response DP, not a proven optimum ([`best_response`]).
+
+mod best_response;
+mod joint;
+mod single;
+#[cfg(test)]
+mod tests;
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{Context, Oracle, Plan, Planned, Planner, feasible_cell};
+use crate::scenario::Scenario;
+use single::SingleDp;
+
+/// The result of [`optimum`].
+#[derive(Debug, Clone)]
+pub struct Optimum {
+    /// The optimal joint plan.
+    pub plan: Plan,
+    /// Its expected average sum-rate (total / T), bits/s/Hz, under the
+    /// oracle's rates.
+    pub value: f64,
+    /// Whether this is the proven optimum (J <= 2) or a best-response fixed
+    /// point (J > 2).
+    pub proven: bool,
+    /// Fading samples per expectation.
+    pub samples: usize,
+    /// Joint positions whose expected rate was computed.
+    pub positions_evaluated: usize,
+    /// DP states visited.
+    pub states: usize,
+    /// Best-response rounds (J > 2), else 0.
+    pub rounds: usize,
+}
+
+/// What the optimum reports about itself in `compare.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct OptimumInfo {
+    /// Proven optimum (J <= 2) or best-response fixed point (J > 2).
+    pub proven: bool,
+    /// Wall time of the DP, seconds (not reproducible).
+    pub wall_s: f64,
+    /// Peak resident memory of the process after the DP, MiB (filled in by
+    /// the binary; 0 if unknown).
+    pub peak_memory_mb: f64,
+    /// Fading samples per expected rate.
+    pub samples: usize,
+    /// The DP's own value: expected average sum-rate under the oracle.
+    pub expected_avg_sum_rate: f64,
+    /// Joint positions whose expected rate was computed.
+    pub positions_evaluated: usize,
+    /// DP states visited.
+    pub states: usize,
+    /// Best-response rounds (J > 2).
+    pub rounds: usize,
+    /// What the optimum is, in words.
+    pub note: String,
+}
+
+/// Cap on the best-response DP's rounds over all ABSs (J > 2); each round
+/// re-plans every ABS against the others' paths. Reported in `rounds`.
+pub const MAX_BEST_RESPONSE_ROUNDS: usize = 20;
+
+const NEG: f64 = f64::NEG_INFINITY;
+
+/// The `optimum` method of `skycell compare`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct OptimumPlanner;
+
+impl Planner for OptimumPlanner {
+    fn name(&self) -> &'static str {
+        "optimum"
+    }
+
+    fn about(&self) -> &'static str {
+        "dynamic programming over joint trajectories: exact for J <= 2, best response for J > 2"
+    }
+
+    fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
+        let start = std::time::Instant::now();
+        let opt = optimum(ctx.sc, ctx.samples);
+        let wall_s = start.elapsed().as_secs_f64();
+        let note = if opt.proven {
+            format!(
+                "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
+                opt.samples
+            )
+        } else {
+            format!(
+                "best-response DP (J = {} > 2): each ABS optimal against the others' fixed paths until none improves; not a proven optimum",
+                ctx.sc.num_abs
+            )
+        };
+        let info = OptimumInfo {
+            proven: opt.proven,
+            wall_s,
+            peak_memory_mb: 0.0,
+            samples: opt.samples,
+            expected_avg_sum_rate: opt.value,
+            positions_evaluated: opt.positions_evaluated,
+            states: opt.states,
+            rounds: opt.rounds,
+            note,
+        };
+        Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info) }
+    }
+}
+
+/// The optimum of the scenario (see the module docs), with `samples` fading
+/// samples per expected rate.
+pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
+    match sc.num_abs {
+        1 => optimum_one(sc, samples),
+        2 => joint::optimum_two(sc, samples),
+        _ => best_response::best_response_dp(sc, samples),
+    }
+}
+
+/// Whether ABS j can be flying at `cell` after t moves.
+fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
+    let d0 = sc.grid.manhattan(sc.start[j], cell);
+    cell != sc.end[j] && d0 <= t && (t - d0).is_multiple_of(2) && sc.grid.manhattan(cell, sc.end[j]) <= sc.steps - t
+}
+
+/// Expected rate of ABS j's users with j alone in the sky, per cell.
+fn alone_rates(sc: &Arc<Scenario>, j: usize, samples: usize) -> Vec<f64> {
+    (0..sc.grid.cells())
+        .into_par_iter()
+        .map_init(
+            || Oracle::new(sc, samples),
+            |o, c| {
+                if c == sc.end[j] || !feasible_cell(sc, j, c) {
+                    return 0.0;
+                }
+                let mut cells = sc.start.clone();
+                cells[j] = c;
+                let mut landed = vec![true; sc.num_abs];
+                landed[j] = false;
+                o.rates(&cells, &landed)[j]
+            },
+        )
+        .collect()
+}
+
+fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
+    let rates = alone_rates(sc, 0, samples);
+    let r = |_t: usize, c: usize| rates[c];
+    let no = |_t: usize, _c: usize| false;
+    let dp = SingleDp { sc, j: 0, r: &r, forbidden: &no };
+    let v = dp.values();
+    let mut path = vec![sc.start[0]];
+    dp.follow(0, sc.start[0], &v, &mut path);
+    Optimum {
+        value: v[sc.start[0]] / sc.steps as f64,
+        plan: Plan { paths: vec![path], grid: sc.grid.clone() },
+        proven: true,
+        samples: Oracle::new(sc, samples).samples,
+        positions_evaluated: sc.grid.cells(),
+        states: v.iter().filter(|x| x.is_finite()).count(),
+        rounds: 0,
+    }
+}
+
+/// The cell of a planned path after move t (the final cell once landed),
+/// and whether the ABS is still flying then.
+fn at(path: &[usize], t: usize) -> (usize, bool) {
+    if t < path.len() { (path[t], t + 1 < path.len()) } else { (*path.last().expect("non-empty"), false) }
+}
+
+/// Total expected sum-rate of a joint plan under the oracle.
+fn plan_value(sc: &Scenario, plan: &Plan, oracle: &mut Oracle) -> f64 {
+    let mut total = 0.0;
+    let mut cells = sc.start.clone();
+    let mut landed = vec![false; sc.num_abs];
+    for t in 1..=sc.steps {
+        for j in 0..sc.num_abs {
+            let (c, flying) = at(&plan.paths[j], t);
+            cells[j] = c;
+            landed[j] = !flying;
+        }
+        if landed.iter().all(|&l| l) {
+            break;
+        }
+        total += oracle.sum_rate(&cells, &landed);
+    }
+    total
+}
