@@ -118,7 +118,7 @@ fn deadline_flights_land_for_any_seed() {
 fn config_prints_the_commented_defaults() {
     let out = skycell().arg("config").assert().success().get_output().stdout.clone();
     let text = String::from_utf8(out).unwrap();
-    assert!(text.contains("# Training episodes."));
+    assert!(text.contains("# Training episodes (fill-in).\nepisodes = 5000\n"));
     let paper = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
     assert_eq!(text, paper);
 }

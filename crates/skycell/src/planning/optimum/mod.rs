@@ -8,10 +8,10 @@
 //! from the [`Oracle`] (Monte Carlo, best-response coupling); it does not
 //! depend on t, so:
 //!
-//! - J = 1: a DP over (t, cell), exact ([`single`]);
+//! - J = 1: a DP over (t, cell), exact (`single.rs`);
 //! - J = 2: a DP over (t, cell_1, cell_2), exact for the oracle's rates
-//!   ([`joint`]);
-//! - J > 2: the best-response DP, not a proven optimum ([`best_response`]).
+//!   (`joint.rs`);
+//! - J > 2: the best-response DP, not a proven optimum (`best_response.rs`).
 
 mod best_response;
 mod joint;

@@ -1,0 +1,410 @@
+//! The configuration: one serde section per part of the model, one file
+//! each, with `Default` equal to the model's defaults (docs/model.md). Each
+//! default and each key's documentation is stated once, in its section's
+//! `section!` declaration: rustdoc, `skycell config` and
+//! `configs/paper.toml` (checked by a test) all read it from there.
+//!
+//! A [`Config`] is only data. [`Config::validate`] checks every key and turns
+//! it into a [`crate::scenario::Scenario`], the immutable, pre-computed form the
+//! simulator runs on ("check once, then never fail").
+
+/// Declares one config section: the struct (a doc comment on every key),
+/// its `Default` (the value after each `=`: the model's default) and its
+/// [`Section`] documentation, from the same doc comments.
+macro_rules! section {
+    (
+        $(#[doc = $sdoc:literal])+
+        $name:ident {
+            $( $(#[doc = $doc:literal])+ $field:ident : $ty:ty = $default:expr, )+
+        }
+    ) => {
+        $(#[doc = $sdoc])+
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct $name {
+            $( $(#[doc = $doc])+ pub $field: $ty, )+
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $default, )+ }
+            }
+        }
+
+        impl $crate::config::Section for $name {
+            const DOC: &'static str = concat!($($sdoc),+);
+            const KEYS: &'static [(&'static str, &'static str)] = &[ $( (stringify!($field), concat!($($doc),+)), )+ ];
+        }
+    };
+}
+
+mod abs;
+mod allocation;
+mod area;
+mod channel;
+mod eval;
+mod flight;
+mod gbs;
+mod learning;
+mod reward;
+mod users;
+
+pub use abs::AbsConfig;
+pub use allocation::{AllocationConfig, Interference, Method};
+pub use area::AreaConfig;
+pub use channel::{ChannelConfig, Fading};
+pub use eval::EvalConfig;
+pub use flight::{Arrival, FlightConfig};
+pub use gbs::GbsConfig;
+pub use learning::{LearningConfig, Schedule, StateKind, Update};
+pub use reward::{DistanceUnit, RewardConfig};
+pub use users::{Layout, PAPER_USERS, UsersConfig};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+
+/// The documentation of a config section and of each of its keys (what
+/// `skycell config` prints), from the section's doc comments.
+pub trait Section {
+    /// The section's one-line description.
+    const DOC: &'static str;
+    /// Each key with its description, in declaration order.
+    const KEYS: &'static [(&'static str, &'static str)];
+}
+
+/// The top-level `seed` key's documentation (rustdoc and `skycell config`).
+macro_rules! seed_doc {
+    () => {
+        " The one seed that drives all randomness of training and evaluation (the user layout has its own, `[users] seed`)."
+    };
+}
+
+/// The complete configuration of one scenario and its training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    #[doc = seed_doc!()]
+    pub seed: u64,
+    /// The service area and its grid.
+    pub area: AreaConfig,
+    /// The aerial base stations.
+    #[serde(rename = "abs")]
+    pub abs: AbsConfig,
+    /// The flight window and the arrival rule.
+    pub flight: FlightConfig,
+    /// The ground users and their association to the ABSs.
+    pub users: UsersConfig,
+    /// Path loss, fading, sub-channels and noise.
+    pub channel: ChannelConfig,
+    /// The ground base station that interferes with every user.
+    pub gbs: GbsConfig,
+    /// The power and sub-channel allocation.
+    pub allocation: AllocationConfig,
+    /// The weights of the reward.
+    pub reward: RewardConfig,
+    /// The Q-learning hyper-parameters.
+    pub learning: LearningConfig,
+    /// The evaluation of a trained policy.
+    pub eval: EvalConfig,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            seed: 1,
+            area: AreaConfig::default(),
+            abs: AbsConfig::default(),
+            flight: FlightConfig::default(),
+            users: UsersConfig::default(),
+            channel: ChannelConfig::default(),
+            gbs: GbsConfig::default(),
+            allocation: AllocationConfig::default(),
+            reward: RewardConfig::default(),
+            learning: LearningConfig::default(),
+            eval: EvalConfig::default(),
+        }
+    }
+}
+
+/// Keys with their documentation.
+pub type KeyDocs = &'static [(&'static str, &'static str)];
+
+/// Every section: its TOML name, description and keys, in file order.
+pub const SECTIONS: &[(&str, &str, KeyDocs)] = &[
+    ("area", AreaConfig::DOC, AreaConfig::KEYS),
+    ("abs", AbsConfig::DOC, AbsConfig::KEYS),
+    ("flight", FlightConfig::DOC, FlightConfig::KEYS),
+    ("users", UsersConfig::DOC, UsersConfig::KEYS),
+    ("channel", ChannelConfig::DOC, ChannelConfig::KEYS),
+    ("gbs", GbsConfig::DOC, GbsConfig::KEYS),
+    ("allocation", AllocationConfig::DOC, AllocationConfig::KEYS),
+    ("reward", RewardConfig::DOC, RewardConfig::KEYS),
+    ("learning", LearningConfig::DOC, LearningConfig::KEYS),
+    ("eval", EvalConfig::DOC, EvalConfig::KEYS),
+];
+
+/// The documentation of the top-level keys.
+pub const TOP_LEVEL_KEYS: &[(&str, &str)] = &[("seed", seed_doc!())];
+
+impl Config {
+    /// Parses a TOML document. Unknown keys and wrong types are errors that
+    /// name the key, with line and column.
+    pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))
+    }
+
+    /// Parses a TOML document, then applies `section.key=value` overrides
+    /// (the value is a TOML value; a bare word is taken as a string).
+    pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Self, ConfigError> {
+        // Parse the file alone first, so its errors point at its own lines.
+        Self::from_toml_str(text)?;
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))?;
+        let base = table.clone();
+        for item in overrides {
+            apply_override(&mut table, item)?;
+        }
+        let parse = |t: &toml::Table| -> Result<Config, toml::de::Error> {
+            let merged = toml::to_string(t).expect("a TOML table serialises");
+            toml::from_str(&merged)
+        };
+        parse(&table).map_err(|e| {
+            // Name the override that breaks the schema (type, variant).
+            let culprit = overrides.iter().find(|item| {
+                let mut single = base.clone();
+                apply_override(&mut single, item).is_ok() && parse(&single).is_err()
+            });
+            match culprit {
+                Some(item) => ConfigError::Override(format!("`--set {item}`: {}", describe_toml_error(&e))),
+                None => ConfigError::Override(describe_toml_error(&e)),
+            }
+        })
+    }
+
+    /// The configuration as a TOML document (what `config.toml` holds).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a Config always serialises to TOML")
+    }
+}
+
+/// A TOML error on one line: `line L, column C: message`.
+fn one_line(e: &toml::de::Error, text: &str) -> String {
+    let msg = e.message().trim().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {col}: {msg}")
+        }
+        None => msg,
+    }
+}
+
+/// The message of a TOML error without its source excerpt (the excerpt would
+/// show the merged document, not anything the user wrote).
+fn describe_toml_error(e: &toml::de::Error) -> String {
+    e.message().trim().replace('\n', " ")
+}
+
+/// Applies one `section.key=value` (or `key=value` for top-level keys).
+fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError> {
+    let bad = |why: &str| ConfigError::Override(format!("`--set {item}`: {why}"));
+    let (path, raw) = item.split_once('=').ok_or_else(|| bad("expected `section.key=value`"))?;
+    let path = path.trim();
+    let raw = raw.trim();
+    let keys: Vec<&str> = path.split('.').map(str::trim).collect();
+    if keys.iter().any(|k| k.is_empty()) || keys.len() > 2 {
+        return Err(bad("the key must be `section.key` or a top-level `key`"));
+    }
+    check_known_key(&keys).map_err(|why| bad(&why))?;
+    let value = parse_value(raw);
+    let mut node = table;
+    for section in &keys[..keys.len() - 1] {
+        let entry = node.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        node = entry.as_table_mut().ok_or_else(|| bad("that section is not a table"))?;
+    }
+    node.insert(keys[keys.len() - 1].to_string(), value);
+    Ok(())
+}
+
+/// Checks a `--set` key against the default configuration's keys, so a typo
+/// is named before anything else.
+fn check_known_key(keys: &[&str]) -> Result<(), String> {
+    let defaults: toml::Table = toml::from_str(&Config::default().to_toml_string()).expect("the default config parses");
+    match keys {
+        [key] => match defaults.get(*key) {
+            Some(toml::Value::Table(_)) => Err(format!("`{key}` is a section; name one of its keys")),
+            Some(_) => Ok(()),
+            None => Err(format!("unknown key `{key}`")),
+        },
+        [section, key] => match defaults.get(*section) {
+            Some(toml::Value::Table(t)) => {
+                if t.contains_key(*key) {
+                    Ok(())
+                } else {
+                    let known: Vec<&str> = t.keys().map(String::as_str).collect();
+                    Err(format!("unknown key `{key}` in `[{section}]` (known: {})", known.join(", ")))
+                }
+            }
+            _ => Err(format!("unknown section `[{section}]`")),
+        },
+        _ => Err("bad key".into()),
+    }
+}
+
+/// A `--set` value: any TOML value, or else the raw text as a string.
+fn parse_value(raw: &str) -> toml::Value {
+    let doc = format!("v = {raw}");
+    match toml::from_str::<toml::Table>(&doc) {
+        Ok(mut t) => t.remove("v").unwrap_or_else(|| toml::Value::String(raw.to_string())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    }
+}
+
+/// A doc text as `# ` comment lines of at most 90 characters.
+fn comment(out: &mut String, doc: &str) {
+    let mut line = String::from("#");
+    for word in doc.split_whitespace() {
+        if line.len() + 1 + word.len() > 90 && line.len() > 1 {
+            out.push_str(&line);
+            out.push('\n');
+            line = String::from("#");
+        }
+        line.push(' ');
+        line.push_str(word);
+    }
+    out.push_str(&line);
+    out.push('\n');
+}
+
+/// `key = value`, a long list of points one per line.
+fn key_value(out: &mut String, key: &str, value: &toml::Value) {
+    let text = value.to_string();
+    match value.as_array() {
+        Some(items) if text.len() > 80 => {
+            out.push_str(&format!("{key} = [\n"));
+            for item in items {
+                out.push_str(&format!("    {item},\n"));
+            }
+            out.push_str("]\n");
+        }
+        _ => out.push_str(&format!("{key} = {text}\n")),
+    }
+}
+
+impl Config {
+    /// The configuration as a commented TOML document, ready to edit
+    /// (`skycell config`): every key with its documentation, from the
+    /// sections' declarations. Parses back to the same `Config`.
+    pub fn to_annotated_toml(&self) -> String {
+        let table = toml::Table::try_from(self).expect("a Config always serialises to TOML");
+        let mut out = String::from(
+            "# skycell configuration. Every key is optional: a missing key takes the\n\
+             # default shown here (docs/model.md). Override one with\n\
+             # `--set section.key=value`.\n\n",
+        );
+        for (key, doc) in TOP_LEVEL_KEYS {
+            comment(&mut out, doc);
+            key_value(&mut out, key, &table[*key]);
+        }
+        for (name, doc, keys) in SECTIONS {
+            out.push('\n');
+            comment(&mut out, doc);
+            out.push_str(&format!("[{name}]\n"));
+            let section = table[*name].as_table().expect("a section is a table");
+            for (key, doc) in *keys {
+                comment(&mut out, doc);
+                key_value(&mut out, key, &section[*key]);
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn annotated_default_parses_back_and_documents_every_key() {
+        let text = Config::default().to_annotated_toml();
+        assert_eq!(Config::from_toml_str(&text).unwrap(), Config::default());
+        let table: toml::Table = toml::from_str(&text).unwrap();
+        let documented = |section: &str, key: &str| match SECTIONS.iter().find(|(s, _, _)| *s == section) {
+            Some((_, _, keys)) => keys.iter().any(|(k, doc)| *k == key && !doc.trim().is_empty()),
+            None => false,
+        };
+        let mut keys = 0;
+        for (name, value) in &table {
+            match value {
+                toml::Value::Table(t) => {
+                    for key in t.keys() {
+                        assert!(documented(name, key), "no doc for [{name}] {key}");
+                        keys += 1;
+                    }
+                }
+                _ => {
+                    assert!(TOP_LEVEL_KEYS.iter().any(|(k, _)| k == name), "no doc for {name}");
+                    keys += 1;
+                }
+            }
+        }
+        // Every key of the document is one of the declared keys, and back.
+        let declared = TOP_LEVEL_KEYS.len() + SECTIONS.iter().map(|(_, _, k)| k.len()).sum::<usize>();
+        assert_eq!(keys, declared);
+        assert!(
+            text.contains("# Cells per side M (M x M states); a state's position is its cell centre.\ngrid = 30\n")
+        );
+    }
+
+    #[test]
+    fn the_paper_config_file_equals_the_defaults() {
+        let text = include_str!("../../../../configs/paper.toml");
+        assert_eq!(Config::from_toml_str(text).unwrap(), Config::default());
+        assert_eq!(
+            text,
+            Config::default().to_annotated_toml(),
+            "regenerate with `skycell config > configs/paper.toml`"
+        );
+    }
+
+    #[test]
+    fn the_shipped_configs_are_valid() {
+        let learner = Config::from_toml_str(include_str!("../../../../configs/skycell-learner.toml")).unwrap();
+        learner.validate().unwrap();
+        assert_eq!(learner.learning.state, StateKind::CellTime);
+        assert_eq!(learner.learning.episodes, 20_000);
+        assert_eq!(learner.learning.q_init, 5000.0);
+        // Only the learner differs from the paper scenario.
+        let mut same = learner.clone();
+        same.learning = LearningConfig::default();
+        assert_eq!(same, Config::default());
+        // The fast learner: the same with 3-step returns and 2,000 episodes.
+        let fast = Config::from_toml_str(include_str!("../../../../configs/skycell-learner-fast.toml")).unwrap();
+        fast.validate().unwrap();
+        let mut expect = learner.clone();
+        expect.learning.update = Update::NStep;
+        expect.learning.n_step = 3;
+        expect.learning.episodes = 2000;
+        assert_eq!(fast, expect);
+    }
+
+    #[test]
+    fn overrides_apply_and_typos_are_named() {
+        let c = Config::from_toml_with_overrides(
+            "",
+            &["abs.p_max_w=0.1".into(), "flight.arrival=free".into(), "seed=7".into()],
+        )
+        .unwrap();
+        assert_eq!(c.abs.p_max_w, 0.1);
+        assert_eq!(c.flight.arrival, Arrival::Free);
+        assert_eq!(c.seed, 7);
+        let e = Config::from_toml_with_overrides("", &["abs.p_maxw=0.1".into()]).unwrap_err().to_string();
+        assert!(e.contains("p_maxw") && e.contains("p_max_w"), "{e}");
+        let e = Config::from_toml_with_overrides("", &["abs.p_max_w=big".into()]).unwrap_err().to_string();
+        assert!(e.contains("p_max_w") || e.contains("big"), "{e}");
+        let e = Config::from_toml_str("[abs]\npmax = 1\n").unwrap_err().to_string();
+        assert!(e.contains("pmax") && e.contains("line 2"), "{e}");
+    }
+}

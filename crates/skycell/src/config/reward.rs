@@ -1,0 +1,30 @@
+//! `[reward]`: r = beta_rate F1 - beta_distance F2 - beta_collision F3,
+//! eqs. 13, 22, 23 (model 7).
+
+use serde::{Deserialize, Serialize};
+
+/// The unit of the distance term F2.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DistanceUnit {
+    /// Grid cells: F2 = di^2 + dj^2 of the cell indices.
+    Cell,
+    /// Metres between cell centres.
+    M,
+    /// Kilometres between cell centres.
+    Km,
+}
+
+section! {
+    /// r = beta_rate F1 - beta_distance F2 - beta_collision F3, eqs. 13, 22, 23 (docs/model.md 7).
+    RewardConfig {
+        /// Weight of the achieved sum-rate F1 (bit/s/Hz).
+        beta_rate: f64 = 10.0,
+        /// Weight of the squared distance to the final position F2.
+        beta_distance: f64 = 0.25,
+        /// Weight of the collision indicator F3.
+        beta_collision: f64 = 1000.0,
+        /// Unit of the distance in F2: "cell", "m" or "km".
+        distance_unit: DistanceUnit = DistanceUnit::Cell,
+    }
+}
