@@ -45,7 +45,7 @@ fn fading(c: &mut Criterion) {
     });
     c.bench_function("ln_480", |b| {
         b.iter(|| {
-            skycell::rng::neg_ln_in_place(&mut buf);
+            skycell::math::simd::neg_ln_in_place(&mut buf);
             buf.iter_mut().for_each(|v| *v = 1.0 / (1.0 + *v));
             black_box(&buf);
         })
@@ -109,10 +109,10 @@ fn q_update(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 37) % 900;
             let tr = Transition {
-                cell: i,
+                state: i,
                 action: i % 4,
                 reward: 3.0,
-                next_cell: (i + 1) % 900,
+                next_state: (i + 1) % 900,
                 next_mask: ActionMask(0b1111),
                 terminated: false,
             };

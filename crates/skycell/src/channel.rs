@@ -1,4 +1,4 @@
-//! The air-to-ground channel (paper eqs. 4-8, MODEL.md 4).
+//! The air-to-ground channel (paper eqs. 4-8, docs/model.md 4).
 //!
 //! For a transmitter at height h (m) and horizontal distance L (m) from a
 //! ground user:

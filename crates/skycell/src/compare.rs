@@ -32,7 +32,7 @@ pub struct MethodRow {
     pub arrival_rate: f64,
     /// Collision events over all flights.
     pub collisions: u64,
-    /// The RL reward (MODEL.md 7) summed over ABSs and steps, per flight.
+    /// The RL reward (docs/model.md 7) summed over ABSs and steps, per flight.
     pub reward: MeanCi,
     /// 100 (optimum - this) / optimum of the mean average sum-rate, percent
     /// (null when the optimum was not run).

@@ -1,4 +1,4 @@
-//! The grid (MODEL.md 1-2): cells, their centres, the four moves and the
+//! The grid (docs/model.md 1-2): cells, their centres, the four moves and the
 //! Manhattan distance in cells.
 //!
 //! A state is a cell `c = iy * M + ix`. Its position is the cell **centre**,
@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// One of the four moves (MODEL.md 2). The discriminant is the action index
+/// One of the four moves (docs/model.md 2). The discriminant is the action index
 /// used by the Q-tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Action {

@@ -3,24 +3,31 @@
 //! in Khamidehi & Sousa, "Reinforcement Learning-Based Trajectory Design for
 //! the Aerial Base Stations" (arXiv 1906.09550).
 //!
-//! The model is specified in MODEL.md (every equation, default and fill-in);
-//! the modules mirror it:
-//! [`config`] (the keys and defaults) -> [`scenario`] (validated, pre-computed)
-//! -> [`channel`] (path loss, eqs. 4-8) -> [`allocation`] (eqs. 15-21) ->
-//! [`environment`] (one step: moves, fading, interference, reward) ->
-//! [`agent`] (Q-tables) -> [`training`] (episodes, evaluation) -> [`report`]
-//! (records, CSV/JSON, figures).
+//! The model is specified in `docs/model.md` (every equation with the
+//! paper's numbers, every default and fill-in); the modules mirror it:
+//! [`config`] (the keys and defaults, one file per section) -> [`scenario`]
+//! (validated, pre-computed) -> [`channel`] (path loss, eqs. 4-8) ->
+//! [`allocation`] (eqs. 15-21) -> [`environment`] (one step: moves, the
+//! mask A(s, t), gains, interference, reward) -> [`agent`] (Q-tables and
+//! their update rules) -> [`training`] (episodes, evaluation) ->
+//! [`planning`] (baselines and the optimum, one file each) -> [`compare`] and
+//! [`study`] (experiments) -> [`report`] (records, CSV/JSON, figures).
+//!
+//! Build a scenario, train the paper's learner, fly its greedy policy and a
+//! baseline on the same fading draws:
 //!
 //! ```
-//! use skycell::{config::Config, training};
+//! use skycell::{config::Config, policy::Direct, training};
 //! let mut cfg = Config::default();
 //! cfg.learning.episodes = 20;
-//! cfg.eval.flights = 4;
-//! let sc = cfg.validate().unwrap();
+//! let sc = cfg.validate().unwrap(); // every key checked once
 //! let run = training::train(&sc, &mut training::Silent);
 //! assert_eq!(run.records.len(), 20);
-//! let (eval, _) = training::evaluate_greedy(&sc, &run.agents, 4);
-//! assert_eq!(eval.arrival_rate, 1.0); // deadline mode: every ABS lands by T
+//! let (learned, _) = training::evaluate_greedy(&sc, &run.agents, 4);
+//! let (direct, flights) = training::evaluate(&sc, &Direct { grid: &sc.grid, end: &sc.end }, 4);
+//! assert_eq!(learned.arrival_rate, 1.0); // deadline mode: every ABS lands by T
+//! assert_eq!(flights[0].path[0].last(), Some(&sc.end[0]));
+//! assert!(direct.avg_sum_rate.mean > 0.0);
 //! ```
 
 #![warn(missing_docs)]

@@ -483,7 +483,7 @@ fn draw_users(c: &Config) -> Vec<[f64; 2]> {
 }
 
 impl Scenario {
-    /// The paper scenario with MODEL.md's defaults.
+    /// The paper scenario with the model's defaults.
     pub fn paper() -> Arc<Scenario> {
         Config::default().validate().expect("the default config is valid")
     }

@@ -5,8 +5,9 @@
 //! (seed, TrainFading, e) and ABS j explores with (seed, TrainAgent, e, j);
 //! evaluation flight f uses (seed, EvalFading, f) and (seed, EvalAgent, f, j).
 //! So a run is a pure function of the config and its seed, an interrupted
-//! run resumes bit for bit from (Q-tables, episode counter), and evaluation
-//! flights may run on any number of threads with the same result.
+//! run resumes bit for bit from its Q-tables, its learner state (double-Q
+//! tables, visit counts) and its episode counter, and evaluation flights may
+//! run on any number of threads with the same result.
 
 use std::ops::ControlFlow;
 use std::sync::Arc;
@@ -56,8 +57,8 @@ pub struct EpisodeRecord {
 /// Receives the training's progress; the library never prints.
 pub trait Observer {
     /// Called after every episode with every record so far (the newest
-    /// last) and the trainer's state (Q-tables, episode counter: enough to
-    /// checkpoint); `Break` stops the training after it.
+    /// last) and the trainer's state (Q-tables, learner state, episode
+    /// counter: enough to checkpoint); `Break` stops the training after it.
     fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> ControlFlow<()> {
         let _ = (records, trainer);
         ControlFlow::Continue(())
@@ -69,8 +70,9 @@ pub trait Observer {
 pub struct Silent;
 impl Observer for Silent {}
 
-/// Drives the training of one run: Q-tables and the episode counter are all
-/// its state.
+/// Drives the training of one run. Its Q-tables, learner state and episode
+/// counter are all a resume needs: the random streams derive from (seed,
+/// episode).
 #[derive(Debug, Clone)]
 pub struct Trainer {
     sc: Arc<Scenario>,
@@ -168,10 +170,10 @@ impl Trainer {
                 let reward = out.reward[j];
                 let next_state = states.index(next_cell, t);
                 let tr = Transition {
-                    cell: self.from[j],
+                    state: self.from[j],
                     action: self.actions[j],
                     reward,
-                    next_cell: next_state,
+                    next_state,
                     next_mask,
                     terminated,
                 };

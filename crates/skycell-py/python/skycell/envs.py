@@ -7,7 +7,7 @@ per agent):
 - ``step``: steps done in the flight, 0..T (``Discrete(T + 1)``);
 - ``position``: the cell centre, metres (``Box``, float32);
 - ``target``: the centre of its final cell, metres;
-- ``action_mask``: A(s, t) as four 0/1 int8 values (MODEL.md 2: inside the
+- ``action_mask``: A(s, t) as four 0/1 int8 values (docs/model.md 2: inside the
   area and, in deadline mode, still able to land by T); all 0 once landed.
 
 Actions: ``Discrete(4)``: 0 right (+x), 1 left (-x), 2 forward (+y),
@@ -16,7 +16,7 @@ that brings the ABS closest to its final cell (reported as
 ``info["action_replaced"]``), or raises ``ValueError`` with
 ``strict_actions=True``.
 
-Rewards are MODEL.md 7 (sum-rate, distance to the final cell, collision
+Rewards are docs/model.md 7 (sum-rate, distance to the final cell, collision
 penalty); an ABS that lands earns 0 from that step on. ``terminations``: the
 ABS landed; ``truncations``: step T was reached before landing (free mode).
 

@@ -47,12 +47,12 @@ impl DoubleQ {
         let target = if tr.terminated {
             tr.reward
         } else {
-            match argmax(chooser.row(tr.next_cell), tr.next_mask) {
-                Some(a) => tr.reward + gamma * valuer.row(tr.next_cell)[a],
+            match argmax(chooser.row(tr.next_state), tr.next_mask) {
+                Some(a) => tr.reward + gamma * valuer.row(tr.next_state)[a],
                 None => tr.reward,
             }
         };
-        let i = tr.cell * ACTIONS + tr.action;
+        let i = tr.state * ACTIONS + tr.action;
         let td = target - chooser.q[i];
         chooser.q[i] += alpha * td;
         acting.q[i] = 0.5 * (self.a.q[i] + self.b.q[i]);
@@ -88,7 +88,7 @@ mod tests {
         d.b.q[2 * 4 + 1] = 4.0;
         d.b.q[2 * 4 + 3] = 50.0;
         let mask = ActionMask(0b0011); // actions 0 and 1
-        let tr = Transition { cell: 0, action: 2, reward: 1.0, next_cell: 2, next_mask: mask, terminated: false };
+        let tr = Transition { state: 0, action: 2, reward: 1.0, next_state: 2, next_mask: mask, terminated: false };
         // Update A: a* = argmax_A over {0, 1} = 1; target = 1 + 0.5 * B(2, 1) = 3.
         let td = d.update_with(&mut acting, &tr, 0.5, 0.5, true);
         assert_eq!(td, 3.0);
@@ -100,7 +100,7 @@ mod tests {
         assert_eq!(d.b.q[2], 3.0);
         assert_eq!(acting.q[2], 0.5 * (1.5 + 3.0));
         // Terminal: the reward alone, whatever the next state holds.
-        let tr = Transition { cell: 1, action: 0, reward: 7.0, next_cell: 2, next_mask: mask, terminated: true };
+        let tr = Transition { state: 1, action: 0, reward: 7.0, next_state: 2, next_mask: mask, terminated: true };
         d.update_with(&mut acting, &tr, 1.0, 0.9, true);
         assert_eq!(d.a.q[4], 7.0);
         assert_eq!(acting.q[4], 3.5);

@@ -41,7 +41,7 @@ impl Learner {
             Update::DoubleQ => Rule::DoubleQ(DoubleQ::new(start)),
             Update::NStep => Rule::NStep(NStep::new(l.n_step)),
         };
-        let visits = (l.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.cells));
+        let visits = (l.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.states));
         Self { rule, visits }
     }
 
@@ -66,10 +66,10 @@ impl Learner {
         };
         match &mut self.rule {
             Rule::Q => {
-                q.update(&tr, rate(tr.cell, tr.action), rates.gamma);
+                q.update(&tr, rate(tr.state, tr.action), rates.gamma);
             }
             Rule::DoubleQ(d) => {
-                d.update(q, &tr, rate(tr.cell, tr.action), rates.gamma, rng);
+                d.update(q, &tr, rate(tr.state, tr.action), rates.gamma, rng);
             }
             Rule::NStep(b) => b.push(q, tr, &mut rate, rates.gamma, episode_over),
         }
@@ -95,7 +95,7 @@ mod tests {
     use crate::rng::{Stream, stream_rng};
 
     fn tr(cell: usize, action: usize, reward: f64, next: usize, terminated: bool) -> Transition {
-        Transition { cell, action, reward, next_cell: next, next_mask: ActionMask(0b1111), terminated }
+        Transition { state: cell, action, reward, next_state: next, next_mask: ActionMask(0b1111), terminated }
     }
 
     #[test]

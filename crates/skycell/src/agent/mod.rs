@@ -1,4 +1,4 @@
-//! Independent tabular Q-learners, one per ABS (Algorithm 1, MODEL.md 8).
+//! Independent tabular Q-learners, one per ABS (Algorithm 1, docs/model.md 8).
 //!
 //! Choosing and learning are separate calls: [`QTable::select`] picks an
 //! action from the allowed set A(s, t) (epsilon-greedy: with probability
@@ -64,13 +64,13 @@ impl StateSpace {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition {
     /// The state the move was made from (see [`StateSpace::index`]).
-    pub cell: usize,
+    pub state: usize,
     /// The action index taken.
     pub action: usize,
     /// The reward earned.
     pub reward: f64,
     /// The state reached.
-    pub next_cell: usize,
+    pub next_state: usize,
     /// A(s', t+1), the actions the ABS will choose from next (ignored when
     /// terminated).
     pub next_mask: ActionMask,
@@ -79,31 +79,33 @@ pub struct Transition {
 }
 
 /// A Q-table over S states x 4 actions, flat: `q[state * 4 + action]`
-/// (S = M^2 cells, or cells x (T + 1) with `state = "cell-time"`).
+/// (S = M^2 cells, or cells x (T + 1) with `state = "cell-time"`; see
+/// [`StateSpace`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QTable {
-    /// Number of states.
-    pub cells: usize,
-    /// The values, `cells * 4`.
+    /// Number of states S.
+    #[serde(alias = "cells")]
+    pub states: usize,
+    /// The values, `states * 4`.
     pub q: Vec<f64>,
 }
 
 impl QTable {
     /// A table with every entry `q_init`.
-    pub fn new(cells: usize, q_init: f64) -> Self {
-        Self { cells, q: vec![q_init; cells * ACTIONS] }
+    pub fn new(states: usize, q_init: f64) -> Self {
+        Self { states, q: vec![q_init; states * ACTIONS] }
     }
 
-    /// The four values of a cell.
+    /// The four values of a state.
     #[inline]
-    pub fn row(&self, cell: usize) -> &[f64] {
-        &self.q[cell * ACTIONS..(cell + 1) * ACTIONS]
+    pub fn row(&self, state: usize) -> &[f64] {
+        &self.q[state * ACTIONS..(state + 1) * ACTIONS]
     }
 
-    /// max over `mask` of Q(cell, .); 0 for an empty mask.
+    /// max over `mask` of Q(state, .); 0 for an empty mask.
     #[inline]
-    pub fn max_value(&self, cell: usize, mask: ActionMask) -> f64 {
-        let row = self.row(cell);
+    pub fn max_value(&self, state: usize, mask: ActionMask) -> f64 {
+        let row = self.row(state);
         let mut best = f64::NEG_INFINITY;
         for a in mask.iter() {
             best = best.max(row[a]);
@@ -114,9 +116,9 @@ impl QTable {
     /// The greedy action over `mask` (non-empty), ties broken uniformly at
     /// random with `rng`.
     #[inline]
-    pub fn greedy<R: Rng + ?Sized>(&self, cell: usize, mask: ActionMask, rng: &mut R) -> usize {
+    pub fn greedy<R: Rng + ?Sized>(&self, state: usize, mask: ActionMask, rng: &mut R) -> usize {
         debug_assert!(!mask.is_empty());
-        let row = self.row(cell);
+        let row = self.row(state);
         let mut best = f64::NEG_INFINITY;
         let mut ties = ActionMask::NONE;
         for a in mask.iter() {
@@ -135,11 +137,11 @@ impl QTable {
 
     /// Epsilon-greedy over `mask` (non-empty).
     #[inline]
-    pub fn select<R: Rng + ?Sized>(&self, cell: usize, mask: ActionMask, epsilon: f64, rng: &mut R) -> usize {
+    pub fn select<R: Rng + ?Sized>(&self, state: usize, mask: ActionMask, epsilon: f64, rng: &mut R) -> usize {
         if epsilon > 0.0 && unit_f64(rng) < epsilon {
             mask.nth(below(rng, mask.count()) as usize)
         } else {
-            self.greedy(cell, mask, rng)
+            self.greedy(state, mask, rng)
         }
     }
 
@@ -147,8 +149,8 @@ impl QTable {
     #[inline]
     pub fn update(&mut self, tr: &Transition, alpha: f64, gamma: f64) -> f64 {
         let target =
-            if tr.terminated { tr.reward } else { tr.reward + gamma * self.max_value(tr.next_cell, tr.next_mask) };
-        let q = &mut self.q[tr.cell * ACTIONS + tr.action];
+            if tr.terminated { tr.reward } else { tr.reward + gamma * self.max_value(tr.next_state, tr.next_mask) };
+        let q = &mut self.q[tr.state * ACTIONS + tr.action];
         let td = target - *q;
         *q += alpha * td;
         td
@@ -168,7 +170,7 @@ mod tests {
         let mut mask = ActionMask::NONE;
         mask.insert(0);
         mask.insert(1);
-        let tr = Transition { cell: 0, action: 0, reward: 5.0, next_cell: 2, next_mask: mask, terminated: false };
+        let tr = Transition { state: 0, action: 0, reward: 5.0, next_state: 2, next_mask: mask, terminated: false };
         // target = 5 + 0.9 * 10 = 14; Q = 0 + 0.1 * 14 = 1.4 (not 0.9 * 50).
         let td = q.update(&tr, 0.1, 0.9);
         assert_eq!(td, 14.0);
@@ -189,10 +191,10 @@ mod tests {
         q.q[s.index(7, 4) * 4 + 2] = 10.0;
         q.q[s.index(7, 3) * 4 + 2] = 99.0;
         let tr = Transition {
-            cell: s.index(6, 3),
+            state: s.index(6, 3),
             action: 0,
             reward: 1.0,
-            next_cell: s.index(7, 4),
+            next_state: s.index(7, 4),
             next_mask: ActionMask(0b0100),
             terminated: false,
         };
@@ -207,20 +209,20 @@ mod tests {
         let mut q = QTable::new(3, 5000.0);
         q.q[2 * 4 + 1] = 7000.0; // Q(2, left): not allowed below
         let tr = Transition {
-            cell: 0,
+            state: 0,
             action: 1,
             reward: 100.0,
-            next_cell: 1,
+            next_state: 1,
             next_mask: ActionMask::NONE,
             terminated: true,
         };
         q.update(&tr, 0.5, 0.9);
         assert_eq!(q.q[1], 5000.0 + 0.5 * (100.0 - 5000.0));
         let tr = Transition {
-            cell: 0,
+            state: 0,
             action: 2,
             reward: 100.0,
-            next_cell: 2,
+            next_state: 2,
             next_mask: ActionMask(0b0001),
             terminated: false,
         };
@@ -246,10 +248,10 @@ mod tests {
         let mut q = QTable::new(2, 0.0);
         q.q[4..8].fill(100.0);
         let tr = Transition {
-            cell: 0,
+            state: 0,
             action: 2,
             reward: -3.0,
-            next_cell: 1,
+            next_state: 1,
             next_mask: ActionMask(0b1111),
             terminated: true,
         };

@@ -46,10 +46,10 @@ impl NStep {
     /// An empty buffer for n-step returns.
     pub fn new(n: usize) -> Self {
         let blank = Transition {
-            cell: 0,
+            state: 0,
             action: 0,
             reward: 0.0,
-            next_cell: 0,
+            next_state: 0,
             next_mask: crate::geometry::ActionMask::NONE,
             terminated: true,
         };
@@ -61,13 +61,13 @@ impl NStep {
     /// for that oldest move.
     fn learn_oldest(&mut self, q: &mut QTable, rate: &mut impl FnMut(usize, usize) -> f64, gamma: f64) {
         let newest = &self.buf[(self.head + self.len - 1) % self.n];
-        let mut g = if newest.terminated { 0.0 } else { q.max_value(newest.next_cell, newest.next_mask) };
+        let mut g = if newest.terminated { 0.0 } else { q.max_value(newest.next_state, newest.next_mask) };
         for i in (0..self.len).rev() {
             g = self.buf[(self.head + i) % self.n].reward + gamma * g;
         }
         let oldest = self.buf[self.head];
-        let alpha = rate(oldest.cell, oldest.action);
-        let v = &mut q.q[oldest.cell * ACTIONS + oldest.action];
+        let alpha = rate(oldest.state, oldest.action);
+        let v = &mut q.q[oldest.state * ACTIONS + oldest.action];
         *v += alpha * (g - *v);
         self.head = (self.head + 1) % self.n;
         self.len -= 1;
@@ -115,7 +115,7 @@ mod tests {
     use crate::geometry::ActionMask;
 
     fn tr(cell: usize, action: usize, reward: f64, next: usize, mask: u8, terminated: bool) -> Transition {
-        Transition { cell, action, reward, next_cell: next, next_mask: ActionMask(mask), terminated }
+        Transition { state: cell, action, reward, next_state: next, next_mask: ActionMask(mask), terminated }
     }
 
     #[test]

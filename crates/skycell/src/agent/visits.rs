@@ -47,10 +47,10 @@ mod tests {
         let mut q = QTable::new(2, 100.0);
         for (i, r) in [2.0, 4.0, 9.0].into_iter().enumerate() {
             let tr = Transition {
-                cell: 1,
+                state: 1,
                 action: 3,
                 reward: r,
-                next_cell: 0,
+                next_state: 0,
                 next_mask: ActionMask::NONE,
                 terminated: true,
             };

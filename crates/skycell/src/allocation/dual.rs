@@ -14,7 +14,7 @@
 //! step and the method always converges. It stops when the budget is met to
 //! `tolerance` (relative) or the bracket is narrower than `tolerance` times
 //! lambda. A plain a0/l step does not reach 1e-9 in 20,000 steps on typical
-//! instances (MODEL.md 6); this rule takes a few tens.
+//! instances (docs/model.md 6); this rule takes a few tens.
 //!
 //! Feasibility: if the final powers exceed P_max by rounding, they are scaled
 //! down onto the budget, so the result is always feasible.

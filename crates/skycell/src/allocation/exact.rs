@@ -5,7 +5,7 @@
 //! increasing order, the first m channels are active when the level
 //! mu_m = a_0 + (P_max + sum_{i<m} (a_i - a_0)) / m lies at or below a_m. The
 //! level is kept relative to the best channel (a_0), so the budget is met to
-//! rounding even when 1/h >> P_max (MODEL.md 6).
+//! rounding even when 1/h >> P_max (docs/model.md 6).
 
 use super::{NO_USER, Problem, Scratch};
 use crate::math::log2_1p_mul;
@@ -117,7 +117,7 @@ pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut
     if sorted.is_empty() || p_max <= 0.0 {
         return;
     }
-    // N is small: an insertion sort of the values (no indices needed: the
+    // Sort the inverse gains themselves (N is small; no indices needed: the
     // powers follow from the level alone).
     sorted.sort_unstable_by(f64::total_cmp);
     let a0 = sorted[0];

@@ -1,5 +1,5 @@
 //! Joint power and sub-channel allocation of one ABS (paper eqs. 15-21,
-//! MODEL.md 6).
+//! docs/model.md 6).
 //!
 //! Given the normalised gains h_kn = g_kn / (I_kn + sigma^2) of the ABS's K
 //! users on N sub-channels, maximise sum_n sum_k a_kn log2(1 + P_n h_kn)

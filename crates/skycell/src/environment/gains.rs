@@ -1,5 +1,5 @@
 //! The seam between where the users are and the step: the mean gains 1/PL
-//! (MODEL.md 4) of every (transmitter, user) pair in one step.
+//! (docs/model.md 4) of every (transmitter, user) pair in one step.
 //!
 //! The step multiplies each row of N fading draws by the mean gain of its
 //! (transmitter, user) pair; a [`GainSource`] says what that mean gain is.

@@ -1,4 +1,4 @@
-//! The allowed moves A(s, t) (MODEL.md 2), written once for the learners,
+//! The allowed moves A(s, t) (docs/model.md 2), written once for the learners,
 //! the environment, the planners and the DP.
 //!
 //! The move made at step t (1..=T) must stay inside the grid; in deadline

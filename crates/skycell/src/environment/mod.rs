@@ -1,4 +1,4 @@
-//! One step of the multi-ABS system (MODEL.md 1-3, 5, 7).
+//! One step of the multi-ABS system (docs/model.md 1-3, 5, 7).
 //!
 //! All ABSs act at once: each flying ABS makes its move, an ABS that reaches
 //! its final cell lands at once (terminal: it does not transmit, interferes
@@ -189,7 +189,7 @@ impl Environment {
         self.s.abs_steps
     }
 
-    /// A(s, t) of ABS j for its next move (MODEL.md 2); empty once landed.
+    /// A(s, t) of ABS j for its next move (docs/model.md 2); empty once landed.
     #[inline]
     pub fn mask(&self, j: usize) -> ActionMask {
         if self.s.landed[j] {

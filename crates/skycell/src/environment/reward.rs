@@ -1,4 +1,4 @@
-//! The reward (paper eqs. 13, 22, 23, MODEL.md 7):
+//! The reward (paper eqs. 13, 22, 23, docs/model.md 7):
 //! r_j = beta_rate F1_j - beta_distance F2_j - beta_collision F3_j, with F1
 //! the achieved sum-rate of ABS j's users in the step (bits/s/Hz), F2 the
 //! squared distance from the new position to the final one (in

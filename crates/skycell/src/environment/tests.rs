@@ -79,7 +79,7 @@ fn the_direct_flight_lands_at_the_manhattan_distance() {
 
 #[test]
 fn parity_keeps_the_default_abss_apart_but_not_four_corners() {
-    // MODEL.md 1: the two default ABSs start an odd number of moves apart
+    // docs/model.md 1: the two default ABSs start an odd number of moves apart
     // and every move flips the parity of ix + iy, so they never share a cell.
     let sc = Scenario::paper();
     for seed in 0..50 {

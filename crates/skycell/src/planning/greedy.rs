@@ -1,5 +1,5 @@
 //! `greedy`: one-step lookahead. At every step each flying ABS takes the
-//! allowed move with the best expected immediate reward (MODEL.md 7;
+//! allowed move with the best expected immediate reward (docs/model.md 7;
 //! expectation by the oracle, the other ABSs held at their current cells, a
 //! landing move worth 0), all ABSs moving at once.
 

@@ -146,7 +146,7 @@ impl PolicyFile {
                 self.q.first().map_or(0, |t| t.len() / 4)
             )));
         }
-        Ok(self.q.iter().map(|q| QTable { cells: states, q: q.clone() }).collect())
+        Ok(self.q.iter().map(|q| QTable { states, q: q.clone() }).collect())
     }
 }
 
@@ -174,10 +174,10 @@ mod tests {
     }
 }
 
-/// A training checkpoint: the policy so far and the metrics of every
-/// episode done (`checkpoint.json`, written atomically). Randomness needs no
-/// state: episode e's streams derive from (seed, e), so resuming from a
-/// checkpoint continues bit for bit.
+/// A training checkpoint: the policy so far, each ABS's learner state and
+/// the metrics of every episode done (`checkpoint.json`, written
+/// atomically). Randomness needs no state: episode e's streams derive from
+/// (seed, e), so resuming from a checkpoint continues bit for bit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
     /// The Q-tables after `policy.episodes_trained` episodes, with the config.

@@ -1,6 +1,13 @@
-//! Elementary functions of our own, so results do not depend on the
-//! platform's libm (glibc picks FMA or non-FMA code paths by CPU, which can
-//! change the last bits) and so the hot loop can vectorise them.
+//! The hot loop's logarithms, our own: the fading draws (-ln U) and the
+//! achieved rates (log2(1 + SINR)) run on them. Two reasons to keep them
+//! rather than std's `ln`: speed (a loop over a slice vectorises, 4 or 8
+//! lanes in [`simd`]) and value stability (the same bits on every path and
+//! CPU, where glibc's `log` picks FMA or non-FMA code by CPU and can change
+//! the last bits). The channel's mean path loss, computed once per scenario,
+//! uses std's `exp`, `powf` and `atan2`, so its last bits follow the
+//! platform's libm.
+
+pub mod simd;
 
 /// ln 2.
 pub const LN2: f64 = std::f64::consts::LN_2;
@@ -53,7 +60,7 @@ pub fn ln1p(x: f64) -> f64 {
 
 /// sum_i ln(1 + x_i) for x_i >= 0 (`scratch` as long as `xs`; `xs` is
 /// overwritten): the logarithms of 1 + x run vectorised
-/// ([`crate::rng::neg_ln_in_place`]), each with the rounding correction of
+/// ([`simd::neg_ln_in_place`]), each with the rounding correction of
 /// [`ln1p`]; for x below half an ulp of 1 the correction alone gives x.
 #[inline]
 pub fn sum_ln1p(xs: &mut [f64], scratch: &mut [f64]) -> f64 {
@@ -62,7 +69,7 @@ pub fn sum_ln1p(xs: &mut [f64], scratch: &mut [f64]) -> f64 {
         *u = 1.0 + *x;
         corr += (*x - (*u - 1.0)) / *u;
     }
-    crate::rng::neg_ln_in_place(scratch);
+    simd::neg_ln_in_place(scratch);
     scratch.iter().fold(corr, |acc, v| acc - v)
 }
 
