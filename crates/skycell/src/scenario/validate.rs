@@ -1,0 +1,400 @@
+//! `Config::validate`: every key checked once, one function per config
+//! section, then the scenario built. Each error names the key, the value and
+//! the rule.
+
+use std::sync::Arc;
+
+use super::layout::draw_users;
+use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_SUBCHANNELS, Scenario};
+use crate::allocation::Solver;
+use crate::channel::{ChannelModel, dbm_to_w, horizontal_m};
+use crate::config::{Arrival, Config, Layout, Schedule};
+use crate::error::ConfigError;
+use crate::geometry::Grid;
+
+fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+    if v.is_finite() { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be a finite number")) }
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, ConfigError> {
+    finite(key, v)?;
+    if v > 0.0 { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be > 0")) }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<f64, ConfigError> {
+    finite(key, v)?;
+    if v >= 0.0 { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be >= 0")) }
+}
+
+fn in_unit(key: &str, v: f64, open_low: bool) -> Result<f64, ConfigError> {
+    finite(key, v)?;
+    let ok = if open_low { v > 0.0 && v <= 1.0 } else { (0.0..=1.0).contains(&v) };
+    let rule = if open_low { "must be in (0, 1]" } else { "must be in [0, 1]" };
+    if ok { Ok(v) } else { Err(ConfigError::invalid(key, v, rule)) }
+}
+
+/// A finite value in [lo, hi] (keeps every SINR inside f64's range).
+fn in_range(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
+    finite(key, v)?;
+    if (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(ConfigError::invalid(key, v, format!("must be in [{lo}, {hi}] {unit}")))
+    }
+}
+
+fn fmt_pos(p: [f64; 2]) -> String {
+    format!("[{}, {}]", p[0], p[1])
+}
+
+/// Whether `p` lies inside the area (edges included).
+fn inside(c: &Config, p: [f64; 2]) -> bool {
+    let a = &c.area;
+    p[0].is_finite() && p[1].is_finite() && p[0] >= a.x_min && p[0] <= a.x_max && p[1] >= a.y_min && p[1] <= a.y_max
+}
+
+/// `[area]`: the grid.
+fn area(c: &Config) -> Result<Grid, ConfigError> {
+    let a = &c.area;
+    for (k, v) in
+        [("[area] x_min", a.x_min), ("[area] x_max", a.x_max), ("[area] y_min", a.y_min), ("[area] y_max", a.y_max)]
+    {
+        finite(k, v)?;
+    }
+    if a.x_max <= a.x_min {
+        return Err(ConfigError::invalid("[area] x_max", a.x_max, format!("must be > `[area] x_min` = {}", a.x_min)));
+    }
+    if a.y_max <= a.y_min {
+        return Err(ConfigError::invalid("[area] y_max", a.y_max, format!("must be > `[area] y_min` = {}", a.y_min)));
+    }
+    if a.grid < 2 || a.grid > MAX_GRID {
+        return Err(ConfigError::invalid("[area] grid", a.grid, format!("must be in 2..={MAX_GRID}")));
+    }
+    Ok(Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max))
+}
+
+/// `[abs]` after its scalar checks: the start and end cells.
+struct Cells {
+    start: Vec<usize>,
+    end: Vec<usize>,
+}
+
+/// `[abs]`: the scalars, then the start and end cells.
+fn abs(c: &Config, grid: &Grid) -> Result<Cells, ConfigError> {
+    let (a, b) = (&c.area, &c.abs);
+    in_range("[abs] altitude_m", b.altitude_m, 1.0, 1e5, "m")?;
+    positive("[abs] speed_mps", b.speed_mps)?;
+    positive("[abs] p_max_w", b.p_max_w)?;
+    in_range("[abs] p_max_w", b.p_max_w, 1e-30, 1e6, "W")?;
+    non_negative("[abs] d_min_m", b.d_min_m)?;
+    if b.start.is_empty() {
+        return Err(ConfigError::invalid("[abs] start", "[]", "needs at least one ABS"));
+    }
+    if b.start.len() > MAX_ABS {
+        return Err(ConfigError::invalid(
+            "[abs] start",
+            format!("{} entries", b.start.len()),
+            format!("at most {MAX_ABS} ABSs"),
+        ));
+    }
+    if b.end.len() != b.start.len() {
+        return Err(ConfigError::invalid(
+            "[abs] end",
+            format!("{} entries", b.end.len()),
+            format!("must have one entry per ABS, like `[abs] start` ({} entries)", b.start.len()),
+        ));
+    }
+    let snap = |list: &[[f64; 2]], name: &str| -> Result<Vec<usize>, ConfigError> {
+        list.iter()
+            .enumerate()
+            .map(|(j, &p)| {
+                if inside(c, p) {
+                    Ok(grid.snap(p))
+                } else {
+                    Err(ConfigError::invalid(
+                        format!("[abs] {name}[{j}]"),
+                        fmt_pos(p),
+                        format!("must lie inside the area [{}, {}] x [{}, {}] m", a.x_min, a.x_max, a.y_min, a.y_max),
+                    ))
+                }
+            })
+            .collect()
+    };
+    let cells = Cells { start: snap(&b.start, "start")?, end: snap(&b.end, "end")? };
+    for j in 0..cells.start.len() {
+        if cells.start[j] == cells.end[j] {
+            return Err(ConfigError::invalid(
+                format!("[abs] end[{j}]"),
+                fmt_pos(b.end[j]),
+                format!("is in the start cell of ABS {j} ({}); start and end must differ", fmt_pos(b.start[j])),
+            ));
+        }
+    }
+    Ok(cells)
+}
+
+/// `[flight]`: the window, and in deadline mode that every ABS can land.
+fn flight(c: &Config, grid: &Grid, cells: &Cells) -> Result<(), ConfigError> {
+    let f = &c.flight;
+    if f.steps == 0 || f.steps > 1_000_000 {
+        return Err(ConfigError::invalid("[flight] steps", f.steps, "must be in 1..=1000000"));
+    }
+    if f.arrival == Arrival::Deadline {
+        for j in 0..cells.start.len() {
+            let d = grid.manhattan(cells.start[j], cells.end[j]);
+            if d > f.steps {
+                return Err(ConfigError::invalid(
+                    format!("[abs] start[{j}]"),
+                    fmt_pos(c.abs.start[j]),
+                    format!(
+                        "is {d} moves from its end cell but `[flight] steps` = {} (arrival = \"deadline\")",
+                        f.steps
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `[users]`: the positions of the layout.
+fn user_positions(c: &Config) -> Result<Vec<[f64; 2]>, ConfigError> {
+    let u = &c.users;
+    match u.layout {
+        Layout::Positions => {
+            if u.positions.is_empty() {
+                return Err(ConfigError::invalid(
+                    "[users] positions",
+                    "[]",
+                    "needs at least one user with layout = \"positions\"",
+                ));
+            }
+            for (k, &p) in u.positions.iter().enumerate() {
+                if !inside(c, p) {
+                    return Err(ConfigError::invalid(
+                        format!("[users] positions[{k}]"),
+                        fmt_pos(p),
+                        "must lie inside the area",
+                    ));
+                }
+            }
+            Ok(u.positions.clone())
+        }
+        Layout::Uniform | Layout::Clustered => {
+            if u.count == 0 || u.count > 1_000_000 {
+                return Err(ConfigError::invalid("[users] count", u.count, "must be in 1..=1000000"));
+            }
+            if u.layout == Layout::Clustered {
+                if u.clusters == 0 || u.clusters > u.count {
+                    return Err(ConfigError::invalid(
+                        "[users] clusters",
+                        u.clusters,
+                        format!("must be in 1..=`[users] count` ({})", u.count),
+                    ));
+                }
+                positive("[users] cluster_radius_m", u.cluster_radius_m)?;
+            }
+            Ok(draw_users(c))
+        }
+    }
+}
+
+/// `[users] association`: the users of each ABS, ascending.
+fn users_of(c: &Config, k_users: usize, j_abs: usize) -> Result<Vec<Vec<usize>>, ConfigError> {
+    let u = &c.users;
+    let owner: Vec<usize> = if u.association.is_empty() {
+        (0..k_users).map(|k| k % j_abs).collect()
+    } else {
+        if u.association.len() != k_users {
+            return Err(ConfigError::invalid(
+                "[users] association",
+                format!("{} entries", u.association.len()),
+                format!("must list one ABS per user ({k_users} users), or be empty"),
+            ));
+        }
+        for (k, &o) in u.association.iter().enumerate() {
+            if o >= j_abs {
+                return Err(ConfigError::invalid(
+                    format!("[users] association[{k}]"),
+                    o,
+                    format!("must be an ABS index in 0..{j_abs}"),
+                ));
+            }
+        }
+        u.association.clone()
+    };
+    let mut users_of = vec![Vec::new(); j_abs];
+    for (k, &o) in owner.iter().enumerate() {
+        users_of[o].push(k);
+    }
+    Ok(users_of)
+}
+
+/// `[channel]`: the path-loss model and the noise power, W.
+fn channel(c: &Config) -> Result<(ChannelModel, f64), ConfigError> {
+    let ch = &c.channel;
+    finite("[channel] los_a", ch.los_a)?;
+    finite("[channel] los_b", ch.los_b)?;
+    if ch.los_a < 0.0 {
+        return Err(ConfigError::invalid("[channel] los_a", ch.los_a, "must be >= 0"));
+    }
+    positive("[channel] carrier_hz", ch.carrier_hz)?;
+    positive("[channel] eta_los", ch.eta_los)?;
+    positive("[channel] eta_nlos", ch.eta_nlos)?;
+    if ch.subchannels == 0 || ch.subchannels > MAX_SUBCHANNELS {
+        return Err(ConfigError::invalid(
+            "[channel] subchannels",
+            ch.subchannels,
+            format!("must be in 1..={MAX_SUBCHANNELS}"),
+        ));
+    }
+    finite("[channel] noise_dbm", ch.noise_dbm)?;
+    if !(-300.0..=100.0).contains(&ch.noise_dbm) {
+        return Err(ConfigError::invalid("[channel] noise_dbm", ch.noise_dbm, "must be in -300..=100 dBm"));
+    }
+    Ok((ChannelModel::from(ch), dbm_to_w(ch.noise_dbm)))
+}
+
+/// `[gbs]`: the ground base station, if enabled.
+fn gbs(c: &Config) -> Result<Option<Gbs>, ConfigError> {
+    let g = &c.gbs;
+    if !g.enabled {
+        return Ok(None);
+    }
+    if !(g.position[0].is_finite() && g.position[1].is_finite()) {
+        return Err(ConfigError::invalid("[gbs] position", fmt_pos(g.position), "must be finite"));
+    }
+    in_range("[gbs] height_m", g.height_m, 1.0, 1e5, "m")?;
+    non_negative("[gbs] power_w", g.power_w)?;
+    in_range("[gbs] power_w", g.power_w, 0.0, 1e6, "W")?;
+    Ok(Some(Gbs { position: g.position, height_m: g.height_m, power_w: g.power_w }))
+}
+
+/// `[allocation]`.
+fn allocation(c: &Config) -> Result<(), ConfigError> {
+    let al = &c.allocation;
+    let tol = positive("[allocation] dual_tolerance", al.dual_tolerance)?;
+    if tol >= 1.0 {
+        return Err(ConfigError::invalid("[allocation] dual_tolerance", tol, "must be < 1"));
+    }
+    if al.dual_max_iterations == 0 {
+        return Err(ConfigError::invalid("[allocation] dual_max_iterations", 0, "must be >= 1"));
+    }
+    positive("[allocation] best_response_tolerance_w", al.best_response_tolerance_w)?;
+    if al.best_response_max_rounds == 0 {
+        return Err(ConfigError::invalid("[allocation] best_response_max_rounds", 0, "must be >= 1"));
+    }
+    Ok(())
+}
+
+/// `[reward]`, `[learning]` and `[eval]`.
+fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
+    let r = &c.reward;
+    finite("[reward] beta_rate", r.beta_rate)?;
+    finite("[reward] beta_distance", r.beta_distance)?;
+    finite("[reward] beta_collision", r.beta_collision)?;
+    let l = &c.learning;
+    finite("[learning] q_init", l.q_init)?;
+    in_unit("[learning] epsilon", l.epsilon, false)?;
+    in_unit("[learning] alpha", l.alpha, true)?;
+    in_unit("[learning] gamma", l.gamma, false)?;
+    in_unit("[learning] epsilon_final", l.epsilon_final, false)?;
+    in_unit("[learning] alpha_final", l.alpha_final, true)?;
+    if l.episodes == 0 {
+        return Err(ConfigError::invalid("[learning] episodes", 0, "must be >= 1"));
+    }
+    if l.epsilon_schedule == Schedule::Visits {
+        return Err(ConfigError::invalid(
+            "[learning] epsilon_schedule",
+            "\"visits\"",
+            "is for alpha_schedule only; choose \"constant\", \"linear\" or \"exponential\"",
+        ));
+    }
+    if !(1..=64).contains(&l.n_step) {
+        return Err(ConfigError::invalid("[learning] n_step", l.n_step, "must be in 1..=64"));
+    }
+    if c.eval.flights == 0 {
+        return Err(ConfigError::invalid("[eval] flights", 0, "must be >= 1"));
+    }
+    Ok(())
+}
+
+/// The mean gains 1/PL of every (cell, user) pair at the ABS altitude and of
+/// the GBS to every user, after the memory check.
+fn mean_gains(
+    c: &Config,
+    grid: &Grid,
+    users: &[[f64; 2]],
+    channel: &ChannelModel,
+    gbs: Option<&Gbs>,
+) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
+    let entries = grid.cells().saturating_mul(users.len());
+    if entries > MAX_GAIN_TABLE {
+        return Err(ConfigError::invalid(
+            "[area] grid",
+            c.area.grid,
+            format!(
+                "{} cells x {} users = {entries} mean gains exceed the limit of {MAX_GAIN_TABLE} (512 MiB); use a smaller grid or fewer users",
+                grid.cells(),
+                users.len()
+            ),
+        ));
+    }
+    let mut abs_gain = Vec::with_capacity(entries);
+    for cell in 0..grid.cells() {
+        let centre = grid.centre(cell);
+        for &p in users {
+            abs_gain.push(channel.mean_gain(c.abs.altitude_m, horizontal_m(centre, p)));
+        }
+    }
+    let gbs_gain = match gbs {
+        Some(g) => users.iter().map(|&p| channel.mean_gain(g.height_m, horizontal_m(g.position, p))).collect(),
+        None => Vec::new(),
+    };
+    Ok((abs_gain, gbs_gain))
+}
+
+impl Config {
+    /// Checks every key and builds the scenario. The error names the key, the
+    /// value and the rule.
+    pub fn validate(&self) -> Result<Arc<Scenario>, ConfigError> {
+        let c = self;
+        let grid = area(c)?;
+        let cells = abs(c, &grid)?;
+        flight(c, &grid, &cells)?;
+        let users = user_positions(c)?;
+        let users_of = users_of(c, users.len(), cells.start.len())?;
+        let (channel, noise_w) = channel(c)?;
+        let gbs = gbs(c)?;
+        allocation(c)?;
+        reward_learning_eval(c)?;
+        let (abs_gain, gbs_gain) = mean_gains(c, &grid, &users, &channel, gbs.as_ref())?;
+        let (b, al) = (&c.abs, &c.allocation);
+        Ok(Arc::new(Scenario {
+            config: c.clone(),
+            step_s: grid.dx / b.speed_mps,
+            num_abs: cells.start.len(),
+            start: cells.start,
+            end: cells.end,
+            steps: c.flight.steps,
+            arrival: c.flight.arrival,
+            users,
+            users_of,
+            subchannels: c.channel.subchannels,
+            noise_w,
+            fading: c.channel.fading,
+            channel,
+            altitude_m: b.altitude_m,
+            gbs,
+            abs_gain,
+            gbs_gain,
+            p_max_w: b.p_max_w,
+            d_min2_m2: b.d_min_m * b.d_min_m,
+            solver: Solver::from(al),
+            interference: al.interference,
+            br_tolerance_w: al.best_response_tolerance_w,
+            br_max_rounds: al.best_response_max_rounds,
+            grid,
+        }))
+    }
+}
