@@ -82,60 +82,59 @@ fn read_seed(dir: &Path) -> Result<SeedResult, Failure> {
     Ok(SeedResult { summary, curve: records.iter().map(|r| r.avg_sum_rate).collect() })
 }
 
-/// `skycell aggregate`.
-pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
-    // name -> (info, seed -> result)
-    let mut runs: BTreeMap<String, (RunInfo, BTreeMap<u64, SeedResult>)> = BTreeMap::new();
-    for dir in &a.dirs {
-        for folder in run_folders(dir)? {
-            let text = std::fs::read_to_string(folder.join("run.json"))
-                .with_context(|| format!("cannot read {}/run.json", folder.display()))?;
-            let info: RunInfo =
-                serde_json::from_str(&text).with_context(|| format!("{}/run.json", folder.display())).map_err(input)?;
-            let entry = runs.entry(info.name.clone()).or_insert_with(|| (info.clone(), BTreeMap::new()));
-            if entry.0 != info {
+/// The seeds of each run, by run name.
+type Runs = BTreeMap<String, (RunInfo, BTreeMap<u64, SeedResult>)>;
+
+/// Adds the finished seeds of one run folder to `runs`; a seed seen twice
+/// must have the same results.
+fn add_folder(runs: &mut Runs, folder: &Path) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(folder.join("run.json"))
+        .with_context(|| format!("cannot read {}/run.json", folder.display()))?;
+    let info: RunInfo =
+        serde_json::from_str(&text).with_context(|| format!("{}/run.json", folder.display())).map_err(input)?;
+    let entry = runs.entry(info.name.clone()).or_insert_with(|| (info.clone(), BTreeMap::new()));
+    if entry.0 != info {
+        return Err(input(anyhow!(
+            "{}: run {:?} was seen with other overrides ({:?} vs {:?})",
+            folder.display(),
+            info.name,
+            entry.0.set,
+            info.set
+        )));
+    }
+    let mut seeds: Vec<PathBuf> = std::fs::read_dir(folder)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("seed-"))
+                && p.join("summary.json").is_file()
+        })
+        .collect();
+    seeds.sort();
+    for s in seeds {
+        let r = read_seed(&s)?;
+        let seed = r.summary.seed;
+        if let Some(prev) = entry.1.get(&seed) {
+            if prev.curve != r.curve || prev.summary.eval.avg_sum_rate != r.summary.eval.avg_sum_rate {
                 return Err(input(anyhow!(
-                    "{}: run {:?} was seen with other overrides ({:?} vs {:?})",
-                    folder.display(),
+                    "run {:?} seed {seed} appears twice with different results ({})",
                     info.name,
-                    entry.0.set,
-                    info.set
+                    s.display()
                 )));
             }
-            let mut seeds: Vec<PathBuf> = std::fs::read_dir(&folder)?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|p| {
-                    p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("seed-"))
-                        && p.join("summary.json").is_file()
-                })
-                .collect();
-            seeds.sort();
-            for s in seeds {
-                let r = read_seed(&s)?;
-                let seed = r.summary.seed;
-                if let Some(prev) = entry.1.get(&seed) {
-                    if prev.curve != r.curve || prev.summary.eval.avg_sum_rate != r.summary.eval.avg_sum_rate {
-                        return Err(input(anyhow!(
-                            "run {:?} seed {seed} appears twice with different results ({})",
-                            info.name,
-                            s.display()
-                        )));
-                    }
-                    continue;
-                }
-                entry.1.insert(seed, r);
-            }
+            continue;
         }
+        entry.1.insert(seed, r);
     }
-    let mut ordered: Vec<_> = runs.into_values().filter(|(_, seeds)| !seeds.is_empty()).collect();
-    if ordered.is_empty() {
-        return Err(input(anyhow!("no finished seeds (seed-<s>/summary.json) in {:?}", a.dirs)));
-    }
-    ordered.sort_by(|x, y| (x.0.index, &x.0.name).cmp(&(y.0.index, &y.0.name)));
+    Ok(())
+}
+
+/// aggregate.csv, aggregate-curves.csv and aggregate.json of the runs, in
+/// manifest order; returns the JSON rows.
+fn write_tables(ordered: &[(RunInfo, BTreeMap<u64, SeedResult>)], out: &Path) -> Result<Vec<AggRun>, Failure> {
     let mut table = csv::Writer::from_writer(Vec::new());
     let mut curves = csv::Writer::from_writer(Vec::new());
     let mut json = Vec::new();
-    for (info, seeds) in &ordered {
+    for (info, seeds) in ordered {
         let of = |f: &dyn Fn(&Summary) -> f64| MeanCi::of(&seeds.values().map(|r| f(&r.summary)).collect::<Vec<_>>());
         let m = of(&|s| s.eval.avg_sum_rate.mean);
         table.serialize(AggRow {
@@ -167,9 +166,26 @@ pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
         });
     }
     let flush = |w: csv::Writer<Vec<u8>>| w.into_inner().map_err(|e| anyhow!("{e}"));
-    write_atomic(&a.out.join("aggregate.csv"), &flush(table)?)?;
-    write_atomic(&a.out.join("aggregate-curves.csv"), &flush(curves)?)?;
-    write_atomic(&a.out.join("aggregate.json"), &json_bytes(&json))?;
+    write_atomic(&out.join("aggregate.csv"), &flush(table)?)?;
+    write_atomic(&out.join("aggregate-curves.csv"), &flush(curves)?)?;
+    write_atomic(&out.join("aggregate.json"), &json_bytes(&json))?;
+    Ok(json)
+}
+
+/// `skycell aggregate`.
+pub fn aggregate(a: AggregateArgs) -> Result<(), Failure> {
+    let mut runs = Runs::new();
+    for dir in &a.dirs {
+        for folder in run_folders(dir)? {
+            add_folder(&mut runs, &folder)?;
+        }
+    }
+    let mut ordered: Vec<_> = runs.into_values().filter(|(_, seeds)| !seeds.is_empty()).collect();
+    if ordered.is_empty() {
+        return Err(input(anyhow!("no finished seeds (seed-<s>/summary.json) in {:?}", a.dirs)));
+    }
+    ordered.sort_by(|x, y| (x.0.index, &x.0.name).cmp(&(y.0.index, &y.0.name)));
+    let json = write_tables(&ordered, &a.out)?;
     let labels: Vec<String> = json.iter().map(|r| format!("{} (n={})", r.run, r.seeds.len())).collect();
     let mean: Vec<f64> = json.iter().map(|r| r.avg_sum_rate.mean).collect();
     let half: Vec<f64> = json.iter().map(|r| r.avg_sum_rate.ci95).collect();

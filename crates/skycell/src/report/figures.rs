@@ -234,6 +234,23 @@ fn draw_map<DB: DrawingBackend>(
             chart.draw_series(LineSeries::new([(a.x_min, y), (a.x_max, y)], grid_style)).map_err(err)?;
         }
     }
+    draw_users(&mut chart, sc, legend)?;
+    draw_paths(&mut chart, sc, panel, legend)?;
+    if legend {
+        draw_legend(&mut chart, SeriesLabelPosition::UpperMiddle)?;
+    }
+    Ok(())
+}
+
+/// The map's chart: metres on both axes.
+type MapChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The users, coloured by their ABS, and the GBS.
+fn draw_users<'a, DB: DrawingBackend + 'a>(
+    chart: &mut MapChart<'a, DB>,
+    sc: &Scenario,
+    legend: bool,
+) -> Result<(), String> {
     // Users, coloured by their ABS.
     for j in 0..sc.num_abs {
         let c = colour(j);
@@ -251,6 +268,16 @@ fn draw_map<DB: DrawingBackend>(
             s.label("GBS").legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
         }
     }
+    Ok(())
+}
+
+/// Each ABS's path with its start (square) and end (cross) marks.
+fn draw_paths<'a, DB: DrawingBackend + 'a>(
+    chart: &mut MapChart<'a, DB>,
+    sc: &Scenario,
+    panel: &PathSet,
+    legend: bool,
+) -> Result<(), String> {
     // Paths with start (square) and end (cross) marks.
     for (j, path) in panel.paths.iter().enumerate() {
         let c = colour(j);
@@ -271,9 +298,6 @@ fn draw_map<DB: DrawingBackend>(
         }
         let end = sc.grid.centre(sc.end[j]);
         chart.draw_series(std::iter::once(Cross::new((end[0], end[1]), 9, c.stroke_width(3)))).map_err(err)?;
-    }
-    if legend {
-        draw_legend(&mut chart, SeriesLabelPosition::UpperMiddle)?;
     }
     Ok(())
 }
