@@ -400,6 +400,12 @@ fn compare_and_study_on_a_tiny_scenario() {
     assert_eq!(names, ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
     assert_eq!(c["optimum"]["proven"], true);
     assert!(c["optimum"]["peak_memory_mb"].as_f64().unwrap() > 0.0);
+    // The certified bound lies above the exact DP's own value.
+    let (value, bound) =
+        (c["optimum"]["expected_avg_sum_rate"].as_f64().unwrap(), c["optimum"]["upper_bound"].as_f64().unwrap());
+    assert!(bound >= value, "bound {bound} < value {value}");
+    let gap = c["optimum"]["certified_gap_pct"].as_f64().unwrap();
+    assert!((gap - 100.0 * (bound - value) / bound).abs() < 1e-9 && gap >= 0.0);
     let opt = &c["methods"][5]["avg_sum_rate"];
     for m in c["methods"].as_array().unwrap() {
         assert_eq!(m["arrival_rate"], 1.0, "{}", m["name"]);

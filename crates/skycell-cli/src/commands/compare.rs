@@ -60,6 +60,10 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
                 o.peak_memory_mb,
                 o.samples
             );
+            println!(
+                "optimum's own value {:.3} bit/s/Hz, certified upper bound {:.3} (gap at most {:.2}%)",
+                o.expected_avg_sum_rate, o.upper_bound, o.certified_gap_pct
+            );
         }
         println!("wrote {}", out.display());
     }

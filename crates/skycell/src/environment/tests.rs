@@ -101,9 +101,9 @@ fn parity_keeps_the_default_abss_apart_but_not_four_corners() {
             }
         }
     }
-    // Four corners: ABS 0 (0,0) and ABS 3 (29,29) are 58 moves apart, even:
-    // 29 moves right for 0 and 29 left for 3 put both at ... (29,0) and (0,29)?
-    // Instead: 0 goes right 15 and up 14, 3 goes left 14 and down 15: both at (15,14).
+    // Four corners: ABS 0 (0,0) and ABS 3 (29,29) are 58 moves apart, an
+    // even number, so they can meet: in 29 steps ABS 0 goes right 15 and
+    // forward 14, ABS 3 left 14 and backward 15, and both reach (15, 14).
     let sc = four_corners().validate().unwrap();
     let mut env = Environment::new(&sc);
     let mut fading = FadingRng::for_stream(1, Stream::EvalFading, &[0]);

@@ -118,5 +118,6 @@ pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: evaluated,
         states,
         rounds,
+        upper_bound: f64::INFINITY,
     }
 }

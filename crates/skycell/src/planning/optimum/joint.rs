@@ -174,5 +174,6 @@ pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: tb.evaluated,
         states,
         rounds: 0,
+        upper_bound: f64::INFINITY,
     }
 }

@@ -47,6 +47,8 @@ pub struct Optimum {
     pub states: usize,
     /// Best-response rounds (J > 2), else 0.
     pub rounds: usize,
+    /// A certified upper bound on `value` ([`upper_bound`]), bits/s/Hz.
+    pub upper_bound: f64,
 }
 
 /// What the optimum reports about itself in `compare.json`.
@@ -69,6 +71,13 @@ pub struct OptimumInfo {
     pub states: usize,
     /// Best-response rounds (J > 2).
     pub rounds: usize,
+    /// An upper bound on the DP's own value (`expected_avg_sum_rate`) on the
+    /// same samples: every ABS alone in the sky, no collision constraint
+    /// (see [`upper_bound`]), bits/s/Hz.
+    pub upper_bound: f64,
+    /// 100 (upper_bound - expected_avg_sum_rate) / upper_bound: how far,
+    /// at most, the reported optimum is from the true one, percent.
+    pub certified_gap_pct: f64,
     /// What the optimum is, in words.
     pub note: String,
 }
@@ -116,6 +125,8 @@ impl Planner for OptimumPlanner {
             positions_evaluated: opt.positions_evaluated,
             states: opt.states,
             rounds: opt.rounds,
+            upper_bound: opt.upper_bound,
+            certified_gap_pct: 100.0 * (opt.upper_bound - opt.value) / opt.upper_bound,
             note,
         };
         Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info) }
@@ -125,11 +136,33 @@ impl Planner for OptimumPlanner {
 /// The optimum of the scenario (see the module docs), with `samples` fading
 /// samples per expected rate.
 pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    match sc.num_abs {
+    let mut opt = match sc.num_abs {
         1 => optimum_one(sc, samples),
         2 => joint::optimum_two(sc, samples),
         _ => best_response::best_response_dp(sc, samples),
-    }
+    };
+    opt.upper_bound = upper_bound(sc, samples);
+    opt
+}
+
+/// A certified upper bound on the optimum's value (the expected average
+/// sum-rate, on the oracle's samples), for any J: drop the ABS-to-ABS
+/// interference and the collision constraint, and each ABS's best path is a
+/// single-ABS DP over (t, cell) on its users' rates with it alone in the
+/// sky. The bound holds sample by sample: with the exact allocation, an
+/// ABS's rate alone is at least its rate under any interference (its
+/// allocation under interference is feasible alone, and every SINR is
+/// larger alone), and dropping a constraint can only raise a maximum.
+pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
+    let no = |_t: usize, _c: usize| false;
+    let total: f64 = (0..sc.num_abs)
+        .map(|j| {
+            let rates = alone_rates(sc, j, samples);
+            let r = |_t: usize, c: usize| rates[c];
+            SingleDp { sc, j, r: &r, forbidden: &no }.values()[sc.start[j]]
+        })
+        .sum();
+    total / sc.steps as f64
 }
 
 /// Whether ABS j can be flying at `cell` after t moves.
@@ -174,6 +207,7 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: sc.grid.cells(),
         states: v.iter().filter(|x| x.is_finite()).count(),
         rounds: 0,
+        upper_bound: f64::INFINITY,
     }
 }
 

@@ -134,3 +134,24 @@ fn best_response_dp_is_no_worse_than_its_start_and_lands() {
         assert_eq!(*p.last().unwrap(), sc.end[j]);
     }
 }
+
+#[test]
+fn the_upper_bound_holds_on_every_tiny_instance_and_is_tight_for_one_abs() {
+    let one = tiny(&[(0, 0)], &[(3, 2)], 9);
+    let opt = optimum(&one, 8);
+    assert!((opt.upper_bound - opt.value).abs() <= 1e-12 * opt.value, "J = 1: the bound is the optimum");
+    for (starts, ends, steps) in [
+        (vec![(0, 0), (3, 3)], vec![(3, 1), (0, 2)], 6),
+        (vec![(0, 0), (2, 0)], vec![(2, 2), (0, 2)], 6),
+        (vec![(0, 0), (1, 0)], vec![(1, 2), (3, 3)], 7),
+        (vec![(0, 0), (3, 3), (0, 3)], vec![(3, 1), (0, 2), (2, 0)], 7),
+    ] {
+        let sc = tiny(&starts, &ends, steps);
+        let opt = optimum(&sc, 6);
+        // The exact value (J = 2, checked against brute force above) and the
+        // best-response value (J = 3) both lie below the bound.
+        assert!(opt.upper_bound >= opt.value * (1.0 - 1e-12), "{starts:?}: {} < {}", opt.upper_bound, opt.value);
+        // With other ABSs in the sky the bound is loose, not infinite.
+        assert!(opt.upper_bound.is_finite() && opt.upper_bound < 2.0 * opt.value, "{starts:?}");
+    }
+}
