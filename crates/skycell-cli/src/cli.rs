@@ -139,6 +139,10 @@ pub struct StudyArgs {
     /// Monte-Carlo fading samples per expected rate (optimum, greedy).
     #[arg(long, default_value_t = 64)]
     pub samples: usize,
+    /// Compute the optimum even if the optimum cache has it (and do not
+    /// store it).
+    #[arg(long)]
+    pub no_cache: bool,
     /// Output folder (default: runs/<config name>/study/).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -161,6 +165,11 @@ pub struct CompareArgs {
     /// Monte-Carlo fading samples per expected rate (hover, greedy, optimum).
     #[arg(long, default_value_t = 64)]
     pub samples: usize,
+    /// Compute the optimum even if the optimum cache has it (and do not
+    /// store it). The cache: $SKYCELL_CACHE_DIR, else
+    /// $XDG_CACHE_HOME/skycell/optimum, else ~/.cache/skycell/optimum.
+    #[arg(long)]
+    pub no_cache: bool,
     /// Use a policy saved by `skycell train` for qlearning instead of training.
     #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,

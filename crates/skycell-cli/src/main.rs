@@ -1,6 +1,7 @@
 //! `skycell`: train, evaluate and compare trajectories of aerial base
 //! stations. A thin pipeline: flags -> config -> library -> writers.
 
+mod cache;
 mod cli;
 mod commands;
 mod output;

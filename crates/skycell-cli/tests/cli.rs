@@ -5,8 +5,12 @@ use std::path::Path;
 use assert_cmd::Command;
 use serde_json::Value;
 
+/// The binary, with an optimum cache of this test process's own (never the
+/// user's).
 fn skycell() -> Command {
-    Command::cargo_bin("skycell").unwrap()
+    let mut c = Command::cargo_bin("skycell").unwrap();
+    c.env("SKYCELL_CACHE_DIR", std::env::temp_dir().join(format!("skycell-test-{}-cache", std::process::id())));
+    c
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
@@ -447,6 +451,53 @@ set = { "abs.p_max_w" = 0.2, "learning.episodes" = 30, "eval.flights" = 4 }
 name = "pmax-100mW"
 set = { "abs.p_max_w" = 0.1, "learning.episodes" = 30, "eval.flights" = 4 }
 "#;
+
+#[test]
+fn the_optimum_cache_returns_the_same_optimum_and_no_cache_recomputes() {
+    let dir = tmp("cache");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let cache = dir.join("optima");
+    let run = |out: &str, extra: &[&str]| {
+        let out = dir.join(out);
+        let samples: &[&str] = if extra.contains(&"4") { &[] } else { &["--samples", "8"] };
+        Command::cargo_bin("skycell")
+            .unwrap()
+            .env("SKYCELL_CACHE_DIR", &cache)
+            .args(["compare", "--quiet", "--methods", "direct,optimum"])
+            .args(samples.iter())
+            .arg("--config")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .assert()
+            .success();
+        read_json(&out.join("compare.json"))
+    };
+    let first = run("a", &[]);
+    assert_eq!(first["optimum"]["from_cache"], false);
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1, "one optimum stored");
+    let second = run("b", &[]);
+    assert_eq!(second["optimum"]["from_cache"], true);
+    for k in ["expected_avg_sum_rate", "upper_bound", "paths", "wall_s"] {
+        assert_eq!(first["optimum"][k], second["optimum"][k], "{k}");
+    }
+    assert_eq!(first["methods"], second["methods"], "the same evaluated flights");
+    // Another sample count is another key; --no-cache recomputes and stores nothing.
+    assert_eq!(run("c", &["--samples", "4"])["optimum"]["from_cache"], false);
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);
+    let fresh = run("d", &["--no-cache"]);
+    assert_eq!(fresh["optimum"]["from_cache"], false);
+    assert_eq!(fresh["optimum"]["expected_avg_sum_rate"], first["optimum"]["expected_avg_sum_rate"]);
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);
+    // A damaged file is a miss, not an error.
+    for f in std::fs::read_dir(&cache).unwrap() {
+        std::fs::write(f.unwrap().path(), "{").unwrap();
+    }
+    assert_eq!(run("e", &[])["optimum"]["from_cache"], false);
+}
 
 #[test]
 fn sharded_sweep_aggregates_to_the_unsharded_one_bit_for_bit() {

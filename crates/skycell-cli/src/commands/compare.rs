@@ -7,12 +7,14 @@ use std::sync::Arc;
 use anyhow::{Context, anyhow};
 use skycell::agent::QTable;
 use skycell::compare::Comparison;
+use skycell::planning::optimum::KnownOptimum;
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, PathSet};
 use skycell::report::policy::PolicyFile;
 use skycell::scenario::Scenario;
 use skycell::training;
 
+use crate::cache::OptimumCache;
 use crate::cli::CompareArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::progress::Progress;
@@ -35,8 +37,14 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     let sc = cfg.validate().map_err(input)?;
     check_samples(a.samples)?;
     // The registry's order, whatever the order given (clap checked the names).
-    let planners: Vec<&dyn Planner> =
-        planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
+    let cache = OptimumCache::new(a.no_cache);
+    let cached = cached_optimum(&cache, &sc, a.samples);
+    let planners: Vec<&dyn Planner> = planning::PLANNERS
+        .iter()
+        .copied()
+        .filter(|p| a.methods.iter().any(|m| m == p.name()))
+        .map(|p| with_cached(p, cached.as_ref()))
+        .collect();
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("compare"));
     let learned = if a.methods.iter().any(|m| m == "qlearning") { Some(learned(&a, &sc)?) } else { None };
     let mut cmp = skycell::compare::compare(
@@ -48,15 +56,19 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     );
     if let Some(o) = &mut cmp.optimum {
         o.peak_memory_mb = peak_memory_mb();
+        if !o.from_cache {
+            cache.store(&sc, a.samples, o);
+        }
     }
     write_outputs(&sc, &cmp, &out)?;
     if !a.quiet {
         print!("{}", skycell::compare::markdown(&cmp));
         if let Some(o) = &cmp.optimum {
             println!(
-                "optimum: {} ({:.1} s, peak memory {:.0} MiB, {} samples per expected rate)",
+                "optimum: {} ({:.1} s{}, peak memory {:.0} MiB, {} samples per expected rate)",
                 if o.proven { "proven" } else { "best-response fixed point, not proven" },
                 o.wall_s,
+                if o.from_cache { ", from the optimum cache" } else { "" },
                 o.peak_memory_mb,
                 o.samples
             );
@@ -68,6 +80,19 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// The cached optimum of `sc`, as a planner that replaces the DP.
+pub fn cached_optimum(cache: &OptimumCache, sc: &Scenario, samples: usize) -> Option<KnownOptimum> {
+    cache.load(sc, samples).map(KnownOptimum)
+}
+
+/// `planner`, or the cached optimum in place of the DP.
+pub fn with_cached<'p>(planner: &'p dyn Planner, cached: Option<&'p KnownOptimum>) -> &'p dyn Planner {
+    match cached {
+        Some(known) if planner.name() == known.name() => known,
+        _ => planner,
+    }
 }
 
 /// `--samples` within its range.

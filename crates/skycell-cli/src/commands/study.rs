@@ -9,7 +9,8 @@ use skycell::planning::greedy::GreedyPlanner;
 use skycell::planning::optimum::OptimumPlanner;
 use skycell::report::figures::{self, Reference};
 
-use super::compare::check_samples;
+use super::compare::{cached_optimum, check_samples, with_cached};
+use crate::cache::OptimumCache;
 
 use crate::cli::StudyArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
@@ -26,8 +27,13 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
     let (optimum, greedy) = match &a.optimum {
         Some(p) => references_from(p)?,
         None => {
-            let planners = [&GreedyPlanner as &dyn Planner, &OptimumPlanner];
+            let cache = OptimumCache::new(a.no_cache);
+            let cached = cached_optimum(&cache, &sc, a.samples);
+            let planners = [&GreedyPlanner as &dyn Planner, with_cached(&OptimumPlanner, cached.as_ref())];
             let c = skycell::compare::compare(&sc, &planners, sc.config.eval.flights, a.samples, None);
+            if let Some(o) = c.optimum.as_ref().filter(|o| !o.from_cache) {
+                cache.store(&sc, a.samples, o);
+            }
             (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean)
         }
     };

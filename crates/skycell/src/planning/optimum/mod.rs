@@ -80,6 +80,82 @@ pub struct OptimumInfo {
     pub certified_gap_pct: f64,
     /// What the optimum is, in words.
     pub note: String,
+    /// Taken from the optimum cache (`wall_s` is then the original DP's).
+    #[serde(default)]
+    pub from_cache: bool,
+    /// The optimal plan: per ABS, its cells (`iy * M + ix`) from start to
+    /// landing.
+    #[serde(default)]
+    pub paths: Vec<Vec<usize>>,
+}
+
+impl OptimumInfo {
+    /// The report of `opt`, computed in `wall_s` seconds.
+    pub fn of(sc: &Scenario, opt: &Optimum, wall_s: f64) -> Self {
+        let note = if opt.proven {
+            format!(
+                "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
+                opt.samples
+            )
+        } else {
+            format!(
+                "best-response DP (J = {} > 2): each ABS optimal against the others' fixed paths until none improves; not a proven optimum",
+                sc.num_abs
+            )
+        };
+        OptimumInfo {
+            proven: opt.proven,
+            wall_s,
+            peak_memory_mb: 0.0,
+            samples: opt.samples,
+            expected_avg_sum_rate: opt.value,
+            positions_evaluated: opt.positions_evaluated,
+            states: opt.states,
+            rounds: opt.rounds,
+            upper_bound: opt.upper_bound,
+            certified_gap_pct: 100.0 * (opt.upper_bound - opt.value) / opt.upper_bound,
+            note,
+            from_cache: false,
+            paths: opt.plan.paths.clone(),
+        }
+    }
+}
+
+/// What the optimum of a scenario depends on, as canonical JSON: the
+/// scenario's keys (all but `[learning]` and `[eval]`, which the optimum
+/// does not read), the fading samples per expected rate and the version of
+/// the DP. Equal keys, equal optimum: the key of an optimum cache.
+pub fn cache_key(sc: &Scenario, samples: usize) -> String {
+    let mut c = serde_json::to_value(&sc.config).expect("a config serialises");
+    let map = c.as_object_mut().expect("a config is a table");
+    map.remove("learning");
+    map.remove("eval");
+    serde_json::json!({ "dp": DP_VERSION, "samples": samples, "scenario": c }).to_string()
+}
+
+/// The version of the optimum's DP and its oracle: bump it when a change
+/// moves any optimum, so cached ones are not reused.
+pub const DP_VERSION: u32 = 1;
+
+/// An optimum computed earlier (a cache), flown as the `optimum` method:
+/// its report, plan included.
+#[derive(Debug, Clone)]
+pub struct KnownOptimum(pub OptimumInfo);
+
+impl Planner for KnownOptimum {
+    fn name(&self) -> &'static str {
+        OptimumPlanner.name()
+    }
+
+    fn about(&self) -> &'static str {
+        OptimumPlanner.about()
+    }
+
+    fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
+        let plan = Plan { paths: self.0.paths.clone(), grid: ctx.sc.grid.clone() };
+        let info = OptimumInfo { from_cache: true, ..self.0.clone() };
+        Planned { policy: Box::new(plan), wall_s: Some(info.wall_s), optimum: Some(info) }
+    }
 }
 
 /// Cap on the best-response DP's rounds over all ABSs (J > 2); each round
@@ -105,30 +181,7 @@ impl Planner for OptimumPlanner {
         let start = std::time::Instant::now();
         let opt = optimum(ctx.sc, ctx.samples);
         let wall_s = start.elapsed().as_secs_f64();
-        let note = if opt.proven {
-            format!(
-                "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
-                opt.samples
-            )
-        } else {
-            format!(
-                "best-response DP (J = {} > 2): each ABS optimal against the others' fixed paths until none improves; not a proven optimum",
-                ctx.sc.num_abs
-            )
-        };
-        let info = OptimumInfo {
-            proven: opt.proven,
-            wall_s,
-            peak_memory_mb: 0.0,
-            samples: opt.samples,
-            expected_avg_sum_rate: opt.value,
-            positions_evaluated: opt.positions_evaluated,
-            states: opt.states,
-            rounds: opt.rounds,
-            upper_bound: opt.upper_bound,
-            certified_gap_pct: 100.0 * (opt.upper_bound - opt.value) / opt.upper_bound,
-            note,
-        };
+        let info = OptimumInfo::of(ctx.sc, &opt, wall_s);
         Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info) }
     }
 }
