@@ -16,7 +16,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::learner::{Learner, Rates};
+use crate::agent::learner::{Learner, LearnerSpec, Rates};
 use crate::agent::{QTable, Transition};
 use crate::environment::{Environment, mask};
 use crate::geometry::ActionMask;
@@ -104,7 +104,8 @@ impl Trainer {
     /// episodes, with fresh learner state (exact for `update = "q"` without
     /// visit counts; see [`Trainer::resume_with`]).
     pub fn resume(sc: &Arc<Scenario>, agents: Vec<QTable>, episode: usize) -> Self {
-        let learners = agents.iter().map(|q| Learner::new(&sc.config.learning, q)).collect();
+        let spec = LearnerSpec::from(&sc.config.learning);
+        let learners = agents.iter().map(|q| Learner::new(&spec, q)).collect();
         Self::resume_with(sc, agents, learners, episode)
     }
 

@@ -10,6 +10,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::learner::{LearnerSpec, UpdateRule};
 use super::{ACTIONS, QTable, Transition};
 use crate::geometry::ActionMask;
 
@@ -70,6 +71,25 @@ impl DoubleQ {
     ) -> f64 {
         let coin = rng.next_u64() >> 63 == 1;
         self.update_with(acting, tr, alpha, gamma, coin)
+    }
+}
+
+impl UpdateRule for DoubleQ {
+    fn new(_spec: &LearnerSpec, start: &QTable) -> Self {
+        DoubleQ::new(start)
+    }
+
+    #[inline]
+    fn learn<R: Rng + ?Sized>(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut impl FnMut(usize, usize) -> f64,
+        gamma: f64,
+        _episode_over: bool,
+        rng: &mut R,
+    ) {
+        self.update(q, &tr, rate(tr.state, tr.action), gamma, rng);
     }
 }
 

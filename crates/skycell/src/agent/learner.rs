@@ -1,26 +1,115 @@
 //! The learner of one ABS: its acting Q-table (in [`crate::training::Trainer`]'s
 //! `agents`) plus what `[learning] update` and `alpha_schedule = "visits"`
-//! need. Each idea is its own module ([`super::double_q`],
-//! [`super::nstep`], [`super::visits`]); this one only dispatches.
+//! need.
+//!
+//! **The update rules are registered here, one line each** (the
+//! `update_rules!` invocation below): the `[learning] update` value, the
+//! rule's type (its own module, implementing [`UpdateRule`]) and its
+//! documentation. The config's `Update` enum, the checkpoint's saved state
+//! ([`Rule`]) and the dispatch all follow from that line.
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::double_q::DoubleQ;
 use super::nstep::NStep;
+use super::one_step::OneStep;
+use super::schedule::Schedule;
 use super::visits::Visits;
 use super::{QTable, Transition};
-use crate::config::{LearningConfig, Schedule, Update};
 
-/// The update rule's own state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub enum Rule {
-    /// One-step Q-learning (the paper): no state.
-    Q,
-    /// Double Q-learning: the two tables.
-    DoubleQ(DoubleQ),
-    /// n-step Q-learning: the pending moves.
-    NStep(NStep),
+/// An update rule: how one ABS learns from its own moves.
+pub trait UpdateRule: Sized {
+    /// The rule's state for an ABS whose acting table starts as `start`.
+    fn new(spec: &LearnerSpec, start: &QTable) -> Self;
+
+    /// Learns from one move. `rate(state, action)` is the learning rate of
+    /// the entry an update changes (the 1/visits rate counts that visit);
+    /// `episode_over`: the last step of the episode.
+    fn learn<R: Rng + ?Sized>(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut impl FnMut(usize, usize) -> f64,
+        gamma: f64,
+        episode_over: bool,
+        rng: &mut R,
+    );
+}
+
+/// Registers the update rules: each line `Variant(Type) = "name";` with its
+/// doc comment gives the `[learning] update` value `"name"`, the saved state
+/// `Rule::Variant(Type)` and the dispatch to `Type`'s [`UpdateRule`].
+macro_rules! update_rules {
+    ($( $(#[doc = $doc:literal])+ $variant:ident($ty:ty) = $name:literal; )+) => {
+        /// `[learning] update`: how a move is learned from (the rules
+        /// registered in [`crate::agent::learner`]).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+        pub enum Update {
+            $( $(#[doc = $doc])+ #[serde(rename = $name)] $variant, )+
+        }
+
+        impl Update {
+            /// Every rule, in registration order.
+            pub const ALL: &'static [Update] = &[$(Update::$variant),+];
+
+            /// The rule's `[learning] update` value.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $( Update::$variant => $name, )+
+                }
+            }
+        }
+
+        /// The update rule's own state (saved in checkpoints).
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        pub enum Rule {
+            $( $(#[doc = $doc])+ $variant($ty), )+
+        }
+
+        impl Rule {
+            fn new(spec: &LearnerSpec, start: &QTable) -> Self {
+                match spec.update {
+                    $( Update::$variant => Rule::$variant(<$ty as UpdateRule>::new(spec, start)), )+
+                }
+            }
+
+            #[inline]
+            fn learn<R: Rng + ?Sized>(
+                &mut self,
+                q: &mut QTable,
+                tr: Transition,
+                rate: &mut impl FnMut(usize, usize) -> f64,
+                gamma: f64,
+                episode_over: bool,
+                rng: &mut R,
+            ) {
+                match self {
+                    $( Rule::$variant(r) => r.learn(q, tr, rate, gamma, episode_over, rng), )+
+                }
+            }
+        }
+    };
+}
+
+update_rules! {
+    /// One-step Q-learning (the paper).
+    Q(OneStep) = "q";
+    /// Double Q-learning (two tables, act on their mean): no max bias under the fading noise.
+    DoubleQ(DoubleQ) = "double-q";
+    /// n-step Q-learning (`n_step` rewards, then bootstrap).
+    NStep(NStep) = "n-step";
+}
+
+/// What a learner is built from (`[learning]` keys).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LearnerSpec {
+    /// The update rule.
+    pub update: Update,
+    /// n of the n-step rule.
+    pub n_step: usize,
+    /// The learning-rate schedule (`visits` needs a counter per entry).
+    pub alpha_schedule: Schedule,
 }
 
 /// Everything an ABS learns with beyond its acting table.
@@ -33,16 +122,11 @@ pub struct Learner {
 }
 
 impl Learner {
-    /// The learner of `[learning]` for an ABS whose acting table starts as
+    /// The learner of `spec` for an ABS whose acting table starts as
     /// `start`.
-    pub fn new(l: &LearningConfig, start: &QTable) -> Self {
-        let rule = match l.update {
-            Update::Q => Rule::Q,
-            Update::DoubleQ => Rule::DoubleQ(DoubleQ::new(start)),
-            Update::NStep => Rule::NStep(NStep::new(l.n_step)),
-        };
-        let visits = (l.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.states));
-        Self { rule, visits }
+    pub fn new(spec: &LearnerSpec, start: &QTable) -> Self {
+        let visits = (spec.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.states));
+        Self { rule: Rule::new(spec, start), visits }
     }
 
     /// Learns from one move. `rates.alpha` is the episode's rate (or, with
@@ -64,15 +148,7 @@ impl Learner {
             Some(v) => v.rate(state, action, rates.alpha, rates.alpha_final),
             None => rates.alpha,
         };
-        match &mut self.rule {
-            Rule::Q => {
-                q.update(&tr, rate(tr.state, tr.action), rates.gamma);
-            }
-            Rule::DoubleQ(d) => {
-                d.update(q, &tr, rate(tr.state, tr.action), rates.gamma, rng);
-            }
-            Rule::NStep(b) => b.push(q, tr, &mut rate, rates.gamma, episode_over),
-        }
+        self.rule.learn(q, tr, &mut rate, rates.gamma, episode_over, rng);
     }
 }
 
@@ -90,7 +166,6 @@ pub struct Rates {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::LearningConfig;
     use crate::geometry::ActionMask;
     use crate::rng::{Stream, stream_rng};
 
@@ -100,14 +175,9 @@ mod tests {
 
     #[test]
     fn n_step_with_visits_rates_the_move_it_updates() {
-        let l = LearningConfig {
-            update: Update::NStep,
-            n_step: 2,
-            alpha_schedule: Schedule::Visits,
-            ..LearningConfig::default()
-        };
+        let spec = LearnerSpec { update: Update::NStep, n_step: 2, alpha_schedule: Schedule::Visits };
         let mut q = QTable::new(3, 0.0);
-        let mut learner = Learner::new(&l, &q);
+        let mut learner = Learner::new(&spec, &q);
         let rates = Rates { alpha: 1.0, alpha_final: 0.0, gamma: 0.5 };
         let mut rng = stream_rng(1, Stream::Planner, &[]);
         // Episode 1: X = (state 0, action 0) lands at once: Q(X) = 4, visits(X) = 1.

@@ -11,54 +11,20 @@
 pub mod double_q;
 pub mod learner;
 pub mod nstep;
+pub mod one_step;
+pub mod schedule;
+pub mod state;
 pub mod visits;
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::config::StateKind;
 use crate::geometry::ActionMask;
 use crate::rng::{below, unit_f64};
+pub use state::{StateKind, StateSpace};
 
 /// Number of actions.
 pub const ACTIONS: usize = 4;
-
-/// What a Q-table row stands for: `[learning] state`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StateSpace {
-    /// Cell only, or cell and steps done.
-    pub kind: StateKind,
-    /// Number of cells, M^2.
-    pub cells: usize,
-    /// The flight window T.
-    pub steps: usize,
-}
-
-impl StateSpace {
-    /// The state space a config's keys give (`[area] grid`, `[flight]
-    /// steps`, `[learning] state`), without validating the config.
-    pub fn of_config(c: &crate::config::Config) -> Self {
-        Self { kind: c.learning.state, cells: c.area.grid.saturating_mul(c.area.grid), steps: c.flight.steps }
-    }
-
-    /// Number of states (saturating: a config that overflows is refused by
-    /// validation).
-    pub fn count(&self) -> usize {
-        match self.kind {
-            StateKind::Cell => self.cells,
-            StateKind::CellTime => self.cells.saturating_mul(self.steps.saturating_add(1)),
-        }
-    }
-
-    /// The state of an ABS at `cell` after `done` steps (0..=T).
-    #[inline]
-    pub fn index(&self, cell: usize, done: usize) -> usize {
-        match self.kind {
-            StateKind::Cell => cell,
-            StateKind::CellTime => done.min(self.steps) * self.cells + cell,
-        }
-    }
-}
 
 /// One step of experience of one ABS.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -235,7 +201,7 @@ mod tests {
 
     #[test]
     fn schedules_by_hand() {
-        use crate::config::Schedule;
+        use crate::agent::schedule::Schedule;
         assert_eq!(Schedule::Constant.at(0.1, 0.01, 7, 10), 0.1);
         assert_eq!(Schedule::Linear.at(0.1, 0.0, 0, 11), 0.1);
         assert!((Schedule::Linear.at(0.1, 0.0, 5, 11) - 0.05).abs() < 1e-15);

@@ -9,6 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::learner::{LearnerSpec, UpdateRule};
 use super::{ACTIONS, QTable, Transition};
 
 /// The last moves of one ABS not yet learned from (a ring of n). Saved
@@ -106,6 +107,25 @@ impl NStep {
     /// Moves pending.
     pub fn pending(&self) -> usize {
         self.len
+    }
+}
+
+impl UpdateRule for NStep {
+    fn new(spec: &LearnerSpec, _start: &QTable) -> Self {
+        NStep::new(spec.n_step)
+    }
+
+    #[inline]
+    fn learn<R: rand::Rng + ?Sized>(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut impl FnMut(usize, usize) -> f64,
+        gamma: f64,
+        episode_over: bool,
+        _rng: &mut R,
+    ) {
+        self.push(q, tr, rate, gamma, episode_over);
     }
 }
 

@@ -3,62 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// `[learning] update`: how a move is learned from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Update {
-    /// One-step Q-learning (the paper).
-    Q,
-    /// Double Q-learning (two tables, act on their mean).
-    DoubleQ,
-    /// n-step Q-learning (`n_step` rewards, then bootstrap).
-    NStep,
-}
-
-/// The state of an ABS's learner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum StateKind {
-    /// Its cell only (the paper): M^2 states.
-    Cell,
-    /// Its cell and the steps done (so it knows the steps left, natural
-    /// under the deadline): M^2 (T + 1) states. Needs only the ABS's own
-    /// clock.
-    CellTime,
-}
-
-/// A per-episode schedule of a hyper-parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Schedule {
-    /// The initial value throughout (the paper).
-    Constant,
-    /// Linear from the initial to the final value over the episodes.
-    Linear,
-    /// Geometric from the initial to the final value over the episodes.
-    Exponential,
-    /// alpha only: alpha / (visits of the state-action pair), floored at
-    /// `alpha_final`.
-    Visits,
-}
-
-impl Schedule {
-    /// The value at episode `e` of `episodes`, from `start` to `end`.
-    pub fn at(self, start: f64, end: f64, e: usize, episodes: usize) -> f64 {
-        let x = if episodes <= 1 { 0.0 } else { e.min(episodes - 1) as f64 / (episodes - 1) as f64 };
-        match self {
-            Schedule::Constant | Schedule::Visits => start,
-            Schedule::Linear => start + (end - start) * x,
-            Schedule::Exponential => {
-                if start > 0.0 && end > 0.0 {
-                    start * (end / start).powf(x)
-                } else {
-                    start + (end - start) * x
-                }
-            }
-        }
-    }
-}
+pub use crate::agent::learner::Update;
+pub use crate::agent::schedule::Schedule;
+pub use crate::agent::state::StateKind;
 
 section! {
     /// Distributed tabular Q-learning, Algorithm 1 (docs/model.md 8).
@@ -90,5 +37,11 @@ section! {
         update: Update = Update::Q,
         /// n of update = "n-step" (1 = the paper's one-step update).
         n_step: usize = 3,
+    }
+}
+
+impl From<&LearningConfig> for crate::agent::learner::LearnerSpec {
+    fn from(l: &LearningConfig) -> Self {
+        Self { update: l.update, n_step: l.n_step, alpha_schedule: l.alpha_schedule }
     }
 }

@@ -130,6 +130,18 @@ impl Default for Config {
 /// Keys with their documentation.
 pub type KeyDocs = &'static [(&'static str, &'static str)];
 
+impl Config {
+    /// The learners' state space its keys give (`[area] grid`, `[flight]
+    /// steps`, `[learning] state`), without validating the config.
+    pub fn state_space(&self) -> crate::agent::StateSpace {
+        crate::agent::StateSpace {
+            kind: self.learning.state,
+            cells: self.area.grid.saturating_mul(self.area.grid),
+            steps: self.flight.steps,
+        }
+    }
+}
+
 /// Every section: its TOML name, description and keys, in file order.
 pub const SECTIONS: &[(&str, &str, KeyDocs)] = &[
     ("area", AreaConfig::DOC, AreaConfig::KEYS),
@@ -356,6 +368,17 @@ mod tests {
         assert!(
             text.contains("# Cells per side M (M x M states); a state's position is its cell centre.\ngrid = 30\n")
         );
+    }
+
+    #[test]
+    fn every_registered_update_rule_is_a_config_value_and_documented() {
+        let (_, _, keys) = SECTIONS.iter().find(|(s, _, _)| *s == "learning").unwrap();
+        let doc = keys.iter().find(|(k, _)| *k == "update").unwrap().1;
+        for &u in Update::ALL {
+            let c = Config::from_toml_with_overrides("", &[format!("learning.update=\"{}\"", u.name())]).unwrap();
+            assert_eq!(c.learning.update, u);
+            assert!(doc.contains(&format!("\"{}\"", u.name())), "`[learning] update` does not document {}", u.name());
+        }
     }
 
     #[test]

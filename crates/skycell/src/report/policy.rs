@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{QTable, StateSpace};
+use crate::agent::QTable;
 use crate::config::Config;
 use crate::error::PolicyError;
 use crate::scenario::Scenario;
@@ -105,7 +105,7 @@ impl PolicyFile {
         }
         // The shape from the config's keys alone: the caller validates the
         // config (and builds its gain table) once, when it needs a scenario.
-        let states = StateSpace::of_config(&p.config).count();
+        let states = p.config.state_space().count();
         if p.q.len() != p.num_abs || p.q.iter().any(|t| t.len() != states * 4) {
             return Err(PolicyError::Format(format!(
                 "the Q-tables do not have J = {} tables of {states} states x 4 values",
