@@ -26,6 +26,7 @@ use pyo3::types::PyBytes;
 use rayon::prelude::*;
 use skycell::agent::QTable;
 use skycell::allocation::NO_USER;
+use skycell::channel::fading::FadingRng;
 use skycell::config::{Arrival, Config};
 use skycell::environment::Environment;
 use skycell::geometry::{Action, ActionMask};
@@ -33,7 +34,7 @@ use skycell::policy::{Direct, Greedy, Policy};
 use skycell::report::figures::{PathSet, trajectory_rgb};
 use skycell::report::policy::PolicyFile;
 use skycell::report::{Summary, path_m};
-use skycell::rng::{FadingRng, SimRng, Stream, derive_seed, stream_rng};
+use skycell::rng::{SimRng, Stream, derive_seed, stream_rng};
 use skycell::scenario::Scenario;
 use skycell::training::{self, Silent};
 

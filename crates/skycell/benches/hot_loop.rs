@@ -13,9 +13,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::RngExt;
 use skycell::agent::{QTable, Transition};
 use skycell::allocation::{NO_USER, Problem, Scratch, exact};
+use skycell::channel::fading::{FadingRng, fill_exp1};
 use skycell::environment::Environment;
 use skycell::geometry::{Action, ActionMask};
-use skycell::rng::{FadingRng, Stream, fill_exp1, stream_rng};
+use skycell::rng::{Stream, stream_rng};
 use skycell::scenario::Scenario;
 use skycell::training::Trainer;
 

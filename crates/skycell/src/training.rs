@@ -18,10 +18,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::learner::{Learner, LearnerSpec, Rates};
 use crate::agent::{QTable, Transition};
+use crate::channel::fading::FadingRng;
 use crate::environment::{Environment, mask};
 use crate::geometry::ActionMask;
 use crate::policy::{Greedy, Policy};
-use crate::rng::{FadingRng, SimRng, Stream, stream_rng};
+use crate::rng::{SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
 use crate::stats::MeanCi;
 

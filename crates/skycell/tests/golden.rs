@@ -2,8 +2,9 @@
 //! paper scenario. A change here changes every published number: do it on
 //! purpose, state it, and update the README's numbers.
 
+use skycell::channel::fading::FadingRng;
 use skycell::policy::Direct;
-use skycell::rng::{FadingRng, Stream, derive_seed};
+use skycell::rng::{Stream, derive_seed};
 use skycell::scenario::Scenario;
 use skycell::training::fly;
 

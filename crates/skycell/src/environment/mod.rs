@@ -22,9 +22,9 @@ pub mod reward;
 use std::sync::Arc;
 
 use crate::allocation::{NO_USER, Problem, Scratch, width};
+use crate::channel::fading::FadingRng;
 use crate::config::{Fading, Interference};
 use crate::geometry::{Action, ActionMask};
-use crate::rng::FadingRng;
 use crate::scenario::Scenario;
 pub use gains::{GainSource, StaticUsers};
 pub use reward::RewardWeights;

@@ -2,9 +2,10 @@
 //! collisions, interference coupling.
 
 use super::*;
+use crate::channel::fading::FadingRng;
 use crate::config::{Config, Interference, Method};
 use crate::policy::{Direct, Policy};
-use crate::rng::{FadingRng, Stream, below, stream_rng};
+use crate::rng::{Stream, below, stream_rng};
 use crate::training::fly;
 use proptest::prelude::*;
 

@@ -2,7 +2,7 @@
 //! lanes, chosen at run time. Each path makes the same operations in the
 //! same order as the scalar code (no fused multiply-add), so every path
 //! gives the same bits; a test checks it. The fading sampler
-//! ([`crate::rng::FadingRng`]) and the achieved rates
+//! ([`crate::channel::fading::FadingRng`]) and the achieved rates
 //! ([`super::sum_ln1p`]) run on it.
 
 #[cfg(target_arch = "x86_64")]

@@ -33,11 +33,12 @@ use std::sync::Arc;
 pub use optimum::{Optimum, OptimumInfo, optimum};
 
 use crate::agent::QTable;
+use crate::channel::fading::FadingRng;
 use crate::config::{Arrival, Fading};
 use crate::environment::{Environment, mask};
 use crate::geometry::{Action, ActionMask};
 use crate::policy::Policy;
-use crate::rng::{FadingRng, SimRng, Stream};
+use crate::rng::{SimRng, Stream};
 use crate::scenario::Scenario;
 
 /// Every built-in planner, in the order of the comparison table.

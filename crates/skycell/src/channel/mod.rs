@@ -15,6 +15,8 @@
 //! the mean gain 1/PL once per (cell, user) and multiplies by the fading draw
 //! in the hot loop.
 
+pub mod fading;
+
 use serde::Serialize;
 
 use crate::config::ChannelConfig;
