@@ -667,7 +667,7 @@ fn compare(
     }
     py.detach(move || {
         // "qlearning" trains with the config's budget itself.
-        let cmp = skycell::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
+        let cmp = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
         serde_json::to_string(&cmp).map_err(value_error)
     })
 }

@@ -71,8 +71,8 @@ fn main() {
     // The built-in planners except the (slow) optimum, then ours.
     let mut planners: Vec<&dyn Planner> = PLANNERS.iter().copied().filter(|p| p.name() != "optimum").collect();
     planners.push(&NearestUser);
-    let cmp = skycell::compare::compare(&sc, &planners, 20, 16, None);
-    print!("{}", skycell::compare::markdown(&cmp));
+    let cmp = skycell::experiments::compare::compare(&sc, &planners, 20, 16, None);
+    print!("{}", skycell::experiments::compare::markdown(&cmp));
     let ours = cmp.methods.iter().find(|r| r.name == "nearest-user").expect("our row");
     assert_eq!(ours.arrival_rate, 1.0, "the deadline mask lands every flight");
 }

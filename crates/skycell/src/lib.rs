@@ -10,8 +10,8 @@
 //! [`allocation`] (eqs. 15-21) -> [`environment`] (one step: moves, the
 //! mask A(s, t), gains, interference, reward) -> [`agent`] (Q-tables and
 //! their update rules) -> [`training`] (episodes, evaluation) ->
-//! [`planning`] (baselines and the optimum, one file each) -> [`compare`] and
-//! [`study`] (experiments) -> [`report`] (records, CSV/JSON, figures).
+//! [`planning`] (baselines and the optimum, one file each) ->
+//! [`experiments`] (compare, study) -> [`report`] (records, CSV/JSON, figures).
 //!
 //! Build a scenario, train the paper's learner, fly its greedy policy and a
 //! baseline on the same fading draws:
@@ -35,10 +35,10 @@
 pub mod agent;
 pub mod allocation;
 pub mod channel;
-pub mod compare;
 pub mod config;
 pub mod environment;
 pub mod error;
+pub mod experiments;
 pub mod geometry;
 pub mod math;
 pub mod planning;
@@ -47,7 +47,6 @@ pub mod report;
 pub mod rng;
 pub mod scenario;
 pub mod stats;
-pub mod study;
 pub mod training;
 
 /// The version of this library (written into every summary).

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, anyhow};
 use skycell::agent::QTable;
-use skycell::compare::Comparison;
+use skycell::experiments::compare::Comparison;
 use skycell::planning::optimum::KnownOptimum;
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, PathSet};
@@ -47,7 +47,7 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
         .collect();
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("compare"));
     let learned = if a.methods.iter().any(|m| m == "qlearning") { Some(learned(&a, &sc)?) } else { None };
-    let mut cmp = skycell::compare::compare(
+    let mut cmp = skycell::experiments::compare::compare(
         &sc,
         &planners,
         sc.config.eval.flights,
@@ -62,7 +62,7 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     }
     write_outputs(&sc, &cmp, &out)?;
     if !a.quiet {
-        print!("{}", skycell::compare::markdown(&cmp));
+        print!("{}", skycell::experiments::compare::markdown(&cmp));
         if let Some(o) = &cmp.optimum {
             println!(
                 "optimum: {} ({:.1} s{}, peak memory {:.0} MiB, {} samples per expected rate)",
@@ -126,8 +126,8 @@ fn learned(a: &CompareArgs, sc: &Arc<Scenario>) -> Result<(Vec<QTable>, f64), Fa
 fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(), Failure> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("compare.json"), &json_bytes(cmp))?;
-    write_atomic(&out.join("compare.csv"), &skycell::compare::csv(cmp))?;
-    write_atomic(&out.join("compare.md"), skycell::compare::markdown(cmp).as_bytes())?;
+    write_atomic(&out.join("compare.csv"), &skycell::experiments::compare::csv(cmp))?;
+    write_atomic(&out.join("compare.md"), skycell::experiments::compare::markdown(cmp).as_bytes())?;
     write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
     let panels: Vec<PathSet> = cmp
         .methods

@@ -30,18 +30,18 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
             let cache = OptimumCache::new(a.no_cache);
             let cached = cached_optimum(&cache, &sc, a.samples);
             let planners = [&GreedyPlanner as &dyn Planner, with_cached(&OptimumPlanner, cached.as_ref())];
-            let c = skycell::compare::compare(&sc, &planners, sc.config.eval.flights, a.samples, None);
+            let c = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, a.samples, None);
             if let Some(o) = c.optimum.as_ref().filter(|o| !o.from_cache) {
                 cache.store(&sc, a.samples, o);
             }
             (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean)
         }
     };
-    let variants = skycell::study::default_variants();
-    let rows = skycell::study::run(&cfg, &variants, &budgets, seeds, optimum).map_err(input)?;
+    let variants = skycell::experiments::study::default_variants();
+    let rows = skycell::experiments::study::run(&cfg, &variants, &budgets, seeds, optimum).map_err(input)?;
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_atomic(&out.join("study.csv"), &skycell::study::csv(&rows))?;
-    let md = skycell::study::markdown(&rows, optimum, greedy);
+    write_atomic(&out.join("study.csv"), &skycell::experiments::study::csv(&rows))?;
+    let md = skycell::experiments::study::markdown(&rows, optimum, greedy);
     write_atomic(&out.join("study.md"), md.as_bytes())?;
     write_atomic(&out.join("study.json"), &json_bytes(&rows))?;
     let series: Vec<figures::Series> = variants
@@ -77,7 +77,7 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
 /// `compare.json` of the same scenario.
 fn references_from(p: &Path) -> Result<(f64, f64), Failure> {
     let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display())).map_err(input)?;
-    let c: skycell::compare::Comparison =
+    let c: skycell::experiments::compare::Comparison =
         serde_json::from_slice(&bytes).map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
     let get = |m: &str| c.methods.iter().find(|r| r.name == m).map(|r| r.avg_sum_rate.mean);
     match (get("optimum"), get("greedy")) {

@@ -2,7 +2,7 @@
 //! in [`PLANNERS`].
 //!
 //! A [`Planner`] turns a scenario into a [`Policy`] (and may report on
-//! itself); [`crate::compare`] flies every planner's policy through one
+//! itself); [`crate::experiments::compare`] flies every planner's policy through one
 //! evaluator on the same fading draws. The name a planner gives is the one
 //! `compare --methods`, `compare.json`, the CLI help and the Python package
 //! show; they all read it from [`PLANNERS`].
