@@ -119,7 +119,9 @@ pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut
     }
     // Sort the inverse gains themselves (N is small; no indices needed: the
     // powers follow from the level alone).
-    sorted.sort_unstable_by(f64::total_cmp);
+    // Positive finite values: their bit patterns sort as the values do
+    // (integer comparisons, the same order as `f64::total_cmp`).
+    sorted.sort_unstable_by_key(|x| x.to_bits());
     let a0 = sorted[0];
     // The number of active channels m and the level w above a0: channel m
     // joins only if the level with the first m channels lies above its floor
