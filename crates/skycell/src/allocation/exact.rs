@@ -106,15 +106,20 @@ pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &m
 #[inline]
 pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &mut Vec<f64>) {
     let gain = &gain[..width::<W>(gain.len())];
+    let power = &mut power[..gain.len()];
+    // Each channel's 1/g, kept in `power` until the level is known (an
+    // unusable channel keeps +inf, which gives it no power below).
     sorted.clear();
-    for &g in gain {
+    for (p, &g) in power.iter_mut().zip(gain) {
         let inv = 1.0 / g;
-        if g > 0.0 && inv.is_finite() {
+        let usable = g > 0.0 && inv.is_finite();
+        *p = if usable { inv } else { f64::INFINITY };
+        if usable {
             sorted.push(inv);
         }
     }
-    power[..gain.len()].fill(0.0);
     if sorted.is_empty() || p_max <= 0.0 {
+        power.fill(0.0);
         return;
     }
     // Sort the inverse gains themselves (N is small; no indices needed: the
@@ -138,10 +143,7 @@ pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut
         m += 1;
         w = (p_max + excess_sum) / m as f64;
     }
-    for (p, &g) in power.iter_mut().zip(gain) {
-        let inv = 1.0 / g;
-        if g > 0.0 && inv.is_finite() {
-            *p = (w - (inv - a0)).max(0.0);
-        }
+    for p in power.iter_mut() {
+        *p = (w - (*p - a0)).max(0.0);
     }
 }
