@@ -38,7 +38,8 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     check_samples(a.samples)?;
     // The registry's order, whatever the order given (clap checked the names).
     let cache = OptimumCache::new(a.no_cache);
-    let cached = cached_optimum(&cache, &sc, a.samples);
+    let wants_optimum = a.methods.iter().any(|m| m == "optimum");
+    let cached = wants_optimum.then(|| cached_optimum(&cache, &sc, a.samples)).flatten();
     let planners: Vec<&dyn Planner> = planning::PLANNERS
         .iter()
         .copied()
