@@ -94,8 +94,9 @@ pub fn water_fill(gain: &[f64], p_max: f64, power: &mut [f64], order: &mut Vec<f
     gain.iter().zip(power.iter()).filter(|(_, p)| **p > 0.0).map(|(g, p)| log2_1p_mul(*p, *g)).sum()
 }
 
-/// The powers of [`water_fill`] only. `sorted` is a reusable buffer: it
-/// receives the finite 1/g of the usable channels, sorted ascending.
+/// The powers of [`water_fill`] only. `sorted` is a reusable buffer (sized
+/// to N here): its first entries receive the finite 1/g of the usable
+/// channels, sorted ascending.
 #[inline]
 pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &mut Vec<f64>) {
     water_fill_powers_w::<0>(gain, p_max, power, sorted);
@@ -109,23 +110,26 @@ pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut
     let power = &mut power[..gain.len()];
     // Each channel's 1/g, kept in `power` until the level is known (an
     // unusable channel keeps +inf, which gives it no power below).
-    sorted.clear();
+    sorted.resize(gain.len(), 0.0);
+    let mut usable = 0;
     for (p, &g) in power.iter_mut().zip(gain) {
         let inv = 1.0 / g;
-        let usable = g > 0.0 && inv.is_finite();
-        *p = if usable { inv } else { f64::INFINITY };
-        if usable {
-            sorted.push(inv);
+        let ok = g > 0.0 && inv.is_finite();
+        *p = if ok { inv } else { f64::INFINITY };
+        if ok {
+            sorted[usable] = inv;
+            usable += 1;
         }
     }
-    if sorted.is_empty() || p_max <= 0.0 {
+    if usable == 0 || p_max <= 0.0 {
         power.fill(0.0);
         return;
     }
     // Sort the inverse gains themselves (N is small; no indices needed: the
-    // powers follow from the level alone).
-    // Positive finite values: their bit patterns sort as the values do
-    // (integer comparisons, the same order as `f64::total_cmp`).
+    // powers follow from the level alone). Positive finite values: their bit
+    // patterns sort as the values do (integer comparisons, the same order as
+    // `f64::total_cmp`).
+    let sorted = &mut sorted[..usable];
     sorted.sort_unstable_by_key(|x| x.to_bits());
     let a0 = sorted[0];
     // The number of active channels m and the level w above a0: channel m

@@ -19,10 +19,16 @@ pub fn allowed(sc: &Scenario, j: usize, cell: usize, t: usize, arrival: Arrival)
         Arrival::Free => inside,
         Arrival::Deadline => {
             let left_after = sc.steps.saturating_sub(t);
+            // In cell coordinates: one division for each cell, not one per
+            // move (the hot loop calls this for every ABS at every step).
+            let (x, y) = sc.grid.coords(cell);
+            let (ex, ey) = sc.grid.coords(sc.end[j]);
+            let (x, y, ex, ey) = (x as i64, y as i64, ex as i64, ey as i64);
             let mut mask = ActionMask::NONE;
             for a in inside.iter() {
-                let next = sc.grid.step(cell, Action::from_index(a)).expect("inside the grid");
-                if sc.grid.manhattan(next, sc.end[j]) <= left_after {
+                let (dx, dy) = Action::from_index(a).delta();
+                let d = (x + dx - ex).unsigned_abs() + (y + dy - ey).unsigned_abs();
+                if d <= left_after as u64 {
                     mask.insert(a);
                 }
             }
