@@ -102,7 +102,8 @@ impl FadingRng {
 
     /// [`FadingRng::fill_exp1`], then row r of `n` values times
     /// `scales[r]` (the mean gains): the same bits, in one pass where the
-    /// CPU has AVX-512 and `n` is a multiple of 8.
+    /// CPU has AVX-512 and `n` is a multiple of 8, in a function compiled
+    /// for AVX2 where it has AVX2.
     pub fn fill_exp1_scaled(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
         debug_assert!(n > 0 && out.len() == n * scales.len());
         #[cfg(target_arch = "x86_64")]
@@ -113,6 +114,11 @@ impl FadingRng {
             {
                 // SAFETY: the CPU supports AVX-512F and AVX2 (checked just above).
                 unsafe { self.fill_exp1_scaled_avx512(out, n, scales) };
+                return;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { self.fill_exp1_scaled_avx2(out, n, scales) };
                 return;
             }
         }
@@ -131,6 +137,21 @@ impl FadingRng {
         let done = unsafe { self.lanes_avx2(out, false) };
         debug_assert_eq!(done, out.len());
         unsafe { neg_ln_scaled_avx512(out, n, scales) };
+    }
+
+    /// The draws with AVX2, then the rows scaled 4-wide in the same
+    /// function (compiled for AVX2, so the multiplications vectorise): the
+    /// same bits as [`FadingRng::fill_exp1`] followed by the multiplication.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fill_exp1_scaled_avx2(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
+        // SAFETY: AVX2 is enabled for this function.
+        unsafe { self.fill_exp1_avx2(out) };
+        for (row, &m) in out.chunks_exact_mut(n).zip(scales) {
+            for g in row {
+                *g *= m;
+            }
+        }
     }
 
     #[inline(always)]
@@ -290,6 +311,17 @@ mod tests {
             }
             assert!(x.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "n {n}");
             assert_eq!(a, b, "n {n}: the streams advance alike");
+            // The AVX2 path too, where the CPU has it (whichever path the
+            // dispatch above chose).
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let mut c = FadingRng::new(11);
+                let mut z = vec![0.0; n * rows];
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { c.fill_exp1_scaled_avx2(&mut z, n, &scales) };
+                assert!(z.iter().zip(&y).all(|(p, q)| p.to_bits() == q.to_bits()), "AVX2, n {n}");
+                assert_eq!(c, b);
+            }
         }
     }
 
