@@ -2,7 +2,9 @@
 //! SIGINT/SIGTERM, and the run's folder at the end (`train`, `train
 //! --seeds`, `sweep`).
 
-use std::path::Path;
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -26,6 +28,42 @@ pub fn stop_flag() -> Arc<AtomicBool> {
     flag
 }
 
+/// `metrics.csv` while the run trains: a row appended as each episode
+/// ends, flushed and synced before each checkpoint (so the rows a
+/// checkpoint counts are on disk before it is).
+struct MetricsFile {
+    file: BufWriter<File>,
+    path: PathBuf,
+}
+
+impl MetricsFile {
+    /// The header and the rows of `records` (those of a resumed run's
+    /// checkpoint: rows written after it are cut), then open for appending.
+    fn start(out: &Path, num_abs: usize, records: &[EpisodeRecord]) -> Result<Self, Failure> {
+        let path = out.join("metrics.csv");
+        write_atomic(&path, &report::metrics_csv(num_abs, records))?;
+        let file =
+            OpenOptions::new().append(true).open(&path).with_context(|| format!("cannot open {}", path.display()))?;
+        Ok(Self { file: BufWriter::new(file), path })
+    }
+
+    fn append(&mut self, record: &EpisodeRecord) -> Result<(), Failure> {
+        self.file.write_all(&report::metrics_rows(std::slice::from_ref(record))).with_context(|| self.what())?;
+        Ok(())
+    }
+
+    /// Everything appended so far is on disk.
+    fn sync(&mut self) -> Result<(), Failure> {
+        self.file.flush().with_context(|| self.what())?;
+        self.file.get_ref().sync_data().with_context(|| self.what())?;
+        Ok(())
+    }
+
+    fn what(&self) -> String {
+        format!("cannot write {}", self.path.display())
+    }
+}
+
 fn write_checkpoint(
     sc: &Arc<Scenario>,
     name: &str,
@@ -33,13 +71,7 @@ fn write_checkpoint(
     t: &Trainer,
     records: &[EpisodeRecord],
 ) -> Result<(), Failure> {
-    let ck = Checkpoint {
-        policy: PolicyFile::new(sc, &t.agents, t.episode),
-        config_name: name.into(),
-        records: records.to_vec(),
-        learners: t.learners.clone(),
-    };
-    write_atomic(&out.join("checkpoint.json"), &ck.to_json())?;
+    write_atomic(&out.join("checkpoint.json"), &Checkpoint::new(sc, t, records, name).to_json())?;
     Ok(())
 }
 
@@ -64,17 +96,31 @@ struct RunObserver<'x> {
     progress: Progress,
     sc: &'x Arc<Scenario>,
     opts: &'x RunOptions<'x>,
+    metrics: MetricsFile,
     stopped: bool,
     error: Option<Failure>,
+}
+
+impl RunObserver<'_> {
+    /// Appends the episode's row; at a checkpoint (or a stop), syncs the
+    /// rows and writes the checkpoint.
+    fn record(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> Result<(), Failure> {
+        if let Some(last) = records.last() {
+            self.metrics.append(last)?;
+        }
+        if trainer.episode.is_multiple_of(self.opts.checkpoint_every) || self.stopped {
+            self.metrics.sync()?;
+            write_checkpoint(self.sc, self.opts.name, self.opts.out, trainer, records)?;
+        }
+        Ok(())
+    }
 }
 
 impl Observer for RunObserver<'_> {
     fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> std::ops::ControlFlow<()> {
         let _ = self.progress.on_episode(records, trainer);
         self.stopped = self.opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
-        if (trainer.episode.is_multiple_of(self.opts.checkpoint_every) || self.stopped)
-            && let Err(e) = write_checkpoint(self.sc, self.opts.name, self.opts.out, trainer, records)
-        {
+        if let Err(e) = self.record(records, trainer) {
             self.error = Some(e);
             return std::ops::ControlFlow::Break(());
         }
@@ -96,12 +142,14 @@ pub fn run_single(
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
     let progress = Progress::new(total, trainer.episode, opts.quiet);
-    let mut obs = RunObserver { progress, sc, opts, stopped: false, error: None };
+    let metrics = MetricsFile::start(out, sc.num_abs, &records)?;
+    let mut obs = RunObserver { progress, sc, opts, metrics, stopped: false, error: None };
     let run = training::train_from(trainer, records, &mut obs);
     obs.progress.finish();
     if let Some(e) = obs.error {
         return Err(e);
     }
+    obs.metrics.sync()?;
     if obs.stopped && run.interrupted {
         return Err(Failure::Interrupted(anyhow!(
             "interrupted after episode {} of {total}; checkpoint written: resume with `skycell train --resume {}`",
@@ -121,8 +169,8 @@ pub fn smoothing_window(episodes: usize) -> usize {
     (episodes / 50).clamp(1, 100)
 }
 
-/// Writes config.toml, metrics.csv, summary.json, policy.json and the two
-/// figures of one run.
+/// Writes summary.json, policy.json and the two figures of one run (its
+/// config.toml was written at the start, its metrics.csv while it trained).
 fn write_run(
     sc: &Arc<Scenario>,
     out: &Path,
@@ -130,7 +178,6 @@ fn write_run(
     s: &Summary,
     agents: &[skycell::agent::QTable],
 ) -> Result<(), Failure> {
-    write_atomic(&out.join("metrics.csv"), &report::metrics_csv(sc.num_abs, records))?;
     write_atomic(&out.join("summary.json"), &json_bytes(s))?;
     write_atomic(&out.join("policy.json"), &PolicyFile::new(sc, agents, records.len()).to_json())?;
     let title = format!(

@@ -343,6 +343,9 @@ fn interrupted_and_resumed_runs_equal_an_uninterrupted_one() {
         }
         let ck: Value = read_json(&out.join("checkpoint.json"));
         let done = ck["policy"]["episodes_trained"].as_u64().unwrap();
+        // The checkpoint counts the rows of metrics.csv instead of holding them.
+        assert!(ck.get("records").is_none());
+        assert_eq!(ck["metrics_rows"].as_u64(), Some(done));
         if done >= 4000 {
             continue; // the run finished before the signal: nothing to resume
         }

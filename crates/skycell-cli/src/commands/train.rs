@@ -66,6 +66,9 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
     let ck = Checkpoint::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
     let sc = ck.policy.config.validate().map_err(input)?;
     let agents = ck.policy.tables_for(&sc).map_err(input)?;
+    let metrics = dir.join("metrics.csv");
+    let bytes = std::fs::read(&metrics).with_context(|| format!("cannot read {}", metrics.display())).map_err(input)?;
+    let records = ck.records_from(&bytes).map_err(|e| input(anyhow!("{}: {e}", metrics.display())))?;
     set_threads(a.threads)?;
     let out = a.out.clone().unwrap_or_else(|| dir.to_path_buf());
     let trainer = if ck.learners.len() == agents.len() {
@@ -80,7 +83,7 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
         checkpoint_every: a.checkpoint_every,
         stop: Some(stop_flag()),
     };
-    let (summary, _) = run_single(&sc, trainer, ck.records, &opts)?;
+    let (summary, _) = run_single(&sc, trainer, records, &opts)?;
     if !a.quiet {
         print_summary(&summary, &out);
     }

@@ -99,25 +99,9 @@ impl Summary {
     }
 }
 
-/// `metrics.csv`: one row per episode. Header `episode,steps,avg_sum_rate`,
-/// then per ABS j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j}`.
-pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
-    /// The columns of one ABS.
-    #[derive(Serialize)]
-    struct AbsColumns(
-        #[serde(serialize_with = "csv::shortest")] f64,
-        #[serde(serialize_with = "csv::shortest")] f64,
-        u8,
-        u32,
-    );
-    #[derive(Serialize)]
-    struct Row {
-        episode: usize,
-        steps: usize,
-        #[serde(serialize_with = "csv::shortest")]
-        avg_sum_rate: f64,
-        abs: Vec<AbsColumns>,
-    }
+/// The header of `metrics.csv`: `episode,steps,avg_sum_rate`, then per ABS
+/// j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j}`.
+pub fn metrics_header(num_abs: usize) -> Vec<String> {
     let mut header = vec!["episode".to_string(), "steps".into(), "avg_sum_rate".into()];
     for j in 0..num_abs {
         header.extend([
@@ -127,20 +111,59 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
             format!("collisions_abs{j}"),
         ]);
     }
-    let rows = records.iter().map(|r| Row {
+    header
+}
+
+/// One row of `metrics.csv`.
+#[derive(Serialize)]
+struct MetricsRow {
+    episode: usize,
+    steps: usize,
+    #[serde(serialize_with = "csv::shortest")]
+    avg_sum_rate: f64,
+    abs: Vec<AbsColumns>,
+}
+
+/// The columns of one ABS in a row of `metrics.csv`.
+#[derive(Serialize)]
+struct AbsColumns(
+    #[serde(serialize_with = "csv::shortest")] f64,
+    #[serde(serialize_with = "csv::shortest")] f64,
+    u8,
+    u32,
+);
+
+fn metrics_row(r: &EpisodeRecord) -> MetricsRow {
+    MetricsRow {
         episode: r.episode,
         steps: r.steps,
         avg_sum_rate: r.avg_sum_rate,
         abs: r.abs.iter().map(|a| AbsColumns(a.rate, a.ret, u8::from(a.arrived), a.collisions)).collect(),
-    });
-    csv::records_with_header(&header, rows)
+    }
+}
+
+/// `metrics.csv`: [`metrics_header`], then one row per episode.
+pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
+    csv::records_with_header(&metrics_header(num_abs), records.iter().map(metrics_row))
+}
+
+/// The rows of `metrics.csv` for `records`, without the header (a run
+/// appends them as its episodes end: header + rows = [`metrics_csv`]).
+pub fn metrics_rows(records: &[EpisodeRecord]) -> Vec<u8> {
+    csv::records_without_header(records.iter().map(metrics_row))
 }
 
 /// Parses `metrics.csv` back into records (for tools that read a run).
 pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, String> {
+    parse_metrics_rows(num_abs, bytes, usize::MAX)
+}
+
+/// The first `rows` records of `metrics.csv` (what follows, possibly a row
+/// cut short by a kill, is not read).
+pub fn parse_metrics_rows(num_abs: usize, bytes: &[u8], rows: usize) -> Result<Vec<EpisodeRecord>, String> {
     let mut r = ::csv::Reader::from_reader(bytes);
     let mut out = Vec::new();
-    for (i, row) in r.records().enumerate() {
+    for (i, row) in r.records().take(rows).enumerate() {
         let row = row.map_err(|e| format!("metrics.csv row {}: {e}", i + 1))?;
         if row.len() != 3 + 4 * num_abs {
             return Err(format!("metrics.csv row {}: {} columns, expected {}", i + 1, row.len(), 3 + 4 * num_abs));

@@ -174,17 +174,30 @@ mod tests {
     }
 }
 
-/// A training checkpoint: the policy so far, each ABS's learner state and
-/// the metrics of every episode done (`checkpoint.json`, written
-/// atomically). Randomness needs no state: episode e's streams derive from
-/// (seed, e), so resuming from a checkpoint continues bit for bit.
+/// A training checkpoint (`checkpoint.json`, written atomically): the
+/// policy so far, each ABS's learner state, and how many rows of the run's
+/// `metrics.csv` (which the run appends to as its episodes end) belong to
+/// it. Its size does not grow with the episodes. Randomness needs no state:
+/// episode e's streams derive from (seed, e), so resuming from a checkpoint
+/// continues bit for bit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
     /// The Q-tables after `policy.episodes_trained` episodes, with the config.
     pub policy: PolicyFile,
     /// Name of the config (for the summary).
     pub config_name: String,
-    /// One record per episode done.
+    /// Rows of `metrics.csv` that belong to this checkpoint, one per episode
+    /// done; rows after them were written later and are cut on resume.
+    #[serde(default)]
+    pub metrics_rows: usize,
+    /// The episodes whose best-response coupling hit its round cap, with the
+    /// steps that did (the one per-episode figure `metrics.csv` does not
+    /// hold); empty with the default coupling.
+    #[serde(default)]
+    pub capped: Vec<(usize, u32)>,
+    /// Every episode's record, in checkpoints of earlier versions (which did
+    /// not stream `metrics.csv`); empty now.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub records: Vec<crate::training::EpisodeRecord>,
     /// Each ABS's learner state beyond its table (double-Q tables, visit
     /// counts); empty in checkpoints of older versions.
@@ -204,13 +217,89 @@ impl Checkpoint {
             serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
         // Re-check the embedded policy (format, shape, checksum).
         PolicyFile::from_json(&c.policy.to_json())?;
-        if c.records.len() != c.policy.episodes_trained {
+        let rows = if c.records.is_empty() { c.metrics_rows } else { c.records.len() };
+        if rows != c.policy.episodes_trained {
             return Err(PolicyError::Format(format!(
-                "{} episode records for {} episodes trained",
-                c.records.len(),
+                "{rows} episode records for {} episodes trained",
                 c.policy.episodes_trained
             )));
         }
         Ok(c)
+    }
+
+    /// The checkpoint of a trainer after `records` (the records of every
+    /// episode done; only the capped ones are kept, the rest is in
+    /// `metrics.csv`).
+    pub fn new(
+        sc: &Scenario,
+        trainer: &crate::training::Trainer,
+        records: &[crate::training::EpisodeRecord],
+        config_name: &str,
+    ) -> Self {
+        Checkpoint {
+            policy: PolicyFile::new(sc, &trainer.agents, trainer.episode),
+            config_name: config_name.into(),
+            metrics_rows: records.len(),
+            capped: records
+                .iter()
+                .filter(|r| r.best_response_capped > 0)
+                .map(|r| (r.episode, r.best_response_capped))
+                .collect(),
+            records: Vec::new(),
+            learners: trainer.learners.clone(),
+        }
+    }
+
+    /// The records of the episodes done, from the run's `metrics.csv` (its
+    /// first `metrics_rows` rows) and the capped steps; a checkpoint of an
+    /// earlier version carries them itself.
+    pub fn records_from(&self, metrics_csv: &[u8]) -> Result<Vec<crate::training::EpisodeRecord>, PolicyError> {
+        if !self.records.is_empty() {
+            return Ok(self.records.clone());
+        }
+        let mut records = crate::report::parse_metrics_rows(self.policy.num_abs, metrics_csv, self.metrics_rows)
+            .map_err(PolicyError::Format)?;
+        if records.len() != self.metrics_rows {
+            return Err(PolicyError::Format(format!(
+                "metrics.csv holds {} rows, the checkpoint {}",
+                records.len(),
+                self.metrics_rows
+            )));
+        }
+        for &(e, c) in &self.capped {
+            if let Some(r) = records.get_mut(e) {
+                r.best_response_capped = c;
+            }
+        }
+        Ok(records)
+    }
+}
+
+#[cfg(test)]
+mod checkpoint_tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::training::Trainer;
+
+    #[test]
+    fn a_checkpoint_does_not_grow_with_the_episodes_and_reads_its_records_back() {
+        let mut c = Config::default();
+        c.area.grid = 8;
+        c.flight.steps = 20;
+        c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
+        c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
+        let sc = c.validate().unwrap();
+        let mut t = Trainer::new(&sc);
+        let records: Vec<_> = (0..400).map(|_| t.run_episode()).collect();
+        let few = Checkpoint::new(&sc, &t, &records[..4], "x").to_json();
+        let many = Checkpoint::new(&sc, &t, &records, "x").to_json();
+        // Only the row count's digits differ: 4 vs 400.
+        assert_eq!(many.len(), few.len() + 2);
+        // The records come back from metrics.csv, rows after the checkpoint cut.
+        let ck = Checkpoint::new(&sc, &t, &records[..300], "x");
+        let csv = crate::report::metrics_csv(sc.num_abs, &records);
+        assert_eq!(ck.records_from(&csv).unwrap(), records[..300].to_vec());
+        let short = crate::report::metrics_csv(sc.num_abs, &records[..200]);
+        assert!(ck.records_from(&short).unwrap_err().to_string().contains("200 rows"));
     }
 }
