@@ -349,6 +349,28 @@ fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     ((lo - pad).max(if lo >= 0.0 { 0.0 } else { f64::NEG_INFINITY }), hi + pad)
 }
 
+/// Above this many episodes the convergence figure draws, per column of
+/// [`COLUMNS`], the min-max envelope of the episodes in it and the moving
+/// average at its centre, instead of every episode: the SVG stays small
+/// (under 1 MB at 10^7 episodes) and still shows the spread.
+pub const MAX_RAW_POINTS: usize = 10_000;
+
+/// Columns of a decimated convergence figure (about its plot's width in
+/// pixels).
+pub const COLUMNS: usize = 900;
+
+/// Per column: its centre episode and the min and max of its episodes.
+fn envelope(raw: &[f64], columns: usize) -> Vec<(f64, f64, f64)> {
+    let per = raw.len().div_ceil(columns.max(1)).max(1);
+    raw.chunks(per)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let (lo, hi) = chunk.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+            ((c * per) as f64 + (chunk.len() - 1) as f64 / 2.0, lo, hi)
+        })
+        .collect()
+}
+
 impl Draw for Convergence<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
@@ -358,12 +380,32 @@ impl Draw for Convergence<'_> {
         let mut chart =
             line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, "episode", "average sum-rate (bit/s/Hz)", &int)?;
         let raw = RGBColor(31, 119, 180).mix(0.25);
+        let dark = RGBColor(31, 119, 180);
+        if self.raw.len() > MAX_RAW_POINTS {
+            let env = envelope(self.raw, COLUMNS);
+            let outline: Vec<(f64, f64)> =
+                env.iter().map(|&(x, _, h)| (x, h)).chain(env.iter().rev().map(|&(x, l, _)| (x, l))).collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, raw.filled())))
+                .map_err(err)?
+                .label(format!("per episode: min-max of {} columns", env.len()))
+                .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 20, y + 4)], raw.filled()));
+            chart
+                .draw_series(LineSeries::new(
+                    env.iter().map(|&(x, _, _)| (x, self.smooth[(x as usize).min(self.smooth.len() - 1)])),
+                    dark.stroke_width(3),
+                ))
+                .map_err(err)?
+                .label(format!("moving average ({} episodes), at each column's centre", self.window))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
+            draw_references(&mut chart, self.refs, 0.0..(n - 1) as f64, 1)?;
+            return draw_legend(&mut chart, SeriesLabelPosition::LowerRight);
+        }
         chart
             .draw_series(LineSeries::new(self.raw.iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
             .map_err(err)?
             .label("per episode")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], raw.stroke_width(2)));
-        let dark = RGBColor(31, 119, 180);
         chart
             .draw_series(LineSeries::new(
                 self.smooth.iter().enumerate().map(|(i, &v)| (i as f64, v)),
@@ -503,6 +545,25 @@ mod tests {
         assert!(fig.png.len() > 1000);
         let fig = band(&raw, &vec![0.5; 100], "band", "episode", "y").unwrap();
         assert!(fig.svg.contains("mean over seeds"));
+    }
+
+    #[test]
+    fn a_long_run_s_convergence_figure_is_decimated_and_keeps_the_spread() {
+        // 10^6 episodes with one spike and one dip.
+        let mut raw: Vec<f64> = (0..1_000_000).map(|i| 100.0 + ((i % 97) as f64).sin()).collect();
+        raw[123_456] = 250.0;
+        raw[654_321] = -40.0;
+        let env = envelope(&raw, COLUMNS);
+        assert!(env.len() <= COLUMNS);
+        let hi = env.iter().map(|e| e.2).fold(f64::NEG_INFINITY, f64::max);
+        let lo = env.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
+        assert_eq!((lo, hi), (-40.0, 250.0), "the envelope keeps the extremes");
+        let fig = convergence(&raw, 100, &[], "long").unwrap();
+        assert!(fig.svg.len() < 1_000_000, "{} bytes", fig.svg.len());
+        assert!(fig.svg.contains("min-max of"));
+        // Short runs still draw every episode.
+        let short = convergence(&raw[..5000], 100, &[], "short").unwrap();
+        assert!(short.svg.contains("per episode") && !short.svg.contains("min-max of"), "{}", &short.svg[..200]);
     }
 }
 
