@@ -3,7 +3,7 @@
 //! --seeds`, `sweep`).
 
 use std::fs::{File, OpenOptions};
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Context, anyhow};
 use skycell::report::figures::{self, PathSet, Reference};
 use skycell::report::policy::{Checkpoint, PolicyFile};
-use skycell::report::{self, Summary};
+use skycell::report::{self, MetricsWriter, Summary};
 use skycell::scenario::Scenario;
 use skycell::training::{self, EpisodeRecord, Observer, Trainer};
 
@@ -32,7 +32,7 @@ pub fn stop_flag() -> Arc<AtomicBool> {
 /// ends, flushed and synced before each checkpoint (so the rows a
 /// checkpoint counts are on disk before it is).
 struct MetricsFile {
-    file: BufWriter<File>,
+    rows: MetricsWriter<BufWriter<File>>,
     path: PathBuf,
 }
 
@@ -41,21 +41,23 @@ impl MetricsFile {
     /// checkpoint: rows written after it are cut), then open for appending.
     fn start(out: &Path, num_abs: usize, records: &[EpisodeRecord]) -> Result<Self, Failure> {
         let path = out.join("metrics.csv");
+        // Atomically: a kill now leaves the previous file, whose first rows
+        // the checkpoint still counts.
         write_atomic(&path, &report::metrics_csv(num_abs, records))?;
         let file =
             OpenOptions::new().append(true).open(&path).with_context(|| format!("cannot open {}", path.display()))?;
-        Ok(Self { file: BufWriter::new(file), path })
+        Ok(Self { rows: MetricsWriter::appending(BufWriter::new(file)), path })
     }
 
     fn append(&mut self, record: &EpisodeRecord) -> Result<(), Failure> {
-        self.file.write_all(&report::metrics_rows(std::slice::from_ref(record))).with_context(|| self.what())?;
+        self.rows.append(record).with_context(|| self.what())?;
         Ok(())
     }
 
     /// Everything appended so far is on disk.
     fn sync(&mut self) -> Result<(), Failure> {
-        self.file.flush().with_context(|| self.what())?;
-        self.file.get_ref().sync_data().with_context(|| self.what())?;
+        self.rows.flush().with_context(|| self.what())?;
+        self.rows.get_ref().get_ref().sync_data().with_context(|| self.what())?;
         Ok(())
     }
 

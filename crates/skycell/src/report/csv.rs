@@ -30,26 +30,6 @@ pub fn records<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Vec<u8> {
     w.into_inner().expect("flush to memory")
 }
 
-/// CSV rows of `rows` without any header (to append to a document).
-pub fn records_without_header<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Vec<u8> {
-    let mut w = ::csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).expect("a flat record serialises to memory");
-    }
-    w.into_inner().expect("flush to memory")
-}
-
-/// A CSV document with an explicit header (for records whose columns
-/// repeat per ABS), one row per record.
-pub fn records_with_header<T: Serialize>(header: &[String], rows: impl IntoIterator<Item = T>) -> Vec<u8> {
-    let mut w = ::csv::WriterBuilder::new().has_headers(false).from_writer(Vec::new());
-    w.write_record(header).expect("write to memory");
-    for r in rows {
-        w.serialize(r).expect("a flat record serialises to memory");
-    }
-    w.into_inner().expect("flush to memory")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -142,15 +142,51 @@ fn metrics_row(r: &EpisodeRecord) -> MetricsRow {
     }
 }
 
-/// `metrics.csv`: [`metrics_header`], then one row per episode.
-pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
-    csv::records_with_header(&metrics_header(num_abs), records.iter().map(metrics_row))
+/// Writes `metrics.csv` to `W`: [`metrics_header`], then a row per
+/// [`MetricsWriter::append`] (a run streams its episodes through one).
+pub struct MetricsWriter<W: std::io::Write> {
+    csv: ::csv::Writer<W>,
 }
 
-/// The rows of `metrics.csv` for `records`, without the header (a run
-/// appends them as its episodes end: header + rows = [`metrics_csv`]).
-pub fn metrics_rows(records: &[EpisodeRecord]) -> Vec<u8> {
-    csv::records_without_header(records.iter().map(metrics_row))
+impl<W: std::io::Write> MetricsWriter<W> {
+    /// The header for `num_abs` ABSs, written to `w`.
+    pub fn new(w: W, num_abs: usize) -> std::io::Result<Self> {
+        let mut m = Self::appending(w);
+        m.csv.write_record(metrics_header(num_abs))?;
+        Ok(m)
+    }
+
+    /// Rows only, appended to a `metrics.csv` that has its header.
+    pub fn appending(w: W) -> Self {
+        Self { csv: ::csv::WriterBuilder::new().has_headers(false).from_writer(w) }
+    }
+
+    /// One episode's row.
+    pub fn append(&mut self, record: &EpisodeRecord) -> std::io::Result<()> {
+        self.csv.serialize(metrics_row(record)).map_err(std::io::Error::other)
+    }
+
+    /// Everything written so far, passed on to `W` (then `W` may sync).
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.csv.flush()
+    }
+
+    /// `W`, after a flush.
+    pub fn get_ref(&self) -> &W {
+        self.csv.get_ref()
+    }
+
+    /// `W`, flushed.
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.csv.into_inner().map_err(|e| e.into_error())
+    }
+}
+
+/// `metrics.csv`: [`metrics_header`], then one row per episode.
+pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
+    let mut w = MetricsWriter::new(Vec::new(), num_abs).expect("write to memory");
+    records.iter().for_each(|r| w.append(r).expect("write to memory"));
+    w.into_inner().expect("flush to memory")
 }
 
 /// Parses `metrics.csv` back into records (for tools that read a run).
