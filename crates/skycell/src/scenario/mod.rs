@@ -133,7 +133,7 @@ impl Scenario {
 
     /// The learners' state space.
     pub fn states(&self) -> crate::agent::StateSpace {
-        crate::agent::StateSpace { kind: self.config.learning.state, cells: self.grid.cells(), steps: self.steps }
+        self.config.state_space()
     }
 
     /// The squared distance between two cells in the configured unit of F2.

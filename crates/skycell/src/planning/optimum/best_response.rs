@@ -7,7 +7,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::single::SingleDp;
-use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_value, state_ok};
+use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_value, state_ok, upper_bound};
 use crate::planning::hover::hover_plan;
 use crate::planning::{Oracle, Plan};
 use crate::scenario::Scenario;
@@ -118,6 +118,6 @@ pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: evaluated,
         states,
         rounds,
-        upper_bound: f64::INFINITY,
+        upper_bound: upper_bound(sc, samples),
     }
 }

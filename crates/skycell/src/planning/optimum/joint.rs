@@ -10,7 +10,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::single::SingleDp;
-use super::{NEG, Optimum, alone_rates, state_ok};
+use super::{NEG, Optimum, alone_rates, alone_values, bound_of, state_ok};
 use crate::geometry::Action;
 use crate::planning::{Oracle, Plan, feasible_cell, landing_mask};
 use crate::scenario::Scenario;
@@ -44,11 +44,7 @@ fn pair_ok(sc: &Scenario, c1: usize, c2: usize) -> bool {
 fn tables(sc: &Arc<Scenario>, samples: usize) -> Tables {
     let c_n = sc.grid.cells();
     let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-    let no = |_t: usize, _c: usize| false;
-    let single = [0, 1].map(|j| {
-        let r = |_t: usize, c: usize| alone[j][c];
-        SingleDp { sc, j, r: &r, forbidden: &no }.values()
-    });
+    let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
     let both: Vec<f64> = (0..c_n)
         .into_par_iter()
         .map_init(
@@ -174,6 +170,7 @@ pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: tb.evaluated,
         states,
         rounds: 0,
-        upper_bound: f64::INFINITY,
+        // The DP's own single-ABS tables are the bound's.
+        upper_bound: bound_of(sc, &tb.single),
     }
 }

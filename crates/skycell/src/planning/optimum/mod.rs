@@ -189,13 +189,11 @@ impl Planner for OptimumPlanner {
 /// The optimum of the scenario (see the module docs), with `samples` fading
 /// samples per expected rate.
 pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    let mut opt = match sc.num_abs {
+    match sc.num_abs {
         1 => optimum_one(sc, samples),
         2 => joint::optimum_two(sc, samples),
         _ => best_response::best_response_dp(sc, samples),
-    };
-    opt.upper_bound = upper_bound(sc, samples);
-    opt
+    }
 }
 
 /// A certified upper bound on the optimum's value (the expected average
@@ -207,15 +205,22 @@ pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
 /// allocation under interference is feasible alone, and every SINR is
 /// larger alone), and dropping a constraint can only raise a maximum.
 pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
+    let alone: Vec<Vec<f64>> = (0..sc.num_abs).map(|j| alone_rates(sc, j, samples)).collect();
+    let values: Vec<Vec<f64>> = alone.iter().enumerate().map(|(j, rates)| alone_values(sc, j, rates)).collect();
+    bound_of(sc, &values)
+}
+
+/// ABS j's single-ABS DP values on its rates alone in the sky, `rates[c]`.
+fn alone_values(sc: &Arc<Scenario>, j: usize, rates: &[f64]) -> Vec<f64> {
+    let r = |_t: usize, c: usize| rates[c];
     let no = |_t: usize, _c: usize| false;
-    let total: f64 = (0..sc.num_abs)
-        .map(|j| {
-            let rates = alone_rates(sc, j, samples);
-            let r = |_t: usize, c: usize| rates[c];
-            SingleDp { sc, j, r: &r, forbidden: &no }.values()[sc.start[j]]
-        })
-        .sum();
-    total / sc.steps as f64
+    SingleDp { sc, j, r: &r, forbidden: &no }.values()
+}
+
+/// The bound from each ABS's alone-in-the-sky DP values (t = 0 row at its
+/// start cell), per step of the window.
+fn bound_of(sc: &Scenario, values: &[Vec<f64>]) -> f64 {
+    values.iter().enumerate().map(|(j, v)| v[sc.start[j]]).sum::<f64>() / sc.steps as f64
 }
 
 /// Whether ABS j can be flying at `cell` after t moves.
@@ -249,9 +254,10 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     let r = |_t: usize, c: usize| rates[c];
     let no = |_t: usize, _c: usize| false;
     let dp = SingleDp { sc, j: 0, r: &r, forbidden: &no };
-    let v = dp.values();
+    let v = alone_values(sc, 0, &rates);
     let mut path = vec![sc.start[0]];
     dp.follow(0, sc.start[0], &v, &mut path);
+    let upper_bound = bound_of(sc, std::slice::from_ref(&v));
     Optimum {
         value: v[sc.start[0]] / sc.steps as f64,
         plan: Plan { paths: vec![path], grid: sc.grid.clone() },
@@ -260,7 +266,8 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: sc.grid.cells(),
         states: v.iter().filter(|x| x.is_finite()).count(),
         rounds: 0,
-        upper_bound: f64::INFINITY,
+        // Alone in the sky is the problem itself: the bound is the optimum.
+        upper_bound,
     }
 }
 
