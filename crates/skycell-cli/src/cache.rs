@@ -11,6 +11,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 use skycell::planning::optimum::{OptimumInfo, cache_key};
+use skycell::report::policy::Fnv1a;
 use skycell::scenario::Scenario;
 
 use crate::output::{json_bytes, write_atomic};
@@ -41,12 +42,9 @@ impl OptimumCache {
 
     /// The file of a key: FNV-1a of the key, in hex.
     fn file(&self, key: &str) -> Option<PathBuf> {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in key.bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        self.dir.as_ref().map(|d| d.join(format!("{h:016x}.json")))
+        let mut h = Fnv1a::default();
+        h.write(key.as_bytes());
+        self.dir.as_ref().map(|d| d.join(format!("{}.json", h.hex())))
     }
 
     /// The optimum of `sc` with `samples` samples, if cached.

@@ -44,22 +44,42 @@ pub struct PolicyFile {
     pub q: Vec<Vec<f64>>,
 }
 
-fn checksum(q: &[Vec<f64>], grid: usize) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: u64| {
-        for b in x.to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
-    for t in q {
-        for v in t {
-            eat(v.to_bits());
+/// FNV-1a, 64 bits: a small hash defined by this code (so its values never
+/// change), for the policy checksum and the optimum cache's file names.
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv1a(u64);
+
+impl Default for Fnv1a {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv1a {
+    /// Hashes `bytes` in.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
         }
     }
-    eat(q.len() as u64);
-    eat(grid as u64);
-    format!("{h:016x}")
+
+    /// The hash as 16 hex digits.
+    pub fn hex(self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+fn checksum(q: &[Vec<f64>], grid: usize) -> String {
+    let mut h = Fnv1a::default();
+    for t in q {
+        for v in t {
+            h.write(&v.to_bits().to_le_bytes());
+        }
+    }
+    h.write(&(q.len() as u64).to_le_bytes());
+    h.write(&(grid as u64).to_le_bytes());
+    h.hex()
 }
 
 impl PolicyFile {
