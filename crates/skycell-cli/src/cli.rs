@@ -126,12 +126,19 @@ pub struct AggregateArgs {
 pub struct StudyArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Episode budgets, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "2000,5000,20000", value_parser = clap::value_parser!(u64).range(1..))]
+    /// Episode budgets, comma-separated (default: 2000,5000,20000; with
+    /// `--suite`, each learner's own `[learning] episodes`).
+    #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u64).range(1..))]
     pub budgets: Vec<u64>,
     /// Seeds: a range `A..B` (inclusive) or a list `A,B,C`.
     #[arg(long, default_value = "1..10", value_parser = parse_seeds)]
     pub seeds: Seeds,
+    /// A layout suite: `[[layouts]]` (name, set, split = "tune" |
+    /// "held-out") and `[[learners]]` (name, config, set), e.g.
+    /// configs/suite-20.toml. Each layout is the config (`--config`, else the
+    /// paper's) with its `set`, then `--set`.
+    #[arg(long, value_name = "FILE", conflicts_with = "optimum")]
+    pub suite: Option<PathBuf>,
     /// Take the optimum (and greedy) from a `compare.json` of the same
     /// scenario instead of recomputing it.
     #[arg(long, value_name = "FILE")]

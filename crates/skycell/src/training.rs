@@ -16,11 +16,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::learner::{Learner, LearnerSpec, Rates};
+use crate::agent::learner::{Learner, LearnerSpec, Rates, World};
 use crate::agent::{QTable, Transition};
 use crate::channel::fading::FadingRng;
 use crate::environment::{Environment, mask};
-use crate::geometry::ActionMask;
+use crate::geometry::{Action, ActionMask};
 use crate::policy::{Greedy, Policy};
 use crate::rng::{SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
@@ -105,7 +105,7 @@ impl Trainer {
     /// episodes, with fresh learner state (exact for `update = "q"` without
     /// visit counts; see [`Trainer::resume_with`]).
     pub fn resume(sc: &Arc<Scenario>, agents: Vec<QTable>, episode: usize) -> Self {
-        let spec = LearnerSpec::from(&sc.config.learning);
+        let spec = LearnerSpec::of(&sc.config);
         let learners = agents.iter().map(|q| Learner::new(&spec, q)).collect();
         Self::resume_with(sc, agents, learners, episode)
     }
@@ -189,6 +189,10 @@ impl Trainer {
                 break;
             }
         }
+        let last = self.episode + 1 >= l.episodes;
+        for (j, (learner, q)) in self.learners.iter_mut().zip(&mut self.agents).enumerate() {
+            learner.end_episode(q, &OwnWorld { sc, j }, last);
+        }
         let inv_t = 1.0 / sc.steps as f64;
         for j in 0..j_abs {
             abs[j].rate *= inv_t;
@@ -203,6 +207,31 @@ impl Trainer {
         };
         self.episode += 1;
         record
+    }
+}
+
+/// What ABS j's learner may know of the world: its moves, its final cell
+/// and its allowed moves under the configured `[flight] arrival`.
+struct OwnWorld<'a> {
+    sc: &'a Scenario,
+    j: usize,
+}
+
+impl World for OwnWorld<'_> {
+    fn start(&self) -> usize {
+        self.sc.start[self.j]
+    }
+
+    fn end(&self) -> usize {
+        self.sc.end[self.j]
+    }
+
+    fn next(&self, cell: usize, action: usize) -> usize {
+        self.sc.grid.step(cell, Action::from_index(action)).unwrap_or(cell)
+    }
+
+    fn allowed(&self, cell: usize, t: usize) -> ActionMask {
+        mask::allowed(self.sc, self.j, cell, t, self.sc.arrival)
     }
 }
 

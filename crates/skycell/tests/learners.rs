@@ -2,7 +2,7 @@
 //! assertion fails on an illegal move), lands every episode under the
 //! deadline, is deterministic, and resumes exactly from its saved state.
 
-use skycell::config::{Config, Schedule, StateKind, Update};
+use skycell::config::{Config, ModelMap, Schedule, StateKind, Update};
 use skycell::training::{self, Silent, Trainer};
 
 fn variants() -> Vec<(&'static str, Config)> {
@@ -41,6 +41,14 @@ fn variants() -> Vec<(&'static str, Config)> {
     c.learning.alpha_schedule = Schedule::Visits;
     c.learning.q_init = 500.0;
     out.push(("cell-time double-q visits", c));
+    for map in [ModelMap::Cell, ModelMap::CellStep] {
+        let mut c = base();
+        c.learning.state = StateKind::CellTime;
+        c.learning.update = Update::Model;
+        c.learning.model_map = map;
+        c.learning.epsilon = 0.0;
+        out.push((if map == ModelMap::Cell { "model" } else { "model cell-step" }, c));
+    }
     out
 }
 

@@ -8,6 +8,7 @@ mod channel;
 mod compare;
 mod eval;
 mod study;
+mod suite;
 mod sweep;
 mod train;
 

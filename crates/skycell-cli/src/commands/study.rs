@@ -18,10 +18,14 @@ use crate::setup::load;
 use crate::{Failure, input};
 
 pub fn study(a: StudyArgs) -> Result<(), Failure> {
+    if let Some(suite) = &a.suite {
+        return super::suite::suite(&a, suite);
+    }
     let (cfg, name) = load(&a.config, &[])?;
     let sc = cfg.validate().map_err(input)?;
     let seeds = &a.seeds.0;
-    let budgets: Vec<usize> = a.budgets.iter().map(|&b| b as usize).collect();
+    let budgets: Vec<usize> =
+        if a.budgets.is_empty() { vec![2000, 5000, 20000] } else { a.budgets.iter().map(|&b| b as usize).collect() };
     check_samples(a.samples)?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("study"));
     let (optimum, greedy) = match &a.optimum {

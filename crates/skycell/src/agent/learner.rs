@@ -12,11 +12,27 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::double_q::DoubleQ;
+use super::model::{ModelBased, ModelMap};
 use super::nstep::NStep;
 use super::one_step::OneStep;
 use super::schedule::Schedule;
 use super::visits::Visits;
-use super::{QTable, Transition};
+use super::{QTable, StateSpace, Transition};
+use crate::geometry::ActionMask;
+
+/// What an ABS knows of the world it flies in, beyond its own rewards: its
+/// moves, its final cell and the allowed moves A(s, t). No channel, no
+/// users, nothing of the other ABSs.
+pub trait World {
+    /// The ABS's start cell.
+    fn start(&self) -> usize;
+    /// The ABS's final cell (reaching it lands: terminal).
+    fn end(&self) -> usize;
+    /// The cell `action` leads to from `cell` (an allowed move).
+    fn next(&self, cell: usize, action: usize) -> usize;
+    /// A(s, t): the moves allowed at step `t` (1..=T) from `cell`.
+    fn allowed(&self, cell: usize, t: usize) -> ActionMask;
+}
 
 /// An update rule: how one ABS learns from its own moves.
 pub trait UpdateRule: Sized {
@@ -35,6 +51,12 @@ pub trait UpdateRule: Sized {
         episode_over: bool,
         rng: &mut R,
     );
+
+    /// Called after every training episode (`last`: the run's final one);
+    /// a model-based rule plans its next flight into `q` here.
+    fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
+        let _ = (q, world, last);
+    }
 }
 
 /// Registers the update rules: each line `Variant(Type) = "name";` with its
@@ -88,6 +110,12 @@ macro_rules! update_rules {
                     $( Rule::$variant(r) => r.learn(q, tr, rate, gamma, episode_over, rng), )+
                 }
             }
+
+            fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
+                match self {
+                    $( Rule::$variant(r) => r.end_episode(q, world, last), )+
+                }
+            }
         }
     };
 }
@@ -99,10 +127,12 @@ update_rules! {
     DoubleQ(DoubleQ) = "double-q";
     /// n-step Q-learning (`n_step` rewards, then bootstrap).
     NStep(NStep) = "n-step";
+    /// Model-based with optimism: a learned reward map and a plan over (cell, step) each episode.
+    Model(ModelBased) = "model";
 }
 
 /// What a learner is built from (`[learning]` keys).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LearnerSpec {
     /// The update rule.
     pub update: Update,
@@ -110,6 +140,12 @@ pub struct LearnerSpec {
     pub n_step: usize,
     /// The learning-rate schedule (`visits` needs a counter per entry).
     pub alpha_schedule: Schedule,
+    /// The acting table's states.
+    pub states: StateSpace,
+    /// kappa of the model-based rule's optimism bonus.
+    pub bonus: f64,
+    /// The model-based rule's reward map.
+    pub model_map: ModelMap,
 }
 
 /// Everything an ABS learns with beyond its acting table.
@@ -150,6 +186,11 @@ impl Learner {
         };
         self.rule.learn(q, tr, &mut rate, rates.gamma, episode_over, rng);
     }
+
+    /// After every training episode (`last`: the run's final one).
+    pub fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
+        self.rule.end_episode(q, world, last);
+    }
 }
 
 /// The step sizes of one episode's updates.
@@ -175,7 +216,14 @@ mod tests {
 
     #[test]
     fn n_step_with_visits_rates_the_move_it_updates() {
-        let spec = LearnerSpec { update: Update::NStep, n_step: 2, alpha_schedule: Schedule::Visits };
+        let spec = LearnerSpec {
+            update: Update::NStep,
+            n_step: 2,
+            alpha_schedule: Schedule::Visits,
+            states: crate::agent::StateSpace { kind: crate::agent::StateKind::Cell, cells: 3, steps: 10 },
+            bonus: 1.0,
+            model_map: ModelMap::Cell,
+        };
         let mut q = QTable::new(3, 0.0);
         let mut learner = Learner::new(&spec, &q);
         let rates = Rates { alpha: 1.0, alpha_final: 0.0, gamma: 0.5 };

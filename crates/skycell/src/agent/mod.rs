@@ -10,6 +10,7 @@
 
 pub mod double_q;
 pub mod learner;
+pub mod model;
 pub mod nstep;
 pub mod one_step;
 pub mod schedule;

@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 pub use crate::agent::learner::Update;
+pub use crate::agent::model::ModelMap;
 pub use crate::agent::schedule::Schedule;
 pub use crate::agent::state::StateKind;
 
@@ -33,15 +34,33 @@ section! {
         /// Learning rate of the last episode (decaying schedules); floor of "visits".
         alpha_final: f64 = 0.01,
         /// "q" (the paper), "double-q" (two tables, act on their mean: no max bias; twice the
-        /// memory) or "n-step" (n_step rewards then bootstrap; needs the ABS's last n moves).
+        /// memory), "n-step" (n_step rewards then bootstrap; needs the ABS's last n moves) or
+        /// "model" (a map of the mean reward on arriving at each cell, planned over (cell, step)
+        /// under the deadline mask every episode, optimistic where little is known; needs
+        /// state = "cell-time", a mean and a counter per cell; ignores alpha and gamma).
         update: Update = Update::Q,
         /// n of update = "n-step" (1 = the paper's one-step update).
         n_step: usize = 3,
+        /// update = "model": optimism kappa; a cell's value is its mean + kappa R / sqrt(visits),
+        /// an unvisited one's the best mean + kappa R, R the range of the cell means (scale-free).
+        bonus: f64 = 1.0,
+        /// update = "model": "cell" (a mean per cell) or "cell-step" (plus a mean correction per
+        /// step, for what changes along the flight: the other ABSs' interference).
+        model_map: ModelMap = ModelMap::Cell,
     }
 }
 
-impl From<&LearningConfig> for crate::agent::learner::LearnerSpec {
-    fn from(l: &LearningConfig) -> Self {
-        Self { update: l.update, n_step: l.n_step, alpha_schedule: l.alpha_schedule }
+impl crate::agent::learner::LearnerSpec {
+    /// The learner a config asks for.
+    pub fn of(c: &super::Config) -> Self {
+        let l = &c.learning;
+        Self {
+            update: l.update,
+            n_step: l.n_step,
+            alpha_schedule: l.alpha_schedule,
+            states: c.state_space(),
+            bonus: l.bonus,
+            model_map: l.model_map,
+        }
     }
 }

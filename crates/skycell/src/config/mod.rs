@@ -56,7 +56,7 @@ pub use channel::{ChannelConfig, Fading};
 pub use eval::EvalConfig;
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
-pub use learning::{LearningConfig, Schedule, StateKind, Update};
+pub use learning::{LearningConfig, ModelMap, Schedule, StateKind, Update};
 pub use reward::{DistanceUnit, RewardConfig};
 pub use users::{Layout, PAPER_USERS, UsersConfig};
 

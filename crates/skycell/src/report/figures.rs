@@ -583,6 +583,9 @@ struct Lines<'a> {
     x_desc: &'a str,
     y_desc: &'a str,
     log_x: bool,
+    /// Join each series' points with a line (else markers and whiskers
+    /// only: categories on the x axis).
+    join: bool,
 }
 
 impl Draw for Lines<'_> {
@@ -604,11 +607,14 @@ impl Draw for Lines<'_> {
         for (i, s) in self.series.iter().enumerate() {
             let c = colour(i);
             let pts: Vec<(f64, f64)> = s.points.iter().map(|p| (tx(p.0), p.1)).collect();
-            chart
-                .draw_series(LineSeries::new(pts.clone(), c.stroke_width(2)))
-                .map_err(err)?
+            let drawn = if self.join {
+                chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(2))).map_err(err)?
+            } else {
+                chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled()))).map_err(err)?
+            };
+            drawn
                 .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(4)));
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, c.filled()))).map_err(err)?;
             chart
                 .draw_series(
@@ -642,5 +648,17 @@ pub fn lines(
     y_desc: &str,
     log_x: bool,
 ) -> Result<Figure, String> {
-    render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x })
+    render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x, join: true })
+}
+
+/// Points with 95% whiskers, not joined (one per category on the x axis),
+/// and horizontal reference lines.
+pub fn points(
+    series: &[Series],
+    refs: &[Reference],
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<Figure, String> {
+    render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x: false, join: false })
 }

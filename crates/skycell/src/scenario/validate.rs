@@ -8,7 +8,7 @@ use super::layout::draw_users;
 use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
 use crate::channel::{ChannelModel, dbm_to_w, horizontal_m};
-use crate::config::{Arrival, Config, Layout, Schedule};
+use crate::config::{Arrival, Config, Layout, Schedule, StateKind, Update};
 use crate::error::ConfigError;
 use crate::geometry::Grid;
 
@@ -309,6 +309,16 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
             "\"visits\"",
             "is for alpha_schedule only; choose \"constant\", \"linear\" or \"exponential\"",
         ));
+    }
+    if l.update == Update::Model && l.state != StateKind::CellTime {
+        return Err(ConfigError::invalid(
+            "[learning] state",
+            "\"cell\"",
+            "update = \"model\" plans over (cell, step) and acts on that plan: it needs state = \"cell-time\"",
+        ));
+    }
+    if !(l.bonus.is_finite() && l.bonus >= 0.0) {
+        return Err(ConfigError::invalid("[learning] bonus", l.bonus, "must be finite and >= 0"));
     }
     if !(1..=64).contains(&l.n_step) {
         return Err(ConfigError::invalid("[learning] n_step", l.n_step, "must be in 1..=64"));

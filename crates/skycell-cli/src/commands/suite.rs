@@ -1,0 +1,158 @@
+//! `skycell study --suite FILE`: learners over a suite of layouts, each
+//! against its own exact optimum (from the optimum cache when it has it) and
+//! its own baselines.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow};
+use skycell::config::Config;
+use skycell::experiments::suite::{self, SuiteFile, SuiteLayout, SuiteLearner, SuiteStudy, set_strings};
+use skycell::planning::{self, Planner};
+use skycell::report::figures::{self, Series};
+
+use super::compare::{cached_optimum, check_samples, with_cached};
+use crate::cache::OptimumCache;
+use crate::cli::StudyArgs;
+use crate::output::{json_bytes, write_atomic, write_figure};
+use crate::{Failure, input};
+
+fn read(path: &Path) -> Result<String, Failure> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display())).map_err(input)
+}
+
+pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
+    check_samples(a.samples)?;
+    let file: SuiteFile =
+        toml::from_str(&read(path)?).map_err(|e| input(anyhow!("{}: not a suite file: {e}", path.display())))?;
+    if file.layouts.is_empty() {
+        return Err(input(anyhow!("{}: no [[layouts]]", path.display())));
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let base = match &a.config.config {
+        Some(p) => read(p)?,
+        None => String::new(),
+    };
+    let learners = learners(&file, dir, &a.config.set)?;
+    let cache = OptimumCache::new(a.no_cache);
+    let mut layouts = Vec::new();
+    for (i, entry) in file.layouts.iter().enumerate() {
+        let mut sets = set_strings(&entry.set);
+        sets.extend_from_slice(&a.config.set);
+        let cfg = Config::from_toml_with_overrides(&base, &sets)
+            .map_err(|e| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name)))?;
+        let lay = references(&cache, &cfg, a.samples).map_err(|e| match e {
+            Failure::Input(e) => input(e.context(format!("{}: layout `{}`", path.display(), entry.name))),
+            other => other,
+        })?;
+        if !a.quiet {
+            let (bn, bv) = lay.best_baseline();
+            eprintln!(
+                "layout {}/{} {}: optimum {:.3} bit/s/Hz, best baseline {bn} {:.2}%",
+                i + 1,
+                file.layouts.len(),
+                entry.name,
+                lay.optimum,
+                100.0 * bv / lay.optimum
+            );
+        }
+        layouts.push(SuiteLayout { name: entry.name.clone(), split: entry.split, ..lay });
+    }
+    let budgets: Vec<usize> = a.budgets.iter().map(|&b| b as usize).collect();
+    let study = suite::run(layouts, learners, &budgets, &a.seeds.0).map_err(input)?;
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("suite");
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(stem));
+    write_outputs(&study, &out)?;
+    if !a.quiet {
+        print!("{}", suite::markdown(&study));
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// The suite's learners: each config file's `[learning]` and `[reward]`
+/// after its own `set` and the command line's `--set`; the paper's learner
+/// if the suite names none.
+fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<SuiteLearner>, Failure> {
+    if file.learners.is_empty() {
+        let c = Config::from_toml_with_overrides("", cli_set).map_err(input)?;
+        return Ok(vec![SuiteLearner { name: "paper".into(), learning: c.learning, reward: c.reward }]);
+    }
+    file.learners
+        .iter()
+        .map(|l| {
+            let text = match &l.config {
+                Some(p) => read(&dir.join(p))?,
+                None => String::new(),
+            };
+            let mut sets = set_strings(&l.set);
+            sets.extend_from_slice(cli_set);
+            let c = Config::from_toml_with_overrides(&text, &sets)
+                .map_err(|e| input(anyhow!("learner `{}`: {e}", l.name)))?;
+            Ok(SuiteLearner { name: l.name.clone(), learning: c.learning, reward: c.reward })
+        })
+        .collect()
+}
+
+/// A layout's optimum and baselines (every planner but the learner), on the
+/// config's own seed and `[eval] flights`.
+fn references(cache: &OptimumCache, cfg: &Config, samples: usize) -> Result<SuiteLayout, Failure> {
+    let sc = cfg.validate().map_err(input)?;
+    let cached = cached_optimum(cache, &sc, samples);
+    let planners: Vec<&dyn Planner> = planning::PLANNERS
+        .iter()
+        .copied()
+        .filter(|p| p.name() != "qlearning")
+        .map(|p| with_cached(p, cached.as_ref()))
+        .collect();
+    let c = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
+    if let Some(o) = c.optimum.as_ref().filter(|o| !o.from_cache) {
+        cache.store(&sc, samples, o);
+    }
+    let rate = |name: &str| c.methods.iter().find(|m| m.name == name).map(|m| m.avg_sum_rate.mean);
+    let optimum = rate("optimum").ok_or_else(|| input(anyhow!("no optimum")))?;
+    let baselines: BTreeMap<String, f64> =
+        ["direct", "hover", "greedy", "random"].iter().filter_map(|&n| rate(n).map(|v| (n.to_string(), v))).collect();
+    Ok(SuiteLayout { name: String::new(), split: suite::Split::Tune, config: Some(cfg.clone()), optimum, baselines })
+}
+
+fn write_outputs(s: &SuiteStudy, out: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("suite.csv"), &suite::layouts_csv(s))?;
+    write_atomic(&out.join("suite-summary.csv"), &suite::summary_csv(s))?;
+    write_atomic(&out.join("suite.md"), suite::markdown(s).as_bytes())?;
+    write_atomic(&out.join("suite.json"), &json_bytes(s))?;
+    // One point per layout (x: its number in the suite) and learner, at the
+    // learner's largest budget.
+    let series: Vec<Series> = s
+        .learners
+        .iter()
+        .map(|l| {
+            let top = s.rows.iter().filter(|r| r.learner == l.name).map(|r| r.episodes).max().unwrap_or(0);
+            Series {
+                label: format!("{} ({top} episodes)", l.name),
+                points: s
+                    .layouts
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, lay)| {
+                        s.rows
+                            .iter()
+                            .find(|r| r.learner == l.name && r.layout == lay.name && r.episodes == top)
+                            .map(|r| ((i + 1) as f64, r.pct_of_optimum.mean, r.pct_of_optimum.ci95))
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    let held = s.layouts.iter().position(|l| l.split == suite::Split::HeldOut).map_or(0, |i| i + 1);
+    let title = if held > 0 {
+        format!("% of each layout's optimum ({} seeds; layouts {held}.. held out)", s.seeds.len())
+    } else {
+        format!("% of each layout's optimum ({} seeds)", s.seeds.len())
+    };
+    let fig = figures::points(&series, &[], &title, "layout (suite order)", "% of the layout's optimum")
+        .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "suite", &fig)?;
+    Ok(())
+}

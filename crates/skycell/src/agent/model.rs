@@ -1,0 +1,378 @@
+//! Model-based learning with optimism (the R-max / UCRL family, decentralised):
+//! each ABS keeps the mean of the rewards it has observed on arriving at each
+//! cell (its own learned reward map) and how often it arrived there, and after
+//! every episode plans its next flight by dynamic programming over its own
+//! (cell, step) under the deadline mask:
+//!
+//! ```text
+//! value(c)  = mean(c) + kappa R / sqrt(n(c))    (visited, n(c) arrivals)
+//!           = max_c' mean(c') + kappa R         (never visited)
+//! V(c, T)   = 0,   V(end, t) = 0                (landed: no more reward)
+//! Q((c, t-1), a) = value(c') + V(c', t)   for a in A(c, t), c' = move(c, a)
+//! V(c, t-1) = max_{a in A(c, t)} Q((c, t-1), a)
+//! ```
+//!
+//! where R is the range of the cell means seen so far (so one `kappa` fits
+//! any reward scale, user count or layout), the landing move earns 0 (the
+//! environment's reward of a landed ABS) and the plan is the undiscounted
+//! return over the window (the objective; `gamma` is not used). The plan is
+//! written into the ABS's acting table (state = "cell-time": row (c, t)), so
+//! the ABS acts greedily on it (`epsilon` may be 0: the bonus explores);
+//! after the last training episode it is planned once more without the bonus,
+//! so the policy evaluated is the map's best flight.
+//!
+//! With `model_map = "cell-step"` the value of a cell at step t adds the mean
+//! residual of the rewards observed at step t (reward minus its cell's mean):
+//! a per-step correction for what changes along the flight (the other ABSs'
+//! interference and collisions), learned from the ABS's own clock.
+//!
+//! What the ABS needs: its own rewards, its cell and clock, its moves and
+//! deadline mask (the [`World`] it flies in), one mean and one counter per
+//! cell (and per step); no channel model, no user positions, nothing of the
+//! other ABSs.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use super::learner::{LearnerSpec, UpdateRule, World};
+use super::{ACTIONS, QTable, Transition};
+use crate::geometry::ActionMask;
+
+/// `[learning] model_map`: what the model-based learner's reward map is
+/// indexed by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelMap {
+    /// One mean per cell.
+    Cell,
+    /// One mean per cell plus one correction per step.
+    CellStep,
+}
+
+/// The reward map and visit counts of one ABS.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelBased {
+    /// Cells M^2.
+    cells: usize,
+    /// The window T.
+    steps: usize,
+    /// kappa.
+    bonus: f64,
+    /// The map's kind.
+    map: ModelMap,
+    /// Sum of the rewards observed on arriving at each cell.
+    sum: Vec<f64>,
+    /// Arrivals at each cell.
+    count: Vec<u32>,
+    /// Sum of the residuals (reward minus the cell's mean at the time) per
+    /// step 1..=T, with `map = "cell-step"`.
+    step_sum: Vec<f64>,
+    /// Residuals per step.
+    step_count: Vec<u32>,
+    /// The plan's scratch (rebuilt after a resume).
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+/// What the DP reuses between plans: V(c, t) and, built once from the
+/// [`World`], the (cell, mask, next cells) of every state reachable from the
+/// start, step by step.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    /// V(c, t), row t * cells + c (only reachable entries are read).
+    value: Vec<f64>,
+    /// The reachable states after t steps: `reach[first[t]..first[t + 1]]`.
+    reach: Vec<Reach>,
+    first: Vec<usize>,
+}
+
+/// A reachable flying state and its moves.
+#[derive(Debug, Clone, Copy)]
+struct Reach {
+    cell: u32,
+    mask: ActionMask,
+    next: [u32; ACTIONS],
+}
+
+impl PartialEq for Scratch {
+    /// Scratch is not state: two learners with the same map are equal.
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl Scratch {
+    /// The states reachable from the world's start, flying (not landed),
+    /// after 0..T steps, with their allowed moves.
+    fn build(world: &dyn World, cells: usize, steps: usize) -> Self {
+        let mut reach = Vec::new();
+        let mut first = vec![0];
+        let mut seen = vec![usize::MAX; cells];
+        let mut frontier = vec![world.start()];
+        for t in 0..steps {
+            let mut next_frontier = Vec::new();
+            for &c in &frontier {
+                let mask = world.allowed(c, t + 1);
+                let mut next = [0u32; ACTIONS];
+                for a in mask.iter() {
+                    let n = world.next(c, a);
+                    next[a] = n as u32;
+                    if n != world.end() && seen[n] != t + 1 {
+                        seen[n] = t + 1;
+                        next_frontier.push(n);
+                    }
+                }
+                reach.push(Reach { cell: c as u32, mask, next });
+            }
+            first.push(reach.len());
+            next_frontier.sort_unstable();
+            frontier = next_frontier;
+        }
+        Self { value: vec![0.0; cells * (steps + 1)], reach, first }
+    }
+}
+
+impl ModelBased {
+    /// An empty map over `cells` cells and a window of `steps`.
+    pub fn new(cells: usize, steps: usize, bonus: f64, map: ModelMap) -> Self {
+        let per_step = if map == ModelMap::CellStep { steps + 1 } else { 0 };
+        Self {
+            cells,
+            steps,
+            bonus,
+            map,
+            sum: vec![0.0; cells],
+            count: vec![0; cells],
+            step_sum: vec![0.0; per_step],
+            step_count: vec![0; per_step],
+            scratch: Scratch::default(),
+        }
+    }
+
+    /// Arrivals observed at `cell`.
+    pub fn visits(&self, cell: usize) -> u32 {
+        self.count[cell]
+    }
+
+    /// The mean reward observed on arriving at `cell` (None if never).
+    pub fn mean(&self, cell: usize) -> Option<f64> {
+        (self.count[cell] > 0).then(|| self.sum[cell] / f64::from(self.count[cell]))
+    }
+
+    /// Records the reward of arriving at `cell` after `done` steps (1..=T).
+    pub fn observe(&mut self, cell: usize, done: usize, reward: f64) {
+        if self.map == ModelMap::CellStep
+            && let Some(m) = self.mean(cell)
+        {
+            self.step_sum[done] += reward - m;
+            self.step_count[done] += 1;
+        }
+        self.sum[cell] += reward;
+        self.count[cell] = self.count[cell].saturating_add(1);
+    }
+
+    /// The per-step correction at `done` steps (0 without data).
+    fn correction(&self, done: usize) -> f64 {
+        match self.map {
+            ModelMap::Cell => 0.0,
+            ModelMap::CellStep => {
+                let n = self.step_count[done];
+                if n == 0 { 0.0 } else { self.step_sum[done] / f64::from(n) }
+            }
+        }
+    }
+
+    /// The value of every cell for planning: its mean plus the bonus, with
+    /// `kappa` (0: the map's own means; never-visited cells then take the
+    /// best mean).
+    fn cell_values(&self, kappa: f64) -> Vec<f64> {
+        let means: Vec<f64> = (0..self.cells).filter_map(|c| self.mean(c)).collect();
+        let hi = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = means.iter().copied().fold(f64::INFINITY, f64::min);
+        let (hi, range) = if means.is_empty() { (0.0, 1.0) } else { (hi, (hi - lo).max(f64::MIN_POSITIVE)) };
+        (0..self.cells)
+            .map(|c| match self.mean(c) {
+                Some(m) => m + kappa * range / f64::from(self.count[c]).sqrt(),
+                None => hi + kappa * range,
+            })
+            .collect()
+    }
+
+    /// Plans over (cell, step) and writes Q((c, t), a) into `q` (a
+    /// cell-time table: row t * cells + c) for every allowed move of every
+    /// state reachable from the start; other entries keep whatever they held
+    /// (never chosen: masked, or never reached). `kappa` is the bonus.
+    pub fn plan(&mut self, q: &mut QTable, world: &dyn World, kappa: f64) {
+        let (cells, steps) = (self.cells, self.steps);
+        debug_assert_eq!(q.states, cells * (steps + 1));
+        if self.scratch.first.len() != steps + 1 {
+            self.scratch = Scratch::build(world, cells, steps);
+        }
+        let values = self.cell_values(kappa);
+        let end = world.end() as u32;
+        for t in (1..=steps).rev() {
+            let corr = self.correction(t);
+            let Scratch { value, reach, first } = &mut self.scratch;
+            let (before, after) = value.split_at_mut(t * cells);
+            let now = &mut before[(t - 1) * cells..];
+            for r in &reach[first[t - 1]..first[t]] {
+                let row = &mut q.q[((t - 1) * cells + r.cell as usize) * ACTIONS..][..ACTIONS];
+                let mut best = f64::NEG_INFINITY;
+                for a in r.mask.iter() {
+                    let next = r.next[a];
+                    let v = if next == end { 0.0 } else { values[next as usize] + corr + after[next as usize] };
+                    row[a] = v;
+                    best = best.max(v);
+                }
+                now[r.cell as usize] = if best == f64::NEG_INFINITY { 0.0 } else { best };
+            }
+        }
+    }
+
+    /// V(c, t) of the last plan.
+    pub fn planned_value(&self, cell: usize, done: usize) -> f64 {
+        self.scratch.value[done * self.cells + cell]
+    }
+}
+
+impl UpdateRule for ModelBased {
+    fn new(spec: &LearnerSpec, _start: &QTable) -> Self {
+        ModelBased::new(spec.states.cells, spec.states.steps, spec.bonus, spec.model_map)
+    }
+
+    #[inline]
+    fn learn<R: Rng + ?Sized>(
+        &mut self,
+        _q: &mut QTable,
+        tr: Transition,
+        _rate: &mut impl FnMut(usize, usize) -> f64,
+        _gamma: f64,
+        _episode_over: bool,
+        _rng: &mut R,
+    ) {
+        // The landing move earns 0 by definition: nothing to learn of it.
+        if !tr.terminated {
+            self.observe(tr.next_state % self.cells, tr.next_state / self.cells, tr.reward);
+        }
+    }
+
+    fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
+        let kappa = if last { 0.0 } else { self.bonus };
+        self.plan(q, world, kappa);
+    }
+}
+
+/// A mask-respecting helper for tests: the greedy move of a planned table.
+#[cfg(test)]
+fn best(q: &QTable, state: usize, mask: ActionMask) -> usize {
+    let row = q.row(state);
+    mask.iter().fold(mask.nth(0), |b, a| if row[a] > row[b] { a } else { b })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1-D corridor of `n` cells (0..n), moves 0 = right, 1 = left (2, 3
+    /// never allowed), the end at cell n - 1, the deadline mask of a window
+    /// of `steps`.
+    struct Corridor {
+        n: usize,
+        steps: usize,
+    }
+
+    impl World for Corridor {
+        fn start(&self) -> usize {
+            0
+        }
+        fn end(&self) -> usize {
+            self.n - 1
+        }
+        fn next(&self, cell: usize, a: usize) -> usize {
+            if a == 0 { cell + 1 } else { cell - 1 }
+        }
+        fn allowed(&self, cell: usize, t: usize) -> ActionMask {
+            let mut m = ActionMask::NONE;
+            let left = self.steps - t;
+            if cell + 1 < self.n && self.n - 1 - (cell + 1) <= left {
+                m.insert(0);
+            }
+            if cell > 0 && self.n - 1 - (cell - 1) <= left {
+                m.insert(1);
+            }
+            m
+        }
+    }
+
+    #[test]
+    fn plans_by_hand_over_a_corridor() {
+        // Cells 0 1 2 3, start 0, end 3, window 5: the flight 0 -> 1 -> 2 -> 1 -> 2 -> 3
+        // (two spare moves) is the only one through cell 2 twice.
+        let w = Corridor { n: 4, steps: 5 };
+        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::Cell);
+        m.observe(1, 1, 1.0);
+        m.observe(2, 2, 10.0);
+        m.observe(0, 1, 4.0);
+        // A (wrongly recorded) high reward at the end cell: landing must still
+        // be worth 0 and end the flight's value.
+        m.observe(3, 3, 50.0);
+        let mut q = QTable::new(4 * 6, 0.0);
+        m.plan(&mut q, &w, 0.0);
+        // From (cell 0, 0 steps): right = 1 + V(1, 1). Best from cell 1 at step 1
+        // with 4 moves left: 2 (10), then 1 (1) or 3 (land)... the DP's value:
+        // 0 -> 1 -> 2 -> 1 -> 2 -> 3 = 1 + 10 + 1 + 10 + 0 = 22.
+        assert_eq!(q.q[0], 22.0);
+        // Landing earns 0 and does not bootstrap: landing from (cell 2, 2 steps
+        // done) is worth 0, not the end cell's 50 (nor anything after it),
+        // while turning back is worth 1 + 10 = 11.
+        assert_eq!(q.q[(2 * 4 + 2) * ACTIONS], 0.0);
+        assert_eq!(q.q[(2 * 4 + 2) * ACTIONS + 1], 11.0);
+        assert_eq!(m.planned_value(1, 1), 21.0);
+        // At (cell 2, step 4) only landing is allowed: the higher value of
+        // moving left (cell 1, mean 1) is masked and not written.
+        assert_eq!(w.allowed(2, 5).iter().collect::<Vec<_>>(), vec![0]);
+        assert_eq!(q.q[(4 * 4 + 2) * ACTIONS + 1], 0.0);
+        // At (cell 1, 1 step done) the plan goes right, to the best cell.
+        assert_eq!(best(&q, 4 + 1, w.allowed(1, 2)), 0);
+    }
+
+    #[test]
+    fn a_masked_higher_value_is_never_used() {
+        // Window 3 from cell 0 to cell 3: exactly 3 moves, no detour; cell 0's
+        // high mean can never be revisited.
+        let w = Corridor { n: 4, steps: 3 };
+        let mut m = ModelBased::new(4, 3, 0.0, ModelMap::Cell);
+        m.observe(0, 1, 100.0);
+        m.observe(1, 1, 1.0);
+        m.observe(2, 2, 2.0);
+        let mut q = QTable::new(4 * 4, 0.0);
+        m.plan(&mut q, &w, 0.0);
+        assert_eq!(q.q[0], 3.0);
+    }
+
+    #[test]
+    fn the_bonus_makes_unvisited_cells_optimistic() {
+        let mut m = ModelBased::new(4, 5, 1.0, ModelMap::Cell);
+        m.observe(1, 1, 5.0);
+        m.observe(1, 1, 5.0);
+        m.observe(1, 1, 5.0);
+        m.observe(1, 1, 5.0);
+        m.observe(2, 2, 1.0);
+        // Means: cell 1 = 5 (n 4), cell 2 = 1 (n 1): R = 4; values 5 + 4 / 2 = 7,
+        // 1 + 4 = 5; cell 0 never visited: 5 + 4 = 9.
+        assert_eq!(m.cell_values(1.0), vec![9.0, 7.0, 5.0, 9.0]);
+        // Without the bonus an unvisited cell takes the best mean.
+        assert_eq!(m.cell_values(0.0), vec![5.0, 5.0, 1.0, 5.0]);
+    }
+
+    #[test]
+    fn step_corrections_by_hand() {
+        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::CellStep);
+        m.observe(1, 1, 4.0); // first visit: no residual yet
+        m.observe(1, 3, 6.0); // residual 6 - 4 = 2 at step 3
+        m.observe(1, 3, 2.0); // mean now 5: residual -3 at step 3
+        assert_eq!(m.correction(3), -0.5);
+        assert_eq!(m.correction(2), 0.0);
+        assert_eq!(m.mean(1), Some(4.0));
+    }
+}
