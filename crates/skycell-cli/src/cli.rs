@@ -77,6 +77,38 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Merge sweep folders (from any shards) into one table and figure.
     Aggregate(AggregateArgs),
+    /// Replay one evaluation flight step by step: replay.html (open it in a
+    /// browser), replay.json and flight.gif.
+    Replay(ReplayArgs),
+}
+
+/// `skycell replay`.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["policy", "compare"])))]
+pub struct ReplayArgs {
+    /// A policy written by `skycell train` (policy.json); flown greedily
+    /// (its own config unless `--config`).
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// A `skycell compare` output folder: every method's recorded path
+    /// (evaluation flight 0), on one slider (its config.toml unless `--config`).
+    #[arg(long, value_name = "DIR")]
+    pub compare: Option<PathBuf>,
+    /// The evaluation flight whose fading draws (and, for a policy, tie
+    /// breaks) are replayed.
+    #[arg(long, default_value_t = 0)]
+    pub flight: u64,
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Side of the GIF's frames, pixels.
+    #[arg(long, default_value_t = 400, value_parser = clap::value_parser!(u32).range(100..=2000))]
+    pub gif_side: u32,
+    /// Output folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Nothing on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `skycell sweep`.
@@ -186,6 +218,10 @@ pub struct CompareArgs {
     /// No progress bar and no table on stdout.
     #[arg(long)]
     pub quiet: bool,
+    /// Do not write the replay of evaluation flight 0 of every method
+    /// (replay.html, replay.json, flight.gif and flight-<method>.gif).
+    #[arg(long)]
+    pub no_replay: bool,
 }
 
 /// Where the config comes from.
@@ -229,6 +265,10 @@ pub struct TrainArgs {
     /// Continue the interrupted run in DIR with its own config.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["seeds", "seed", "episodes"])]
     pub resume: Option<PathBuf>,
+    /// Do not write the replay of evaluation flight 0 (replay.html,
+    /// replay.json, flight.gif).
+    #[arg(long)]
+    pub no_replay: bool,
 }
 
 /// `skycell channel`.

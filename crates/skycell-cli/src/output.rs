@@ -35,3 +35,23 @@ pub fn json_bytes<T: serde::Serialize>(v: &T) -> Vec<u8> {
     b.push(b'\n');
     b
 }
+
+/// replay.json, replay.html, and flight.gif (the learner's flight if there is
+/// one, else the first) with flight-<method>.gif for the others.
+pub(crate) fn write_replay(
+    sc: &skycell::scenario::Scenario,
+    r: &skycell::report::replay::Replay,
+    out: &Path,
+    side: u32,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_atomic(&out.join("replay.json"), &json_bytes(r))?;
+    write_atomic(&out.join("replay.html"), skycell::report::replay::html(r).as_bytes())?;
+    let main = r.runs.iter().position(|x| x.method == "qlearning").unwrap_or(0);
+    for (i, run) in r.runs.iter().enumerate() {
+        let bytes = skycell::report::replay::gif(sc, run, side, 8).map_err(|e| anyhow::anyhow!("gif: {e}"))?;
+        let name = if i == main { "flight.gif".to_string() } else { format!("flight-{}.gif", run.method) };
+        write_atomic(&out.join(name), &bytes)?;
+    }
+    Ok(())
+}

@@ -89,6 +89,9 @@ pub struct RunOptions<'x> {
     pub checkpoint_every: usize,
     /// Set by SIGINT/SIGTERM: checkpoint and stop.
     pub stop: Option<Arc<AtomicBool>>,
+    /// Write the replay of evaluation flight 0 (replay.html, replay.json,
+    /// flight.gif).
+    pub replay: bool,
 }
 
 /// The training's observer in the binary: the progress bar, a checkpoint
@@ -161,6 +164,12 @@ pub fn run_single(
     }
     let summary = Summary::of_training(sc, name, &run);
     write_run(sc, out, &run.records, &summary, &run.agents)?;
+    if opts.replay {
+        let mut r = skycell::report::replay::Replay::new(sc, 0);
+        let greedy = skycell::policy::Greedy { tables: &run.agents, states: sc.states() };
+        r.runs.push(skycell::report::replay::record(sc, "qlearning", &greedy, 0));
+        crate::output::write_replay(sc, &r, out, 400)?;
+    }
     // The run is complete: its results supersede the checkpoint.
     let _ = std::fs::remove_file(out.join("checkpoint.json"));
     Ok((summary, run.records))

@@ -31,8 +31,9 @@ use skycell::config::{Arrival, Config};
 use skycell::environment::Environment;
 use skycell::geometry::{Action, ActionMask};
 use skycell::policy::{Direct, Greedy, Policy};
-use skycell::report::figures::{PathSet, trajectory_rgb};
+use skycell::report::figures::{PathSet, flight_frame_rgb};
 use skycell::report::policy::PolicyFile;
+use skycell::report::replay::caption;
 use skycell::report::{Summary, path_m};
 use skycell::rng::{SimRng, Stream, derive_seed, stream_rng};
 use skycell::scenario::Scenario;
@@ -129,6 +130,8 @@ struct Core {
     paths: Vec<Vec<usize>>,
     tables: Option<Vec<QTable>>,
     strict: bool,
+    /// The last step's sum over ABSs of F1 (0 at the start).
+    last_sum_rate: f64,
 }
 
 impl Core {
@@ -140,6 +143,7 @@ impl Core {
         self.fading = fading;
         self.tie = tie;
         self.env.reset();
+        self.last_sum_rate = 0.0;
         let starts = self.sc().start.clone();
         self.paths = starts.into_iter().map(|c| vec![c]).collect();
     }
@@ -167,6 +171,7 @@ impl Core {
             paths: starts,
             tables: None,
             strict,
+            last_sum_rate: 0.0,
         })
     }
 
@@ -309,11 +314,12 @@ impl Core {
             return Err(PyRuntimeError::new_err("the flight is over; call reset() first"));
         }
         let strict = self.strict;
-        let Core { env, fading, actions: acts, replaced, paths, .. } = self;
+        let Core { env, fading, actions: acts, replaced, paths, last_sum_rate, .. } = self;
         let n = env.scenario().subchannels;
         (|| -> PyResult<StepTuple> {
             sanitize(env, |j| actions[j], strict, acts, replaced).map_err(value_error)?;
             let out = env.step(acts, fading).clone();
+            *last_sum_rate = out.rate.iter().sum();
             for j in 0..j_abs {
                 if out.acted[j] {
                     paths[j].push(out.cell[j]);
@@ -371,15 +377,17 @@ impl Core {
         policy_actions(env, &Direct { grid: &sc.grid, end: &sc.end }, tie)
     }
 
-    /// The trajectory map of this flight so far as RGB bytes, `side` x
-    /// `side` pixels, row-major.
+    /// This flight so far as RGB bytes, `side` x `side` pixels, row-major:
+    /// the frame `skycell replay` puts in flight.gif (trails, each ABS, the
+    /// step and its sum-rate).
     fn render_rgb<'py>(&self, py: Python<'py>, side: u32) -> PyResult<Bound<'py, PyBytes>> {
         let sc = self.sc();
         let panel = PathSet {
-            title: format!("step {} of {}", self.env.t(), sc.steps),
+            title: caption("flight", self.env.t(), self.last_sum_rate),
             paths: self.paths.iter().map(|p| path_m(sc, p)).collect(),
         };
-        let rgb = trajectory_rgb(sc, &panel, side.clamp(64, 4096)).map_err(PyRuntimeError::new_err)?;
+        let now: Vec<[f64; 2]> = self.env.cells().iter().map(|&c| sc.grid.centre(c)).collect();
+        let rgb = flight_frame_rgb(sc, &panel, &now, side.clamp(64, 4096)).map_err(PyRuntimeError::new_err)?;
         Ok(PyBytes::new(py, &rgb))
     }
 }

@@ -62,6 +62,10 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
         }
     }
     write_outputs(&sc, &cmp, &out)?;
+    if !a.no_replay {
+        let r = super::replay::of_comparison(&sc, &cmp, 0)?;
+        crate::output::write_replay(&sc, &r, &out, 400)?;
+    }
     if !a.quiet {
         print!("{}", skycell::experiments::compare::markdown(&cmp));
         if let Some(o) = &cmp.optimum {

@@ -7,6 +7,7 @@ mod bench;
 mod channel;
 mod compare;
 mod eval;
+mod replay;
 mod study;
 mod suite;
 mod sweep;
@@ -33,5 +34,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Study(a) => study::study(a),
         Command::Sweep(a) => sweep::sweep(a),
         Command::Aggregate(a) => aggregate::aggregate(a),
+        Command::Replay(a) => replay::replay(a),
     }
 }

@@ -165,8 +165,14 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 return Ok(false);
             }
             let sc = job.cfg.validate().map_err(input)?;
-            let opts =
-                RunOptions { name: &job.spec.name, out: &dir, quiet: true, checkpoint_every: usize::MAX, stop: None };
+            let opts = RunOptions {
+                name: &job.spec.name,
+                out: &dir,
+                quiet: true,
+                checkpoint_every: usize::MAX,
+                stop: None,
+                replay: false,
+            };
             run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
             Ok(true)
         })

@@ -45,6 +45,7 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
                 quiet: a.quiet,
                 checkpoint_every: a.checkpoint_every,
                 stop: Some(stop_flag()),
+                replay: !a.no_replay,
             };
             let (summary, _) = run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
             if !a.quiet {
@@ -82,6 +83,7 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
         quiet: a.quiet,
         checkpoint_every: a.checkpoint_every,
         stop: Some(stop_flag()),
+        replay: !a.no_replay,
     };
     let (summary, _) = run_single(&sc, trainer, records, &opts)?;
     if !a.quiet {
@@ -135,7 +137,8 @@ fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -
         .zip(seeds.par_iter())
         .map(|(sc, s)| {
             let dir = out.join(format!("seed-{s}"));
-            let opts = RunOptions { name, out: &dir, quiet: true, checkpoint_every: usize::MAX, stop: None };
+            let opts =
+                RunOptions { name, out: &dir, quiet: true, checkpoint_every: usize::MAX, stop: None, replay: false };
             run_single(sc, Trainer::new(sc), Vec::new(), &opts)
         })
         .collect::<Result<Vec<_>, _>>()?;

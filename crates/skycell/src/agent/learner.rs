@@ -146,6 +146,10 @@ pub struct LearnerSpec {
     pub bonus: f64,
     /// The model-based rule's reward map.
     pub model_map: ModelMap,
+    /// The model-based rule's weight floor of a new reward.
+    pub model_forgetting: f64,
+    /// The model-based rule's window, steps (`model_map = "cell-window"`).
+    pub model_window: usize,
 }
 
 /// Everything an ABS learns with beyond its acting table.
@@ -223,6 +227,8 @@ mod tests {
             states: crate::agent::StateSpace { kind: crate::agent::StateKind::Cell, cells: 3, steps: 10 },
             bonus: 1.0,
             model_map: ModelMap::Cell,
+            model_forgetting: 0.0,
+            model_window: 10,
         };
         let mut q = QTable::new(3, 0.0);
         let mut learner = Learner::new(&spec, &q);

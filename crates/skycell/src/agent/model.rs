@@ -47,6 +47,9 @@ pub enum ModelMap {
     Cell,
     /// One mean per cell plus one correction per step.
     CellStep,
+    /// One mean per (cell, window of `model_window` steps), falling back to
+    /// the cell's mean (with the full bonus) where the window has no data.
+    CellWindow,
 }
 
 /// The reward map and visit counts of one ABS.
@@ -60,8 +63,12 @@ pub struct ModelBased {
     bonus: f64,
     /// The map's kind.
     map: ModelMap,
-    /// Sum of the rewards observed on arriving at each cell.
-    sum: Vec<f64>,
+    /// The weight floor of a new reward in its cell's mean (0: the plain
+    /// mean).
+    forgetting: f64,
+    /// The mean reward observed on arriving at each cell (weights
+    /// max(1/n, forgetting)).
+    means: Vec<f64>,
     /// Arrivals at each cell.
     count: Vec<u32>,
     /// Sum of the residuals (reward minus the cell's mean at the time) per
@@ -69,6 +76,12 @@ pub struct ModelBased {
     step_sum: Vec<f64>,
     /// Residuals per step.
     step_count: Vec<u32>,
+    /// Steps per window, with `map = "cell-window"`.
+    window: usize,
+    /// Mean reward per (window, cell): `win_means[w * cells + c]`.
+    win_means: Vec<f64>,
+    /// Arrivals per (window, cell).
+    win_count: Vec<u32>,
     /// The plan's scratch (rebuilt after a resume).
     #[serde(skip)]
     scratch: Scratch,
@@ -134,17 +147,23 @@ impl Scratch {
 
 impl ModelBased {
     /// An empty map over `cells` cells and a window of `steps`.
-    pub fn new(cells: usize, steps: usize, bonus: f64, map: ModelMap) -> Self {
+    pub fn new(cells: usize, steps: usize, bonus: f64, map: ModelMap, forgetting: f64, window: usize) -> Self {
         let per_step = if map == ModelMap::CellStep { steps + 1 } else { 0 };
+        let window = window.max(1);
+        let per_window = if map == ModelMap::CellWindow { cells * steps.div_ceil(window) } else { 0 };
         Self {
             cells,
             steps,
             bonus,
             map,
-            sum: vec![0.0; cells],
+            forgetting,
+            means: vec![0.0; cells],
             count: vec![0; cells],
             step_sum: vec![0.0; per_step],
             step_count: vec![0; per_step],
+            window,
+            win_means: vec![0.0; per_window],
+            win_count: vec![0; per_window],
             scratch: Scratch::default(),
         }
     }
@@ -156,7 +175,7 @@ impl ModelBased {
 
     /// The mean reward observed on arriving at `cell` (None if never).
     pub fn mean(&self, cell: usize) -> Option<f64> {
-        (self.count[cell] > 0).then(|| self.sum[cell] / f64::from(self.count[cell]))
+        (self.count[cell] > 0).then(|| self.means[cell])
     }
 
     /// Records the reward of arriving at `cell` after `done` steps (1..=T).
@@ -167,14 +186,21 @@ impl ModelBased {
             self.step_sum[done] += reward - m;
             self.step_count[done] += 1;
         }
-        self.sum[cell] += reward;
         self.count[cell] = self.count[cell].saturating_add(1);
+        let w = (1.0 / f64::from(self.count[cell])).max(self.forgetting);
+        self.means[cell] += w * (reward - self.means[cell]);
+        if self.map == ModelMap::CellWindow {
+            let i = (done.max(1) - 1) / self.window * self.cells + cell;
+            self.win_count[i] = self.win_count[i].saturating_add(1);
+            let w = (1.0 / f64::from(self.win_count[i])).max(self.forgetting);
+            self.win_means[i] += w * (reward - self.win_means[i]);
+        }
     }
 
     /// The per-step correction at `done` steps (0 without data).
     fn correction(&self, done: usize) -> f64 {
         match self.map {
-            ModelMap::Cell => 0.0,
+            ModelMap::Cell | ModelMap::CellWindow => 0.0,
             ModelMap::CellStep => {
                 let n = self.step_count[done];
                 if n == 0 { 0.0 } else { self.step_sum[done] / f64::from(n) }
@@ -186,16 +212,43 @@ impl ModelBased {
     /// `kappa` (0: the map's own means; never-visited cells then take the
     /// best mean).
     fn cell_values(&self, kappa: f64) -> Vec<f64> {
-        let means: Vec<f64> = (0..self.cells).filter_map(|c| self.mean(c)).collect();
-        let hi = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let lo = means.iter().copied().fold(f64::INFINITY, f64::min);
-        let (hi, range) = if means.is_empty() { (0.0, 1.0) } else { (hi, (hi - lo).max(f64::MIN_POSITIVE)) };
+        let (hi, range) = self.best_and_range();
         (0..self.cells)
             .map(|c| match self.mean(c) {
                 Some(m) => m + kappa * range / f64::from(self.count[c]).sqrt(),
                 None => hi + kappa * range,
             })
             .collect()
+    }
+
+    /// The best cell mean and the range of the cell means (0 and 1 before
+    /// any data).
+    fn best_and_range(&self) -> (f64, f64) {
+        let means: Vec<f64> = (0..self.cells).filter_map(|c| self.mean(c)).collect();
+        let hi = means.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = means.iter().copied().fold(f64::INFINITY, f64::min);
+        if means.is_empty() { (0.0, 1.0) } else { (hi, (hi - lo).max(f64::MIN_POSITIVE)) }
+    }
+
+    /// The value of every cell for arriving after `done` steps: the cell's
+    /// value, or with `map = "cell-window"` its window's mean plus the bonus
+    /// (a window without data: the cell's mean, or the best, plus kappa R).
+    fn values_at(&self, done: usize, kappa: f64, cell_values: &[f64], out: &mut Vec<f64>) {
+        out.clear();
+        if self.map != ModelMap::CellWindow {
+            out.extend_from_slice(cell_values);
+            return;
+        }
+        let (hi, range) = self.best_and_range();
+        let base = (done.max(1) - 1) / self.window * self.cells;
+        out.extend((0..self.cells).map(|c| {
+            let n = self.win_count[base + c];
+            if n > 0 {
+                self.win_means[base + c] + kappa * range / f64::from(n).sqrt()
+            } else {
+                self.mean(c).unwrap_or(hi) + kappa * range
+            }
+        }));
     }
 
     /// Plans over (cell, step) and writes Q((c, t), a) into `q` (a
@@ -208,9 +261,13 @@ impl ModelBased {
         if self.scratch.first.len() != steps + 1 {
             self.scratch = Scratch::build(world, cells, steps);
         }
-        let values = self.cell_values(kappa);
+        let cell_values = self.cell_values(kappa);
+        let mut values = Vec::with_capacity(cells);
         let end = world.end() as u32;
         for t in (1..=steps).rev() {
+            if values.is_empty() || (self.map == ModelMap::CellWindow && t % self.window == 0) {
+                self.values_at(t, kappa, &cell_values, &mut values);
+            }
             let corr = self.correction(t);
             let Scratch { value, reach, first } = &mut self.scratch;
             let (before, after) = value.split_at_mut(t * cells);
@@ -237,7 +294,14 @@ impl ModelBased {
 
 impl UpdateRule for ModelBased {
     fn new(spec: &LearnerSpec, _start: &QTable) -> Self {
-        ModelBased::new(spec.states.cells, spec.states.steps, spec.bonus, spec.model_map)
+        ModelBased::new(
+            spec.states.cells,
+            spec.states.steps,
+            spec.bonus,
+            spec.model_map,
+            spec.model_forgetting,
+            spec.model_window,
+        )
     }
 
     #[inline]
@@ -309,7 +373,7 @@ mod tests {
         // Cells 0 1 2 3, start 0, end 3, window 5: the flight 0 -> 1 -> 2 -> 1 -> 2 -> 3
         // (two spare moves) is the only one through cell 2 twice.
         let w = Corridor { n: 4, steps: 5 };
-        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::Cell);
+        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::Cell, 0.0, 1);
         m.observe(1, 1, 1.0);
         m.observe(2, 2, 10.0);
         m.observe(0, 1, 4.0);
@@ -341,7 +405,7 @@ mod tests {
         // Window 3 from cell 0 to cell 3: exactly 3 moves, no detour; cell 0's
         // high mean can never be revisited.
         let w = Corridor { n: 4, steps: 3 };
-        let mut m = ModelBased::new(4, 3, 0.0, ModelMap::Cell);
+        let mut m = ModelBased::new(4, 3, 0.0, ModelMap::Cell, 0.0, 1);
         m.observe(0, 1, 100.0);
         m.observe(1, 1, 1.0);
         m.observe(2, 2, 2.0);
@@ -352,7 +416,7 @@ mod tests {
 
     #[test]
     fn the_bonus_makes_unvisited_cells_optimistic() {
-        let mut m = ModelBased::new(4, 5, 1.0, ModelMap::Cell);
+        let mut m = ModelBased::new(4, 5, 1.0, ModelMap::Cell, 0.0, 1);
         m.observe(1, 1, 5.0);
         m.observe(1, 1, 5.0);
         m.observe(1, 1, 5.0);
@@ -367,7 +431,7 @@ mod tests {
 
     #[test]
     fn step_corrections_by_hand() {
-        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::CellStep);
+        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::CellStep, 0.0, 1);
         m.observe(1, 1, 4.0); // first visit: no residual yet
         m.observe(1, 3, 6.0); // residual 6 - 4 = 2 at step 3
         m.observe(1, 3, 2.0); // mean now 5: residual -3 at step 3

@@ -44,9 +44,15 @@ section! {
         /// update = "model": optimism kappa; a cell's value is its mean + kappa R / sqrt(visits),
         /// an unvisited one's the best mean + kappa R, R the range of the cell means (scale-free).
         bonus: f64 = 1.0,
-        /// update = "model": "cell" (a mean per cell) or "cell-step" (plus a mean correction per
-        /// step, for what changes along the flight: the other ABSs' interference).
+        /// update = "model": "cell" (a mean per cell), "cell-step" (plus a mean correction per
+        /// step, for what changes along the flight: the other ABSs' interference) or
+        /// "cell-window" (a mean per cell and window of model_window steps).
         model_map: ModelMap = ModelMap::Cell,
+        /// update = "model": a new reward's weight in its cell's mean is max(1 / visits, this): 0
+        /// keeps the plain mean; > 0 forgets old rewards (the other ABSs' flights change).
+        model_forgetting: f64 = 0.0,
+        /// update = "model", model_map = "cell-window": steps per window.
+        model_window: usize = 10,
     }
 }
 
@@ -61,6 +67,8 @@ impl crate::agent::learner::LearnerSpec {
             states: c.state_space(),
             bonus: l.bonus,
             model_map: l.model_map,
+            model_forgetting: l.model_forgetting,
+            model_window: l.model_window,
         }
     }
 }

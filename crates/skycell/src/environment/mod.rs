@@ -174,6 +174,26 @@ impl Environment {
         &self.s.user
     }
 
+    /// The SINR (linear) of each sub-channel of ABS j in the last step, at
+    /// its served user with this step's gains and every flying ABS's powers;
+    /// 0 where the sub-channel carries no power or the ABS has landed. The
+    /// step's F1 of ABS j is the sum over them of log2(1 + SINR). For
+    /// replays and inspection: off the hot path.
+    pub fn sinrs(&self, j: usize) -> Vec<f64> {
+        let (sc, s) = (&*self.sc, &self.s);
+        let (n, kk) = (sc.subchannels, sc.users.len());
+        (0..n)
+            .map(|ch| {
+                let (p, k) = (s.power[j * n + ch], s.user[j * n + ch]);
+                if s.landed[j] || k == NO_USER || p <= 0.0 {
+                    return 0.0;
+                }
+                let k = k as usize;
+                p * s.gain[(j * kk + k) * n + ch] / interference(sc, &s.landed, &s.gain, j, k, ch, &s.power)
+            })
+            .collect()
+    }
+
     /// Whether the episode is over.
     pub fn done(&self) -> bool {
         self.s.out.done

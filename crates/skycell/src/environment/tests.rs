@@ -337,3 +337,29 @@ fn a_gain_source_plugs_in_without_touching_the_step() {
     let total = |v: &[u64]| v.iter().map(|&b| f64::from_bits(b)).sum::<f64>();
     assert!(total(&strong) > total(&plain), "{} vs {}", total(&strong), total(&plain));
 }
+
+/// The per-sub-channel SINRs a replay shows add up to the step's F1.
+#[test]
+fn sinrs_add_up_to_the_achieved_rate() {
+    let sc = four_corners().validate().unwrap();
+    let mut env = Environment::new(&sc);
+    let mut fading = FadingRng::for_stream(3, Stream::EvalFading, &[0]);
+    let mut pick = stream_rng(3, Stream::EvalAgent, &[0]);
+    let mut actions = vec![0; sc.num_abs];
+    let mut checked = 0;
+    while !env.done() {
+        for j in 0..sc.num_abs {
+            let m = env.mask(j);
+            if !m.is_empty() {
+                actions[j] = m.nth(below(&mut pick, m.count()) as usize);
+            }
+        }
+        let rates = env.step(&actions, &mut fading).rate.clone();
+        for (j, &rate) in rates.iter().enumerate() {
+            let f1: f64 = env.sinrs(j).iter().map(|s| (1.0 + s).log2()).sum();
+            assert!((f1 - rate).abs() <= 1e-9 * rate.max(1.0), "ABS {j}: {f1} vs {rate}");
+            checked += usize::from(rate > 0.0);
+        }
+    }
+    assert!(checked > 100);
+}

@@ -188,7 +188,7 @@ impl Draw for Map<'_> {
         let rows = n.div_ceil(cols);
         let areas = root.split_evenly((rows, cols));
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
-            draw_map(self.sc, panel, area, n == 1)?;
+            draw_map(self.sc, panel, area, n == 1, &[])?;
         }
         Ok(())
     }
@@ -199,6 +199,7 @@ fn draw_map<DB: DrawingBackend>(
     panel: &PathSet,
     area: &DrawingArea<DB, Shift>,
     legend: bool,
+    now: &[[f64; 2]],
 ) -> Result<(), String> {
     let a = &sc.config.area;
     let mut chart = ChartBuilder::on(area)
@@ -236,6 +237,13 @@ fn draw_map<DB: DrawingBackend>(
     }
     draw_users(&mut chart, sc, legend)?;
     draw_paths(&mut chart, sc, panel, legend)?;
+    // Where each ABS is now (an animation frame).
+    for (j, p) in now.iter().enumerate() {
+        let at = (p[0], p[1]);
+        chart
+            .draw_series([Circle::new(at, 9, colour(j).filled()), Circle::new(at, 9, BLACK.stroke_width(2))])
+            .map_err(err)?;
+    }
     if legend {
         draw_legend(&mut chart, SeriesLabelPosition::UpperMiddle)?;
     }
@@ -312,11 +320,26 @@ pub fn trajectory_map(sc: &Scenario, panels: &[PathSet]) -> Result<Figure, Strin
     render((side * cols, side * rows), &Map { sc, panels })
 }
 
-/// The trajectory map of one panel as an RGB image of `side` x `side`
-/// pixels (row-major, 3 bytes a pixel): what an environment's `render()`
-/// shows.
-pub fn trajectory_rgb(sc: &Scenario, panel: &PathSet, side: u32) -> Result<Vec<u8>, String> {
-    render_rgb((side, side), &Map { sc, panels: std::slice::from_ref(panel) })
+/// One animation frame of a flight: the trails so far (`panel`, its title
+/// the caption), each ABS at `now`.
+struct FlightFrame<'a> {
+    sc: &'a Scenario,
+    panel: &'a PathSet,
+    now: &'a [[f64; 2]],
+}
+
+impl Draw for FlightFrame<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        draw_map(self.sc, self.panel, root, false, self.now)
+    }
+}
+
+/// A flight's animation frame as an RGB image of `side` x `side` pixels:
+/// the trails `panel` (caption: its title), each ABS at `now`. What
+/// `flight.gif` and the Python environments' `render()` show.
+pub fn flight_frame_rgb(sc: &Scenario, panel: &PathSet, now: &[[f64; 2]], side: u32) -> Result<Vec<u8>, String> {
+    render_rgb((side, side), &FlightFrame { sc, panel, now })
 }
 
 /// A horizontal reference line on a chart.

@@ -6,6 +6,7 @@
 pub mod csv;
 pub mod figures;
 pub mod policy;
+pub mod replay;
 
 use serde::{Deserialize, Serialize};
 

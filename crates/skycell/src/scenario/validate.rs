@@ -320,6 +320,10 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     if !(l.bonus.is_finite() && l.bonus >= 0.0) {
         return Err(ConfigError::invalid("[learning] bonus", l.bonus, "must be finite and >= 0"));
     }
+    in_unit("[learning] model_forgetting", l.model_forgetting, false)?;
+    if l.model_window == 0 {
+        return Err(ConfigError::invalid("[learning] model_window", 0, "must be >= 1"));
+    }
     if !(1..=64).contains(&l.n_step) {
         return Err(ConfigError::invalid("[learning] n_step", l.n_step, "must be in 1..=64"));
     }

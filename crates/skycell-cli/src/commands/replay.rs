@@ -1,0 +1,86 @@
+//! `skycell replay`: one evaluation flight, step by step, as a page, a JSON
+//! record and a GIF.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use anyhow::{Context, anyhow};
+use skycell::config::Config;
+use skycell::experiments::compare::Comparison;
+use skycell::planning::Plan;
+use skycell::policy::Greedy;
+use skycell::report::policy::PolicyFile;
+use skycell::report::replay::{self, Replay};
+use skycell::scenario::Scenario;
+
+use crate::cli::ReplayArgs;
+use crate::output::write_replay;
+use crate::setup::load;
+use crate::{Failure, input};
+
+fn read(path: &Path) -> Result<Vec<u8>, Failure> {
+    std::fs::read(path).with_context(|| format!("cannot read {}", path.display())).map_err(input)
+}
+
+/// The config: `--config` (with `--set`), else `base` (the policy's own, or
+/// the compare folder's config.toml) with `--set`.
+fn config(a: &ReplayArgs, base: Option<String>) -> Result<Config, Failure> {
+    match (&a.config.config, base) {
+        (None, Some(text)) => Config::from_toml_with_overrides(&text, &a.config.set).map_err(input),
+        _ => Ok(load(&a.config, &[])?.0),
+    }
+}
+
+pub fn replay(a: ReplayArgs) -> Result<(), Failure> {
+    let (sc, replay) = if let Some(p) = &a.policy {
+        let file = PolicyFile::from_json(&read(p)?).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
+        let sc = config(&a, Some(file.config.to_toml_string()))?.validate().map_err(input)?;
+        let tables = file.tables_for(&sc).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
+        let mut r = Replay::new(&sc, a.flight);
+        r.runs.push(replay::record(&sc, "qlearning", &Greedy { tables: &tables, states: sc.states() }, a.flight));
+        (sc, r)
+    } else {
+        let dir = a.compare.as_ref().expect("clap requires --policy or --compare");
+        let cmp: Comparison = serde_json::from_slice(&read(&dir.join("compare.json"))?)
+            .map_err(|e| input(anyhow!("{}: not a compare.json: {e}", dir.join("compare.json").display())))?;
+        let base = std::fs::read_to_string(dir.join("config.toml")).ok();
+        let sc = config(&a, base)?.validate().map_err(input)?;
+        (Arc::clone(&sc), of_comparison(&sc, &cmp, a.flight)?)
+    };
+    write_replay(&sc, &replay, &a.out, a.gif_side)?;
+    if !a.quiet {
+        for r in &replay.runs {
+            println!("{}: avg sum-rate {:.3} bit/s/Hz over {} steps", r.method, r.avg_sum_rate, r.frames.len() - 1);
+        }
+        println!("wrote {} (open replay.html in a browser)", a.out.display());
+    }
+    Ok(())
+}
+
+/// Every method of a comparison, flying its recorded path (flight 0's) on
+/// flight `flight`'s fading draws.
+pub(crate) fn of_comparison(sc: &Arc<Scenario>, cmp: &Comparison, flight: u64) -> Result<Replay, Failure> {
+    let mut r = Replay::new(sc, flight);
+    for m in &cmp.methods {
+        if m.trajectories.len() != sc.num_abs {
+            return Err(input(anyhow!(
+                "compare.json: method `{}` has {} paths, the config {} ABSs (replay with the compare run's config)",
+                m.name,
+                m.trajectories.len(),
+                sc.num_abs
+            )));
+        }
+        let paths: Vec<Vec<usize>> =
+            m.trajectories.iter().map(|p| p.iter().map(|&x| sc.grid.snap(x)).collect()).collect();
+        for (j, p) in paths.iter().enumerate() {
+            if p.first() != Some(&sc.start[j]) || p.windows(2).any(|w| sc.grid.manhattan(w[0], w[1]) != 1) {
+                return Err(input(anyhow!(
+                    "compare.json: method `{}`, ABS {j}: its path does not start at the config's start or skips cells",
+                    m.name
+                )));
+            }
+        }
+        r.runs.push(replay::record(sc, &m.name, &Plan { paths, grid: sc.grid.clone() }, flight));
+    }
+    Ok(r)
+}

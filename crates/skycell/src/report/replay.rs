@@ -1,0 +1,461 @@
+//! Replays: one evaluation flight recorded step by step (cells, powers,
+//! served users, SINRs, rates, rewards) for `replay.json`, the
+//! self-contained `replay.html` and the animated `flight.gif`.
+//!
+//! A replay of flight f flies the policy with evaluation flight f's random
+//! streams, so its average sum-rate is the one [`crate::training::fly`]
+//! reports for that flight.
+//!
+//! Schema of `replay.json` (version [`SCHEMA`]): `area` (x_min, x_max,
+//! y_min, y_max, grid, cell_m), `users` ([x, y] m), `user_abs` (serving ABS
+//! of each user), `gbs` ([x, y] or null), `starts`/`ends` ([x, y] per ABS),
+//! `subchannels`, `steps` (T), `flight` (the evaluation flight's index), and
+//! `runs`: one per method, each with `method`, `avg_sum_rate` and `frames`:
+//! one per step t = 0 (the start, nothing served) ..= the last step, each
+//! with `step`, `pos` ([x, y] m per ABS), `landed`, `collided`, `rate` (F1
+//! per ABS, bit/s/Hz), `reward` (per ABS), `sum_rate`, `power_w` ([ABS][N]),
+//! `served` ([ABS][N] user index or null), `sinr_db` ([ABS][N], null where
+//! unused), `user_rate` (bit/s/Hz per user) and `user_sinr_db` (the best
+//! SINR of each served user, null if unserved).
+
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+use crate::allocation::NO_USER;
+use crate::channel::fading::FadingRng;
+use crate::environment::Environment;
+use crate::policy::Policy;
+use crate::rng::{SimRng, Stream, stream_rng};
+use crate::scenario::Scenario;
+
+/// The version of `replay.json`'s schema.
+pub const SCHEMA: u32 = 1;
+
+/// The area and grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Area {
+    /// West edge, m.
+    pub x_min: f64,
+    /// East edge, m.
+    pub x_max: f64,
+    /// South edge, m.
+    pub y_min: f64,
+    /// North edge, m.
+    pub y_max: f64,
+    /// Cells per side.
+    pub grid: usize,
+    /// Cell side, m (x).
+    pub cell_m: f64,
+}
+
+/// One step of one method's flight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// Steps done (0: the start).
+    pub step: usize,
+    /// Position of each ABS (its cell centre), m.
+    pub pos: Vec<[f64; 2]>,
+    /// Landed (in this step or before).
+    pub landed: Vec<bool>,
+    /// Collided in this step (F3).
+    pub collided: Vec<bool>,
+    /// F1 of each ABS, bit/s/Hz.
+    pub rate: Vec<f64>,
+    /// Reward of each ABS.
+    pub reward: Vec<f64>,
+    /// Sum over ABSs of F1.
+    pub sum_rate: f64,
+    /// Power of each ABS on each sub-channel, W.
+    pub power_w: Vec<Vec<f64>>,
+    /// The user each sub-channel serves.
+    pub served: Vec<Vec<Option<usize>>>,
+    /// SINR of each served sub-channel, dB.
+    pub sinr_db: Vec<Vec<Option<f64>>>,
+    /// Achieved rate of each user, bit/s/Hz.
+    pub user_rate: Vec<f64>,
+    /// The best SINR of each user over the sub-channels serving it, dB.
+    pub user_sinr_db: Vec<Option<f64>>,
+}
+
+/// One method's flight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Run {
+    /// The method's name.
+    pub method: String,
+    /// (1/T) sum_t sum_j F1, bit/s/Hz.
+    pub avg_sum_rate: f64,
+    /// Steps 0..=last.
+    pub frames: Vec<Frame>,
+}
+
+/// A replay: the scenario's geometry and one or more methods' flights on
+/// the same fading draws.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Replay {
+    /// [`SCHEMA`].
+    pub schema: u32,
+    /// The area.
+    pub area: Area,
+    /// User positions, m.
+    pub users: Vec<[f64; 2]>,
+    /// Serving ABS of each user.
+    pub user_abs: Vec<usize>,
+    /// GBS position, m.
+    pub gbs: Option<[f64; 2]>,
+    /// Start of each ABS, m.
+    pub starts: Vec<[f64; 2]>,
+    /// Final position of each ABS, m.
+    pub ends: Vec<[f64; 2]>,
+    /// Sub-channels N.
+    pub subchannels: usize,
+    /// The window T.
+    pub steps: usize,
+    /// The evaluation flight replayed.
+    pub flight: u64,
+    /// One flight per method.
+    pub runs: Vec<Run>,
+}
+
+impl Replay {
+    /// The geometry of `sc`, no runs yet.
+    pub fn new(sc: &Scenario, flight: u64) -> Self {
+        let a = &sc.config.area;
+        let mut user_abs = vec![0; sc.users.len()];
+        for (j, mine) in sc.users_of.iter().enumerate() {
+            for &k in mine {
+                user_abs[k] = j;
+            }
+        }
+        Self {
+            schema: SCHEMA,
+            area: Area {
+                x_min: a.x_min,
+                x_max: a.x_max,
+                y_min: a.y_min,
+                y_max: a.y_max,
+                grid: a.grid,
+                cell_m: sc.grid.dx,
+            },
+            users: sc.users.clone(),
+            user_abs,
+            gbs: sc.gbs.as_ref().map(|g| g.position),
+            starts: sc.start.iter().map(|&c| sc.grid.centre(c)).collect(),
+            ends: sc.end.iter().map(|&c| sc.grid.centre(c)).collect(),
+            subchannels: sc.subchannels,
+            steps: sc.steps,
+            flight,
+            runs: Vec::new(),
+        }
+    }
+}
+
+fn db(x: f64) -> f64 {
+    10.0 * x.log10()
+}
+
+/// The frame of the environment's last step.
+fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> Frame {
+    let sc = env.scenario();
+    let n = sc.subchannels;
+    let mut user_rate = vec![0.0; sc.users.len()];
+    let mut user_sinr = vec![f64::NEG_INFINITY; sc.users.len()];
+    let mut served = Vec::new();
+    let mut sinr_db = Vec::new();
+    let mut power_w = Vec::new();
+    for j in 0..sc.num_abs {
+        let sinrs = env.sinrs(j);
+        let row = &env.served_users()[j * n..(j + 1) * n];
+        let p = &env.powers()[j * n..(j + 1) * n];
+        let mut srv = Vec::with_capacity(n);
+        let mut sdb = Vec::with_capacity(n);
+        for ch in 0..n {
+            let live = sinrs[ch] > 0.0 && row[ch] != NO_USER;
+            let k = live.then_some(row[ch] as usize);
+            srv.push(k);
+            sdb.push(live.then(|| db(sinrs[ch])));
+            if let Some(k) = k {
+                user_rate[k] += (1.0 + sinrs[ch]).log2();
+                user_sinr[k] = user_sinr[k].max(db(sinrs[ch]));
+            }
+        }
+        let landed = env.landed()[j];
+        power_w.push(if landed { vec![0.0; n] } else { p.to_vec() });
+        served.push(srv);
+        sinr_db.push(sdb);
+    }
+    Frame {
+        step: env.t(),
+        pos: env.cells().iter().map(|&c| sc.grid.centre(c)).collect(),
+        landed: env.landed().to_vec(),
+        collided: collided.to_vec(),
+        rate: rate.to_vec(),
+        reward: reward.to_vec(),
+        sum_rate: rate.iter().sum(),
+        power_w,
+        served,
+        sinr_db,
+        user_rate,
+        user_sinr_db: user_sinr.iter().map(|&s| s.is_finite().then_some(s)).collect(),
+    }
+}
+
+/// Flies `policy` on evaluation flight `f`'s random streams (those of
+/// [`crate::training::fly`]) and records every step.
+pub fn record(sc: &Arc<Scenario>, method: &str, policy: &dyn Policy, f: u64) -> Run {
+    let seed = sc.config.seed;
+    let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
+    let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
+    let mut env = Environment::new(sc);
+    let j_abs = sc.num_abs;
+    let zeros = vec![0.0; j_abs];
+    let mut frames = vec![frame(&env, &zeros, &zeros, &vec![false; j_abs])];
+    let mut actions = vec![0; j_abs];
+    let mut total = 0.0;
+    loop {
+        let t = env.t() + 1;
+        for j in 0..j_abs {
+            if !env.landed()[j] {
+                actions[j] = policy.act(j, env.cells()[j], t, env.mask(j), &mut rngs[j]);
+            }
+        }
+        let out = env.step(&actions, &mut fading);
+        let (rate, reward, collided, done) = (out.rate.clone(), out.reward.clone(), out.collided.clone(), out.done);
+        let acted = out.acted.clone();
+        // In fly's order: ABS by ABS, step by step (the same bits).
+        for (j, &r) in rate.iter().enumerate() {
+            if acted[j] {
+                total += r;
+            }
+        }
+        frames.push(frame(&env, &rate, &reward, &collided));
+        if done {
+            break;
+        }
+    }
+    Run { method: method.into(), avg_sum_rate: total / sc.steps as f64, frames }
+}
+
+/// `replay.html`: one self-contained page (data, script and styles inline;
+/// no network) that plays `replay` back.
+pub fn html(replay: &Replay) -> String {
+    let json = serde_json::to_string(replay).expect("a replay serialises");
+    // Inside a <script> element only "</" could end it early.
+    let json = json.replace("</", "<\\/");
+    include_str!("replay.html").replace("/*REPLAY_DATA*/null", &json)
+}
+
+/// The GIF palette: a 6 x 6 x 6 colour cube and 39 greys; index 255 is
+/// transparent (a pixel the frame does not change).
+fn palette() -> Vec<u8> {
+    let mut p = Vec::with_capacity(256 * 3);
+    for r in 0..6u8 {
+        for g in 0..6u8 {
+            for b in 0..6u8 {
+                p.extend_from_slice(&[r * 51, g * 51, b * 51]);
+            }
+        }
+    }
+    for i in 0..39 {
+        let v = ramp(i);
+        p.extend_from_slice(&[v, v, v]);
+    }
+    p.extend_from_slice(&[255, 0, 255]);
+    p
+}
+
+/// Grey i (0..39) of the ramp: 6 to 249 evenly.
+fn ramp(i: i32) -> u8 {
+    (6.0 + i as f64 * 243.0 / 38.0).round() as u8
+}
+
+/// The palette index of an RGB pixel (greys to the grey ramp, the rest to
+/// the cube).
+fn index_of(px: &[u8]) -> u8 {
+    let (r, g, b) = (px[0] as i32, px[1] as i32, px[2] as i32);
+    let spread = r.max(g).max(b) - r.min(g).min(b);
+    let q = |c: i32| ((c + 25) / 51) as u8;
+    let cube = q(r) * 36 + q(g) * 6 + q(b);
+    if spread <= 6 && r > 3 && r < 252 {
+        // Nearest of the cube's greys and the ramp.
+        let v = (r + g + b) / 3;
+        let i = (((v - 6) as f64) * 38.0 / 243.0).round().clamp(0.0, 38.0) as i32;
+        let cube_v = (q(v) as i32) * 51;
+        if (ramp(i) as i32 - v).abs() < (cube_v - v).abs() { 216 + i as u8 } else { q(v) * 43 }
+    } else {
+        cube
+    }
+}
+
+/// `flight.gif`: run `r`'s flight, one frame per step (trails so far, each
+/// ABS, the step and its sum-rate), `side` pixels square, `delay_cs`
+/// hundredths of a second per frame (the last held 2 s). Frames after the
+/// first store only the rectangle that changed, unchanged pixels
+/// transparent, so the file stays small.
+pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, String> {
+    let e = |e: gif::EncodingError| e.to_string();
+    let mut out = Vec::new();
+    {
+        let pal = palette();
+        let mut enc = gif::Encoder::new(&mut out, side as u16, side as u16, &pal).map_err(e)?;
+        enc.set_repeat(gif::Repeat::Infinite).map_err(e)?;
+        let mut prev: Option<Vec<u8>> = None;
+        let j_abs = r.frames.first().map_or(0, |f| f.pos.len());
+        for (i, f) in r.frames.iter().enumerate() {
+            let paths: Vec<Vec<[f64; 2]>> =
+                (0..j_abs).map(|j| r.frames[..=i].iter().map(|fr| fr.pos[j]).collect()).collect();
+            let panel = caption(&r.method, f.step, f.sum_rate);
+            let rgb = crate::report::figures::flight_frame_rgb(
+                sc,
+                &crate::report::figures::PathSet { title: panel, paths },
+                &f.pos,
+                side,
+            )?;
+            let idx: Vec<u8> = rgb.chunks_exact(3).map(index_of).collect();
+            let mut frame = match &prev {
+                None => gif::Frame {
+                    width: side as u16,
+                    height: side as u16,
+                    buffer: idx.clone().into(),
+                    ..Default::default()
+                },
+                Some(p) => changed_rect(p, &idx, side as usize),
+            };
+            frame.delay = if i + 1 == r.frames.len() { 200 } else { delay_cs };
+            frame.dispose = gif::DisposalMethod::Keep;
+            if prev.is_some() {
+                frame.transparent = Some(255);
+            }
+            enc.write_frame(&frame).map_err(e)?;
+            prev = Some(idx);
+        }
+    }
+    Ok(out)
+}
+
+/// The caption of an animation frame (the GIF's and the Python
+/// environments' `render()`).
+pub fn caption(method: &str, step: usize, sum_rate: f64) -> String {
+    format!("{method}: step {step}, sum-rate {sum_rate:.2} bit/s/Hz")
+}
+
+/// The smallest rectangle holding every pixel of `now` that differs from
+/// `prev` (one pixel if none), unchanged pixels transparent (255).
+fn changed_rect(prev: &[u8], now: &[u8], side: usize) -> gif::Frame<'static> {
+    let (mut x0, mut y0, mut x1, mut y1) = (side, side, 0, 0);
+    for y in 0..side {
+        for x in 0..side {
+            if prev[y * side + x] != now[y * side + x] {
+                x0 = x0.min(x);
+                y0 = y0.min(y);
+                x1 = x1.max(x);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if x0 > x1 {
+        (x0, y0, x1, y1) = (0, 0, 0, 0);
+    }
+    let mut buf = Vec::with_capacity((x1 - x0 + 1) * (y1 - y0 + 1));
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            let i = y * side + x;
+            buf.push(if prev[i] == now[i] { 255 } else { now[i] });
+        }
+    }
+    gif::Frame {
+        left: x0 as u16,
+        top: y0 as u16,
+        width: (x1 - x0 + 1) as u16,
+        height: (y1 - y0 + 1) as u16,
+        buffer: buf.into(),
+        ..Default::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+    use crate::policy::Direct;
+
+    #[test]
+    fn a_replay_is_the_evaluation_flight() {
+        let sc = Config::default().validate().unwrap();
+        let policy = Direct { grid: &sc.grid, end: &sc.end };
+        for f in [0, 3] {
+            let run = record(&sc, "direct", &policy, f);
+            let flight = crate::training::fly(&sc, &policy, f);
+            assert_eq!(run.avg_sum_rate, flight.avg_sum_rate);
+            assert_eq!(run.frames.len(), flight.steps + 1);
+            for (j, path) in flight.path.iter().enumerate() {
+                let pos: Vec<[f64; 2]> = run.frames.iter().take(path.len()).map(|fr| fr.pos[j]).collect();
+                let want: Vec<[f64; 2]> = path.iter().map(|&c| sc.grid.centre(c)).collect();
+                assert_eq!(pos, want);
+            }
+            // Each frame's users' rates add up to its sum-rate; powers stay
+            // within the budget; the start frame serves nobody.
+            for fr in &run.frames {
+                let users: f64 = fr.user_rate.iter().sum();
+                assert!((users - fr.sum_rate).abs() <= 1e-9 * fr.sum_rate.max(1.0));
+                for p in &fr.power_w {
+                    assert!(p.iter().sum::<f64>() <= sc.p_max_w * (1.0 + 1e-9));
+                }
+            }
+            assert!(run.frames[0].served.iter().flatten().all(Option::is_none));
+        }
+    }
+
+    #[test]
+    fn the_palette_keeps_white_black_and_the_abs_colours_close() {
+        let pal = palette();
+        assert_eq!(pal.len(), 256 * 3);
+        for (rgb, tol) in
+            [([255u8, 255, 255], 0), ([0, 0, 0], 0), ([31, 119, 180], 26), ([255, 127, 14], 26), ([128, 128, 128], 4)]
+        {
+            let i = index_of(&rgb) as usize;
+            assert_ne!(i, 255);
+            for c in 0..3 {
+                assert!(
+                    (pal[i * 3 + c] as i32 - rgb[c] as i32).abs() <= tol,
+                    "{rgb:?} -> {:?}",
+                    &pal[i * 3..i * 3 + 3]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_gif_has_a_frame_per_step_and_decodes() {
+        let mut c = Config::default();
+        c.area.grid = 10;
+        c.flight.steps = 24;
+        c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
+        c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
+        let sc = c.validate().unwrap();
+        let run = record(&sc, "direct", &Direct { grid: &sc.grid, end: &sc.end }, 0);
+        let bytes = gif(&sc, &run, 200, 10).unwrap();
+        let mut opts = gif::DecodeOptions::new();
+        opts.set_color_output(gif::ColorOutput::Indexed);
+        let mut d = opts.read_info(&bytes[..]).unwrap();
+        assert_eq!((d.width(), d.height()), (200, 200));
+        let mut frames = 0;
+        while let Some(f) = d.read_next_frame().unwrap() {
+            assert!(f.width <= 200 && f.height <= 200);
+            frames += 1;
+        }
+        assert_eq!(frames, run.frames.len());
+    }
+
+    #[test]
+    fn the_page_inlines_its_data_and_loads_nothing() {
+        let sc = Config::default().validate().unwrap();
+        let mut r = Replay::new(&sc, 0);
+        r.runs.push(record(&sc, "direct", &Direct { grid: &sc.grid, end: &sc.end }, 0));
+        let page = html(&r);
+        assert!(!page.contains("/*REPLAY_DATA*/"));
+        assert!(page.contains("\"schema\":1"));
+        for remote in ["http://", "https://", "src=\"//", "<link"] {
+            assert!(!page.contains(remote), "the page references {remote}");
+        }
+    }
+}
