@@ -202,8 +202,10 @@ fn draw_map<DB: DrawingBackend>(
     now: &[[f64; 2]],
 ) -> Result<(), String> {
     let a = &sc.config.area;
+    // An animation frame (small) takes a smaller caption.
+    let caption_px = if now.is_empty() { 22 } else { 16 };
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 22))
+        .caption(&panel.title, ("sans-serif", caption_px))
         .margin(10)
         .margin_right(30)
         .x_label_area_size(45)

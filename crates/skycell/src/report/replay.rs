@@ -244,10 +244,35 @@ pub fn html(replay: &Replay) -> String {
     include_str!("replay.html").replace("/*REPLAY_DATA*/null", &json)
 }
 
-/// The GIF palette: a 6 x 6 x 6 colour cube and 39 greys; index 255 is
-/// transparent (a pixel the frame does not change).
+/// Palette entries kept exact: each ABS colour and its users' 55% tint.
+const EXACT: usize = 20;
+/// Greys after the exact colours and the 6 x 6 x 6 cube.
+const GREYS: usize = 256 - 1 - EXACT - 216;
+
+/// The exact colours: ABS j's colour, then its tint over white.
+fn exact_colours() -> [[u8; 3]; EXACT] {
+    let mut out = [[0u8; 3]; EXACT];
+    for j in 0..EXACT / 2 {
+        let c = crate::report::figures::colour(j);
+        let tint = |v: u8| (0.55 * f64::from(v) + 0.45 * 255.0).round() as u8;
+        out[j] = [c.0, c.1, c.2];
+        out[EXACT / 2 + j] = [tint(c.0), tint(c.1), tint(c.2)];
+    }
+    out
+}
+
+/// Grey i of the ramp: evenly between the cube's greys' extremes.
+fn ramp(i: usize) -> u8 {
+    (12.0 + i as f64 * 231.0 / (GREYS - 1) as f64).round() as u8
+}
+
+/// The GIF palette: the exact colours, a 6 x 6 x 6 colour cube, a grey ramp;
+/// index 255 is transparent (a pixel the frame does not change).
 fn palette() -> Vec<u8> {
     let mut p = Vec::with_capacity(256 * 3);
+    for c in exact_colours() {
+        p.extend_from_slice(&c);
+    }
     for r in 0..6u8 {
         for g in 0..6u8 {
             for b in 0..6u8 {
@@ -255,7 +280,7 @@ fn palette() -> Vec<u8> {
             }
         }
     }
-    for i in 0..39 {
+    for i in 0..GREYS {
         let v = ramp(i);
         p.extend_from_slice(&[v, v, v]);
     }
@@ -263,27 +288,24 @@ fn palette() -> Vec<u8> {
     p
 }
 
-/// Grey i (0..39) of the ramp: 6 to 249 evenly.
-fn ramp(i: i32) -> u8 {
-    (6.0 + i as f64 * 243.0 / 38.0).round() as u8
-}
-
-/// The palette index of an RGB pixel (greys to the grey ramp, the rest to
-/// the cube).
-fn index_of(px: &[u8]) -> u8 {
-    let (r, g, b) = (px[0] as i32, px[1] as i32, px[2] as i32);
-    let spread = r.max(g).max(b) - r.min(g).min(b);
-    let q = |c: i32| ((c + 25) / 51) as u8;
-    let cube = q(r) * 36 + q(g) * 6 + q(b);
-    if spread <= 6 && r > 3 && r < 252 {
-        // Nearest of the cube's greys and the ramp.
-        let v = (r + g + b) / 3;
-        let i = (((v - 6) as f64) * 38.0 / 243.0).round().clamp(0.0, 38.0) as i32;
-        let cube_v = (q(v) as i32) * 51;
-        if (ramp(i) as i32 - v).abs() < (cube_v - v).abs() { 216 + i as u8 } else { q(v) * 43 }
-    } else {
-        cube
+/// The palette index of an RGB pixel: an exact colour if it is one (within
+/// 2 per channel), else the nearer of its cube colour and (for greys) the
+/// ramp.
+fn index_of(px: &[u8], exact: &[[u8; 3]; EXACT]) -> u8 {
+    if let Some(i) = exact.iter().position(|c| (0..3).all(|k| (c[k] as i32 - px[k] as i32).abs() <= 2)) {
+        return i as u8;
     }
+    let (r, g, b) = (px[0] as i32, px[1] as i32, px[2] as i32);
+    let q = |c: i32| ((c + 25) / 51) as u8;
+    let cube = (EXACT as u8) + q(r) * 36 + q(g) * 6 + q(b);
+    let spread = r.max(g).max(b) - r.min(g).min(b);
+    if spread > 6 {
+        return cube;
+    }
+    let v = (r + g + b) / 3;
+    let i = (((v - 12) as f64) * (GREYS - 1) as f64 / 231.0).round().clamp(0.0, (GREYS - 1) as f64) as usize;
+    let cube_grey = (q(v) as i32) * 51;
+    if (ramp(i) as i32 - v).abs() < (cube_grey - v).abs() { (EXACT + 216 + i) as u8 } else { (EXACT as u8) + q(v) * 43 }
 }
 
 /// `flight.gif`: run `r`'s flight, one frame per step (trails so far, each
@@ -296,6 +318,7 @@ pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, 
     let mut out = Vec::new();
     {
         let pal = palette();
+        let exact = exact_colours();
         let mut enc = gif::Encoder::new(&mut out, side as u16, side as u16, &pal).map_err(e)?;
         enc.set_repeat(gif::Repeat::Infinite).map_err(e)?;
         let mut prev: Option<Vec<u8>> = None;
@@ -310,7 +333,7 @@ pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, 
                 &f.pos,
                 side,
             )?;
-            let idx: Vec<u8> = rgb.chunks_exact(3).map(index_of).collect();
+            let idx: Vec<u8> = rgb.chunks_exact(3).map(|px| index_of(px, &exact)).collect();
             let mut frame = match &prev {
                 None => gif::Frame {
                     width: side as u16,
@@ -408,11 +431,12 @@ mod tests {
     #[test]
     fn the_palette_keeps_white_black_and_the_abs_colours_close() {
         let pal = palette();
+        let exact = exact_colours();
         assert_eq!(pal.len(), 256 * 3);
-        for (rgb, tol) in
-            [([255u8, 255, 255], 0), ([0, 0, 0], 0), ([31, 119, 180], 26), ([255, 127, 14], 26), ([128, 128, 128], 4)]
-        {
-            let i = index_of(&rgb) as usize;
+        let cases =
+            [([255u8, 255, 255], 0), ([0, 0, 0], 0), ([31, 119, 180], 0), ([214, 39, 40], 0), ([128, 128, 128], 4)];
+        for (rgb, tol) in cases.into_iter().chain([([100, 200, 50], 25)]) {
+            let i = index_of(&rgb, &exact) as usize;
             assert_ne!(i, 255);
             for c in 0..3 {
                 assert!(
