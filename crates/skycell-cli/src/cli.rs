@@ -118,6 +118,8 @@ pub struct SweepArgs {
     /// manifest).
     #[command(flatten)]
     pub config: ConfigArgs,
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     /// The manifest: `seeds = [...]` and `[[runs]]` with `name` and `set`.
     #[arg(long, value_name = "FILE")]
     pub manifest: PathBuf,
@@ -158,6 +160,8 @@ pub struct AggregateArgs {
 pub struct StudyArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     /// Episode budgets, comma-separated (default: 2000,5000,20000; with
     /// `--suite`, each learner's own `[learning] episodes`).
     #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u64).range(1..))]
@@ -195,6 +199,8 @@ pub struct StudyArgs {
 pub struct CompareArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     /// Evaluation flights per method (default: `[eval] flights`).
     #[arg(long)]
     pub flights: Option<usize>,
@@ -235,11 +241,26 @@ pub struct ConfigArgs {
     pub set: Vec<String>,
 }
 
+/// The memory check before a run.
+#[derive(Debug, Args, Clone, Default)]
+pub struct MemoryArgs {
+    /// Print the estimated peak memory (and what drives it) and exit.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Refuse, before anything runs, a run whose estimated peak memory is
+    /// above this (e.g. 8G, 512M; default: the memory available on the
+    /// machine).
+    #[arg(long, value_name = "SIZE")]
+    pub max_memory: Option<String>,
+}
+
 /// `skycell train`.
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
+    #[command(flatten)]
+    pub memory: MemoryArgs,
     /// Training episodes (overrides `[learning] episodes`).
     #[arg(long)]
     pub episodes: Option<usize>,

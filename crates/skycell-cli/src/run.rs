@@ -10,13 +10,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, anyhow};
 use skycell::report::figures::{self, PathSet, Reference};
-use skycell::report::policy::{Checkpoint, PolicyFile};
+use skycell::report::policy::{CheckpointView, PolicyView};
 use skycell::report::{self, MetricsWriter, Summary};
 use skycell::scenario::Scenario;
 use skycell::training::{self, EpisodeRecord, Observer, Trainer};
 
 use crate::Failure;
-use crate::output::{json_bytes, write_atomic, write_figure};
+use crate::output::{json_bytes, write_atomic, write_atomic_with, write_figure};
 use crate::progress::Progress;
 
 /// A flag set by Ctrl-C (SIGINT) or SIGTERM.
@@ -73,7 +73,8 @@ fn write_checkpoint(
     t: &Trainer,
     records: &[EpisodeRecord],
 ) -> Result<(), Failure> {
-    write_atomic(&out.join("checkpoint.json"), &Checkpoint::new(sc, t, records, name).to_json())?;
+    let view = CheckpointView::new(sc, t, records, name);
+    write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
     Ok(())
 }
 
@@ -162,7 +163,7 @@ pub fn run_single(
             out.display()
         )));
     }
-    let summary = Summary::of_training(sc, name, &run);
+    let mut summary = Summary::of_training(sc, name, &run);
     write_run(sc, out, &run.records, &summary, &run.agents)?;
     if opts.replay {
         let mut r = skycell::report::replay::Replay::new(sc, 0);
@@ -170,6 +171,9 @@ pub fn run_single(
         r.runs.push(skycell::report::replay::record(sc, "qlearning", &greedy, 0));
         crate::output::write_replay(sc, &r, out, 400)?;
     }
+    // Last, with the peak memory of everything above.
+    summary.train.peak_memory_mb = skycell::memory::peak_rss().unwrap_or(0) as f64 / (1u64 << 20) as f64;
+    write_atomic(&out.join("summary.json"), &json_bytes(&summary))?;
     // The run is complete: its results supersede the checkpoint.
     let _ = std::fs::remove_file(out.join("checkpoint.json"));
     Ok((summary, run.records))
@@ -189,8 +193,8 @@ fn write_run(
     s: &Summary,
     agents: &[skycell::agent::QTable],
 ) -> Result<(), Failure> {
-    write_atomic(&out.join("summary.json"), &json_bytes(s))?;
-    write_atomic(&out.join("policy.json"), &PolicyFile::new(sc, agents, records.len()).to_json())?;
+    let policy = PolicyView::new(sc, agents, records.len());
+    write_atomic_with(&out.join("policy.json"), |w| policy.write_json(w))?;
     let title = format!(
         "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",
         s.train.episodes, s.eval.avg_sum_rate.mean

@@ -4,7 +4,7 @@
 use anyhow::{Context, anyhow};
 use skycell::config::Config;
 
-use crate::cli::ConfigArgs;
+use crate::cli::{ConfigArgs, MemoryArgs};
 use crate::{Failure, input};
 
 /// Loads the config file (or the defaults), applies `--set` and the extra
@@ -37,4 +37,35 @@ pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), Failure> {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
     Ok(())
+}
+
+/// The memory check of a command: with `--dry-run` prints the estimate and
+/// returns `true` (stop); refuses (bad input, nothing written) a run whose
+/// estimate exceeds `--max-memory` or, by default, the memory available.
+pub(crate) fn memory_gate(est: skycell::memory::Estimate, m: &MemoryArgs) -> Result<bool, Failure> {
+    use skycell::memory::{Item, PROCESS_BASE, available, human, parse_size};
+    let mut est = est.sorted();
+    est.items.push(Item { what: "the skycell process itself".into(), bytes: PROCESS_BASE });
+    if m.dry_run {
+        print!("{}", est.describe());
+        return Ok(true);
+    }
+    let (limit, from) = match &m.max_memory {
+        Some(s) => (parse_size(s).map_err(|e| input(anyhow!("`--max-memory`: {e}")))?, "--max-memory"),
+        None => match available() {
+            Some(a) => (a, "the memory available on this machine"),
+            None => return Ok(false),
+        },
+    };
+    if est.total() > limit {
+        return Err(input(anyhow!(
+            "refused before running: the estimated {} exceed {} ({}); reduce what drives it (first line) or \
+             raise --max-memory\n{}",
+            human(est.total()),
+            human(limit),
+            from,
+            est.describe().trim_end()
+        )));
+    }
+    Ok(false)
 }

@@ -37,6 +37,7 @@ fn strip_wall(mut v: Value) -> Value {
     let t = v["train"].as_object_mut().unwrap();
     t.remove("wall_s");
     t.remove("env_steps_per_s");
+    t.remove("peak_memory_mb");
     v
 }
 
@@ -746,4 +747,60 @@ fn a_manifest_can_name_its_base_config_relative_to_itself() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+}
+
+/// Big cell-time tables: a grid of `grid`, T = `steps`, corner to corner.
+fn big(grid: usize, steps: usize) -> Vec<String> {
+    [
+        format!("area.grid={grid}"),
+        format!("flight.steps={steps}"),
+        "learning.state=\"cell-time\"".into(),
+        "abs.start=[[50,50],[2950,50]]".into(),
+        "abs.end=[[2950,2950],[50,2950]]".into(),
+        "eval.flights=2".into(),
+        "learning.episodes=8".into(),
+    ]
+    .into_iter()
+    .flat_map(|s| ["--set".to_string(), s])
+    .collect()
+}
+
+#[test]
+fn memory_is_known_before_the_run_and_a_run_above_the_limit_is_refused() {
+    // --dry-run prints the estimate and what drives it, and writes nothing.
+    let out = tmp("dry-run");
+    let dry = skycell().args(["train", "--dry-run", "--out"]).arg(&out).args(big(300, 800)).assert().success();
+    let text = String::from_utf8_lossy(&dry.get_output().stdout).to_string();
+    assert!(text.contains("estimated peak memory 4.3"), "{text}");
+    assert!(text.lines().nth(1).unwrap().contains("Q-tables: J = 2 x 72090000 states (cell-time)"), "{text}");
+    assert!(!out.exists());
+    // Above --max-memory: refused with the estimate, exit 2, nothing written.
+    let r = skycell().args(["train", "--max-memory", "1G", "--out"]).arg(&out).args(big(300, 800)).assert().code(2);
+    let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
+    assert!(
+        err.contains("refused before running") && err.contains("exceed 1.00 GiB") && err.contains("Q-tables"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    skycell().args(["compare", "--dry-run"]).args(big(40, 100)).assert().success();
+    skycell().args(["train", "--max-memory", "lots"]).assert().code(2);
+}
+
+#[test]
+fn the_memory_estimate_is_within_25_percent_of_the_measured_peak() {
+    // Tables that the run touches in full (q_init != 0), with one and with
+    // three tables per ABS.
+    for (grid, steps, extra) in [(100, 200, "learning.update=\"q\""), (80, 200, "learning.update=\"double-q\"")] {
+        let out = tmp(&format!("mem-{grid}-{steps}"));
+        skycell()
+            .args(["train", "--quiet", "--no-replay", "--set", "learning.q_init=5000", "--set", extra, "--out"])
+            .arg(&out)
+            .args(big(grid, steps))
+            .assert()
+            .success();
+        let t = &read_json(&out.join("summary.json"))["train"];
+        let (est, peak) = (t["memory_estimate_mb"].as_f64().unwrap(), t["peak_memory_mb"].as_f64().unwrap());
+        assert!(peak > 100.0, "{peak}");
+        assert!((est - peak).abs() <= 0.25 * peak, "{extra}: estimate {est} MiB, peak {peak} MiB");
+    }
 }

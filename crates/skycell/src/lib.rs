@@ -41,6 +41,7 @@ pub mod error;
 pub mod experiments;
 pub mod geometry;
 pub mod math;
+pub mod memory;
 pub mod planning;
 pub mod policy;
 pub mod report;

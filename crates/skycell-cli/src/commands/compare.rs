@@ -18,7 +18,7 @@ use crate::cache::OptimumCache;
 use crate::cli::CompareArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::progress::Progress;
-use crate::setup::load;
+use crate::setup::{load, memory_gate};
 use crate::{Failure, input};
 
 /// Peak resident memory of this process, MiB (Linux; 0 elsewhere).
@@ -34,6 +34,16 @@ fn peak_memory_mb() -> f64 {
 pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     let extra: Vec<String> = a.flights.map(|f| format!("eval.flights={f}")).into_iter().collect();
     let (cfg, name) = load(&a.config, &extra)?;
+    let mut est = skycell::memory::Estimate::default();
+    if a.methods.iter().any(|m| m == "qlearning") && a.policy.is_none() {
+        est = est.with(skycell::memory::training(&cfg));
+    }
+    if a.methods.iter().any(|m| m == "optimum") {
+        est = est.with(skycell::memory::optimum(&cfg));
+    }
+    if memory_gate(est, &a.memory)? {
+        return Ok(());
+    }
     let sc = cfg.validate().map_err(input)?;
     check_samples(a.samples)?;
     // The registry's order, whatever the order given (clap checked the names).

@@ -14,7 +14,7 @@ use crate::cache::OptimumCache;
 
 use crate::cli::StudyArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
-use crate::setup::load;
+use crate::setup::{load, memory_gate};
 use crate::{Failure, input};
 
 pub fn study(a: StudyArgs) -> Result<(), Failure> {
@@ -22,6 +22,21 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
         return super::suite::suite(&a, suite);
     }
     let (cfg, name) = load(&a.config, &[])?;
+    let budgets_max = a.budgets.iter().copied().max().unwrap_or(20000);
+    let mut biggest = cfg.clone();
+    biggest.learning.episodes = budgets_max as usize;
+    // Every variant with the largest budget (double-q: the largest tables),
+    // as many at once as there are threads, beside the optimum.
+    biggest.learning.update = skycell::config::Update::DoubleQ;
+    biggest.learning.state = skycell::config::StateKind::CellTime;
+    let est = skycell::memory::training(&biggest).times(rayon::current_num_threads()).with(if a.optimum.is_none() {
+        skycell::memory::optimum(&cfg)
+    } else {
+        Default::default()
+    });
+    if memory_gate(est, &a.memory)? {
+        return Ok(());
+    }
     let sc = cfg.validate().map_err(input)?;
     let seeds = &a.seeds.0;
     let budgets: Vec<usize> =

@@ -34,6 +34,20 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
         None => String::new(),
     };
     let learners = learners(&file, dir, &a.config.set)?;
+    let base_cfg = Config::from_toml_with_overrides(&base, &a.config.set).map_err(input)?;
+    let mut est = skycell::memory::Estimate::default();
+    if let Some(l) = learners.iter().max_by_key(|l| {
+        let mut c = base_cfg.clone();
+        c.learning = l.learning.clone();
+        skycell::memory::training(&c).total()
+    }) {
+        let mut c = base_cfg.clone();
+        c.learning = l.learning.clone();
+        est = skycell::memory::training(&c).times(rayon::current_num_threads());
+    }
+    if crate::setup::memory_gate(est.with(skycell::memory::optimum(&base_cfg)), &a.memory)? {
+        return Ok(());
+    }
     let cache = OptimumCache::new(a.no_cache);
     let mut layouts = Vec::new();
     for (i, entry) in file.layouts.iter().enumerate() {

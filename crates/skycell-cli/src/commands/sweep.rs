@@ -30,7 +30,7 @@ use skycell::training::Trainer;
 use crate::cli::SweepArgs;
 use crate::output::{json_bytes, write_atomic};
 use crate::run::{RunOptions, run_single};
-use crate::setup::{load, set_threads};
+use crate::setup::{load, memory_gate, set_threads};
 use crate::{Failure, input};
 
 /// The manifest file.
@@ -147,6 +147,12 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 jobs.push(Job { index, run: r, seed, cfg, spec });
             }
         }
+    }
+    // The largest job, as many at once as there are threads.
+    let largest = jobs.iter().map(|j| skycell::memory::training(&j.cfg)).max_by_key(|e| e.total()).unwrap_or_default();
+    let at_once = jobs.len().min(a.threads.unwrap_or_else(rayon::current_num_threads));
+    if memory_gate(largest.times(at_once), &a.memory)? {
+        return Ok(());
     }
     set_threads(a.threads)?;
     for (r, spec) in manifest.runs.iter().enumerate() {

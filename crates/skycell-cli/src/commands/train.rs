@@ -16,7 +16,7 @@ use skycell::training::Trainer;
 use crate::cli::TrainArgs;
 use crate::output::{write_atomic, write_figure};
 use crate::run::{RunOptions, run_single, smoothing_window, stop_flag};
-use crate::setup::{load, set_threads};
+use crate::setup::{load, memory_gate, set_threads};
 use crate::{Failure, input};
 
 pub fn train(a: TrainArgs) -> Result<(), Failure> {
@@ -34,6 +34,10 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
         extra.push(format!("seed={s}"));
     }
     let (cfg, name) = load(&a.config, &extra)?;
+    let parallel = a.seeds.as_ref().map_or(1, |s| s.0.len().min(a.threads.unwrap_or_else(rayon::current_num_threads)));
+    if memory_gate(skycell::memory::training(&cfg).times(parallel), &a.memory)? {
+        return Ok(());
+    }
     let sc = cfg.validate().map_err(input)?;
     set_threads(a.threads)?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));

@@ -331,7 +331,7 @@ fn median_first(learner: &str, layouts: &[SuiteLayout], rows: &[LayoutRow], pct:
         })
         .collect();
     firsts.sort_by(|a, b| match (a, b) {
-        (Some(x), Some(y)) => x.0.cmp(&y.0),
+        (Some(x), Some(y)) => x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)),
         (Some(_), None) => std::cmp::Ordering::Less,
         (None, Some(_)) => std::cmp::Ordering::Greater,
         (None, None) => std::cmp::Ordering::Equal,

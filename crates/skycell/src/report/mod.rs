@@ -52,6 +52,14 @@ pub struct TrainSummary {
     pub final_avg_sum_rate: MeanCi,
     /// Steps in which best-response coupling hit its round cap.
     pub best_response_capped: u64,
+    /// The run's peak memory as estimated from its config before it ran
+    /// (`skycell train --dry-run`), MiB.
+    #[serde(default)]
+    pub memory_estimate_mb: f64,
+    /// The process's measured peak resident memory when the run's outputs
+    /// were written, MiB (Linux; 0 where unknown; not reproducible).
+    #[serde(default)]
+    pub peak_memory_mb: f64,
 }
 
 /// Baselines beside the learned policy.
@@ -89,6 +97,9 @@ impl Summary {
                 env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-12),
                 final_avg_sum_rate: MeanCi::of(tail),
                 best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
+                memory_estimate_mb: (crate::memory::training(&sc.config).total() + crate::memory::PROCESS_BASE) as f64
+                    / (1u64 << 20) as f64,
+                peak_memory_mb: 0.0,
             },
             trajectories: greedy_flights
                 .first()

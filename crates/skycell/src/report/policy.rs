@@ -70,16 +70,65 @@ impl Fnv1a {
     }
 }
 
-fn checksum(q: &[Vec<f64>], grid: usize) -> String {
+fn checksum<'a>(q: impl ExactSizeIterator<Item = &'a [f64]>, grid: usize) -> String {
     let mut h = Fnv1a::default();
+    let tables = q.len();
     for t in q {
         for v in t {
             h.write(&v.to_bits().to_le_bytes());
         }
     }
-    h.write(&(q.len() as u64).to_le_bytes());
+    h.write(&(tables as u64).to_le_bytes());
     h.write(&(grid as u64).to_le_bytes());
     h.hex()
+}
+
+/// A policy file written straight from the live Q-tables (no copy of the
+/// tables, no JSON text in memory): the same bytes as
+/// [`PolicyFile::to_json`] of the same tables.
+#[derive(Debug, Serialize)]
+pub struct PolicyView<'a> {
+    format: &'static str,
+    format_version: u32,
+    skycell_version: &'static str,
+    episodes_trained: usize,
+    grid: usize,
+    num_abs: usize,
+    config: &'a Config,
+    checksum: String,
+    q: Tables<'a>,
+}
+
+/// The Q values of every ABS, serialised as a list of lists.
+#[derive(Debug)]
+struct Tables<'a>(&'a [QTable]);
+
+impl Serialize for Tables<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|t| t.q.as_slice()))
+    }
+}
+
+impl<'a> PolicyView<'a> {
+    /// The view of trained Q-tables.
+    pub fn new(sc: &'a Scenario, agents: &'a [QTable], episodes_trained: usize) -> Self {
+        Self {
+            format: FORMAT,
+            format_version: FORMAT_VERSION,
+            skycell_version: crate::VERSION,
+            episodes_trained,
+            grid: sc.grid.m,
+            num_abs: sc.num_abs,
+            config: &sc.config,
+            checksum: checksum(agents.iter().map(|a| a.q.as_slice()), sc.grid.m),
+            q: Tables(agents),
+        }
+    }
+
+    /// Writes the JSON into `w` (buffer it).
+    pub fn write_json(&self, w: impl std::io::Write) -> std::io::Result<()> {
+        serde_json::to_writer(w, self).map_err(std::io::Error::other)
+    }
 }
 
 impl PolicyFile {
@@ -94,7 +143,7 @@ impl PolicyFile {
             grid: sc.grid.m,
             num_abs: sc.num_abs,
             config: sc.config.clone(),
-            checksum: checksum(&q, sc.grid.m),
+            checksum: checksum(q.iter().map(Vec::as_slice), sc.grid.m),
             q,
         }
     }
@@ -135,7 +184,7 @@ impl PolicyFile {
         if p.q.iter().flatten().any(|v| !v.is_finite()) {
             return Err(PolicyError::Format("a Q value is not finite".into()));
         }
-        let sum = checksum(&p.q, p.grid);
+        let sum = checksum(p.q.iter().map(Vec::as_slice), p.grid);
         if sum != p.checksum {
             return Err(PolicyError::Format(format!(
                 "checksum mismatch: file says {}, content gives {sum} (damaged file?)",
@@ -192,6 +241,25 @@ mod tests {
         let e = back.tables_for(&c.validate().unwrap()).unwrap_err().to_string();
         assert!(e.contains("30 x 30") && e.contains("20"), "{e}");
     }
+
+    #[test]
+    fn the_streamed_files_are_the_same_bytes() {
+        let mut c = crate::config::Config::default();
+        c.area.grid = 6;
+        c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
+        c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
+        c.learning.episodes = 5;
+        c.learning.update = crate::config::Update::DoubleQ;
+        let sc = c.validate().unwrap();
+        let mut t = crate::training::Trainer::new(&sc);
+        let records: Vec<_> = (0..3).map(|_| t.run_episode()).collect();
+        let mut streamed = Vec::new();
+        PolicyView::new(&sc, &t.agents, t.episode).write_json(&mut streamed).unwrap();
+        assert_eq!(streamed, PolicyFile::new(&sc, &t.agents, t.episode).to_json());
+        let mut streamed = Vec::new();
+        CheckpointView::new(&sc, &t, &records, "tiny").write_json(&mut streamed).unwrap();
+        assert_eq!(streamed, Checkpoint::new(&sc, &t, &records, "tiny").to_json());
+    }
 }
 
 /// A training checkpoint (`checkpoint.json`, written atomically): the
@@ -223,6 +291,46 @@ pub struct Checkpoint {
     /// counts); empty in checkpoints of older versions.
     #[serde(default)]
     pub learners: Vec<crate::agent::learner::Learner>,
+}
+
+/// A checkpoint written straight from the live trainer (no copy of its
+/// tables or learner state): the same bytes as [`Checkpoint::to_json`] of
+/// [`Checkpoint::new`].
+#[derive(Debug, Serialize)]
+pub struct CheckpointView<'a> {
+    policy: PolicyView<'a>,
+    config_name: &'a str,
+    metrics_rows: usize,
+    capped: Vec<(usize, u32)>,
+    learners: &'a [crate::agent::learner::Learner],
+}
+
+impl<'a> CheckpointView<'a> {
+    /// The view of a trainer after `records`.
+    pub fn new(
+        sc: &'a Scenario,
+        trainer: &'a crate::training::Trainer,
+        records: &[crate::training::EpisodeRecord],
+        config_name: &'a str,
+    ) -> Self {
+        CheckpointView {
+            policy: PolicyView::new(sc, &trainer.agents, trainer.episode),
+            config_name,
+            metrics_rows: records.len(),
+            capped: capped_of(records),
+            learners: &trainer.learners,
+        }
+    }
+
+    /// Writes the JSON into `w` (buffer it).
+    pub fn write_json(&self, w: impl std::io::Write) -> std::io::Result<()> {
+        serde_json::to_writer(w, self).map_err(std::io::Error::other)
+    }
+}
+
+/// The episodes whose best-response coupling hit its cap, with the count.
+fn capped_of(records: &[crate::training::EpisodeRecord]) -> Vec<(usize, u32)> {
+    records.iter().filter(|r| r.best_response_capped > 0).map(|r| (r.episode, r.best_response_capped)).collect()
 }
 
 impl Checkpoint {
@@ -260,11 +368,7 @@ impl Checkpoint {
             policy: PolicyFile::new(sc, &trainer.agents, trainer.episode),
             config_name: config_name.into(),
             metrics_rows: records.len(),
-            capped: records
-                .iter()
-                .filter(|r| r.best_response_capped > 0)
-                .map(|r| (r.episode, r.best_response_capped))
-                .collect(),
+            capped: capped_of(records),
             records: Vec::new(),
             learners: trainer.learners.clone(),
         }

@@ -13,8 +13,8 @@
 //! `runs`: one per method, each with `method`, `avg_sum_rate` and `frames`:
 //! one per step t = 0 (the start, nothing served) ..= the last step, each
 //! with `step`, `pos` ([x, y] m per ABS), `landed`, `collided`, `rate` (F1
-//! per ABS, bit/s/Hz), `reward` (per ABS), `sum_rate`, `power_w` ([ABS][N]),
-//! `served` ([ABS][N] user index or null), `sinr_db` ([ABS][N], null where
+//! per ABS, bit/s/Hz), `reward` (per ABS), `sum_rate`, `power_w` (ABS x N),
+//! `served` (ABS x N: user index or null), `sinr_db` (ABS x N, null where
 //! unused), `user_rate` (bit/s/Hz per user) and `user_sinr_db` (the best
 //! SINR of each served user, null if unserved).
 

@@ -1,0 +1,243 @@
+//! What a run will need in memory, known from its config before anything is
+//! allocated: the Q-tables times the learner's copies, the learner's own
+//! state, the mean-gain table, the episode records, the optimum's DP tables,
+//! and the process itself. The outputs are written from the live tables
+//! (streamed), so they add only their buffers.
+
+use crate::agent::ACTIONS;
+use crate::config::{Config, ModelMap, Schedule, Update};
+
+/// One line of an estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Item {
+    /// What it is, with the numbers that drive it.
+    pub what: String,
+    /// Bytes.
+    pub bytes: u64,
+}
+
+/// A peak-memory estimate: its items add up.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Estimate {
+    /// The items, largest first after [`Estimate::sorted`].
+    pub items: Vec<Item>,
+}
+
+/// The resident size of the skycell process before it allocates anything of
+/// a run's (binary, allocator, thread stacks), bytes; measured on Linux
+/// x86_64 (`skycell train` of a 2 x 2 grid: 7-9 MiB).
+pub const PROCESS_BASE: u64 = 8 << 20;
+
+/// Bytes of one episode record kept in memory for the run's figures and
+/// summary (the record and its per-ABS vector, with the allocator's
+/// overhead).
+fn record_bytes(num_abs: usize) -> u64 {
+    (std::mem::size_of::<crate::training::EpisodeRecord>()
+        + 16
+        + num_abs * std::mem::size_of::<crate::training::AbsRecord>()) as u64
+}
+
+impl Estimate {
+    fn add(&mut self, what: String, bytes: u64) {
+        if bytes > 0 {
+            self.items.push(Item { what, bytes });
+        }
+    }
+
+    /// The total, bytes.
+    pub fn total(&self) -> u64 {
+        self.items.iter().map(|i| i.bytes).sum()
+    }
+
+    /// Its items, largest first.
+    pub fn sorted(mut self) -> Self {
+        self.items.sort_by_key(|i| std::cmp::Reverse(i.bytes));
+        self
+    }
+
+    /// `runs` copies of every item but the process (runs in parallel).
+    pub fn times(mut self, runs: usize) -> Self {
+        if runs > 1 {
+            for i in &mut self.items {
+                i.bytes = i.bytes.saturating_mul(runs as u64);
+                i.what = format!("{} x {runs} runs at once", i.what);
+            }
+        }
+        self
+    }
+
+    /// Adds another estimate's items.
+    pub fn with(mut self, other: Estimate) -> Self {
+        self.items.extend(other.items);
+        self
+    }
+
+    /// A table: total, then each item.
+    pub fn describe(&self) -> String {
+        let mut s = format!("estimated peak memory {}\n", human(self.total()));
+        for i in &self.items {
+            s.push_str(&format!("  {:>10}  {}\n", human(i.bytes), i.what));
+        }
+        s
+    }
+}
+
+/// Bytes in binary units.
+pub fn human(bytes: u64) -> String {
+    let b = bytes as f64;
+    if b >= (1u64 << 30) as f64 {
+        format!("{:.2} GiB", b / (1u64 << 30) as f64)
+    } else if b >= (1u64 << 20) as f64 {
+        format!("{:.1} MiB", b / (1u64 << 20) as f64)
+    } else {
+        format!("{:.0} KiB", b / 1024.0)
+    }
+}
+
+/// A training run of `c` (train, one run of a sweep or study), outputs
+/// included, without the process base.
+pub fn training(c: &Config) -> Estimate {
+    let mut e = Estimate::default();
+    let j = c.abs.start.len() as u64;
+    let space = c.state_space();
+    let states = space.count() as u64;
+    let cells = space.cells as u64;
+    let users = match c.users.layout {
+        crate::config::Layout::Positions => c.users.positions.len(),
+        _ => c.users.count,
+    } as u64;
+    let table = states.saturating_mul(ACTIONS as u64 * 8);
+    e.add(
+        format!("Q-tables: J = {j} x {states} states ({space_kind}) x 4 actions x 8 B", space_kind = kind(c)),
+        j.saturating_mul(table),
+    );
+    match c.learning.update {
+        Update::DoubleQ => e.add("double-q: two more tables per ABS".into(), 2 * j * table),
+        Update::Model => {
+            let windows = match c.learning.model_map {
+                ModelMap::CellWindow => c.flight.steps.div_ceil(c.learning.model_window.max(1)) as u64,
+                _ => 0,
+            };
+            // Means and counts per cell (and window), V(c, t) and the
+            // reachable states with their moves (at most every state).
+            let per_abs = cells * 12 * (1 + windows) + states * 8 + states * 24;
+            e.add(
+                format!("model: reward map, plan values and reachable states per ABS ({windows} windows)"),
+                j * per_abs,
+            );
+        }
+        Update::NStep | Update::Q => {}
+    }
+    if c.learning.alpha_schedule == Schedule::Visits {
+        e.add("visit counts: 4 B per table entry".into(), j * states * ACTIONS as u64 * 4);
+    }
+    e.add(format!("mean gains: {cells} cells x {users} users x 8 B (and the GBS row)"), (cells * users + users) * 8);
+    let episodes = c.learning.episodes as u64;
+    e.add(
+        format!("episode records: {episodes} episodes x {} B", record_bytes(j as usize)),
+        episodes.saturating_mul(record_bytes(j as usize)),
+    );
+    // Output buffers (streamed files) and the figures' pixel buffers.
+    e.add("output buffers and figures".into(), 12 << 20);
+    e
+}
+
+fn kind(c: &Config) -> &'static str {
+    match c.learning.state {
+        crate::agent::StateKind::Cell => "cell",
+        crate::agent::StateKind::CellTime => "cell-time",
+    }
+}
+
+/// The optimum's DP of `c` (compare, study), without the process base.
+pub fn optimum(c: &Config) -> Estimate {
+    let mut e = Estimate::default();
+    let cells = (c.area.grid as u64).saturating_mul(c.area.grid as u64);
+    let t = c.flight.steps as u64 + 1;
+    let j = c.abs.start.len();
+    if j == 2 {
+        let pairs = cells.saturating_mul(cells);
+        e.add(format!("optimum: joint DP values, 2 x {cells}^2 x 8 B"), pairs.saturating_mul(16));
+        e.add(format!("optimum: joint DP moves, {t} steps x {cells}^2 x 1 B"), t.saturating_mul(pairs));
+        e.add(format!("optimum: expected rates of the joint positions, {cells}^2 x 8 B"), pairs.saturating_mul(8));
+    } else {
+        e.add(
+            format!("optimum: single-ABS DP tables, {j} x {t} steps x {cells} cells x 9 B"),
+            (j as u64).saturating_mul(t).saturating_mul(cells).saturating_mul(9),
+        );
+    }
+    e
+}
+
+/// The memory this process may use: the smaller of the machine's available
+/// memory and the cgroup's limit (Linux); None where neither can be read.
+pub fn available() -> Option<u64> {
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("MemAvailable:"))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    });
+    let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max").ok().and_then(|s| s.trim().parse::<u64>().ok());
+    match (meminfo, cgroup) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// This process's peak resident memory so far (Linux `VmHWM`), bytes.
+pub fn peak_rss() -> Option<u64> {
+    std::fs::read_to_string("/proc/self/status").ok().and_then(|s| {
+        s.lines()
+            .find(|l| l.starts_with("VmHWM:"))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+            .map(|kb| kb * 1024)
+    })
+}
+
+/// Parses a size: `8G`, `512M`, `2.5GiB`, `1000000` (bytes).
+pub fn parse_size(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let split = t.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let n: f64 = num.parse().map_err(|_| format!("`{s}` is not a size (e.g. 8G, 512M)"))?;
+    let mult = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1u64,
+        "k" | "kb" | "kib" => 1 << 10,
+        "m" | "mb" | "mib" => 1 << 20,
+        "g" | "gb" | "gib" => 1 << 30,
+        "t" | "tb" | "tib" => 1 << 40,
+        u => return Err(format!("`{s}`: unknown unit `{u}` (use K, M, G or T)")),
+    };
+    if !(n.is_finite() && n > 0.0) {
+        return Err(format!("`{s}` must be > 0"));
+    }
+    Ok((n * mult as f64) as u64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_big_cell_time_run_of_the_issue_needs_its_tables() {
+        let mut c = Config::default();
+        c.area.grid = 300;
+        c.flight.steps = 800;
+        c.learning.state = crate::agent::StateKind::CellTime;
+        let e = training(&c);
+        // 90,000 cells x 801 steps x 4 actions x 8 B = 2,306,880,000 B per ABS.
+        assert_eq!(e.items[0].bytes, 2 * 2_306_880_000);
+        assert!(e.total() > 2 * 2_306_880_000 && e.total() < 2 * 2_306_880_000 + (200 << 20));
+        assert!(e.describe().contains("Q-tables: J = 2 x 72090000 states (cell-time)"), "{}", e.describe());
+    }
+
+    #[test]
+    fn sizes_parse() {
+        assert_eq!(parse_size("8G").unwrap(), 8 << 30);
+        assert_eq!(parse_size("512 MiB").unwrap(), 512 << 20);
+        assert_eq!(parse_size("1.5g").unwrap(), 3 << 29);
+        assert_eq!(parse_size("4096").unwrap(), 4096);
+        assert!(parse_size("lots").is_err() && parse_size("3X").is_err() && parse_size("0").is_err());
+    }
+}
