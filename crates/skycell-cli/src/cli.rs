@@ -241,6 +241,17 @@ pub struct ConfigArgs {
     pub set: Vec<String>,
 }
 
+/// `--policy-format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PolicyFormat {
+    /// Q values inline in policy.json.
+    Json,
+    /// Q values in policy.npy.
+    Npy,
+    /// npy above 64 MiB of Q-tables, else json.
+    Auto,
+}
+
 /// The memory check before a run.
 #[derive(Debug, Args, Clone, Default)]
 pub struct MemoryArgs {
@@ -290,6 +301,11 @@ pub struct TrainArgs {
     /// replay.json, flight.gif).
     #[arg(long)]
     pub no_replay: bool,
+    /// How policy.json holds the Q-tables: "json" (inline), "npy" (in
+    /// policy.npy beside it, float64 of shape (J, states, 4), what
+    /// numpy.load reads) or "auto" (npy above 64 MiB of tables).
+    #[arg(long, value_enum, default_value_t = PolicyFormat::Auto)]
+    pub policy_format: PolicyFormat,
 }
 
 /// `skycell channel`.

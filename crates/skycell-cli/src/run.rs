@@ -93,6 +93,19 @@ pub struct RunOptions<'x> {
     /// Write the replay of evaluation flight 0 (replay.html, replay.json,
     /// flight.gif).
     pub replay: bool,
+    /// Q values in policy.npy instead of inline in policy.json.
+    pub npy: bool,
+}
+
+/// Whether `format` puts these tables in a `.npy` file.
+pub fn wants_npy(format: crate::cli::PolicyFormat, sc: &Scenario) -> bool {
+    use crate::cli::PolicyFormat;
+    let bytes = sc.num_abs as u64 * sc.states().count() as u64 * 32;
+    match format {
+        PolicyFormat::Json => false,
+        PolicyFormat::Npy => true,
+        PolicyFormat::Auto => bytes > 64 << 20,
+    }
 }
 
 /// The training's observer in the binary: the progress bar, a checkpoint
@@ -164,7 +177,7 @@ pub fn run_single(
         )));
     }
     let mut summary = Summary::of_training(sc, name, &run);
-    write_run(sc, out, &run.records, &summary, &run.agents)?;
+    write_run(sc, out, &run.records, &summary, &run.agents, opts.npy)?;
     if opts.replay {
         let mut r = skycell::report::replay::Replay::new(sc, 0);
         let greedy = skycell::policy::Greedy { tables: &run.agents, states: sc.states() };
@@ -184,6 +197,20 @@ pub fn smoothing_window(episodes: usize) -> usize {
     (episodes / 50).clamp(1, 100)
 }
 
+/// A policy file (`policy.json`, or the `policy.npy` beside it), with its
+/// Q values wherever they are.
+pub fn load_policy(path: &Path) -> Result<skycell::report::policy::PolicyFile, Failure> {
+    let json =
+        if path.extension().is_some_and(|e| e == "npy") { path.with_extension("json") } else { path.to_path_buf() };
+    let bytes =
+        std::fs::read(&json).with_context(|| format!("cannot read policy {}", json.display())).map_err(crate::input)?;
+    let dir = json.parent().unwrap_or(Path::new(".")).to_path_buf();
+    skycell::report::policy::PolicyFile::from_json_with(&bytes, |name| {
+        std::fs::read(dir.join(name)).map_err(|e| format!("cannot read {}: {e}", dir.join(name).display()))
+    })
+    .map_err(|e| crate::input(anyhow!("{}: {e}", json.display())))
+}
+
 /// Writes summary.json, policy.json and the two figures of one run (its
 /// config.toml was written at the start, its metrics.csv while it trained).
 fn write_run(
@@ -192,8 +219,16 @@ fn write_run(
     records: &[EpisodeRecord],
     s: &Summary,
     agents: &[skycell::agent::QTable],
+    npy: bool,
 ) -> Result<(), Failure> {
-    let policy = PolicyView::new(sc, agents, records.len());
+    let mut policy = PolicyView::new(sc, agents, records.len());
+    if npy {
+        policy = policy.with_npy("policy.npy");
+        write_atomic_with(&out.join("policy.npy"), |w| policy.write_npy(w))?;
+    } else {
+        // A policy.npy of an earlier run in this folder is not this policy.
+        let _ = std::fs::remove_file(out.join("policy.npy"));
+    }
     write_atomic_with(&out.join("policy.json"), |w| policy.write_json(w))?;
     let title = format!(
         "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",

@@ -10,7 +10,6 @@ use skycell::experiments::compare::Comparison;
 use skycell::planning::optimum::KnownOptimum;
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, PathSet};
-use skycell::report::policy::PolicyFile;
 use skycell::scenario::Scenario;
 use skycell::training;
 
@@ -123,9 +122,7 @@ pub fn check_samples(samples: usize) -> Result<(), Failure> {
 fn learned(a: &CompareArgs, sc: &Arc<Scenario>) -> Result<(Vec<QTable>, f64), Failure> {
     match &a.policy {
         Some(p) => {
-            let bytes =
-                std::fs::read(p).with_context(|| format!("cannot read policy {}", p.display())).map_err(input)?;
-            let file = PolicyFile::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
+            let file = crate::run::load_policy(p)?;
             Ok((file.tables_for(sc).map_err(input)?, 0.0))
         }
         None => {

@@ -2,11 +2,9 @@
 
 use std::path::Path;
 
-use anyhow::{Context, anyhow};
 use serde::Serialize;
 use skycell::config::Config;
 use skycell::policy::Direct;
-use skycell::report::policy::PolicyFile;
 use skycell::report::{self, Baselines};
 use skycell::training::{self, Evaluation};
 
@@ -28,10 +26,7 @@ struct EvalSummary {
 }
 
 pub fn eval(a: EvalArgs) -> Result<(), Failure> {
-    let bytes = std::fs::read(&a.policy)
-        .with_context(|| format!("cannot read policy {}", a.policy.display()))
-        .map_err(input)?;
-    let policy = PolicyFile::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", a.policy.display())))?;
+    let policy = crate::run::load_policy(&a.policy)?;
     let mut extra = Vec::new();
     if let Some(f) = a.flights {
         extra.push(format!("eval.flights={f}"));

@@ -9,7 +9,6 @@ use skycell::config::Config;
 use skycell::experiments::compare::Comparison;
 use skycell::planning::Plan;
 use skycell::policy::Greedy;
-use skycell::report::policy::PolicyFile;
 use skycell::report::replay::{self, Replay};
 use skycell::scenario::Scenario;
 
@@ -33,7 +32,7 @@ fn config(a: &ReplayArgs, base: Option<String>) -> Result<Config, Failure> {
 
 pub fn replay(a: ReplayArgs) -> Result<(), Failure> {
     let (sc, replay) = if let Some(p) = &a.policy {
-        let file = PolicyFile::from_json(&read(p)?).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
+        let file = crate::run::load_policy(p)?;
         let sc = config(&a, Some(file.config.to_toml_string()))?.validate().map_err(input)?;
         let tables = file.tables_for(&sc).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
         let mut r = Replay::new(&sc, a.flight);

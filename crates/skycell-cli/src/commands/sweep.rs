@@ -178,6 +178,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 checkpoint_every: usize::MAX,
                 stop: None,
                 replay: false,
+                npy: crate::run::wants_npy(crate::cli::PolicyFormat::Auto, &sc),
             };
             run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
             Ok(true)

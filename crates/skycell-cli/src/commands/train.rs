@@ -50,13 +50,14 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
                 checkpoint_every: a.checkpoint_every,
                 stop: Some(stop_flag()),
                 replay: !a.no_replay,
+                npy: crate::run::wants_npy(a.policy_format, &sc),
             };
             let (summary, _) = run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
             if !a.quiet {
                 print_summary(&summary, &out);
             }
         }
-        Some(seeds) => run_seeds(&cfg, &name, &seeds.0, &out, a.quiet)?,
+        Some(seeds) => run_seeds(&cfg, &name, &seeds.0, &out, a.quiet, a.policy_format)?,
     }
     Ok(())
 }
@@ -88,6 +89,7 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
         checkpoint_every: a.checkpoint_every,
         stop: Some(stop_flag()),
         replay: !a.no_replay,
+        npy: crate::run::wants_npy(a.policy_format, &sc),
     };
     let (summary, _) = run_single(&sc, trainer, records, &opts)?;
     if !a.quiet {
@@ -126,7 +128,14 @@ struct SeedRow {
 
 /// `train --seeds`: independent runs in parallel, each in DIR/seed-<s>/, then
 /// the aggregate over seeds.
-fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -> Result<(), Failure> {
+fn run_seeds(
+    cfg: &Config,
+    name: &str,
+    seeds: &[u64],
+    out: &Path,
+    quiet: bool,
+    policy_format: crate::cli::PolicyFormat,
+) -> Result<(), Failure> {
     let scenarios = seeds
         .iter()
         .map(|&s| {
@@ -141,8 +150,15 @@ fn run_seeds(cfg: &Config, name: &str, seeds: &[u64], out: &Path, quiet: bool) -
         .zip(seeds.par_iter())
         .map(|(sc, s)| {
             let dir = out.join(format!("seed-{s}"));
-            let opts =
-                RunOptions { name, out: &dir, quiet: true, checkpoint_every: usize::MAX, stop: None, replay: false };
+            let opts = RunOptions {
+                name,
+                out: &dir,
+                quiet: true,
+                checkpoint_every: usize::MAX,
+                stop: None,
+                replay: false,
+                npy: crate::run::wants_npy(policy_format, sc),
+            };
             run_single(sc, Trainer::new(sc), Vec::new(), &opts)
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -5,6 +5,7 @@
 
 pub mod csv;
 pub mod figures;
+pub mod npy;
 pub mod policy;
 pub mod replay;
 

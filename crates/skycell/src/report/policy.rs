@@ -40,8 +40,13 @@ pub struct PolicyFile {
     pub config: Config,
     /// FNV-1a 64 of the Q values, hex.
     pub checksum: String,
-    /// Q values per ABS, `cell * 4 + action`.
+    /// Q values per ABS, `cell * 4 + action` (empty when `q_npy` names
+    /// the file that holds them).
     pub q: Vec<Vec<f64>>,
+    /// The `.npy` file beside this one that holds the Q values (format
+    /// `npy`: float64, shape (J, states, 4)), if not inline.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_npy: Option<String>,
 }
 
 /// FNV-1a, 64 bits: a small hash defined by this code (so its values never
@@ -97,15 +102,19 @@ pub struct PolicyView<'a> {
     config: &'a Config,
     checksum: String,
     q: Tables<'a>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    q_npy: Option<&'a str>,
 }
 
-/// The Q values of every ABS, serialised as a list of lists.
+/// The Q values of every ABS, serialised as a list of lists (empty when
+/// they go to a `.npy` file).
 #[derive(Debug)]
-struct Tables<'a>(&'a [QTable]);
+struct Tables<'a>(&'a [QTable], bool);
 
 impl Serialize for Tables<'_> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(self.0.iter().map(|t| t.q.as_slice()))
+        let tables = if self.1 { &self.0[..0] } else { self.0 };
+        s.collect_seq(tables.iter().map(|t| t.q.as_slice()))
     }
 }
 
@@ -121,13 +130,28 @@ impl<'a> PolicyView<'a> {
             num_abs: sc.num_abs,
             config: &sc.config,
             checksum: checksum(agents.iter().map(|a| a.q.as_slice()), sc.grid.m),
-            q: Tables(agents),
+            q: Tables(agents, false),
+            q_npy: None,
         }
+    }
+
+    /// The same with the Q values in the `.npy` file `npy_name` (beside the
+    /// JSON) instead of inline.
+    pub fn with_npy(mut self, npy_name: &'a str) -> Self {
+        self.q.1 = true;
+        self.q_npy = Some(npy_name);
+        self
     }
 
     /// Writes the JSON into `w` (buffer it).
     pub fn write_json(&self, w: impl std::io::Write) -> std::io::Result<()> {
         serde_json::to_writer(w, self).map_err(std::io::Error::other)
+    }
+
+    /// Writes the Q values as `.npy` into `w`: float64, shape (J, states, 4).
+    pub fn write_npy(&self, w: impl std::io::Write) -> std::io::Result<()> {
+        let states = self.q.0.first().map_or(0, |t| t.states);
+        super::npy::write_f64(w, &[self.q.0.len(), states, 4], self.q.0.iter().map(|t| t.q.as_slice()))
     }
 }
 
@@ -145,6 +169,7 @@ impl PolicyFile {
             config: sc.config.clone(),
             checksum: checksum(q.iter().map(Vec::as_slice), sc.grid.m),
             q,
+            q_npy: None,
         }
     }
 
@@ -153,10 +178,37 @@ impl PolicyFile {
         serde_json::to_vec(self).expect("a policy serialises")
     }
 
-    /// Reads and checks a policy file.
+    /// Reads and checks a policy file whose Q values are inline.
     pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
-        let p: PolicyFile = serde_json::from_slice(bytes)
+        Self::from_json_with(bytes, |name| {
+            Err(format!("its Q values are in `{name}`: load it with the file beside it (policy.npy)"))
+        })
+    }
+
+    /// Reads and checks a policy file; `npy(name)` gives the bytes of the
+    /// `.npy` file it names when its Q values are not inline.
+    pub fn from_json_with(
+        bytes: &[u8],
+        npy: impl FnOnce(&str) -> Result<Vec<u8>, String>,
+    ) -> Result<Self, PolicyError> {
+        let mut p: PolicyFile = serde_json::from_slice(bytes)
             .map_err(|e| PolicyError::Format(format!("not a skycell policy file: {e}")))?;
+        if let Some(name) = p.q_npy.clone() {
+            let raw = npy(&name).map_err(PolicyError::Format)?;
+            let (shape, values) =
+                super::npy::read_f64(&raw).map_err(|e| PolicyError::Format(format!("{name}: {e}")))?;
+            if shape.len() != 3 || shape[2] != 4 || shape[0] != p.num_abs {
+                return Err(PolicyError::Format(format!(
+                    "{name}: shape {shape:?}, expected (J = {}, states, 4)",
+                    p.num_abs
+                )));
+            }
+            let per = shape[1] * 4;
+            p.q = values.chunks(per.max(1)).map(<[f64]>::to_vec).collect();
+            if per == 0 {
+                p.q = vec![Vec::new(); p.num_abs];
+            }
+        }
         if p.format != FORMAT {
             return Err(PolicyError::Format(format!("`format` is {:?}, expected {FORMAT:?}", p.format)));
         }
@@ -240,6 +292,32 @@ mod tests {
         c.area.grid = 20;
         let e = back.tables_for(&c.validate().unwrap()).unwrap_err().to_string();
         assert!(e.contains("30 x 30") && e.contains("20"), "{e}");
+    }
+
+    #[test]
+    fn a_policy_with_its_values_in_npy_reads_back_the_same() {
+        let sc = Scenario::paper();
+        let mut agents = vec![QTable::new(900, 1.0); 2];
+        agents[1].q[17] = 0.1 + 0.2;
+        let view = PolicyView::new(&sc, &agents, 12).with_npy("policy.npy");
+        let (mut json, mut npy) = (Vec::new(), Vec::new());
+        view.write_json(&mut json).unwrap();
+        view.write_npy(&mut npy).unwrap();
+        assert!(json.len() < 8000, "the values stay out of the JSON");
+        let back = PolicyFile::from_json_with(&json, |name| {
+            assert_eq!(name, "policy.npy");
+            Ok(npy.clone())
+        })
+        .unwrap();
+        assert_eq!(back.tables_for(&sc).unwrap(), agents);
+        assert_eq!(back.checksum, PolicyFile::new(&sc, &agents, 12).checksum);
+        // Without the .npy file, or with a damaged one, it is refused.
+        assert!(PolicyFile::from_json(&json).unwrap_err().to_string().contains("policy.npy"));
+        let mut bad = npy.clone();
+        let n = bad.len();
+        bad[n - 1] ^= 1;
+        let e = PolicyFile::from_json_with(&json, |_| Ok(bad)).unwrap_err().to_string();
+        assert!(e.contains("checksum"), "{e}");
     }
 
     #[test]
