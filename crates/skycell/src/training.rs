@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::agent::learner::{Learner, LearnerSpec, Rates, World};
 use crate::agent::{QTable, Transition};
 use crate::channel::fading::FadingRng;
-use crate::environment::{Environment, mask};
+use crate::environment::{Environment, StepOutcome, mask};
 use crate::geometry::{Action, ActionMask};
 use crate::policy::{Greedy, Policy};
 use crate::rng::{SimRng, Stream, stream_rng};
@@ -290,26 +290,46 @@ pub struct Flight {
     pub steps: usize,
 }
 
-/// Flies `policy` once with evaluation flight `f`'s random streams.
-pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
+/// Flies `policy` once with evaluation flight `f`'s random streams, calling
+/// `watch` with the environment before the first step and after every step
+/// (with that step's outcome); returns the environment at the end.
+pub fn fly_watched(
+    sc: &Arc<Scenario>,
+    policy: &dyn Policy,
+    f: u64,
+    mut watch: impl FnMut(&Environment, Option<&StepOutcome>),
+) -> Environment {
     let seed = sc.config.seed;
     let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
     let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
     let mut env = Environment::new(sc);
-    let j_abs = sc.num_abs;
-    let mut actions = vec![0; j_abs];
-    let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
-    let mut path: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
-    let mut total = 0.0;
+    let mut actions = vec![0; sc.num_abs];
+    watch(&env, None);
     loop {
         let t = env.t() + 1;
-        for j in 0..j_abs {
+        for j in 0..sc.num_abs {
             if !env.landed()[j] {
                 actions[j] = policy.act(j, env.cells()[j], t, env.mask(j), &mut rngs[j]);
             }
         }
-        let out = env.step(&actions, &mut fading);
-        let done = out.done;
+        env.step(&actions, &mut fading);
+        let out = env.last_outcome();
+        watch(&env, Some(out));
+        if out.done {
+            break;
+        }
+    }
+    env
+}
+
+/// Flies `policy` once with evaluation flight `f`'s random streams.
+pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
+    let j_abs = sc.num_abs;
+    let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
+    let mut path: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
+    let mut total = 0.0;
+    let env = fly_watched(sc, policy, f, |_, out| {
+        let Some(out) = out else { return };
         for j in 0..j_abs {
             if out.acted[j] {
                 abs[j].rate += out.rate[j];
@@ -319,10 +339,7 @@ pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
                 path[j].push(out.cell[j]);
             }
         }
-        if done {
-            break;
-        }
-    }
+    });
     let inv_t = 1.0 / sc.steps as f64;
     for j in 0..j_abs {
         abs[j].rate *= inv_t;

@@ -194,6 +194,11 @@ impl Environment {
             .collect()
     }
 
+    /// What the last step produced (that [`Environment::step`] returned).
+    pub fn last_outcome(&self) -> &StepOutcome {
+        &self.s.out
+    }
+
     /// Whether the episode is over.
     pub fn done(&self) -> bool {
         self.s.out.done

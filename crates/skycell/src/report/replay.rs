@@ -22,10 +22,8 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 use crate::allocation::NO_USER;
-use crate::channel::fading::FadingRng;
 use crate::environment::Environment;
 use crate::policy::Policy;
-use crate::rng::{SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
 
 /// The version of `replay.json`'s schema.
@@ -202,36 +200,21 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
 /// Flies `policy` on evaluation flight `f`'s random streams (those of
 /// [`crate::training::fly`]) and records every step.
 pub fn record(sc: &Arc<Scenario>, method: &str, policy: &dyn Policy, f: u64) -> Run {
-    let seed = sc.config.seed;
-    let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
-    let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
-    let mut env = Environment::new(sc);
     let j_abs = sc.num_abs;
-    let zeros = vec![0.0; j_abs];
-    let mut frames = vec![frame(&env, &zeros, &zeros, &vec![false; j_abs])];
-    let mut actions = vec![0; j_abs];
+    let mut frames = Vec::with_capacity(sc.steps + 1);
     let mut total = 0.0;
-    loop {
-        let t = env.t() + 1;
-        for j in 0..j_abs {
-            if !env.landed()[j] {
-                actions[j] = policy.act(j, env.cells()[j], t, env.mask(j), &mut rngs[j]);
+    crate::training::fly_watched(sc, policy, f, |env, out| match out {
+        None => frames.push(frame(env, &vec![0.0; j_abs], &vec![0.0; j_abs], &vec![false; j_abs])),
+        Some(out) => {
+            // In fly's order: ABS by ABS, step by step (the same bits).
+            for j in 0..j_abs {
+                if out.acted[j] {
+                    total += out.rate[j];
+                }
             }
+            frames.push(frame(env, &out.rate, &out.reward, &out.collided));
         }
-        let out = env.step(&actions, &mut fading);
-        let (rate, reward, collided, done) = (out.rate.clone(), out.reward.clone(), out.collided.clone(), out.done);
-        let acted = out.acted.clone();
-        // In fly's order: ABS by ABS, step by step (the same bits).
-        for (j, &r) in rate.iter().enumerate() {
-            if acted[j] {
-                total += r;
-            }
-        }
-        frames.push(frame(&env, &rate, &reward, &collided));
-        if done {
-            break;
-        }
-    }
+    });
     Run { method: method.into(), avg_sum_rate: total / sc.steps as f64, frames }
 }
 
