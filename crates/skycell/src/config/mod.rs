@@ -396,21 +396,37 @@ mod tests {
     fn the_shipped_configs_are_valid() {
         let learner = Config::from_toml_str(include_str!("../../../../configs/skycell-learner.toml")).unwrap();
         learner.validate().unwrap();
-        assert_eq!(learner.learning.state, StateKind::CellTime);
-        assert_eq!(learner.learning.episodes, 20_000);
-        assert_eq!(learner.learning.q_init, 5000.0);
-        // Only the learner differs from the paper scenario.
+        let l = &learner.learning;
+        assert_eq!(
+            (l.update, l.state, l.model_map, l.model_window),
+            (Update::Model, StateKind::CellTime, ModelMap::CellWindow, 5)
+        );
+        assert_eq!((l.episodes, l.epsilon, l.bonus), (3000, 0.0, 1.0));
+        // Only the learner and the aligned reward differ from the paper scenario.
         let mut same = learner.clone();
         same.learning = LearningConfig::default();
+        same.reward.beta_distance = RewardConfig::default().beta_distance;
         assert_eq!(same, Config::default());
-        // The fast learner: the same with 3-step returns and 2,000 episodes.
+        assert_eq!(learner.reward.beta_distance, 0.0);
+        // The fast learner: the same with a map per cell and 500 episodes.
         let fast = Config::from_toml_str(include_str!("../../../../configs/skycell-learner-fast.toml")).unwrap();
         fast.validate().unwrap();
         let mut expect = learner.clone();
-        expect.learning.update = Update::NStep;
-        expect.learning.n_step = 3;
-        expect.learning.episodes = 2000;
+        expect.learning.model_map = ModelMap::Cell;
+        expect.learning.model_window = LearningConfig::default().model_window; // unused by a cell map
+        expect.learning.episodes = 500;
         assert_eq!(fast, expect);
+        // The best tabular Q-learner.
+        let q = Config::from_toml_str(include_str!("../../../../configs/skycell-q.toml")).unwrap();
+        q.validate().unwrap();
+        assert_eq!(
+            (q.learning.update, q.learning.state, q.learning.episodes),
+            (Update::Q, StateKind::CellTime, 20_000)
+        );
+        assert_eq!(q.learning.q_init, 5000.0);
+        let mut same = q.clone();
+        same.learning = LearningConfig::default();
+        assert_eq!(same, Config::default());
     }
 
     #[test]

@@ -490,6 +490,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_shipped_suite_has_20_layouts_a_held_out_part_and_valid_configs() {
+        let f: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-20.toml")).unwrap();
+        assert!(f.layouts.len() >= 20);
+        let held = f.layouts.iter().filter(|l| l.split == Split::HeldOut).count();
+        assert!(held >= 6 && held < f.layouts.len() / 2, "{held} held out");
+        let mut names: Vec<&str> = f.layouts.iter().map(|l| l.name.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), f.layouts.len(), "layout names are unique");
+        for l in &f.layouts {
+            let c = Config::from_toml_with_overrides("", &set_strings(&l.set)).unwrap();
+            assert_eq!(c.abs.start.len(), 2, "{}: J = 2 keeps the optimum exact", l.name);
+            c.validate().unwrap_or_else(|e| panic!("{}: {e}", l.name));
+        }
+        let speed: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-20-speed.toml")).unwrap();
+        assert_eq!(speed.layouts.len(), f.layouts.len());
+    }
+
+    #[test]
     fn quantiles_by_hand() {
         let xs = [5.0, 1.0, 3.0, 2.0, 4.0];
         assert_eq!(quantile(&xs, 0.0), 1.0);
