@@ -24,12 +24,19 @@
 //! With `model_map = "cell-step"` the value of a cell at step t adds the mean
 //! residual of the rewards observed at step t (reward minus its cell's mean):
 //! a per-step correction for what changes along the flight (the other ABSs'
-//! interference and collisions), learned from the ABS's own clock.
+//! interference and collisions), learned from the ABS's own clock. With
+//! `model_map = "cell-window"` (skycell's recommended learner) the map holds
+//! one mean per (cell, window of `model_window` steps), so a cell can be
+//! good early and poor late (when the other ABS is there); a window without
+//! data falls back to the cell's mean with the full bonus. A new reward's
+//! weight in its mean is max(1/n, `model_forgetting`) (0: the plain mean).
+//! The plan visits only the states reachable from the start under A(s, t)
+//! (built once from the [`World`]); entries of other states keep `q_init`.
 //!
 //! What the ABS needs: its own rewards, its cell and clock, its moves and
 //! deadline mask (the [`World`] it flies in), one mean and one counter per
-//! cell (and per step); no channel model, no user positions, nothing of the
-//! other ABSs.
+//! cell (and per step or window); no channel model, no user positions,
+//! nothing of the other ABSs.
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
