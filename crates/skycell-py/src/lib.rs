@@ -353,9 +353,14 @@ impl Core {
     }
 
     /// Loads a `policy.json` of `skycell train` (checked against this
-    /// scenario) for [`Core::greedy_actions`].
-    fn load_policy(&mut self, json_text: &str) -> PyResult<()> {
-        let file = PolicyFile::from_json(json_text.as_bytes()).map_err(value_error)?;
+    /// scenario) for [`Core::greedy_actions`]; `npy`: the bytes of the
+    /// `policy.npy` it names when its values are not inline.
+    #[pyo3(signature = (json_text, npy=None))]
+    fn load_policy(&mut self, json_text: &str, npy: Option<Vec<u8>>) -> PyResult<()> {
+        let file = PolicyFile::from_json_with(json_text.as_bytes(), |name| {
+            npy.ok_or_else(|| format!("its Q values are in `{name}`: pass that file's bytes"))
+        })
+        .map_err(value_error)?;
         self.tables = Some(file.tables_for(self.sc()).map_err(value_error)?);
         Ok(())
     }

@@ -24,3 +24,23 @@ def test_a_policy_loads_with_numpy_load(skycell_bin, tmp_path):
         out = subprocess.run([skycell_bin, "eval", "--policy", str(tmp_path / "npy" / name), "--flights", "4",
                               "--out", str(tmp_path / f"eval-{name}")], check=True, capture_output=True, text=True)
         assert "greedy policy" in out.stdout
+
+
+def test_gym_env_follows_an_npy_policy_like_the_inline_one(skycell_bin, tmp_path):
+    import skycell
+
+    common = ["train", "--quiet", "--no-replay", "--episodes", "60", "--set", "eval.flights=4"]
+    for fmt in ("npy", "json"):
+        subprocess.run([skycell_bin, *common, "--policy-format", fmt, "--out", str(tmp_path / fmt)], check=True)
+    envs = [skycell.GymEnv(others=str(tmp_path / "npy" / "policy.npy")),
+            skycell.GymEnv(others=str(tmp_path / "json" / "policy.json"))]
+    obs = [e.reset(seed=3)[0] for e in envs]
+    for _ in range(30):
+        a = int(np.flatnonzero(obs[0]["action_mask"])[0])
+        steps = [e.step(a) for e in envs]
+        obs = [s[0] for s in steps]
+        assert steps[0][1] == steps[1][1]
+        for k in obs[0]:
+            assert np.array_equal(obs[0][k], obs[1][k]), k
+        if steps[0][2] or steps[0][3]:
+            break

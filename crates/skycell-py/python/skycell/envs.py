@@ -30,6 +30,7 @@ config's seed, the draws of ``skycell train``'s evaluation.
 
 from __future__ import annotations
 
+import json
 import os
 from typing import Any, Callable
 
@@ -40,6 +41,21 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv as _PZParallelEnv
 
 from . import _core
+
+
+def _policy_files(path) -> tuple[str, bytes | None]:
+    """The text of a policy.json (given it or the policy.npy beside it) and,
+    when its Q values are in a .npy file, that file's bytes."""
+    path = os.fspath(path)
+    if path.endswith(".npy"):
+        path = path[: -len(".npy")] + ".json"
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    name = json.loads(text).get("q_npy")
+    if not name:
+        return text, None
+    with open(os.path.join(os.path.dirname(path), name), "rb") as f:
+        return text, f.read()
 from ._config import resolve
 
 ACTIONS = ("right", "left", "forward", "backward")
@@ -256,8 +272,7 @@ class GymEnv(gymnasium.Env):
             if isinstance(others, str) and others == "direct":
                 self._follow = self.core.direct_actions
             elif isinstance(others, (str, os.PathLike)):
-                with open(others, encoding="utf-8") as f:
-                    self.core.load_policy(f.read())
+                self.core.load_policy(*_policy_files(others))
                 self._follow = self.core.greedy_actions
             elif callable(others):
                 def follow(fn=others):
