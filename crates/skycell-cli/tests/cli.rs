@@ -714,7 +714,7 @@ fn bad_manifests_are_rejected_before_anything_runs() {
 
 /// Number of built-in study variants.
 fn skycell_variants() -> usize {
-    7
+    9
 }
 
 #[test]

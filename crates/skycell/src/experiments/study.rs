@@ -21,9 +21,12 @@ pub struct Variant {
 
 /// The built-in variants: the paper's learner, the same with optimistic
 /// initial values, the cell-time state with decaying epsilon and alpha, that
-/// with optimistic initial values (configs/skycell-learner.toml), and that
-/// with each other update: double Q-learning, 3-step returns, and a 1/visits
-/// learning rate.
+/// with optimistic initial values (configs/skycell-q.toml), and that with
+/// each other update: double Q-learning, 3-step returns, and a 1/visits
+/// learning rate; then the model-based learners of
+/// configs/skycell-learner-fast.toml (a map per cell) and
+/// configs/skycell-learner.toml (per cell and 5-step window), both learning
+/// from the sum-rate alone.
 pub fn default_variants() -> Vec<Variant> {
     let v = |name: &str, set: &[&str]| Variant { name: name.into(), set: set.iter().map(|s| s.to_string()).collect() };
     let decaying = [
@@ -37,6 +40,15 @@ pub fn default_variants() -> Vec<Variant> {
     ];
     let mut optimistic = decaying.to_vec();
     optimistic.push("learning.q_init=5000");
+    let model = [
+        "learning.update=\"model\"",
+        "learning.state=\"cell-time\"",
+        "learning.epsilon=0.0",
+        "learning.bonus=1.0",
+        "reward.beta_distance=0.0",
+    ];
+    let mut windowed = model.to_vec();
+    windowed.extend(["learning.model_map=\"cell-window\"", "learning.model_window=5"]);
     let with = |extra: &[&'static str]| {
         let mut s = optimistic.clone();
         s.extend_from_slice(extra);
@@ -50,6 +62,8 @@ pub fn default_variants() -> Vec<Variant> {
         v("... + double-q", &with(&["learning.update=\"double-q\""])),
         v("... + n-step 3", &with(&["learning.update=\"n-step\"", "learning.n_step=3"])),
         v("... + alpha 0.3/visits", &with(&["learning.alpha_schedule=\"visits\""])),
+        v("model, cell map (skycell-learner-fast)", &model),
+        v("model, cell-window 5 (skycell-learner)", &windowed),
     ]
 }
 
