@@ -10,22 +10,12 @@ use anyhow::Context;
 /// Writes `bytes` to `path` atomically (temporary file in the same folder,
 /// fsync, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("out");
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
-        let mut f = fs::File::create(&tmp).with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.write_all(bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.sync_all().ok();
-    }
-    fs::rename(&tmp, path).with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
-    Ok(())
+    write_atomic_with(path, |w| w.write_all(bytes))
 }
 
 /// Writes `path` atomically from `fill`, which writes into a buffered
-/// writer (no copy of the content in memory); same temporary file, fsync
-/// and rename as [`write_atomic`].
+/// writer (no copy of the content in memory): a temporary file in the same
+/// folder, fsync, rename, so a crash never leaves a half-written file.
 pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut std::io::BufWriter<fs::File>) -> std::io::Result<()>,

@@ -7,6 +7,11 @@ use skycell::config::Config;
 use crate::cli::{ConfigArgs, MemoryArgs};
 use crate::{Failure, input};
 
+/// The text of an input file (bad input if it cannot be read).
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String, Failure> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display())).map_err(input)
+}
+
 /// Loads the config file (or the defaults), applies `--set` and the extra
 /// overrides; returns it with its name (file stem, or "paper").
 pub(crate) fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure> {

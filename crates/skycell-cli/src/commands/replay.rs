@@ -1,10 +1,9 @@
 //! `skycell replay`: one evaluation flight, step by step, as a page, a JSON
 //! record and a GIF.
 
-use std::path::Path;
 use std::sync::Arc;
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 use skycell::config::Config;
 use skycell::experiments::compare::Comparison;
 use skycell::planning::Plan;
@@ -14,12 +13,8 @@ use skycell::scenario::Scenario;
 
 use crate::cli::ReplayArgs;
 use crate::output::write_replay;
-use crate::setup::load;
+use crate::setup::{load, read_text};
 use crate::{Failure, input};
-
-fn read(path: &Path) -> Result<Vec<u8>, Failure> {
-    std::fs::read(path).with_context(|| format!("cannot read {}", path.display())).map_err(input)
-}
 
 /// The config: `--config` (with `--set`), else `base` (the policy's own, or
 /// the compare folder's config.toml) with `--set`.
@@ -40,7 +35,7 @@ pub fn replay(a: ReplayArgs) -> Result<(), Failure> {
         (sc, r)
     } else {
         let dir = a.compare.as_ref().expect("clap requires --policy or --compare");
-        let cmp: Comparison = serde_json::from_slice(&read(&dir.join("compare.json"))?)
+        let cmp: Comparison = serde_json::from_str(&read_text(&dir.join("compare.json"))?)
             .map_err(|e| input(anyhow!("{}: not a compare.json: {e}", dir.join("compare.json").display())))?;
         let base = std::fs::read_to_string(dir.join("config.toml")).ok();
         let sc = config(&a, base)?.validate().map_err(input)?;

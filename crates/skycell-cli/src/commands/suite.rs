@@ -15,22 +15,19 @@ use super::compare::{cached_optimum, check_samples, with_cached};
 use crate::cache::OptimumCache;
 use crate::cli::StudyArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
+use crate::setup::read_text;
 use crate::{Failure, input};
-
-fn read(path: &Path) -> Result<String, Failure> {
-    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display())).map_err(input)
-}
 
 pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     check_samples(a.samples)?;
     let file: SuiteFile =
-        toml::from_str(&read(path)?).map_err(|e| input(anyhow!("{}: not a suite file: {e}", path.display())))?;
+        toml::from_str(&read_text(path)?).map_err(|e| input(anyhow!("{}: not a suite file: {e}", path.display())))?;
     if file.layouts.is_empty() {
         return Err(input(anyhow!("{}: no [[layouts]]", path.display())));
     }
     let dir = path.parent().unwrap_or(Path::new("."));
     let base = match &a.config.config {
-        Some(p) => read(p)?,
+        Some(p) => read_text(p)?,
         None => String::new(),
     };
     let learners = learners(&file, dir, &a.config.set)?;
@@ -96,7 +93,7 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
         .iter()
         .map(|l| {
             let text = match &l.config {
-                Some(p) => read(&dir.join(p))?,
+                Some(p) => read_text(&dir.join(p))?,
                 None => String::new(),
             };
             let mut sets = set_strings(&l.set);
