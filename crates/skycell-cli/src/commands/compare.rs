@@ -7,7 +7,7 @@ use std::sync::Arc;
 use anyhow::{Context, anyhow};
 use skycell::agent::QTable;
 use skycell::experiments::compare::Comparison;
-use skycell::planning::optimum::KnownOptimum;
+use skycell::planning::optimum::{KnownOptimum, OptimumPlanner};
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, PathSet};
 use skycell::scenario::Scenario;
@@ -19,16 +19,6 @@ use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::progress::Progress;
 use crate::setup::{load, memory_gate};
 use crate::{Failure, input};
-
-/// Peak resident memory of this process, MiB (Linux; 0 elsewhere).
-fn peak_memory_mb() -> f64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
-        })
-        .map_or(0.0, |kb| kb / 1024.0)
-}
 
 pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     let extra: Vec<String> = a.flights.map(|f| format!("eval.flights={f}")).into_iter().collect();
@@ -46,30 +36,13 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     let sc = cfg.validate().map_err(input)?;
     check_samples(a.samples)?;
     // The registry's order, whatever the order given (clap checked the names).
-    let cache = OptimumCache::new(a.no_cache);
-    let wants_optimum = a.methods.iter().any(|m| m == "optimum");
-    let cached = wants_optimum.then(|| cached_optimum(&cache, &sc, a.samples)).flatten();
-    let planners: Vec<&dyn Planner> = planning::PLANNERS
-        .iter()
-        .copied()
-        .filter(|p| a.methods.iter().any(|m| m == p.name()))
-        .map(|p| with_cached(p, cached.as_ref()))
-        .collect();
+    let planners: Vec<&dyn Planner> =
+        planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("compare"));
     let learned = if a.methods.iter().any(|m| m == "qlearning") { Some(learned(&a, &sc)?) } else { None };
-    let mut cmp = skycell::experiments::compare::compare(
-        &sc,
-        &planners,
-        sc.config.eval.flights,
-        a.samples,
-        learned.as_ref().map(|(t, wall)| (t.as_slice(), *wall)),
-    );
-    if let Some(o) = &mut cmp.optimum {
-        o.peak_memory_mb = peak_memory_mb();
-        if !o.from_cache {
-            cache.store(&sc, a.samples, o);
-        }
-    }
+    let cache = OptimumCache::new(a.no_cache);
+    let learned = learned.as_ref().map(|(t, wall)| (t.as_slice(), *wall));
+    let cmp = compare_cached(&cache, &sc, &planners, a.samples, learned);
     write_outputs(&sc, &cmp, &out)?;
     if !a.no_replay {
         let r = super::replay::of_comparison(&sc, &cmp, 0)?;
@@ -96,17 +69,34 @@ pub fn compare(a: CompareArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The cached optimum of `sc`, as a planner that replaces the DP.
-pub fn cached_optimum(cache: &OptimumCache, sc: &Scenario, samples: usize) -> Option<KnownOptimum> {
-    cache.load(sc, samples).map(KnownOptimum)
-}
-
-/// `planner`, or the cached optimum in place of the DP.
-pub fn with_cached<'p>(planner: &'p dyn Planner, cached: Option<&'p KnownOptimum>) -> &'p dyn Planner {
-    match cached {
-        Some(known) if planner.name() == known.name() => known,
-        _ => planner,
+/// `planners` through the one evaluator of `compare` on `[eval] flights`,
+/// with the optimum cache: the cached optimum of `sc` flies in place of the
+/// DP when the cache has it, and a newly computed one is stored. The
+/// optimum's `peak_memory_mb` is this process's peak so far.
+pub fn compare_cached(
+    cache: &OptimumCache,
+    sc: &Arc<Scenario>,
+    planners: &[&dyn Planner],
+    samples: usize,
+    learned: Option<(&[QTable], f64)>,
+) -> Comparison {
+    let wants_optimum = planners.iter().any(|p| p.name() == OptimumPlanner.name());
+    let cached = wants_optimum.then(|| cache.load(sc, samples).map(KnownOptimum)).flatten();
+    let planners: Vec<&dyn Planner> = planners
+        .iter()
+        .map(|&p| match &cached {
+            Some(known) if p.name() == known.name() => known as &dyn Planner,
+            _ => p,
+        })
+        .collect();
+    let mut cmp = skycell::experiments::compare::compare(sc, &planners, sc.config.eval.flights, samples, learned);
+    if let Some(o) = &mut cmp.optimum {
+        o.peak_memory_mb = skycell::memory::peak_rss().unwrap_or(0) as f64 / (1u64 << 20) as f64;
+        if !o.from_cache {
+            cache.store(sc, samples, o);
+        }
     }
+    cmp
 }
 
 /// `--samples` within its range.

@@ -9,7 +9,7 @@ use skycell::planning::greedy::GreedyPlanner;
 use skycell::planning::optimum::OptimumPlanner;
 use skycell::report::figures::{self, Reference};
 
-use super::compare::{cached_optimum, check_samples, with_cached};
+use super::compare::{check_samples, compare_cached};
 use crate::cache::OptimumCache;
 
 use crate::cli::StudyArgs;
@@ -46,13 +46,8 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
     let (optimum, greedy) = match &a.optimum {
         Some(p) => references_from(p)?,
         None => {
-            let cache = OptimumCache::new(a.no_cache);
-            let cached = cached_optimum(&cache, &sc, a.samples);
-            let planners = [&GreedyPlanner as &dyn Planner, with_cached(&OptimumPlanner, cached.as_ref())];
-            let c = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, a.samples, None);
-            if let Some(o) = c.optimum.as_ref().filter(|o| !o.from_cache) {
-                cache.store(&sc, a.samples, o);
-            }
+            let planners = [&GreedyPlanner as &dyn Planner, &OptimumPlanner];
+            let c = compare_cached(&OptimumCache::new(a.no_cache), &sc, &planners, a.samples, None);
             (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean)
         }
     };

@@ -11,7 +11,7 @@ use skycell::experiments::suite::{self, SuiteFile, SuiteLayout, SuiteLearner, Su
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, Series};
 
-use super::compare::{cached_optimum, check_samples, with_cached};
+use super::compare::{check_samples, compare_cached};
 use crate::cache::OptimumCache;
 use crate::cli::StudyArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
@@ -109,17 +109,8 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
 /// config's own seed and `[eval] flights`.
 fn references(cache: &OptimumCache, cfg: &Config, samples: usize) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
-    let cached = cached_optimum(cache, &sc, samples);
-    let planners: Vec<&dyn Planner> = planning::PLANNERS
-        .iter()
-        .copied()
-        .filter(|p| p.name() != "qlearning")
-        .map(|p| with_cached(p, cached.as_ref()))
-        .collect();
-    let c = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
-    if let Some(o) = c.optimum.as_ref().filter(|o| !o.from_cache) {
-        cache.store(&sc, samples, o);
-    }
+    let planners: Vec<&dyn Planner> = planning::PLANNERS.iter().copied().filter(|p| p.name() != "qlearning").collect();
+    let c = compare_cached(cache, &sc, &planners, samples, None);
     let rate = |name: &str| c.methods.iter().find(|m| m.name == name).map(|m| m.avg_sum_rate.mean);
     let optimum = rate("optimum").ok_or_else(|| input(anyhow!("no optimum")))?;
     let baselines: BTreeMap<String, f64> =
