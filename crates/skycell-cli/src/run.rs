@@ -100,7 +100,7 @@ pub struct RunOptions<'x> {
 /// Whether `format` puts these tables in a `.npy` file.
 pub fn wants_npy(format: crate::cli::PolicyFormat, sc: &Scenario) -> bool {
     use crate::cli::PolicyFormat;
-    let bytes = sc.num_abs as u64 * sc.states().count() as u64 * 32;
+    let bytes = skycell::memory::q_tables(&sc.config);
     match format {
         PolicyFormat::Json => false,
         PolicyFormat::Npy => true,

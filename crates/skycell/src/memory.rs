@@ -94,6 +94,11 @@ pub fn human(bytes: u64) -> String {
     }
 }
 
+/// The acting Q-tables of every ABS of `c`, bytes.
+pub fn q_tables(c: &Config) -> u64 {
+    (c.abs.start.len() as u64).saturating_mul(c.state_space().count() as u64).saturating_mul(ACTIONS as u64 * 8)
+}
+
 /// A training run of `c` (train, one run of a sweep or study), outputs
 /// included, without the process base.
 pub fn training(c: &Config) -> Estimate {
@@ -109,7 +114,7 @@ pub fn training(c: &Config) -> Estimate {
     let table = states.saturating_mul(ACTIONS as u64 * 8);
     e.add(
         format!("Q-tables: J = {j} x {states} states ({space_kind}) x 4 actions x 8 B", space_kind = kind(c)),
-        j.saturating_mul(table),
+        q_tables(c),
     );
     match c.learning.update {
         Update::DoubleQ => e.add("double-q: two more tables per ABS".into(), 2 * j * table),
@@ -172,12 +177,7 @@ pub fn optimum(c: &Config) -> Estimate {
 /// The memory this process may use: the smaller of the machine's available
 /// memory and the cgroup's limit (Linux); None where neither can be read.
 pub fn available() -> Option<u64> {
-    let meminfo = std::fs::read_to_string("/proc/meminfo").ok().and_then(|s| {
-        s.lines()
-            .find(|l| l.starts_with("MemAvailable:"))
-            .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
-            .map(|kb| kb * 1024)
-    });
+    let meminfo = proc_kb("/proc/meminfo", "MemAvailable:");
     let cgroup = std::fs::read_to_string("/sys/fs/cgroup/memory.max").ok().and_then(|s| s.trim().parse::<u64>().ok());
     match (meminfo, cgroup) {
         (Some(a), Some(b)) => Some(a.min(b)),
@@ -187,12 +187,14 @@ pub fn available() -> Option<u64> {
 
 /// This process's peak resident memory so far (Linux `VmHWM`), bytes.
 pub fn peak_rss() -> Option<u64> {
-    std::fs::read_to_string("/proc/self/status").ok().and_then(|s| {
-        s.lines()
-            .find(|l| l.starts_with("VmHWM:"))
-            .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
-            .map(|kb| kb * 1024)
-    })
+    proc_kb("/proc/self/status", "VmHWM:")
+}
+
+/// The `key: N kB` line of a Linux /proc file, in bytes.
+fn proc_kb(file: &str, key: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(file).ok()?;
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    line.split_whitespace().nth(1)?.parse::<u64>().ok().map(|kb| kb * 1024)
 }
 
 /// Parses a size: `8G`, `512M`, `2.5GiB`, `1000000` (bytes).

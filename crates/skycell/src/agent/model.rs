@@ -215,17 +215,13 @@ impl ModelBased {
         }
     }
 
-    /// The value of every cell for planning: its mean plus the bonus, with
-    /// `kappa` (0: the map's own means; never-visited cells then take the
-    /// best mean).
+    /// The value of every cell for planning with `kappa` (0: the map's own
+    /// means), test helper: [`ModelBased::values_at`] of a cell map.
+    #[cfg(test)]
     fn cell_values(&self, kappa: f64) -> Vec<f64> {
-        let (hi, range) = self.best_and_range();
-        (0..self.cells)
-            .map(|c| match self.mean(c) {
-                Some(m) => m + kappa * range / f64::from(self.count[c]).sqrt(),
-                None => hi + kappa * range,
-            })
-            .collect()
+        let mut out = Vec::new();
+        self.values_at(1, kappa, self.best_and_range(), &mut out);
+        out
     }
 
     /// The best cell mean and the range of the cell means (0 and 1 before
@@ -237,23 +233,25 @@ impl ModelBased {
         if means.is_empty() { (0.0, 1.0) } else { (hi, (hi - lo).max(f64::MIN_POSITIVE)) }
     }
 
-    /// The value of every cell for arriving after `done` steps: the cell's
-    /// value, or with `map = "cell-window"` its window's mean plus the bonus
-    /// (a window without data: the cell's mean, or the best, plus kappa R).
-    fn values_at(&self, done: usize, kappa: f64, cell_values: &[f64], out: &mut Vec<f64>) {
+    /// The value of every cell for arriving after `done` steps, into `out`:
+    /// its mean plus kappa R / sqrt(visits) (never visited: the best mean plus
+    /// kappa R), or with `map = "cell-window"` its window's mean plus the
+    /// bonus (a window without data: the cell's mean, or the best, plus
+    /// kappa R). `(hi, range)`: [`ModelBased::best_and_range`].
+    fn values_at(&self, done: usize, kappa: f64, (hi, range): (f64, f64), out: &mut Vec<f64>) {
         out.clear();
-        if self.map != ModelMap::CellWindow {
-            out.extend_from_slice(cell_values);
-            return;
-        }
-        let (hi, range) = self.best_and_range();
         let base = (done.max(1) - 1) / self.window * self.cells;
         out.extend((0..self.cells).map(|c| {
-            let n = self.win_count[base + c];
-            if n > 0 {
-                self.win_means[base + c] + kappa * range / f64::from(n).sqrt()
-            } else {
-                self.mean(c).unwrap_or(hi) + kappa * range
+            if self.map == ModelMap::CellWindow {
+                let n = self.win_count[base + c];
+                if n > 0 {
+                    return self.win_means[base + c] + kappa * range / f64::from(n).sqrt();
+                }
+                return self.mean(c).unwrap_or(hi) + kappa * range;
+            }
+            match self.mean(c) {
+                Some(m) => m + kappa * range / f64::from(self.count[c]).sqrt(),
+                None => hi + kappa * range,
             }
         }));
     }
@@ -268,12 +266,14 @@ impl ModelBased {
         if self.scratch.first.len() != steps + 1 {
             self.scratch = Scratch::build(world, cells, steps);
         }
-        let cell_values = self.cell_values(kappa);
+        // The means' spread is computed once per plan; a cell map's values
+        // once, a windowed map's at each window boundary.
+        let spread = self.best_and_range();
         let mut values = Vec::with_capacity(cells);
         let end = world.end() as u32;
         for t in (1..=steps).rev() {
             if values.is_empty() || (self.map == ModelMap::CellWindow && t % self.window == 0) {
-                self.values_at(t, kappa, &cell_values, &mut values);
+                self.values_at(t, kappa, spread, &mut values);
             }
             let corr = self.correction(t);
             let Scratch { value, reach, first } = &mut self.scratch;
