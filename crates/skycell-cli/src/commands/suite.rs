@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
 use skycell::config::Config;
-use skycell::experiments::suite::{self, SuiteFile, SuiteLayout, SuiteLearner, SuiteStudy, set_strings};
+use skycell::experiments::suite::{self, LayoutEntry, SuiteFile, SuiteLayout, SuiteLearner, SuiteStudy, set_strings};
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, Series};
 
@@ -32,17 +32,19 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     };
     let learners = learners(&file, dir, &a.config.set)?;
     let base_cfg = Config::from_toml_with_overrides(&base, &a.config.set).map_err(input)?;
-    let mut est = skycell::memory::Estimate::default();
-    if let Some(l) = learners.iter().max_by_key(|l| {
-        let mut c = base_cfg.clone();
-        c.learning = l.learning.clone();
-        skycell::memory::training(&c).total()
-    }) {
-        let mut c = base_cfg.clone();
-        c.learning = l.learning.clone();
-        est = skycell::memory::training(&c).times(rayon::current_num_threads());
-    }
-    if crate::setup::memory_gate(est.with(skycell::memory::optimum(&base_cfg)), &a.memory)? {
+    // The largest learner, as many runs at once as there are threads, beside
+    // the optimum's DP.
+    let largest = learners
+        .iter()
+        .map(|l| {
+            let mut c = base_cfg.clone();
+            c.learning = l.learning.clone();
+            skycell::memory::training(&c)
+        })
+        .max_by_key(|e| e.total())
+        .unwrap_or_default();
+    let est = largest.times(rayon::current_num_threads()).with(skycell::memory::optimum(&base_cfg));
+    if crate::setup::memory_gate(est, &a.memory)? {
         return Ok(());
     }
     let cache = OptimumCache::new(a.no_cache);
@@ -52,7 +54,7 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
         sets.extend_from_slice(&a.config.set);
         let cfg = Config::from_toml_with_overrides(&base, &sets)
             .map_err(|e| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name)))?;
-        let lay = references(&cache, &cfg, a.samples).map_err(|e| match e {
+        let lay = references(&cache, entry, cfg, a.samples).map_err(|e| match e {
             Failure::Input(e) => input(e.context(format!("{}: layout `{}`", path.display(), entry.name))),
             other => other,
         })?;
@@ -67,7 +69,7 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
                 100.0 * bv / lay.optimum
             );
         }
-        layouts.push(SuiteLayout { name: entry.name.clone(), split: entry.split, ..lay });
+        layouts.push(lay);
     }
     let budgets: Vec<usize> = a.budgets.iter().map(|&b| b as usize).collect();
     let study = suite::run(layouts, learners, &budgets, &a.seeds.0).map_err(input)?;
@@ -107,7 +109,7 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
 
 /// A layout's optimum and baselines (every planner but the learner), on the
 /// config's own seed and `[eval] flights`.
-fn references(cache: &OptimumCache, cfg: &Config, samples: usize) -> Result<SuiteLayout, Failure> {
+fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: usize) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
     let planners: Vec<&dyn Planner> = planning::PLANNERS.iter().copied().filter(|p| p.name() != "qlearning").collect();
     let c = compare_cached(cache, &sc, &planners, samples, None);
@@ -115,7 +117,7 @@ fn references(cache: &OptimumCache, cfg: &Config, samples: usize) -> Result<Suit
     let optimum = rate("optimum").ok_or_else(|| input(anyhow!("no optimum")))?;
     let baselines: BTreeMap<String, f64> =
         ["direct", "hover", "greedy", "random"].iter().filter_map(|&n| rate(n).map(|v| (n.to_string(), v))).collect();
-    Ok(SuiteLayout { name: String::new(), split: suite::Split::Tune, config: Some(cfg.clone()), optimum, baselines })
+    Ok(SuiteLayout { name: entry.name.clone(), split: entry.split, config: Some(cfg), optimum, baselines })
 }
 
 fn write_outputs(s: &SuiteStudy, out: &Path) -> Result<(), Failure> {

@@ -203,11 +203,10 @@ impl PolicyFile {
                     p.num_abs
                 )));
             }
+            // One table of states x 4 values per ABS (the shape check below
+            // refuses a table of the wrong size).
             let per = shape[1] * 4;
-            p.q = values.chunks(per.max(1)).map(<[f64]>::to_vec).collect();
-            if per == 0 {
-                p.q = vec![Vec::new(); p.num_abs];
-            }
+            p.q = (0..p.num_abs).map(|j| values[j * per..(j + 1) * per].to_vec()).collect();
         }
         if p.format != FORMAT {
             return Err(PolicyError::Format(format!("`format` is {:?}, expected {FORMAT:?}", p.format)));
