@@ -36,15 +36,14 @@ impl Progress {
 }
 
 impl Observer for Progress {
-    fn on_episode(&mut self, records: &[EpisodeRecord], _trainer: &Trainer) -> ControlFlow<()> {
-        let Some(r) = records.last() else { return ControlFlow::Continue(()) };
+    fn on_episode(&mut self, r: &EpisodeRecord, _trainer: &Trainer) -> ControlFlow<()> {
         if self.window.len() < 100 {
             self.window.push(r.avg_sum_rate);
         } else {
             self.window[self.next] = r.avg_sum_rate;
             self.next = (self.next + 1) % 100;
         }
-        if r.episode % 25 == 0 {
+        if r.episode.is_multiple_of(25) {
             let avg = self.window.iter().sum::<f64>() / self.window.len() as f64;
             self.bar.set_message(format!("{avg:.2} bit/s/Hz"));
         }

@@ -11,6 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use anyhow::{Context, anyhow};
 use skycell::report::figures::{self, PathSet, Reference};
 use skycell::report::policy::{CheckpointView, PolicyView};
+use skycell::report::tally::TrainTally;
 use skycell::report::{self, MetricsWriter, Summary};
 use skycell::scenario::Scenario;
 use skycell::training::{self, EpisodeRecord, Observer, Trainer};
@@ -36,14 +37,42 @@ struct MetricsFile {
     path: PathBuf,
 }
 
+/// Where a run's `metrics.csv` starts from.
+pub enum MetricsStart<'x> {
+    /// A new run: the header only.
+    Fresh,
+    /// A resumed run: the first `len` bytes (header and the checkpoint's
+    /// rows) of the run's `metrics.csv` at `from`; rows written after the
+    /// checkpoint are cut.
+    Prefix { from: &'x Path, len: u64 },
+    /// A resumed run of an earlier version, whose checkpoint holds its
+    /// records: the file written anew from them.
+    Records(&'x [EpisodeRecord]),
+}
+
 impl MetricsFile {
-    /// The header and the rows of `records` (those of a resumed run's
-    /// checkpoint: rows written after it are cut), then open for appending.
-    fn start(out: &Path, num_abs: usize, records: &[EpisodeRecord]) -> Result<Self, Failure> {
+    /// `metrics.csv` in `out` as `start` says, then open for appending.
+    fn start(out: &Path, num_abs: usize, start: MetricsStart<'_>) -> Result<Self, Failure> {
         let path = out.join("metrics.csv");
-        // Atomically: a kill now leaves the previous file, whose first rows
-        // the checkpoint still counts.
-        write_atomic(&path, &report::metrics_csv(num_abs, records))?;
+        match start {
+            MetricsStart::Fresh => write_atomic(&path, &report::metrics_csv(num_abs, &[]))?,
+            MetricsStart::Records(records) => write_atomic(&path, &report::metrics_csv(num_abs, records))?,
+            MetricsStart::Prefix { from, len } if from == path => {
+                // In place: cutting a file to a prefix is one call, and a
+                // kill before or after it leaves the rows the checkpoint
+                // counts.
+                let f = OpenOptions::new()
+                    .write(true)
+                    .open(&path)
+                    .with_context(|| format!("cannot open {}", path.display()))?;
+                f.set_len(len).with_context(|| format!("cannot cut {}", path.display()))?;
+                f.sync_data().with_context(|| format!("cannot sync {}", path.display()))?;
+            }
+            MetricsStart::Prefix { from, len } => {
+                let src = File::open(from).with_context(|| format!("cannot read {}", from.display()))?;
+                write_atomic_with(&path, |w| std::io::copy(&mut std::io::Read::take(src, len), w).map(|_| ()))?;
+            }
+        }
         let file =
             OpenOptions::new().append(true).open(&path).with_context(|| format!("cannot open {}", path.display()))?;
         Ok(Self { rows: MetricsWriter::appending(BufWriter::new(file)), path })
@@ -66,16 +95,39 @@ impl MetricsFile {
     }
 }
 
-fn write_checkpoint(
-    sc: &Arc<Scenario>,
-    name: &str,
-    out: &Path,
-    t: &Trainer,
-    records: &[EpisodeRecord],
-) -> Result<(), Failure> {
-    let view = CheckpointView::new(sc, t, records, name);
-    write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
+/// Writes `checkpoint.json` (and, with `npy`, `checkpoint.npy` first: the
+/// JSON names it and checks its values, so a kill between the two leaves
+/// the previous pair unusable only if the .npy was replaced; both are
+/// written atomically, the .npy under a name of its own per checkpoint).
+fn write_checkpoint(sc: &Arc<Scenario>, opts: &RunOptions<'_>, t: &Trainer, tally: &TrainTally) -> Result<(), Failure> {
+    let out = opts.out;
+    let view = CheckpointView::new(sc, t, tally, opts.name);
+    if opts.npy {
+        // The .npy of this checkpoint under its own name, so the previous
+        // checkpoint.json keeps matching its own until the new JSON
+        // replaces it; then the old .npy goes.
+        let name = format!("checkpoint-{}.npy", t.episode);
+        write_atomic_with(&out.join(&name), |w| view.write_npy(w))?;
+        let view = view.with_npy(&name);
+        write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
+        remove_checkpoint_npys(out, Some(&name));
+    } else {
+        write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
+        remove_checkpoint_npys(out, None);
+    }
     Ok(())
+}
+
+/// Removes the `checkpoint-*.npy` files in `out` but `keep`.
+fn remove_checkpoint_npys(out: &Path, keep: Option<&str>) {
+    let Ok(dir) = std::fs::read_dir(out) else { return };
+    for e in dir.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with("checkpoint-") && name.ends_with(".npy") && Some(&*name) != keep {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// How one run is written and watched.
@@ -93,8 +145,13 @@ pub struct RunOptions<'x> {
     /// Write the replay of evaluation flight 0 (replay.html, replay.json,
     /// flight.gif).
     pub replay: bool,
-    /// Q values in policy.npy instead of inline in policy.json.
+    /// Q values in policy.npy (and each checkpoint's in a .npy file)
+    /// instead of inline in the JSON.
     pub npy: bool,
+    /// Keep every episode's average sum-rate and return it (`train
+    /// --seeds` aggregates them); otherwise memory does not grow with the
+    /// episodes.
+    pub keep_rates: bool,
 }
 
 /// Whether `format` puts these tables in a `.npy` file.
@@ -108,14 +165,16 @@ pub fn wants_npy(format: crate::cli::PolicyFormat, sc: &Scenario) -> bool {
     }
 }
 
-/// The training's observer in the binary: the progress bar, a checkpoint
-/// every `checkpoint_every` episodes, and a stop on SIGINT/SIGTERM after
-/// writing one.
+/// The training's observer in the binary: the progress bar, the tally and
+/// `metrics.csv`, a checkpoint every `checkpoint_every` episodes, and a
+/// stop on SIGINT/SIGTERM after writing one.
 struct RunObserver<'x> {
     progress: Progress,
     sc: &'x Arc<Scenario>,
     opts: &'x RunOptions<'x>,
     metrics: MetricsFile,
+    tally: TrainTally,
+    rates: Vec<f64>,
     stopped: bool,
     error: Option<Failure>,
 }
@@ -123,23 +182,25 @@ struct RunObserver<'x> {
 impl RunObserver<'_> {
     /// Appends the episode's row; at a checkpoint (or a stop), syncs the
     /// rows and writes the checkpoint.
-    fn record(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> Result<(), Failure> {
-        if let Some(last) = records.last() {
-            self.metrics.append(last)?;
+    fn record(&mut self, record: &EpisodeRecord, trainer: &Trainer) -> Result<(), Failure> {
+        self.tally.push(record);
+        if self.opts.keep_rates {
+            self.rates.push(record.avg_sum_rate);
         }
+        self.metrics.append(record)?;
         if trainer.episode.is_multiple_of(self.opts.checkpoint_every) || self.stopped {
             self.metrics.sync()?;
-            write_checkpoint(self.sc, self.opts.name, self.opts.out, trainer, records)?;
+            write_checkpoint(self.sc, self.opts, trainer, &self.tally)?;
         }
         Ok(())
     }
 }
 
 impl Observer for RunObserver<'_> {
-    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> std::ops::ControlFlow<()> {
-        let _ = self.progress.on_episode(records, trainer);
+    fn on_episode(&mut self, record: &EpisodeRecord, trainer: &Trainer) -> std::ops::ControlFlow<()> {
+        let _ = self.progress.on_episode(record, trainer);
         self.stopped = self.opts.stop.as_ref().is_some_and(|f| f.load(Ordering::SeqCst));
-        if let Err(e) = self.record(records, trainer) {
+        if let Err(e) = self.record(record, trainer) {
             self.error = Some(e);
             return std::ops::ControlFlow::Break(());
         }
@@ -147,23 +208,25 @@ impl Observer for RunObserver<'_> {
     }
 }
 
-/// Trains (from `trainer`'s state, after `records`), checkpointing on the
-/// way, then evaluates and writes the run's folder. Returns the summary and
-/// every episode's record.
+/// Trains (from `trainer`'s state, whose episodes so far are in `tally` and
+/// in the `metrics.csv` that `start` names), checkpointing on the way, then
+/// evaluates and writes the run's folder. Returns the summary and, with
+/// `keep_rates`, every new episode's average sum-rate.
 pub fn run_single(
     sc: &Arc<Scenario>,
     trainer: Trainer,
-    records: Vec<EpisodeRecord>,
+    tally: TrainTally,
+    start: MetricsStart<'_>,
     opts: &RunOptions<'_>,
-) -> Result<(Summary, Vec<EpisodeRecord>), Failure> {
+) -> Result<(Summary, Vec<f64>), Failure> {
     let (name, out) = (opts.name, opts.out);
     let total = sc.config.learning.episodes;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
     let progress = Progress::new(total, trainer.episode, opts.quiet);
-    let metrics = MetricsFile::start(out, sc.num_abs, &records)?;
-    let mut obs = RunObserver { progress, sc, opts, metrics, stopped: false, error: None };
-    let run = training::train_from(trainer, records, &mut obs);
+    let metrics = MetricsFile::start(out, sc.num_abs, start)?;
+    let mut obs = RunObserver { progress, sc, opts, metrics, tally, rates: Vec::new(), stopped: false, error: None };
+    let run = training::run(trainer, &mut obs);
     obs.progress.finish();
     if let Some(e) = obs.error {
         return Err(e);
@@ -172,12 +235,13 @@ pub fn run_single(
     if obs.stopped && run.interrupted {
         return Err(Failure::Interrupted(anyhow!(
             "interrupted after episode {} of {total}; checkpoint written: resume with `skycell train --resume {}`",
-            run.records.len(),
+            obs.tally.episodes,
             out.display()
         )));
     }
-    let mut summary = Summary::of_training(sc, name, &run);
-    write_run(sc, out, &run.records, &summary, &run.agents, opts.npy)?;
+    let tally = obs.tally;
+    let mut summary = Summary::of_tally(sc, name, &run.agents, &tally, run.wall_s, run.env_steps);
+    write_run(sc, out, &tally, &summary, &run.agents, opts.npy)?;
     if opts.replay {
         let mut r = skycell::report::replay::Replay::new(sc, 0);
         let greedy = skycell::policy::Greedy { tables: &run.agents, states: sc.states() };
@@ -189,12 +253,8 @@ pub fn run_single(
     write_atomic(&out.join("summary.json"), &json_bytes(&summary))?;
     // The run is complete: its results supersede the checkpoint.
     let _ = std::fs::remove_file(out.join("checkpoint.json"));
-    Ok((summary, run.records))
-}
-
-/// The moving-average window of a convergence figure over `episodes`.
-pub fn smoothing_window(episodes: usize) -> usize {
-    (episodes / 50).clamp(1, 100)
+    remove_checkpoint_npys(out, None);
+    Ok((summary, obs.rates))
 }
 
 /// A policy file (`policy.json`, or the `policy.npy` beside it), with its
@@ -216,12 +276,12 @@ pub fn load_policy(path: &Path) -> Result<skycell::report::policy::PolicyFile, F
 fn write_run(
     sc: &Arc<Scenario>,
     out: &Path,
-    records: &[EpisodeRecord],
+    tally: &TrainTally,
     s: &Summary,
     agents: &[skycell::agent::QTable],
     npy: bool,
 ) -> Result<(), Failure> {
-    let mut policy = PolicyView::new(sc, agents, records.len());
+    let mut policy = PolicyView::new(sc, agents, tally.episodes);
     if npy {
         policy = policy.with_npy("policy.npy");
         write_atomic_with(&out.join("policy.npy"), |w| policy.write_npy(w))?;
@@ -237,18 +297,12 @@ fn write_run(
     let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }])
         .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectory", &map)?;
-    let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
     let refs = [
         Reference { label: "greedy policy, evaluation".into(), value: s.eval.avg_sum_rate.mean },
         Reference { label: "direct flight, evaluation".into(), value: s.baselines.direct.avg_sum_rate.mean },
     ];
-    let conv = figures::convergence(
-        &rates,
-        smoothing_window(rates.len()),
-        &refs,
-        "Average sum-rate over the training episodes",
-    )
-    .map_err(|e| anyhow!("figure: {e}"))?;
+    let conv = figures::convergence_of(&tally.trace, &refs, "Average sum-rate over the training episodes")
+        .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "convergence", &conv)?;
     Ok(())
 }

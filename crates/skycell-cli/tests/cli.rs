@@ -300,7 +300,7 @@ fn many_seeds_in_parallel_match_single_runs() {
 
 /// Starts a training, waits for its first checkpoint, sends `signal`, and
 /// returns the exit status.
-fn interrupt_run(out: &Path, signal: &str) -> std::process::ExitStatus {
+fn interrupt_run(out: &Path, signal: &str, extra: &[&str]) -> std::process::ExitStatus {
     let bin = assert_cmd::cargo::cargo_bin("skycell");
     let mut child = std::process::Command::new(bin)
         .args([
@@ -315,6 +315,7 @@ fn interrupt_run(out: &Path, signal: &str) -> std::process::ExitStatus {
             "--out",
         ])
         .arg(out)
+        .args(extra)
         .spawn()
         .unwrap();
     let ck = out.join("checkpoint.json");
@@ -336,9 +337,10 @@ fn interrupted_and_resumed_runs_equal_an_uninterrupted_one() {
         .arg(&full)
         .assert()
         .success();
-    for signal in ["-INT", "-KILL"] {
+    let npy: &[&str] = &["--policy-format", "npy"];
+    for (signal, extra) in [("-INT", &[][..]), ("-KILL", &[][..]), ("-TERM", npy)] {
         let out = tmp(&format!("cut{signal}"));
-        let status = interrupt_run(&out, signal);
+        let status = interrupt_run(&out, signal, extra);
         if signal == "-INT" {
             assert_eq!(status.code(), Some(130), "SIGINT exits with 130 after a checkpoint");
         }
@@ -350,7 +352,19 @@ fn interrupted_and_resumed_runs_equal_an_uninterrupted_one() {
         if done >= 4000 {
             continue; // the run finished before the signal: nothing to resume
         }
-        skycell().args(["train", "--quiet", "--resume"]).arg(&out).assert().success();
+        if !extra.is_empty() {
+            // The Q values are in the .npy file the checkpoint names.
+            let name = ck["policy"]["q_npy"].as_str().unwrap().to_string();
+            assert_eq!(name, format!("checkpoint-{done}.npy"));
+            assert!(out.join(&name).exists() && ck["policy"]["q"].as_array().unwrap().is_empty());
+        }
+        skycell().args(["train", "--quiet"]).args(extra).arg("--resume").arg(&out).assert().success();
+        let left: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.starts_with("checkpoint"))
+            .collect();
+        assert!(left.is_empty(), "a finished run leaves no checkpoint: {left:?}");
         assert_eq!(
             std::fs::read(full.join("metrics.csv")).unwrap(),
             std::fs::read(out.join("metrics.csv")).unwrap(),
@@ -361,7 +375,12 @@ fn interrupted_and_resumed_runs_equal_an_uninterrupted_one() {
         a["train"].as_object_mut().unwrap().remove("env_steps");
         b["train"].as_object_mut().unwrap().remove("env_steps");
         assert_eq!(a, b, "{signal}");
-        assert_eq!(std::fs::read(full.join("policy.json")).unwrap(), std::fs::read(out.join("policy.json")).unwrap());
+        if extra.is_empty() {
+            assert_eq!(
+                std::fs::read(full.join("policy.json")).unwrap(),
+                std::fs::read(out.join("policy.json")).unwrap()
+            );
+        }
         // No temporary file is left behind by a clean stop (a SIGKILL during
         // a write may leave one beside the intact previous file).
         for e in std::fs::read_dir(&out).unwrap().filter(|_| signal == "-INT") {

@@ -57,11 +57,11 @@ pub struct EpisodeRecord {
 
 /// Receives the training's progress; the library never prints.
 pub trait Observer {
-    /// Called after every episode with every record so far (the newest
-    /// last) and the trainer's state (Q-tables, learner state, episode
-    /// counter: enough to checkpoint); `Break` stops the training after it.
-    fn on_episode(&mut self, records: &[EpisodeRecord], trainer: &Trainer) -> ControlFlow<()> {
-        let _ = (records, trainer);
+    /// Called after every episode with its record and the trainer's state
+    /// (Q-tables, learner state, episode counter: enough to checkpoint);
+    /// `Break` stops the training after it.
+    fn on_episode(&mut self, record: &EpisodeRecord, trainer: &Trainer) -> ControlFlow<()> {
+        let _ = (record, trainer);
         ControlFlow::Continue(())
     }
 }
@@ -250,26 +250,65 @@ pub struct TrainOutcome {
     pub interrupted: bool,
 }
 
-/// Trains from `trainer`'s state (after the episodes of `records`) until
-/// `[learning] episodes` episodes are done or the observer says stop. The
-/// outcome's records are the earlier ones followed by the new ones;
-/// `env_steps` and `wall_s` count this call only.
-pub fn train_from(mut trainer: Trainer, mut records: Vec<EpisodeRecord>, observer: &mut dyn Observer) -> TrainOutcome {
+/// A training run that kept no records (see [`run`]).
+#[derive(Debug, Clone)]
+pub struct Trained {
+    /// The learned Q-tables.
+    pub agents: Vec<QTable>,
+    /// Training wall time, seconds.
+    pub wall_s: f64,
+    /// Environment steps taken by this call.
+    pub env_steps: u64,
+    /// Whether the observer stopped the run early.
+    pub interrupted: bool,
+}
+
+/// Trains from `trainer`'s state until `[learning] episodes` episodes are
+/// done or the observer says stop, handing each episode's record to the
+/// observer and keeping none: memory does not grow with the episodes.
+pub fn run(mut trainer: Trainer, observer: &mut dyn Observer) -> Trained {
     let total = trainer.sc.config.learning.episodes;
-    records.reserve(total.saturating_sub(trainer.episode));
     let start = Instant::now();
     let mut env_steps = 0u64;
     let mut interrupted = false;
     while trainer.episode < total {
         let rec = trainer.run_episode();
         env_steps += rec.steps as u64;
-        records.push(rec);
-        if observer.on_episode(&records, &trainer).is_break() {
+        if observer.on_episode(&rec, &trainer).is_break() {
             interrupted = trainer.episode < total;
             break;
         }
     }
-    TrainOutcome { agents: trainer.agents, records, wall_s: start.elapsed().as_secs_f64(), env_steps, interrupted }
+    Trained { agents: trainer.agents, wall_s: start.elapsed().as_secs_f64(), env_steps, interrupted }
+}
+
+/// Keeps every record, then hands it on.
+struct Collect<'o> {
+    records: Vec<EpisodeRecord>,
+    inner: &'o mut dyn Observer,
+}
+
+impl Observer for Collect<'_> {
+    fn on_episode(&mut self, record: &EpisodeRecord, trainer: &Trainer) -> ControlFlow<()> {
+        self.records.push(record.clone());
+        self.inner.on_episode(record, trainer)
+    }
+}
+
+/// [`run`], keeping the records: from `trainer`'s state (after the
+/// episodes of `records`). The outcome's records are the earlier ones
+/// followed by the new ones; `env_steps` and `wall_s` count this call only.
+pub fn train_from(trainer: Trainer, mut records: Vec<EpisodeRecord>, observer: &mut dyn Observer) -> TrainOutcome {
+    records.reserve(trainer.sc.config.learning.episodes.saturating_sub(trainer.episode));
+    let mut collect = Collect { records, inner: observer };
+    let t = run(trainer, &mut collect);
+    TrainOutcome {
+        agents: t.agents,
+        records: collect.records,
+        wall_s: t.wall_s,
+        env_steps: t.env_steps,
+        interrupted: t.interrupted,
+    }
 }
 
 /// Trains the scenario from scratch.

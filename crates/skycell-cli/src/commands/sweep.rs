@@ -29,9 +29,10 @@ use skycell::training::Trainer;
 
 use crate::cli::SweepArgs;
 use crate::output::{json_bytes, write_atomic};
-use crate::run::{RunOptions, run_single};
+use crate::run::{MetricsStart, RunOptions, run_single};
 use crate::setup::{load, memory_gate, set_threads};
 use crate::{Failure, input};
+use skycell::report::tally::TrainTally;
 
 /// The manifest file.
 #[derive(Debug, Deserialize)]
@@ -179,8 +180,15 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 stop: None,
                 replay: false,
                 npy: crate::run::wants_npy(crate::cli::PolicyFormat::Auto, &sc),
+                keep_rates: false,
             };
-            run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
+            run_single(
+                &sc,
+                Trainer::new(&sc),
+                TrainTally::new(sc.config.learning.episodes),
+                MetricsStart::Fresh,
+                &opts,
+            )?;
             Ok(true)
         })
         .collect::<Result<Vec<bool>, Failure>>()?;

@@ -15,9 +15,10 @@ use skycell::training::Trainer;
 
 use crate::cli::TrainArgs;
 use crate::output::{write_atomic, write_figure};
-use crate::run::{RunOptions, run_single, smoothing_window, stop_flag};
+use crate::run::{MetricsStart, RunOptions, run_single, stop_flag};
 use crate::setup::{load, memory_gate, set_threads};
 use crate::{Failure, input};
+use skycell::report::tally::{TrainTally, smoothing_window};
 
 pub fn train(a: TrainArgs) -> Result<(), Failure> {
     if a.checkpoint_every == 0 {
@@ -51,8 +52,10 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
                 stop: Some(stop_flag()),
                 replay: !a.no_replay,
                 npy: crate::run::wants_npy(a.policy_format, &sc),
+                keep_rates: false,
             };
-            let (summary, _) = run_single(&sc, Trainer::new(&sc), Vec::new(), &opts)?;
+            let fresh = TrainTally::new(sc.config.learning.episodes);
+            let (summary, _) = run_single(&sc, Trainer::new(&sc), fresh, MetricsStart::Fresh, &opts)?;
             if !a.quiet {
                 print_summary(&summary, &out);
             }
@@ -69,12 +72,17 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
     }
     let path = dir.join("checkpoint.json");
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display())).map_err(input)?;
-    let ck = Checkpoint::from_json(&bytes).map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
+    let ck = Checkpoint::from_json_with(&bytes, |name| {
+        std::fs::read(dir.join(name)).map_err(|e| format!("cannot read {}: {e}", dir.join(name).display()))
+    })
+    .map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
     let sc = ck.policy.config.validate().map_err(input)?;
     let agents = ck.policy.tables_for(&sc).map_err(input)?;
     let metrics = dir.join("metrics.csv");
-    let bytes = std::fs::read(&metrics).with_context(|| format!("cannot read {}", metrics.display())).map_err(input)?;
-    let records = ck.records_from(&bytes).map_err(|e| input(anyhow!("{}: {e}", metrics.display())))?;
+    let file =
+        std::fs::File::open(&metrics).with_context(|| format!("cannot read {}", metrics.display())).map_err(input)?;
+    let (tally, len) =
+        ck.tally_from(std::io::BufReader::new(file)).map_err(|e| input(anyhow!("{}: {e}", metrics.display())))?;
     set_threads(a.threads)?;
     let out = a.out.clone().unwrap_or_else(|| dir.to_path_buf());
     let trainer = if ck.learners.len() == agents.len() {
@@ -90,8 +98,13 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
         stop: Some(stop_flag()),
         replay: !a.no_replay,
         npy: crate::run::wants_npy(a.policy_format, &sc),
+        keep_rates: false,
     };
-    let (summary, _) = run_single(&sc, trainer, records, &opts)?;
+    let start = match len {
+        Some(len) => MetricsStart::Prefix { from: &metrics, len },
+        None => MetricsStart::Records(&ck.records),
+    };
+    let (summary, _) = run_single(&sc, trainer, tally, start, &opts)?;
     if !a.quiet {
         print_summary(&summary, &out);
     }
@@ -158,13 +171,15 @@ fn run_seeds(
                 stop: None,
                 replay: false,
                 npy: crate::run::wants_npy(policy_format, sc),
+                keep_rates: true,
             };
-            run_single(sc, Trainer::new(sc), Vec::new(), &opts)
+            let fresh = TrainTally::new(sc.config.learning.episodes);
+            run_single(sc, Trainer::new(sc), fresh, MetricsStart::Fresh, &opts)
         })
         .collect::<Result<Vec<_>, _>>()?;
     let wall = start.elapsed().as_secs_f64();
-    let curves: Vec<Vec<f64>> = runs.iter().map(|(_, recs)| recs.iter().map(|r| r.avg_sum_rate).collect()).collect();
-    let episodes = curves.iter().map(Vec::len).min().unwrap_or(0);
+    let curves: Vec<&Vec<f64>> = runs.iter().map(|(_, rates)| rates).collect();
+    let episodes = curves.iter().map(|c| c.len()).min().unwrap_or(0);
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut mean = Vec::with_capacity(episodes);
     let mut half = Vec::with_capacity(episodes);

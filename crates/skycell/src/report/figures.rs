@@ -16,6 +16,7 @@ use plotters::coord::{CoordTranslate, Shift};
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+use super::tally::ConvergenceTrace;
 use crate::scenario::Scenario;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
@@ -354,9 +355,7 @@ pub struct Reference {
 }
 
 struct Convergence<'a> {
-    raw: &'a [f64],
-    smooth: &'a [f64],
-    window: usize,
+    trace: &'a ConvergenceTrace,
     refs: &'a [Reference],
     title: &'a str,
 }
@@ -374,70 +373,47 @@ fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     ((lo - pad).max(if lo >= 0.0 { 0.0 } else { f64::NEG_INFINITY }), hi + pad)
 }
 
-/// Above this many episodes the convergence figure draws, per column of
-/// [`COLUMNS`], the min-max envelope of the episodes in it and the moving
-/// average at its centre, instead of every episode: the SVG stays small
-/// (under 1 MB at 10^7 episodes) and still shows the spread.
-pub const MAX_RAW_POINTS: usize = 10_000;
-
-/// Columns of a decimated convergence figure (about its plot's width in
-/// pixels).
-pub const COLUMNS: usize = 900;
-
-/// Per column: its centre episode and the min and max of its episodes.
-fn envelope(raw: &[f64], columns: usize) -> Vec<(f64, f64, f64)> {
-    let per = raw.len().div_ceil(columns.max(1)).max(1);
-    raw.chunks(per)
-        .enumerate()
-        .map(|(c, chunk)| {
-            let (lo, hi) = chunk.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
-            ((c * per) as f64 + (chunk.len() - 1) as f64 / 2.0, lo, hi)
-        })
-        .collect()
-}
-
 impl Draw for Convergence<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
-        let n = self.raw.len().max(2);
-        let (lo, hi) = y_range(self.raw.iter().copied().chain(self.refs.iter().map(|r| r.value)));
+        let t = self.trace;
+        let n = t.len().max(2);
+        let values = t.raw().iter().copied().chain(t.columns().iter().flat_map(|c| [c.lo, c.hi]));
+        let (lo, hi) = y_range(values.chain(self.refs.iter().map(|r| r.value)));
         let int = |v: &f64| format!("{v:.0}");
         let mut chart =
             line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, "episode", "average sum-rate (bit/s/Hz)", &int)?;
         let raw = RGBColor(31, 119, 180).mix(0.25);
         let dark = RGBColor(31, 119, 180);
-        if self.raw.len() > MAX_RAW_POINTS {
-            let env = envelope(self.raw, COLUMNS);
+        if t.decimated() {
+            let env = t.columns();
             let outline: Vec<(f64, f64)> =
-                env.iter().map(|&(x, _, h)| (x, h)).chain(env.iter().rev().map(|&(x, l, _)| (x, l))).collect();
+                env.iter().map(|c| (c.centre, c.hi)).chain(env.iter().rev().map(|c| (c.centre, c.lo))).collect();
             chart
                 .draw_series(std::iter::once(Polygon::new(outline, raw.filled())))
                 .map_err(err)?
                 .label(format!("per episode: min-max of {} columns", env.len()))
                 .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 20, y + 4)], raw.filled()));
             chart
-                .draw_series(LineSeries::new(
-                    env.iter().map(|&(x, _, _)| (x, self.smooth[(x as usize).min(self.smooth.len() - 1)])),
-                    dark.stroke_width(3),
-                ))
+                .draw_series(LineSeries::new(env.iter().map(|c| (c.centre, c.smooth)), dark.stroke_width(3)))
                 .map_err(err)?
-                .label(format!("moving average ({} episodes), at each column's centre", self.window))
+                .label(format!("moving average ({} episodes), at each column's centre", t.window()))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
             draw_references(&mut chart, self.refs, 0.0..(n - 1) as f64, 1)?;
             return draw_legend(&mut chart, SeriesLabelPosition::LowerRight);
         }
         chart
-            .draw_series(LineSeries::new(self.raw.iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
+            .draw_series(LineSeries::new(t.raw().iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
             .map_err(err)?
             .label("per episode")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], raw.stroke_width(2)));
         chart
             .draw_series(LineSeries::new(
-                self.smooth.iter().enumerate().map(|(i, &v)| (i as f64, v)),
+                t.smooth().iter().enumerate().map(|(i, &v)| (i as f64, v)),
                 dark.stroke_width(3),
             ))
             .map_err(err)?
-            .label(format!("moving average ({} episodes)", self.window))
+            .label(format!("moving average ({} episodes)", t.window()))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
         draw_references(&mut chart, self.refs, 0.0..(n - 1) as f64, 1)?;
         draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
@@ -448,8 +424,13 @@ impl Draw for Convergence<'_> {
 /// Fig. 2: the average sum-rate per episode, raw and smoothed over
 /// `window` episodes, with horizontal reference lines.
 pub fn convergence(raw: &[f64], window: usize, refs: &[Reference], title: &str) -> Result<Figure, String> {
-    let smooth = super::moving_average(raw, window);
-    render((960, 540), &Convergence { raw, smooth: &smooth, window, refs, title })
+    convergence_of(&ConvergenceTrace::of(raw, window), refs, title)
+}
+
+/// Fig. 2 from a trace fed while the run trained (decimated beyond
+/// [`super::tally::MAX_RAW_POINTS`] episodes).
+pub fn convergence_of(trace: &ConvergenceTrace, refs: &[Reference], title: &str) -> Result<Figure, String> {
+    render((960, 540), &Convergence { trace, refs, title })
 }
 
 struct Band<'a> {
@@ -578,11 +559,6 @@ mod tests {
         let mut raw: Vec<f64> = (0..1_000_000).map(|i| 100.0 + ((i % 97) as f64).sin()).collect();
         raw[123_456] = 250.0;
         raw[654_321] = -40.0;
-        let env = envelope(&raw, COLUMNS);
-        assert!(env.len() <= COLUMNS);
-        let hi = env.iter().map(|e| e.2).fold(f64::NEG_INFINITY, f64::max);
-        let lo = env.iter().map(|e| e.1).fold(f64::INFINITY, f64::min);
-        assert_eq!((lo, hi), (-40.0, 250.0), "the envelope keeps the extremes");
         let fig = convergence(&raw, 100, &[], "long").unwrap();
         assert!(fig.svg.len() < 1_000_000, "{} bytes", fig.svg.len());
         assert!(fig.svg.contains("min-max of"));

@@ -8,6 +8,7 @@ pub mod figures;
 pub mod npy;
 pub mod policy;
 pub mod replay;
+pub mod tally;
 
 use serde::{Deserialize, Serialize};
 
@@ -79,25 +80,37 @@ impl Summary {
         config_name: &str,
         run: &crate::training::TrainOutcome,
     ) -> Summary {
+        let tally = tally::TrainTally::of(&run.records);
+        Self::of_tally(sc, config_name, &run.agents, &tally, run.wall_s, run.env_steps)
+    }
+
+    /// [`Summary::of_training`] from a tally fed while the run trained
+    /// (the CLI's runs, which keep no records in memory); `wall_s` and
+    /// `env_steps` are those of the training loop.
+    pub fn of_tally(
+        sc: &std::sync::Arc<Scenario>,
+        config_name: &str,
+        agents: &[crate::agent::QTable],
+        tally: &tally::TrainTally,
+        wall_s: f64,
+        env_steps: u64,
+    ) -> Summary {
         let flights = sc.config.eval.flights;
-        let (eval, greedy_flights) = crate::training::evaluate_greedy(sc, &run.agents, flights);
+        let (eval, greedy_flights) = crate::training::evaluate_greedy(sc, agents, flights);
         let direct_policy = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
         let (direct, _) = crate::training::evaluate(sc, &direct_policy, flights);
-        let records = &run.records;
-        let rates: Vec<f64> = records.iter().map(|r| r.avg_sum_rate).collect();
-        let tail = &rates[rates.len() - (rates.len() / 10).max(1).min(rates.len())..];
         Summary {
             version: crate::VERSION.into(),
             config_name: config_name.into(),
             seed: sc.config.seed,
             scenario: sc.size(),
             train: TrainSummary {
-                episodes: records.len(),
-                wall_s: run.wall_s,
-                env_steps: records.iter().map(|r| r.steps as u64).sum(),
-                env_steps_per_s: run.env_steps as f64 / run.wall_s.max(1e-12),
-                final_avg_sum_rate: MeanCi::of(tail),
-                best_response_capped: records.iter().map(|r| r.best_response_capped as u64).sum(),
+                episodes: tally.episodes,
+                wall_s,
+                env_steps: tally.env_steps,
+                env_steps_per_s: env_steps as f64 / wall_s.max(1e-12),
+                final_avg_sum_rate: tally.final_avg_sum_rate(),
+                best_response_capped: tally.best_response_capped,
                 memory_estimate_mb: (crate::memory::training(&sc.config).total() + crate::memory::PROCESS_BASE) as f64
                     / (1u64 << 20) as f64,
                 peak_memory_mb: 0.0,
@@ -210,10 +223,30 @@ pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeReco
 /// The first `rows` records of `metrics.csv` (what follows, possibly a row
 /// cut short by a kill, is not read).
 pub fn parse_metrics_rows(num_abs: usize, bytes: &[u8], rows: usize) -> Result<Vec<EpisodeRecord>, String> {
-    let mut r = ::csv::Reader::from_reader(bytes);
     let mut out = Vec::new();
-    for (i, row) in r.records().take(rows).enumerate() {
-        let row = row.map_err(|e| format!("metrics.csv row {}: {e}", i + 1))?;
+    read_metrics_rows(num_abs, bytes, rows, |r| out.push(r))?;
+    Ok(out)
+}
+
+/// Streams the first `rows` records of a `metrics.csv` from `r` to `each`
+/// (what follows, possibly a row cut short by a kill, is not read), one at
+/// a time. Returns how many there were and the byte length of the header
+/// and those rows.
+pub fn read_metrics_rows(
+    num_abs: usize,
+    r: impl std::io::Read,
+    rows: usize,
+    mut each: impl FnMut(EpisodeRecord),
+) -> Result<(usize, u64), String> {
+    let mut r = ::csv::Reader::from_reader(r);
+    r.headers().map_err(|e| format!("metrics.csv header: {e}"))?;
+    let mut row = ::csv::StringRecord::new();
+    let mut count = 0;
+    while count < rows {
+        let i = count;
+        if !r.read_record(&mut row).map_err(|e| format!("metrics.csv row {}: {e}", i + 1))? {
+            break;
+        }
         if row.len() != 3 + 4 * num_abs {
             return Err(format!("metrics.csv row {}: {} columns, expected {}", i + 1, row.len(), 3 + 4 * num_abs));
         }
@@ -231,15 +264,16 @@ pub fn parse_metrics_rows(num_abs: usize, bytes: &[u8], rows: usize) -> Result<V
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
-        out.push(EpisodeRecord {
+        each(EpisodeRecord {
             episode: f(0)? as usize,
             steps: f(1)? as usize,
             avg_sum_rate: f(2)?,
             abs,
             best_response_capped: 0,
         });
+        count += 1;
     }
-    Ok(out)
+    Ok((count, r.position().byte()))
 }
 
 /// Cell centres of a path of cells.

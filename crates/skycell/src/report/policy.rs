@@ -329,13 +329,16 @@ mod tests {
         c.learning.update = crate::config::Update::DoubleQ;
         let sc = c.validate().unwrap();
         let mut t = crate::training::Trainer::new(&sc);
-        let records: Vec<_> = (0..3).map(|_| t.run_episode()).collect();
+        let mut tally = crate::report::tally::TrainTally::new(5);
+        for _ in 0..3 {
+            tally.push(&t.run_episode());
+        }
         let mut streamed = Vec::new();
         PolicyView::new(&sc, &t.agents, t.episode).write_json(&mut streamed).unwrap();
         assert_eq!(streamed, PolicyFile::new(&sc, &t.agents, t.episode).to_json());
         let mut streamed = Vec::new();
-        CheckpointView::new(&sc, &t, &records, "tiny").write_json(&mut streamed).unwrap();
-        assert_eq!(streamed, Checkpoint::new(&sc, &t, &records, "tiny").to_json());
+        CheckpointView::new(&sc, &t, &tally, "tiny").write_json(&mut streamed).unwrap();
+        assert_eq!(streamed, Checkpoint::new(&sc, &t, &tally, "tiny").to_json());
     }
 }
 
@@ -355,10 +358,13 @@ pub struct Checkpoint {
     /// done; rows after them were written later and are cut on resume.
     #[serde(default)]
     pub metrics_rows: usize,
-    /// The episodes whose best-response coupling hit its round cap, with the
-    /// steps that did (the one per-episode figure `metrics.csv` does not
-    /// hold); empty with the default coupling.
+    /// Steps of those episodes whose best-response coupling hit its round
+    /// cap (the one figure `metrics.csv` does not hold).
     #[serde(default)]
+    pub best_response_capped: u64,
+    /// The capped episodes one by one, in checkpoints of earlier versions;
+    /// empty now.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub capped: Vec<(usize, u32)>,
     /// Every episode's record, in checkpoints of earlier versions (which did
     /// not stream `metrics.csv`); empty now.
@@ -372,42 +378,50 @@ pub struct Checkpoint {
 
 /// A checkpoint written straight from the live trainer (no copy of its
 /// tables or learner state): the same bytes as [`Checkpoint::to_json`] of
-/// [`Checkpoint::new`].
+/// [`Checkpoint::new`] (or, [`CheckpointView::with_npy`], its Q values in a
+/// `.npy` file beside it).
 #[derive(Debug, Serialize)]
 pub struct CheckpointView<'a> {
     policy: PolicyView<'a>,
     config_name: &'a str,
     metrics_rows: usize,
-    capped: Vec<(usize, u32)>,
+    best_response_capped: u64,
     learners: &'a [crate::agent::learner::Learner],
 }
 
 impl<'a> CheckpointView<'a> {
-    /// The view of a trainer after `records`.
+    /// The view of a trainer whose episodes so far are in `tally`.
     pub fn new(
         sc: &'a Scenario,
         trainer: &'a crate::training::Trainer,
-        records: &[crate::training::EpisodeRecord],
+        tally: &super::tally::TrainTally,
         config_name: &'a str,
     ) -> Self {
         CheckpointView {
             policy: PolicyView::new(sc, &trainer.agents, trainer.episode),
             config_name,
-            metrics_rows: records.len(),
-            capped: capped_of(records),
+            metrics_rows: tally.episodes,
+            best_response_capped: tally.best_response_capped,
             learners: &trainer.learners,
         }
+    }
+
+    /// The Q values go to the `.npy` file `npy_name` beside the checkpoint
+    /// ([`CheckpointView::write_npy`]); the JSON names it.
+    pub fn with_npy(mut self, npy_name: &'a str) -> Self {
+        self.policy = self.policy.with_npy(npy_name);
+        self
     }
 
     /// Writes the JSON into `w` (buffer it).
     pub fn write_json(&self, w: impl std::io::Write) -> std::io::Result<()> {
         serde_json::to_writer(w, self).map_err(std::io::Error::other)
     }
-}
 
-/// The episodes whose best-response coupling hit its cap, with the count.
-fn capped_of(records: &[crate::training::EpisodeRecord]) -> Vec<(usize, u32)> {
-    records.iter().filter(|r| r.best_response_capped > 0).map(|r| (r.episode, r.best_response_capped)).collect()
+    /// Writes the Q values as `.npy` into `w` (float64, shape (J, states, 4)).
+    pub fn write_npy(&self, w: impl std::io::Write) -> std::io::Result<()> {
+        self.policy.write_npy(w)
+    }
 }
 
 impl Checkpoint {
@@ -416,12 +430,24 @@ impl Checkpoint {
         serde_json::to_vec(self).expect("a checkpoint serialises")
     }
 
-    /// Reads and checks a checkpoint.
+    /// Reads and checks a checkpoint whose Q values are inline.
     pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
-        let c: Checkpoint =
+        Self::from_json_with(bytes, |name| {
+            Err(format!("its Q values are in `{name}`: load it with the file beside it"))
+        })
+    }
+
+    /// Reads and checks a checkpoint; `npy(name)` gives the bytes of the
+    /// `.npy` file it names when its Q values are not inline.
+    pub fn from_json_with(
+        bytes: &[u8],
+        npy: impl FnOnce(&str) -> Result<Vec<u8>, String>,
+    ) -> Result<Self, PolicyError> {
+        let mut c: Checkpoint =
             serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
-        // Re-check the embedded policy (format, shape, checksum).
-        PolicyFile::from_json(&c.policy.to_json())?;
+        // Re-check the embedded policy (format, shape, checksum), with its
+        // values read from the .npy file it may name.
+        c.policy = PolicyFile::from_json_with(&c.policy.to_json(), npy)?;
         let rows = if c.records.is_empty() { c.metrics_rows } else { c.records.len() };
         if rows != c.policy.episodes_trained {
             return Err(PolicyError::Format(format!(
@@ -432,47 +458,60 @@ impl Checkpoint {
         Ok(c)
     }
 
-    /// The checkpoint of a trainer after `records` (the records of every
-    /// episode done; only the capped ones are kept, the rest is in
-    /// `metrics.csv`).
+    /// The checkpoint of a trainer whose episodes so far are in `tally`.
     pub fn new(
         sc: &Scenario,
         trainer: &crate::training::Trainer,
-        records: &[crate::training::EpisodeRecord],
+        tally: &super::tally::TrainTally,
         config_name: &str,
     ) -> Self {
         Checkpoint {
             policy: PolicyFile::new(sc, &trainer.agents, trainer.episode),
             config_name: config_name.into(),
-            metrics_rows: records.len(),
-            capped: capped_of(records),
+            metrics_rows: tally.episodes,
+            best_response_capped: tally.best_response_capped,
+            capped: Vec::new(),
             records: Vec::new(),
             learners: trainer.learners.clone(),
         }
     }
 
-    /// The records of the episodes done, from the run's `metrics.csv` (its
-    /// first `metrics_rows` rows) and the capped steps; a checkpoint of an
-    /// earlier version carries them itself.
-    pub fn records_from(&self, metrics_csv: &[u8]) -> Result<Vec<crate::training::EpisodeRecord>, PolicyError> {
+    /// Steps whose best-response coupling hit its cap, over the episodes
+    /// done (from either version's field).
+    pub fn capped_steps(&self) -> u64 {
+        self.best_response_capped
+            + self.capped.iter().map(|&(_, c)| u64::from(c)).sum::<u64>()
+            + self.records.iter().map(|r| u64::from(r.best_response_capped)).sum::<u64>()
+    }
+
+    /// The tally of the episodes done, streamed from the run's
+    /// `metrics.csv` (its first `metrics_rows` rows; what follows was
+    /// written after the checkpoint), without keeping the rows. Returns
+    /// the tally and the byte length of the header and those rows (where
+    /// a resumed run cuts the file). A checkpoint of an earlier version
+    /// carries its records itself: `metrics.csv` is not read and the
+    /// length is `None` (the run rewrites the file from them).
+    pub fn tally_from(
+        &self,
+        metrics_csv: impl std::io::Read,
+    ) -> Result<(super::tally::TrainTally, Option<u64>), PolicyError> {
+        let total = self.policy.config.learning.episodes;
+        let mut tally = super::tally::TrainTally::new(total);
         if !self.records.is_empty() {
-            return Ok(self.records.clone());
+            self.records.iter().for_each(|r| tally.push(r));
+            return Ok((tally, None));
         }
-        let mut records = crate::report::parse_metrics_rows(self.policy.num_abs, metrics_csv, self.metrics_rows)
-            .map_err(PolicyError::Format)?;
-        if records.len() != self.metrics_rows {
+        let (rows, end) =
+            crate::report::read_metrics_rows(self.policy.num_abs, metrics_csv, self.metrics_rows, |r| tally.push(&r))
+                .map_err(PolicyError::Format)?;
+        if rows != self.metrics_rows {
             return Err(PolicyError::Format(format!(
-                "metrics.csv holds {} rows, the checkpoint {}",
-                records.len(),
+                "metrics.csv holds {rows} rows, the checkpoint {}",
                 self.metrics_rows
             )));
         }
-        for &(e, c) in &self.capped {
-            if let Some(r) = records.get_mut(e) {
-                r.best_response_capped = c;
-            }
-        }
-        Ok(records)
+        tally.best_response_capped = self.capped_steps();
+        Ok((tally, Some(end)))
     }
 }
 
@@ -483,24 +522,58 @@ mod checkpoint_tests {
     use crate::training::Trainer;
 
     #[test]
-    fn a_checkpoint_does_not_grow_with_the_episodes_and_reads_its_records_back() {
+    fn a_checkpoint_does_not_grow_with_the_episodes_and_reads_its_tally_back() {
         let mut c = Config::default();
         c.area.grid = 8;
         c.flight.steps = 20;
+        c.learning.episodes = 400;
         c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
         c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
         let sc = c.validate().unwrap();
         let mut t = Trainer::new(&sc);
         let records: Vec<_> = (0..400).map(|_| t.run_episode()).collect();
-        let few = Checkpoint::new(&sc, &t, &records[..4], "x").to_json();
-        let many = Checkpoint::new(&sc, &t, &records, "x").to_json();
+        let tally = |n: usize| {
+            let mut tl = crate::report::tally::TrainTally::new(400);
+            records[..n].iter().for_each(|r| tl.push(r));
+            tl
+        };
+        let few = Checkpoint::new(&sc, &t, &tally(4), "x").to_json();
+        let many = Checkpoint::new(&sc, &t, &tally(400), "x").to_json();
         // Only the row count's digits differ: 4 vs 400.
         assert_eq!(many.len(), few.len() + 2);
-        // The records come back from metrics.csv, rows after the checkpoint cut.
-        let ck = Checkpoint::new(&sc, &t, &records[..300], "x");
+        // The tally comes back from metrics.csv, rows after the checkpoint cut.
+        let ck = Checkpoint::new(&sc, &t, &tally(300), "x");
         let csv = crate::report::metrics_csv(sc.num_abs, &records);
-        assert_eq!(ck.records_from(&csv).unwrap(), records[..300].to_vec());
+        let (back, end) = ck.tally_from(csv.as_slice()).unwrap();
+        assert_eq!(back, tally(300));
+        let end = end.unwrap() as usize;
+        assert_eq!(&csv[..end], &crate::report::metrics_csv(sc.num_abs, &records[..300])[..]);
         let short = crate::report::metrics_csv(sc.num_abs, &records[..200]);
-        assert!(ck.records_from(&short).unwrap_err().to_string().contains("200 rows"));
+        assert!(ck.tally_from(short.as_slice()).unwrap_err().to_string().contains("200 rows"));
+    }
+
+    #[test]
+    fn a_checkpoint_s_q_values_may_live_in_a_npy_file() {
+        let mut c = Config::default();
+        c.area.grid = 6;
+        c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
+        c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
+        let sc = c.validate().unwrap();
+        let mut t = Trainer::new(&sc);
+        let mut tl = crate::report::tally::TrainTally::new(10);
+        for _ in 0..3 {
+            tl.push(&t.run_episode());
+        }
+        let view = CheckpointView::new(&sc, &t, &tl, "x").with_npy("checkpoint.npy");
+        let (mut json, mut npy) = (Vec::new(), Vec::new());
+        view.write_json(&mut json).unwrap();
+        view.write_npy(&mut npy).unwrap();
+        let back = Checkpoint::from_json_with(&json, |name| {
+            assert_eq!(name, "checkpoint.npy");
+            Ok(npy.clone())
+        })
+        .unwrap();
+        assert_eq!(back.policy.tables_for(&sc).unwrap(), t.agents);
+        assert!(Checkpoint::from_json(&json).unwrap_err().to_string().contains("checkpoint.npy"));
     }
 }
