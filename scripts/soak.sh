@@ -8,9 +8,8 @@
 #   scripts/soak.sh [SKYCELL_BINARY] [EPISODES] [EVERY]
 #
 # Defaults: target/release/skycell, 1000000 episodes, 10000 per checkpoint
-# (the full size; scripts/test runs a small one with SOAK_CHECK_MEMORY=0:
-# the memory is not flat yet, the run keeps every episode's record, about
-# 120 B each; README, "Robustness").
+# (the full size; scripts/test runs a small one; README, "Robustness").
+# SOAK_CHECK_MEMORY=0 skips the memory check.
 set -euo pipefail
 BIN="${1:-target/release/skycell}"
 EPISODES="${2:-1000000}"

@@ -42,6 +42,7 @@ pub mod experiments;
 pub mod geometry;
 pub mod math;
 pub mod memory;
+pub mod mobility;
 pub mod planning;
 pub mod policy;
 pub mod report;

@@ -1,6 +1,6 @@
 //! What a run will need in memory, known from its config before anything is
 //! allocated: the Q-tables times the learner's copies, the learner's own
-//! state, the mean-gain table, the episode records, the optimum's DP tables,
+//! state, the mean-gain table, the convergence trace, the optimum's DP tables,
 //! and the process itself. The outputs are written from the live tables
 //! (streamed), so they add only their buffers.
 
@@ -27,15 +27,6 @@ pub struct Estimate {
 /// a run's (binary, allocator, thread stacks), bytes; measured on Linux
 /// x86_64 (`skycell train` of a 2 x 2 grid: 7-9 MiB).
 pub const PROCESS_BASE: u64 = 8 << 20;
-
-/// Bytes of one episode record kept in memory for the run's figures and
-/// summary (the record and its per-ABS vector, with the allocator's
-/// overhead).
-fn record_bytes(num_abs: usize) -> u64 {
-    (std::mem::size_of::<crate::training::EpisodeRecord>()
-        + 16
-        + num_abs * std::mem::size_of::<crate::training::AbsRecord>()) as u64
-}
 
 impl Estimate {
     fn add(&mut self, what: String, bytes: u64) {
@@ -137,11 +128,15 @@ pub fn training(c: &Config) -> Estimate {
         e.add("visit counts: 4 B per table entry".into(), j * states * ACTIONS as u64 * 4);
     }
     e.add(format!("mean gains: {cells} cells x {users} users x 8 B (and the GBS row)"), (cells * users + users) * 8);
+    // The convergence trace: every episode's value and moving average up to
+    // 10,000 episodes, 900 columns beyond (the run keeps no records).
     let episodes = c.learning.episodes as u64;
-    e.add(
-        format!("episode records: {episodes} episodes x {} B", record_bytes(j as usize)),
-        episodes.saturating_mul(record_bytes(j as usize)),
-    );
+    let trace = if episodes as usize > crate::report::tally::MAX_RAW_POINTS {
+        (crate::report::tally::COLUMNS * std::mem::size_of::<crate::report::tally::Column>()) as u64
+    } else {
+        episodes * 16
+    };
+    e.add(format!("convergence trace of {episodes} episodes"), trace);
     // Output buffers (streamed files) and the figures' pixel buffers.
     e.add("output buffers and figures".into(), 12 << 20);
     e

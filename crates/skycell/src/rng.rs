@@ -30,6 +30,8 @@ pub enum Stream {
     EvalAgent = 5,
     /// Monte-Carlo samples of the planners (expected rates).
     Planner = 6,
+    /// The users' paths of a flight (seeded by `[users] seed`).
+    Mobility = 7,
 }
 
 /// SplitMix64's finaliser: a bijective 64-bit mixer.

@@ -144,7 +144,7 @@ impl Trainer {
         let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
         let mut total_rate = 0.0;
         let mut capped = 0;
-        self.env.reset();
+        self.env.begin_flight(crate::mobility::FlightOf::Train(e));
         for j in 0..j_abs {
             self.masks[j] = self.env.mask(j);
         }
@@ -342,6 +342,7 @@ pub fn fly_watched(
     let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
     let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
     let mut env = Environment::new(sc);
+    env.begin_flight(crate::mobility::FlightOf::Eval(f));
     let mut actions = vec![0; sc.num_abs];
     watch(&env, None);
     loop {

@@ -115,7 +115,7 @@ fn extreme_scenarios_stay_finite() {
     }
     // All users served by one ABS: the other has none.
     let mut c = small();
-    c.users.association = vec![0; 20];
+    c.users.association = skycell::config::Association::List(vec![0; 20]);
     check(c);
     // One ABS lands at once (start next to its end): its users go unserved.
     let mut c = small();

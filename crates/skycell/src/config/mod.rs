@@ -58,7 +58,7 @@ pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
 pub use learning::{LearningConfig, ModelMap, Schedule, StateKind, Update};
 pub use reward::{DistanceUnit, RewardConfig};
-pub use users::{Layout, PAPER_USERS, UsersConfig};
+pub use users::{Association, AssociationRule, Layout, Mobility, PAPER_USERS, Redraw, UsersConfig};
 
 use serde::{Deserialize, Serialize};
 

@@ -15,6 +15,76 @@ pub enum Layout {
     Clustered,
 }
 
+/// How the users move during a flight (docs/model.md, "Mobility").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mobility {
+    /// They stand still (the paper).
+    Static,
+    /// Random waypoint: to a uniform point at a uniform speed, pause, again.
+    RandomWaypoint,
+    /// Random walk: a uniform direction and speed for `walk_interval_s`,
+    /// reflected at the area's edges.
+    RandomWalk,
+    /// Gauss-Markov: speed and direction drift around their means with
+    /// memory `gm_alpha`, reflected at the edges.
+    GaussMarkov,
+    /// Recorded positions, `[users] trace`.
+    Trace,
+}
+
+/// Whether the users' paths repeat from flight to flight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Redraw {
+    /// The same paths in every flight (a repeated day).
+    Never,
+    /// New paths each flight: evaluation flights draw paths training never saw.
+    Episode,
+}
+
+/// A rule that assigns each user to an ABS.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AssociationRule {
+    /// User k to ABS k mod J (the model's default).
+    Mod,
+    /// At every step, the flying ABS nearest to the user (horizontally).
+    Nearest,
+    /// The ABS whose start cell is nearest to the user's position at t = 0,
+    /// for the whole flight.
+    NearestStart,
+}
+
+/// `[users] association`: a rule, or one ABS per user.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged, from = "AssociationInput")]
+pub enum Association {
+    /// "mod", "nearest" or "nearest-start".
+    Rule(AssociationRule),
+    /// The serving ABS of each user (0-based).
+    List(Vec<usize>),
+}
+
+/// What a config file may say: a rule or a list; an empty list (earlier
+/// versions' way to say "mod") reads as "mod".
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum AssociationInput {
+    Rule(AssociationRule),
+    List(Vec<usize>),
+}
+
+impl From<AssociationInput> for Association {
+    fn from(a: AssociationInput) -> Self {
+        match a {
+            AssociationInput::Rule(r) => Self::Rule(r),
+            AssociationInput::List(l) if l.is_empty() => Self::Rule(AssociationRule::Mod),
+            AssociationInput::List(l) => Self::List(l),
+        }
+    }
+}
+
 /// The paper scenario's fixed draw of 20 users (model 3), metres.
 pub const PAPER_USERS: [[f64; 2]; 20] = [
     [2508.0, 2757.0],
@@ -40,7 +110,7 @@ pub const PAPER_USERS: [[f64; 2]; 20] = [
 ];
 
 section! {
-    /// Ground users (height 0, static) and their association (docs/model.md 3).
+    /// Ground users (height 0), their association and how they move (docs/model.md 3 and "Mobility").
     UsersConfig {
         /// "positions" (the list below), "uniform" or "clustered" (random, from `[users] seed`).
         layout: Layout = Layout::Positions,
@@ -54,7 +124,29 @@ section! {
         clusters: usize = 4,
         /// Standard deviation of a cluster around its centre, m.
         cluster_radius_m: f64 = 200.0,
-        /// Serving ABS of each user (0-based); empty: user k goes to ABS k mod J.
-        association: Vec<usize> = Vec::new(),
+        /// Serving ABS: "mod" (user k to ABS k mod J), "nearest" (the nearest flying ABS at each step), "nearest-start" (nearest start cell at t = 0), or a list of one ABS per user (0-based).
+        association: Association = Association::Rule(AssociationRule::Mod),
+        /// How users move: "static", "random-waypoint", "random-walk", "gauss-markov" or "trace"; they advance by the step's duration, cell size / `[abs] speed_mps`.
+        mobility: Mobility = Mobility::Static,
+        /// "never": the same user paths in every flight; "episode": new paths each flight (their own stream from `[users] seed`).
+        redraw: Redraw = Redraw::Never,
+        /// Random waypoint and random walk: lowest speed, m/s (> 0: random waypoint's speed decay).
+        speed_min_mps: f64 = 0.5,
+        /// Random waypoint and random walk: highest speed, m/s.
+        speed_max_mps: f64 = 1.5,
+        /// Random waypoint: pause at each waypoint, s.
+        pause_s: f64 = 0.0,
+        /// Random walk: time between new directions and speeds, s.
+        walk_interval_s: f64 = 60.0,
+        /// Gauss-Markov: memory alpha in [0, 1] (0: memoryless, 1: constant velocity).
+        gm_alpha: f64 = 0.75,
+        /// Gauss-Markov: mean speed, m/s.
+        gm_mean_speed_mps: f64 = 1.0,
+        /// Gauss-Markov: standard deviation of the speed, m/s.
+        gm_speed_std_mps: f64 = 0.3,
+        /// Gauss-Markov: standard deviation of the direction, rad.
+        gm_direction_std_rad: f64 = 0.4,
+        /// mobility = "trace": CSV `flight,step,t_s,user,x_m,y_m` (positions in between interpolated; `skycell trace` writes one).
+        trace: String = String::new(),
     }
 }

@@ -8,6 +8,7 @@
 //! users who move computes the gains of the step's positions instead, and
 //! the step itself does not change.
 
+use crate::channel::horizontal_m;
 use crate::scenario::Scenario;
 
 /// Where the step's mean gains come from.
@@ -34,6 +35,26 @@ impl GainSource for StaticUsers {
         }
         if sc.gbs.is_some() {
             out[cells.len() * k..].copy_from_slice(&sc.gbs_gain);
+        }
+    }
+}
+
+/// The mean gains of step `t` for users at `positions` (moving users): the
+/// same formula as the scenario's static table (docs/model.md 4), from each
+/// ABS's cell centre at its altitude and from the GBS. J x K (+ K)
+/// path-loss evaluations; allocates nothing.
+#[inline]
+pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: &mut [f64]) {
+    let k = positions.len();
+    for (j, &c) in cells.iter().enumerate() {
+        let centre = sc.grid.centre(c);
+        for (o, &p) in out[j * k..(j + 1) * k].iter_mut().zip(positions) {
+            *o = sc.channel.mean_gain(sc.altitude_m, horizontal_m(centre, p));
+        }
+    }
+    if let Some(g) = &sc.gbs {
+        for (o, &p) in out[cells.len() * k..].iter_mut().zip(positions) {
+            *o = sc.channel.mean_gain(g.height_m, horizontal_m(g.position, p));
         }
     }
 }

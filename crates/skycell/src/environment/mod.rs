@@ -25,6 +25,7 @@ use crate::allocation::{NO_USER, Problem, Scratch, width};
 use crate::channel::fading::FadingRng;
 use crate::config::{Fading, Interference};
 use crate::geometry::{Action, ActionMask};
+use crate::mobility::{FlightOf, UserPaths};
 use crate::scenario::Scenario;
 pub use gains::{GainSource, StaticUsers};
 pub use reward::RewardWeights;
@@ -109,6 +110,12 @@ struct State {
     out: StepOutcome,
     /// Whether N = [`FIXED_WIDTH`]: the step runs the loops compiled for it.
     fixed_width: bool,
+    /// Moving users: this flight's positions at every step (then the mean
+    /// gains come from them, not from the gain source).
+    paths: Option<UserPaths>,
+    /// The users of each ABS (the scenario's, re-assigned at every step
+    /// with association = "nearest"; capacity K each).
+    users_of: Vec<Vec<usize>>,
     /// Allocation solver calls since construction.
     alloc_calls: u64,
     /// ABS moves since construction (one per flying ABS per step).
@@ -122,9 +129,21 @@ impl Environment {
         Self::with_gains(sc, Arc::new(StaticUsers))
     }
 
-    /// A new environment whose mean gains come from `gains`.
+    /// A new environment whose mean gains come from `gains` (with moving
+    /// users, from their positions: those of evaluation flight 0 until
+    /// [`Environment::begin_flight`]).
     pub fn with_gains(sc: &Arc<Scenario>, gains: Arc<dyn GainSource>) -> Self {
         let mut env = Self { sc: Arc::clone(sc), gains, s: State::new(sc) };
+        env.begin_flight(FlightOf::Eval(0));
+        env
+    }
+
+    /// A new environment in which the users stand still at their positions
+    /// at t = 0 whatever `[users] mobility` says (what a planner that
+    /// assumes a static topology sees).
+    pub fn frozen(sc: &Arc<Scenario>) -> Self {
+        let mut env = Self { sc: Arc::clone(sc), gains: Arc::new(StaticUsers), s: State::new(sc) };
+        env.s.paths = None;
         env.reset();
         env
     }
@@ -134,6 +153,9 @@ impl Environment {
     pub fn reset(&mut self) {
         let (sc, s) = (&*self.sc, &mut self.s);
         s.t = 0;
+        if sc.nearest_each_step {
+            s.users_of.clone_from(&sc.users_of);
+        }
         s.cell.copy_from_slice(&sc.start);
         s.landed.fill(false);
         let split = sc.p_max_w / sc.subchannels as f64;
@@ -141,6 +163,36 @@ impl Environment {
         s.power.fill(0.0);
         s.user.fill(NO_USER);
         s.out.done = false;
+    }
+
+    /// Back to the start of flight `which`: [`Environment::reset`], and
+    /// with moving users, that flight's paths (`[users] mobility`, drawn
+    /// into the environment's own buffer).
+    pub fn begin_flight(&mut self, which: FlightOf) {
+        let (sc, s) = (&*self.sc, &mut self.s);
+        if let Some(p) = &mut s.paths {
+            sc.motion.fill(which, &sc.users, p);
+        }
+        self.reset();
+    }
+
+    /// The users' positions after step `t` of this flight (the scenario's
+    /// with static users).
+    pub fn user_positions(&self, t: usize) -> &[[f64; 2]] {
+        match &self.s.paths {
+            Some(p) => p.at(t),
+            None => &self.sc.users,
+        }
+    }
+
+    /// This flight's user paths (`None`: static users).
+    pub fn user_paths(&self) -> Option<&UserPaths> {
+        self.s.paths.as_ref()
+    }
+
+    /// The users of ABS j in the last step.
+    pub fn users_of(&self, j: usize) -> &[usize] {
+        &self.s.users_of[j]
     }
 
     /// The scenario.
@@ -238,8 +290,8 @@ impl Environment {
         // 1. Moves and landings.
         s.make_moves(sc, actions);
         s.t += 1;
-        // 2. Fading and gains.
-        self.gains.fill(sc, &s.cell, s.t, &mut s.row_scale[..sc.transmitter_rows()]);
+        // 2. Fading and gains (and who serves whom).
+        s.mean_gains(sc, &*self.gains, s.t);
         s.draw_gains(sc, fading_rng);
         // 3. Allocation under the interference coupling.
         s.out.best_response_capped = false;
@@ -285,7 +337,7 @@ impl Environment {
         let (sc, s) = (&*self.sc, &mut self.s);
         s.cell.copy_from_slice(cells);
         s.landed.copy_from_slice(landed);
-        self.gains.fill(sc, &s.cell, t, &mut s.row_scale[..sc.transmitter_rows()]);
+        s.mean_gains(sc, &*self.gains, t);
         out.fill(0.0);
         let mut capped = 0;
         let samples = fades.len() / len.max(1);
@@ -313,7 +365,9 @@ impl State {
         let j = sc.num_abs;
         let k = sc.users.len();
         let n = sc.subchannels;
-        let kmax = sc.users_of.iter().map(Vec::len).max().unwrap_or(0);
+        let kmax = if sc.nearest_each_step { k } else { sc.users_of.iter().map(Vec::len).max().unwrap_or(0) };
+        let mut users_of = sc.users_of.clone();
+        users_of.iter_mut().for_each(|u| u.reserve(k - u.len()));
         Self {
             weights: RewardWeights::from(&sc.config.reward),
             t: 0,
@@ -342,8 +396,37 @@ impl State {
                 best_response_capped: false,
             },
             fixed_width: n == FIXED_WIDTH,
+            paths: sc.motion.moves().then(|| UserPaths::new(k, sc.steps)),
+            users_of,
             alloc_calls: 0,
             abs_steps: 0,
+        }
+    }
+
+    /// The mean gain of every (transmitter, user) row for step `t` into
+    /// `row_scale`: from this flight's user positions when users move, else
+    /// from `gains`; then, with association = "nearest", each user to the
+    /// nearest flying ABS.
+    #[inline]
+    fn mean_gains(&mut self, sc: &Scenario, gains: &dyn GainSource, t: usize) {
+        let rows = sc.transmitter_rows();
+        match &self.paths {
+            Some(p) => gains::fill_moving(sc, p.at(t), &self.cell, &mut self.row_scale[..rows]),
+            None => gains.fill(sc, &self.cell, t, &mut self.row_scale[..rows]),
+        }
+        if sc.nearest_each_step && !self.landed.iter().all(|&l| l) {
+            let pos = match &self.paths {
+                Some(p) => p.at(t),
+                None => &sc.users[..],
+            };
+            self.users_of.iter_mut().for_each(Vec::clear);
+            for (k, &u) in pos.iter().enumerate() {
+                let centres = self.cell.iter().map(|&c| sc.grid.centre(c));
+                let nearest = crate::mobility::nearest_flying(u, centres, &self.landed);
+                if let Some(j) = nearest {
+                    self.users_of[j].push(k);
+                }
+            }
         }
     }
 
@@ -438,7 +521,7 @@ impl State {
     fn allocate_w<const W: usize>(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
         let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
-        let mine = &sc.users_of[j];
+        let mine = &self.users_of[j];
         let powers: &[f64] = if against_previous { &self.prev_power } else { &self.power };
         for (u, &k) in mine.iter().enumerate() {
             let row = &mut self.h[u * n..(u + 1) * n];

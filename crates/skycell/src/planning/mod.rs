@@ -119,7 +119,19 @@ pub struct Oracle {
 impl Oracle {
     /// An oracle with `samples` fading samples (one if fading is off).
     pub fn new(sc: &Arc<Scenario>, samples: usize) -> Self {
-        let env = Environment::new(sc);
+        Self::with_env(sc, samples, Environment::frozen(sc))
+    }
+
+    /// An oracle that knows flight `which`'s user paths: its rates at step
+    /// t ([`Oracle::sum_rate_at`]) are those of the users' positions then
+    /// (the clairvoyant planner's).
+    pub fn knowing(sc: &Arc<Scenario>, samples: usize, which: crate::mobility::FlightOf) -> Self {
+        let mut env = Environment::new(sc);
+        env.begin_flight(which);
+        Self::with_env(sc, samples, env)
+    }
+
+    fn with_env(sc: &Arc<Scenario>, samples: usize, env: Environment) -> Self {
         let len = env.draws_per_step();
         let samples = if sc.fading == Fading::None { 1 } else { samples.max(1) };
         let mut fades = vec![1.0; len * samples];
@@ -139,6 +151,13 @@ impl Oracle {
     /// Expected total sum-rate at `cells`.
     pub fn sum_rate(&mut self, cells: &[usize], landed: &[bool]) -> f64 {
         self.rates(cells, landed).iter().sum()
+    }
+
+    /// Expected total sum-rate at `cells` after step `t` (the users where
+    /// they are then; static users: the same at every t).
+    pub fn sum_rate_at(&mut self, cells: &[usize], landed: &[bool], t: usize) -> f64 {
+        self.capped += self.env.expected_rates(cells, landed, t, &self.fades, &mut self.out);
+        self.out.iter().sum()
     }
 }
 

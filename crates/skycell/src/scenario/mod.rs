@@ -109,8 +109,13 @@ pub struct Scenario {
     /// Best response: round cap.
     pub br_max_rounds: usize,
     /// Step duration dt, seconds: cell side / `[abs] speed_mps` (the time
-    /// a move takes; what moving users will advance by).
+    /// a move takes; what moving users advance by).
     pub step_s: f64,
+    /// How the users move (`[users] mobility`); static by default.
+    pub motion: crate::mobility::Motion,
+    /// `[users] association = "nearest"`: users re-assigned to the nearest
+    /// flying ABS at every step (`users_of` holds the assignment at t = 0).
+    pub nearest_each_step: bool,
 }
 
 impl Scenario {

@@ -8,9 +8,11 @@ use super::layout::draw_users;
 use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
 use crate::channel::{ChannelModel, dbm_to_w, horizontal_m};
-use crate::config::{Arrival, Config, Layout, Schedule, StateKind, Update};
+use crate::config::{Arrival, Association, AssociationRule, Config, Layout, Mobility, Schedule, StateKind, Update};
 use crate::error::ConfigError;
 use crate::geometry::Grid;
+use crate::mobility::trace::Trace;
+use crate::mobility::{Area, Motion, nearest};
 
 fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be a finite number")) }
@@ -199,35 +201,112 @@ fn user_positions(c: &Config) -> Result<Vec<[f64; 2]>, ConfigError> {
     }
 }
 
-/// `[users] association`: the users of each ABS, ascending.
-fn users_of(c: &Config, k_users: usize, j_abs: usize) -> Result<Vec<Vec<usize>>, ConfigError> {
-    let u = &c.users;
-    let owner: Vec<usize> = if u.association.is_empty() {
-        (0..k_users).map(|k| k % j_abs).collect()
-    } else {
-        if u.association.len() != k_users {
-            return Err(ConfigError::invalid(
-                "[users] association",
-                format!("{} entries", u.association.len()),
-                format!("must list one ABS per user ({k_users} users), or be empty"),
-            ));
+/// `[users] association`: the users of each ABS at t = 0, ascending
+/// (with "nearest" the environment re-assigns them at every step), and
+/// whether it does.
+fn users_of(
+    c: &Config,
+    users: &[[f64; 2]],
+    grid: &Grid,
+    start: &[usize],
+) -> Result<(Vec<Vec<usize>>, bool), ConfigError> {
+    let (k_users, j_abs) = (users.len(), start.len());
+    let mut nearest_each_step = false;
+    let owner: Vec<usize> = match &c.users.association {
+        Association::Rule(AssociationRule::Mod) => (0..k_users).map(|k| k % j_abs).collect(),
+        Association::List(list) if list.is_empty() => (0..k_users).map(|k| k % j_abs).collect(),
+        Association::Rule(rule) => {
+            nearest_each_step = *rule == AssociationRule::Nearest;
+            let all = vec![true; j_abs];
+            users.iter().map(|&p| nearest(p, start.iter().map(|&s| grid.centre(s)), &all).expect("J >= 1")).collect()
         }
-        for (k, &o) in u.association.iter().enumerate() {
-            if o >= j_abs {
+        Association::List(list) => {
+            if list.len() != k_users {
                 return Err(ConfigError::invalid(
-                    format!("[users] association[{k}]"),
-                    o,
-                    format!("must be an ABS index in 0..{j_abs}"),
+                    "[users] association",
+                    format!("{} entries", list.len()),
+                    format!(
+                        "must list one ABS per user ({k_users} users), or be \"mod\", \"nearest\" or \"nearest-start\""
+                    ),
                 ));
             }
+            for (k, &o) in list.iter().enumerate() {
+                if o >= j_abs {
+                    return Err(ConfigError::invalid(
+                        format!("[users] association[{k}]"),
+                        o,
+                        format!("must be an ABS index in 0..{j_abs}"),
+                    ));
+                }
+            }
+            list.clone()
         }
-        u.association.clone()
     };
     let mut users_of = vec![Vec::new(); j_abs];
     for (k, &o) in owner.iter().enumerate() {
         users_of[o].push(k);
     }
-    Ok(users_of)
+    Ok((users_of, nearest_each_step))
+}
+
+/// `[users]` mobility keys, and the trace it reads.
+fn mobility(c: &Config) -> Result<Option<Arc<Trace>>, ConfigError> {
+    let u = &c.users;
+    if u.mobility != Mobility::Trace && !u.trace.is_empty() {
+        return Err(ConfigError::invalid(
+            "[users] trace",
+            format!("{:?}", u.trace),
+            "is read only with mobility = \"trace\"; set mobility = \"trace\" or remove it",
+        ));
+    }
+    match u.mobility {
+        Mobility::Static => {}
+        Mobility::RandomWaypoint | Mobility::RandomWalk => {
+            positive("[users] speed_min_mps", u.speed_min_mps).map_err(|e| match e {
+                ConfigError::Invalid { key, value, .. } => ConfigError::Invalid {
+                    key,
+                    value,
+                    rule: "must be > 0 (with 0 the average speed of random waypoint decays towards 0)".into(),
+                },
+                e => e,
+            })?;
+            finite("[users] speed_max_mps", u.speed_max_mps)?;
+            if u.speed_max_mps < u.speed_min_mps {
+                return Err(ConfigError::invalid(
+                    "[users] speed_max_mps",
+                    u.speed_max_mps,
+                    format!("must be >= `[users] speed_min_mps` ({})", u.speed_min_mps),
+                ));
+            }
+            non_negative("[users] pause_s", u.pause_s)?;
+            positive("[users] walk_interval_s", u.walk_interval_s)?;
+        }
+        Mobility::GaussMarkov => {
+            finite("[users] gm_alpha", u.gm_alpha)?;
+            if !(0.0..=1.0).contains(&u.gm_alpha) {
+                return Err(ConfigError::invalid("[users] gm_alpha", u.gm_alpha, "must be in [0, 1]"));
+            }
+            non_negative("[users] gm_mean_speed_mps", u.gm_mean_speed_mps)?;
+            non_negative("[users] gm_speed_std_mps", u.gm_speed_std_mps)?;
+            non_negative("[users] gm_direction_std_rad", u.gm_direction_std_rad)?;
+        }
+        Mobility::Trace => {
+            if u.trace.is_empty() {
+                return Err(ConfigError::invalid(
+                    "[users] trace",
+                    "\"\"",
+                    "needs a CSV file with mobility = \"trace\"",
+                ));
+            }
+            let file = std::fs::File::open(&u.trace).map_err(|e| {
+                ConfigError::invalid("[users] trace", format!("{:?}", u.trace), format!("cannot be read: {e}"))
+            })?;
+            let tr = Trace::read(std::io::BufReader::new(file), Area::of(c))
+                .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), e))?;
+            return Ok(Some(Arc::new(tr)));
+        }
+    }
+    Ok(None)
 }
 
 /// `[channel]`: the path-loss model and the noise power, W.
@@ -376,8 +455,14 @@ impl Config {
         let grid = area(c)?;
         let cells = abs(c, &grid)?;
         flight(c, &grid, &cells)?;
-        let users = user_positions(c)?;
-        let users_of = users_of(c, users.len(), cells.start.len())?;
+        let trace = mobility(c)?;
+        // A trace brings its own users: their positions at t = 0 of its
+        // first flight.
+        let users = match &trace {
+            Some(tr) => (0..tr.users()).map(|k| tr.position(0, k, 0.0)).collect(),
+            None => user_positions(c)?,
+        };
+        let (users_of, nearest_each_step) = users_of(c, &users, &grid, &cells.start)?;
         let (channel, noise_w) = channel(c)?;
         let gbs = gbs(c)?;
         allocation(c)?;
@@ -387,6 +472,8 @@ impl Config {
         Ok(Arc::new(Scenario {
             config: c.clone(),
             step_s: grid.dx / b.speed_mps,
+            motion: Motion::of(c, grid.dx / b.speed_mps, trace),
+            nearest_each_step,
             num_abs: cells.start.len(),
             start: cells.start,
             end: cells.end,

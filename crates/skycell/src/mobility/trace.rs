@@ -1,0 +1,163 @@
+//! User traces: recorded positions as CSV, `flight,step,t_s,user,x_m,y_m`.
+//!
+//! One row per (flight, user, sample): the user's position at `t_s`
+//! seconds into the flight (`step` is informative: `skycell trace` writes
+//! one row per step, t_s = step x dt). A flight's users are 0..K-1, every
+//! one of them in every flight 0..F-1; each user's rows go forward in time.
+//! Between rows a position is linear in time; before a user's first row it
+//! is that row's, after the last row the last's. Positions must be inside
+//! the area. A trace that breaks a rule is refused with the row and the
+//! rule. `skycell trace` writes the paths of any config in this format, so
+//! a recorded trace and a generated one are interchangeable.
+
+use std::io::{Read, Write};
+
+use super::{Area, UserPaths};
+
+/// The header of a trace.
+pub const HEADER: [&str; 6] = ["flight", "step", "t_s", "user", "x_m", "y_m"];
+
+/// One user's samples in one flight: `(t_s, [x, y])`, forward in time.
+type Samples = Vec<(f64, [f64; 2])>;
+
+/// Recorded flights: per flight, per user, the samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    flights: Vec<Vec<Samples>>,
+}
+
+impl Trace {
+    /// Flights recorded, F.
+    pub fn flights(&self) -> usize {
+        self.flights.len()
+    }
+
+    /// Users per flight, K.
+    pub fn users(&self) -> usize {
+        self.flights.first().map_or(0, Vec::len)
+    }
+
+    /// Where user k of flight f is at `time_s` (linear between samples).
+    pub fn position(&self, f: usize, k: usize, time_s: f64) -> [f64; 2] {
+        let s = &self.flights[f][k];
+        let i = s.partition_point(|&(t, _)| t <= time_s);
+        if i == 0 {
+            return s[0].1;
+        }
+        if i == s.len() {
+            return s[s.len() - 1].1;
+        }
+        let ((t0, a), (t1, b)) = (s[i - 1], s[i]);
+        let w = (time_s - t0) / (t1 - t0);
+        [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w]
+    }
+
+    /// Flight f's paths at steps of `dt` seconds into `out`.
+    pub fn fill(&self, f: usize, dt: f64, out: &mut UserPaths) {
+        let k = out.users;
+        for t in 0..=out.steps {
+            for u in 0..k {
+                out.xy[t * k + u] = self.position(f, u, t as f64 * dt);
+            }
+        }
+    }
+
+    /// Reads and checks a trace (see the module docs) for users inside
+    /// `area`. The error names the row (1 = the first after the header) and
+    /// the rule.
+    pub fn read(r: impl Read, area: Area) -> Result<Self, String> {
+        let mut csv = ::csv::Reader::from_reader(r);
+        let header = csv.headers().map_err(|e| format!("header: {e}"))?.clone();
+        if header.iter().collect::<Vec<_>>() != HEADER {
+            return Err(format!(
+                "header is `{}`, expected `{}`",
+                header.iter().collect::<Vec<_>>().join(","),
+                HEADER.join(",")
+            ));
+        }
+        let mut flights: Vec<Vec<Samples>> = Vec::new();
+        for (i, row) in csv.records().enumerate() {
+            let n = i + 1;
+            let row = row.map_err(|e| format!("row {n}: {e}"))?;
+            if row.len() != 6 {
+                return Err(format!("row {n}: {} columns, expected 6", row.len()));
+            }
+            let num = |c: usize| -> Result<f64, String> {
+                let v: f64 =
+                    row[c].trim().parse().map_err(|e| format!("row {n}: {} = {:?}: {e}", HEADER[c], &row[c]))?;
+                if v.is_finite() { Ok(v) } else { Err(format!("row {n}: {} = {v} must be finite", HEADER[c])) }
+            };
+            let index = |c: usize| -> Result<usize, String> {
+                let v = num(c)?;
+                if v < 0.0 || v.fract() != 0.0 || v > 1e9 {
+                    return Err(format!("row {n}: {} = {v} must be an index 0, 1, 2, ...", HEADER[c]));
+                }
+                Ok(v as usize)
+            };
+            let (f, _step, t, k, x, y) = (index(0)?, index(1)?, num(2)?, index(3)?, num(4)?, num(5)?);
+            if x < area.min[0] || x > area.max[0] || y < area.min[1] || y > area.max[1] {
+                return Err(format!(
+                    "row {n}: user {k} of flight {f} at ({x}, {y}) leaves the area [{}, {}] x [{}, {}]",
+                    area.min[0], area.max[0], area.min[1], area.max[1]
+                ));
+            }
+            if f >= flights.len() {
+                if f > flights.len() + 1_000_000 {
+                    return Err(format!("row {n}: flight {f} is far beyond the flights before it"));
+                }
+                flights.resize_with(f + 1, Vec::new);
+            }
+            let users = &mut flights[f];
+            if k >= users.len() {
+                if k > 1_000_000 {
+                    return Err(format!("row {n}: user {k} exceeds 1000000 users"));
+                }
+                users.resize_with(k + 1, Vec::new);
+            }
+            let samples = &mut users[k];
+            if let Some(&(prev, _)) = samples.last()
+                && t <= prev
+            {
+                return Err(format!(
+                    "row {n}: user {k} of flight {f} goes backwards in time (t_s = {t} after {prev}); each user's rows must have increasing t_s"
+                ));
+            }
+            samples.push((t, [x, y]));
+        }
+        if flights.is_empty() {
+            return Err("no rows".into());
+        }
+        let k = flights.iter().map(Vec::len).max().unwrap_or(0);
+        for (f, users) in flights.iter().enumerate() {
+            if users.is_empty() {
+                return Err(format!("flight {f} has no rows (flights must be 0..{})", flights.len() - 1));
+            }
+            if let Some(u) = (0..k).find(|&u| users.get(u).is_none_or(Vec::is_empty)) {
+                return Err(format!("flight {f} misses user {u} (every flight must list users 0..{})", k - 1));
+            }
+        }
+        Ok(Self { flights })
+    }
+}
+
+/// Writes flights' paths as a trace: one row per (flight, step, user), t_s =
+/// step x `dt`.
+pub fn write<'a>(w: impl Write, dt: f64, flights: impl IntoIterator<Item = &'a UserPaths>) -> std::io::Result<()> {
+    let mut csv = ::csv::Writer::from_writer(w);
+    csv.write_record(HEADER)?;
+    for (f, p) in flights.into_iter().enumerate() {
+        for t in 0..=p.steps {
+            for (k, xy) in p.at(t).iter().enumerate() {
+                csv.write_record([
+                    f.to_string(),
+                    t.to_string(),
+                    (t as f64 * dt).to_string(),
+                    k.to_string(),
+                    (xy[0]).to_string(),
+                    (xy[1]).to_string(),
+                ])?;
+            }
+        }
+    }
+    csv.flush()
+}
