@@ -80,6 +80,23 @@ pub enum Command {
     /// Replay one evaluation flight step by step: replay.html (open it in a
     /// browser), replay.json and flight.gif.
     Replay(ReplayArgs),
+    /// Write the users' paths of a config as a trace CSV
+    /// (flight,step,t_s,user,x_m,y_m), the format `[users] trace` reads.
+    Trace(TraceArgs),
+}
+
+/// `skycell trace`.
+#[derive(Debug, Args)]
+pub struct TraceArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// Flights to write: the paths of evaluation flights 0..N (with
+    /// `[users] redraw = "never"` all the same).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub flights: u64,
+    /// The CSV file to write.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
 }
 
 /// `skycell replay`.
@@ -204,8 +221,10 @@ pub struct CompareArgs {
     /// Evaluation flights per method (default: `[eval] flights`).
     #[arg(long)]
     pub flights: Option<usize>,
-    /// Methods, comma-separated, in table order (default: all).
-    #[arg(long, value_delimiter = ',', value_parser = methods(), default_values_t = skycell::planning::names().map(String::from))]
+    /// Methods, comma-separated, in table order (default: direct, hover,
+    /// greedy, random, qlearning and, with static users, optimum; with users
+    /// who move, stale and clairvoyant).
+    #[arg(long, value_delimiter = ',', value_parser = methods())]
     pub methods: Vec<String>,
     /// Monte-Carlo fading samples per expected rate (hover, greedy, optimum).
     #[arg(long, default_value_t = 64)]

@@ -823,3 +823,109 @@ fn the_memory_estimate_is_within_25_percent_of_the_measured_peak() {
         assert!((est - peak).abs() <= 0.25 * peak, "{extra}: estimate {est} MiB, peak {peak} MiB");
     }
 }
+
+/// TINY with pedestrians fast enough to cross cells during the flight.
+fn tiny_moving(dir: &Path) -> std::path::PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let cfg = dir.join("moving.toml");
+    let text = TINY.replace(
+        "[gbs]",
+        "mobility = \"random-waypoint\"\nspeed_min_mps = 2.0\nspeed_max_mps = 6.0\nredraw = \"never\"\n[gbs]",
+    );
+    std::fs::write(&cfg, text).unwrap();
+    cfg
+}
+
+#[test]
+fn a_generated_trace_replays_the_same_flights() {
+    let dir = tmp("trace");
+    let cfg = tiny_moving(&dir);
+    let csv = dir.join("paths.csv");
+    skycell().args(["trace", "--flights", "2", "--config"]).arg(&cfg).arg("--out").arg(&csv).assert().success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("flight,step,t_s,user,x_m,y_m\n"));
+    // 2 flights x 15 positions x 4 users.
+    assert_eq!(text.lines().count(), 1 + 2 * 15 * 4);
+    let train = |out: &Path, sets: &[String]| {
+        let mut c = skycell();
+        c.args(["train", "--quiet", "--no-replay", "--episodes", "200", "--config"]).arg(&cfg);
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        c.arg("--out").arg(out).assert().success();
+    };
+    let (a, b) = (dir.join("generated"), dir.join("traced"));
+    train(&a, &[]);
+    train(&b, &["users.mobility=\"trace\"".into(), format!("users.trace={:?}", csv.display().to_string())]);
+    assert_eq!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(b.join("metrics.csv")).unwrap());
+    let (sa, sb) = (read_json(&a.join("summary.json")), read_json(&b.join("summary.json")));
+    assert_eq!(sa["eval"], sb["eval"]);
+    // The users moved: the flights differ from static users'.
+    let c = dir.join("static");
+    train(&c, &["users.mobility=\"static\"".into()]);
+    assert_ne!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(c.join("metrics.csv")).unwrap());
+    // A broken trace is refused with its row and rule.
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "flight,step,t_s,user,x_m,y_m\n0,0,0,0,10,10\n0,1,10,0,9000,10\n").unwrap();
+    let bad_run = skycell()
+        .args(["train", "--quiet", "--config"])
+        .arg(&cfg)
+        .args(["--set", "users.mobility=\"trace\"", "--set", &format!("users.trace={:?}", bad.display().to_string())])
+        .arg("--out")
+        .arg(dir.join("bad"))
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&bad_run.get_output().stderr).to_string();
+    assert!(err.contains("[users] trace") && err.contains("row 2") && err.contains("leaves the area"), "{err}");
+}
+
+#[test]
+fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
+    let dir = tmp("moving-compare");
+    let cfg = tiny_moving(&dir);
+    let out = dir.join("compare");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--samples", "4", "--set", "learning.episodes=200", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let cmp = read_json(&out.join("compare.json"));
+    let names: Vec<&str> = cmp["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["direct", "hover", "greedy", "random", "qlearning", "stale", "clairvoyant"]);
+    let rate = |n: &str| {
+        cmp["methods"].as_array().unwrap().iter().find(|m| m["name"] == n).unwrap()["avg_sum_rate"]["mean"]
+            .as_f64()
+            .unwrap()
+    };
+    let bound = cmp["clairvoyant"]["upper_bound"].as_f64().unwrap();
+    let own = cmp["clairvoyant"]["expected_avg_sum_rate"].as_f64().unwrap();
+    assert!(own <= bound * (1.0 + 1e-12), "clairvoyant's own value {own} above the bound {bound}");
+    // Knowing the paths is worth something against planning on t = 0.
+    assert!(rate("clairvoyant") >= rate("stale") * 0.99, "{} vs {}", rate("clairvoyant"), rate("stale"));
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(md.contains("gap to clairvoyant") && md.contains("upper bound"), "{md}");
+    // clairvoyant needs the paths of one known flight.
+    let refused = skycell()
+        .args(["compare", "--quiet", "--methods", "clairvoyant", "--set", "users.redraw=\"episode\"", "--config"])
+        .arg(&cfg)
+        .assert()
+        .code(2);
+    assert!(String::from_utf8_lossy(&refused.get_output().stderr).contains("redraw"));
+}
+
+#[test]
+fn every_preset_validates_and_trains() {
+    for p in ["pedestrians", "vehicles", "dense-urban", "hotspots", "four-abs"] {
+        let out = tmp(&format!("preset-{p}"));
+        skycell()
+            .args(["train", "--quiet", "--no-replay", "--episodes", "20", "--set", "eval.flights=2", "--config"])
+            .arg(format!("{}/../../configs/{p}.toml", env!("CARGO_MANIFEST_DIR")))
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        assert!(out.join("summary.json").exists(), "{p}");
+    }
+}

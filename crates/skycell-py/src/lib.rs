@@ -666,6 +666,11 @@ fn compare(
     samples: usize,
 ) -> PyResult<String> {
     let sc = scenario_of(config_text, &overrides)?;
+    let methods: Vec<String> = if methods.is_empty() {
+        skycell::planning::default_names(&sc).into_iter().map(String::from).collect()
+    } else {
+        methods
+    };
     let planners = methods
         .iter()
         .map(|m| {

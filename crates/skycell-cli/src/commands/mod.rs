@@ -11,6 +11,7 @@ mod replay;
 mod study;
 mod suite;
 mod sweep;
+mod trace;
 mod train;
 
 use skycell::config::Config;
@@ -35,5 +36,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Sweep(a) => sweep::sweep(a),
         Command::Aggregate(a) => aggregate::aggregate(a),
         Command::Replay(a) => replay::replay(a),
+        Command::Trace(a) => trace::trace(a),
     }
 }

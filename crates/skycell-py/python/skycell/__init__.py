@@ -11,7 +11,7 @@ on a Rust simulator.
 from __future__ import annotations
 
 import json
-from typing import Any, Sequence
+from typing import Any, Optional, Sequence
 
 from . import _core
 from ._config import SECTIONS, resolve, toml_value
@@ -44,12 +44,14 @@ def train(config: Any = None, **overrides) -> dict:
     return json.loads(_core.train(text, sets))
 
 
-def compare(config: Any = None, methods: Sequence[str] = METHODS, samples: int = 64, **overrides) -> dict:
+def compare(config: Any = None, methods: Optional[Sequence[str]] = None, samples: int = 64, **overrides) -> dict:
     """``skycell compare``: the methods on the same evaluation draws, with
-    the exact optimum. Returns compare.json as a dict (``methods``: one row
-    per method with ``avg_sum_rate``, ``gap_to_optimum_pct``, ...)."""
+    the exact optimum (default methods: as the CLI's, the optimum with
+    static users, ``stale`` and ``clairvoyant`` with users who move).
+    Returns compare.json as a dict (``methods``: one row per method with
+    ``avg_sum_rate``, ``gap_to_optimum_pct``, ...)."""
     text, sets = resolve(config, overrides)
-    return json.loads(_core.compare(text, sets, list(methods), int(samples)))
+    return json.loads(_core.compare(text, sets, list(methods or []), int(samples)))
 
 
 __all__ = [

@@ -113,6 +113,8 @@ struct State {
     /// Moving users: this flight's positions at every step (then the mean
     /// gains come from them, not from the gain source).
     paths: Option<UserPaths>,
+    /// Whether `paths` holds a flight's paths yet.
+    paths_drawn: bool,
     /// The users of each ABS (the scenario's, re-assigned at every step
     /// with association = "nearest"; capacity K each).
     users_of: Vec<Vec<usize>>,
@@ -171,7 +173,11 @@ impl Environment {
     pub fn begin_flight(&mut self, which: FlightOf) {
         let (sc, s) = (&*self.sc, &mut self.s);
         if let Some(p) = &mut s.paths {
-            sc.motion.fill(which, &sc.users, p);
+            // With redraw = "never" every flight has the same paths: drawn once.
+            if !(s.paths_drawn && sc.motion.redraw == crate::config::Redraw::Never) {
+                sc.motion.fill(which, &sc.users, p);
+                s.paths_drawn = true;
+            }
         }
         self.reset();
     }
@@ -397,6 +403,7 @@ impl State {
             },
             fixed_width: n == FIXED_WIDTH,
             paths: sc.motion.moves().then(|| UserPaths::new(k, sc.steps)),
+            paths_drawn: false,
             users_of,
             alloc_calls: 0,
             abs_steps: 0,

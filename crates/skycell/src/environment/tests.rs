@@ -363,3 +363,36 @@ fn sinrs_add_up_to_the_achieved_rate() {
     }
     assert!(checked > 100);
 }
+
+#[test]
+fn nearest_association_follows_the_abss_on_a_hand_case() {
+    use crate::config::{Association, AssociationRule};
+    let mut c = Config::default();
+    // ABS 0 starts at (50, 50) heading east, ABS 1 at (2950, 50) heading west.
+    c.users.positions = vec![[100.0, 60.0], [2900.0, 60.0], [1600.0, 50.0]];
+    c.users.association = Association::Rule(AssociationRule::Nearest);
+    let sc = c.validate().unwrap();
+    // At t = 0: user 2 (x = 1600) is nearer ABS 1's start (x = 2950).
+    assert_eq!(sc.users_of, vec![vec![0], vec![1, 2]]);
+    let mut env = Environment::new(&sc);
+    let mut fading = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
+    let right = Action::Right as usize;
+    // ABS 0 flies right 14 cells (to x = 1450); ABS 1 goes up (stays at x = 2950).
+    let up = Action::ALL
+        .iter()
+        .position(|a| sc.grid.step(sc.start[1], *a).is_some_and(|n| sc.grid.centre(n)[1] > 50.0))
+        .unwrap();
+    for _ in 0..14 {
+        env.step(&[right, up], &mut fading);
+    }
+    assert_eq!(env.users_of(0), &[0, 2], "user 2 now nearest ABS 0 at x = 1450");
+    assert_eq!(env.users_of(1), &[1]);
+    // "nearest-start" keeps the assignment at t = 0 for the whole flight.
+    c.users.association = Association::Rule(AssociationRule::NearestStart);
+    let sc = c.validate().unwrap();
+    let mut env = Environment::new(&sc);
+    for _ in 0..14 {
+        env.step(&[right, up], &mut fading);
+    }
+    assert_eq!(env.users_of(1), &[1, 2]);
+}

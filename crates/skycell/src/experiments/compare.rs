@@ -56,6 +56,10 @@ pub struct Comparison {
     pub methods: Vec<MethodRow>,
     /// The optimum's report, if it was run.
     pub optimum: Option<OptimumInfo>,
+    /// The clairvoyant planner's report (users who move), with the upper
+    /// bound on time-indexed rates, if it was run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clairvoyant: Option<OptimumInfo>,
 }
 
 fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
@@ -83,7 +87,7 @@ pub fn compare(
     learned: Option<(&[QTable], f64)>,
 ) -> Comparison {
     let mut rows = Vec::new();
-    let mut optimum = None;
+    let (mut optimum, mut clairvoyant) = (None, None);
     let mut oracle = Oracle::new(sc, samples);
     for planner in planners {
         let start = Instant::now();
@@ -91,22 +95,31 @@ pub fn compare(
         let planned = planner.plan(&mut ctx);
         let wall = planned.wall_s.unwrap_or_else(|| start.elapsed().as_secs_f64());
         rows.push(row(sc, planner.name(), planned.policy.as_ref(), flights, wall));
-        if planned.optimum.is_some() {
-            optimum = planned.optimum;
+        match planner.name() {
+            "optimum" => optimum = planned.optimum,
+            "clairvoyant" => clairvoyant = planned.optimum,
+            _ => {}
         }
     }
-    if let Some(opt) = rows.iter().find(|r| r.name == "optimum").map(|r| r.avg_sum_rate.mean) {
+    // The gap to the optimum, or with users who move to the clairvoyant plan.
+    let best = rows.iter().find(|r| r.name == "optimum").or_else(|| rows.iter().find(|r| r.name == "clairvoyant"));
+    if let Some(opt) = best.map(|r| r.avg_sum_rate.mean) {
         for r in &mut rows {
             r.gap_to_optimum_pct = Some(100.0 * (opt - r.avg_sum_rate.mean) / opt);
         }
     }
-    Comparison { version: crate::VERSION.into(), flights, samples: oracle.samples, methods: rows, optimum }
+    Comparison { version: crate::VERSION.into(), flights, samples: oracle.samples, methods: rows, optimum, clairvoyant }
 }
 
 /// `compare.md`: a ready table.
 pub fn markdown(c: &Comparison) -> String {
-    let mut s = String::from(
-        "| method | avg sum-rate (bit/s/Hz) | 95% CI | gap to optimum | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
+    let reference = if c.methods.iter().any(|r| r.name == "optimum") || c.clairvoyant.is_none() {
+        "optimum"
+    } else {
+        "clairvoyant"
+    };
+    let mut s = format!(
+        "| method | avg sum-rate (bit/s/Hz) | 95% CI | gap to {reference} | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in &c.methods {
         let gap = r.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%"));
@@ -120,6 +133,12 @@ pub fn markdown(c: &Comparison) -> String {
             r.collisions,
             r.reward.mean,
             r.reward.ci95
+        ));
+    }
+    if let Some(b) = &c.clairvoyant {
+        s.push_str(&format!(
+            "| upper bound (every ABS alone, time-indexed rates) | {:.3} | | | | | |\n",
+            b.upper_bound
         ));
     }
     s

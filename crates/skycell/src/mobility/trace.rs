@@ -143,21 +143,45 @@ impl Trace {
 /// Writes flights' paths as a trace: one row per (flight, step, user), t_s =
 /// step x `dt`.
 pub fn write<'a>(w: impl Write, dt: f64, flights: impl IntoIterator<Item = &'a UserPaths>) -> std::io::Result<()> {
-    let mut csv = ::csv::Writer::from_writer(w);
-    csv.write_record(HEADER)?;
+    let mut tw = TraceWriter::new(w)?;
     for (f, p) in flights.into_iter().enumerate() {
+        tw.flight(f, p, dt)?;
+    }
+    tw.finish()
+}
+
+/// A trace written one flight at a time (memory for one flight only).
+pub struct TraceWriter<W: Write> {
+    csv: ::csv::Writer<W>,
+}
+
+impl<W: Write> TraceWriter<W> {
+    /// The header, written to `w`.
+    pub fn new(w: W) -> std::io::Result<Self> {
+        let mut csv = ::csv::Writer::from_writer(w);
+        csv.write_record(HEADER)?;
+        Ok(Self { csv })
+    }
+
+    /// Flight `f`'s rows.
+    pub fn flight(&mut self, f: usize, p: &UserPaths, dt: f64) -> std::io::Result<()> {
         for t in 0..=p.steps {
             for (k, xy) in p.at(t).iter().enumerate() {
-                csv.write_record([
+                self.csv.write_record([
                     f.to_string(),
                     t.to_string(),
                     (t as f64 * dt).to_string(),
                     k.to_string(),
-                    (xy[0]).to_string(),
-                    (xy[1]).to_string(),
+                    xy[0].to_string(),
+                    xy[1].to_string(),
                 ])?;
             }
         }
+        Ok(())
     }
-    csv.flush()
+
+    /// Flushes the rows.
+    pub fn finish(mut self) -> std::io::Result<()> {
+        self.csv.flush()
+    }
 }

@@ -21,12 +21,14 @@
 //! one line to [`PLANNERS`]. `crates/skycell/examples/custom_planner.rs`
 //! shows a planner written outside the library and compared beside these.
 
+pub mod clairvoyant;
 pub mod direct;
 pub mod greedy;
 pub mod hover;
 pub mod optimum;
 pub mod qlearning;
 pub mod random;
+pub mod stale;
 
 use std::sync::Arc;
 
@@ -49,7 +51,25 @@ pub static PLANNERS: &[&dyn Planner] = &[
     &random::RandomPlanner,
     &qlearning::QLearningPlanner,
     &optimum::OptimumPlanner,
+    &stale::StalePlanner,
+    &clairvoyant::ClairvoyantPlanner,
 ];
+
+/// The methods `compare` runs when none are named: with static users the
+/// optimum; with users who move `stale` and (with `[users] redraw =
+/// "never"`) `clairvoyant` instead, whose report holds the upper bound.
+pub fn default_names(sc: &Scenario) -> Vec<&'static str> {
+    let mut v = vec!["direct", "hover", "greedy", "random", "qlearning"];
+    if !sc.motion.moves() {
+        v.push("optimum");
+    } else {
+        v.push("stale");
+        if sc.config.users.redraw == crate::config::Redraw::Never {
+            v.push("clairvoyant");
+        }
+    }
+    v
+}
 
 /// The names of the built-in planners, in table order.
 pub fn names() -> impl Iterator<Item = &'static str> {
@@ -208,7 +228,7 @@ mod tests {
     #[test]
     fn every_planner_has_one_unique_name_and_is_found_by_it() {
         let all: Vec<&str> = names().collect();
-        assert_eq!(all, ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
+        assert_eq!(all, ["direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant"]);
         for p in PLANNERS {
             assert_eq!(find(p.name()).unwrap().name(), p.name());
             assert!(!p.about().is_empty());

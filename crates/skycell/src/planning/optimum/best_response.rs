@@ -17,12 +17,12 @@ type Positions = Vec<Vec<(usize, bool)>>;
 
 /// The total expected sum-rate with ABS j at cell c after move t and the
 /// others on their paths, `table[t * C + c]` (0 where j cannot be).
-fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, samples: usize) -> Vec<f64> {
+fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, make: &MakeOracle<'_>) -> Vec<f64> {
     let c_n = sc.grid.cells();
     (0..(sc.steps + 1) * c_n)
         .into_par_iter()
         .map_init(
-            || (Oracle::new(sc, samples), sc.start.clone(), vec![false; sc.num_abs]),
+            || (make(), sc.start.clone(), vec![false; sc.num_abs]),
             |(o, cells, landed), i| {
                 let (t, c) = (i / c_n, i % c_n);
                 if t == 0 || !state_ok(sc, j, c, t) {
@@ -33,7 +33,7 @@ fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, samples: usize) -
                 }
                 cells[j] = c;
                 landed[j] = false;
-                o.sum_rate(cells, landed)
+                o.sum_rate_at(cells, landed, t)
             },
         )
         .collect()
@@ -54,7 +54,7 @@ fn without_j(sc: &Scenario, j: usize, others: &Positions, oracle: &mut Oracle) -
                     (cells[k], landed[k]) = (others[k][t].0, !others[k][t].1);
                 }
             }
-            if landed.iter().all(|&l| l) { 0.0 } else { oracle.sum_rate(&cells, &landed) }
+            if landed.iter().all(|&l| l) { 0.0 } else { oracle.sum_rate_at(&cells, &landed, t) }
         })
         .collect()
 }
@@ -66,11 +66,11 @@ fn best_path(
     j: usize,
     plan: &Plan,
     oracle: &mut Oracle,
-    samples: usize,
+    make: &MakeOracle<'_>,
 ) -> (Vec<usize>, usize, usize) {
     let c_n = sc.grid.cells();
     let others: Positions = (0..sc.num_abs).map(|o| (0..=sc.steps).map(|t| at(&plan.paths[o], t)).collect()).collect();
-    let table = with_j_at(sc, j, &others, samples);
+    let table = with_j_at(sc, j, &others, make);
     let evaluated = table.iter().filter(|&&x| x != 0.0).count();
     let landed_total = without_j(sc, j, &others, oracle);
     // Reward relative to j landed: sum_rate(j at c) - sum_rate(j landed);
@@ -84,9 +84,21 @@ fn best_path(
     (path, evaluated, v.iter().filter(|x| x.is_finite()).count())
 }
 
+/// A maker of oracles (one per worker thread).
+pub(crate) type MakeOracle<'a> = dyn Fn() -> Oracle + Sync + 'a;
+
 /// The best-response DP from the fly-hover-fly plan.
 pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    let mut oracle = Oracle::new(sc, samples);
+    let make = || Oracle::new(sc, samples);
+    let mut o = best_response_dp_with(sc, &make);
+    o.upper_bound = upper_bound(sc, samples);
+    o
+}
+
+/// The best-response DP with the oracles `make` builds (static users, or
+/// the time-indexed rates of known user paths); `upper_bound` left 0.
+pub(crate) fn best_response_dp_with(sc: &Arc<Scenario>, make: &MakeOracle<'_>) -> Optimum {
+    let mut oracle = make();
     let (mut plan, _) = hover_plan(sc, &mut oracle);
     let mut value = plan_value(sc, &plan, &mut oracle);
     let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
@@ -94,7 +106,7 @@ pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         rounds += 1;
         let mut improved = false;
         for j in 0..sc.num_abs {
-            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, samples);
+            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, make);
             evaluated += e;
             states += s;
             let mut trial = plan.clone();
@@ -118,6 +130,6 @@ pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         positions_evaluated: evaluated,
         states,
         rounds,
-        upper_bound: upper_bound(sc, samples),
+        upper_bound: 0.0,
     }
 }

@@ -13,7 +13,7 @@
 //!   (`joint.rs`);
 //! - J > 2: the best-response DP, not a proven optimum (`best_response.rs`).
 
-mod best_response;
+pub(crate) mod best_response;
 mod joint;
 mod single;
 #[cfg(test)]
@@ -210,6 +210,37 @@ pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
     bound_of(sc, &values)
 }
 
+/// The upper bound of [`upper_bound`] with time-indexed rates: each ABS
+/// alone in the sky, its users where `make`'s oracles know them to be at
+/// each step (users who move). The same argument holds step by step.
+pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_>) -> f64 {
+    let c_n = sc.grid.cells();
+    let values: Vec<Vec<f64>> = (0..sc.num_abs)
+        .map(|j| {
+            let table: Vec<f64> = (0..(sc.steps + 1) * c_n)
+                .into_par_iter()
+                .map_init(
+                    || (make(), sc.start.clone(), vec![true; sc.num_abs]),
+                    |(o, cells, landed), i| {
+                        let (t, c) = (i / c_n, i % c_n);
+                        if t == 0 || !state_ok(sc, j, c, t) {
+                            return 0.0;
+                        }
+                        cells[j] = c;
+                        landed.fill(true);
+                        landed[j] = false;
+                        o.sum_rate_at(cells, landed, t)
+                    },
+                )
+                .collect();
+            let r = |t: usize, c: usize| table[t * c_n + c];
+            let no = |_t: usize, _c: usize| false;
+            SingleDp { sc, j, r: &r, forbidden: &no }.values()
+        })
+        .collect();
+    bound_of(sc, &values)
+}
+
 /// ABS j's single-ABS DP values on its rates alone in the sky, `rates[c]`.
 fn alone_values(sc: &Arc<Scenario>, j: usize, rates: &[f64]) -> Vec<f64> {
     let r = |_t: usize, c: usize| rates[c];
@@ -291,7 +322,7 @@ fn plan_value(sc: &Scenario, plan: &Plan, oracle: &mut Oracle) -> f64 {
         if landed.iter().all(|&l| l) {
             break;
         }
-        total += oracle.sum_rate(&cells, &landed);
+        total += oracle.sum_rate_at(&cells, &landed, t);
     }
     total
 }
