@@ -13,11 +13,11 @@ use crate::planning::{Oracle, Plan};
 use crate::scenario::Scenario;
 
 /// Where every ABS is after each move t of a plan: `(cell, flying)`.
-type Positions = Vec<Vec<(usize, bool)>>;
+pub(super) type Positions = Vec<Vec<(usize, bool)>>;
 
 /// The total expected sum-rate with ABS j at cell c after move t and the
 /// others on their paths, `table[t * C + c]` (0 where j cannot be).
-fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, make: &MakeOracle<'_>) -> Vec<f64> {
+pub(super) fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, make: &MakeOracle<'_>) -> Vec<f64> {
     let c_n = sc.grid.cells();
     (0..(sc.steps + 1) * c_n)
         .into_par_iter()

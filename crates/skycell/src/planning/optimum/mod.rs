@@ -215,24 +215,11 @@ pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
 /// each step (users who move). The same argument holds step by step.
 pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_>) -> f64 {
     let c_n = sc.grid.cells();
+    // Every other ABS landed at every step: j alone in the sky.
+    let nobody: Vec<Vec<(usize, bool)>> = sc.end.iter().map(|&e| vec![(e, false); sc.steps + 1]).collect();
     let values: Vec<Vec<f64>> = (0..sc.num_abs)
         .map(|j| {
-            let table: Vec<f64> = (0..(sc.steps + 1) * c_n)
-                .into_par_iter()
-                .map_init(
-                    || (make(), sc.start.clone(), vec![true; sc.num_abs]),
-                    |(o, cells, landed), i| {
-                        let (t, c) = (i / c_n, i % c_n);
-                        if t == 0 || !state_ok(sc, j, c, t) {
-                            return 0.0;
-                        }
-                        cells[j] = c;
-                        landed.fill(true);
-                        landed[j] = false;
-                        o.sum_rate_at(cells, landed, t)
-                    },
-                )
-                .collect();
+            let table = best_response::with_j_at(sc, j, &nobody, make);
             let r = |t: usize, c: usize| table[t * c_n + c];
             let no = |_t: usize, _c: usize| false;
             SingleDp { sc, j, r: &r, forbidden: &no }.values()
