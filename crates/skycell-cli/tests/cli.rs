@@ -906,13 +906,22 @@ fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
     assert!(rate("clairvoyant") >= rate("stale") * 0.99, "{} vs {}", rate("clairvoyant"), rate("stale"));
     let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
     assert!(md.contains("gap to clairvoyant") && md.contains("upper bound"), "{md}");
-    // clairvoyant needs the paths of one known flight.
-    let refused = skycell()
-        .args(["compare", "--quiet", "--methods", "clairvoyant", "--set", "users.redraw=\"episode\"", "--config"])
+    // With new paths every flight it plans each evaluation flight on its own.
+    let per = dir.join("per-flight");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--samples", "2", "--methods", "stale,clairvoyant"])
+        .args(["--set", "users.redraw=\"episode\"", "--set", "eval.flights=3", "--config"])
         .arg(&cfg)
+        .arg("--out")
+        .arg(&per)
         .assert()
-        .code(2);
-    assert!(String::from_utf8_lossy(&refused.get_output().stderr).contains("redraw"));
+        .success();
+    let c = read_json(&per.join("compare.json"));
+    assert!(c["clairvoyant"]["note"].as_str().unwrap().contains("one per evaluation flight"));
+    let own = c["clairvoyant"]["expected_avg_sum_rate"].as_f64().unwrap();
+    assert!(own <= c["clairvoyant"]["upper_bound"].as_f64().unwrap() * (1.0 + 1e-12));
+    let trails = &c["methods"][1]["trajectories"];
+    assert!(trails.as_array().unwrap().len() == 2);
 }
 
 #[test]

@@ -139,10 +139,11 @@ impl Core {
         self.env.scenario()
     }
 
-    fn restart(&mut self, fading: FadingRng, tie: Vec<SimRng>) {
+    fn restart(&mut self, fading: FadingRng, tie: Vec<SimRng>, which: skycell::mobility::FlightOf) {
         self.fading = fading;
         self.tie = tie;
-        self.env.reset();
+        // Users who move: this flight's paths (redraw = "episode": new ones).
+        self.env.begin_flight(which);
         self.last_sum_rate = 0.0;
         let starts = self.sc().start.clone();
         self.paths = starts.into_iter().map(|c| vec![c]).collect();
@@ -260,7 +261,7 @@ impl Core {
     fn reset(&mut self, fading_seed: u64) {
         let j = self.sc().num_abs;
         let tie = (0..j).map(|a| stream_rng(fading_seed, Stream::EvalAgent, &[a as u64])).collect();
-        self.restart(FadingRng::new(fading_seed), tie);
+        self.restart(FadingRng::new(fading_seed), tie, skycell::mobility::FlightOf::Train(fading_seed));
     }
 
     /// Starts evaluation flight `f` of the config's seed: the same fading
@@ -269,7 +270,7 @@ impl Core {
         let seed = self.sc().config.seed;
         let j = self.sc().num_abs;
         let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[f, a as u64])).collect();
-        self.restart(FadingRng::for_stream(seed, Stream::EvalFading, &[f]), tie);
+        self.restart(FadingRng::for_stream(seed, Stream::EvalFading, &[f]), tie, skycell::mobility::FlightOf::Eval(f));
     }
 
     /// Steps done in this flight.
@@ -424,7 +425,9 @@ impl Slot {
     fn restart(&mut self, seed: u64, i: usize, flight: u64) {
         self.flight = flight;
         self.fading = BatchCore::fading_of(seed, i, flight);
-        self.env.reset();
+        // Users who move: the paths of this slot's flight.
+        let id = skycell::rng::derive_seed(seed, Stream::Mobility, &[i as u64, flight]);
+        self.env.begin_flight(skycell::mobility::FlightOf::Train(id));
     }
 
     /// Checks (and, unless `strict`, repairs) this slot's J actions `raw`.

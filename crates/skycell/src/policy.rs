@@ -12,6 +12,14 @@ pub trait Policy: Sync {
     /// the non-empty allowed set `mask`. `rng` is the ABS's own stream (for
     /// tie-breaking or randomised policies).
     fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize;
+
+    /// The policy to fly in evaluation flight `f` instead of this one, for
+    /// a policy made of one plan per flight (the clairvoyant planner with
+    /// users whose paths change every flight); `None`: this one.
+    fn for_flight(&self, f: u64) -> Option<&dyn Policy> {
+        let _ = f;
+        None
+    }
 }
 
 /// The greedy policy of trained Q-tables (epsilon = 0, random ties).

@@ -338,6 +338,7 @@ pub fn fly_watched(
     f: u64,
     mut watch: impl FnMut(&Environment, Option<&StepOutcome>),
 ) -> Environment {
+    let policy = policy.for_flight(f).unwrap_or(policy);
     let seed = sc.config.seed;
     let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
     let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();

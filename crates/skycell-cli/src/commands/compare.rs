@@ -27,11 +27,6 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
         let sc = cfg.validate().map_err(input)?;
         a.methods = planning::default_names(&sc).into_iter().map(String::from).collect();
     }
-    if a.methods.iter().any(|m| m == "clairvoyant") && cfg.users.redraw != skycell::config::Redraw::Never {
-        return Err(input(anyhow!(
-            "`clairvoyant` plans the users' known paths of one flight: it needs `[users] redraw = \"never\"` (is \"episode\")"
-        )));
-    }
     let mut est = skycell::memory::Estimate::default();
     if a.methods.iter().any(|m| m == "qlearning") && a.policy.is_none() {
         est = est.with(skycell::memory::training(&cfg));

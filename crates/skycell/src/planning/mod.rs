@@ -56,17 +56,14 @@ pub static PLANNERS: &[&dyn Planner] = &[
 ];
 
 /// The methods `compare` runs when none are named: with static users the
-/// optimum; with users who move `stale` and (with `[users] redraw =
-/// "never"`) `clairvoyant` instead, whose report holds the upper bound.
+/// optimum; with users who move `stale` and `clairvoyant` instead (whose
+/// report holds the upper bound).
 pub fn default_names(sc: &Scenario) -> Vec<&'static str> {
     let mut v = vec!["direct", "hover", "greedy", "random", "qlearning"];
     if !sc.motion.moves() {
         v.push("optimum");
     } else {
-        v.push("stale");
-        if sc.config.users.redraw == crate::config::Redraw::Never {
-            v.push("clairvoyant");
-        }
+        v.extend(["stale", "clairvoyant"]);
     }
     v
 }

@@ -189,7 +189,7 @@ impl Draw for Map<'_> {
         let rows = n.div_ceil(cols);
         let areas = root.split_evenly((rows, cols));
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
-            draw_map(self.sc, panel, area, n == 1, &[])?;
+            draw_map(self.sc, panel, area, n == 1, &[], None)?;
         }
         Ok(())
     }
@@ -201,6 +201,7 @@ fn draw_map<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     legend: bool,
     now: &[[f64; 2]],
+    users: Option<UsersAt<'_>>,
 ) -> Result<(), String> {
     let a = &sc.config.area;
     // An animation frame (small) takes a smaller caption.
@@ -238,7 +239,7 @@ fn draw_map<DB: DrawingBackend>(
             chart.draw_series(LineSeries::new([(a.x_min, y), (a.x_max, y)], grid_style)).map_err(err)?;
         }
     }
-    draw_users(&mut chart, sc, legend)?;
+    draw_users(&mut chart, sc, legend, users)?;
     draw_paths(&mut chart, sc, panel, legend)?;
     // Where each ABS is now (an animation frame).
     for (j, p) in now.iter().enumerate() {
@@ -261,11 +262,17 @@ fn draw_users<'a, DB: DrawingBackend + 'a>(
     chart: &mut MapChart<'a, DB>,
     sc: &Scenario,
     legend: bool,
+    users: Option<UsersAt<'_>>,
 ) -> Result<(), String> {
+    let pos = users.map_or(&sc.users[..], |u| u.pos);
+    let owner = users.and_then(|u| u.owner);
     // Users, coloured by their ABS.
     for j in 0..sc.num_abs {
         let c = colour(j);
-        let pts: Vec<(f64, f64)> = sc.users_of[j].iter().map(|&k| (sc.users[k][0], sc.users[k][1])).collect();
+        let pts: Vec<(f64, f64)> = match owner {
+            Some(o) => (0..pos.len()).filter(|&k| o[k] == j).map(|k| (pos[k][0], pos[k][1])).collect(),
+            None => sc.users_of[j].iter().map(|&k| (pos[k][0], pos[k][1])).collect(),
+        };
         let s = chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.mix(0.55).filled()))).map_err(err)?;
         if legend {
             s.label(format!("users of ABS {j}"))
@@ -329,12 +336,24 @@ struct FlightFrame<'a> {
     sc: &'a Scenario,
     panel: &'a PathSet,
     now: &'a [[f64; 2]],
+    users: Option<UsersAt<'a>>,
+}
+
+/// Where the users are in an animation frame (users who move), and whom
+/// each is served by (association "nearest"); `None` fields: the
+/// scenario's.
+#[derive(Debug, Clone, Copy)]
+pub struct UsersAt<'a> {
+    /// Each user's position, m.
+    pub pos: &'a [[f64; 2]],
+    /// Each user's serving ABS.
+    pub owner: Option<&'a [usize]>,
 }
 
 impl Draw for FlightFrame<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
-        draw_map(self.sc, self.panel, root, false, self.now)
+        draw_map(self.sc, self.panel, root, false, self.now, self.users)
     }
 }
 
@@ -342,7 +361,18 @@ impl Draw for FlightFrame<'_> {
 /// the trails `panel` (caption: its title), each ABS at `now`. What
 /// `flight.gif` and the Python environments' `render()` show.
 pub fn flight_frame_rgb(sc: &Scenario, panel: &PathSet, now: &[[f64; 2]], side: u32) -> Result<Vec<u8>, String> {
-    render_rgb((side, side), &FlightFrame { sc, panel, now })
+    flight_frame_rgb_with(sc, panel, now, None, side)
+}
+
+/// [`flight_frame_rgb`] with the users where `users` says (users who move).
+pub fn flight_frame_rgb_with(
+    sc: &Scenario,
+    panel: &PathSet,
+    now: &[[f64; 2]],
+    users: Option<UsersAt<'_>>,
+    side: u32,
+) -> Result<Vec<u8>, String> {
+    render_rgb((side, side), &FlightFrame { sc, panel, now, users })
 }
 
 /// A horizontal reference line on a chart.

@@ -16,7 +16,10 @@
 //! per ABS, bit/s/Hz), `reward` (per ABS), `sum_rate`, `power_w` (ABS x N),
 //! `served` (ABS x N: user index or null), `sinr_db` (ABS x N, null where
 //! unused), `user_rate` (bit/s/Hz per user) and `user_sinr_db` (the best
-//! SINR of each served user, null if unserved).
+//! SINR of each served user, null if unserved); with users who move also
+//! `users` (each user's [x, y] m after the step; `users` at the top is t =
+//! 0), and with `[users] association = "nearest"` `user_abs` (each user's
+//! ABS in the step).
 
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -73,6 +76,12 @@ pub struct Frame {
     pub user_rate: Vec<f64>,
     /// The best SINR of each user over the sub-channels serving it, dB.
     pub user_sinr_db: Vec<Option<f64>>,
+    /// Users who move: each user's position after the step, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub users: Option<Vec<[f64; 2]>>,
+    /// Association "nearest": each user's serving ABS in the step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub user_abs: Option<Vec<usize>>,
 }
 
 /// One method's flight.
@@ -194,6 +203,14 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
         sinr_db,
         user_rate,
         user_sinr_db: user_sinr.iter().map(|&s| s.is_finite().then_some(s)).collect(),
+        users: env.user_paths().map(|_| env.user_positions(env.t()).to_vec()),
+        user_abs: sc.nearest_each_step.then(|| {
+            let mut owner = vec![0; sc.users.len()];
+            for j in 0..sc.num_abs {
+                env.users_of(j).iter().for_each(|&k| owner[k] = j);
+            }
+            owner
+        }),
     }
 }
 
@@ -215,7 +232,8 @@ pub fn record(sc: &Arc<Scenario>, method: &str, policy: &dyn Policy, f: u64) -> 
             frames.push(frame(env, &out.rate, &out.reward, &out.collided));
         }
     });
-    Run { method: method.into(), avg_sum_rate: total / sc.steps as f64, frames }
+    // The same rounding as training::fly: total x (1 / T).
+    Run { method: method.into(), avg_sum_rate: total * (1.0 / sc.steps as f64), frames }
 }
 
 /// `replay.html`: one self-contained page (data, script and styles inline;
@@ -310,10 +328,15 @@ pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, 
             let paths: Vec<Vec<[f64; 2]>> =
                 (0..j_abs).map(|j| r.frames[..=i].iter().map(|fr| fr.pos[j]).collect()).collect();
             let panel = caption(&r.method, f.step, f.sum_rate);
-            let rgb = crate::report::figures::flight_frame_rgb(
+            let users = match (f.users.as_deref(), f.user_abs.as_deref()) {
+                (None, None) => None,
+                (pos, owner) => Some(crate::report::figures::UsersAt { pos: pos.unwrap_or(&sc.users), owner }),
+            };
+            let rgb = crate::report::figures::flight_frame_rgb_with(
                 sc,
                 &crate::report::figures::PathSet { title: panel, paths },
                 &f.pos,
+                users,
                 side,
             )?;
             let idx: Vec<u8> = rgb.chunks_exact(3).map(|px| index_of(px, &exact)).collect();
@@ -408,7 +431,31 @@ mod tests {
                 }
             }
             assert!(run.frames[0].served.iter().flatten().all(Option::is_none));
+            // Static users: no per-frame positions.
+            assert!(run.frames.iter().all(|fr| fr.users.is_none() && fr.user_abs.is_none()));
         }
+    }
+
+    #[test]
+    fn a_replay_of_moving_users_carries_their_positions_and_association() {
+        let mut c = Config::default();
+        c.users.mobility = crate::config::Mobility::RandomWaypoint;
+        c.users.association = crate::config::Association::Rule(crate::config::AssociationRule::Nearest);
+        let sc = c.validate().unwrap();
+        let policy = Direct { grid: &sc.grid, end: &sc.end };
+        let run = record(&sc, "direct", &policy, 2);
+        assert_eq!(run.avg_sum_rate, crate::training::fly(&sc, &policy, 2).avg_sum_rate);
+        let mut env = Environment::new(&sc);
+        env.begin_flight(crate::mobility::FlightOf::Eval(2));
+        for fr in &run.frames {
+            assert_eq!(fr.users.as_deref(), Some(env.user_positions(fr.step)));
+            let owner = fr.user_abs.as_ref().unwrap();
+            assert_eq!(owner.len(), sc.users.len());
+        }
+        assert_eq!(run.frames[0].users.as_deref(), Some(&sc.users[..]), "t = 0: the layout");
+        assert_ne!(run.frames[0].users, run.frames[50].users, "they moved");
+        let gif = gif(&sc, &run, 200, 8).unwrap();
+        assert_eq!(&gif[..6], b"GIF89a");
     }
 
     #[test]
