@@ -53,7 +53,7 @@ pub fn width<const W: usize>(n: usize) -> usize {
 
 /// [`exact_powers`] with the sub-channel count fixed at compile time when
 /// `W > 0` ([`width`]); the same operations in the same order.
-#[inline]
+#[inline(always)]
 pub fn exact_powers_w<const W: usize>(
     problem: Problem<'_>,
     power: &mut [f64],
@@ -85,6 +85,69 @@ pub fn exact_powers_w<const W: usize>(
     }
 }
 
+/// Sorts 8 positive finite values by their bit patterns (as
+/// `sort_unstable_by_key(to_bits)` does) with the optimal 19-comparator
+/// network, branch-free: the paper's N = 8 all usable.
+#[inline(always)]
+fn sort8_by_bits(v: &mut [f64]) {
+    let mut b = [0u64; 8];
+    for (x, &y) in b.iter_mut().zip(v.iter()) {
+        *x = y.to_bits();
+    }
+    // Unrolled so the eight values stay in registers.
+    macro_rules! cx {
+        ($($i:literal $j:literal),*) => {$(
+            let (lo, hi) = (b[$i].min(b[$j]), b[$i].max(b[$j]));
+            b[$i] = lo;
+            b[$j] = hi;
+        )*};
+    }
+    cx!(0 2, 1 3, 4 6, 5 7);
+    cx!(0 4, 1 5, 2 6, 3 7);
+    cx!(0 1, 2 3, 4 5, 6 7);
+    cx!(2 4, 3 5);
+    cx!(1 4, 3 6);
+    cx!(1 2, 3 4, 5 6);
+    for (y, &x) in v.iter_mut().zip(b.iter()) {
+        *y = f64::from_bits(x);
+    }
+}
+
+/// [`exact_powers_w`] for N = 8 with the best-user choice in AVX-512
+/// registers: per sub-channel the first user with the largest gain (strict
+/// `>` against the best so far, from 0 and no user), as the portable loop.
+///
+/// # Safety
+/// The CPU must support AVX-512F; `problem.n == 8`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2")]
+pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+    use std::arch::x86_64::*;
+    let Problem { h, k, n, p_max } = problem;
+    assert!(n == 8 && h.len() >= k * 8 && power.len() >= 8 && user.len() >= 8);
+    scratch.best.resize(8, 0.0);
+    // SAFETY: every row read is 8 values inside `h` (asserted), the stores
+    // 8 values into `best` and `user`.
+    unsafe {
+        let mut best = _mm512_setzero_pd();
+        let mut who = _mm512_set1_epi64(i64::from(NO_USER));
+        for u in 0..k {
+            let row = _mm512_loadu_pd(h.as_ptr().add(u * 8));
+            let better = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(row, best);
+            best = _mm512_mask_blend_pd(better, best, row);
+            who = _mm512_mask_blend_epi64(better, who, _mm512_set1_epi64(u as i64));
+        }
+        _mm512_storeu_pd(scratch.best.as_mut_ptr(), best);
+        _mm256_storeu_si256(user.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(who));
+    }
+    water_fill_powers_w::<8>(&scratch.best[..8], p_max, power, &mut scratch.order);
+    for s in 0..8 {
+        if power[s] <= 0.0 {
+            user[s] = NO_USER;
+        }
+    }
+}
+
 /// Water-filling of `p_max` over channels with gains `gain` (non-positive
 /// gains get nothing). Writes `power`, returns sum_n log2(1 + P_n g_n).
 /// `order` is a reusable buffer.
@@ -104,7 +167,7 @@ pub fn water_fill_powers(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &m
 
 /// [`water_fill_powers`] with N fixed at compile time when `W > 0` (see
 /// [`width`]; then `gain` holds exactly `W` values).
-#[inline]
+#[inline(always)]
 pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut [f64], sorted: &mut Vec<f64>) {
     let gain = &gain[..width::<W>(gain.len())];
     let power = &mut power[..gain.len()];
@@ -125,12 +188,25 @@ pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut
         power.fill(0.0);
         return;
     }
+    let (w, a0) = level(p_max, &mut sorted[..usable]);
+    for p in power.iter_mut() {
+        *p = (w - (*p - a0)).max(0.0);
+    }
+}
+
+/// The water level of the usable inverse gains `sorted` (unsorted on
+/// entry): (w, a0), the level w above the smallest inverse gain a0.
+#[inline(always)]
+fn level(p_max: f64, sorted: &mut [f64]) -> (f64, f64) {
     // Sort the inverse gains themselves (N is small; no indices needed: the
     // powers follow from the level alone). Positive finite values: their bit
     // patterns sort as the values do (integer comparisons, the same order as
     // `f64::total_cmp`).
-    let sorted = &mut sorted[..usable];
-    sorted.sort_unstable_by_key(|x| x.to_bits());
+    if sorted.len() == 8 {
+        sort8_by_bits(sorted);
+    } else {
+        sorted.sort_unstable_by_key(|x| x.to_bits());
+    }
     let a0 = sorted[0];
     // The number of active channels m and the level w above a0: channel m
     // joins only if the level with the first m channels lies above its floor
@@ -147,7 +223,60 @@ pub fn water_fill_powers_w<const W: usize>(gain: &[f64], p_max: f64, power: &mut
         m += 1;
         w = (p_max + excess_sum) / m as f64;
     }
-    for p in power.iter_mut() {
-        *p = (w - (*p - a0)).max(0.0);
+    (w, a0)
+}
+
+#[cfg(test)]
+mod kernel_tests {
+    use super::*;
+    use crate::rng::{Stream, stream_rng, unit_f64};
+
+    #[test]
+    fn the_sorting_network_sorts_every_input() {
+        // 0-1 principle: a network that sorts all 256 binary inputs sorts all.
+        for m in 0u32..256 {
+            let mut v: Vec<f64> = (0..8).map(|i| if m >> i & 1 == 1 { 2.0 } else { 1.0 }).collect();
+            let mut want = v.clone();
+            want.sort_by(f64::total_cmp);
+            sort8_by_bits(&mut v);
+            assert_eq!(v, want, "{m:08b}");
+        }
+        let mut rng = stream_rng(5, Stream::Planner, &[]);
+        for _ in 0..1000 {
+            let mut v: Vec<f64> = (0..8).map(|_| 10f64.powf(unit_f64(&mut rng) * 20.0 - 10.0)).collect();
+            let mut want = v.clone();
+            want.sort_unstable_by_key(|x| x.to_bits());
+            sort8_by_bits(&mut v);
+            assert_eq!(v, want);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx512_exact_allocation_gives_the_portable_bits() {
+        if !(std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2")) {
+            return;
+        }
+        let mut rng = stream_rng(6, Stream::Planner, &[]);
+        for case in 0..2000 {
+            let k = 1 + case % 12;
+            // Gains over many decades, some zero, some equal (ties).
+            let h: Vec<f64> = (0..k * 8)
+                .map(|i| match (case + i) % 17 {
+                    0 => 0.0,
+                    1 => 1.0,
+                    _ => 10f64.powf(unit_f64(&mut rng) * 16.0 - 8.0),
+                })
+                .collect();
+            let p_max = [0.2, 1e-9, 50.0][case % 3];
+            let problem = Problem { h: &h, k, n: 8, p_max };
+            let (mut p1, mut u1, mut s1) = ([0.0; 8], [0u32; 8], Scratch::new(8));
+            let (mut p2, mut u2, mut s2) = ([0.0; 8], [0u32; 8], Scratch::new(8));
+            exact_powers_w::<8>(problem, &mut p1, &mut u1, &mut s1);
+            // SAFETY: AVX-512F and AVX2 detected above; N = 8.
+            unsafe { exact_powers8_avx512(problem, &mut p2, &mut u2, &mut s2) };
+            assert_eq!(p1.map(f64::to_bits), p2.map(f64::to_bits), "case {case}");
+            assert_eq!(u1, u2, "case {case}");
+        }
     }
 }

@@ -84,7 +84,7 @@ impl Solver {
     /// or [`NO_USER`]); the caller computes the rate it needs. With `W > 0`
     /// the sub-channel count is fixed at compile time (see [`width`]) and the
     /// exact method's loops unroll.
-    #[inline]
+    #[inline(always)]
     pub fn solve_powers_w<const W: usize>(
         &self,
         problem: Problem<'_>,

@@ -110,6 +110,10 @@ struct State {
     out: StepOutcome,
     /// Whether N = [`FIXED_WIDTH`]: the step runs the loops compiled for it.
     fixed_width: bool,
+    /// Whether the CPU has AVX-512F and AVX2: the fixed-width loops then
+    /// run in functions compiled for them.
+    avx512: bool,
+
     /// Moving users: this flight's positions at every step (then the mean
     /// gains come from them, not from the gain source).
     paths: Option<UserPaths>,
@@ -402,6 +406,8 @@ impl State {
                 best_response_capped: false,
             },
             fixed_width: n == FIXED_WIDTH,
+            avx512: has_avx512(),
+
             paths: sc.motion.moves().then(|| UserPaths::new(k, sc.steps)),
             paths_drawn: false,
             users_of,
@@ -519,12 +525,27 @@ impl State {
     /// (`against_previous`) or current ones; writes `power` and `user` of j.
     /// Returns the largest change of j's powers.
     fn allocate(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if self.fixed_width && self.avx512 {
+            // SAFETY: the CPU has AVX-512F and AVX2 (detected in State::new).
+            return unsafe { self.allocate_avx512(sc, j, against_previous) };
+        }
         by_width!(self.fixed_width, self.allocate_w(sc, j, against_previous))
+    }
+
+    /// [`State::allocate_w`] for N = [`FIXED_WIDTH`] compiled with AVX-512F:
+    /// a row of 8 sub-channels is one register. The same operations in the
+    /// same order (no fused multiply-add: Rust never contracts), so the
+    /// same bits as the portable build.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2")]
+    fn allocate_avx512(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
+        self.allocate_w::<FIXED_WIDTH>(sc, j, against_previous)
     }
 
     /// [`State::allocate`] with N fixed at compile time when `W > 0` (see
     /// [`width`]).
-    #[inline]
+    #[inline(always)]
     fn allocate_w<const W: usize>(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
         let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
@@ -534,14 +555,39 @@ impl State {
             let row = &mut self.h[u * n..(u + 1) * n];
             interference_row::<W>(sc, &self.landed, &self.gain, j, k, powers, row);
             let own = &self.gain[(j * kk + k) * n..(j * kk + k + 1) * n];
-            for s in 0..n {
-                row[s] = own[s] / row[s];
+            // own / (interference + noise), a register at a time where the
+            // CPU has AVX-512 (IEEE division: the same quotients as one by one).
+            #[cfg(target_arch = "x86_64")]
+            if W == 8 && self.avx512 {
+                // SAFETY: AVX-512F was detected (State::new); both rows hold 8 values.
+                unsafe { crate::math::simd::div8_avx512(own, row) };
+                continue;
+            }
+            for (r, &o) in row.iter_mut().zip(own) {
+                *r = o / *r;
             }
         }
         self.alloc_calls += 1;
         let h = &self.h[..mine.len() * n];
         let problem = Problem { h, k: mine.len(), n, p_max: sc.p_max_w };
-        sc.solver.solve_powers_w::<W>(problem, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
+        #[cfg(target_arch = "x86_64")]
+        let fast = W == 8 && self.avx512 && matches!(sc.solver, crate::allocation::Solver::Exact);
+        #[cfg(not(target_arch = "x86_64"))]
+        let fast = false;
+        if fast {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: AVX-512F was detected (State::new) and N = 8.
+            unsafe {
+                crate::allocation::exact::exact_powers8_avx512(
+                    problem,
+                    &mut self.trial_power,
+                    &mut self.local_user,
+                    &mut self.scratch,
+                )
+            };
+        } else {
+            sc.solver.solve_powers_w::<W>(problem, &mut self.trial_power, &mut self.local_user, &mut self.scratch);
+        }
         let mut delta = 0.0f64;
         for s in 0..n {
             let p = self.trial_power[s];
@@ -587,12 +633,25 @@ impl State {
     /// powers of every flying ABS, bits/s/Hz.
     #[inline]
     fn achieved_rate(&mut self, sc: &Scenario, j: usize) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if self.fixed_width && self.avx512 {
+            // SAFETY: the CPU has AVX-512F and AVX2 (detected in State::new).
+            return unsafe { self.achieved_rate_avx512(sc, j) };
+        }
         by_width!(self.fixed_width, self.achieved_rate_w(sc, j))
+    }
+
+    /// [`State::achieved_rate_w`] for N = [`FIXED_WIDTH`] compiled with
+    /// AVX-512F (same bits, see [`State::allocate_avx512`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2")]
+    fn achieved_rate_avx512(&mut self, sc: &Scenario, j: usize) -> f64 {
+        self.achieved_rate_w::<FIXED_WIDTH>(sc, j)
     }
 
     /// [`State::achieved_rate`] with N fixed at compile time when `W > 0`
     /// (see [`width`]).
-    #[inline]
+    #[inline(always)]
     fn achieved_rate_w<const W: usize>(&mut self, sc: &Scenario, j: usize) -> f64 {
         let n = width::<W>(sc.subchannels);
         let kk = sc.users.len();
@@ -621,9 +680,21 @@ impl State {
     }
 }
 
+/// Whether the CPU has AVX-512F and AVX2.
+fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Interference plus noise (watts) at user k on sub-channel s: every flying
 /// ABS other than `me` with `powers[j * N + s]`, the GBS, and the noise.
-#[inline]
+#[inline(always)]
 fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, s: usize, powers: &[f64]) -> f64 {
     let kk = sc.users.len();
     let n = sc.subchannels;
@@ -641,7 +712,7 @@ fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usiz
 
 /// [`interference`] for user k on every sub-channel at once, into `out`
 /// (same terms, same order of additions).
-#[inline]
+#[inline(always)]
 fn interference_row<const W: usize>(
     sc: &Scenario,
     landed: &[bool],

@@ -396,3 +396,35 @@ fn nearest_association_follows_the_abss_on_a_hand_case() {
     }
     assert_eq!(env.users_of(1), &[1, 2]);
 }
+
+#[test]
+fn the_avx512_step_gives_the_portable_step_s_bits() {
+    // Flights of random actions, best-response coupling too, with the
+    // allocation and rate kernels compiled for AVX-512 and without.
+    for interference in [Interference::Previous, Interference::BestResponse] {
+        let mut c = four_corners();
+        c.allocation.interference = interference;
+        let sc = c.validate().unwrap();
+        let fly_with = |avx512: bool| {
+            let mut env = Environment::new(&sc);
+            env.s.avx512 = avx512 && has_avx512();
+            let mut fading = FadingRng::for_stream(9, Stream::EvalFading, &[0]);
+            let mut pick = stream_rng(9, Stream::EvalAgent, &[0]);
+            let mut out = Vec::new();
+            let mut actions = vec![0; sc.num_abs];
+            while !env.done() {
+                for (j, a) in actions.iter_mut().enumerate() {
+                    let m = env.mask(j);
+                    if !m.is_empty() {
+                        *a = m.nth(below(&mut pick, m.count()) as usize);
+                    }
+                }
+                let o = env.step(&actions, &mut fading);
+                out.extend(o.rate.iter().map(|r| r.to_bits()));
+                out.extend(env.powers().iter().map(|p| p.to_bits()));
+            }
+            out
+        };
+        assert_eq!(fly_with(true), fly_with(false), "{interference:?}");
+    }
+}
