@@ -27,10 +27,21 @@ pub(crate) fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, Strin
     };
     let mut sets = args.set.clone();
     sets.extend_from_slice(extra);
-    let cfg = Config::from_toml_with_overrides(&text, &sets).map_err(|e| match &args.config {
+    let mut cfg = Config::from_toml_with_overrides(&text, &sets).map_err(|e| match &args.config {
         Some(p) => input(anyhow!("{}: {e}", p.display())),
         None => input(e),
     })?;
+    // A trace named in the config file is relative to that file (one given
+    // with --set, to the working directory); the run's config.toml records
+    // the resolved path.
+    let trace_set = sets.iter().any(|s| s.trim_start().starts_with("users.trace"));
+    if let (Some(file), false) = (&args.config, trace_set) {
+        let t = std::path::Path::new(&cfg.users.trace);
+        if !cfg.users.trace.is_empty() && t.is_relative() {
+            let dir = file.parent().unwrap_or(std::path::Path::new(""));
+            cfg.users.trace = dir.join(t).to_string_lossy().into_owned();
+        }
+    }
     Ok((cfg, name))
 }
 

@@ -860,6 +860,21 @@ fn a_generated_trace_replays_the_same_flights() {
     assert_eq!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(b.join("metrics.csv")).unwrap());
     let (sa, sb) = (read_json(&a.join("summary.json")), read_json(&b.join("summary.json")));
     assert_eq!(sa["eval"], sb["eval"]);
+    // A trace named in a config file is found beside that file.
+    let beside = dir.join("beside.toml");
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("mobility = \"random-waypoint\"", "mobility = \"trace\"\ntrace = \"paths.csv\"");
+    std::fs::write(&beside, text).unwrap();
+    let d = dir.join("beside");
+    skycell()
+        .args(["train", "--quiet", "--no-replay", "--episodes", "200", "--config"])
+        .arg(&beside)
+        .arg("--out")
+        .arg(&d)
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(d.join("metrics.csv")).unwrap());
     // The users moved: the flights differ from static users'.
     let c = dir.join("static");
     train(&c, &["users.mobility=\"static\"".into()]);
