@@ -31,7 +31,9 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     if a.methods.iter().any(|m| m == "qlearning") && a.policy.is_none() {
         est = est.with(skycell::memory::training(&cfg));
     }
-    if a.methods.iter().any(|m| m == "optimum") {
+    // `stale` runs the same DP as `optimum` (on the positions at t = 0);
+    // `clairvoyant`'s tables are smaller than the joint DP's.
+    if a.methods.iter().any(|m| m == "optimum" || m == "stale" || m == "clairvoyant") {
         est = est.with(skycell::memory::optimum(&cfg));
     }
     if memory_gate(est, &a.memory)? {
