@@ -342,8 +342,7 @@ pub fn fly_watched(
     let seed = sc.config.seed;
     let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[f]);
     let mut rngs: Vec<SimRng> = (0..sc.num_abs).map(|j| stream_rng(seed, Stream::EvalAgent, &[f, j as u64])).collect();
-    let mut env = Environment::new(sc);
-    env.begin_flight(crate::mobility::FlightOf::Eval(f));
+    let mut env = Environment::for_flight(sc, crate::mobility::FlightOf::Eval(f));
     let mut actions = vec![0; sc.num_abs];
     watch(&env, None);
     loop {

@@ -139,8 +139,16 @@ impl Environment {
     /// users, from their positions: those of evaluation flight 0 until
     /// [`Environment::begin_flight`]).
     pub fn with_gains(sc: &Arc<Scenario>, gains: Arc<dyn GainSource>) -> Self {
-        let mut env = Self { sc: Arc::clone(sc), gains, s: State::new(sc) };
+        let mut env = Self { sc: Arc::clone(sc), gains, s: State::new(sc, true) };
         env.begin_flight(FlightOf::Eval(0));
+        env
+    }
+
+    /// A new environment at the start of flight `which` (with moving users,
+    /// that flight's paths, drawn once).
+    pub fn for_flight(sc: &Arc<Scenario>, which: FlightOf) -> Self {
+        let mut env = Self { sc: Arc::clone(sc), gains: Arc::new(StaticUsers), s: State::new(sc, true) };
+        env.begin_flight(which);
         env
     }
 
@@ -148,8 +156,7 @@ impl Environment {
     /// at t = 0 whatever `[users] mobility` says (what a planner that
     /// assumes a static topology sees).
     pub fn frozen(sc: &Arc<Scenario>) -> Self {
-        let mut env = Self { sc: Arc::clone(sc), gains: Arc::new(StaticUsers), s: State::new(sc) };
-        env.s.paths = None;
+        let mut env = Self { sc: Arc::clone(sc), gains: Arc::new(StaticUsers), s: State::new(sc, false) };
         env.reset();
         env
     }
@@ -189,10 +196,7 @@ impl Environment {
     /// The users' positions after step `t` of this flight (the scenario's
     /// with static users).
     pub fn user_positions(&self, t: usize) -> &[[f64; 2]] {
-        match &self.s.paths {
-            Some(p) => p.at(t),
-            None => &self.sc.users,
-        }
+        positions(&self.s.paths, &self.sc, t)
     }
 
     /// This flight's user paths (`None`: static users).
@@ -370,8 +374,9 @@ impl Environment {
 }
 
 impl State {
-    /// Buffers sized for the scenario.
-    fn new(sc: &Scenario) -> Self {
+    /// Buffers sized for the scenario; with `moving` (and users who move)
+    /// a buffer for a flight's user paths.
+    fn new(sc: &Scenario, moving: bool) -> Self {
         let j = sc.num_abs;
         let k = sc.users.len();
         let n = sc.subchannels;
@@ -408,7 +413,7 @@ impl State {
             fixed_width: n == FIXED_WIDTH,
             avx512: has_avx512(),
 
-            paths: sc.motion.moves().then(|| UserPaths::new(k, sc.steps)),
+            paths: (moving && sc.motion.moves()).then(|| UserPaths::new(k, sc.steps)),
             paths_drawn: false,
             users_of,
             alloc_calls: 0,
@@ -428,10 +433,7 @@ impl State {
             None => gains.fill(sc, &self.cell, t, &mut self.row_scale[..rows]),
         }
         if sc.nearest_each_step && !self.landed.iter().all(|&l| l) {
-            let pos = match &self.paths {
-                Some(p) => p.at(t),
-                None => &sc.users[..],
-            };
+            let pos = positions(&self.paths, sc, t);
             self.users_of.iter_mut().for_each(Vec::clear);
             for (k, &u) in pos.iter().enumerate() {
                 let centres = self.cell.iter().map(|&c| sc.grid.centre(c));
@@ -677,6 +679,16 @@ impl State {
     fn collides(&self, sc: &Scenario, j: usize) -> bool {
         (0..sc.num_abs)
             .any(|o| o != j && !self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
+    }
+}
+
+/// The users' positions after step `t`: this flight's paths when they
+/// move, else the scenario's.
+#[inline]
+fn positions<'a>(paths: &'a Option<UserPaths>, sc: &'a Scenario, t: usize) -> &'a [[f64; 2]] {
+    match paths {
+        Some(p) => p.at(t),
+        None => &sc.users,
     }
 }
 

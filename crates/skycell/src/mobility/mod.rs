@@ -319,22 +319,13 @@ fn normal_pair(rng: &mut SimRng) -> (f64, f64) {
 }
 
 /// The nearest of `points` to `user` (horizontal distance; ties to the
-/// lower index), `None` when `usable` rules every point out.
-pub fn nearest(user: [f64; 2], points: impl Iterator<Item = [f64; 2]>, usable: &[bool]) -> Option<usize> {
-    nearest_where(user, points, |i| usable[i])
-}
-
-/// [`nearest`] among the points not `landed` (the flying ABSs).
+/// lower index) among those not `landed` (the flying ABSs; all false: any),
+/// `None` when every point has landed.
 #[inline]
 pub fn nearest_flying(user: [f64; 2], points: impl Iterator<Item = [f64; 2]>, landed: &[bool]) -> Option<usize> {
-    nearest_where(user, points, |i| !landed[i])
-}
-
-#[inline]
-fn nearest_where(user: [f64; 2], points: impl Iterator<Item = [f64; 2]>, ok: impl Fn(usize) -> bool) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
     for (i, q) in points.enumerate() {
-        if !ok(i) {
+        if landed[i] {
             continue;
         }
         let d = (user[0] - q[0]).powi(2) + (user[1] - q[1]).powi(2);

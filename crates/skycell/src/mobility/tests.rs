@@ -177,7 +177,7 @@ fn a_bad_trace_is_refused_with_its_row_and_rule() {
 #[test]
 fn nearest_picks_the_closest_usable_point() {
     let pts = [[0.0, 0.0], [10.0, 0.0], [4.0, 0.0]];
-    assert_eq!(nearest([6.0, 1.0], pts.into_iter(), &[true; 3]), Some(2));
-    assert_eq!(nearest([6.0, 1.0], pts.into_iter(), &[true, true, false]), Some(1));
-    assert_eq!(nearest([6.0, 1.0], pts.into_iter(), &[false; 3]), None);
+    assert_eq!(nearest_flying([6.0, 1.0], pts.into_iter(), &[false; 3]), Some(2));
+    assert_eq!(nearest_flying([6.0, 1.0], pts.into_iter(), &[false, false, true]), Some(1));
+    assert_eq!(nearest_flying([6.0, 1.0], pts.into_iter(), &[true; 3]), None);
 }

@@ -143,9 +143,7 @@ impl Oracle {
     /// t ([`Oracle::sum_rate_at`]) are those of the users' positions then
     /// (the clairvoyant planner's).
     pub fn knowing(sc: &Arc<Scenario>, samples: usize, which: crate::mobility::FlightOf) -> Self {
-        let mut env = Environment::new(sc);
-        env.begin_flight(which);
-        Self::with_env(sc, samples, env)
+        Self::with_env(sc, samples, Environment::for_flight(sc, which))
     }
 
     fn with_env(sc: &Arc<Scenario>, samples: usize, env: Environment) -> Self {

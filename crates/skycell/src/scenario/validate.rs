@@ -12,7 +12,7 @@ use crate::config::{Arrival, Association, AssociationRule, Config, Layout, Mobil
 use crate::error::ConfigError;
 use crate::geometry::Grid;
 use crate::mobility::trace::Trace;
-use crate::mobility::{Area, Motion, nearest};
+use crate::mobility::{Area, Motion, nearest_flying};
 
 fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be a finite number")) }
@@ -217,8 +217,12 @@ fn users_of(
         Association::List(list) if list.is_empty() => (0..k_users).map(|k| k % j_abs).collect(),
         Association::Rule(rule) => {
             nearest_each_step = *rule == AssociationRule::Nearest;
-            let all = vec![true; j_abs];
-            users.iter().map(|&p| nearest(p, start.iter().map(|&s| grid.centre(s)), &all).expect("J >= 1")).collect()
+            // At t = 0 every ABS flies from its start cell.
+            let none_landed = vec![false; j_abs];
+            users
+                .iter()
+                .map(|&p| nearest_flying(p, start.iter().map(|&s| grid.centre(s)), &none_landed).expect("J >= 1"))
+                .collect()
         }
         Association::List(list) => {
             if list.len() != k_users {
@@ -262,14 +266,13 @@ fn mobility(c: &Config) -> Result<Option<Arc<Trace>>, ConfigError> {
     match u.mobility {
         Mobility::Static => {}
         Mobility::RandomWaypoint | Mobility::RandomWalk => {
-            positive("[users] speed_min_mps", u.speed_min_mps).map_err(|e| match e {
-                ConfigError::Invalid { key, value, .. } => ConfigError::Invalid {
-                    key,
-                    value,
-                    rule: "must be > 0 (with 0 the average speed of random waypoint decays towards 0)".into(),
-                },
-                e => e,
-            })?;
+            if !(u.speed_min_mps.is_finite() && u.speed_min_mps > 0.0) {
+                return Err(ConfigError::invalid(
+                    "[users] speed_min_mps",
+                    u.speed_min_mps,
+                    "must be a finite number > 0 (with 0 the average speed of random waypoint decays towards 0)",
+                ));
+            }
             finite("[users] speed_max_mps", u.speed_max_mps)?;
             if u.speed_max_mps < u.speed_min_mps {
                 return Err(ConfigError::invalid(
