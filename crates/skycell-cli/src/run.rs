@@ -95,26 +95,21 @@ impl MetricsFile {
     }
 }
 
-/// Writes `checkpoint.json` (and, with `npy`, `checkpoint.npy` first: the
-/// JSON names it and checks its values, so a kill between the two leaves
-/// the previous pair unusable only if the .npy was replaced; both are
-/// written atomically, the .npy under a name of its own per checkpoint).
+/// Writes `checkpoint.json`; with `npy`, its Q values first go to
+/// `checkpoint-<episode>.npy`, a name of its own, so the previous JSON keeps
+/// matching its own .npy until the new JSON (which names the new file)
+/// replaces it; then the older .npy files go. Each file is written
+/// atomically: a kill at any point leaves a JSON and the .npy it names.
 fn write_checkpoint(sc: &Arc<Scenario>, opts: &RunOptions<'_>, t: &Trainer, tally: &TrainTally) -> Result<(), Failure> {
     let out = opts.out;
-    let view = CheckpointView::new(sc, t, tally, opts.name);
-    if opts.npy {
-        // The .npy of this checkpoint under its own name, so the previous
-        // checkpoint.json keeps matching its own until the new JSON
-        // replaces it; then the old .npy goes.
-        let name = format!("checkpoint-{}.npy", t.episode);
-        write_atomic_with(&out.join(&name), |w| view.write_npy(w))?;
-        let view = view.with_npy(&name);
-        write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
-        remove_checkpoint_npys(out, Some(&name));
-    } else {
-        write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
-        remove_checkpoint_npys(out, None);
+    let npy = opts.npy.then(|| format!("checkpoint-{}.npy", t.episode));
+    let mut view = CheckpointView::new(sc, t, tally, opts.name);
+    if let Some(name) = &npy {
+        write_atomic_with(&out.join(name), |w| view.write_npy(w))?;
+        view = view.with_npy(name);
     }
+    write_atomic_with(&out.join("checkpoint.json"), |w| view.write_json(w))?;
+    remove_checkpoint_npys(out, npy.as_deref());
     Ok(())
 }
 
@@ -257,6 +252,12 @@ pub fn run_single(
     Ok((summary, obs.rates))
 }
 
+/// Reads a file that a policy or checkpoint JSON in `dir` names (its
+/// `.npy` values), for `from_json_with`.
+pub fn read_beside(dir: &Path) -> impl FnOnce(&str) -> Result<Vec<u8>, String> + '_ {
+    move |name| std::fs::read(dir.join(name)).map_err(|e| format!("cannot read {}: {e}", dir.join(name).display()))
+}
+
 /// A policy file (`policy.json`, or the `policy.npy` beside it), with its
 /// Q values wherever they are.
 pub fn load_policy(path: &Path) -> Result<skycell::report::policy::PolicyFile, Failure> {
@@ -264,11 +265,9 @@ pub fn load_policy(path: &Path) -> Result<skycell::report::policy::PolicyFile, F
         if path.extension().is_some_and(|e| e == "npy") { path.with_extension("json") } else { path.to_path_buf() };
     let bytes =
         std::fs::read(&json).with_context(|| format!("cannot read policy {}", json.display())).map_err(crate::input)?;
-    let dir = json.parent().unwrap_or(Path::new(".")).to_path_buf();
-    skycell::report::policy::PolicyFile::from_json_with(&bytes, |name| {
-        std::fs::read(dir.join(name)).map_err(|e| format!("cannot read {}: {e}", dir.join(name).display()))
-    })
-    .map_err(|e| crate::input(anyhow!("{}: {e}", json.display())))
+    let dir = json.parent().unwrap_or(Path::new("."));
+    skycell::report::policy::PolicyFile::from_json_with(&bytes, read_beside(dir))
+        .map_err(|e| crate::input(anyhow!("{}: {e}", json.display())))
 }
 
 /// Writes summary.json, policy.json and the two figures of one run (its

@@ -670,7 +670,7 @@ fn compare(
 ) -> PyResult<String> {
     let sc = scenario_of(config_text, &overrides)?;
     let methods: Vec<String> = if methods.is_empty() {
-        skycell::planning::default_names(&sc).into_iter().map(String::from).collect()
+        skycell::planning::default_names(&sc.config).into_iter().map(String::from).collect()
     } else {
         methods
     };

@@ -24,8 +24,7 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     let extra: Vec<String> = a.flights.map(|f| format!("eval.flights={f}")).into_iter().collect();
     let (cfg, name) = load(&a.config, &extra)?;
     if a.methods.is_empty() {
-        let sc = cfg.validate().map_err(input)?;
-        a.methods = planning::default_names(&sc).into_iter().map(String::from).collect();
+        a.methods = planning::default_names(&cfg).into_iter().map(String::from).collect();
     }
     let mut est = skycell::memory::Estimate::default();
     if a.methods.iter().any(|m| m == "qlearning") && a.policy.is_none() {

@@ -72,10 +72,8 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
     }
     let path = dir.join("checkpoint.json");
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display())).map_err(input)?;
-    let ck = Checkpoint::from_json_with(&bytes, |name| {
-        std::fs::read(dir.join(name)).map_err(|e| format!("cannot read {}: {e}", dir.join(name).display()))
-    })
-    .map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
+    let ck = Checkpoint::from_json_with(&bytes, crate::run::read_beside(dir))
+        .map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
     let sc = ck.policy.config.validate().map_err(input)?;
     let agents = ck.policy.tables_for(&sc).map_err(input)?;
     let metrics = dir.join("metrics.csv");

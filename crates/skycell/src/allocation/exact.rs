@@ -77,8 +77,15 @@ pub fn exact_powers_w<const W: usize>(
             user[s] = if better { u as u32 } else { user[s] };
         }
     }
-    water_fill_powers_w::<W>(best, p_max, power, &mut scratch.order);
-    for s in 0..n {
+    fill_best::<W>(best, p_max, power, user, &mut scratch.order);
+}
+
+/// Water-filling over the best users' gains `best`; a sub-channel left
+/// without power serves no one.
+#[inline(always)]
+fn fill_best<const W: usize>(best: &[f64], p_max: f64, power: &mut [f64], user: &mut [u32], order: &mut Vec<f64>) {
+    water_fill_powers_w::<W>(best, p_max, power, order);
+    for s in 0..best.len() {
         if power[s] <= 0.0 {
             user[s] = NO_USER;
         }
@@ -140,12 +147,7 @@ pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user
         _mm512_storeu_pd(scratch.best.as_mut_ptr(), best);
         _mm256_storeu_si256(user.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(who));
     }
-    water_fill_powers_w::<8>(&scratch.best[..8], p_max, power, &mut scratch.order);
-    for s in 0..8 {
-        if power[s] <= 0.0 {
-            user[s] = NO_USER;
-        }
-    }
+    fill_best::<8>(&scratch.best[..8], p_max, power, user, &mut scratch.order);
 }
 
 /// Water-filling of `p_max` over channels with gains `gain` (non-positive

@@ -44,6 +44,8 @@ impl Planner for ClairvoyantPlanner {
         } else {
             (0..sc.config.eval.flights as u64).collect()
         };
+        // Each flight's plan; the last flight's DP also gives the report's
+        // other figures (samples, rounds, states).
         let mut plans = Vec::with_capacity(flights.len());
         let (mut value, mut bound) = (0.0, 0.0);
         let mut last = None;
@@ -53,10 +55,11 @@ impl Planner for ClairvoyantPlanner {
             opt.upper_bound = upper_bound_timed(sc, &make);
             value += opt.value / flights.len() as f64;
             bound += opt.upper_bound / flights.len() as f64;
-            plans.push(opt.plan.clone());
-            last = Some(opt);
+            if let Some(prev) = last.replace(opt) {
+                plans.push(prev.plan);
+            }
         }
-        let mut opt = last.expect("at least one flight");
+        let mut opt: super::Optimum = last.expect("at least one flight");
         (opt.value, opt.upper_bound) = (value, bound);
         let wall_s = start.elapsed().as_secs_f64();
         let mut info = OptimumInfo::of(sc, &opt, wall_s);
@@ -73,9 +76,9 @@ impl Planner for ClairvoyantPlanner {
             )
         };
         if flights.len() == 1 {
-            let plan = plans.pop().expect("one plan");
-            return Planned { policy: Box::new(plan), wall_s: Some(wall_s), optimum: Some(info) };
+            return Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info) };
         }
+        plans.push(opt.plan);
         info.paths = Vec::new();
         Planned { policy: Box::new(PerFlight(plans)), wall_s: Some(wall_s), optimum: Some(info) }
     }

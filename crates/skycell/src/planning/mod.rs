@@ -58,9 +58,9 @@ pub static PLANNERS: &[&dyn Planner] = &[
 /// The methods `compare` runs when none are named: with static users the
 /// optimum; with users who move `stale` and `clairvoyant` instead (whose
 /// report holds the upper bound).
-pub fn default_names(sc: &Scenario) -> Vec<&'static str> {
+pub fn default_names(c: &crate::config::Config) -> Vec<&'static str> {
     let mut v = vec!["direct", "hover", "greedy", "random", "qlearning"];
-    if !sc.motion.moves() {
+    if c.users.mobility == crate::config::Mobility::Static {
         v.push("optimum");
     } else {
         v.extend(["stale", "clairvoyant"]);
@@ -159,7 +159,13 @@ impl Oracle {
     /// Expected rate of each ABS's users (bits/s/Hz) at `cells`, with the
     /// `landed` ABSs silent.
     pub fn rates(&mut self, cells: &[usize], landed: &[bool]) -> &[f64] {
-        self.capped += self.env.expected_rates(cells, landed, 1, &self.fades, &mut self.out);
+        self.rates_at(cells, landed, 1)
+    }
+
+    /// [`Oracle::rates`] after step `t` (the users where they are then;
+    /// static users: the same at every t).
+    pub fn rates_at(&mut self, cells: &[usize], landed: &[bool], t: usize) -> &[f64] {
+        self.capped += self.env.expected_rates(cells, landed, t, &self.fades, &mut self.out);
         &self.out
     }
 
@@ -168,11 +174,9 @@ impl Oracle {
         self.rates(cells, landed).iter().sum()
     }
 
-    /// Expected total sum-rate at `cells` after step `t` (the users where
-    /// they are then; static users: the same at every t).
+    /// Expected total sum-rate at `cells` after step `t`.
     pub fn sum_rate_at(&mut self, cells: &[usize], landed: &[bool], t: usize) -> f64 {
-        self.capped += self.env.expected_rates(cells, landed, t, &self.fades, &mut self.out);
-        self.out.iter().sum()
+        self.rates_at(cells, landed, t).iter().sum()
     }
 }
 

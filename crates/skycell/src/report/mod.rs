@@ -217,14 +217,8 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
 
 /// Parses `metrics.csv` back into records (for tools that read a run).
 pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, String> {
-    parse_metrics_rows(num_abs, bytes, usize::MAX)
-}
-
-/// The first `rows` records of `metrics.csv` (what follows, possibly a row
-/// cut short by a kill, is not read).
-pub fn parse_metrics_rows(num_abs: usize, bytes: &[u8], rows: usize) -> Result<Vec<EpisodeRecord>, String> {
     let mut out = Vec::new();
-    read_metrics_rows(num_abs, bytes, rows, |r| out.push(r))?;
+    read_metrics_rows(num_abs, bytes, usize::MAX, |r| out.push(r))?;
     Ok(out)
 }
 

@@ -191,8 +191,16 @@ impl PolicyFile {
         bytes: &[u8],
         npy: impl FnOnce(&str) -> Result<Vec<u8>, String>,
     ) -> Result<Self, PolicyError> {
-        let mut p: PolicyFile = serde_json::from_slice(bytes)
+        let p: PolicyFile = serde_json::from_slice(bytes)
             .map_err(|e| PolicyError::Format(format!("not a skycell policy file: {e}")))?;
+        p.checked_with(npy)
+    }
+
+    /// A parsed policy with its Q values read from the `.npy` file it may
+    /// name (`npy(name)` gives its bytes) and checked: format, shape,
+    /// finite values, checksum.
+    fn checked_with(mut self, npy: impl FnOnce(&str) -> Result<Vec<u8>, String>) -> Result<Self, PolicyError> {
+        let p = &mut self;
         if let Some(name) = p.q_npy.clone() {
             let raw = npy(&name).map_err(PolicyError::Format)?;
             let (shape, values) =
@@ -242,7 +250,7 @@ impl PolicyFile {
                 p.checksum
             )));
         }
-        Ok(p)
+        Ok(self)
     }
 
     /// The Q-tables, checked against a scenario's grid and ABS count.
@@ -445,9 +453,9 @@ impl Checkpoint {
     ) -> Result<Self, PolicyError> {
         let mut c: Checkpoint =
             serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
-        // Re-check the embedded policy (format, shape, checksum), with its
+        // Check the embedded policy (format, shape, checksum), with its
         // values read from the .npy file it may name.
-        c.policy = PolicyFile::from_json_with(&c.policy.to_json(), npy)?;
+        c.policy = c.policy.checked_with(npy)?;
         let rows = if c.records.is_empty() { c.metrics_rows } else { c.records.len() };
         if rows != c.policy.episodes_trained {
             return Err(PolicyError::Format(format!(
