@@ -596,6 +596,9 @@ fn the_optimum_cache_returns_the_same_optimum_and_no_cache_recomputes() {
         assert_eq!(first["optimum"][k], second["optimum"][k], "{k}");
     }
     assert_eq!(first["methods"], second["methods"], "the same evaluated flights");
+    // The optimum does not read the RL reward: another reward is the same key.
+    let other_reward = run("r", &["--set", "reward.beta_distance=0", "--set", "reward.rate_of=\"all\""]);
+    assert_eq!(other_reward["optimum"]["from_cache"], true);
     // Another sample count is another key; --no-cache recomputes and stores nothing.
     assert_eq!(run("c", &["--samples", "4"])["optimum"]["from_cache"], false);
     assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);

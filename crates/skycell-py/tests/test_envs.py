@@ -233,7 +233,7 @@ def test_batch_env_steps_many_envs_and_auto_resets():
 
 
 def test_methods_come_from_the_rust_registry():
-    assert skycell.METHODS == ("direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant")
+    assert skycell.METHODS == ("direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant", "selfish")
     about = dict(skycell._core.methods())
     assert set(about) == set(skycell.METHODS) and all(about.values())
 

@@ -55,6 +55,11 @@ const CASES: &[(&[&str], &[&str])] = &[
     (&["allocation.best_response_max_rounds=0"], &["[allocation] best_response_max_rounds"]),
     (&["reward.distance_unit=\"mile\""], &["mile"]),
     (&["reward.beta_rate=nan"], &["[reward] beta_rate", "finite"]),
+    (&["reward.rate_of=\"both\""], &["both"]),
+    (
+        &["learning.update=\"model\"", "learning.state=\"cell-time\"", "learning.model_prior=-1"],
+        &["[learning] model_prior", "-1"],
+    ),
     (&["learning.epsilon=1.5"], &["[learning] epsilon", "1.5"]),
     (&["learning.alpha=0"], &["[learning] alpha", "(0, 1]"]),
     (&["learning.gamma=1.2"], &["[learning] gamma"]),

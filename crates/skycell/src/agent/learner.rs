@@ -150,6 +150,8 @@ pub struct LearnerSpec {
     pub model_forgetting: f64,
     /// The model-based rule's window, steps (`model_map = "cell-window"`).
     pub model_window: usize,
+    /// The model-based rule's prior weight of a cell's mean in its windows.
+    pub model_prior: f64,
 }
 
 /// Everything an ABS learns with beyond its acting table.
@@ -229,6 +231,7 @@ mod tests {
             model_map: ModelMap::Cell,
             model_forgetting: 0.0,
             model_window: 10,
+            model_prior: 0.0,
         };
         let mut q = QTable::new(3, 0.0);
         let mut learner = Learner::new(&spec, &q);

@@ -89,9 +89,14 @@ pub struct ModelBased {
     win_means: Vec<f64>,
     /// Arrivals per (window, cell).
     win_count: Vec<u32>,
-    /// The plan's scratch (rebuilt after a resume).
+    /// The weight of a cell's mean in its windows' (pseudo-observations, at
+    /// most the cell's arrivals), with `map = "cell-window"`.
+    #[serde(default)]
+    prior: f64,
+
+    /// The plan's scratch (rebuilt after a resume; boxed: the rule enum stays small).
     #[serde(skip)]
-    scratch: Scratch,
+    scratch: Box<Scratch>,
 }
 
 /// What the DP reuses between plans: V(c, t) and, built once from the
@@ -154,7 +159,15 @@ impl Scratch {
 
 impl ModelBased {
     /// An empty map over `cells` cells and a window of `steps`.
-    pub fn new(cells: usize, steps: usize, bonus: f64, map: ModelMap, forgetting: f64, window: usize) -> Self {
+    pub fn new(
+        cells: usize,
+        steps: usize,
+        bonus: f64,
+        map: ModelMap,
+        forgetting: f64,
+        window: usize,
+        prior: f64,
+    ) -> Self {
         let per_step = if map == ModelMap::CellStep { steps + 1 } else { 0 };
         let window = window.max(1);
         let per_window = if map == ModelMap::CellWindow { cells * steps.div_ceil(window) } else { 0 };
@@ -171,7 +184,8 @@ impl ModelBased {
             window,
             win_means: vec![0.0; per_window],
             win_count: vec![0; per_window],
-            scratch: Scratch::default(),
+            prior,
+            scratch: Box::default(),
         }
     }
 
@@ -243,9 +257,14 @@ impl ModelBased {
         let base = (done.max(1) - 1) / self.window * self.cells;
         out.extend((0..self.cells).map(|c| {
             if self.map == ModelMap::CellWindow {
-                let n = self.win_count[base + c];
-                if n > 0 {
-                    return self.win_means[base + c] + kappa * range / f64::from(n).sqrt();
+                let n = f64::from(self.win_count[base + c]);
+                let p = self.prior.min(f64::from(self.count[c]));
+                if n > 0.0 && p == 0.0 {
+                    return self.win_means[base + c] + kappa * range / n.sqrt();
+                }
+                if n + p > 0.0 {
+                    let m = (n * self.win_means[base + c] + p * self.means[c]) / (n + p);
+                    return m + kappa * range / (n + p).sqrt();
                 }
                 return self.mean(c).unwrap_or(hi) + kappa * range;
             }
@@ -264,7 +283,7 @@ impl ModelBased {
         let (cells, steps) = (self.cells, self.steps);
         debug_assert_eq!(q.states, cells * (steps + 1));
         if self.scratch.first.len() != steps + 1 {
-            self.scratch = Scratch::build(world, cells, steps);
+            *self.scratch = Scratch::build(world, cells, steps);
         }
         // The means' spread is computed once per plan; a cell map's values
         // once, a windowed map's at each window boundary.
@@ -276,7 +295,7 @@ impl ModelBased {
                 self.values_at(t, kappa, spread, &mut values);
             }
             let corr = self.correction(t);
-            let Scratch { value, reach, first } = &mut self.scratch;
+            let Scratch { value, reach, first } = &mut *self.scratch;
             let (before, after) = value.split_at_mut(t * cells);
             let now = &mut before[(t - 1) * cells..];
             for r in &reach[first[t - 1]..first[t]] {
@@ -308,6 +327,7 @@ impl UpdateRule for ModelBased {
             spec.model_map,
             spec.model_forgetting,
             spec.model_window,
+            spec.model_prior,
         )
     }
 
@@ -380,7 +400,7 @@ mod tests {
         // Cells 0 1 2 3, start 0, end 3, window 5: the flight 0 -> 1 -> 2 -> 1 -> 2 -> 3
         // (two spare moves) is the only one through cell 2 twice.
         let w = Corridor { n: 4, steps: 5 };
-        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::Cell, 0.0, 1);
+        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::Cell, 0.0, 1, 0.0);
         m.observe(1, 1, 1.0);
         m.observe(2, 2, 10.0);
         m.observe(0, 1, 4.0);
@@ -412,7 +432,7 @@ mod tests {
         // Window 3 from cell 0 to cell 3: exactly 3 moves, no detour; cell 0's
         // high mean can never be revisited.
         let w = Corridor { n: 4, steps: 3 };
-        let mut m = ModelBased::new(4, 3, 0.0, ModelMap::Cell, 0.0, 1);
+        let mut m = ModelBased::new(4, 3, 0.0, ModelMap::Cell, 0.0, 1, 0.0);
         m.observe(0, 1, 100.0);
         m.observe(1, 1, 1.0);
         m.observe(2, 2, 2.0);
@@ -423,7 +443,7 @@ mod tests {
 
     #[test]
     fn the_bonus_makes_unvisited_cells_optimistic() {
-        let mut m = ModelBased::new(4, 5, 1.0, ModelMap::Cell, 0.0, 1);
+        let mut m = ModelBased::new(4, 5, 1.0, ModelMap::Cell, 0.0, 1, 0.0);
         m.observe(1, 1, 5.0);
         m.observe(1, 1, 5.0);
         m.observe(1, 1, 5.0);
@@ -438,12 +458,45 @@ mod tests {
 
     #[test]
     fn step_corrections_by_hand() {
-        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::CellStep, 0.0, 1);
+        let mut m = ModelBased::new(4, 5, 0.0, ModelMap::CellStep, 0.0, 1, 0.0);
         m.observe(1, 1, 4.0); // first visit: no residual yet
         m.observe(1, 3, 6.0); // residual 6 - 4 = 2 at step 3
         m.observe(1, 3, 2.0); // mean now 5: residual -3 at step 3
         assert_eq!(m.correction(3), -0.5);
         assert_eq!(m.correction(2), 0.0);
         assert_eq!(m.mean(1), Some(4.0));
+    }
+
+    #[test]
+    fn a_window_prior_shrinks_toward_the_cell_mean_by_hand() {
+        // 4 cells, T = 4, windows of 2 steps, prior 2, kappa 1.
+        let mut m = ModelBased::new(4, 4, 1.0, ModelMap::CellWindow, 0.0, 2, 2.0);
+        m.observe(1, 1, 4.0);
+        m.observe(1, 2, 8.0);
+        m.observe(1, 3, 2.0);
+        m.observe(2, 1, 0.0);
+        // Cell means: 14/3 (n 3) and 0 (n 1): hi = R = 14/3.
+        let spread = m.best_and_range();
+        let close = |a: f64, b: f64| assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+        let r = 14.0 / 3.0;
+        let mut v = Vec::new();
+        m.values_at(1, 1.0, spread, &mut v);
+        // Window 0, cell 1: n = 2 (mean 6), p = min(2, 3) = 2:
+        // (2 * 6 + 2 * 14/3) / 4 = 16/3, bonus R / sqrt(4).
+        close(v[1], 16.0 / 3.0 + r / 2.0);
+        // Cell 2: n = 1 (mean 0), p = min(2, 1) = 1: 0, bonus R / sqrt(2).
+        close(v[2], r / 2f64.sqrt());
+        // Cell 0 never visited: hi + R.
+        close(v[0], 2.0 * r);
+        m.values_at(3, 0.0, spread, &mut v);
+        // Window 1, cell 1: n = 1 (mean 2), p = 2: (2 + 2 * 14/3) / 3 = 34/9.
+        close(v[1], 34.0 / 9.0);
+        // Window 1, cell 2: no data in the window, the cell's mean alone.
+        close(v[2], 0.0);
+        // Prior 0: the window's own mean (the map without shrinkage).
+        let mut plain = m.clone();
+        plain.prior = 0.0;
+        plain.values_at(3, 0.0, spread, &mut v);
+        close(v[1], 2.0);
     }
 }

@@ -53,6 +53,11 @@ section! {
         model_forgetting: f64 = 0.0,
         /// update = "model", model_map = "cell-window": steps per window.
         model_window: usize = 10,
+        /// update = "model", model_map = "cell-window": a window's mean is shrunk toward its
+        /// cell's mean, which counts as this many observations of the window (at most the
+        /// cell's arrivals), and so is its bonus: 0 keeps the windows apart, large tends to a
+        /// cell map.
+        model_prior: f64 = 0.0,
     }
 }
 
@@ -69,6 +74,7 @@ impl crate::agent::learner::LearnerSpec {
             model_map: l.model_map,
             model_forgetting: l.model_forgetting,
             model_window: l.model_window,
+            model_prior: l.model_prior,
         }
     }
 }

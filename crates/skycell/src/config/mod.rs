@@ -57,7 +57,7 @@ pub use eval::EvalConfig;
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
 pub use learning::{LearningConfig, ModelMap, Schedule, StateKind, Update};
-pub use reward::{DistanceUnit, RewardConfig};
+pub use reward::{DistanceUnit, RateOf, RewardConfig};
 pub use users::{Association, AssociationRule, Layout, Mobility, PAPER_USERS, Redraw, UsersConfig};
 
 use serde::{Deserialize, Serialize};
@@ -399,21 +399,20 @@ mod tests {
         let l = &learner.learning;
         assert_eq!(
             (l.update, l.state, l.model_map, l.model_window),
-            (Update::Model, StateKind::CellTime, ModelMap::CellWindow, 5)
+            (Update::Model, StateKind::CellTime, ModelMap::CellWindow, 20)
         );
-        assert_eq!((l.episodes, l.epsilon, l.bonus), (3000, 0.0, 1.0));
+        assert_eq!((l.episodes, l.epsilon, l.bonus, l.model_prior), (3000, 0.0, 1.0, 10.0));
         // Only the learner and the aligned reward differ from the paper scenario.
         let mut same = learner.clone();
         same.learning = LearningConfig::default();
         same.reward.beta_distance = RewardConfig::default().beta_distance;
         assert_eq!(same, Config::default());
         assert_eq!(learner.reward.beta_distance, 0.0);
-        // The fast learner: the same with a map per cell and 500 episodes.
+        // The fast learner: the same with windows of 10 steps and 500 episodes.
         let fast = Config::from_toml_str(include_str!("../../../../configs/skycell-learner-fast.toml")).unwrap();
         fast.validate().unwrap();
         let mut expect = learner.clone();
-        expect.learning.model_map = ModelMap::Cell;
-        expect.learning.model_window = LearningConfig::default().model_window; // unused by a cell map
+        expect.learning.model_window = 10;
         expect.learning.episodes = 500;
         assert_eq!(fast, expect);
         // The best tabular Q-learner.

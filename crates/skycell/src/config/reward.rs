@@ -15,6 +15,17 @@ pub enum DistanceUnit {
     Km,
 }
 
+/// Whose achieved sum-rate is an ABS's F1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RateOf {
+    /// The ABS's own users (the paper).
+    Own,
+    /// Every ABS's users: the team's total, the paper's objective (each ABS
+    /// then needs the others' achieved sum-rates of the step).
+    All,
+}
+
 section! {
     /// r = beta_rate F1 - beta_distance F2 - beta_collision F3, eqs. 13, 22, 23 (docs/model.md 7).
     RewardConfig {
@@ -26,5 +37,9 @@ section! {
         beta_collision: f64 = 1000.0,
         /// Unit of the distance in F2: "cell", "m" or "km".
         distance_unit: DistanceUnit = DistanceUnit::Cell,
+        /// Whose sum-rate is F1: "own" (the ABS's users, the paper) or "all" (every ABS's
+        /// users: the team's total, the objective; each ABS needs the others' achieved
+        /// sum-rates of the step).
+        rate_of: RateOf = RateOf::Own,
     }
 }

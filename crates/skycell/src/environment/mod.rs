@@ -502,7 +502,7 @@ impl State {
                 0.0
             } else {
                 let d2 = sc.distance2(self.cell[j], sc.end[j]);
-                self.weights.reward(self.out.rate[j], d2, self.out.collided[j])
+                self.weights.reward(self.weights.f1(&self.out.rate, j), d2, self.out.collided[j])
             };
             self.out.landed[j] = self.landed[j];
             self.out.cell[j] = self.cell[j];

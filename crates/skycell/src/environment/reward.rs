@@ -3,9 +3,10 @@
 //! the achieved sum-rate of ABS j's users in the step (bits/s/Hz), F2 the
 //! squared distance from the new position to the final one (in
 //! `[reward] distance_unit`) and F3 = 1 if any other flying ABS is closer than
-//! `[abs] d_min_m`. A landed ABS earns 0.
+//! `[abs] d_min_m`. A landed ABS earns 0. With `[reward] rate_of = "all"`
+//! F1 is every ABS's users' achieved sum-rate (the team's total).
 
-use crate::config::RewardConfig;
+use crate::config::{RateOf, RewardConfig};
 
 /// The reward weights.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,15 +17,27 @@ pub struct RewardWeights {
     pub distance: f64,
     /// beta_collision.
     pub collision: f64,
+    /// Whose sum-rate is F1.
+    pub rate_of: RateOf,
 }
 
 impl From<&RewardConfig> for RewardWeights {
     fn from(r: &RewardConfig) -> Self {
-        Self { rate: r.beta_rate, distance: r.beta_distance, collision: r.beta_collision }
+        Self { rate: r.beta_rate, distance: r.beta_distance, collision: r.beta_collision, rate_of: r.rate_of }
     }
 }
 
 impl RewardWeights {
+    /// ABS j's F1 from every ABS's achieved rate of the step (a landed ABS's
+    /// is 0).
+    #[inline]
+    pub fn f1(&self, rates: &[f64], j: usize) -> f64 {
+        match self.rate_of {
+            RateOf::Own => rates[j],
+            RateOf::All => rates.iter().sum(),
+        }
+    }
+
     /// The reward of a flying ABS.
     #[inline]
     pub fn reward(&self, rate: f64, distance2: f64, collided: bool) -> f64 {
@@ -42,5 +55,14 @@ mod tests {
         assert_eq!(w.reward(3.0, 16.0, false), 30.0 - 4.0);
         assert_eq!(w.reward(3.0, 16.0, true), 30.0 - 4.0 - 1000.0);
         assert_eq!(w.reward(0.0, 0.0, false), 0.0);
+        assert_eq!(w.f1(&[3.0, 4.0, 0.0], 1), 4.0);
+    }
+
+    #[test]
+    fn the_team_f1_is_every_abs_rate() {
+        let r = RewardConfig { rate_of: RateOf::All, ..RewardConfig::default() };
+        let w = RewardWeights::from(&r);
+        assert_eq!(w.f1(&[3.0, 4.0, 0.0], 1), 7.0);
+        assert_eq!(w.f1(&[3.0, 4.0, 0.0], 2), 7.0);
     }
 }

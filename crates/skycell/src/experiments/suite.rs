@@ -110,6 +110,10 @@ pub struct SuiteLayout {
     pub optimum: f64,
     /// The baselines' evaluated average sum-rates, by method name.
     pub baselines: BTreeMap<String, f64>,
+    /// The selfish equilibrium's evaluated average sum-rate (planner
+    /// `selfish`): where learners of their own reward can settle.
+    #[serde(default)]
+    pub selfish: Option<f64>,
 }
 
 impl SuiteLayout {
@@ -140,6 +144,9 @@ pub struct LayoutRow {
     pub min_pct_of_optimum: f64,
     /// % of the optimum of the layout's best baseline.
     pub best_baseline_pct: f64,
+    /// % of the optimum of the layout's selfish equilibrium.
+    #[serde(default)]
+    pub selfish_pct: Option<f64>,
     /// The mean beats the best baseline.
     pub beats_best_baseline: bool,
     /// Mean training wall time, s.
@@ -275,6 +282,7 @@ pub fn run(
                     min_pct_of_optimum: pct.iter().copied().fold(f64::INFINITY, f64::min),
                     pct_of_optimum: MeanCi::of(&pct),
                     best_baseline_pct: 100.0 * best / lay.optimum,
+                    selfish_pct: lay.selfish.map(|v| 100.0 * v / lay.optimum),
                     train_wall_s: cell.iter().map(|r| r.4).sum::<f64>() / cell.len().max(1) as f64,
                 });
             }
@@ -371,6 +379,7 @@ pub fn layouts_csv(s: &SuiteStudy) -> Vec<u8> {
         #[serde(serialize_with = "shortest")]
         best_baseline_pct: f64,
         beats_best_baseline: bool,
+        selfish_pct: Option<f64>,
         #[serde(serialize_with = "shortest")]
         train_wall_s: f64,
     }
@@ -386,6 +395,7 @@ pub fn layouts_csv(s: &SuiteStudy) -> Vec<u8> {
         min_pct_of_optimum: r.min_pct_of_optimum,
         best_baseline_pct: r.best_baseline_pct,
         beats_best_baseline: r.beats_best_baseline,
+        selfish_pct: r.selfish_pct,
         train_wall_s: r.train_wall_s,
     }))
 }
@@ -463,12 +473,13 @@ pub fn markdown(s: &SuiteStudy) -> String {
             opt_s(r.seconds_to_98)
         ));
     }
-    m.push_str("\n| layout | part | optimum (bit/s/Hz) | best baseline | learner | episodes | % of optimum | worst seed % |\n|---|---|---:|---|---|---:|---:|---:|\n");
+    m.push_str("\n| layout | part | optimum (bit/s/Hz) | selfish eq. % | best baseline | learner | episodes | % of optimum | worst seed % |\n|---|---|---:|---:|---|---:|---:|---:|---:|\n");
     for lay in &s.layouts {
         let (bn, bv) = lay.best_baseline();
+        let selfish = lay.selfish.map_or("-".to_string(), |v| format!("{:.2}", 100.0 * v / lay.optimum));
         for r in s.rows.iter().filter(|r| r.layout == lay.name) {
             m.push_str(&format!(
-                "| {} | {} | {:.3} | {} {:.2}% | {} | {} | {:.2} ± {:.2} | {:.2} |\n",
+                "| {} | {} | {:.3} | {selfish} | {} {:.2}% | {} | {} | {:.2} ± {:.2} | {:.2} |\n",
                 lay.name,
                 lay.split.name(),
                 lay.optimum,
@@ -546,6 +557,7 @@ mod tests {
             config: None,
             optimum: 1.0,
             baselines: BTreeMap::new(),
+            selfish: None,
         };
         let row = |layout: &str, episodes: usize, pct: f64| LayoutRow {
             layout: layout.into(),
@@ -557,6 +569,7 @@ mod tests {
             pct_of_optimum: MeanCi::of(&[pct]),
             min_pct_of_optimum: pct,
             best_baseline_pct: 0.0,
+            selfish_pct: None,
             beats_best_baseline: true,
             train_wall_s: episodes as f64 / 100.0,
         };

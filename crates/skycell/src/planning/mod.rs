@@ -28,6 +28,7 @@ pub mod hover;
 pub mod optimum;
 pub mod qlearning;
 pub mod random;
+pub mod selfish;
 pub mod stale;
 
 use std::sync::Arc;
@@ -53,6 +54,7 @@ pub static PLANNERS: &[&dyn Planner] = &[
     &optimum::OptimumPlanner,
     &stale::StalePlanner,
     &clairvoyant::ClairvoyantPlanner,
+    &selfish::SelfishPlanner,
 ];
 
 /// The methods `compare` runs when none are named: with static users the
@@ -227,7 +229,10 @@ mod tests {
     #[test]
     fn every_planner_has_one_unique_name_and_is_found_by_it() {
         let all: Vec<&str> = names().collect();
-        assert_eq!(all, ["direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant"]);
+        assert_eq!(
+            all,
+            ["direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant", "selfish"]
+        );
         for p in PLANNERS {
             assert_eq!(find(p.name()).unwrap().name(), p.name());
             assert!(!p.about().is_empty());

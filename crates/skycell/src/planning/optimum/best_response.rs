@@ -1,6 +1,11 @@
 //! J > 2: the best-response DP. Each ABS in turn takes its optimal path
 //! against the others' fixed paths (maximising the total sum-rate) until no
 //! ABS improves or [`MAX_BEST_RESPONSE_ROUNDS`] rounds. Not a proven optimum.
+//!
+//! The same rounds with each ABS maximising its own users' sum-rate
+//! ([`Objective::Own`]) find the ABSs' *selfish equilibrium*: flights none of
+//! which its ABS can improve for its own users alone, where independent
+//! learners of their own rewards may settle ([`selfish_equilibrium`]).
 
 use std::sync::Arc;
 
@@ -15,9 +20,29 @@ use crate::scenario::Scenario;
 /// Where every ABS is after each move t of a plan: `(cell, flying)`.
 pub(super) type Positions = Vec<Vec<(usize, bool)>>;
 
+/// What an ABS's best response maximises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// The total sum-rate of all users (the team's, the optimum's).
+    Total,
+    /// The sum-rate of the ABS's own users (its reward's F1).
+    Own,
+}
+
 /// The total expected sum-rate with ABS j at cell c after move t and the
 /// others on their paths, `table[t * C + c]` (0 where j cannot be).
 pub(super) fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, make: &MakeOracle<'_>) -> Vec<f64> {
+    with_j_at_for(sc, j, others, make, Objective::Total)
+}
+
+/// [`with_j_at`] for `objective`: the total, or ABS j's own users' rate.
+fn with_j_at_for(
+    sc: &Arc<Scenario>,
+    j: usize,
+    others: &Positions,
+    make: &MakeOracle<'_>,
+    objective: Objective,
+) -> Vec<f64> {
     let c_n = sc.grid.cells();
     (0..(sc.steps + 1) * c_n)
         .into_par_iter()
@@ -33,7 +58,10 @@ pub(super) fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, make: 
                 }
                 cells[j] = c;
                 landed[j] = false;
-                o.sum_rate_at(cells, landed, t)
+                match objective {
+                    Objective::Total => o.sum_rate_at(cells, landed, t),
+                    Objective::Own => o.rates_at(cells, landed, t)[j],
+                }
             },
         )
         .collect()
@@ -67,12 +95,15 @@ fn best_path(
     plan: &Plan,
     oracle: &mut Oracle,
     make: &MakeOracle<'_>,
+    objective: Objective,
 ) -> (Vec<usize>, usize, usize) {
     let c_n = sc.grid.cells();
     let others: Positions = (0..sc.num_abs).map(|o| (0..=sc.steps).map(|t| at(&plan.paths[o], t)).collect()).collect();
-    let table = with_j_at(sc, j, &others, make);
+    let table = with_j_at_for(sc, j, &others, make, objective);
     let evaluated = table.iter().filter(|&&x| x != 0.0).count();
-    let landed_total = without_j(sc, j, &others, oracle);
+    // A landed ABS's own users earn nothing.
+    let landed_total =
+        if objective == Objective::Own { vec![0.0; sc.steps + 1] } else { without_j(sc, j, &others, oracle) };
     // Reward relative to j landed: sum_rate(j at c) - sum_rate(j landed);
     // the constant sum of landed_total is added back by plan_value.
     let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
@@ -106,7 +137,7 @@ pub(crate) fn best_response_dp_with(sc: &Arc<Scenario>, make: &MakeOracle<'_>) -
         rounds += 1;
         let mut improved = false;
         for j in 0..sc.num_abs {
-            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, make);
+            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, make, Objective::Total);
             evaluated += e;
             states += s;
             let mut trial = plan.clone();
@@ -122,6 +153,68 @@ pub(crate) fn best_response_dp_with(sc: &Arc<Scenario>, make: &MakeOracle<'_>) -
             break;
         }
     }
+    Optimum {
+        plan,
+        value: value / sc.steps as f64,
+        proven: false,
+        samples: oracle.samples,
+        positions_evaluated: evaluated,
+        states,
+        rounds,
+        upper_bound: 0.0,
+    }
+}
+
+/// ABS j's own users' expected sum-rate over a joint plan.
+pub(super) fn own_value(sc: &Scenario, plan: &Plan, j: usize, oracle: &mut Oracle) -> f64 {
+    let mut total = 0.0;
+    let mut cells = sc.start.clone();
+    let mut landed = vec![false; sc.num_abs];
+    for t in 1..=sc.steps {
+        for k in 0..sc.num_abs {
+            let (c, flying) = at(&plan.paths[k], t);
+            cells[k] = c;
+            landed[k] = !flying;
+        }
+        if landed[j] {
+            break;
+        }
+        total += oracle.rates_at(&cells, &landed, t)[j];
+    }
+    total
+}
+
+/// The ABSs' selfish equilibrium reached from `from`: each ABS in turn takes
+/// the path that maximises its own users' expected sum-rate against the
+/// others' paths (kept only if it improves them by more than 1e-12
+/// relatively), until no ABS changes or [`MAX_BEST_RESPONSE_ROUNDS`] rounds.
+/// `value` is the equilibrium's total (per step), `rounds` the rounds run;
+/// not an optimum of anything but each ABS's own flight.
+pub fn selfish_equilibrium(sc: &Arc<Scenario>, samples: usize, from: Plan) -> Optimum {
+    let make = || Oracle::new(sc, samples);
+    let mut oracle = make();
+    let mut plan = from;
+    let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
+    loop {
+        rounds += 1;
+        let mut changed = false;
+        for j in 0..sc.num_abs {
+            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, &make, Objective::Own);
+            evaluated += e;
+            states += s;
+            let mut trial = plan.clone();
+            trial.paths[j] = path;
+            let (old, new) = (own_value(sc, &plan, j, &mut oracle), own_value(sc, &trial, j, &mut oracle));
+            if new > old * (1.0 + 1e-12) + 1e-12 {
+                plan = trial;
+                changed = true;
+            }
+        }
+        if !changed || rounds >= MAX_BEST_RESPONSE_ROUNDS {
+            break;
+        }
+    }
+    let value = plan_value(sc, &plan, &mut oracle);
     Optimum {
         plan,
         value: value / sc.steps as f64,

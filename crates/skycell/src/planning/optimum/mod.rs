@@ -14,6 +14,8 @@
 //! - J > 2: the best-response DP, not a proven optimum (`best_response.rs`).
 
 pub(crate) mod best_response;
+pub use best_response::selfish_equilibrium;
+
 mod joint;
 mod single;
 #[cfg(test)]
@@ -122,13 +124,16 @@ impl OptimumInfo {
 }
 
 /// What the optimum of a scenario depends on, as canonical JSON: the
-/// scenario's keys (all but `[learning]` and `[eval]`, which the optimum
-/// does not read), the fading samples per expected rate and the version of
-/// the DP. Equal keys, equal optimum: the key of an optimum cache.
+/// scenario's keys (all but `[learning]`, `[reward]` and `[eval]`, which the
+/// optimum does not read: it maximises the users' sum-rate and forbids
+/// collisions whatever the RL reward), the fading samples per expected rate
+/// and the version of the DP. Equal keys, equal optimum: the key of an
+/// optimum cache.
 pub fn cache_key(sc: &Scenario, samples: usize) -> String {
     let mut c = serde_json::to_value(&sc.config).expect("a config serialises");
     let map = c.as_object_mut().expect("a config is a table");
     map.remove("learning");
+    map.remove("reward");
     map.remove("eval");
     serde_json::json!({ "dp": DP_VERSION, "samples": samples, "scenario": c }).to_string()
 }

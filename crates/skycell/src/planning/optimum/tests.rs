@@ -155,3 +155,39 @@ fn the_upper_bound_holds_on_every_tiny_instance_and_is_tight_for_one_abs() {
         assert!(opt.upper_bound.is_finite() && opt.upper_bound < 2.0 * opt.value, "{starts:?}");
     }
 }
+
+#[test]
+fn the_selfish_equilibrium_is_one_no_abs_can_improve_for_itself_and_is_below_the_optimum() {
+    for (starts, ends, steps) in [
+        (vec![(0, 0), (3, 3)], vec![(3, 1), (0, 2)], 6),
+        (vec![(0, 0), (2, 0)], vec![(2, 2), (0, 2)], 6),
+        (vec![(0, 0), (1, 0)], vec![(1, 2), (3, 3)], 7),
+    ] {
+        let sc = tiny(&starts, &ends, steps);
+        let mut oracle = Oracle::new(&sc, 6);
+        let (hover, _) = hover_plan(&sc, &mut oracle);
+        let eq = selfish_equilibrium(&sc, 6, hover);
+        let opt = optimum(&sc, 6);
+        assert!(
+            eq.value <= opt.value * (1.0 + 1e-12),
+            "{starts:?}: selfish {} above the optimum {}",
+            eq.value,
+            opt.value
+        );
+        assert!(!collides(&eq.plan.paths[0], &eq.plan.paths[1], steps));
+        // No flight of ABS j, the other's fixed, gives j's own users more.
+        for j in 0..2 {
+            let own = best_response::own_value(&sc, &eq.plan, j, &mut oracle);
+            for p in all_paths(&sc, j) {
+                if collides(&p, &eq.plan.paths[1 - j], steps) {
+                    continue;
+                }
+                let mut trial = eq.plan.clone();
+                trial.paths[j] = p;
+                let v = best_response::own_value(&sc, &trial, j, &mut oracle);
+                assert!(v <= own * (1.0 + 1e-9) + 1e-12, "{starts:?}: ABS {j} gains {v} > {own} alone");
+            }
+            assert_eq!(*eq.plan.paths[j].last().unwrap(), sc.end[j]);
+        }
+    }
+}

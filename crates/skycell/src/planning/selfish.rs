@@ -1,0 +1,33 @@
+//! `selfish`: the ABSs' selfish equilibrium. From the fly-hover-fly plan,
+//! each ABS in turn takes the flight that maximises its **own** users'
+//! expected sum-rate against the others' flights, until none changes: a
+//! joint flight that no ABS can improve for its own users alone. Learners
+//! that each maximise their own reward (the paper's F1 is the ABS's own
+//! users' rate) can settle at such a point, so its total, as a share of the
+//! optimum, is what the game itself costs, whatever the learner: a ceiling
+//! for them where it is the only equilibrium they reach.
+
+use super::hover::hover_plan;
+use super::optimum::selfish_equilibrium;
+use super::{Context, Planned, Planner};
+
+/// The `selfish` method of `skycell compare`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SelfishPlanner;
+
+impl Planner for SelfishPlanner {
+    fn name(&self) -> &'static str {
+        "selfish"
+    }
+
+    fn about(&self) -> &'static str {
+        "the selfish equilibrium: each ABS in turn takes the best flight for its own users, until none changes"
+    }
+
+    fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
+        let start = std::time::Instant::now();
+        let (from, _) = hover_plan(ctx.sc, ctx.oracle);
+        let eq = selfish_equilibrium(ctx.sc, ctx.samples, from);
+        Planned { policy: Box::new(eq.plan), wall_s: Some(start.elapsed().as_secs_f64()), optimum: None }
+    }
+}
