@@ -28,7 +28,11 @@
 //! `model_map = "cell-window"` (skycell's recommended learner) the map holds
 //! one mean per (cell, window of `model_window` steps), so a cell can be
 //! good early and poor late (when the other ABS is there); a window without
-//! data falls back to the cell's mean with the full bonus. A new reward's
+//! data falls back to the cell's mean with the full bonus; with
+//! `model_prior = p > 0` every window's mean is shrunk toward its cell's,
+//! (n_w m_w + q m_c) / (n_w + q) with q = min(p, n_c), and its bonus counts
+//! n_w + q visits, so a window with little data borrows from its cell (the
+//! recommended learners use p = 10). A new reward's
 //! weight in its mean is max(1/n, `model_forgetting`) (0: the plain mean).
 //! The plan visits only the states reachable from the start under A(s, t)
 //! (built once from the [`World`]); entries of other states keep `q_init`.

@@ -12,7 +12,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::single::SingleDp;
-use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_value, state_ok, upper_bound};
+use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_rate, plan_value, state_ok, upper_bound};
 use crate::planning::hover::hover_plan;
 use crate::planning::{Oracle, Plan};
 use crate::scenario::Scenario;
@@ -167,21 +167,7 @@ pub(crate) fn best_response_dp_with(sc: &Arc<Scenario>, make: &MakeOracle<'_>) -
 
 /// ABS j's own users' expected sum-rate over a joint plan.
 pub(super) fn own_value(sc: &Scenario, plan: &Plan, j: usize, oracle: &mut Oracle) -> f64 {
-    let mut total = 0.0;
-    let mut cells = sc.start.clone();
-    let mut landed = vec![false; sc.num_abs];
-    for t in 1..=sc.steps {
-        for k in 0..sc.num_abs {
-            let (c, flying) = at(&plan.paths[k], t);
-            cells[k] = c;
-            landed[k] = !flying;
-        }
-        if landed[j] {
-            break;
-        }
-        total += oracle.rates_at(&cells, &landed, t)[j];
-    }
-    total
+    plan_rate(sc, plan, oracle, Some(j))
 }
 
 /// The ABSs' selfish equilibrium reached from `from`: each ABS in turn takes

@@ -302,6 +302,12 @@ fn at(path: &[usize], t: usize) -> (usize, bool) {
 
 /// Total expected sum-rate of a joint plan under the oracle.
 fn plan_value(sc: &Scenario, plan: &Plan, oracle: &mut Oracle) -> f64 {
+    plan_rate(sc, plan, oracle, None)
+}
+
+/// The expected sum-rate over a joint plan of every ABS's users (`who` =
+/// None) or of ABS j's own (`Some(j)`; nothing once j has landed).
+fn plan_rate(sc: &Scenario, plan: &Plan, oracle: &mut Oracle, who: Option<usize>) -> f64 {
     let mut total = 0.0;
     let mut cells = sc.start.clone();
     let mut landed = vec![false; sc.num_abs];
@@ -311,10 +317,12 @@ fn plan_value(sc: &Scenario, plan: &Plan, oracle: &mut Oracle) -> f64 {
             cells[j] = c;
             landed[j] = !flying;
         }
-        if landed.iter().all(|&l| l) {
-            break;
+        match who {
+            None if landed.iter().all(|&l| l) => break,
+            None => total += oracle.sum_rate_at(&cells, &landed, t),
+            Some(j) if landed[j] => break,
+            Some(j) => total += oracle.rates_at(&cells, &landed, t)[j],
         }
-        total += oracle.sum_rate_at(&cells, &landed, t);
     }
     total
 }
