@@ -49,6 +49,18 @@ fn variants() -> Vec<(&'static str, Config)> {
         c.learning.epsilon = 0.0;
         out.push((if map == ModelMap::Cell { "model" } else { "model cell-step" }, c));
     }
+    // The recommended map: windows of 20 steps shrunk toward their cell with
+    // a prior of 10, on the team reward too.
+    let mut c = base();
+    c.learning.state = StateKind::CellTime;
+    c.learning.update = Update::Model;
+    c.learning.model_map = ModelMap::CellWindow;
+    c.learning.model_window = 20;
+    c.learning.model_prior = 10.0;
+    c.learning.epsilon = 0.0;
+    out.push(("model cell-window prior", c.clone()));
+    c.reward.rate_of = skycell::config::RateOf::All;
+    out.push(("model cell-window prior, team reward", c));
     out
 }
 

@@ -148,6 +148,30 @@ fn two_abss_sharing_a_cell_collide() {
 }
 
 #[test]
+fn the_team_reward_pays_every_abs_the_total_and_nothing_else_moves() {
+    let own = Config::default().validate().unwrap();
+    let mut c = Config::default();
+    c.reward.rate_of = crate::config::RateOf::All;
+    let team = c.validate().unwrap();
+    let (mut a, mut b) = (Environment::new(&own), Environment::new(&team));
+    let mut ra = FadingRng::for_stream(5, Stream::EvalFading, &[0]);
+    let mut rb = FadingRng::for_stream(5, Stream::EvalFading, &[0]);
+    for _ in 0..5 {
+        let moves = [Action::Right as usize, Action::Forward as usize];
+        let x = a.step(&moves, &mut ra).clone();
+        let y = b.step(&moves, &mut rb).clone();
+        // The same flight, fading and rates; only the rewards' F1 differs.
+        assert_eq!(x.rate, y.rate);
+        let total: f64 = y.rate.iter().sum();
+        for j in 0..2 {
+            let d2 = team.distance2(y.cell[j], team.end[j]);
+            assert_eq!(y.reward[j], 10.0 * total - 0.25 * d2);
+            assert_eq!(x.reward[j], 10.0 * x.rate[j] - 0.25 * d2);
+        }
+    }
+}
+
+#[test]
 fn landing_is_terminal_and_silent() {
     // ABS 0 one move from its end.
     let mut c = Config::default();
