@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::QTable;
 pub use crate::planning::OptimumInfo;
-use crate::planning::{Context, Oracle, Planner};
+use crate::planning::{Context, Oracle, Plan, Planner};
 use crate::policy::Policy;
 use crate::report::csv::{records, shortest, shortest_opt};
 use crate::report::path_m;
@@ -91,7 +91,9 @@ pub fn compare(
     let mut oracle = Oracle::new(sc, samples);
     for planner in planners {
         let start = Instant::now();
-        let mut ctx = Context { sc, oracle: &mut oracle, samples, learned };
+        let known_optimum =
+            optimum.as_ref().map(|o: &OptimumInfo| Plan { paths: o.paths.clone(), grid: sc.grid.clone() });
+        let mut ctx = Context { sc, oracle: &mut oracle, samples, learned, known_optimum };
         let planned = planner.plan(&mut ctx);
         let wall = planned.wall_s.unwrap_or_else(|| start.elapsed().as_secs_f64());
         rows.push(row(sc, planner.name(), planned.policy.as_ref(), flights, wall));

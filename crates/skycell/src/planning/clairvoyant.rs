@@ -120,7 +120,7 @@ mod tests {
         c.eval.flights = 3;
         let sc = c.validate().unwrap();
         let mut oracle = Oracle::new(&sc, 2);
-        let mut ctx = Context { sc: &sc, oracle: &mut oracle, samples: 2, learned: None };
+        let mut ctx = Context { sc: &sc, oracle: &mut oracle, samples: 2, learned: None, known_optimum: None };
         let planned = ClairvoyantPlanner.plan(&mut ctx);
         let info = planned.optimum.unwrap();
         assert!(info.expected_avg_sum_rate <= info.upper_bound * (1.0 + 1e-12));

@@ -104,6 +104,9 @@ pub struct Context<'a> {
     /// training it ran with a progress bar), with the training's wall time;
     /// `None`: a learner trains itself.
     pub learned: Option<(&'a [QTable], f64)>,
+    /// The optimum's flights, when the comparison planned it before this
+    /// planner (`selfish` starts from them too).
+    pub known_optimum: Option<Plan>,
 }
 
 /// A planned method, ready to fly.
