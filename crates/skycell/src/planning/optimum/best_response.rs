@@ -130,68 +130,34 @@ pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
 /// the time-indexed rates of known user paths); `upper_bound` left 0.
 pub(crate) fn best_response_dp_with(sc: &Arc<Scenario>, make: &MakeOracle<'_>) -> Optimum {
     let mut oracle = make();
-    let (mut plan, _) = hover_plan(sc, &mut oracle);
-    let mut value = plan_value(sc, &plan, &mut oracle);
-    let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
-    loop {
-        rounds += 1;
-        let mut improved = false;
-        for j in 0..sc.num_abs {
-            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, make, Objective::Total);
-            evaluated += e;
-            states += s;
-            let mut trial = plan.clone();
-            trial.paths[j] = path;
-            let trial_value = plan_value(sc, &trial, &mut oracle);
-            if trial_value > value * (1.0 + 1e-12) + 1e-12 {
-                plan = trial;
-                value = trial_value;
-                improved = true;
-            }
-        }
-        if !improved || rounds >= MAX_BEST_RESPONSE_ROUNDS {
-            break;
-        }
-    }
-    Optimum {
-        plan,
-        value: value / sc.steps as f64,
-        proven: false,
-        samples: oracle.samples,
-        positions_evaluated: evaluated,
-        states,
-        rounds,
-        upper_bound: 0.0,
-    }
+    let (plan, _) = hover_plan(sc, &mut oracle);
+    rounds_from(sc, plan, oracle, make, Objective::Total)
 }
 
-/// ABS j's own users' expected sum-rate over a joint plan.
-pub(super) fn own_value(sc: &Scenario, plan: &Plan, j: usize, oracle: &mut Oracle) -> f64 {
-    plan_rate(sc, plan, oracle, Some(j))
-}
-
-/// The ABSs' selfish equilibrium reached from `from`: each ABS in turn takes
-/// the path that maximises its own users' expected sum-rate against the
-/// others' paths (kept only if it improves them by more than 1e-12
-/// relatively), until no ABS changes or [`MAX_BEST_RESPONSE_ROUNDS`] rounds.
-/// `value` is the equilibrium's total (per step), `rounds` the rounds run;
-/// not an optimum of anything but each ABS's own flight.
-pub fn selfish_equilibrium(sc: &Arc<Scenario>, samples: usize, from: Plan) -> Optimum {
-    let make = || Oracle::new(sc, samples);
-    let mut oracle = make();
-    let mut plan = from;
+/// Best-response rounds from `plan`: each ABS in turn takes its best path
+/// for `objective` against the others' paths, kept if that objective (the
+/// total, or the ABS's own users' rate) improves by more than 1e-12
+/// relatively, until no ABS changes or [`MAX_BEST_RESPONSE_ROUNDS`] rounds.
+fn rounds_from(
+    sc: &Arc<Scenario>,
+    mut plan: Plan,
+    mut oracle: Oracle,
+    make: &MakeOracle<'_>,
+    objective: Objective,
+) -> Optimum {
+    let who = |j: usize| if objective == Objective::Own { Some(j) } else { None };
     let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
     loop {
         rounds += 1;
         let mut changed = false;
         for j in 0..sc.num_abs {
-            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, &make, Objective::Own);
+            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, make, objective);
             evaluated += e;
             states += s;
             let mut trial = plan.clone();
             trial.paths[j] = path;
-            let (old, new) = (own_value(sc, &plan, j, &mut oracle), own_value(sc, &trial, j, &mut oracle));
-            if new > old * (1.0 + 1e-12) + 1e-12 {
+            let old = plan_rate(sc, &plan, &mut oracle, who(j));
+            if plan_rate(sc, &trial, &mut oracle, who(j)) > old * (1.0 + 1e-12) + 1e-12 {
                 plan = trial;
                 changed = true;
             }
@@ -211,4 +177,15 @@ pub fn selfish_equilibrium(sc: &Arc<Scenario>, samples: usize, from: Plan) -> Op
         rounds,
         upper_bound: 0.0,
     }
+}
+
+/// The ABSs' selfish equilibrium reached from `from`: each ABS in turn takes
+/// the path that maximises its own users' expected sum-rate against the
+/// others' paths (kept only if it improves them by more than 1e-12
+/// relatively), until no ABS changes or [`MAX_BEST_RESPONSE_ROUNDS`] rounds.
+/// `value` is the equilibrium's total (per step), `rounds` the rounds run;
+/// not an optimum of anything but each ABS's own flight.
+pub fn selfish_equilibrium(sc: &Arc<Scenario>, samples: usize, from: Plan) -> Optimum {
+    let make = || Oracle::new(sc, samples);
+    rounds_from(sc, from, make(), &make, Objective::Own)
 }

@@ -177,14 +177,14 @@ fn the_selfish_equilibrium_is_one_no_abs_can_improve_for_itself_and_is_below_the
         assert!(!collides(&eq.plan.paths[0], &eq.plan.paths[1], steps));
         // No flight of ABS j, the other's fixed, gives j's own users more.
         for j in 0..2 {
-            let own = best_response::own_value(&sc, &eq.plan, j, &mut oracle);
+            let own = plan_rate(&sc, &eq.plan, &mut oracle, Some(j));
             for p in all_paths(&sc, j) {
                 if collides(&p, &eq.plan.paths[1 - j], steps) {
                     continue;
                 }
                 let mut trial = eq.plan.clone();
                 trial.paths[j] = p;
-                let v = best_response::own_value(&sc, &trial, j, &mut oracle);
+                let v = plan_rate(&sc, &trial, &mut oracle, Some(j));
                 assert!(v <= own * (1.0 + 1e-9) + 1e-12, "{starts:?}: ABS {j} gains {v} > {own} alone");
             }
             assert_eq!(*eq.plan.paths[j].last().unwrap(), sc.end[j]);
