@@ -517,6 +517,12 @@ mod tests {
         }
         let speed: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-20-speed.toml")).unwrap();
         assert_eq!(speed.layouts.len(), f.layouts.len());
+        // The team-reward comparison takes its layouts from the tuning part.
+        let team: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-team.toml")).unwrap();
+        for l in &team.layouts {
+            let same = f.layouts.iter().find(|m| m.name == l.name).unwrap_or_else(|| panic!("{}", l.name));
+            assert_eq!((same.split, &same.set), (Split::Tune, &l.set), "{}", l.name);
+        }
     }
 
     #[test]
