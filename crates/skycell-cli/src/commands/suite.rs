@@ -107,21 +107,23 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
         .collect()
 }
 
-/// The references of a layout: the optimum, the baselines and the selfish
-/// equilibrium.
-const REFERENCES: [&str; 6] = ["direct", "hover", "greedy", "random", "optimum", "selfish"];
+/// The baselines a learner is judged against on a layout.
+const BASELINES: [&str; 4] = ["direct", "hover", "greedy", "random"];
 
-/// A layout's optimum, baselines and selfish equilibrium ([`REFERENCES`]),
-/// on the config's own seed and `[eval] flights`.
+/// A layout's references: the [`BASELINES`], the optimum and the selfish
+/// equilibrium, on the config's own seed and `[eval] flights`.
 fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: usize) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
-    let planners: Vec<&dyn Planner> =
-        planning::PLANNERS.iter().copied().filter(|p| REFERENCES.contains(&p.name())).collect();
+    let planners: Vec<&dyn Planner> = planning::PLANNERS
+        .iter()
+        .copied()
+        .filter(|p| BASELINES.contains(&p.name()) || ["optimum", "selfish"].contains(&p.name()))
+        .collect();
     let c = compare_cached(cache, &sc, &planners, samples, None);
     let rate = |name: &str| c.methods.iter().find(|m| m.name == name).map(|m| m.avg_sum_rate.mean);
     let optimum = rate("optimum").ok_or_else(|| input(anyhow!("no optimum")))?;
     let baselines: BTreeMap<String, f64> =
-        ["direct", "hover", "greedy", "random"].iter().filter_map(|&n| rate(n).map(|v| (n.to_string(), v))).collect();
+        BASELINES.iter().filter_map(|&n| rate(n).map(|v| (n.to_string(), v))).collect();
     let selfish = rate("selfish");
     Ok(SuiteLayout { name: entry.name.clone(), split: entry.split, config: Some(cfg), optimum, baselines, selfish })
 }

@@ -97,7 +97,6 @@ pub struct ModelBased {
     /// most the cell's arrivals), with `map = "cell-window"`.
     #[serde(default)]
     prior: f64,
-
     /// The plan's scratch (rebuilt after a resume; boxed: the rule enum stays small).
     #[serde(skip)]
     scratch: Box<Scratch>,
@@ -263,6 +262,8 @@ impl ModelBased {
             if self.map == ModelMap::CellWindow {
                 let n = f64::from(self.win_count[base + c]);
                 let p = self.prior.min(f64::from(self.count[c]));
+                // Without the prior the window's own mean (bit for bit the
+                // map before the prior existed).
                 if n > 0.0 && p == 0.0 {
                     return self.win_means[base + c] + kappa * range / n.sqrt();
                 }

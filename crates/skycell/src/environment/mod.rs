@@ -113,7 +113,6 @@ struct State {
     /// Whether the CPU has AVX-512F and AVX2: the fixed-width loops then
     /// run in functions compiled for them.
     avx512: bool,
-
     /// Moving users: this flight's positions at every step (then the mean
     /// gains come from them, not from the gain source).
     paths: Option<UserPaths>,
@@ -412,7 +411,6 @@ impl State {
             },
             fixed_width: n == FIXED_WIDTH,
             avx512: has_avx512(),
-
             paths: (moving && sc.motion.moves()).then(|| UserPaths::new(k, sc.steps)),
             paths_drawn: false,
             users_of,

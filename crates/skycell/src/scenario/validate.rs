@@ -403,9 +403,7 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
         return Err(ConfigError::invalid("[learning] bonus", l.bonus, "must be finite and >= 0"));
     }
     in_unit("[learning] model_forgetting", l.model_forgetting, false)?;
-    if !(l.model_prior.is_finite() && l.model_prior >= 0.0) {
-        return Err(ConfigError::invalid("[learning] model_prior", l.model_prior, "must be finite and >= 0"));
-    }
+    non_negative("[learning] model_prior", l.model_prior)?;
     if l.model_window == 0 {
         return Err(ConfigError::invalid("[learning] model_window", 0, "must be >= 1"));
     }

@@ -29,14 +29,10 @@ pub enum Objective {
     Own,
 }
 
-/// The total expected sum-rate with ABS j at cell c after move t and the
-/// others on their paths, `table[t * C + c]` (0 where j cannot be).
-pub(super) fn with_j_at(sc: &Arc<Scenario>, j: usize, others: &Positions, make: &MakeOracle<'_>) -> Vec<f64> {
-    with_j_at_for(sc, j, others, make, Objective::Total)
-}
-
-/// [`with_j_at`] for `objective`: the total, or ABS j's own users' rate.
-fn with_j_at_for(
+/// The expected total sum-rate (`Objective::Total`) or ABS j's own users'
+/// rate (`Own`) with ABS j at cell c after move t and the others on their
+/// paths, `table[t * C + c]` (0 where j cannot be).
+pub(super) fn with_j_at(
     sc: &Arc<Scenario>,
     j: usize,
     others: &Positions,
@@ -99,7 +95,7 @@ fn best_path(
 ) -> (Vec<usize>, usize, usize) {
     let c_n = sc.grid.cells();
     let others: Positions = (0..sc.num_abs).map(|o| (0..=sc.steps).map(|t| at(&plan.paths[o], t)).collect()).collect();
-    let table = with_j_at_for(sc, j, &others, make, objective);
+    let table = with_j_at(sc, j, &others, make, objective);
     let evaluated = table.iter().filter(|&&x| x != 0.0).count();
     // A landed ABS's own users earn nothing.
     let landed_total =
