@@ -4,6 +4,8 @@
 //!   Exp(1) draws), with skycell's sampler and with `rand_distr::Exp1`;
 //! - the exact allocation (K = 10, N = 8);
 //! - one environment step of the paper scenario (all ABSs);
+//! - the optimum's expected rate of one joint position (64 fading samples,
+//!   best-response coupling), the unit of the exact DP's table;
 //! - one Q-update;
 //! - one whole training episode.
 
@@ -103,6 +105,17 @@ fn step(c: &mut Criterion) {
     });
 }
 
+fn oracle(c: &mut Criterion) {
+    let sc = Scenario::paper();
+    let mut o = skycell::planning::Oracle::new(&sc, 64);
+    // Two cells in the middle of the area, both flying.
+    let m = sc.grid.m;
+    let cells = [(m / 2) * m + m / 2 - 3, (m / 2) * m + m / 2 + 3];
+    c.bench_function("oracle_pair_64_samples", |b| {
+        b.iter(|| black_box(o.sum_rate(black_box(&cells), &[false, false])))
+    });
+}
+
 fn q_update(c: &mut Criterion) {
     let mut q = QTable::new(900, 0.0);
     let mut i = 0usize;
@@ -131,6 +144,6 @@ fn episode(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(30).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
-    targets = fading, allocation, step, q_update, episode
+    targets = fading, allocation, step, oracle, q_update, episode
 }
 criterion_main!(benches);

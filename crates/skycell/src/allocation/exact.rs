@@ -125,9 +125,9 @@ fn sort8_by_bits(v: &mut [f64]) {
 /// `>` against the best so far, from 0 and no user), as the portable loop.
 ///
 /// # Safety
-/// The CPU must support AVX-512F; `problem.n == 8`.
+/// The CPU must support AVX-512F and AVX-512VL; `problem.n == 8`.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2")]
+#[target_feature(enable = "avx512f,avx512vl,avx2")]
 pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
     use std::arch::x86_64::*;
     let Problem { h, k, n, p_max } = problem;
@@ -146,8 +146,94 @@ pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user
         }
         _mm512_storeu_pd(scratch.best.as_mut_ptr(), best);
         _mm256_storeu_si256(user.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(who));
+        fill_best8_avx512(&scratch.best[..8], p_max, power, user);
     }
-    fill_best::<8>(&scratch.best[..8], p_max, power, user, &mut scratch.order);
+}
+
+/// The water-filling over the best users' gains `best` for N = 8 in
+/// AVX-512 registers (a sub-channel left without power serves no one),
+/// with the bits of the portable [`water_fill_powers`]: the eight inverse
+/// gains in one division, and the water level's candidates
+/// (P_max + sum_{i<m} (a_i - a0)) / m for every m in one division where
+/// the portable loop divides once per active channel, one after the other;
+/// the level is the first candidate at or below the next floor, as there.
+///
+/// # Safety
+/// The CPU must support AVX-512F and AVX-512VL; `best`, `power` and `user`
+/// hold 8 values.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2")]
+pub unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], user: &mut [u32]) {
+    use std::arch::x86_64::*;
+    assert!(best.len() >= 8 && power.len() >= 8 && user.len() >= 8);
+    // SAFETY: 8 values in each buffer (asserted); unaligned loads and stores.
+    unsafe {
+        let g = _mm512_loadu_pd(best.as_ptr());
+        let inv = _mm512_div_pd(_mm512_set1_pd(1.0), g);
+        let inf = _mm512_set1_pd(f64::INFINITY);
+        // g > 0 and 1/g finite (1/g is positive then: finite is below +inf).
+        let ok = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(g, _mm512_setzero_pd()) & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(inv, inf);
+        let usable = ok.count_ones() as usize;
+        if usable == 0 || p_max <= 0.0 {
+            _mm512_storeu_pd(power.as_mut_ptr(), _mm512_setzero_pd());
+            user[..8].fill(NO_USER);
+            return;
+        }
+        let mut sorted = [0.0f64; 8];
+        _mm512_storeu_pd(sorted.as_mut_ptr(), _mm512_maskz_compress_pd(ok, inv));
+        let (a0, levels, floors) = if usable == 8 {
+            // Straight-line, in registers (no store of scalars reloaded as
+            // a vector): the paper's case, every channel usable.
+            sort8_by_bits(&mut sorted);
+            let [a0, s1, s2, s3, s4, s5, s6, s7] = sorted;
+            let (x1, x2, x3, x4, x5, x6, x7) = (s1 - a0, s2 - a0, s3 - a0, s4 - a0, s5 - a0, s6 - a0, s7 - a0);
+            let e2 = 0.0 + x1;
+            let e3 = e2 + x2;
+            let e4 = e3 + x3;
+            let e5 = e4 + x4;
+            let e6 = e5 + x5;
+            let e7 = e6 + x6;
+            let e8 = e7 + x7;
+            let num = _mm512_setr_pd(
+                p_max,
+                p_max + e2,
+                p_max + e3,
+                p_max + e4,
+                p_max + e5,
+                p_max + e6,
+                p_max + e7,
+                p_max + e8,
+            );
+            (a0, num, _mm512_setr_pd(x1, x2, x3, x4, x5, x6, x7, 0.0))
+        } else {
+            sorted[..usable].sort_unstable_by_key(|x| x.to_bits());
+            let a0 = sorted[0];
+            let mut num = [p_max; 8];
+            let mut excess_sum = 0.0;
+            for m in 2..=usable {
+                excess_sum += sorted[m - 1] - a0;
+                num[m - 1] = p_max + excess_sum;
+            }
+            let shifted = [sorted[1], sorted[2], sorted[3], sorted[4], sorted[5], sorted[6], sorted[7], 0.0];
+            let floors = _mm512_sub_pd(_mm512_loadu_pd(shifted.as_ptr()), _mm512_set1_pd(a0));
+            (a0, _mm512_loadu_pd(num.as_ptr()), floors)
+        };
+        // Lane i: the level with m = i + 1 active channels, P_max plus the
+        // excess in the portable loop's order of additions, over m.
+        let levels = _mm512_div_pd(levels, _mm512_setr_pd(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0));
+        // Channel m joins while the level with m channels lies above its
+        // floor a_m - a0; with all usable channels in, the level is final.
+        let stops = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(levels, floors) | (0xffu8 << (usable - 1));
+        let lane = i64::from(stops.trailing_zeros());
+        let w = _mm512_permutexvar_pd(_mm512_set1_epi64(lane), levels);
+        let floor = _mm512_sub_pd(_mm512_mask_blend_pd(ok, inf, inv), _mm512_set1_pd(a0));
+        let p = _mm512_max_pd(_mm512_sub_pd(w, floor), _mm512_setzero_pd());
+        _mm512_storeu_pd(power.as_mut_ptr(), p);
+        let off = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(p, _mm512_setzero_pd());
+        let users = _mm256_loadu_si256(user.as_ptr().cast());
+        let users = _mm256_mask_blend_epi32(off, users, _mm256_set1_epi32(NO_USER as i32));
+        _mm256_storeu_si256(user.as_mut_ptr().cast(), users);
+    }
 }
 
 /// Water-filling of `p_max` over channels with gains `gain` (non-positive
@@ -256,7 +342,10 @@ mod kernel_tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx512_exact_allocation_gives_the_portable_bits() {
-        if !(std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2")) {
+        if !(std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx2"))
+        {
             return;
         }
         let mut rng = stream_rng(6, Stream::Planner, &[]);

@@ -16,6 +16,8 @@
 //! allocates nothing.
 
 pub mod gains;
+#[cfg(target_arch = "x86_64")]
+mod kernel8;
 pub mod mask;
 pub mod reward;
 
@@ -356,8 +358,7 @@ impl Environment {
         let samples = fades.len() / len.max(1);
         let split = sc.p_max_w / sc.subchannels as f64;
         for sample in fades.chunks_exact(len) {
-            s.gain[..len].copy_from_slice(sample);
-            s.scale_rows(sc);
+            s.scaled_draws(sc, sample);
             s.prev_power.fill(split);
             s.best_response(sc);
             capped += usize::from(s.out.best_response_capped);
@@ -477,6 +478,20 @@ impl State {
         }
     }
 
+    /// `gain` <- the fading draws `draws` times each row's mean gain (the
+    /// products of [`State::scale_rows`] in one pass).
+    #[inline]
+    fn scaled_draws(&mut self, sc: &Scenario, draws: &[f64]) {
+        let n = sc.subchannels;
+        let rows = sc.transmitter_rows();
+        let gain = self.gain[..rows * n].chunks_exact_mut(n);
+        for ((dst, src), &m) in gain.zip(draws.chunks_exact(n)).zip(&self.row_scale[..rows]) {
+            for (g, &d) in dst.iter_mut().zip(src) {
+                *g = d * m;
+            }
+        }
+    }
+
     /// Multiplies each row of N fading draws in `gain` by its mean gain.
     #[inline]
     fn scale_rows(&mut self, sc: &Scenario) {
@@ -540,7 +555,33 @@ impl State {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2")]
     fn allocate_avx512(&mut self, sc: &Scenario, j: usize, against_previous: bool) -> f64 {
-        self.allocate_w::<FIXED_WIDTH>(sc, j, against_previous)
+        if !matches!(sc.solver, crate::allocation::Solver::Exact) {
+            return self.allocate_w::<FIXED_WIDTH>(sc, j, against_previous);
+        }
+        let power = if against_previous { &self.prev_power } else { &self.power };
+        let st = kernel8::Step8::new(sc, &self.gain, power, &self.landed);
+        let mine = &self.users_of[j];
+        let best = &mut self.scratch.best;
+        best.resize(FIXED_WIDTH, 0.0);
+        // SAFETY: AVX-512F and AVX2 were detected (State::new); the users
+        // of j are users of the scenario; `gain` and `power` are sized for it.
+        if !unsafe { kernel8::best_users8(st, j, mine, best, &mut self.local_user) } {
+            // A near-tie (or values out of the certified range): every row divided.
+            return self.allocate_w::<FIXED_WIDTH>(sc, j, against_previous);
+        }
+        self.alloc_calls += 1;
+        let row = j * FIXED_WIDTH..(j + 1) * FIXED_WIDTH;
+        // SAFETY: as above; N = 8 and the local users index `mine`.
+        unsafe {
+            crate::allocation::exact::fill_best8_avx512(best, sc.p_max_w, &mut self.trial_power, &mut self.local_user);
+            kernel8::take_trial8(
+                &self.trial_power,
+                &self.local_user,
+                mine,
+                &mut self.power[row.clone()],
+                &mut self.user[row],
+            )
+        }
     }
 
     /// [`State::allocate`] with N fixed at compile time when `W > 0` (see
@@ -646,7 +687,11 @@ impl State {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2")]
     fn achieved_rate_avx512(&mut self, sc: &Scenario, j: usize) -> f64 {
-        self.achieved_rate_w::<FIXED_WIDTH>(sc, j)
+        // SAFETY: AVX-512F and AVX2 were detected (State::new); the served
+        // users are users of the scenario.
+        unsafe {
+            kernel8::achieved_rate8(kernel8::Step8::new(sc, &self.gain, &self.power, &self.landed), j, &self.user)
+        }
     }
 
     /// [`State::achieved_rate`] with N fixed at compile time when `W > 0`
@@ -694,7 +739,9 @@ fn positions<'a>(paths: &'a Option<UserPaths>, sc: &'a Scenario, t: usize) -> &'
 fn has_avx512() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx2")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

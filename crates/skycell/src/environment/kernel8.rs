@@ -1,0 +1,443 @@
+//! AVX-512 kernels of the allocation for the paper's N = 8 sub-channels
+//! (one register of f64), with the bits of the portable loops.
+//!
+//! [`best_users8`] finds the best user of every sub-channel. The portable
+//! code divides each user's own gains by its interference row and keeps
+//! the largest quotient. Here the quotients are estimated with the hardware
+//! reciprocal (`vrcp14pd`, relative error below 2^-14) and only the winners
+//! are divided. The estimate is certified: if on every sub-channel the
+//! runner-up estimate lies below (1 - 2^-11) times the best one, the best
+//! estimate's user has the unique largest exact quotient (the bound is in
+//! [`best_users8`]'s docs), which is the user the portable loop picks, and
+//! its quotient is computed as the portable loop computes it. Otherwise (a
+//! near-tie, or values outside the range where the bound holds) the caller
+//! takes the portable path. The loop over users touches each gain row once,
+//! with the other ABSs' powers and the GBS's power held in registers.
+//!
+//! [`achieved_rate8`] forms the served sub-channels' SINRs and their
+//! logarithms in one register each.
+//!
+//! [`take_trial8`] makes the trial powers an ABS's own and maps its local
+//! assignment to global users, in registers.
+//!
+//! No fused multiply-add (Rust never contracts): every product and sum
+//! rounds as in the portable code. Tests compare the bits with it.
+
+use std::arch::x86_64::*;
+
+use crate::allocation::NO_USER;
+
+/// What the kernels read of a step: the gains `gain[(tx * K + k) * 8 + s]`
+/// (tx = J for the GBS), the powers `power[j * 8 + s]`, who has landed,
+/// the noise and the GBS's power (if there is a GBS).
+#[derive(Clone, Copy)]
+pub(super) struct Step8<'a> {
+    pub gain: &'a [f64],
+    pub power: &'a [f64],
+    pub landed: &'a [bool],
+    /// K, all users.
+    pub users: usize,
+    pub noise_w: f64,
+    pub gbs_power_w: Option<f64>,
+}
+
+impl<'a> Step8<'a> {
+    /// The step of `sc` with these gains, powers and landings.
+    pub fn new(sc: &crate::scenario::Scenario, gain: &'a [f64], power: &'a [f64], landed: &'a [bool]) -> Self {
+        Step8 {
+            gain,
+            power,
+            landed,
+            users: sc.users.len(),
+            noise_w: sc.noise_w,
+            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
+        }
+    }
+}
+
+/// Estimates within this factor of the best one count as a possible tie.
+const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
+/// The best estimate and every interference must lie in [SAFE_LO, SAFE_HI]:
+/// far from subnormals and overflow, where the reciprocal's bound holds.
+const SAFE_LO: f64 = 1e-270;
+const SAFE_HI: f64 = 1e270;
+/// Other transmitters held in registers; with more, the portable path.
+const MAX_OTHERS: usize = 4;
+
+/// The best user of every sub-channel for ABS j among `mine` (indices into
+/// the scenario's users), when certain: writes its exact normalised gain
+/// own / interference into `best`, its index in `mine` into `who`, and
+/// returns true. False when not certain (nothing useful is written).
+///
+/// The bound: with e = 2^-14 the reciprocal's relative error, an estimate
+/// a_u = own_u * rcp(I_u) lies within a factor (1 + e)(1 + 2^-53) of
+/// own_u / I_u and so within (1 + 1.0001 e) of the rounded quotient h_u.
+/// If a_w is the largest estimate and every other a_v < (1 - 2^-11) a_w,
+/// then h_v < a_w (1 - 2^-11) / (1 - 1.0001 e) < a_w / (1 + 1.0001 e) <= h_w:
+/// w has the unique largest quotient, the one the portable loop (strict `>`
+/// from 0) picks, and it is above 0 since a_w >= SAFE_LO.
+///
+/// # Safety
+/// The CPU must support AVX-512F and AVX2; every index in `mine` is below
+/// `st.users`; `st.gain` holds the rows of every transmitter and
+/// `st.power` 8 powers per ABS.
+#[target_feature(enable = "avx512f,avx2")]
+pub(super) unsafe fn best_users8(st: Step8<'_>, j: usize, mine: &[usize], best: &mut [f64], who: &mut [u32]) -> bool {
+    let n_abs = st.landed.len();
+    let rows = (n_abs + usize::from(st.gbs_power_w.is_some())) * st.users;
+    assert!(st.gain.len() >= rows * 8 && st.power.len() >= n_abs * 8 && best.len() >= 8 && who.len() >= 8);
+    if !(SAFE_LO..=SAFE_HI).contains(&st.noise_w) {
+        return false;
+    }
+    // The interfering transmitters: each one's power row and gain block.
+    let mut pw = [_mm512_setzero_pd(); MAX_OTHERS];
+    let mut base = [std::ptr::null::<f64>(); MAX_OTHERS];
+    let mut n_o = 0;
+    for o in 0..n_abs {
+        if o != j && !st.landed[o] {
+            if n_o == MAX_OTHERS {
+                return false;
+            }
+            // SAFETY: 8 powers of ABS o inside `power` (asserted).
+            pw[n_o] = unsafe { _mm512_loadu_pd(st.power.as_ptr().add(o * 8)) };
+            base[n_o] = st.gain[o * st.users * 8..].as_ptr();
+            n_o += 1;
+        }
+    }
+    let gbs = st.gbs_power_w.map(|p| (_mm512_set1_pd(p), st.gain[n_abs * st.users * 8..].as_ptr()));
+    let own_base = st.gain[j * st.users * 8..].as_ptr();
+    let noise = _mm512_set1_pd(st.noise_w);
+    let mut b1 = _mm512_setzero_pd();
+    let mut b2 = _mm512_setzero_pd();
+    let mut w = _mm512_setzero_si512();
+    let mut u_vec = _mm512_setzero_si512();
+    let one_u = _mm512_set1_epi64(1);
+    // The winners' own gains and interference ride along.
+    let mut own_w = _mm512_setzero_pd();
+    let mut den_w = _mm512_set1_pd(1.0);
+    let mut hi = _mm512_setzero_pd();
+    for &k in mine {
+        let off = k * 8;
+        // SAFETY: k < K (the caller's contract), so row k of every
+        // transmitter's block lies inside `gain` (asserted above).
+        let (i, own) = unsafe {
+            // The portable order: noise, the other ABSs in index order, the GBS.
+            let mut i = noise;
+            for q in 0..n_o {
+                i = _mm512_add_pd(i, _mm512_mul_pd(pw[q], _mm512_loadu_pd(base[q].add(off))));
+            }
+            if let Some((p, g)) = gbs {
+                i = _mm512_add_pd(i, _mm512_mul_pd(p, _mm512_loadu_pd(g.add(off))));
+            }
+            (i, _mm512_loadu_pd(own_base.add(off)))
+        };
+        hi = _mm512_max_pd(hi, i);
+        let a = _mm512_mul_pd(own, _mm512_rcp14_pd(i));
+        // Runner-up: the larger of the old runner-up and min(a, best).
+        b2 = _mm512_max_pd(b2, _mm512_min_pd(a, b1));
+        let better = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b1);
+        b1 = _mm512_mask_blend_pd(better, b1, a);
+        w = _mm512_mask_blend_epi64(better, w, u_vec);
+        own_w = _mm512_mask_blend_pd(better, own_w, own);
+        den_w = _mm512_mask_blend_pd(better, den_w, i);
+        u_vec = _mm512_add_epi64(u_vec, one_u);
+    }
+    // Interference is at least the noise (every term is >= 0), so only its
+    // upper end needs a check.
+    let certain = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(b2, _mm512_mul_pd(b1, _mm512_set1_pd(MARGIN)))
+        & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(b1, _mm512_set1_pd(SAFE_LO))
+        & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(b1, _mm512_set1_pd(SAFE_HI))
+        & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(hi, _mm512_set1_pd(SAFE_HI));
+    if certain != 0xff {
+        return false;
+    }
+    // SAFETY: 8 values in `best`, 8 u32 in `who` (asserted).
+    unsafe {
+        _mm512_storeu_pd(best.as_mut_ptr(), _mm512_div_pd(own_w, den_w));
+        _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(w));
+    }
+    true
+}
+
+/// `power[..8] <- trial[..8]` and `user[s] <- mine[local[s]]` (NO_USER stays
+/// NO_USER); returns the largest |trial - power|, as the portable loop.
+///
+/// # Safety
+/// The CPU must support AVX-512F and AVX2; every local index other than
+/// NO_USER is below `mine.len()`.
+#[target_feature(enable = "avx512f,avx2")]
+pub(super) unsafe fn take_trial8(
+    trial: &[f64],
+    local: &[u32],
+    mine: &[usize],
+    power: &mut [f64],
+    user: &mut [u32],
+) -> f64 {
+    assert!(trial.len() >= 8 && local.len() >= 8 && power.len() >= 8 && user.len() >= 8);
+    // SAFETY: 8 values in each (asserted); the gathered indices are below
+    // mine.len() (the caller's contract), lanes of NO_USER are not read.
+    unsafe {
+        let p = _mm512_loadu_pd(trial.as_ptr());
+        let old = _mm512_loadu_pd(power.as_ptr());
+        // |p - old| clears the sign bit; the max of non-negative values is
+        // the same whatever the order.
+        let d = _mm512_castsi512_pd(_mm512_and_si512(
+            _mm512_castpd_si512(_mm512_sub_pd(p, old)),
+            _mm512_set1_epi64(i64::MAX),
+        ));
+        let delta = _mm512_reduce_max_pd(d).max(0.0);
+        _mm512_storeu_pd(power.as_mut_ptr(), p);
+        let lu = _mm256_loadu_si256(local.as_ptr().cast());
+        let served = _mm512_cmpneq_epi64_mask(_mm512_cvtepu32_epi64(lu), _mm512_set1_epi64(i64::from(NO_USER)));
+        let global =
+            _mm512_mask_i32gather_epi64::<8>(_mm512_set1_epi64(i64::from(NO_USER)), served, lu, mine.as_ptr().cast());
+        _mm256_storeu_si256(user.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(global));
+        delta
+    }
+}
+
+/// The achieved sum-rate (bits/s/Hz) of ABS j with `st.power` and its
+/// served users `user[j * 8 + s]` (global indices, NO_USER for none): the
+/// portable [`super::State::achieved_rate_w`]'s bits, the served
+/// sub-channels' terms summed in sub-channel order.
+///
+/// # Safety
+/// The CPU must support AVX-512F and AVX2; every served user is below
+/// `st.users`.
+#[target_feature(enable = "avx512f,avx2")]
+pub(super) unsafe fn achieved_rate8(st: Step8<'_>, j: usize, user: &[u32]) -> f64 {
+    let power = &st.power[j * 8..j * 8 + 8];
+    let user = &user[j * 8..j * 8 + 8];
+    let mut m = 0;
+    // The SINRs as the portable loop forms them, lane by lane (the users
+    // differ per sub-channel), then one register for the rest.
+    let mut num = [0.0f64; 8];
+    let mut den = [1.0f64; 8];
+    for s in 0..8 {
+        let (p, k) = (power[s], user[s]);
+        if k == NO_USER || p <= 0.0 {
+            continue;
+        }
+        let k = k as usize;
+        let own = st.gain[(j * st.users + k) * 8 + s];
+        num[m] = p * own;
+        den[m] = interference_at(st, j, k, s);
+        m += 1;
+    }
+    if m == 0 {
+        return 0.0;
+    }
+    // SAFETY: 8 values each; lanes past m divide 0 by 1.
+    let (corr_terms, neg_ln) = unsafe {
+        let x = _mm512_div_pd(_mm512_loadu_pd(num.as_ptr()), _mm512_loadu_pd(den.as_ptr()));
+        let one = _mm512_set1_pd(1.0);
+        let u = _mm512_add_pd(one, x);
+        let c = _mm512_div_pd(_mm512_sub_pd(x, _mm512_sub_pd(u, one)), u);
+        (c, crate::math::simd::neg_ln_512(u))
+    };
+    let mut c = [0.0f64; 8];
+    let mut v = [0.0f64; 8];
+    // SAFETY: 8 values each.
+    unsafe {
+        _mm512_storeu_pd(c.as_mut_ptr(), corr_terms);
+        _mm512_storeu_pd(v.as_mut_ptr(), neg_ln);
+    }
+    // crate::math::sum_ln1p's order: the corrections first, then the logs.
+    let mut corr = 0.0;
+    for &t in &c[..m] {
+        corr += t;
+    }
+    v[..m].iter().fold(corr, |acc, &l| acc - l) * std::f64::consts::LOG2_E
+}
+
+/// The portable interference of user k on sub-channel s (scalar: the
+/// users differ per lane).
+#[inline(always)]
+fn interference_at(st: Step8<'_>, me: usize, k: usize, s: usize) -> f64 {
+    let mut i = st.noise_w;
+    for o in 0..st.landed.len() {
+        if o != me && !st.landed[o] {
+            i += st.power[o * 8 + s] * st.gain[(o * st.users + k) * 8 + s];
+        }
+    }
+    if let Some(pw) = st.gbs_power_w {
+        i += pw * st.gain[(st.landed.len() * st.users + k) * 8 + s];
+    }
+    i
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::{Stream, stream_rng, unit_f64};
+
+    fn has_kernels() -> bool {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx2")
+    }
+
+    /// A random step: J ABSs, K users, gains over many decades, some
+    /// landed ABSs, maybe a GBS.
+    struct Case {
+        gain: Vec<f64>,
+        power: Vec<f64>,
+        landed: Vec<bool>,
+        users: usize,
+        gbs: Option<f64>,
+    }
+
+    fn case(rng: &mut crate::rng::SimRng, i: usize) -> Case {
+        let n_abs = 1 + i % 6;
+        let users = 1 + i % 13;
+        let gbs = (!i.is_multiple_of(3)).then_some(10f64.powf(unit_f64(rng) * 4.0 - 2.0));
+        let rows = (n_abs + usize::from(gbs.is_some())) * users;
+        let mut gain: Vec<f64> = (0..rows * 8).map(|_| 10f64.powf(unit_f64(rng) * 10.0 - 14.0)).collect();
+        if i.is_multiple_of(7) {
+            // Exact ties: user 1's rows copy user 0's.
+            for tx in 0..rows / users {
+                for s in 0..8 {
+                    if users > 1 {
+                        gain[(tx * users + 1) * 8 + s] = gain[(tx * users) * 8 + s];
+                    }
+                }
+            }
+        }
+        let power = (0..n_abs * 8).map(|_| if unit_f64(rng) < 0.2 { 0.0 } else { unit_f64(rng) * 0.05 }).collect();
+        let landed = (0..n_abs).map(|j| j > 0 && unit_f64(rng) < 0.3).collect();
+        Case { gain, power, landed, users, gbs }
+    }
+
+    impl Case {
+        fn step(&self) -> Step8<'_> {
+            Step8 {
+                gain: &self.gain,
+                power: &self.power,
+                landed: &self.landed,
+                users: self.users,
+                noise_w: 1e-14,
+                gbs_power_w: self.gbs,
+            }
+        }
+    }
+
+    /// The portable interference row of user k for ABS `me`.
+    fn row(st: Step8<'_>, me: usize, k: usize) -> [f64; 8] {
+        std::array::from_fn(|s| interference_at(st, me, k, s))
+    }
+
+    #[test]
+    fn the_certified_best_users_are_the_portable_ones() {
+        if !has_kernels() {
+            return;
+        }
+        let mut rng = stream_rng(11, Stream::Planner, &[]);
+        let (mut certain, mut ties_refused) = (0, 0);
+        for i in 0..3000 {
+            let mut c = case(&mut rng, i);
+            let j = i % c.landed.len();
+            c.landed[j] = false;
+            let st = c.step();
+            let mine: Vec<usize> = (0..c.users).filter(|k| (k + i) % 4 != 3 || c.users == 1).collect();
+            // The portable choice: the first user with the largest quotient.
+            let mut want_best = [0.0f64; 8];
+            let mut want_who = [NO_USER; 8];
+            for (u, &k) in mine.iter().enumerate() {
+                let r = row(st, j, k);
+                for s in 0..8 {
+                    let h = st.gain[(j * c.users + k) * 8 + s] / r[s];
+                    if h > want_best[s] {
+                        want_best[s] = h;
+                        want_who[s] = u as u32;
+                    }
+                }
+            }
+            let (mut best, mut who) = ([0.0; 8], [0u32; 8]);
+            // SAFETY: the CPU has the features (checked); indices below K.
+            if unsafe { best_users8(st, j, &mine, &mut best, &mut who) } {
+                certain += 1;
+                assert_eq!(best.map(f64::to_bits), want_best.map(f64::to_bits), "case {i}");
+                assert_eq!(who, want_who, "case {i}");
+            } else if i % 7 == 0 && mine.len() > 1 && mine[..2] == [0, 1] {
+                ties_refused += 1;
+            }
+        }
+        // Most cases are certain; every exact tie is refused.
+        assert!(certain > 2000, "{certain} certain");
+        assert!(ties_refused > 50, "{ties_refused} ties refused");
+    }
+
+    #[test]
+    fn an_exact_tie_is_never_certain() {
+        if !has_kernels() {
+            return;
+        }
+        let gain = vec![1e-9; 2 * 2 * 8];
+        let power = vec![0.01; 2 * 8];
+        let landed = [false, false];
+        let st = Step8 { gain: &gain, power: &power, landed: &landed, users: 2, noise_w: 1e-14, gbs_power_w: None };
+        let (mut best, mut who) = ([0.0; 8], [0u32; 8]);
+        // SAFETY: the CPU has the features (checked); indices below K.
+        assert!(!unsafe { best_users8(st, 0, &[0, 1], &mut best, &mut who) });
+    }
+
+    #[test]
+    fn the_trial_is_taken_as_the_portable_loop_takes_it() {
+        if !has_kernels() {
+            return;
+        }
+        let mut rng = stream_rng(12, Stream::Planner, &[]);
+        let mine = [3usize, 7, 1, 12, 0];
+        for i in 0..1000 {
+            let trial: [f64; 8] =
+                std::array::from_fn(|_| if unit_f64(&mut rng) < 0.3 { 0.0 } else { unit_f64(&mut rng) });
+            let local: [u32; 8] =
+                std::array::from_fn(
+                    |_| if unit_f64(&mut rng) < 0.3 { NO_USER } else { (unit_f64(&mut rng) * 5.0) as u32 },
+                );
+            let old: [f64; 8] = std::array::from_fn(|_| unit_f64(&mut rng));
+            let mut want_delta = 0.0f64;
+            for s in 0..8 {
+                want_delta = want_delta.max((trial[s] - old[s]).abs());
+            }
+            let want_user = local.map(|lu| if lu == NO_USER { NO_USER } else { mine[lu as usize] as u32 });
+            let (mut power, mut user) = (old, [0u32; 8]);
+            // SAFETY: the CPU has the features (checked); local indices below 5.
+            let delta = unsafe { take_trial8(&trial, &local, &mine, &mut power, &mut user) };
+            assert_eq!(delta.to_bits(), want_delta.to_bits(), "case {i}");
+            assert_eq!(power.map(f64::to_bits), trial.map(f64::to_bits));
+            assert_eq!(user, want_user);
+        }
+    }
+
+    #[test]
+    fn the_achieved_rate_has_the_portable_bits() {
+        if !has_kernels() {
+            return;
+        }
+        let mut rng = stream_rng(13, Stream::Planner, &[]);
+        for i in 0..3000 {
+            let mut c = case(&mut rng, i);
+            let j = (i / 3) % c.landed.len();
+            c.landed[j] = false;
+            let st = c.step();
+            let user: Vec<u32> = (0..c.landed.len() * 8)
+                .map(|_| if unit_f64(&mut rng) < 0.2 { NO_USER } else { (unit_f64(&mut rng) * c.users as f64) as u32 })
+                .collect();
+            let mut sinr = Vec::new();
+            for s in 0..8 {
+                let (p, k) = (c.power[j * 8 + s], user[j * 8 + s]);
+                if k == NO_USER || p <= 0.0 {
+                    continue;
+                }
+                let k = k as usize;
+                sinr.push(p * c.gain[(j * c.users + k) * 8 + s] / interference_at(st, j, k, s));
+            }
+            let mut scratch = vec![0.0; sinr.len()];
+            let want = crate::math::sum_ln1p(&mut sinr, &mut scratch) * std::f64::consts::LOG2_E;
+            // SAFETY: the CPU has the features (checked); users below K.
+            let got = unsafe { achieved_rate8(st, j, &user) };
+            assert_eq!(got.to_bits(), want.to_bits(), "case {i}: {got} against {want}");
+        }
+    }
+}
