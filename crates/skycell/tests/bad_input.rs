@@ -56,6 +56,8 @@ const CASES: &[(&[&str], &[&str])] = &[
     (&["reward.distance_unit=\"mile\""], &["mile"]),
     (&["reward.beta_rate=nan"], &["[reward] beta_rate", "finite"]),
     (&["reward.rate_of=\"both\""], &["both"]),
+    (&["reward.rate_of=\"all\"", "reward.others_weight=1.5"], &["[reward] others_weight", "[0, 1]"]),
+    (&["reward.others_weight=0.5"], &["[reward] others_weight", "rate_of"]),
     (
         &["learning.update=\"model\"", "learning.state=\"cell-time\"", "learning.model_prior=-1"],
         &["[learning] model_prior", "-1"],

@@ -41,5 +41,8 @@ section! {
         /// users: the team's total, the objective; each ABS needs the others' achieved
         /// sum-rates of the step).
         rate_of: RateOf = RateOf::Own,
+        /// With rate_of = "all": the weight of the other ABSs' sum-rates in F1, in [0, 1]
+        /// (1: the team's total; 0.5: the ABS's own plus half the others').
+        others_weight: f64 = 1.0,
     }
 }

@@ -4,7 +4,8 @@
 //! squared distance from the new position to the final one (in
 //! `[reward] distance_unit`) and F3 = 1 if any other flying ABS is closer than
 //! `[abs] d_min_m`. A landed ABS earns 0. With `[reward] rate_of = "all"`
-//! F1 is every ABS's users' achieved sum-rate (the team's total).
+//! F1 is every ABS's users' achieved sum-rate (the team's total), or with
+//! `others_weight = w < 1` the ABS's own plus w times the others'.
 
 use crate::config::{RateOf, RewardConfig};
 
@@ -19,11 +20,19 @@ pub struct RewardWeights {
     pub collision: f64,
     /// Whose sum-rate is F1.
     pub rate_of: RateOf,
+    /// The others' weight in F1 with `rate_of = All`.
+    pub others_weight: f64,
 }
 
 impl From<&RewardConfig> for RewardWeights {
     fn from(r: &RewardConfig) -> Self {
-        Self { rate: r.beta_rate, distance: r.beta_distance, collision: r.beta_collision, rate_of: r.rate_of }
+        Self {
+            rate: r.beta_rate,
+            distance: r.beta_distance,
+            collision: r.beta_collision,
+            rate_of: r.rate_of,
+            others_weight: r.others_weight,
+        }
     }
 }
 
@@ -34,7 +43,12 @@ impl RewardWeights {
     pub fn f1(&self, rates: &[f64], j: usize) -> f64 {
         match self.rate_of {
             RateOf::Own => rates[j],
-            RateOf::All => rates.iter().sum(),
+            // The team's total, summed in ABS order.
+            RateOf::All if self.others_weight == 1.0 => rates.iter().sum(),
+            RateOf::All => {
+                let others: f64 = rates.iter().enumerate().filter(|&(i, _)| i != j).map(|(_, r)| r).sum();
+                rates[j] + self.others_weight * others
+            }
         }
     }
 
@@ -64,5 +78,15 @@ mod tests {
         let w = RewardWeights::from(&r);
         assert_eq!(w.f1(&[3.0, 4.0, 0.0], 1), 7.0);
         assert_eq!(w.f1(&[3.0, 4.0, 0.0], 2), 7.0);
+    }
+
+    #[test]
+    fn a_mixed_f1_weighs_the_others() {
+        let r = RewardConfig { rate_of: RateOf::All, others_weight: 0.5, ..RewardConfig::default() };
+        let w = RewardWeights::from(&r);
+        assert_eq!(w.f1(&[3.0, 4.0, 1.0], 0), 3.0 + 0.5 * 5.0);
+        assert_eq!(w.f1(&[3.0, 4.0, 1.0], 1), 4.0 + 0.5 * 4.0);
+        let none = RewardWeights { others_weight: 0.0, ..w };
+        assert_eq!(none.f1(&[3.0, 4.0, 1.0], 2), 1.0);
     }
 }

@@ -375,6 +375,14 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     finite("[reward] beta_rate", r.beta_rate)?;
     finite("[reward] beta_distance", r.beta_distance)?;
     finite("[reward] beta_collision", r.beta_collision)?;
+    in_unit("[reward] others_weight", r.others_weight, false)?;
+    if r.rate_of == crate::config::RateOf::Own && r.others_weight != 1.0 {
+        return Err(ConfigError::invalid(
+            "[reward] others_weight",
+            r.others_weight,
+            "weighs the other ABSs' sum-rates only with rate_of = \"all\"",
+        ));
+    }
     let l = &c.learning;
     finite("[learning] q_init", l.q_init)?;
     in_unit("[learning] epsilon", l.epsilon, false)?;
