@@ -523,6 +523,11 @@ mod tests {
             let same = f.layouts.iter().find(|m| m.name == l.name).unwrap_or_else(|| panic!("{}", l.name));
             assert_eq!((same.split, &same.set), (Split::Tune, &l.set), "{}", l.name);
         }
+        // The mixed-reward experiment runs the very same layouts and splits.
+        let mixed: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-mixed.toml")).unwrap();
+        let key =
+            |f: &SuiteFile| f.layouts.iter().map(|l| (l.name.clone(), l.split, l.set.clone())).collect::<Vec<_>>();
+        assert_eq!(key(&mixed), key(&f));
     }
 
     #[test]
