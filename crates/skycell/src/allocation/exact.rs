@@ -153,10 +153,11 @@ pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user
 /// The water-filling over the best users' gains `best` for N = 8 in
 /// AVX-512 registers (a sub-channel left without power serves no one),
 /// with the bits of the portable [`water_fill_powers`]: the eight inverse
-/// gains in one division, and the water level's candidates
-/// (P_max + sum_{i<m} (a_i - a0)) / m for every m in one division where
-/// the portable loop divides once per active channel, one after the other;
-/// the level is the first candidate at or below the next floor, as there.
+/// gains in one division, and, when all eight channels are usable, the
+/// water level's candidates (P_max + sum_{i<m} (a_i - a0)) / m for every m
+/// in one division where the portable loop divides once per active
+/// channel, one after the other; the level is the first candidate at or
+/// below the next floor, as there.
 ///
 /// # Safety
 /// The CPU must support AVX-512F and AVX-512VL; `best`, `power` and `user`
@@ -181,12 +182,13 @@ pub unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], use
         }
         let mut sorted = [0.0f64; 8];
         _mm512_storeu_pd(sorted.as_mut_ptr(), _mm512_maskz_compress_pd(ok, inv));
-        let (a0, levels, floors) = if usable == 8 {
+        let (w, a0) = if usable == 8 {
             // Straight-line, in registers (no store of scalars reloaded as
             // a vector): the paper's case, every channel usable.
             sort8_by_bits(&mut sorted);
             let [a0, s1, s2, s3, s4, s5, s6, s7] = sorted;
             let (x1, x2, x3, x4, x5, x6, x7) = (s1 - a0, s2 - a0, s3 - a0, s4 - a0, s5 - a0, s6 - a0, s7 - a0);
+            // The excess sum_{i<m} (a_i - a0) in the portable loop's order.
             let e2 = 0.0 + x1;
             let e3 = e2 + x2;
             let e4 = e3 + x3;
@@ -204,28 +206,19 @@ pub unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], use
                 p_max + e7,
                 p_max + e8,
             );
-            (a0, num, _mm512_setr_pd(x1, x2, x3, x4, x5, x6, x7, 0.0))
+            // Lane i: the level with m = i + 1 active channels.
+            let levels = _mm512_div_pd(num, _mm512_setr_pd(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0));
+            // Channel m joins while the level with m channels lies above its
+            // floor a_m - a0; with all 8 in, the level is final.
+            let floors = _mm512_setr_pd(x1, x2, x3, x4, x5, x6, x7, 0.0);
+            let stops = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(levels, floors) | 0x80;
+            let lane = i64::from(stops.trailing_zeros());
+            (_mm512_permutexvar_pd(_mm512_set1_epi64(lane), levels), a0)
         } else {
-            sorted[..usable].sort_unstable_by_key(|x| x.to_bits());
-            let a0 = sorted[0];
-            let mut num = [p_max; 8];
-            let mut excess_sum = 0.0;
-            for m in 2..=usable {
-                excess_sum += sorted[m - 1] - a0;
-                num[m - 1] = p_max + excess_sum;
-            }
-            let shifted = [sorted[1], sorted[2], sorted[3], sorted[4], sorted[5], sorted[6], sorted[7], 0.0];
-            let floors = _mm512_sub_pd(_mm512_loadu_pd(shifted.as_ptr()), _mm512_set1_pd(a0));
-            (a0, _mm512_loadu_pd(num.as_ptr()), floors)
+            // Some channel unusable (rare): the portable level itself.
+            let (w, a0) = level(p_max, &mut sorted[..usable]);
+            (_mm512_set1_pd(w), a0)
         };
-        // Lane i: the level with m = i + 1 active channels, P_max plus the
-        // excess in the portable loop's order of additions, over m.
-        let levels = _mm512_div_pd(levels, _mm512_setr_pd(1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0));
-        // Channel m joins while the level with m channels lies above its
-        // floor a_m - a0; with all usable channels in, the level is final.
-        let stops = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(levels, floors) | (0xffu8 << (usable - 1));
-        let lane = i64::from(stops.trailing_zeros());
-        let w = _mm512_permutexvar_pd(_mm512_set1_epi64(lane), levels);
         let floor = _mm512_sub_pd(_mm512_mask_blend_pd(ok, inf, inv), _mm512_set1_pd(a0));
         let p = _mm512_max_pd(_mm512_sub_pd(w, floor), _mm512_setzero_pd());
         _mm512_storeu_pd(power.as_mut_ptr(), p);

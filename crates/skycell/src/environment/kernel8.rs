@@ -25,35 +25,11 @@
 
 use std::arch::x86_64::*;
 
+use super::Signals;
 use crate::allocation::NO_USER;
 
-/// What the kernels read of a step: the gains `gain[(tx * K + k) * 8 + s]`
-/// (tx = J for the GBS), the powers `power[j * 8 + s]`, who has landed,
-/// the noise and the GBS's power (if there is a GBS).
-#[derive(Clone, Copy)]
-pub(super) struct Step8<'a> {
-    pub gain: &'a [f64],
-    pub power: &'a [f64],
-    pub landed: &'a [bool],
-    /// K, all users.
-    pub users: usize,
-    pub noise_w: f64,
-    pub gbs_power_w: Option<f64>,
-}
-
-impl<'a> Step8<'a> {
-    /// The step of `sc` with these gains, powers and landings.
-    pub fn new(sc: &crate::scenario::Scenario, gain: &'a [f64], power: &'a [f64], landed: &'a [bool]) -> Self {
-        Step8 {
-            gain,
-            power,
-            landed,
-            users: sc.users.len(),
-            noise_w: sc.noise_w,
-            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
-        }
-    }
-}
+/// The kernels read a step through [`Signals`] with N = 8.
+pub(super) type Step8<'a> = Signals<'a>;
 
 /// Estimates within this factor of the best one count as a possible tie.
 const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
@@ -83,6 +59,7 @@ const MAX_OTHERS: usize = 4;
 /// `st.power` 8 powers per ABS.
 #[target_feature(enable = "avx512f,avx2")]
 pub(super) unsafe fn best_users8(st: Step8<'_>, j: usize, mine: &[usize], best: &mut [f64], who: &mut [u32]) -> bool {
+    assert_eq!(st.n, 8);
     let n_abs = st.landed.len();
     let rows = (n_abs + usize::from(st.gbs_power_w.is_some())) * st.users;
     assert!(st.gain.len() >= rows * 8 && st.power.len() >= n_abs * 8 && best.len() >= 8 && who.len() >= 8);
@@ -206,6 +183,7 @@ pub(super) unsafe fn take_trial8(
 /// `st.users`.
 #[target_feature(enable = "avx512f,avx2")]
 pub(super) unsafe fn achieved_rate8(st: Step8<'_>, j: usize, user: &[u32]) -> f64 {
+    assert_eq!(st.n, 8);
     let power = &st.power[j * 8..j * 8 + 8];
     let user = &user[j * 8..j * 8 + 8];
     let mut m = 0;
@@ -221,7 +199,7 @@ pub(super) unsafe fn achieved_rate8(st: Step8<'_>, j: usize, user: &[u32]) -> f6
         let k = k as usize;
         let own = st.gain[(j * st.users + k) * 8 + s];
         num[m] = p * own;
-        den[m] = interference_at(st, j, k, s);
+        den[m] = st.interference(j, k, s);
         m += 1;
     }
     if m == 0 {
@@ -248,22 +226,6 @@ pub(super) unsafe fn achieved_rate8(st: Step8<'_>, j: usize, user: &[u32]) -> f6
         corr += t;
     }
     v[..m].iter().fold(corr, |acc, &l| acc - l) * std::f64::consts::LOG2_E
-}
-
-/// The portable interference of user k on sub-channel s (scalar: the
-/// users differ per lane).
-#[inline(always)]
-fn interference_at(st: Step8<'_>, me: usize, k: usize, s: usize) -> f64 {
-    let mut i = st.noise_w;
-    for o in 0..st.landed.len() {
-        if o != me && !st.landed[o] {
-            i += st.power[o * 8 + s] * st.gain[(o * st.users + k) * 8 + s];
-        }
-    }
-    if let Some(pw) = st.gbs_power_w {
-        i += pw * st.gain[(st.landed.len() * st.users + k) * 8 + s];
-    }
-    i
 }
 
 #[cfg(test)]
@@ -315,6 +277,7 @@ mod tests {
                 power: &self.power,
                 landed: &self.landed,
                 users: self.users,
+                n: 8,
                 noise_w: 1e-14,
                 gbs_power_w: self.gbs,
             }
@@ -323,7 +286,7 @@ mod tests {
 
     /// The portable interference row of user k for ABS `me`.
     fn row(st: Step8<'_>, me: usize, k: usize) -> [f64; 8] {
-        std::array::from_fn(|s| interference_at(st, me, k, s))
+        std::array::from_fn(|s| st.interference(me, k, s))
     }
 
     #[test]
@@ -375,7 +338,8 @@ mod tests {
         let gain = vec![1e-9; 2 * 2 * 8];
         let power = vec![0.01; 2 * 8];
         let landed = [false, false];
-        let st = Step8 { gain: &gain, power: &power, landed: &landed, users: 2, noise_w: 1e-14, gbs_power_w: None };
+        let st =
+            Step8 { gain: &gain, power: &power, landed: &landed, users: 2, n: 8, noise_w: 1e-14, gbs_power_w: None };
         let (mut best, mut who) = ([0.0; 8], [0u32; 8]);
         // SAFETY: the CPU has the features (checked); indices below K.
         assert!(!unsafe { best_users8(st, 0, &[0, 1], &mut best, &mut who) });
@@ -431,7 +395,7 @@ mod tests {
                     continue;
                 }
                 let k = k as usize;
-                sinr.push(p * c.gain[(j * c.users + k) * 8 + s] / interference_at(st, j, k, s));
+                sinr.push(p * c.gain[(j * c.users + k) * 8 + s] / st.interference(j, k, s));
             }
             let mut scratch = vec![0.0; sinr.len()];
             let want = crate::math::sum_ln1p(&mut sinr, &mut scratch) * std::f64::consts::LOG2_E;

@@ -256,7 +256,8 @@ impl Environment {
                     return 0.0;
                 }
                 let k = k as usize;
-                p * s.gain[(j * kk + k) * n + ch] / interference(sc, &s.landed, &s.gain, j, k, ch, &s.power)
+                p * s.gain[(j * kk + k) * n + ch]
+                    / Signals::new(sc, &s.gain, &s.power, &s.landed).interference(j, k, ch)
             })
             .collect()
     }
@@ -559,7 +560,7 @@ impl State {
             return self.allocate_w::<FIXED_WIDTH>(sc, j, against_previous);
         }
         let power = if against_previous { &self.prev_power } else { &self.power };
-        let st = kernel8::Step8::new(sc, &self.gain, power, &self.landed);
+        let st = Signals::new(sc, &self.gain, power, &self.landed);
         let mine = &self.users_of[j];
         let best = &mut self.scratch.best;
         best.resize(FIXED_WIDTH, 0.0);
@@ -689,9 +690,7 @@ impl State {
     fn achieved_rate_avx512(&mut self, sc: &Scenario, j: usize) -> f64 {
         // SAFETY: AVX-512F and AVX2 were detected (State::new); the served
         // users are users of the scenario.
-        unsafe {
-            kernel8::achieved_rate8(kernel8::Step8::new(sc, &self.gain, &self.power, &self.landed), j, &self.user)
-        }
+        unsafe { kernel8::achieved_rate8(Signals::new(sc, &self.gain, &self.power, &self.landed), j, &self.user) }
     }
 
     /// [`State::achieved_rate`] with N fixed at compile time when `W > 0`
@@ -711,7 +710,7 @@ impl State {
             }
             let k = k as usize;
             let signal = p * self.gain[(j * kk + k) * n + s];
-            sinr[m] = signal / interference(sc, &self.landed, &self.gain, j, k, s, &self.power);
+            sinr[m] = signal / Signals::new(sc, &self.gain, &self.power, &self.landed).interference(j, k, s);
             m += 1;
         }
         crate::math::sum_ln1p(&mut sinr[..m], &mut self.ln_buf[..m]) * std::f64::consts::LOG2_E
@@ -749,25 +748,56 @@ fn has_avx512() -> bool {
     }
 }
 
-/// Interference plus noise (watts) at user k on sub-channel s: every flying
-/// ABS other than `me` with `powers[j * N + s]`, the GBS, and the noise.
-#[inline(always)]
-fn interference(sc: &Scenario, landed: &[bool], gain: &[f64], me: usize, k: usize, s: usize, powers: &[f64]) -> f64 {
-    let kk = sc.users.len();
-    let n = sc.subchannels;
-    let mut i = sc.noise_w;
-    for j in 0..sc.num_abs {
-        if j != me && !landed[j] {
-            i += powers[j * n + s] * gain[(j * kk + k) * n + s];
-        }
-    }
-    if let Some(g) = &sc.gbs {
-        i += g.power_w * gain[(sc.num_abs * kk + k) * n + s];
-    }
-    i
+/// What a step's interference reads: the gains `gain[(tx * K + k) * N + s]`
+/// (tx = J for the GBS), the powers `power[j * N + s]`, who has landed, the
+/// noise and the GBS's power (if there is a GBS).
+#[derive(Clone, Copy)]
+struct Signals<'a> {
+    gain: &'a [f64],
+    power: &'a [f64],
+    landed: &'a [bool],
+    /// K, all users.
+    users: usize,
+    /// N, sub-channels.
+    n: usize,
+    noise_w: f64,
+    gbs_power_w: Option<f64>,
 }
 
-/// [`interference`] for user k on every sub-channel at once, into `out`
+impl<'a> Signals<'a> {
+    /// The step of `sc` with these gains, powers and landings.
+    fn new(sc: &Scenario, gain: &'a [f64], power: &'a [f64], landed: &'a [bool]) -> Self {
+        Signals {
+            gain,
+            power,
+            landed,
+            users: sc.users.len(),
+            n: sc.subchannels,
+            noise_w: sc.noise_w,
+            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
+        }
+    }
+
+    /// Interference plus noise (watts) at user k on sub-channel s: the
+    /// noise, then every flying ABS other than `me` in index order, then
+    /// the GBS (the order every path keeps).
+    #[inline(always)]
+    fn interference(&self, me: usize, k: usize, s: usize) -> f64 {
+        let (kk, n, n_abs) = (self.users, self.n, self.landed.len());
+        let mut i = self.noise_w;
+        for j in 0..n_abs {
+            if j != me && !self.landed[j] {
+                i += self.power[j * n + s] * self.gain[(j * kk + k) * n + s];
+            }
+        }
+        if let Some(pw) = self.gbs_power_w {
+            i += pw * self.gain[(n_abs * kk + k) * n + s];
+        }
+        i
+    }
+}
+
+/// [`Signals::interference`] for user k on every sub-channel at once, into `out`
 /// (same terms, same order of additions).
 #[inline(always)]
 fn interference_row<const W: usize>(
