@@ -20,6 +20,8 @@
 //! [`take_trial8`] makes the trial powers an ABS's own and maps its local
 //! assignment to global users, in registers.
 //!
+//! The kernels read a step through [`Signals`] with N = 8.
+//!
 //! No fused multiply-add (Rust never contracts): every product and sum
 //! rounds as in the portable code. Tests compare the bits with it.
 
@@ -27,9 +29,6 @@ use std::arch::x86_64::*;
 
 use super::Signals;
 use crate::allocation::NO_USER;
-
-/// The kernels read a step through [`Signals`] with N = 8.
-pub(super) type Step8<'a> = Signals<'a>;
 
 /// Estimates within this factor of the best one count as a possible tie.
 const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
@@ -58,7 +57,7 @@ const MAX_OTHERS: usize = 4;
 /// `st.users`; `st.gain` holds the rows of every transmitter and
 /// `st.power` 8 powers per ABS.
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn best_users8(st: Step8<'_>, j: usize, mine: &[usize], best: &mut [f64], who: &mut [u32]) -> bool {
+pub(super) unsafe fn best_users8(st: Signals<'_>, j: usize, mine: &[usize], best: &mut [f64], who: &mut [u32]) -> bool {
     assert_eq!(st.n, 8);
     let n_abs = st.landed.len();
     let rows = (n_abs + usize::from(st.gbs_power_w.is_some())) * st.users;
@@ -182,7 +181,7 @@ pub(super) unsafe fn take_trial8(
 /// The CPU must support AVX-512F and AVX2; every served user is below
 /// `st.users`.
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn achieved_rate8(st: Step8<'_>, j: usize, user: &[u32]) -> f64 {
+pub(super) unsafe fn achieved_rate8(st: Signals<'_>, j: usize, user: &[u32]) -> f64 {
     assert_eq!(st.n, 8);
     let power = &st.power[j * 8..j * 8 + 8];
     let user = &user[j * 8..j * 8 + 8];
@@ -271,8 +270,8 @@ mod tests {
     }
 
     impl Case {
-        fn step(&self) -> Step8<'_> {
-            Step8 {
+        fn step(&self) -> Signals<'_> {
+            Signals {
                 gain: &self.gain,
                 power: &self.power,
                 landed: &self.landed,
@@ -285,7 +284,7 @@ mod tests {
     }
 
     /// The portable interference row of user k for ABS `me`.
-    fn row(st: Step8<'_>, me: usize, k: usize) -> [f64; 8] {
+    fn row(st: Signals<'_>, me: usize, k: usize) -> [f64; 8] {
         std::array::from_fn(|s| st.interference(me, k, s))
     }
 
@@ -339,7 +338,7 @@ mod tests {
         let power = vec![0.01; 2 * 8];
         let landed = [false, false];
         let st =
-            Step8 { gain: &gain, power: &power, landed: &landed, users: 2, n: 8, noise_w: 1e-14, gbs_power_w: None };
+            Signals { gain: &gain, power: &power, landed: &landed, users: 2, n: 8, noise_w: 1e-14, gbs_power_w: None };
         let (mut best, mut who) = ([0.0; 8], [0u32; 8]);
         // SAFETY: the CPU has the features (checked); indices below K.
         assert!(!unsafe { best_users8(st, 0, &[0, 1], &mut best, &mut who) });
