@@ -31,13 +31,13 @@ use super::Signals;
 use crate::allocation::NO_USER;
 
 /// Estimates within this factor of the best one count as a possible tie.
-const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
+pub(super) const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
 /// The best estimate and every interference must lie in [SAFE_LO, SAFE_HI]:
 /// far from subnormals and overflow, where the reciprocal's bound holds.
-const SAFE_LO: f64 = 1e-270;
-const SAFE_HI: f64 = 1e270;
+pub(super) const SAFE_LO: f64 = 1e-270;
+pub(super) const SAFE_HI: f64 = 1e270;
 /// Other transmitters held in registers; with more, the portable path.
-const MAX_OTHERS: usize = 4;
+pub(super) const MAX_OTHERS: usize = 4;
 
 /// The best user of every sub-channel for ABS j among `mine` (indices into
 /// the scenario's users), when certain: writes its exact normalised gain

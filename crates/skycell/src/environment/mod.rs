@@ -15,6 +15,8 @@
 //! Every buffer is allocated in [`Environment::new`]; [`Environment::step`]
 //! allocates nothing.
 
+#[cfg(target_arch = "x86_64")]
+mod batch8;
 pub mod gains;
 #[cfg(target_arch = "x86_64")]
 mod kernel8;
@@ -127,6 +129,34 @@ struct State {
     alloc_calls: u64,
     /// ABS moves since construction (one per flying ABS per step).
     abs_steps: u64,
+    /// Whether [`Environment::expected_rates`] can run eight samples at
+    /// once (N = 8, the exact solver, AVX-512).
+    batches: bool,
+    /// Their buffers, made at the first call.
+    #[cfg(target_arch = "x86_64")]
+    batch: Option<batch8::Batch8>,
+}
+
+/// The fading samples of [`Environment::expected_rates`]: consecutive
+/// blocks of [`Environment::draws_per_step`] Exp(1) draws, and, where the
+/// environment runs eight samples at once, the first 8 x floor(S / 8)
+/// samples again in the lanes' order.
+#[derive(Debug, Clone)]
+pub struct FadingSamples {
+    draws: Vec<f64>,
+    lanes: Vec<f64>,
+}
+
+impl FadingSamples {
+    /// The draws as they are, for the sample-by-sample path only.
+    pub fn sample_by_sample(draws: Vec<f64>) -> Self {
+        Self { draws, lanes: Vec::new() }
+    }
+
+    /// The draws, one sample after the other.
+    pub fn draws(&self) -> &[f64] {
+        &self.draws
+    }
 }
 
 impl Environment {
@@ -334,19 +364,33 @@ impl Environment {
         self.sc.transmitter_rows() * self.sc.subchannels
     }
 
+    /// `draws` (consecutive samples of [`Environment::draws_per_step`]
+    /// draws) as this environment's [`Environment::expected_rates`] reads
+    /// them.
+    pub fn fading_samples(&self, draws: Vec<f64>) -> FadingSamples {
+        #[cfg(target_arch = "x86_64")]
+        if self.s.batches {
+            let lanes = batch8::to_lanes(&draws, self.sc.transmitter_rows(), self.sc.users.len());
+            return FadingSamples { draws, lanes };
+        }
+        FadingSamples::sample_by_sample(draws)
+    }
+
     /// The expected achieved rate of each ABS's users (bits/s/Hz) with the
     /// ABSs held at `cells` (those with `landed[j]` silent), averaged over
-    /// the fading samples in `fades` (consecutive blocks of
-    /// [`Environment::draws_per_step`] Exp(1) draws; with `fading = "none"`
-    /// one block of ones). The mean gains are those of step `t`. Each sample
-    /// is allocated with best-response coupling from an equal split. Writes
-    /// `out[j]`; returns the rounds that hit the cap.
+    /// the fading samples `fades` (from [`Environment::fading_samples`]; with
+    /// `fading = "none"` one block of ones). The mean gains are those of step
+    /// `t`. Each sample is allocated with best-response coupling from an
+    /// equal split. Writes `out[j]`; returns the samples whose rounds hit
+    /// the cap. With N = 8, the exact solver and AVX-512, eight samples run
+    /// at once (one per register lane, same bits); the environment's powers
+    /// are then not those of the last sample.
     pub fn expected_rates(
         &mut self,
         cells: &[usize],
         landed: &[bool],
         t: usize,
-        fades: &[f64],
+        fades: &FadingSamples,
         out: &mut [f64],
     ) -> usize {
         let len = self.draws_per_step();
@@ -356,9 +400,57 @@ impl Environment {
         s.mean_gains(sc, &*self.gains, t);
         out.fill(0.0);
         let mut capped = 0;
-        let samples = fades.len() / len.max(1);
+        let samples = fades.draws.len() / len.max(1);
+        let mut done = 0;
+        #[cfg(target_arch = "x86_64")]
+        if s.batches && !fades.lanes.is_empty() && batch8::applies(sc, landed) {
+            let mut b = s.batch.take().unwrap_or_else(|| batch8::Batch8::new(sc));
+            let block = len * batch8::LANES;
+            let mut lane_rate = [[0.0f64; batch8::LANES]; kernel8::MAX_OTHERS + 1];
+            for draws in fades.lanes.chunks_exact(block) {
+                let blk =
+                    batch8::Block { sc, draws, row_scale: &s.row_scale, landed: &s.landed, users_of: &s.users_of };
+                // SAFETY: batches run only with AVX-512F, AVX-512VL and AVX2
+                // (State::new), `applies` holds, the buffers are this
+                // scenario's.
+                let lock = unsafe { batch8::converge8(&mut b, blk) };
+                s.alloc_calls += lock.allocs;
+                let flying = (0..sc.num_abs).filter(|&j| !landed[j]);
+                for (r, j) in lane_rate.iter_mut().zip(flying) {
+                    // SAFETY: as above.
+                    *r = unsafe { batch8::achieved_rate(&b, sc, landed, j) };
+                }
+                // The lanes still iterating: sample by sample from where they are.
+                let mut rest = lock.active;
+                while rest != 0 {
+                    let l = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    let sample = done + l;
+                    s.scaled_draws(sc, &fades.draws[sample * len..(sample + 1) * len]);
+                    for j in 0..sc.num_abs {
+                        let row = j * sc.subchannels..(j + 1) * sc.subchannels;
+                        batch8::lane_state(&b, j, l, &mut s.power[row.clone()], &mut s.user[row]);
+                    }
+                    s.best_response_rounds(sc, sc.br_max_rounds - lock.rounds);
+                    capped += usize::from(s.out.best_response_capped);
+                    let flying = (0..sc.num_abs).filter(|&j| !landed[j]);
+                    for (r, j) in lane_rate.iter_mut().zip(flying) {
+                        r[l] = s.achieved_rate(sc, j);
+                    }
+                }
+                // The samples' rates in sample order.
+                let flying = (0..sc.num_abs).filter(|&j| !landed[j]);
+                for (r, j) in lane_rate.iter().zip(flying) {
+                    for &v in r {
+                        out[j] += v;
+                    }
+                }
+                done += batch8::LANES;
+            }
+            s.batch = Some(b);
+        }
         let split = sc.p_max_w / sc.subchannels as f64;
-        for sample in fades.chunks_exact(len) {
+        for sample in fades.draws[done * len..].chunks_exact(len) {
             s.scaled_draws(sc, sample);
             s.prev_power.fill(split);
             s.best_response(sc);
@@ -418,6 +510,12 @@ impl State {
             users_of,
             alloc_calls: 0,
             abs_steps: 0,
+            batches: cfg!(target_arch = "x86_64")
+                && n == FIXED_WIDTH
+                && has_avx512()
+                && matches!(sc.solver, crate::allocation::Solver::Exact),
+            #[cfg(target_arch = "x86_64")]
+            batch: None,
         }
     }
 
@@ -655,8 +753,13 @@ impl State {
                 dst.copy_from_slice(src);
             }
         }
+        self.best_response_rounds(sc, sc.br_max_rounds);
+    }
+
+    /// At most `rounds` best-response rounds from the current powers.
+    fn best_response_rounds(&mut self, sc: &Scenario, rounds: usize) {
         let mut converged = false;
-        for _ in 0..sc.br_max_rounds {
+        for _ in 0..rounds {
             let mut delta = 0.0f64;
             for j in 0..sc.num_abs {
                 if !self.landed[j] {

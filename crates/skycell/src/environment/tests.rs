@@ -452,3 +452,82 @@ fn the_avx512_step_gives_the_portable_step_s_bits() {
         assert_eq!(fly_with(true), fly_with(false), "{interference:?}");
     }
 }
+
+/// Eight samples at once (N = 8, AVX-512) give the sample-by-sample bits:
+/// random scenarios (1 to 6 ABSs, some landed, 1 to 40 users, with and
+/// without the GBS, every association rule, round caps that bind), 19
+/// samples (two blocks and a tail), and exact ties (two users at one
+/// place with the same draws) that the certificate must refuse.
+#[test]
+fn eight_samples_at_once_give_the_sample_by_sample_bits() {
+    use crate::config::AssociationRule;
+    use crate::rng::unit_f64;
+    let mut rng = stream_rng(21, Stream::Planner, &[]);
+    let (mut batched, mut unsure) = (0, 0);
+    for case in 0..60 {
+        let mut c = Config::default();
+        let n_abs = 1 + case % 6;
+        let corner = |i: usize| {
+            [[50.0, 50.0], [2950.0, 50.0], [50.0, 2950.0], [2950.0, 2950.0], [1550.0, 50.0], [50.0, 1550.0]][i]
+        };
+        c.abs.start = (0..n_abs).map(corner).collect();
+        c.abs.end = (0..n_abs).map(|j| corner(5 - j)).collect();
+        c.users.count = 1 + below(&mut rng, 40) as usize;
+        c.users.seed = case as u64;
+        c.gbs.enabled = case % 3 != 0;
+        c.users.association = crate::config::Association::Rule(
+            [AssociationRule::Mod, AssociationRule::Nearest, AssociationRule::NearestStart][case % 3],
+        );
+        c.allocation.best_response_max_rounds = [100, 3, 1, 6][case % 4];
+        c.allocation.best_response_tolerance_w = [1e-9, 1e-4][case % 2];
+        c.abs.p_max_w = [0.2, 1e-3, 5.0][case % 3];
+        let ties = case % 5 == 4 && c.users.count > 1;
+        if ties {
+            // Users 0 and 1 at one place (their draws are made equal below).
+            let mut pos: Vec<[f64; 2]> =
+                (0..c.users.count).map(|_| [unit_f64(&mut rng) * 3000.0, unit_f64(&mut rng) * 3000.0]).collect();
+            pos[1] = pos[0];
+            c.users.positions = pos;
+        }
+        let sc = c.validate().unwrap();
+        let mut fast = Environment::frozen(&sc);
+        let mut slow = Environment::frozen(&sc);
+        let len = fast.draws_per_step();
+        let mut draws = vec![0.0; 19 * len];
+        FadingRng::for_stream(case as u64, Stream::Planner, &[]).fill_exp1(&mut draws);
+        if ties {
+            let kk = sc.users.len();
+            for row in draws.chunks_exact_mut(kk * 8) {
+                let (u0, rest) = row.split_at_mut(8);
+                rest[..8].copy_from_slice(u0);
+            }
+        }
+        let fades = fast.fading_samples(draws.clone());
+        let plain = FadingSamples::sample_by_sample(draws);
+        for _ in 0..6 {
+            let cells: Vec<usize> = (0..n_abs).map(|_| below(&mut rng, 900) as usize).collect();
+            let mut landed: Vec<bool> = (0..n_abs).map(|_| unit_f64(&mut rng) < 0.25).collect();
+            landed[0] = false;
+            let (mut a, mut b) = (vec![0.0; n_abs], vec![0.0; n_abs]);
+            let capped_a = fast.expected_rates(&cells, &landed, 1, &fades, &mut a);
+            let capped_b = slow.expected_rates(&cells, &landed, 1, &plain, &mut b);
+            assert_eq!(
+                a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "case {case}: {a:?} against {b:?}"
+            );
+            assert_eq!(capped_a, capped_b, "case {case}");
+            assert_eq!(fast.alloc_calls(), slow.alloc_calls(), "case {case}");
+        }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(bt) = &fast.s.batch {
+            batched += 1;
+            unsure += bt.unsure_lanes;
+        }
+    }
+    // On a CPU with AVX-512 the blocks ran, and the ties took the portable lane.
+    if has_avx512() {
+        assert!(batched > 30, "{batched} scenarios batched");
+        assert!(unsure > 0, "no lane left the certificate");
+    }
+}

@@ -38,7 +38,7 @@ pub use optimum::{Optimum, OptimumInfo, optimum};
 use crate::agent::QTable;
 use crate::channel::fading::FadingRng;
 use crate::config::{Arrival, Fading};
-use crate::environment::{Environment, mask};
+use crate::environment::{Environment, FadingSamples, mask};
 use crate::geometry::{Action, ActionMask};
 use crate::policy::Policy;
 use crate::rng::{SimRng, Stream};
@@ -130,7 +130,7 @@ impl<'a> Planned<'a> {
 #[derive(Debug, Clone)]
 pub struct Oracle {
     env: Environment,
-    fades: Vec<f64>,
+    fades: FadingSamples,
     /// Fading samples per expectation.
     pub samples: usize,
     out: Vec<f64>,
@@ -158,6 +158,7 @@ impl Oracle {
         if sc.fading == Fading::Rayleigh {
             FadingRng::for_stream(sc.config.seed, Stream::Planner, &[]).fill_exp1(&mut fades);
         }
+        let fades = env.fading_samples(fades);
         Self { env, fades, samples, out: vec![0.0; sc.num_abs], capped: 0 }
     }
 
