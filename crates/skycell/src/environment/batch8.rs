@@ -257,39 +257,45 @@ unsafe fn allocate(b: &mut Batch8, sc: &Scenario, landed: &[bool], mine: &[usize
             (_, true) => rows.best::<4, true>(&mut best, &mut who),
         }
     };
-    let (power, user) = water_fill8(best, who, sc.p_max_w);
-    // SAFETY: 8 x 8 values in the new_* buffers.
-    unsafe {
-        for s in 0..N {
-            _mm512_storeu_pd(b.new_power.as_mut_ptr().add(s * LANES), power[s]);
-            _mm512_storeu_si512(b.new_user.as_mut_ptr().add(s * LANES).cast(), user[s]);
-        }
-    }
+    let (mut power, mut user) = water_fill8(best, who, sc.p_max_w);
     // Lanes without a certificate: the portable allocation of that sample.
     let mut unsure = active & !certain;
-    while unsure != 0 {
-        let l = unsure.trailing_zeros() as usize;
-        unsure &= unsure - 1;
-        b.unsure_lanes += 1;
-        portable_lane(b, sc, &oth[..n_o], mine, j, l);
+    if unsure != 0 {
+        // SAFETY: 8 x 8 values in the new_* buffers.
+        unsafe {
+            for s in 0..N {
+                _mm512_storeu_pd(b.new_power.as_mut_ptr().add(s * LANES), power[s]);
+                _mm512_storeu_si512(b.new_user.as_mut_ptr().add(s * LANES).cast(), user[s]);
+            }
+        }
+        while unsure != 0 {
+            let l = unsure.trailing_zeros() as usize;
+            unsure &= unsure - 1;
+            b.unsure_lanes += 1;
+            portable_lane(b, sc, &oth[..n_o], mine, j, l);
+        }
+        // SAFETY: as above.
+        unsafe {
+            for s in 0..N {
+                power[s] = _mm512_loadu_pd(b.new_power.as_ptr().add(s * LANES));
+                user[s] = _mm512_loadu_si512(b.new_user.as_ptr().add(s * LANES).cast());
+            }
+        }
     }
     // The active lanes take the new powers; the largest change per lane.
     let mut delta = _mm512_setzero_pd();
-    // SAFETY: as above, rows of ABS j inside `power` and `user`.
+    // SAFETY: rows of ABS j inside `power` and `user` (Batch8::new).
     unsafe {
         for s in 0..N {
             let at = (j * N + s) * LANES;
             let old = _mm512_loadu_pd(b.power.as_ptr().add(at));
-            let new = _mm512_loadu_pd(b.new_power.as_ptr().add(s * LANES));
             let d = _mm512_castsi512_pd(_mm512_and_si512(
-                _mm512_castpd_si512(_mm512_sub_pd(new, old)),
+                _mm512_castpd_si512(_mm512_sub_pd(power[s], old)),
                 _mm512_set1_epi64(i64::MAX),
             ));
             delta = _mm512_max_pd(delta, d);
-            _mm512_storeu_pd(b.power.as_mut_ptr().add(at), _mm512_mask_mov_pd(old, active, new));
-            let old_u = _mm512_loadu_si512(b.user.as_ptr().add(at).cast());
-            let new_u = _mm512_loadu_si512(b.new_user.as_ptr().add(s * LANES).cast());
-            _mm512_storeu_si512(b.user.as_mut_ptr().add(at).cast(), _mm512_mask_mov_epi64(old_u, active, new_u));
+            _mm512_mask_storeu_pd(b.power.as_mut_ptr().add(at), active, power[s]);
+            _mm512_mask_storeu_epi64(b.user.as_mut_ptr().add(at), active, user[s]);
         }
     }
     delta
