@@ -92,6 +92,22 @@ fn fill_best<const W: usize>(best: &[f64], p_max: f64, power: &mut [f64], user: 
     }
 }
 
+/// The optimal 19-comparator network for 8 values, layer by layer: calls
+/// `$cx!(i j, ...)` with each layer's pairs (one network for the scalar sort
+/// here and the register sort of `environment::batch8`).
+macro_rules! network8 {
+    ($cx:ident) => {
+        $cx!(0 2, 1 3, 4 6, 5 7);
+        $cx!(0 4, 1 5, 2 6, 3 7);
+        $cx!(0 1, 2 3, 4 5, 6 7);
+        $cx!(2 4, 3 5);
+        $cx!(1 4, 3 6);
+        $cx!(1 2, 3 4, 5 6);
+    };
+}
+#[cfg_attr(not(target_arch = "x86_64"), allow(unused_imports))]
+pub(crate) use network8;
+
 /// Sorts 8 positive finite values by their bit patterns (as
 /// `sort_unstable_by_key(to_bits)` does) with the optimal 19-comparator
 /// network, branch-free: the paper's N = 8 all usable.
@@ -109,12 +125,7 @@ fn sort8_by_bits(v: &mut [f64]) {
             b[$j] = hi;
         )*};
     }
-    cx!(0 2, 1 3, 4 6, 5 7);
-    cx!(0 4, 1 5, 2 6, 3 7);
-    cx!(0 1, 2 3, 4 5, 6 7);
-    cx!(2 4, 3 5);
-    cx!(1 4, 3 6);
-    cx!(1 2, 3 4, 5 6);
+    network8!(cx);
     for (y, &x) in v.iter_mut().zip(b.iter()) {
         *y = f64::from_bits(x);
     }

@@ -403,12 +403,7 @@ fn water_fill8(best: [__m512d; N], who: [__m512i; N], p_max: f64) -> ([__m512d; 
         )*};
     }
     // allocation::exact's network, comparator for comparator.
-    cx!(0 2, 1 3, 4 6, 5 7);
-    cx!(0 4, 1 5, 2 6, 3 7);
-    cx!(0 1, 2 3, 4 5, 6 7);
-    cx!(2 4, 3 5);
-    cx!(1 4, 3 6);
-    cx!(1 2, 3 4, 5 6);
+    crate::allocation::exact::network8!(cx);
     let a0 = v[0];
     let x: [__m512d; N] = std::array::from_fn(|i| _mm512_sub_pd(v[i], a0));
     // e_m = sum_{i<m} (a_i - a0) in the portable loop's order, from 0.
