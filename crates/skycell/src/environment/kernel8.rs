@@ -182,14 +182,40 @@ pub(super) unsafe fn take_trial8(
 /// `st.users`.
 #[target_feature(enable = "avx512f,avx2")]
 pub(super) unsafe fn achieved_rate8(st: Signals<'_>, j: usize, user: &[u32]) -> f64 {
+    let t = rate_terms(st, j, user);
+    // SAFETY: the caller's contract.
+    let (c, v) = unsafe { ln_terms(&t) };
+    sum_terms(&c, &v, t.m)
+}
+
+/// [`achieved_rate8`] of ABSs 0 and 1 side by side (two independent
+/// chains of divisions and logarithms the CPU can overlap; the same bits).
+///
+/// # Safety
+/// As [`achieved_rate8`]; ABSs 0 and 1 exist.
+#[target_feature(enable = "avx512f,avx2")]
+pub(super) unsafe fn achieved_rates8_pair(st: Signals<'_>, user: &[u32]) -> [f64; 2] {
+    let (t0, t1) = (rate_terms(st, 0, user), rate_terms(st, 1, user));
+    // SAFETY: the caller's contract.
+    let ((c0, v0), (c1, v1)) = unsafe { (ln_terms(&t0), ln_terms(&t1)) };
+    [sum_terms(&c0, &v0, t0.m), sum_terms(&c1, &v1, t1.m)]
+}
+
+/// The served sub-channels' signal and interference of ABS j, packed.
+struct RateTerms {
+    num: [f64; 8],
+    den: [f64; 8],
+    m: usize,
+}
+
+/// The SINRs' parts as the portable loop forms them, lane by lane (the
+/// users differ per sub-channel).
+#[inline(always)]
+fn rate_terms(st: Signals<'_>, j: usize, user: &[u32]) -> RateTerms {
     assert_eq!(st.n, 8);
     let power = &st.power[j * 8..j * 8 + 8];
     let user = &user[j * 8..j * 8 + 8];
-    let mut m = 0;
-    // The SINRs as the portable loop forms them, lane by lane (the users
-    // differ per sub-channel), then one register for the rest.
-    let mut num = [0.0f64; 8];
-    let mut den = [1.0f64; 8];
+    let mut t = RateTerms { num: [0.0; 8], den: [1.0; 8], m: 0 };
     for s in 0..8 {
         let (p, k) = (power[s], user[s]);
         if k == NO_USER || p <= 0.0 {
@@ -197,29 +223,40 @@ pub(super) unsafe fn achieved_rate8(st: Signals<'_>, j: usize, user: &[u32]) -> 
         }
         let k = k as usize;
         let own = st.gain[(j * st.users + k) * 8 + s];
-        num[m] = p * own;
-        den[m] = st.interference(j, k, s);
-        m += 1;
+        t.num[t.m] = p * own;
+        t.den[t.m] = st.interference(j, k, s);
+        t.m += 1;
     }
+    t
+}
+
+/// The correction terms and -ln(1 + x) of the SINRs x in one register each
+/// (lanes past `m` divide 0 by 1).
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[inline(always)]
+unsafe fn ln_terms(t: &RateTerms) -> ([f64; 8], [f64; 8]) {
+    let mut c = [0.0f64; 8];
+    let mut v = [0.0f64; 8];
+    // SAFETY: 8 values each; the caller's features.
+    unsafe {
+        let x = _mm512_div_pd(_mm512_loadu_pd(t.num.as_ptr()), _mm512_loadu_pd(t.den.as_ptr()));
+        let one = _mm512_set1_pd(1.0);
+        let u = _mm512_add_pd(one, x);
+        let corr = _mm512_div_pd(_mm512_sub_pd(x, _mm512_sub_pd(u, one)), u);
+        _mm512_storeu_pd(c.as_mut_ptr(), corr);
+        _mm512_storeu_pd(v.as_mut_ptr(), crate::math::simd::neg_ln_512(u));
+    }
+    (c, v)
+}
+
+/// crate::math::sum_ln1p's order: the corrections first, then the logs.
+#[inline(always)]
+fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
     if m == 0 {
         return 0.0;
     }
-    // SAFETY: 8 values each; lanes past m divide 0 by 1.
-    let (corr_terms, neg_ln) = unsafe {
-        let x = _mm512_div_pd(_mm512_loadu_pd(num.as_ptr()), _mm512_loadu_pd(den.as_ptr()));
-        let one = _mm512_set1_pd(1.0);
-        let u = _mm512_add_pd(one, x);
-        let c = _mm512_div_pd(_mm512_sub_pd(x, _mm512_sub_pd(u, one)), u);
-        (c, crate::math::simd::neg_ln_512(u))
-    };
-    let mut c = [0.0f64; 8];
-    let mut v = [0.0f64; 8];
-    // SAFETY: 8 values each.
-    unsafe {
-        _mm512_storeu_pd(c.as_mut_ptr(), corr_terms);
-        _mm512_storeu_pd(v.as_mut_ptr(), neg_ln);
-    }
-    // crate::math::sum_ln1p's order: the corrections first, then the logs.
     let mut corr = 0.0;
     for &t in &c[..m] {
         corr += t;

@@ -343,11 +343,15 @@ impl Environment {
         s.out.best_response_capped = false;
         match sc.interference {
             Interference::Previous => {
-                for j in 0..sc.num_abs {
-                    if !s.landed[j] {
-                        s.allocate(sc, j, true);
-                    }
+                #[cfg(target_arch = "x86_64")]
+                if s.pair_kernels(sc) {
+                    // SAFETY: pair_kernels checked the CPU features and N = 8.
+                    unsafe { s.allocate_pair_avx512(sc) };
+                } else {
+                    s.allocate_each(sc);
                 }
+                #[cfg(not(target_arch = "x86_64"))]
+                s.allocate_each(sc);
             }
             Interference::BestResponse => s.best_response(sc),
         }
@@ -604,9 +608,25 @@ impl State {
     /// Achieved rates (F1), collisions (F3) and rewards of every ABS.
     #[inline]
     fn score(&mut self, sc: &Scenario) {
+        #[cfg(target_arch = "x86_64")]
+        let pair = self.pair_kernels(sc);
+        #[cfg(not(target_arch = "x86_64"))]
+        let pair = false;
+        if pair {
+            // SAFETY: pair_kernels checked the CPU features and N = 8.
+            #[cfg(target_arch = "x86_64")]
+            unsafe {
+                let st = Signals::new(sc, &self.gain, &self.power, &self.landed);
+                let [r0, r1] = kernel8::achieved_rates8_pair(st, &self.user);
+                self.out.rate[0] = r0;
+                self.out.rate[1] = r1;
+            }
+        }
         for j in 0..sc.num_abs {
             let flying = !self.landed[j];
-            self.out.rate[j] = if flying { self.achieved_rate(sc, j) } else { 0.0 };
+            if !pair {
+                self.out.rate[j] = if flying { self.achieved_rate(sc, j) } else { 0.0 };
+            }
             self.out.collided[j] = flying && self.collides(sc, j);
         }
         for j in 0..sc.num_abs {
@@ -680,6 +700,63 @@ impl State {
                 &mut self.power[row.clone()],
                 &mut self.user[row],
             )
+        }
+    }
+
+    /// Each flying ABS allocates against the others' previous powers.
+    fn allocate_each(&mut self, sc: &Scenario) {
+        for j in 0..sc.num_abs {
+            if !self.landed[j] {
+                self.allocate(sc, j, true);
+            }
+        }
+    }
+
+    /// Whether the step's two ABSs (both flying, N = 8, the exact solver,
+    /// AVX-512) run the pair kernels: two independent allocations, and two
+    /// achieved rates, in one instruction stream the CPU can overlap.
+    #[cfg(target_arch = "x86_64")]
+    #[inline]
+    fn pair_kernels(&self, sc: &Scenario) -> bool {
+        self.fixed_width
+            && self.avx512
+            && sc.num_abs == 2
+            && !self.landed[0]
+            && !self.landed[1]
+            && matches!(sc.solver, crate::allocation::Solver::Exact)
+    }
+
+    /// [`State::allocate_each`] for two flying ABSs with the N = 8 kernels,
+    /// the two allocations side by side (same bits: each is
+    /// [`State::allocate_avx512`]'s).
+    ///
+    /// # Safety
+    /// [`State::pair_kernels`] holds.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx2")]
+    unsafe fn allocate_pair_avx512(&mut self, sc: &Scenario) {
+        let st = Signals::new(sc, &self.gain, &self.prev_power, &self.landed);
+        let (mut best0, mut best1) = ([0.0f64; 8], [0.0f64; 8]);
+        let (mut who0, mut who1) = ([0u32; 8], [0u32; 8]);
+        // SAFETY (all kernel calls): the features hold (the caller's
+        // contract), the users are the scenario's, N = 8.
+        let sure = unsafe {
+            kernel8::best_users8(st, 0, &self.users_of[0], &mut best0, &mut who0)
+                & kernel8::best_users8(st, 1, &self.users_of[1], &mut best1, &mut who1)
+        };
+        if !sure {
+            // A near-tie in either: one after the other, as before.
+            return self.allocate_each(sc);
+        }
+        self.alloc_calls += 2;
+        let (mut p0, mut p1) = ([0.0f64; 8], [0.0f64; 8]);
+        unsafe {
+            crate::allocation::exact::fill_best8_avx512(&best0, sc.p_max_w, &mut p0, &mut who0);
+            crate::allocation::exact::fill_best8_avx512(&best1, sc.p_max_w, &mut p1, &mut who1);
+            let (pw0, pw1) = self.power.split_at_mut(FIXED_WIDTH);
+            let (u0, u1) = self.user.split_at_mut(FIXED_WIDTH);
+            kernel8::take_trial8(&p0, &who0, &self.users_of[0], pw0, u0);
+            kernel8::take_trial8(&p1, &who1, &self.users_of[1], pw1, u1);
         }
     }
 

@@ -424,9 +424,12 @@ fn nearest_association_follows_the_abss_on_a_hand_case() {
 #[test]
 fn the_avx512_step_gives_the_portable_step_s_bits() {
     // Flights of random actions, best-response coupling too, with the
-    // allocation and rate kernels compiled for AVX-512 and without.
-    for interference in [Interference::Previous, Interference::BestResponse] {
-        let mut c = four_corners();
+    // allocation and rate kernels compiled for AVX-512 and without: four
+    // ABSs, and the paper's two (the pair kernels while both fly).
+    for (interference, mut c) in [Interference::Previous, Interference::BestResponse]
+        .into_iter()
+        .flat_map(|i| [(i, four_corners()), (i, Config::default())])
+    {
         c.allocation.interference = interference;
         let sc = c.validate().unwrap();
         let fly_with = |avx512: bool| {
