@@ -85,12 +85,20 @@ fn joint_value(sc: &Scenario, tb: &Tables, next: &[f64], t: usize, n0: usize, n1
     }
 }
 
-/// The best joint move from (t, c1, c2): (value, a0 * 4 + a1).
-fn best_joint_move(sc: &Scenario, tb: &Tables, next: &[f64], t: usize, c1: usize, c2: usize) -> (f64, u8) {
+/// The best joint move from (t, c1, c2): (value, a0 * 4 + a1), with the
+/// two ABSs' masks for step t + 1 given.
+fn best_joint_move(
+    sc: &Scenario,
+    tb: &Tables,
+    next: &[f64],
+    t: usize,
+    (c1, m0): (usize, crate::geometry::ActionMask),
+    (c2, m1): (usize, crate::geometry::ActionMask),
+) -> (f64, u8) {
     let mut best = (NEG, u8::MAX);
-    for a0 in landing_mask(sc, 0, c1, t + 1).iter() {
+    for a0 in m0.iter() {
         let n0 = sc.grid.step(c1, Action::from_index(a0)).expect("inside");
-        for a1 in landing_mask(sc, 1, c2, t + 1).iter() {
+        for a1 in m1.iter() {
             let n1 = sc.grid.step(c2, Action::from_index(a1)).expect("inside");
             let value = joint_value(sc, tb, next, t, n0, n1);
             if value > best.0 {
@@ -110,22 +118,32 @@ fn backward(sc: &Scenario, tb: &Tables) -> (Vec<f64>, Vec<u8>, usize) {
     let mut cur = vec![NEG; c_n * c_n];
     let mut act = vec![u8::MAX; t_n * c_n * c_n];
     let mut states = 0usize;
+    // ABS 1's states and masks of step t, computed once per step.
+    let mut ok1 = vec![None; c_n];
     for t in (0..t_n).rev() {
+        for (c2, o) in ok1.iter_mut().enumerate() {
+            *o = state_ok(sc, 1, c2, t).then(|| landing_mask(sc, 1, c2, t + 1));
+        }
         let acts_t = &mut act[t * c_n * c_n..(t + 1) * c_n * c_n];
-        let next_ref = &next;
+        let (next_ref, ok1) = (&next, &ok1);
         states += cur
             .par_chunks_mut(c_n)
             .zip(acts_t.par_chunks_mut(c_n))
             .enumerate()
             .map(|(c1, (vrow, arow))| {
+                vrow.fill(NEG);
+                if !state_ok(sc, 0, c1, t) {
+                    return 0;
+                }
+                let m0 = landing_mask(sc, 0, c1, t + 1);
                 let mut count = 0;
-                for c2 in 0..c_n {
-                    vrow[c2] = NEG;
-                    if !(state_ok(sc, 0, c1, t) && state_ok(sc, 1, c2, t)) || (t > 0 && c1 == c2) {
+                for (c2, m1) in ok1.iter().enumerate() {
+                    let Some(m1) = *m1 else { continue };
+                    if t > 0 && c1 == c2 {
                         continue;
                     }
                     count += 1;
-                    (vrow[c2], arow[c2]) = best_joint_move(sc, tb, next_ref, t, c1, c2);
+                    (vrow[c2], arow[c2]) = best_joint_move(sc, tb, next_ref, t, (c1, m0), (c2, m1));
                 }
                 count
             })
