@@ -25,7 +25,10 @@
 //!   far above the subnormals), the first level at or below its floor;
 //! - best response per lane: a lane stops at its own first round whose
 //!   largest power change is within the tolerance (or at the cap) and its
-//!   powers freeze there, as its sample's loop would stop;
+//!   powers freeze there, as its sample's loop would stop; when only
+//!   [`HANDOFF`] lanes still iterate they leave the register and go on
+//!   sample by sample from their state (the remaining rounds, the same
+//!   bits), as an idle lane costs as much as a busy one;
 //! - the achieved rate's terms added in sub-channel order, a served
 //!   sub-channel at a time (masked adds skip the others), and the samples'
 //!   rates added to the sum one by one in sample order.
