@@ -528,6 +528,10 @@ mod tests {
         let key =
             |f: &SuiteFile| f.layouts.iter().map(|l| (l.name.clone(), l.split, l.set.clone())).collect::<Vec<_>>();
         assert_eq!(key(&mixed), key(&f));
+        // So does the comparison of the fast learner's variants.
+        let fast: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-fast-variants.toml")).unwrap();
+        assert_eq!(key(&fast), key(&f));
+        assert_eq!(fast.learners.len(), 4);
     }
 
     #[test]
