@@ -38,8 +38,8 @@
 use std::arch::x86_64::*;
 
 use super::kernel8::{MARGIN, MAX_OTHERS, SAFE_HI, SAFE_LO};
-use crate::allocation::NO_USER;
-use crate::allocation::exact::water_fill_powers_w;
+use crate::allocation::exact::exact_powers_w;
+use crate::allocation::{NO_USER, Problem, Scratch};
 use crate::scenario::Scenario;
 
 /// Lanes (samples) per block.
@@ -83,8 +83,10 @@ pub(super) struct Batch8 {
     /// One allocation's new powers and users, `[s][lane]`.
     new_power: Vec<f64>,
     new_user: Vec<i64>,
-    /// The portable water-filling's buffer.
-    sorted: Vec<f64>,
+    /// One lane's normalised gains and the exact solver's buffers, for
+    /// [`portable_lane`].
+    h: Vec<f64>,
+    scratch: Scratch,
     /// Lanes allocated by [`portable_lane`] (for the tests).
     pub(super) unsure_lanes: u64,
 }
@@ -99,7 +101,8 @@ impl Batch8 {
             user: vec![0; j * N * LANES],
             new_power: vec![0.0; N * LANES],
             new_user: vec![0; N * LANES],
-            sorted: Vec::with_capacity(N),
+            h: Vec::with_capacity(k * N),
+            scratch: Scratch::new(N),
             unsure_lanes: 0,
         }
     }
@@ -444,16 +447,17 @@ fn water_fill8(best: [__m512d; N], who: [__m512i; N], p_max: f64) -> ([__m512d; 
     (power, user)
 }
 
-/// The portable allocation of ABS j in lane `l` alone (every row divided),
-/// into the lane of `new_power` and `new_user`.
+/// The portable allocation of ABS j in lane `l` alone: every row divided,
+/// then the exact solver itself ([`exact_powers_w`]), into the lane of
+/// `new_power` and `new_user`.
 fn portable_lane(b: &mut Batch8, sc: &Scenario, oth: &[usize], mine: &[usize], j: usize, l: usize) {
     let kk = sc.users.len();
     let plane = N * kk * LANES;
-    let mut best = [0.0f64; N];
-    let mut who = [NO_USER; N];
-    for &k in mine {
+    b.h.resize(mine.len() * N, 0.0);
+    for (u, &k) in mine.iter().enumerate() {
         for s in 0..N {
             let off = (s * kk + k) * LANES + l;
+            // The portable order: noise, the other ABSs in index order, the GBS.
             let mut i = sc.noise_w;
             for &o in oth {
                 i += b.power[(o * N + s) * LANES + l] * b.gain[o * plane + off];
@@ -461,18 +465,15 @@ fn portable_lane(b: &mut Batch8, sc: &Scenario, oth: &[usize], mine: &[usize], j
             if sc.gbs.is_some() {
                 i += b.gbs[off];
             }
-            let h = b.gain[j * plane + off] / i;
-            if h > best[s] {
-                best[s] = h;
-                who[s] = k as u32;
-            }
+            b.h[u * N + s] = b.gain[j * plane + off] / i;
         }
     }
-    let mut power = [0.0f64; N];
-    water_fill_powers_w::<N>(&best, sc.p_max_w, &mut power, &mut b.sorted);
+    let (mut power, mut local) = ([0.0f64; N], [NO_USER; N]);
+    let problem = Problem { h: &b.h, k: mine.len(), n: N, p_max: sc.p_max_w };
+    exact_powers_w::<N>(problem, &mut power, &mut local, &mut b.scratch);
     for s in 0..N {
         b.new_power[s * LANES + l] = power[s];
-        let u = if power[s] <= 0.0 { NO_USER } else { who[s] };
+        let u = if local[s] == NO_USER { NO_USER } else { mine[local[s] as usize] as u32 };
         b.new_user[s * LANES + l] = i64::from(u);
     }
 }

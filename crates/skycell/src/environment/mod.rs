@@ -152,11 +152,6 @@ impl FadingSamples {
     pub fn sample_by_sample(draws: Vec<f64>) -> Self {
         Self { draws, lanes: Vec::new() }
     }
-
-    /// The draws, one sample after the other.
-    pub fn draws(&self) -> &[f64] {
-        &self.draws
-    }
 }
 
 impl Environment {
