@@ -157,9 +157,20 @@ pub fn optimum(c: &Config) -> Estimate {
     let j = c.abs.start.len();
     if j == 2 {
         let pairs = cells.saturating_mul(cells);
-        e.add(format!("optimum: joint DP values, 2 x {cells}^2 x 8 B"), pairs.saturating_mul(16));
-        e.add(format!("optimum: joint DP moves, {t} steps x {cells}^2 x 1 B"), t.saturating_mul(pairs));
-        e.add(format!("optimum: expected rates of the joint positions, {cells}^2 x 8 B"), pairs.saturating_mul(8));
+        let a = &c.area;
+        let grid = crate::geometry::Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
+        let cell = |p: &[[f64; 2]], j: usize| grid.snap(p[j]);
+        let (start, end) = ([cell(&c.abs.start, 0), cell(&c.abs.start, 1)], [cell(&c.abs.end, 0), cell(&c.abs.end, 1)]);
+        let (states, most) = crate::planning::optimum::prune::both_flying_states(&grid, start, end, c.flight.steps);
+        e.add(
+            format!("optimum: joint positions' rates, bounds, mixed rates and best through, 4 x {cells}^2 x 8 B"),
+            pairs.saturating_mul(32),
+        );
+        e.add(
+            format!("optimum: the {states} both-flying states' moves and prefix bounds, 5 B each"),
+            states.saturating_mul(5),
+        );
+        e.add(format!("optimum: joint DP values of two steps, 2 x {most} x 8 B"), most.saturating_mul(16));
     } else {
         e.add(
             format!("optimum: single-ABS DP tables, {j} x {t} steps x {cells} cells x 9 B"),

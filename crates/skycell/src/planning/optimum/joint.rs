@@ -1,169 +1,271 @@
 //! The exact J = 2 DP over (t, cell_1, cell_2).
 //!
-//! Pruned to the pairs reachable from the starts that can still land (parity
+//! Over the states reachable from the starts that can still land (parity
 //! included: every move flips the parity of ix + iy), with the expected
-//! sum-rate of every reachable pair computed once, in parallel, and the best
-//! joint move of every state kept as one byte.
+//! sum-rate of a joint position computed once, in parallel, and only where
+//! [`prune`]'s certified bounds say the optimum may pass; the best joint
+//! move of every state kept as one byte.
 
 use std::sync::Arc;
 
 use rayon::prelude::*;
 
+use super::prune::{self, Layers};
 use super::single::SingleDp;
-use super::{NEG, Optimum, alone_rates, alone_values, bound_of, state_ok};
+use super::{NEG, Optimum, alone_rates, alone_values, bound_of};
 use crate::geometry::Action;
-use crate::planning::{Oracle, Plan, feasible_cell, landing_mask};
+use crate::planning::{Oracle, Plan, landing_mask};
 use crate::scenario::Scenario;
 
-/// The two ABSs' tables: each one's rate alone in the sky and its single-ABS
-/// values (what is left after the other has landed), and the pairs' rates.
-struct Tables {
+/// Each ABS's tables alone: its rate alone in the sky per cell and its
+/// single-ABS values (what is left after the other has landed).
+struct Singles {
     alone: [Vec<f64>; 2],
     single: [Vec<f64>; 2],
-    /// Expected sum-rate with ABS 0 at c1 and ABS 1 at c2, `both[c1 * C + c2]`.
-    both: Vec<f64>,
-    /// Positions evaluated by the oracle.
-    evaluated: usize,
 }
 
-/// Whether ABS 0 at `c1` and ABS 1 at `c2` can occur while both fly.
-fn pair_ok(sc: &Scenario, c1: usize, c2: usize) -> bool {
-    let parity = |c: usize| {
-        let (x, y) = sc.grid.coords(c);
-        (x + y) % 2
-    };
-    let rel = parity(sc.start[0]) ^ parity(sc.start[1]);
-    c1 != c2
-        && c1 != sc.end[0]
-        && c2 != sc.end[1]
-        && (parity(c1) ^ parity(c2)) == rel
-        && feasible_cell(sc, 0, c1)
-        && feasible_cell(sc, 1, c2)
-}
-
-fn tables(sc: &Arc<Scenario>, samples: usize) -> Tables {
+/// Computes the expected sum-rate of every joint position `p = c1 * C + c2`
+/// not computed yet (`both[p] == NEG`) for which `want(p)`, in parallel;
+/// returns how many.
+fn evaluate(sc: &Arc<Scenario>, samples: usize, both: &mut [f64], want: &(dyn Fn(usize) -> bool + Sync)) -> usize {
     let c_n = sc.grid.cells();
-    let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-    let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
-    let both: Vec<f64> = (0..c_n)
-        .into_par_iter()
+    both.par_chunks_mut(c_n)
+        .enumerate()
         .map_init(
-            || Oracle::new(sc, samples),
-            |o, c1| {
-                let mut row = vec![0.0; c_n];
-                for c2 in 0..c_n {
-                    if pair_ok(sc, c1, c2) {
-                        row[c2] = o.sum_rate(&[c1, c2], &[false, false]);
+            || None,
+            |oracle: &mut Option<Oracle>, (c1, row)| {
+                let mut count = 0;
+                for (c2, r) in row.iter_mut().enumerate() {
+                    if *r == NEG && want(c1 * c_n + c2) {
+                        let o = oracle.get_or_insert_with(|| Oracle::new(sc, samples));
+                        *r = o.sum_rate(&[c1, c2], &[false, false]);
+                        count += 1;
                     }
                 }
-                row
+                count
             },
         )
-        .flatten()
-        .collect();
-    let evaluated = (0..c_n).map(|c1| (0..c_n).filter(|&c2| pair_ok(sc, c1, c2)).count()).sum::<usize>() + 2 * c_n;
-    Tables { alone, single, both, evaluated }
+        .sum()
 }
 
-/// The value of the joint move to (n0, n1) at step t + 1, given the values
-/// `next` of step t + 1.
-fn joint_value(sc: &Scenario, tb: &Tables, next: &[f64], t: usize, n0: usize, n1: usize) -> f64 {
+/// One move of one ABS from its cell at step t, for [`backward`].
+#[derive(Clone, Copy)]
+struct Move {
+    /// The action's index.
+    a: u8,
+    /// The cell it leads to.
+    n: usize,
+    /// Whether that is the ABS's final cell (it lands).
+    lands: bool,
+    /// The cell's index among the ABS's cells of step t + 1 (`u32::MAX`:
+    /// it cannot fly there then).
+    rank: u32,
+    /// Its rate alone plus its single-ABS value from there: what the move
+    /// is worth once the other has landed (NEG if it cannot land in time).
+    alone: f64,
+}
+
+/// ABS j's moves from `c` at step t (its landing mask's order).
+fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usize) -> ([Move; 4], usize) {
     let c_n = sc.grid.cells();
-    let after_landing = |j: usize, n: usize| {
-        let rest = tb.single[j][(t + 1) * c_n + n];
-        if rest == NEG { NEG } else { tb.alone[j][n] + rest }
-    };
-    match (n0 == sc.end[0], n1 == sc.end[1]) {
-        (true, true) => 0.0,
-        (true, false) => after_landing(1, n1),
-        (false, true) => after_landing(0, n0),
-        (false, false) if n0 == n1 => NEG,
-        (false, false) => {
-            let rest = next[n0 * c_n + n1];
-            if rest == NEG { NEG } else { tb.both[n0 * c_n + n1] + rest }
-        }
+    let mut out = [Move { a: 0, n: 0, lands: false, rank: u32::MAX, alone: NEG }; 4];
+    let mut k = 0;
+    for a in landing_mask(sc, j, c, t + 1).iter() {
+        let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
+        let rest = s.single[j][(t + 1) * c_n + n];
+        out[k] = Move {
+            a: a as u8,
+            n,
+            lands: n == sc.end[j],
+            rank: layers.rank[j][(t + 1) * c_n + n],
+            alone: if rest == NEG { NEG } else { s.alone[j][n] + rest },
+        };
+        k += 1;
     }
+    (out, k)
 }
 
-/// The best joint move from (t, c1, c2): (value, a0 * 4 + a1), with the
-/// two ABSs' masks for step t + 1 given.
-fn best_joint_move(
-    sc: &Scenario,
-    tb: &Tables,
-    next: &[f64],
-    t: usize,
-    (c1, m0): (usize, crate::geometry::ActionMask),
-    (c2, m1): (usize, crate::geometry::ActionMask),
-) -> (f64, u8) {
-    let mut best = (NEG, u8::MAX);
-    for a0 in m0.iter() {
-        let n0 = sc.grid.step(c1, Action::from_index(a0)).expect("inside");
-        for a1 in m1.iter() {
-            let n1 = sc.grid.step(c2, Action::from_index(a1)).expect("inside");
-            let value = joint_value(sc, tb, next, t, n0, n1);
-            if value > best.0 {
-                best = (value, (a0 * 4 + a1) as u8);
-            }
-        }
-    }
-    best
+/// What [`backward`] returns.
+struct Backward {
+    /// The value of the start state: the optimum's total.
+    v0: f64,
+    /// The best joint move a0 * 4 + a1 of every both-flying state, in
+    /// [`Layers`]' order (without `through`; u8::MAX: none).
+    act: Vec<u8>,
+    /// States visited.
+    states: usize,
+    /// With `through`: per joint position `c1 * C + c2`, the largest
+    /// prefix plus value over its both-flying states at t >= 1 (NEG where
+    /// none is finite).
+    max_through: Vec<f64>,
 }
 
-/// Backward induction over t: returns V_0 over the pairs, the best joint
-/// move `act[t][pair]` and the states visited.
-fn backward(sc: &Scenario, tb: &Tables) -> (Vec<f64>, Vec<u8>, usize) {
+/// Backward induction over t on the joint positions' rates `both` (NEG:
+/// not computed, as infeasible), over the both-flying states of `layers`;
+/// with `through` (their [`prune::forward`] prefixes) also each joint
+/// position's largest prefix plus value, and no moves kept.
+///
+/// The best joint move of a state is the first of the largest value in the
+/// order a0, then a1, of the two landing masks; a landing move is worth the
+/// other ABS's alone-in-the-sky value from its next cell, two landings 0,
+/// a collision nothing.
+fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: Option<&[f32]>) -> Backward {
     let c_n = sc.grid.cells();
-    let t_n = sc.steps;
-    let mut next = vec![NEG; c_n * c_n];
-    let mut cur = vec![NEG; c_n * c_n];
-    let mut act = vec![u8::MAX; t_n * c_n * c_n];
+    let mut act = if through.is_none() { vec![u8::MAX; layers.len()] } else { Vec::new() };
+    let mut max_through = if through.is_some() { vec![NEG; c_n * c_n] } else { Vec::new() };
+    let mut next: Vec<f64> = Vec::new();
     let mut states = 0usize;
-    // ABS 1's states and masks of step t, computed once per step.
-    let mut ok1 = vec![None; c_n];
-    for t in (0..t_n).rev() {
-        for (c2, o) in ok1.iter_mut().enumerate() {
-            *o = state_ok(sc, 1, c2, t).then(|| landing_mask(sc, 1, c2, t + 1));
+    for t in (0..sc.steps).rev() {
+        let (rows, cols) = (&layers.cells[0][t], &layers.cells[1][t]);
+        let width_next = layers.cells[1][t + 1].len();
+        let mut cur = vec![NEG; rows.len() * cols.len()];
+        if cols.is_empty() {
+            next = cur;
+            continue;
         }
-        let acts_t = &mut act[t * c_n * c_n..(t + 1) * c_n * c_n];
-        let (next_ref, ok1) = (&next, &ok1);
+        let col_moves: Vec<([Move; 4], usize)> = cols.iter().map(|&c2| moves(sc, s, layers, 1, c2, t)).collect();
+        let (start, end) = (layers.offset[t], layers.offset[t + 1]);
+        let acts: Vec<&mut [u8]> = if act.is_empty() {
+            (0..rows.len()).map(|_| &mut [][..]).collect()
+        } else {
+            act[start..end].chunks_mut(cols.len()).collect()
+        };
+        let trows: Vec<&mut [f64]> = if max_through.is_empty() {
+            (0..rows.len()).map(|_| &mut [][..]).collect()
+        } else {
+            max_through
+                .chunks_mut(c_n)
+                .enumerate()
+                .filter(|(c, _)| layers.rank[0][t * c_n + c] != u32::MAX)
+                .map(|(_, r)| r)
+                .collect()
+        };
+        let next_ref = &next;
         states += cur
-            .par_chunks_mut(c_n)
-            .zip(acts_t.par_chunks_mut(c_n))
+            .par_chunks_mut(cols.len())
+            .zip(acts)
+            .zip(trows)
+            .zip(rows.par_iter())
             .enumerate()
-            .map(|(c1, (vrow, arow))| {
-                vrow.fill(NEG);
-                if !state_ok(sc, 0, c1, t) {
-                    return 0;
-                }
-                let m0 = landing_mask(sc, 0, c1, t + 1);
+            .map(|(r0, (((vrow, arow), trow), &c1))| {
+                let (m0, k0) = moves(sc, s, layers, 0, c1, t);
                 let mut count = 0;
-                for (c2, m1) in ok1.iter().enumerate() {
-                    let Some(m1) = *m1 else { continue };
+                for (r1, (&c2, &(m1, k1))) in cols.iter().zip(&col_moves).enumerate() {
                     if t > 0 && c1 == c2 {
                         continue;
                     }
                     count += 1;
-                    (vrow[c2], arow[c2]) = best_joint_move(sc, tb, next_ref, t, (c1, m0), (c2, m1));
+                    let mut best = (NEG, u8::MAX);
+                    for e0 in &m0[..k0] {
+                        for e1 in &m1[..k1] {
+                            let value = match (e0.lands, e1.lands) {
+                                (true, true) => 0.0,
+                                (true, false) => e1.alone,
+                                (false, true) => e0.alone,
+                                (false, false) if e0.n == e1.n || e0.rank == u32::MAX || e1.rank == u32::MAX => NEG,
+                                (false, false) => {
+                                    let rest = next_ref[e0.rank as usize * width_next + e1.rank as usize];
+                                    if rest == NEG { NEG } else { both[e0.n * c_n + e1.n] + rest }
+                                }
+                            };
+                            if value > best.0 {
+                                best = (value, e0.a * 4 + e1.a);
+                            }
+                        }
+                    }
+                    vrow[r1] = best.0;
+                    if !arow.is_empty() {
+                        arow[r1] = best.1;
+                    }
+                    if let (Some(fwd), true) = (through, t > 0) {
+                        let f = f64::from(fwd[start + r0 * cols.len() + r1]);
+                        if f > NEG && best.0 > NEG {
+                            trow[c2] = trow[c2].max(f + best.0);
+                        }
+                    }
                 }
                 count
             })
             .sum::<usize>();
-        std::mem::swap(&mut cur, &mut next);
+        next = cur;
     }
-    (next, act, states)
+    let v0 = layers.at(c_n, 0, sc.start[0], sc.start[1]).map_or(NEG, |i| next[i - layers.offset[0]]);
+    Backward { v0, act, states, max_through }
+}
+
+/// The joint positions' rates the exact DP needs, by [`prune`]'s branch
+/// and bound (with the dual solver, whose rates the bound does not cover,
+/// or without `prunes`: all of them), and the DP on them; and how many
+/// rates were computed.
+fn solve(sc: &Arc<Scenario>, samples: usize, s: &Singles, layers: &Layers, prunes: bool) -> (Backward, usize) {
+    let c_n = sc.grid.cells();
+    let bound = prune::separable_through(sc, &s.alone, &s.single);
+    let candidate = |p: usize| bound[p] > NEG;
+    let mut both = vec![NEG; c_n * c_n];
+    if !(prunes && matches!(sc.solver, crate::allocation::Solver::Exact)) {
+        let n = evaluate(sc, samples, &mut both, &candidate);
+        return (backward(sc, s, &both, layers, None), n);
+    }
+    let tranche = prune::tranche(bound.iter().filter(|&&b| b > NEG).count());
+    let first = prune::top_threshold(bound.iter().copied().filter(|&b| b > NEG).collect(), tranche);
+    let mut evaluated = evaluate(sc, samples, &mut both, &|p| candidate(p) && bound[p] >= first);
+    loop {
+        let dp = backward(sc, s, &both, layers, None);
+        let v = dp.v0;
+        // The missing positions' scores: with a flight found (v, the value
+        // of a real flight, at most the optimum), the mixed bound through
+        // them, and a flight through one scored below v is not the
+        // optimum; without one yet, the separable bound.
+        let (score, lb) = if v > NEG {
+            let mixed: Vec<f64> = (0..c_n * c_n)
+                .map(|p| match (both[p] > NEG, candidate(p)) {
+                    (true, _) => both[p],
+                    (false, true) => s.alone[0][p / c_n] + s.alone[1][p % c_n],
+                    (false, false) => NEG,
+                })
+                .collect();
+            let fwd = prune::forward(sc, layers, &mixed);
+            (backward(sc, s, &mixed, layers, Some(&fwd)).max_through, v - prune::MARGIN_REL * v.abs())
+        } else {
+            (bound.clone(), NEG)
+        };
+        let needed: Vec<f64> =
+            (0..c_n * c_n).filter(|&p| candidate(p) && both[p] == NEG && score[p] > lb).map(|p| score[p]).collect();
+        if needed.is_empty() {
+            return (dp, evaluated);
+        }
+        drop(dp);
+        // All that are needed (then the DP on them is the optimum's), or
+        // the next tranche of them by score.
+        let all = needed.len() <= tranche;
+        let cut = if all { lb } else { prune::top_threshold(needed, tranche) };
+        evaluated += evaluate(sc, samples, &mut both, &|p| candidate(p) && score[p] > lb && score[p] >= cut);
+        if all {
+            return (backward(sc, s, &both, layers, None), evaluated);
+        }
+    }
 }
 
 /// The exact optimum of two ABSs.
 pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
+    optimum_two_with(sc, samples, true)
+}
+
+/// [`optimum_two`], with or without [`prune`]'s branch and bound (without:
+/// every joint position's rate, the reference the tests compare with).
+pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool) -> Optimum {
     let c_n = sc.grid.cells();
-    let tb = tables(sc, samples);
-    let (v0, act, states) = backward(sc, &tb);
+    let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
+    let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
+    let tb = Singles { alone, single };
+    let layers = Layers::new(sc);
+    let (Backward { v0, act, states, .. }, evaluated) = solve(sc, samples, &tb, &layers, prunes);
     let (s0, s1) = (sc.start[0], sc.start[1]);
     // Follow the joint moves forward; after a landing, the other's single DP.
     let mut paths = vec![vec![s0], vec![s1]];
     let (mut c0, mut c1, mut t) = (s0, s1, 0);
     while t < sc.steps && c0 != sc.end[0] && c1 != sc.end[1] {
-        let a = act[t * c_n * c_n + c0 * c_n + c1];
+        let a = layers.at(c_n, t, c0, c1).map_or(u8::MAX, |i| act[i]);
         if a == u8::MAX {
             break; // infeasible (cannot happen for a validated scenario)
         }
@@ -182,13 +284,38 @@ pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     }
     Optimum {
         plan: Plan { paths, grid: sc.grid.clone() },
-        value: v0[s0 * c_n + s1] / sc.steps as f64,
+        value: v0 / sc.steps as f64,
         proven: true,
         samples: Oracle::new(sc, samples).samples,
-        positions_evaluated: tb.evaluated,
+        positions_evaluated: evaluated + 2 * c_n,
         states,
         rounds: 0,
         // The DP's own single-ABS tables are the bound's.
         upper_bound: bound_of(sc, &tb.single),
     }
+}
+
+/// For the tests: per joint position, the separable bound, the mixed
+/// bound through it with the exact rates where `exact(p)` (the separable
+/// one's alone sums elsewhere), and the exact rates of all candidates.
+#[cfg(test)]
+pub(super) fn bounds(sc: &Arc<Scenario>, samples: usize, exact: &(dyn Fn(usize) -> bool + Sync)) -> [Vec<f64>; 3] {
+    let c_n = sc.grid.cells();
+    let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
+    let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
+    let s = Singles { alone, single };
+    let bound = prune::separable_through(sc, &s.alone, &s.single);
+    let mut both = vec![NEG; c_n * c_n];
+    evaluate(sc, samples, &mut both, &|p| bound[p] > NEG);
+    let mixed: Vec<f64> = (0..c_n * c_n)
+        .map(|p| match (bound[p] > NEG, exact(p)) {
+            (false, _) => NEG,
+            (true, true) => both[p],
+            (true, false) => s.alone[0][p / c_n] + s.alone[1][p % c_n],
+        })
+        .collect();
+    let layers = Layers::new(sc);
+    let fwd = prune::forward(sc, &layers, &mixed);
+    let through = backward(sc, &s, &mixed, &layers, Some(&fwd)).max_through;
+    [bound, through, both]
 }

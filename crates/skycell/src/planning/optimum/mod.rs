@@ -17,6 +17,7 @@ pub(crate) mod best_response;
 pub use best_response::selfish_equilibrium;
 
 mod joint;
+pub(crate) mod prune;
 mod single;
 #[cfg(test)]
 mod tests;
@@ -248,8 +249,13 @@ fn bound_of(sc: &Scenario, values: &[Vec<f64>]) -> f64 {
 
 /// Whether ABS j can be flying at `cell` after t moves.
 fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
-    let d0 = sc.grid.manhattan(sc.start[j], cell);
-    cell != sc.end[j] && d0 <= t && (t - d0).is_multiple_of(2) && sc.grid.manhattan(cell, sc.end[j]) <= sc.steps - t
+    can_fly(&sc.grid, sc.start[j], sc.end[j], sc.steps, cell, t)
+}
+
+/// [`state_ok`] from the grid, the ABS's start and end cells and T.
+fn can_fly(grid: &crate::geometry::Grid, start: usize, end: usize, steps: usize, cell: usize, t: usize) -> bool {
+    let d0 = grid.manhattan(start, cell);
+    cell != end && d0 <= t && (t - d0).is_multiple_of(2) && grid.manhattan(cell, end) <= steps - t
 }
 
 /// Expected rate of ABS j's users with j alone in the sky, per cell.

@@ -191,3 +191,132 @@ fn the_selfish_equilibrium_is_one_no_abs_can_improve_for_itself_and_is_below_the
         }
     }
 }
+
+/// A random two-ABS scenario on an m x m grid (m = 5 to 10): random starts
+/// and ends, slack, users, association, GBS, power and round cap.
+fn random_pair_scenario(case: u64) -> Arc<Scenario> {
+    use crate::config::{Association, AssociationRule};
+    use crate::rng::{Stream, below, stream_rng, unit_f64};
+    let mut rng = stream_rng(case, Stream::Planner, &[7]);
+    let m = 5 + below(&mut rng, 6) as usize;
+    let side = 100.0;
+    let mut c = Config::default();
+    c.area.grid = m;
+    c.area.x_max = side * m as f64;
+    c.area.y_max = side * m as f64;
+    let mut cell = || (below(&mut rng, m as u32) as usize, below(&mut rng, m as u32) as usize);
+    let (mut starts, mut ends) = (Vec::new(), Vec::new());
+    while starts.len() < 2 {
+        let (s, e) = (cell(), cell());
+        if s != e && !starts.contains(&s) {
+            starts.push(s);
+            ends.push(e);
+        }
+    }
+    let centre = |(x, y): (usize, usize)| [x as f64 * side + side / 2.0, y as f64 * side + side / 2.0];
+    let d = |a: (usize, usize), b: (usize, usize)| a.0.abs_diff(b.0) + a.1.abs_diff(b.1);
+    let need = d(starts[0], ends[0]).max(d(starts[1], ends[1]));
+    c.abs.start = starts.iter().map(|&p| centre(p)).collect();
+    c.abs.end = ends.iter().map(|&p| centre(p)).collect();
+    c.flight.steps = need + 1 + below(&mut rng, 9) as usize;
+    let k = 2 + below(&mut rng, 14) as usize;
+    c.users.positions =
+        (0..k).map(|_| [unit_f64(&mut rng) * side * m as f64, unit_f64(&mut rng) * side * m as f64]).collect();
+    c.users.association = Association::Rule(
+        [AssociationRule::Mod, AssociationRule::Nearest, AssociationRule::NearestStart][case as usize % 3],
+    );
+    c.gbs.enabled = !case.is_multiple_of(4);
+    c.gbs.position = [side * m as f64 / 2.0, side * m as f64 / 3.0];
+    c.abs.p_max_w = [0.2, 1e-3, 5.0][case as usize % 3];
+    c.allocation.best_response_max_rounds = [100, 3, 1][case as usize % 3];
+    c.validate().unwrap()
+}
+
+#[test]
+fn the_pruned_dp_gives_the_full_tables_optimum_bit_for_bit() {
+    let (mut pruned, mut full) = (0, 0);
+    for case in 0..24 {
+        let sc = random_pair_scenario(case);
+        let a = joint::optimum_two_with(&sc, 4, true);
+        let b = joint::optimum_two_with(&sc, 4, false);
+        assert_eq!(a.value.to_bits(), b.value.to_bits(), "case {case}: {} against {}", a.value, b.value);
+        assert_eq!(a.plan, b.plan, "case {case}");
+        assert_eq!(a.states, b.states, "case {case}");
+        assert_eq!(a.upper_bound.to_bits(), b.upper_bound.to_bits(), "case {case}");
+        assert!(a.positions_evaluated <= b.positions_evaluated, "case {case}");
+        pruned += a.positions_evaluated;
+        full += b.positions_evaluated;
+    }
+    // The pruning is not idle: on these small grids it still skips positions.
+    assert!(pruned < full * 3 / 4, "{pruned} of {full} positions");
+}
+
+#[test]
+fn the_memory_estimates_state_count_is_the_dps() {
+    let c = Config::default();
+    let sc = c.validate().unwrap();
+    let layers = prune::Layers::new(&sc);
+    let (n, _) = prune::both_flying_states(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], sc.steps);
+    assert_eq!(n as usize, layers.len());
+}
+
+#[test]
+fn the_pruning_bounds_lie_above_every_flight_through_their_position() {
+    for (starts, ends, steps) in [
+        (vec![(0, 0), (3, 3)], vec![(3, 1), (0, 2)], 6),
+        (vec![(0, 0), (2, 0)], vec![(2, 2), (0, 2)], 6),
+        (vec![(0, 0), (1, 0)], vec![(1, 2), (3, 3)], 7),
+        (vec![(1, 1), (2, 2)], vec![(3, 0), (0, 3)], 8),
+    ] {
+        let sc = tiny(&starts, &ends, steps);
+        let c_n = sc.grid.cells();
+        // The best flight through every joint position, by brute force.
+        let mut oracle = Oracle::new(&sc, 6);
+        let mut memo = std::collections::BTreeMap::new();
+        let mut best_through = vec![NEG; c_n * c_n];
+        let mut opt = NEG;
+        for a in &all_paths(&sc, 0) {
+            for b in &all_paths(&sc, 1) {
+                if collides(a, b, steps) {
+                    continue;
+                }
+                let v = memo_value(&sc, &[a, b], &mut oracle, &mut memo);
+                opt = opt.max(v);
+                for t in 1..=steps {
+                    let ((c0, f0), (c1, f1)) = (at(a, t), at(b, t));
+                    if f0 && f1 {
+                        best_through[c0 * c_n + c1] = best_through[c0 * c_n + c1].max(v);
+                    }
+                }
+            }
+        }
+        // Exact rates on none, on every third and on every position.
+        for (name, keep) in [("none", 0usize), ("a third", 3), ("all", 1)] {
+            let exact = |p: usize| keep != 0 && p % keep == 0;
+            let [separable, through, both] = joint::bounds(&sc, 6, &exact);
+            for p in 0..c_n * c_n {
+                let v = best_through[p];
+                if v == NEG {
+                    continue;
+                }
+                let slack = 1e-12 * v.abs();
+                assert!(separable[p] >= v - slack, "{starts:?} {name}: separable {} < {v} at {p}", separable[p]);
+                assert!(through[p] >= v - slack, "{starts:?} {name}: mixed {} < {v} at {p}", through[p]);
+                // (up to the f32 prefixes' rounding up: 2^-24 per step)
+                assert!(
+                    through[p] <= separable[p] * (1.0 + 1e-5),
+                    "{starts:?} {name}: the mixed bound {} above the separable {}",
+                    through[p],
+                    separable[p]
+                );
+                assert!(both[p] > NEG, "{starts:?}: a position some flight passes is a candidate");
+            }
+            // With every rate exact the bound through the optimum's
+            // positions is the optimum itself (up to the f32 prefixes).
+            if keep == 1 {
+                let top = through.iter().copied().fold(NEG, f64::max);
+                assert!(top >= opt && top - opt <= 1e-6 * opt, "{starts:?}: {top} against {opt}");
+            }
+        }
+    }
+}
