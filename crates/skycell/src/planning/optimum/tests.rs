@@ -292,7 +292,7 @@ fn the_pruning_bounds_lie_above_every_flight_through_their_position() {
         }
         // Exact rates on none, on every third and on every position.
         for (name, keep) in [("none", 0usize), ("a third", 3), ("all", 1)] {
-            let exact = |p: usize| keep != 0 && p % keep == 0;
+            let exact = |p: usize| keep != 0 && p.is_multiple_of(keep);
             let [separable, through, both] = joint::bounds(&sc, 6, &exact);
             for p in 0..c_n * c_n {
                 let v = best_through[p];
