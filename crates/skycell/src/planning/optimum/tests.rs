@@ -87,13 +87,20 @@ fn one_abs_dp_equals_brute_force() {
     assert!((v - best).abs() < 1e-9 * best);
 }
 
-#[test]
-fn two_abs_dp_equals_brute_force() {
-    for (starts, ends, steps) in [
+/// Starts, ends and T of the tiny two-ABS instances.
+type TinyPair = (Vec<(usize, usize)>, Vec<(usize, usize)>, usize);
+
+fn tiny_pairs() -> [TinyPair; 3] {
+    [
         (vec![(0, 0), (3, 3)], vec![(3, 1), (0, 2)], 6),
         (vec![(0, 0), (2, 0)], vec![(2, 2), (0, 2)], 6),
         (vec![(0, 0), (1, 0)], vec![(1, 2), (3, 3)], 7),
-    ] {
+    ]
+}
+
+#[test]
+fn two_abs_dp_equals_brute_force() {
+    for (starts, ends, steps) in tiny_pairs() {
         let sc = tiny(&starts, &ends, steps);
         let opt = optimum(&sc, 6);
         assert!(opt.proven);
@@ -262,12 +269,8 @@ fn the_memory_estimates_state_count_is_the_dps() {
 
 #[test]
 fn the_pruning_bounds_lie_above_every_flight_through_their_position() {
-    for (starts, ends, steps) in [
-        (vec![(0, 0), (3, 3)], vec![(3, 1), (0, 2)], 6),
-        (vec![(0, 0), (2, 0)], vec![(2, 2), (0, 2)], 6),
-        (vec![(0, 0), (1, 0)], vec![(1, 2), (3, 3)], 7),
-        (vec![(1, 1), (2, 2)], vec![(3, 0), (0, 3)], 8),
-    ] {
+    let more = (vec![(1, 1), (2, 2)], vec![(3, 0), (0, 3)], 8);
+    for (starts, ends, steps) in tiny_pairs().into_iter().chain([more]) {
         let sc = tiny(&starts, &ends, steps);
         let c_n = sc.grid.cells();
         // The best flight through every joint position, by brute force.
