@@ -408,12 +408,14 @@ mod tests {
         same.reward.beta_distance = RewardConfig::default().beta_distance;
         assert_eq!(same, Config::default());
         assert_eq!(learner.reward.beta_distance, 0.0);
-        // The fast learner: the same with windows of 10 steps and 500 episodes.
+        // The fast learner: the same with windows of 10 steps, 500 episodes
+        // and a bonus of 1.5.
         let fast = Config::from_toml_str(include_str!("../../../../configs/skycell-learner-fast.toml")).unwrap();
         fast.validate().unwrap();
         let mut expect = learner.clone();
         expect.learning.model_window = 10;
         expect.learning.episodes = 500;
+        expect.learning.bonus = 1.5;
         assert_eq!(fast, expect);
         // The best tabular Q-learner.
         let q = Config::from_toml_str(include_str!("../../../../configs/skycell-q.toml")).unwrap();

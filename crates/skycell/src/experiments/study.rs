@@ -23,10 +23,12 @@ pub struct Variant {
 /// initial values, the cell-time state with decaying epsilon and alpha, that
 /// with optimistic initial values (configs/skycell-q.toml), and that with
 /// each other update: double Q-learning, 3-step returns, and a 1/visits
-/// learning rate; then the model-based learners of
+/// learning rate; then the model-based learners as first shipped in
 /// configs/skycell-learner-fast.toml (a map per cell) and
 /// configs/skycell-learner.toml (per cell and 5-step window), both learning
-/// from the sum-rate alone.
+/// from the sum-rate alone (both files have moved on since: windows, a
+/// prior, the fast one's bonus; the names are kept so that earlier studies
+/// stay comparable).
 pub fn default_variants() -> Vec<Variant> {
     let v = |name: &str, set: &[&str]| Variant { name: name.into(), set: set.iter().map(|s| s.to_string()).collect() };
     let decaying = [
