@@ -161,7 +161,8 @@ pub fn optimum(c: &Config) -> Estimate {
         let grid = crate::geometry::Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
         let cell = |p: &[[f64; 2]], j: usize| grid.snap(p[j]);
         let (start, end) = ([cell(&c.abs.start, 0), cell(&c.abs.start, 1)], [cell(&c.abs.end, 0), cell(&c.abs.end, 1)]);
-        let (states, most) = crate::planning::optimum::prune::both_flying_states(&grid, start, end, c.flight.steps);
+        let layers = crate::planning::optimum::prune::Layers::of(&grid, start, end, c.flight.steps);
+        let (states, most) = (layers.len() as u64, layers.widest() as u64);
         e.add(
             format!("optimum: joint positions' rates, bounds, mixed rates and best through, 4 x {cells}^2 x 8 B"),
             pairs.saturating_mul(32),

@@ -24,6 +24,28 @@ struct Singles {
     single: [Vec<f64>; 2],
 }
 
+impl Singles {
+    fn new(sc: &Arc<Scenario>, samples: usize) -> Self {
+        let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
+        let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
+        Self { alone, single }
+    }
+
+    /// The mixed rates of [`prune`]: `both[p]` where computed (not NEG),
+    /// the two rates alone in the sky added at the other candidates, NEG
+    /// elsewhere.
+    fn mixed(&self, both: &[f64], candidate: &dyn Fn(usize) -> bool) -> Vec<f64> {
+        let c_n = self.alone[0].len();
+        (0..c_n * c_n)
+            .map(|p| match (both[p] > NEG, candidate(p)) {
+                (true, _) => both[p],
+                (false, true) => self.alone[0][p / c_n] + self.alone[1][p % c_n],
+                (false, false) => NEG,
+            })
+            .collect()
+    }
+}
+
 /// Computes the expected sum-rate of every joint position `p = c1 * C + c2`
 /// not computed yet (`both[p] == NEG`) for which `want(p)`, in parallel;
 /// returns how many.
@@ -206,8 +228,9 @@ fn solve(sc: &Arc<Scenario>, samples: usize, s: &Singles, layers: &Layers, prune
         let n = evaluate(sc, samples, &mut both, &candidate);
         return (backward(sc, s, &both, layers, None), n);
     }
-    let tranche = prune::tranche(bound.iter().filter(|&&b| b > NEG).count());
-    let first = prune::top_threshold(bound.iter().copied().filter(|&b| b > NEG).collect(), tranche);
+    let finite: Vec<f64> = bound.iter().copied().filter(|&b| b > NEG).collect();
+    let tranche = prune::tranche(finite.len());
+    let first = prune::top_threshold(finite, tranche);
     let mut evaluated = evaluate(sc, samples, &mut both, &|p| candidate(p) && bound[p] >= first);
     loop {
         let dp = backward(sc, s, &both, layers, None);
@@ -217,13 +240,7 @@ fn solve(sc: &Arc<Scenario>, samples: usize, s: &Singles, layers: &Layers, prune
         // them, and a flight through one scored below v is not the
         // optimum; without one yet, the separable bound.
         let (score, lb) = if v > NEG {
-            let mixed: Vec<f64> = (0..c_n * c_n)
-                .map(|p| match (both[p] > NEG, candidate(p)) {
-                    (true, _) => both[p],
-                    (false, true) => s.alone[0][p / c_n] + s.alone[1][p % c_n],
-                    (false, false) => NEG,
-                })
-                .collect();
+            let mixed = s.mixed(&both, &candidate);
             let fwd = prune::forward(sc, layers, &mixed);
             (backward(sc, s, &mixed, layers, Some(&fwd)).max_through, v - prune::MARGIN_REL * v.abs())
         } else {
@@ -255,9 +272,7 @@ pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
 /// every joint position's rate, the reference the tests compare with).
 pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool) -> Optimum {
     let c_n = sc.grid.cells();
-    let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-    let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
-    let tb = Singles { alone, single };
+    let tb = Singles::new(sc, samples);
     let layers = Layers::new(sc);
     let (Backward { v0, act, states, .. }, evaluated) = solve(sc, samples, &tb, &layers, prunes);
     let (s0, s1) = (sc.start[0], sc.start[1]);
@@ -301,19 +316,13 @@ pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool)
 #[cfg(test)]
 pub(super) fn bounds(sc: &Arc<Scenario>, samples: usize, exact: &(dyn Fn(usize) -> bool + Sync)) -> [Vec<f64>; 3] {
     let c_n = sc.grid.cells();
-    let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-    let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
-    let s = Singles { alone, single };
+    let s = Singles::new(sc, samples);
     let bound = prune::separable_through(sc, &s.alone, &s.single);
+    let candidate = |p: usize| bound[p] > NEG;
     let mut both = vec![NEG; c_n * c_n];
-    evaluate(sc, samples, &mut both, &|p| bound[p] > NEG);
-    let mixed: Vec<f64> = (0..c_n * c_n)
-        .map(|p| match (bound[p] > NEG, exact(p)) {
-            (false, _) => NEG,
-            (true, true) => both[p],
-            (true, false) => s.alone[0][p / c_n] + s.alone[1][p % c_n],
-        })
-        .collect();
+    evaluate(sc, samples, &mut both, &candidate);
+    let known: Vec<f64> = (0..c_n * c_n).map(|p| if exact(p) { both[p] } else { NEG }).collect();
+    let mixed = s.mixed(&known, &candidate);
     let layers = Layers::new(sc);
     let fwd = prune::forward(sc, &layers, &mixed);
     let through = backward(sc, &s, &mixed, &layers, Some(&fwd)).max_through;

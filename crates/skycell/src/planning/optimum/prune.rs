@@ -57,7 +57,7 @@ pub(super) const MARGIN_REL: f64 = 1e-6;
 /// The both-flying states of every step, compactly: at step t, the cells
 /// where each ABS can fly ([`state_ok`]), and the states of step t as a
 /// `cells[0][t].len() x cells[1][t].len()` block.
-pub(super) struct Layers {
+pub(crate) struct Layers {
     /// `cells[j][t]`: ABS j's cells at step t, ascending.
     pub(super) cells: [Vec<Vec<usize>>; 2],
     /// `rank[j][t * C + c]`: the index of c in `cells[j][t]`, or `u32::MAX`.
@@ -68,12 +68,17 @@ pub(super) struct Layers {
 
 impl Layers {
     pub(super) fn new(sc: &Scenario) -> Self {
-        let c_n = sc.grid.cells();
+        Self::of(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], sc.steps)
+    }
+
+    /// The layers from the grid, the two ABSs' start and end cells and T.
+    pub(crate) fn of(grid: &Grid, start: [usize; 2], end: [usize; 2], steps: usize) -> Self {
+        let c_n = grid.cells();
         let per = |j: usize| -> (Vec<Vec<usize>>, Vec<u32>) {
-            let mut rank = vec![u32::MAX; (sc.steps + 1) * c_n];
-            let cells = (0..=sc.steps)
+            let mut rank = vec![u32::MAX; (steps + 1) * c_n];
+            let cells = (0..=steps)
                 .map(|t| {
-                    let cs: Vec<usize> = (0..c_n).filter(|&c| state_ok(sc, j, c, t)).collect();
+                    let cs: Vec<usize> = (0..c_n).filter(|&c| can_fly(grid, start[j], end[j], steps, c, t)).collect();
                     for (i, &c) in cs.iter().enumerate() {
                         rank[t * c_n + c] = i as u32;
                     }
@@ -83,8 +88,8 @@ impl Layers {
             (cells, rank)
         };
         let ((c0, r0), (c1, r1)) = (per(0), per(1));
-        let mut offset = vec![0; sc.steps + 2];
-        for t in 0..=sc.steps {
+        let mut offset = vec![0; steps + 2];
+        for t in 0..=steps {
             offset[t + 1] = offset[t] + c0[t].len() * c1[t].len();
         }
         Self { cells: [c0, c1], rank: [r0, r1], offset }
@@ -97,23 +102,16 @@ impl Layers {
         (r0 != u32::MAX && r1 != u32::MAX).then(|| self.offset[t] + r0 as usize * self.cells[1][t].len() + r1 as usize)
     }
 
-    /// The number of both-flying states.
-    pub(super) fn len(&self) -> usize {
+    /// The number of both-flying states (the length of [`forward`]'s
+    /// prefixes).
+    pub(crate) fn len(&self) -> usize {
         *self.offset.last().expect("steps + 2 entries")
     }
-}
 
-/// The both-flying states of two ABSs (the length of [`forward`]'s
-/// prefixes) and the most of one step, from the grid, the start and end
-/// cells and T alone (for the memory estimate).
-pub(crate) fn both_flying_states(grid: &Grid, start: [usize; 2], end: [usize; 2], steps: usize) -> (u64, u64) {
-    (0..=steps)
-        .map(|t| {
-            let n =
-                |j: usize| (0..grid.cells()).filter(|&c| can_fly(grid, start[j], end[j], steps, c, t)).count() as u64;
-            n(0) * n(1)
-        })
-        .fold((0, 0), |(total, most), n| (total + n, most.max(n)))
+    /// The most both-flying states of one step.
+    pub(crate) fn widest(&self) -> usize {
+        self.offset.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0)
+    }
 }
 
 /// ABS j's best alone-in-the-sky prefix: `g[t * C + c]`, the largest sum of

@@ -259,15 +259,6 @@ fn the_pruned_dp_gives_the_full_tables_optimum_bit_for_bit() {
 }
 
 #[test]
-fn the_memory_estimates_state_count_is_the_dps() {
-    let c = Config::default();
-    let sc = c.validate().unwrap();
-    let layers = prune::Layers::new(&sc);
-    let (n, _) = prune::both_flying_states(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], sc.steps);
-    assert_eq!(n as usize, layers.len());
-}
-
-#[test]
 fn the_pruning_bounds_lie_above_every_flight_through_their_position() {
     let more = (vec![(1, 1), (2, 2)], vec![(3, 0), (0, 3)], 8);
     for (starts, ends, steps) in tiny_pairs().into_iter().chain([more]) {
@@ -321,5 +312,22 @@ fn the_pruning_bounds_lie_above_every_flight_through_their_position() {
                 assert!(top >= opt && top - opt <= 1e-6 * opt, "{starts:?}: {top} against {opt}");
             }
         }
+    }
+}
+
+#[test]
+fn the_memory_estimate_counts_the_dps_both_flying_states() {
+    // The estimate reads the config (it runs before validation) and snaps
+    // the cells itself; the DP's layers come from the validated scenario.
+    let mut other = Config::default();
+    other.abs.start = vec![[1550.0, 50.0], [50.0, 1550.0]];
+    other.abs.end = vec![[1550.0, 2950.0], [2950.0, 1550.0]];
+    for c in [Config::default(), other] {
+        let sc = c.validate().unwrap();
+        let layers = prune::Layers::new(&sc);
+        let items = crate::memory::optimum(&c).items;
+        let bytes = |tag: &str| items.iter().find(|i| i.what.contains(tag)).map(|i| i.bytes);
+        assert_eq!(bytes("both-flying states"), Some(5 * layers.len() as u64));
+        assert_eq!(bytes("two steps"), Some(16 * layers.widest() as u64));
     }
 }
