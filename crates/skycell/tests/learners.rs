@@ -50,7 +50,7 @@ fn variants() -> Vec<(&'static str, Config)> {
         out.push((if map == ModelMap::Cell { "model" } else { "model cell-step" }, c));
     }
     // The recommended map: windows of 20 steps shrunk toward their cell with
-    // a prior of 10, on the team reward too.
+    // a prior of 10, on the team reward and the difference reward too.
     let mut c = base();
     c.learning.state = StateKind::CellTime;
     c.learning.update = Update::Model;
@@ -60,7 +60,9 @@ fn variants() -> Vec<(&'static str, Config)> {
     c.learning.epsilon = 0.0;
     out.push(("model cell-window prior", c.clone()));
     c.reward.rate_of = skycell::config::RateOf::All;
-    out.push(("model cell-window prior, team reward", c));
+    out.push(("model cell-window prior, team reward", c.clone()));
+    c.reward.rate_of = skycell::config::RateOf::Difference;
+    out.push(("model cell-window prior, difference reward", c));
     out
 }
 

@@ -24,6 +24,13 @@ pub enum RateOf {
     /// Every ABS's users: the team's total, the paper's objective (each ABS
     /// then needs the others' achieved sum-rates of the step).
     All,
+    /// The ABS's own users' sum-rate minus the rate its interference took
+    /// from the other ABSs' users in the step (a difference reward: the
+    /// team's total less what the others' users would have had with this
+    /// ABS silent, which its move does not change). Each ABS then needs, per
+    /// step, the rate its interference cost the others' users (what they
+    /// measure of its signal).
+    Difference,
 }
 
 section! {
@@ -37,12 +44,15 @@ section! {
         beta_collision: f64 = 1000.0,
         /// Unit of the distance in F2: "cell", "m" or "km".
         distance_unit: DistanceUnit = DistanceUnit::Cell,
-        /// Whose sum-rate is F1: "own" (the ABS's users, the paper) or "all" (every ABS's
+        /// Whose sum-rate is F1: "own" (the ABS's users, the paper), "all" (every ABS's
         /// users: the team's total, the objective; each ABS needs the others' achieved
-        /// sum-rates of the step).
+        /// sum-rates of the step) or "difference" (its own users' rate minus the rate its
+        /// interference took from the others' users in the step: the team's total less
+        /// what this ABS's move cannot change; each ABS needs that loss, per step).
         rate_of: RateOf = RateOf::Own,
         /// With rate_of = "all": the weight of the other ABSs' sum-rates in F1, in [0, 1]
-        /// (1: the team's total; 0.5: the ABS's own plus half the others').
+        /// (1: the team's total; 0.5: the ABS's own plus half the others'); with
+        /// "difference": the weight of the rate taken from them.
         others_weight: f64 = 1.0,
     }
 }

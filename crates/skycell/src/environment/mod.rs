@@ -27,7 +27,7 @@ use std::sync::Arc;
 
 use crate::allocation::{NO_USER, Problem, Scratch, width};
 use crate::channel::fading::FadingRng;
-use crate::config::{Fading, Interference};
+use crate::config::{Fading, Interference, RateOf};
 use crate::geometry::{Action, ActionMask};
 use crate::mobility::{FlightOf, UserPaths};
 use crate::scenario::Scenario;
@@ -111,6 +111,9 @@ struct State {
     sinr: Vec<f64>,
     /// Scratch for their logarithms.
     ln_buf: Vec<f64>,
+    /// With `rate_of = "difference"`: the rate each ABS's interference took
+    /// from the other ABSs' users in the step (bits/s/Hz).
+    harm: Vec<f64>,
     out: StepOutcome,
     /// Whether N = [`FIXED_WIDTH`]: the step runs the loops compiled for it.
     fixed_width: bool,
@@ -491,6 +494,7 @@ impl State {
             scratch: Scratch::new(n),
             sinr: vec![0.0; n],
             ln_buf: vec![0.0; n],
+            harm: vec![0.0; j],
             out: StepOutcome {
                 t: 0,
                 rate: vec![0.0; j],
@@ -624,15 +628,41 @@ impl State {
             }
             self.out.collided[j] = flying && self.collides(sc, j);
         }
+        let harm = if self.weights.rate_of == RateOf::Difference {
+            self.harms(sc);
+            Some(&self.harm[..])
+        } else {
+            None
+        };
         for j in 0..sc.num_abs {
             self.out.reward[j] = if self.landed[j] {
                 0.0
             } else {
                 let d2 = sc.distance2(self.cell[j], sc.end[j]);
-                self.weights.reward(self.weights.f1(&self.out.rate, j), d2, self.out.collided[j])
+                self.weights.reward(self.weights.f1(&self.out.rate, harm, j), d2, self.out.collided[j])
             };
             self.out.landed[j] = self.landed[j];
             self.out.cell[j] = self.cell[j];
+        }
+    }
+
+    /// `harm[j]`: the rate ABS j's interference took from the other flying
+    /// ABSs' users in the step, sum over o of (o's achieved rate with j
+    /// silent and o's powers and users as they are) - (its achieved rate);
+    /// 0 for a landed ABS. Needs `out.rate`.
+    fn harms(&mut self, sc: &Scenario) {
+        for j in 0..sc.num_abs {
+            self.harm[j] = 0.0;
+            if self.landed[j] {
+                continue;
+            }
+            self.landed[j] = true;
+            for o in 0..sc.num_abs {
+                if !self.landed[o] {
+                    self.harm[j] += self.achieved_rate(sc, o) - self.out.rate[o];
+                }
+            }
+            self.landed[j] = false;
         }
     }
 

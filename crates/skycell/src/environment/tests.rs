@@ -147,15 +147,21 @@ fn two_abss_sharing_a_cell_collide() {
     assert!(!out.collided[0] && !out.collided[1]);
 }
 
+/// Two environments of the paper scenario on the same fading stream: one
+/// with the paper's reward, one whose F1 is `rate_of`'s.
+fn own_and(rate_of: crate::config::RateOf, seed: u64) -> [(Arc<Scenario>, Environment, FadingRng); 2] {
+    let mut c = Config::default();
+    c.reward.rate_of = rate_of;
+    [Config::default(), c].map(|c| {
+        let sc = c.validate().unwrap();
+        let env = Environment::new(&sc);
+        (sc, env, FadingRng::for_stream(seed, Stream::EvalFading, &[0]))
+    })
+}
+
 #[test]
 fn the_team_reward_pays_every_abs_the_total_and_nothing_else_moves() {
-    let own = Config::default().validate().unwrap();
-    let mut c = Config::default();
-    c.reward.rate_of = crate::config::RateOf::All;
-    let team = c.validate().unwrap();
-    let (mut a, mut b) = (Environment::new(&own), Environment::new(&team));
-    let mut ra = FadingRng::for_stream(5, Stream::EvalFading, &[0]);
-    let mut rb = FadingRng::for_stream(5, Stream::EvalFading, &[0]);
+    let [(_, mut a, mut ra), (team, mut b, mut rb)] = own_and(crate::config::RateOf::All, 5);
     for _ in 0..5 {
         let moves = [Action::Right as usize, Action::Forward as usize];
         let x = a.step(&moves, &mut ra).clone();
@@ -166,6 +172,47 @@ fn the_team_reward_pays_every_abs_the_total_and_nothing_else_moves() {
         for j in 0..2 {
             let d2 = team.distance2(y.cell[j], team.end[j]);
             assert_eq!(y.reward[j], 10.0 * total - 0.25 * d2);
+            assert_eq!(x.reward[j], 10.0 * x.rate[j] - 0.25 * d2);
+        }
+    }
+}
+
+#[test]
+fn the_difference_reward_takes_off_the_rate_the_abs_cost_the_other_users() {
+    let [(_, mut a, mut ra), (diff, mut b, mut rb)] = own_and(crate::config::RateOf::Difference, 6);
+    let (k, n) = (diff.users.len(), diff.subchannels);
+    let gbs = diff.gbs.as_ref().unwrap().power_w;
+    for step in 0..20 {
+        // Toward each other's side and north, inside the mask.
+        let moves = if step % 2 == 0 {
+            [Action::Right as usize, Action::Left as usize]
+        } else {
+            [Action::Forward as usize, Action::Forward as usize]
+        };
+        let x = a.step(&moves, &mut ra).clone();
+        let y = b.step(&moves, &mut rb).clone();
+        assert_eq!(x.rate, y.rate, "step {step}: the same flight, fading and rates");
+        // By hand: the other ABS's served sub-channels with this ABS's term
+        // left out of the interference (noise and the GBS only, J = 2).
+        let s = &b.s;
+        for j in 0..2 {
+            let o = 1 - j;
+            let mut alone = 0.0;
+            for ch in 0..n {
+                let (p, u) = (s.power[o * n + ch], s.user[o * n + ch]);
+                if u == NO_USER || p <= 0.0 {
+                    continue;
+                }
+                let u = u as usize;
+                let signal = p * s.gain[(o * k + u) * n + ch];
+                let i = diff.noise_w + gbs * s.gain[(2 * k + u) * n + ch];
+                alone += (1.0 + signal / i).log2();
+            }
+            let harm = alone - y.rate[o];
+            assert!(harm > 0.0, "step {step}: ABS {j} interferes");
+            assert!((s.harm[j] - harm).abs() < 1e-9 * alone, "step {step}: {} against {harm}", s.harm[j]);
+            let d2 = diff.distance2(y.cell[j], diff.end[j]);
+            assert_eq!(y.reward[j], 10.0 * (y.rate[j] - s.harm[j]) - 0.25 * d2);
             assert_eq!(x.reward[j], 10.0 * x.rate[j] - 0.25 * d2);
         }
     }

@@ -44,7 +44,7 @@ fn best_move(
         } else {
             let mut trial = cells.to_vec();
             trial[j] = n;
-            let rate = w.f1(oracle.rates(&trial, landed), j);
+            let rate = w.f1(oracle.rates(&trial, landed), None, j);
             let collide = (0..sc.num_abs).any(|o| o != j && !landed[o] && cells[o] == n);
             w.reward(rate, sc.distance2(n, sc.end[j]), collide)
         };

@@ -380,7 +380,7 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
         return Err(ConfigError::invalid(
             "[reward] others_weight",
             r.others_weight,
-            "weighs the other ABSs' sum-rates only with rate_of = \"all\"",
+            "weighs the other ABSs' users only with rate_of = \"all\" or \"difference\"",
         ));
     }
     let l = &c.learning;
