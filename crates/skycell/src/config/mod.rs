@@ -406,8 +406,10 @@ mod tests {
         let mut same = learner.clone();
         same.learning = LearningConfig::default();
         same.reward.beta_distance = RewardConfig::default().beta_distance;
+        same.reward.rate_of = RewardConfig::default().rate_of;
         assert_eq!(same, Config::default());
         assert_eq!(learner.reward.beta_distance, 0.0);
+        assert_eq!(learner.reward.rate_of, crate::config::RateOf::Difference);
         // The fast learner: the same with windows of 10 steps, 500 episodes
         // and a bonus of 1.5.
         let fast = Config::from_toml_str(include_str!("../../../../configs/skycell-learner-fast.toml")).unwrap();
