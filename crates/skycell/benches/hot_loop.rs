@@ -9,29 +9,25 @@
 //! - one Q-update;
 //! - one whole training episode.
 
+mod common;
+
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::RngExt;
 use skycell::agent::{QTable, Transition};
 use skycell::allocation::{NO_USER, Problem, Scratch, exact};
-use skycell::channel::fading::{FadingRng, fill_exp1};
-use skycell::environment::Environment;
-use skycell::geometry::{Action, ActionMask};
+use skycell::channel::fading::fill_exp1;
+use skycell::geometry::ActionMask;
 use skycell::rng::{Stream, stream_rng};
 use skycell::scenario::Scenario;
 use skycell::training::Trainer;
 
 fn fading(c: &mut Criterion) {
-    let mut frng = FadingRng::for_stream(1, Stream::TrainFading, &[0]);
+    let mut draws = common::PaperDraws::new();
     let mut rng = stream_rng(1, Stream::TrainFading, &[0]);
     let mut buf = vec![0.0; 480];
-    c.bench_function("fading_480_draws_skycell", |b| {
-        b.iter(|| {
-            frng.fill_exp1(&mut buf);
-            black_box(&buf);
-        })
-    });
+    c.bench_function("fading_480_draws_skycell", |b| b.iter(|| draws.run()));
     c.bench_function("fading_480_draws_one_stream_then_ln", |b| {
         b.iter(|| {
             fill_exp1(&mut rng, &mut buf);
@@ -88,21 +84,8 @@ fn allocation(c: &mut Criterion) {
 }
 
 fn step(c: &mut Criterion) {
-    let sc = Scenario::paper();
-    let mut env = Environment::new(&sc);
-    let mut rng = FadingRng::for_stream(3, Stream::TrainFading, &[0]);
-    // Hover between two cells in the middle of the flight: always two flying ABSs.
-    let mut flip = false;
-    c.bench_function("env_step_paper", |b| {
-        b.iter(|| {
-            if env.t() >= 40 {
-                env.reset();
-            }
-            flip = !flip;
-            let a = if flip { Action::Forward } else { Action::Right } as usize;
-            black_box(env.step(&[a, a], &mut rng).rate[0]);
-        })
-    });
+    let mut step = common::PaperStep::new();
+    c.bench_function("env_step_paper", |b| b.iter(|| step.run()));
 }
 
 fn oracle(c: &mut Criterion) {

@@ -6,18 +6,13 @@
 //! of per cent within a minute their ratio then drifts too. Here the two
 //! alternate in short blocks (each block times 20,000 calls of one), so both
 //! see the same machine; the median over the blocks of each, and the median
-//! of the per-round ratios, are printed. Same workloads as the criterion
-//! benchmarks: the paper scenario, two ABSs hovering between two cells in
-//! the middle of the flight, 480 Exp(1) draws.
+//! of the per-round ratios, are printed. The workloads are the criterion
+//! benchmarks' own (`common`): a step of the paper scenario with both ABSs
+//! flying, and its 480 Exp(1) draws.
 
-use std::hint::black_box;
+mod common;
+
 use std::time::Instant;
-
-use skycell::channel::fading::FadingRng;
-use skycell::environment::Environment;
-use skycell::geometry::Action;
-use skycell::rng::Stream;
-use skycell::scenario::Scenario;
 
 const CALLS: u32 = 20_000;
 const ROUNDS: usize = 101;
@@ -28,24 +23,10 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn main() {
-    let sc = Scenario::paper();
-    let mut env = Environment::new(&sc);
-    let mut rng = FadingRng::for_stream(3, Stream::TrainFading, &[0]);
-    let mut frng = FadingRng::for_stream(1, Stream::TrainFading, &[0]);
-    let mut buf = vec![0.0; env.draws_per_step()];
-    let mut flip = false;
-    let mut step = || {
-        if env.t() >= 40 {
-            env.reset();
-        }
-        flip = !flip;
-        let a = if flip { Action::Forward } else { Action::Right } as usize;
-        black_box(env.step(&[a, a], &mut rng).rate[0]);
-    };
-    let mut draws = || {
-        frng.fill_exp1(&mut buf);
-        black_box(&buf);
-    };
+    let mut paper_step = common::PaperStep::new();
+    let mut paper_draws = common::PaperDraws::new();
+    let mut step = || paper_step.run();
+    let mut draws = || paper_draws.run();
     let time = |f: &mut dyn FnMut()| {
         let t0 = Instant::now();
         for _ in 0..CALLS {

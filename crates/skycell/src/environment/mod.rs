@@ -649,7 +649,9 @@ impl State {
     /// `harm[j]`: the rate ABS j's interference took from the other flying
     /// ABSs' users in the step, sum over o of (o's achieved rate with j
     /// silent and o's powers and users as they are) - (its achieved rate);
-    /// 0 for a landed ABS. Needs `out.rate`.
+    /// 0 for a landed ABS. Needs `out.rate`. The achieved-rate kernels
+    /// leave landed ABSs out of every interference, so j is marked landed
+    /// for those calls (and only for them).
     fn harms(&mut self, sc: &Scenario) {
         for j in 0..sc.num_abs {
             self.harm[j] = 0.0;

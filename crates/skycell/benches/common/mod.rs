@@ -1,0 +1,57 @@
+//! The workloads that `hot_loop` (criterion) and `step_ratio` (interleaved)
+//! both time, defined once so that the two benchmarks measure the same
+//! thing.
+
+use std::hint::black_box;
+
+use skycell::channel::fading::FadingRng;
+use skycell::environment::Environment;
+use skycell::geometry::Action;
+use skycell::rng::Stream;
+use skycell::scenario::Scenario;
+
+/// `env_step_paper`: one step of the paper scenario, both ABSs taking
+/// Forward and Right in turn and back at their starts every 40 steps, so
+/// that two ABSs always fly.
+pub struct PaperStep {
+    env: Environment,
+    rng: FadingRng,
+    flip: bool,
+}
+
+impl PaperStep {
+    pub fn new() -> Self {
+        let sc = Scenario::paper();
+        Self { env: Environment::new(&sc), rng: FadingRng::for_stream(3, Stream::TrainFading, &[0]), flip: false }
+    }
+
+    /// One step (a reset first every 40).
+    #[inline]
+    pub fn run(&mut self) {
+        if self.env.t() >= 40 {
+            self.env.reset();
+        }
+        self.flip = !self.flip;
+        let a = if self.flip { Action::Forward } else { Action::Right } as usize;
+        black_box(self.env.step(&[a, a], &mut self.rng).rate[0]);
+    }
+}
+
+/// `fading_480_draws_skycell`: the 480 Exp(1) draws of one paper step
+/// ((J + 1) K N), skycell's sampler.
+pub struct PaperDraws {
+    rng: FadingRng,
+    buf: Vec<f64>,
+}
+
+impl PaperDraws {
+    pub fn new() -> Self {
+        Self { rng: FadingRng::for_stream(1, Stream::TrainFading, &[0]), buf: vec![0.0; 480] }
+    }
+
+    #[inline]
+    pub fn run(&mut self) {
+        self.rng.fill_exp1(&mut self.buf);
+        black_box(&self.buf);
+    }
+}
