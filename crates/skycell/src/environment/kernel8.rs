@@ -135,6 +135,199 @@ pub(super) unsafe fn best_users8(st: Signals<'_>, j: usize, mine: &[usize], best
     true
 }
 
+/// The chosen users' rows of one ABS, from [`best_users8_pair`]: on every
+/// sub-channel the winner's own gain, its gain from the other ABS, and
+/// from the GBS (unset without one). With them [`achieved_rates8_rows`]
+/// forms the SINRs without looking the users up.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct WinnerRows {
+    pub(super) own: [f64; 8],
+    pub(super) other: [f64; 8],
+    pub(super) gbs: [f64; 8],
+}
+
+/// One ABS's best-user search of [`best_users8_pair`], in registers: the
+/// best and runner-up estimates, the largest interference, the winner (its
+/// index in the ABS's users) and the winner's rows.
+#[derive(Clone, Copy)]
+struct Search {
+    b1: __m512d,
+    b2: __m512d,
+    hi: __m512d,
+    who: __m512i,
+    own: __m512d,
+    den: __m512d,
+    other: __m512d,
+    gbs: __m512d,
+}
+
+impl Search {
+    #[inline(always)]
+    fn new() -> Self {
+        // SAFETY: setting registers needs no CPU feature beyond the
+        // callers' (AVX-512F).
+        unsafe {
+            Self {
+                b1: _mm512_setzero_pd(),
+                b2: _mm512_setzero_pd(),
+                hi: _mm512_setzero_pd(),
+                who: _mm512_setzero_si512(),
+                own: _mm512_setzero_pd(),
+                den: _mm512_set1_pd(1.0),
+                other: _mm512_setzero_pd(),
+                gbs: _mm512_setzero_pd(),
+            }
+        }
+    }
+
+    /// User `u` (local index) with its three rows: [`best_users8`]'s loop
+    /// body for one interfering ABS of power `p_other`, and the GBS's
+    /// power `p_gbs` when `GBS`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn visit<const GBS: bool>(
+        &mut self,
+        u: usize,
+        own: __m512d,
+        other: __m512d,
+        gbs: __m512d,
+        noise: __m512d,
+        p_other: __m512d,
+        p_gbs: __m512d,
+    ) {
+        // SAFETY: the caller's features.
+        unsafe {
+            let mut i = _mm512_add_pd(noise, _mm512_mul_pd(p_other, other));
+            if GBS {
+                i = _mm512_add_pd(i, _mm512_mul_pd(p_gbs, gbs));
+            }
+            self.hi = _mm512_max_pd(self.hi, i);
+            let a = _mm512_mul_pd(own, _mm512_rcp14_pd(i));
+            self.b2 = _mm512_max_pd(self.b2, _mm512_min_pd(a, self.b1));
+            let better = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, self.b1);
+            self.b1 = _mm512_mask_blend_pd(better, self.b1, a);
+            self.who = _mm512_mask_blend_epi64(better, self.who, _mm512_set1_epi64(u as i64));
+            self.own = _mm512_mask_blend_pd(better, self.own, own);
+            self.den = _mm512_mask_blend_pd(better, self.den, i);
+            self.other = _mm512_mask_blend_pd(better, self.other, other);
+            if GBS {
+                self.gbs = _mm512_mask_blend_pd(better, self.gbs, gbs);
+            }
+        }
+    }
+
+    /// [`best_users8`]'s certificate; when it holds, the winners' exact
+    /// quotients into `best`, their indices into `who` and their rows into
+    /// `rows`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F and AVX2.
+    #[inline(always)]
+    unsafe fn finish(&self, best: &mut [f64; 8], who: &mut [u32; 8], rows: &mut WinnerRows) -> bool {
+        // SAFETY: the caller's features; 8 values in every buffer.
+        unsafe {
+            let certain = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.b2, _mm512_mul_pd(self.b1, _mm512_set1_pd(MARGIN)))
+                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.b1, _mm512_set1_pd(SAFE_LO))
+                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.b1, _mm512_set1_pd(SAFE_HI))
+                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.hi, _mm512_set1_pd(SAFE_HI));
+            if certain != 0xff {
+                return false;
+            }
+            _mm512_storeu_pd(best.as_mut_ptr(), _mm512_div_pd(self.own, self.den));
+            _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(self.who));
+            _mm512_storeu_pd(rows.own.as_mut_ptr(), self.own);
+            _mm512_storeu_pd(rows.other.as_mut_ptr(), self.other);
+            _mm512_storeu_pd(rows.gbs.as_mut_ptr(), self.gbs);
+            true
+        }
+    }
+}
+
+/// The result of [`search_pair`]: per ABS the winners' exact normalised
+/// gains, their indices in the ABS's users, and their rows.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct PairWinners {
+    pub(super) best: [[f64; 8]; 2],
+    pub(super) who: [[u32; 8]; 2],
+    pub(super) rows: [WinnerRows; 2],
+}
+
+/// What [`search_pair`] reads of a two-ABS step besides the gains.
+pub(super) struct PairStep<'a> {
+    /// K, all users.
+    pub(super) users: usize,
+    /// The users of ABS 0 and of ABS 1 (indices below K).
+    pub(super) mine: [&'a [usize]; 2],
+    /// The powers the search allocates against (8 per ABS).
+    pub(super) power: &'a [f64],
+    pub(super) noise_w: f64,
+    pub(super) gbs_power_w: Option<f64>,
+}
+
+/// [`best_users8`] of ABSs 0 and 1 of a two-ABS step, both flying, in one
+/// loop (two independent searches the CPU overlaps), the winners' rows
+/// kept for [`achieved_rates8_rows`]. The same certificate and, when it
+/// holds for both, the same `best` and `who` as two [`best_users8`] calls
+/// (a test checks the bits). False when either is not certain.
+///
+/// # Safety
+/// The CPU must support AVX-512F and AVX2.
+#[inline]
+#[target_feature(enable = "avx512f,avx2")]
+pub(super) unsafe fn search_pair(gain: &[f64], st: &PairStep<'_>, out: &mut PairWinners) -> bool {
+    // SAFETY: the caller's features.
+    unsafe {
+        match st.gbs_power_w {
+            Some(_) => pair_pass::<true>(gain, st, out),
+            None => pair_pass::<false>(gain, st, out),
+        }
+    }
+}
+
+/// [`search_pair`] with or without a GBS.
+///
+/// # Safety
+/// As [`search_pair`].
+#[inline(always)]
+unsafe fn pair_pass<const GBS: bool>(gain: &[f64], st: &PairStep<'_>, out: &mut PairWinners) -> bool {
+    let (k, mine) = (st.users, st.mine);
+    assert!(gain.len() >= (2 + usize::from(GBS)) * k * 8 && st.power.len() >= 16);
+    assert!(mine.iter().all(|m| m.iter().all(|&u| u < k)));
+    if !(SAFE_LO..=SAFE_HI).contains(&st.noise_w) {
+        return false;
+    }
+    // SAFETY: the caller's features; every row read is row u < K of one of
+    // the 2 + GBS transmitter blocks inside `gain` (asserted).
+    unsafe {
+        let g = gain.as_ptr();
+        let (g0, g1, g2) = (g, g.add(k * 8), g.add(2 * k * 8));
+        let row = |base: *const f64, u: usize| _mm512_loadu_pd(base.add(u * 8));
+        let noise = _mm512_set1_pd(st.noise_w);
+        let p_gbs = _mm512_set1_pd(st.gbs_power_w.unwrap_or(0.0));
+        let (p0, p1) = (_mm512_loadu_pd(st.power.as_ptr()), _mm512_loadu_pd(st.power.as_ptr().add(8)));
+        let zero = _mm512_setzero_pd();
+        let gbs_row = |u: usize| if GBS { row(g2, u) } else { zero };
+        let (mut s0, mut s1) = (Search::new(), Search::new());
+        let both = mine[0].len().min(mine[1].len());
+        for u in 0..both {
+            let (a, b) = (mine[0][u], mine[1][u]);
+            s0.visit::<GBS>(u, row(g0, a), row(g1, a), gbs_row(a), noise, p1, p_gbs);
+            s1.visit::<GBS>(u, row(g1, b), row(g0, b), gbs_row(b), noise, p0, p_gbs);
+        }
+        for (u, &a) in mine[0].iter().enumerate().skip(both) {
+            s0.visit::<GBS>(u, row(g0, a), row(g1, a), gbs_row(a), noise, p1, p_gbs);
+        }
+        for (u, &b) in mine[1].iter().enumerate().skip(both) {
+            s1.visit::<GBS>(u, row(g1, b), row(g0, b), gbs_row(b), noise, p0, p_gbs);
+        }
+        let PairWinners { best: [best0, best1], who: [who0, who1], rows: [rows0, rows1] } = out;
+        s0.finish(best0, who0, rows0) & s1.finish(best1, who1, rows1)
+    }
+}
+
 /// `power[..8] <- trial[..8]` and `user[s] <- mine[local[s]]` (NO_USER stays
 /// NO_USER); returns the largest |trial - power|, as the portable loop.
 ///
@@ -201,6 +394,47 @@ pub(super) unsafe fn achieved_rates8_pair(st: Signals<'_>, user: &[u32]) -> [f64
     [sum_terms(&c0, &v0, t0.m), sum_terms(&c1, &v1, t1.m)]
 }
 
+/// [`achieved_rates8_pair`] from the rows [`best_users8_pair`] kept (the
+/// served users are the winners there): the SINRs' parts in registers,
+/// the served sub-channels packed to the front; the same bits.
+///
+/// # Safety
+/// The CPU must support AVX-512F and AVX2; `st` has two ABSs, both flying;
+/// `rows` are the rows of this step's gains of the users in `user`
+/// wherever they are served.
+#[inline]
+#[target_feature(enable = "avx512f,avx2")]
+pub(super) unsafe fn achieved_rates8_rows(st: Signals<'_>, rows: &[WinnerRows; 2], user: &[u32]) -> [f64; 2] {
+    assert!(st.n == 8 && st.landed.len() == 2 && st.power.len() >= 16 && user.len() >= 16);
+    // SAFETY: the caller's features; 8 values in every row read (asserted).
+    unsafe {
+        let one = _mm512_set1_pd(1.0);
+        let noise = _mm512_set1_pd(st.noise_w);
+        let terms = |j: usize| {
+            let p = _mm512_loadu_pd(st.power.as_ptr().add(j * 8));
+            let p_other = _mm512_loadu_pd(st.power.as_ptr().add((1 - j) * 8));
+            let u = _mm512_cvtepu32_epi64(_mm256_loadu_si256(user.as_ptr().add(j * 8).cast()));
+            // The portable loop skips k == NO_USER || p <= 0.
+            let served = _mm512_cmpneq_epi64_mask(u, _mm512_set1_epi64(i64::from(NO_USER)))
+                & _mm512_cmp_pd_mask::<_CMP_NLE_UQ>(p, _mm512_setzero_pd());
+            let r = &rows[j];
+            let num = _mm512_mul_pd(p, _mm512_loadu_pd(r.own.as_ptr()));
+            let mut den = _mm512_add_pd(noise, _mm512_mul_pd(p_other, _mm512_loadu_pd(r.other.as_ptr())));
+            if let Some(pw) = st.gbs_power_w {
+                den = _mm512_add_pd(den, _mm512_mul_pd(_mm512_set1_pd(pw), _mm512_loadu_pd(r.gbs.as_ptr())));
+            }
+            (
+                _mm512_maskz_compress_pd(served, num),
+                _mm512_mask_compress_pd(one, served, den),
+                served.count_ones() as usize,
+            )
+        };
+        let ((n0, d0, m0), (n1, d1, m1)) = (terms(0), terms(1));
+        let ((c0, v0), (c1, v1)) = (ln_parts(n0, d0), ln_parts(n1, d1));
+        [sum_terms(&c0, &v0, m0), sum_terms(&c1, &v1, m1)]
+    }
+}
+
 /// The served sub-channels' signal and interference of ABS j, packed.
 struct RateTerms {
     num: [f64; 8],
@@ -237,11 +471,21 @@ fn rate_terms(st: Signals<'_>, j: usize, user: &[u32]) -> RateTerms {
 /// The CPU must support AVX-512F.
 #[inline(always)]
 unsafe fn ln_terms(t: &RateTerms) -> ([f64; 8], [f64; 8]) {
+    // SAFETY: 8 values each; the caller's features.
+    unsafe { ln_parts(_mm512_loadu_pd(t.num.as_ptr()), _mm512_loadu_pd(t.den.as_ptr())) }
+}
+
+/// [`ln_terms`] of the SINRs num / den.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[inline(always)]
+unsafe fn ln_parts(num: __m512d, den: __m512d) -> ([f64; 8], [f64; 8]) {
     let mut c = [0.0f64; 8];
     let mut v = [0.0f64; 8];
     // SAFETY: 8 values each; the caller's features.
     unsafe {
-        let x = _mm512_div_pd(_mm512_loadu_pd(t.num.as_ptr()), _mm512_loadu_pd(t.den.as_ptr()));
+        let x = _mm512_div_pd(num, den);
         let one = _mm512_set1_pd(1.0);
         let u = _mm512_add_pd(one, x);
         let corr = _mm512_div_pd(_mm512_sub_pd(x, _mm512_sub_pd(u, one)), u);
@@ -364,6 +608,118 @@ mod tests {
         // Most cases are certain; every exact tie is refused.
         assert!(certain > 2000, "{certain} certain");
         assert!(ties_refused > 50, "{ties_refused} ties refused");
+    }
+
+    /// A two-ABS step, both flying, each ABS with its own users (some
+    /// steps with lists of different lengths, an empty one, or exact ties).
+    fn pair_case(rng: &mut crate::rng::SimRng, i: usize) -> (Case, [Vec<usize>; 2]) {
+        let mut c = case(rng, i * 6 + 1);
+        c.landed = vec![false, false];
+        c.power.truncate(16);
+        let mut mine = [Vec::new(), Vec::new()];
+        for k in 0..c.users {
+            // Mostly alternating; every fifth step at random.
+            let j = if i % 5 == 4 { usize::from(unit_f64(rng) < 0.5) } else { k % 2 };
+            mine[j].push(k);
+        }
+        (c, mine)
+    }
+
+    #[test]
+    fn the_pair_search_is_two_searches_and_keeps_the_winners_rows() {
+        if !has_kernels() {
+            return;
+        }
+        let mut rng = stream_rng(14, Stream::Planner, &[]);
+        let mut certain = 0;
+        for i in 0..3000 {
+            let (c, mine) = pair_case(&mut rng, i);
+            let st = c.step();
+            let mut want = PairWinners::default();
+            let mut sure = [false; 2];
+            for j in 0..2 {
+                // SAFETY: the CPU has the features (checked); indices below K.
+                sure[j] = unsafe { best_users8(st, j, &mine[j], &mut want.best[j], &mut want.who[j]) };
+            }
+            let pair = PairStep {
+                users: c.users,
+                mine: [&mine[0], &mine[1]],
+                power: &c.power,
+                noise_w: st.noise_w,
+                gbs_power_w: c.gbs,
+            };
+            let mut got = PairWinners::default();
+            // SAFETY: as above.
+            let got_sure = unsafe { search_pair(&c.gain, &pair, &mut got) };
+            assert_eq!(got_sure, sure[0] && sure[1], "case {i}");
+            if !got_sure {
+                continue;
+            }
+            certain += 1;
+            for j in 0..2 {
+                assert_eq!(got.best[j].map(f64::to_bits), want.best[j].map(f64::to_bits), "case {i}");
+                assert_eq!(got.who[j], want.who[j], "case {i}");
+                let r = &got.rows[j];
+                for s in 0..8 {
+                    let k = mine[j][got.who[j][s] as usize];
+                    let g = |tx: usize| c.gain[(tx * c.users + k) * 8 + s].to_bits();
+                    assert_eq!(r.own[s].to_bits(), g(j), "case {i}");
+                    assert_eq!(r.other[s].to_bits(), g(1 - j), "case {i}");
+                    if c.gbs.is_some() {
+                        assert_eq!(r.gbs[s].to_bits(), g(2), "case {i}");
+                    }
+                }
+            }
+        }
+        assert!(certain > 1500, "{certain} certain");
+    }
+
+    #[test]
+    fn the_rates_from_the_winners_rows_have_the_portable_bits() {
+        if !has_kernels() {
+            return;
+        }
+        let mut rng = stream_rng(15, Stream::Planner, &[]);
+        let mut checked = 0;
+        for i in 0..3000 {
+            let (mut c, mine) = pair_case(&mut rng, i);
+            let pair = PairStep {
+                users: c.users,
+                mine: [&mine[0], &mine[1]],
+                power: &c.power,
+                noise_w: 1e-14,
+                gbs_power_w: c.gbs,
+            };
+            let mut w = PairWinners::default();
+            // SAFETY: the CPU has the features (checked); indices below K.
+            if !unsafe { search_pair(&c.gain, &pair, &mut w) } {
+                continue;
+            }
+            checked += 1;
+            // This step's powers (some 0, a negative zero too); the winners
+            // served where the power is above 0 and on some sub-channels
+            // without power (which the rate leaves out).
+            let mut user = vec![NO_USER; 16];
+            for j in 0..2 {
+                for s in 0..8 {
+                    let u = unit_f64(&mut rng);
+                    let p = if u < 0.15 { 0.0 } else if u < 0.2 { -0.0 } else { unit_f64(&mut rng) * 0.05 };
+                    c.power[j * 8 + s] = p;
+                    if p > 0.0 || unit_f64(&mut rng) < 0.3 {
+                        user[j * 8 + s] = mine[j][w.who[j][s] as usize] as u32;
+                    }
+                }
+            }
+            let st = c.step();
+            // SAFETY: as above; the rows are this step's gains of the users served.
+            let got = unsafe { achieved_rates8_rows(st, &w.rows, &user) };
+            for j in 0..2 {
+                // SAFETY: as above.
+                let want = unsafe { achieved_rate8(st, j, &user) };
+                assert_eq!(got[j].to_bits(), want.to_bits(), "case {i}, ABS {j}");
+            }
+        }
+        assert!(checked > 1500, "{checked} checked");
     }
 
     #[test]

@@ -138,6 +138,13 @@ struct State {
     /// Their buffers, made at the first call.
     #[cfg(target_arch = "x86_64")]
     batch: Option<batch8::Batch8>,
+    /// The pair kernels' winners of this step, and whether
+    /// [`State::allocate_pair_avx512`] took them (`pair_valid`): the
+    /// achieved rates then read their rows.
+    #[cfg(target_arch = "x86_64")]
+    pair: kernel8::PairWinners,
+    #[cfg(target_arch = "x86_64")]
+    pair_valid: bool,
 }
 
 /// The fading samples of [`Environment::expected_rates`]: consecutive
@@ -339,6 +346,10 @@ impl Environment {
         s.draw_gains(sc, fading_rng);
         // 3. Allocation under the interference coupling.
         s.out.best_response_capped = false;
+        #[cfg(target_arch = "x86_64")]
+        {
+            s.pair_valid = false;
+        }
         match sc.interference {
             Interference::Previous => {
                 #[cfg(target_arch = "x86_64")]
@@ -519,6 +530,10 @@ impl State {
                 && matches!(sc.solver, crate::allocation::Solver::Exact),
             #[cfg(target_arch = "x86_64")]
             batch: None,
+            #[cfg(target_arch = "x86_64")]
+            pair: Default::default(),
+            #[cfg(target_arch = "x86_64")]
+            pair_valid: false,
         }
     }
 
@@ -616,7 +631,11 @@ impl State {
             #[cfg(target_arch = "x86_64")]
             unsafe {
                 let st = Signals::new(sc, &self.gain, &self.power, &self.landed);
-                let [r0, r1] = kernel8::achieved_rates8_pair(st, &self.user);
+                let [r0, r1] = if self.pair_valid {
+                    kernel8::achieved_rates8_rows(st, &self.pair.rows, &self.user)
+                } else {
+                    kernel8::achieved_rates8_pair(st, &self.user)
+                };
                 self.out.rate[0] = r0;
                 self.out.rate[1] = r1;
             }
@@ -753,29 +772,31 @@ impl State {
             && matches!(sc.solver, crate::allocation::Solver::Exact)
     }
 
-    /// [`State::allocate_each`] for two flying ABSs with the N = 8 kernels,
-    /// the two allocations side by side (same bits: each is
-    /// [`State::allocate_avx512`]'s).
+    /// [`State::allocate_each`] for two flying ABSs with the N = 8 kernels:
+    /// one loop for both best-user searches, then the two water-fillings
+    /// side by side (same bits: each is [`State::allocate_avx512`]'s).
     ///
     /// # Safety
     /// [`State::pair_kernels`] holds.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx2")]
     unsafe fn allocate_pair_avx512(&mut self, sc: &Scenario) {
-        let st = Signals::new(sc, &self.gain, &self.prev_power, &self.landed);
-        let (mut best0, mut best1) = ([0.0f64; 8], [0.0f64; 8]);
-        let (mut who0, mut who1) = ([0u32; 8], [0u32; 8]);
-        // SAFETY (all kernel calls): the features hold (the caller's
-        // contract), the users are the scenario's, N = 8.
-        let sure = unsafe {
-            kernel8::best_users8(st, 0, &self.users_of[0], &mut best0, &mut who0)
-                & kernel8::best_users8(st, 1, &self.users_of[1], &mut best1, &mut who1)
+        let st = kernel8::PairStep {
+            users: sc.users.len(),
+            mine: [&self.users_of[0], &self.users_of[1]],
+            power: &self.prev_power,
+            noise_w: sc.noise_w,
+            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
         };
-        if !sure {
+        // SAFETY (all kernel calls): the features hold (the caller's
+        // contract), N = 8, the users are the scenario's.
+        if !unsafe { kernel8::search_pair(&self.gain, &st, &mut self.pair) } {
             // A near-tie in either: one after the other, as before.
             return self.allocate_each(sc);
         }
+        self.pair_valid = true;
         self.alloc_calls += 2;
+        let kernel8::PairWinners { best: [best0, best1], who: [mut who0, mut who1], .. } = self.pair;
         let (mut p0, mut p1) = ([0.0f64; 8], [0.0f64; 8]);
         unsafe {
             crate::allocation::exact::fill_best8_avx512(&best0, sc.p_max_w, &mut p0, &mut who0);

@@ -473,13 +473,20 @@ fn the_avx512_step_gives_the_portable_step_s_bits() {
     // Flights of random actions, best-response coupling too, with the
     // allocation and rate kernels compiled for AVX-512 and without: four
     // ABSs, and the paper's two (the pair kernels while both fly).
+    // The paper's pair also without the GBS, and with users re-assigned to
+    // the nearest ABS at every step (lists of changing lengths).
+    let mut no_gbs = Config::default();
+    no_gbs.gbs.enabled = false;
+    let mut nearest = Config::default();
+    nearest.users.association = crate::config::Association::Rule(crate::config::AssociationRule::Nearest);
+    let mut pair_steps = 0;
     for (interference, mut c) in [Interference::Previous, Interference::BestResponse]
         .into_iter()
-        .flat_map(|i| [(i, four_corners()), (i, Config::default())])
+        .flat_map(|i| [(i, four_corners()), (i, Config::default()), (i, no_gbs.clone()), (i, nearest.clone())])
     {
         c.allocation.interference = interference;
         let sc = c.validate().unwrap();
-        let fly_with = |avx512: bool| {
+        let mut fly_with = |avx512: bool| {
             let mut env = Environment::new(&sc);
             env.s.avx512 = avx512 && has_avx512();
             let mut fading = FadingRng::for_stream(9, Stream::EvalFading, &[0]);
@@ -496,10 +503,19 @@ fn the_avx512_step_gives_the_portable_step_s_bits() {
                 let o = env.step(&actions, &mut fading);
                 out.extend(o.rate.iter().map(|r| r.to_bits()));
                 out.extend(env.powers().iter().map(|p| p.to_bits()));
+                out.extend(env.served_users().iter().map(|&u| u as u64));
+                #[cfg(target_arch = "x86_64")]
+                {
+                    pair_steps += usize::from(env.s.pair_valid);
+                }
             }
             out
         };
         assert_eq!(fly_with(true), fly_with(false), "{interference:?}");
+    }
+    // The pair kernels ran (and their rows gave the rates) where the CPU has them.
+    if has_avx512() {
+        assert!(pair_steps > 60, "{pair_steps} steps with the pair kernels");
     }
 }
 

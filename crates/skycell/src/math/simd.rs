@@ -68,6 +68,19 @@ pub(crate) unsafe fn neg_ln_avx512(xs: &mut [f64]) {
 pub(crate) unsafe fn neg_ln_scaled_avx512(xs: &mut [f64], n: usize, scales: &[f64]) {
     use std::arch::x86_64::*;
     debug_assert!(n.is_multiple_of(8) && xs.len().is_multiple_of(n));
+    if n == 8 {
+        // One chunk a row (the paper's N): one flat loop.
+        for (ch, &m) in xs.chunks_exact_mut(8).zip(scales) {
+            // SAFETY: `ch` holds exactly 8 f64; unaligned loads and stores.
+            unsafe {
+                _mm512_storeu_pd(
+                    ch.as_mut_ptr(),
+                    _mm512_mul_pd(neg_ln_512(_mm512_loadu_pd(ch.as_ptr())), _mm512_set1_pd(m)),
+                )
+            };
+        }
+        return;
+    }
     for (row, &m) in xs.chunks_exact_mut(n).zip(scales) {
         let m = _mm512_set1_pd(m);
         for ch in row.chunks_exact_mut(8) {
