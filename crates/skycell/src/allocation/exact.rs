@@ -240,6 +240,66 @@ pub unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], use
     }
 }
 
+/// [`fill_best8_avx512`] for CPUs with AVX2 only: the same computation
+/// on plain arrays of 8, compiled for AVX2 (the divisions, subtractions
+/// and maxima run two registers of 4 at a time; each is IEEE, lane by
+/// lane, so the bits are the portable [`water_fill_powers`]'). When all
+/// eight channels are usable the water level's eight candidates come from
+/// one pass of divisions, the level being the first candidate at or below
+/// the next floor, as the portable loop stops; else the portable level.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub unsafe fn fill_best8_avx2(best: &[f64; 8], p_max: f64, power: &mut [f64; 8], user: &mut [u32; 8]) {
+    let inv: [f64; 8] = std::array::from_fn(|s| 1.0 / best[s]);
+    let ok: [bool; 8] = std::array::from_fn(|s| best[s] > 0.0 && inv[s].is_finite());
+    let usable = ok.iter().filter(|&&o| o).count();
+    if usable == 0 || p_max <= 0.0 {
+        *power = [0.0; 8];
+        *user = [NO_USER; 8];
+        return;
+    }
+    let (w, a0) = if usable == 8 {
+        let mut a = inv;
+        sort8_by_bits(&mut a);
+        let a0 = a[0];
+        // floor[m - 1] = a_m - a0, the floor channel m must lie below to join
+        // (none past the eighth).
+        let floor: [f64; 8] = std::array::from_fn(|i| if i < 7 { a[i + 1] - a0 } else { 0.0 });
+        // The excess sum_{i<m} (a_i - a0) in the portable loop's order, and
+        // lane m - 1: the level with m active channels.
+        let mut num = [p_max; 8];
+        let mut excess = 0.0;
+        for m in 1..8 {
+            excess += floor[m - 1];
+            num[m] = p_max + excess;
+        }
+        const COUNT: [f64; 8] = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0];
+        let levels: [f64; 8] = std::array::from_fn(|i| num[i] / COUNT[i]);
+        let stop = (0..7).find(|&i| levels[i] <= floor[i]).unwrap_or(7);
+        (levels[stop], a0)
+    } else {
+        let mut sorted = [0.0f64; 8];
+        let mut m = 0;
+        for s in 0..8 {
+            if ok[s] {
+                sorted[m] = inv[s];
+                m += 1;
+            }
+        }
+        level(p_max, &mut sorted[..m])
+    };
+    for s in 0..8 {
+        let a = if ok[s] { inv[s] } else { f64::INFINITY };
+        power[s] = (w - (a - a0)).max(0.0);
+        if power[s] <= 0.0 {
+            user[s] = NO_USER;
+        }
+    }
+}
+
 /// Water-filling of `p_max` over channels with gains `gain` (non-positive
 /// gains get nothing). Writes `power`, returns sum_n log2(1 + P_n g_n).
 /// `order` is a reusable buffer.
@@ -340,6 +400,35 @@ mod kernel_tests {
             want.sort_unstable_by_key(|x| x.to_bits());
             sort8_by_bits(&mut v);
             assert_eq!(v, want);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_water_filling_gives_the_portable_bits() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = stream_rng(18, Stream::Planner, &[]);
+        for case in 0..5000 {
+            // Best gains over many decades; some 0, subnormal (1/g overflows),
+            // equal or NaN-free extremes; budgets from tiny to large.
+            let best: [f64; 8] = std::array::from_fn(|s| match (case * 3 + s) % 41 {
+                0 => 0.0,
+                1 => 1e-320,
+                2 => 1.0,
+                _ => 10f64.powf(unit_f64(&mut rng) * 16.0 - 8.0),
+            });
+            let p_max = [0.2, 1e-9, 50.0, 0.0][case % 4];
+            let users: [u32; 8] = std::array::from_fn(|s| (case + s) as u32 % 5);
+            let (mut p1, mut u1) = ([0.0; 8], users);
+            let mut order = Vec::new();
+            fill_best::<8>(&best, p_max, &mut p1, &mut u1, &mut order);
+            let (mut p2, mut u2) = ([7.0; 8], users);
+            // SAFETY: AVX2 detected above.
+            unsafe { fill_best8_avx2(&best, p_max, &mut p2, &mut u2) };
+            assert_eq!(p1.map(f64::to_bits), p2.map(f64::to_bits), "case {case}: {best:?}");
+            assert_eq!(u1, u2, "case {case}");
         }
     }
 

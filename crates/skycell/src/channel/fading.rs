@@ -139,12 +139,31 @@ impl FadingRng {
         unsafe { neg_ln_scaled_avx512(out, n, scales) };
     }
 
-    /// The draws with AVX2, then the rows scaled 4-wide in the same
-    /// function (compiled for AVX2, so the multiplications vectorise): the
-    /// same bits as [`FadingRng::fill_exp1`] followed by the multiplication.
+    /// The draws with AVX2 and the rows scaled 4-wide: in the draws' own
+    /// loop when `n` is a multiple of 4 (a chunk of 4 then lies in one
+    /// row), else after them in the same function (compiled for AVX2, so
+    /// the multiplications vectorise). The same bits as
+    /// [`FadingRng::fill_exp1`] followed by the multiplication.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_exp1_scaled_avx2(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
+        if n.is_multiple_of(4) {
+            use std::arch::x86_64::{_mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd};
+            // SAFETY: AVX2 is enabled for this function; a row of n holds
+            // whole chunks of 4 (unaligned stores inside it).
+            unsafe {
+                let mut lanes = Lanes4::load(self);
+                let mut values = out.chunks_exact_mut(4);
+                for &m in scales {
+                    let m = _mm256_set1_pd(m);
+                    for c in values.by_ref().take(n / 4) {
+                        _mm256_storeu_pd(c.as_mut_ptr(), _mm256_mul_pd(neg_ln_pd(lanes.next_uniform()), m));
+                    }
+                }
+                lanes.store(self);
+            }
+            return;
+        }
         // SAFETY: AVX2 is enabled for this function.
         unsafe { self.fill_exp1_avx2(out) };
         for (row, &m) in out.chunks_exact_mut(n).zip(scales) {
@@ -182,37 +201,16 @@ impl FadingRng {
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn lanes_avx2(&mut self, out: &mut [f64], take_ln: bool) -> usize {
-        use std::arch::x86_64::*;
         let mut chunks = out.chunks_exact_mut(4);
-        // SAFETY: the caller guarantees AVX2; loads and stores are unaligned
-        // and within `self.s` and `out`'s chunks of 4.
+        // SAFETY: the caller guarantees AVX2; stores are unaligned, within
+        // `out`'s chunks of 4.
         unsafe {
-            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
-            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
-            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
-            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
+            let mut lanes = Lanes4::load(self);
             for c in &mut chunks {
-                let sum = _mm256_add_epi64(s0, s3);
-                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
-                let x = _mm256_add_epi64(rot, s0);
-                let t = _mm256_slli_epi64::<17>(s1);
-                s2 = _mm256_xor_si256(s2, s0);
-                s3 = _mm256_xor_si256(s3, s1);
-                s1 = _mm256_xor_si256(s1, s2);
-                s0 = _mm256_xor_si256(s0, s3);
-                s2 = _mm256_xor_si256(s2, t);
-                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
-                let f = _mm256_castsi256_pd(_mm256_or_si256(
-                    _mm256_srli_epi64::<12>(x),
-                    _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
-                ));
-                let u = _mm256_sub_pd(_mm256_set1_pd(2.0), f);
-                _mm256_storeu_pd(c.as_mut_ptr(), if take_ln { neg_ln_pd(u) } else { u });
+                let u = lanes.next_uniform();
+                std::arch::x86_64::_mm256_storeu_pd(c.as_mut_ptr(), if take_ln { neg_ln_pd(u) } else { u });
             }
-            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
-            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
-            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
-            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
+            lanes.store(self);
         }
         out.len() / 4 * 4
     }
@@ -235,6 +233,63 @@ impl FadingRng {
         self.fill_remainder(rest);
         // SAFETY: as above.
         unsafe { neg_ln_avx512(body) };
+    }
+}
+
+/// The four lanes' state in AVX2 registers (`s[word]` one register).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Lanes4([std::arch::x86_64::__m256i; 4]);
+
+#[cfg(target_arch = "x86_64")]
+impl Lanes4 {
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[inline(always)]
+    unsafe fn load(rng: &FadingRng) -> Self {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's features; 4 u64 per word.
+        Self(rng.s.map(|w| unsafe { _mm256_loadu_si256(w.as_ptr().cast()) }))
+    }
+
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[inline(always)]
+    unsafe fn store(&self, rng: &mut FadingRng) {
+        use std::arch::x86_64::*;
+        for (w, &v) in rng.s.iter_mut().zip(&self.0) {
+            // SAFETY: the caller's features; 4 u64 per word.
+            unsafe { _mm256_storeu_si256(w.as_mut_ptr().cast(), v) };
+        }
+    }
+
+    /// Every lane's next Xoshiro256++ output as U = 2 - [1, 2) from its top
+    /// 52 bits (see [`uniform52`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[inline(always)]
+    unsafe fn next_uniform(&mut self) -> std::arch::x86_64::__m256d {
+        use std::arch::x86_64::*;
+        // SAFETY: the caller's features.
+        unsafe {
+            let [s0, s1, s2, s3] = &mut self.0;
+            let sum = _mm256_add_epi64(*s0, *s3);
+            let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
+            let x = _mm256_add_epi64(rot, *s0);
+            let t = _mm256_slli_epi64::<17>(*s1);
+            *s2 = _mm256_xor_si256(*s2, *s0);
+            *s3 = _mm256_xor_si256(*s3, *s1);
+            *s1 = _mm256_xor_si256(*s1, *s2);
+            *s0 = _mm256_xor_si256(*s0, *s3);
+            *s2 = _mm256_xor_si256(*s2, t);
+            *s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(*s3), _mm256_srli_epi64::<19>(*s3));
+            let f = _mm256_castsi256_pd(_mm256_or_si256(
+                _mm256_srli_epi64::<12>(x),
+                _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
+            ));
+            _mm256_sub_pd(_mm256_set1_pd(2.0), f)
+        }
     }
 }
 

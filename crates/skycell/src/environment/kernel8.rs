@@ -510,8 +510,9 @@ fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
     v.iter().fold(corr, |acc, &l| acc - l) * std::f64::consts::LOG2_E
 }
 
+/// Test cases shared with [`super::kernel8_avx2`]'s tests.
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::rng::{Stream, stream_rng, unit_f64};
 
@@ -523,15 +524,15 @@ mod tests {
 
     /// A random step: J ABSs, K users, gains over many decades, some
     /// landed ABSs, maybe a GBS.
-    struct Case {
-        gain: Vec<f64>,
-        power: Vec<f64>,
-        landed: Vec<bool>,
-        users: usize,
-        gbs: Option<f64>,
+    pub(in crate::environment) struct Case {
+        pub(in crate::environment) gain: Vec<f64>,
+        pub(in crate::environment) power: Vec<f64>,
+        pub(in crate::environment) landed: Vec<bool>,
+        pub(in crate::environment) users: usize,
+        pub(in crate::environment) gbs: Option<f64>,
     }
 
-    fn case(rng: &mut crate::rng::SimRng, i: usize) -> Case {
+    pub(in crate::environment) fn case(rng: &mut crate::rng::SimRng, i: usize) -> Case {
         let n_abs = 1 + i % 6;
         let users = 1 + i % 13;
         let gbs = (!i.is_multiple_of(3)).then_some(10f64.powf(unit_f64(rng) * 4.0 - 2.0));
@@ -553,7 +554,7 @@ mod tests {
     }
 
     impl Case {
-        fn step(&self) -> Signals<'_> {
+        pub(in crate::environment) fn step(&self) -> Signals<'_> {
             Signals {
                 gain: &self.gain,
                 power: &self.power,
@@ -567,7 +568,7 @@ mod tests {
     }
 
     /// The portable interference row of user k for ABS `me`.
-    fn row(st: Signals<'_>, me: usize, k: usize) -> [f64; 8] {
+    pub(in crate::environment) fn row(st: Signals<'_>, me: usize, k: usize) -> [f64; 8] {
         std::array::from_fn(|s| st.interference(me, k, s))
     }
 
@@ -614,7 +615,7 @@ mod tests {
 
     /// A two-ABS step, both flying, each ABS with its own users (some
     /// steps with lists of different lengths, an empty one, or exact ties).
-    fn pair_case(rng: &mut crate::rng::SimRng, i: usize) -> (Case, [Vec<usize>; 2]) {
+    pub(in crate::environment) fn pair_case(rng: &mut crate::rng::SimRng, i: usize) -> (Case, [Vec<usize>; 2]) {
         let mut c = case(rng, i * 6 + 1);
         c.landed = vec![false, false];
         c.power.truncate(16);
@@ -705,7 +706,13 @@ mod tests {
             for j in 0..2 {
                 for s in 0..8 {
                     let u = unit_f64(&mut rng);
-                    let p = if u < 0.15 { 0.0 } else if u < 0.2 { -0.0 } else { unit_f64(&mut rng) * 0.05 };
+                    let p = if u < 0.15 {
+                        0.0
+                    } else if u < 0.2 {
+                        -0.0
+                    } else {
+                        unit_f64(&mut rng) * 0.05
+                    };
                     c.power[j * 8 + s] = p;
                     if p > 0.0 || unit_f64(&mut rng) < 0.3 {
                         user[j * 8 + s] = mine[j][w.who[j][s] as usize] as u32;

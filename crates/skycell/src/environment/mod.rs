@@ -20,6 +20,8 @@ mod batch8;
 pub mod gains;
 #[cfg(target_arch = "x86_64")]
 mod kernel8;
+#[cfg(target_arch = "x86_64")]
+mod kernel8_avx2;
 pub mod mask;
 pub mod reward;
 
@@ -120,6 +122,9 @@ struct State {
     /// Whether the CPU has AVX-512F and AVX2: the fixed-width loops then
     /// run in functions compiled for them.
     avx512: bool,
+    /// Whether the CPU has AVX2: without AVX-512, the two-ABS step then
+    /// runs the AVX2 pair kernels.
+    avx2: bool,
     /// Moving users: this flight's positions at every step (then the mean
     /// gains come from them, not from the gain source).
     paths: Option<UserPaths>,
@@ -138,9 +143,9 @@ struct State {
     /// Their buffers, made at the first call.
     #[cfg(target_arch = "x86_64")]
     batch: Option<batch8::Batch8>,
-    /// The pair kernels' winners of this step, and whether
-    /// [`State::allocate_pair_avx512`] took them (`pair_valid`): the
-    /// achieved rates then read their rows.
+    /// The pair kernels' winners of this step, and whether the pair
+    /// allocation took them (`pair_valid`): the achieved rates then read
+    /// their rows.
     #[cfg(target_arch = "x86_64")]
     pair: kernel8::PairWinners,
     #[cfg(target_arch = "x86_64")]
@@ -353,11 +358,12 @@ impl Environment {
         match sc.interference {
             Interference::Previous => {
                 #[cfg(target_arch = "x86_64")]
-                if s.pair_kernels(sc) {
+                match s.pair_kernels(sc) {
                     // SAFETY: pair_kernels checked the CPU features and N = 8.
-                    unsafe { s.allocate_pair_avx512(sc) };
-                } else {
-                    s.allocate_each(sc);
+                    Some(PairKernels::Avx512) => unsafe { s.allocate_pair_avx512(sc) },
+                    // SAFETY: as above.
+                    Some(PairKernels::Avx2) => unsafe { s.allocate_pair_avx2(sc) },
+                    None => s.allocate_each(sc),
                 }
                 #[cfg(not(target_arch = "x86_64"))]
                 s.allocate_each(sc);
@@ -519,6 +525,7 @@ impl State {
             },
             fixed_width: n == FIXED_WIDTH,
             avx512: has_avx512(),
+            avx2: has_avx2(),
             paths: (moving && sc.motion.moves()).then(|| UserPaths::new(k, sc.steps)),
             paths_drawn: false,
             users_of,
@@ -622,24 +629,29 @@ impl State {
     /// Achieved rates (F1), collisions (F3) and rewards of every ABS.
     #[inline]
     fn score(&mut self, sc: &Scenario) {
+        // AVX2's rates need this step's rows (the pair allocation's).
         #[cfg(target_arch = "x86_64")]
-        let pair = self.pair_kernels(sc);
+        let pair = self.pair_kernels(sc).filter(|&k| k == PairKernels::Avx512 || self.pair_valid);
         #[cfg(not(target_arch = "x86_64"))]
-        let pair = false;
-        if pair {
-            // SAFETY: pair_kernels checked the CPU features and N = 8.
-            #[cfg(target_arch = "x86_64")]
-            unsafe {
-                let st = Signals::new(sc, &self.gain, &self.power, &self.landed);
-                let [r0, r1] = if self.pair_valid {
-                    kernel8::achieved_rates8_rows(st, &self.pair.rows, &self.user)
-                } else {
-                    kernel8::achieved_rates8_pair(st, &self.user)
-                };
-                self.out.rate[0] = r0;
-                self.out.rate[1] = r1;
-            }
+        let pair: Option<()> = None;
+        #[cfg(target_arch = "x86_64")]
+        if let Some(kernels) = pair {
+            let st = Signals::new(sc, &self.gain, &self.power, &self.landed);
+            // SAFETY: pair_kernels checked the CPU features and N = 8; the
+            // rows are this step's (pair_valid).
+            let [r0, r1] = unsafe {
+                match kernels {
+                    PairKernels::Avx512 if self.pair_valid => {
+                        kernel8::achieved_rates8_rows(st, &self.pair.rows, &self.user)
+                    }
+                    PairKernels::Avx512 => kernel8::achieved_rates8_pair(st, &self.user),
+                    PairKernels::Avx2 => kernel8_avx2::achieved_rates8_rows(st, &self.pair, &self.user),
+                }
+            };
+            self.out.rate[0] = r0;
+            self.out.rate[1] = r1;
         }
+        let pair = pair.is_some();
         for j in 0..sc.num_abs {
             let flying = !self.landed[j];
             if !pair {
@@ -758,18 +770,24 @@ impl State {
         }
     }
 
-    /// Whether the step's two ABSs (both flying, N = 8, the exact solver,
-    /// AVX-512) run the pair kernels: two independent allocations, and two
-    /// achieved rates, in one instruction stream the CPU can overlap.
+    /// Which pair kernels the step's two ABSs (both flying, N = 8, the
+    /// exact solver) run, if any: two independent allocations, and two
+    /// achieved rates, in one instruction stream the CPU can overlap;
+    /// AVX-512's where the CPU has it, else AVX2's.
     #[cfg(target_arch = "x86_64")]
     #[inline]
-    fn pair_kernels(&self, sc: &Scenario) -> bool {
-        self.fixed_width
-            && self.avx512
+    fn pair_kernels(&self, sc: &Scenario) -> Option<PairKernels> {
+        let pair = self.fixed_width
             && sc.num_abs == 2
             && !self.landed[0]
             && !self.landed[1]
-            && matches!(sc.solver, crate::allocation::Solver::Exact)
+            && matches!(sc.solver, crate::allocation::Solver::Exact);
+        match (pair, self.avx512, self.avx2) {
+            (false, ..) => None,
+            (true, true, _) => Some(PairKernels::Avx512),
+            (true, false, true) => Some(PairKernels::Avx2),
+            (true, false, false) => None,
+        }
     }
 
     /// [`State::allocate_each`] for two flying ABSs with the N = 8 kernels:
@@ -805,6 +823,39 @@ impl State {
             let (u0, u1) = self.user.split_at_mut(FIXED_WIDTH);
             kernel8::take_trial8(&p0, &who0, &self.users_of[0], pw0, u0);
             kernel8::take_trial8(&p1, &who1, &self.users_of[1], pw1, u1);
+        }
+    }
+
+    /// [`State::allocate_pair_avx512`] with the AVX2 kernels: one loop for
+    /// both best-user searches (exact quotients: no near-tie to refuse),
+    /// then the two water-fillings; the portable step's bits.
+    ///
+    /// # Safety
+    /// [`State::pair_kernels`] holds and the CPU has AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn allocate_pair_avx2(&mut self, sc: &Scenario) {
+        let st = kernel8::PairStep {
+            users: sc.users.len(),
+            mine: [&self.users_of[0], &self.users_of[1]],
+            power: &self.prev_power,
+            noise_w: sc.noise_w,
+            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
+        };
+        // SAFETY (all kernel calls): the CPU has AVX2 (the caller's
+        // contract), N = 8, the users are the scenario's.
+        unsafe { kernel8_avx2::search_pair(&self.gain, &st, &mut self.pair) };
+        self.pair_valid = true;
+        self.alloc_calls += 2;
+        for j in 0..2 {
+            let (mut p, mut who) = ([0.0f64; 8], self.pair.who[j]);
+            unsafe { crate::allocation::exact::fill_best8_avx2(&self.pair.best[j], sc.p_max_w, &mut p, &mut who) };
+            let row = j * FIXED_WIDTH..(j + 1) * FIXED_WIDTH;
+            self.power[row.clone()].copy_from_slice(&p);
+            let mine = &self.users_of[j];
+            for (u, &lu) in self.user[row].iter_mut().zip(&who) {
+                *u = if lu == NO_USER { NO_USER } else { mine[lu as usize] as u32 };
+            }
         }
     }
 
@@ -959,6 +1010,26 @@ fn positions<'a>(paths: &'a Option<UserPaths>, sc: &'a Scenario, t: usize) -> &'
     match paths {
         Some(p) => p.at(t),
         None => &sc.users,
+    }
+}
+
+/// The two-ABS step's kernels (see [`State::pair_kernels`]).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum PairKernels {
+    Avx512,
+    Avx2,
+}
+
+/// Whether the CPU has AVX2.
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 

@@ -469,26 +469,29 @@ fn nearest_association_follows_the_abss_on_a_hand_case() {
 }
 
 #[test]
-fn the_avx512_step_gives_the_portable_step_s_bits() {
+fn the_simd_steps_give_the_portable_step_s_bits() {
     // Flights of random actions, best-response coupling too, with the
-    // allocation and rate kernels compiled for AVX-512 and without: four
-    // ABSs, and the paper's two (the pair kernels while both fly).
-    // The paper's pair also without the GBS, and with users re-assigned to
-    // the nearest ABS at every step (lists of changing lengths).
+    // allocation and rate kernels compiled for AVX-512, for AVX2 only, and
+    // portable: four ABSs, and the paper's two (the pair kernels while both
+    // fly). The paper's pair also without the GBS, and with users
+    // re-assigned to the nearest ABS at every step (lists of changing
+    // lengths).
     let mut no_gbs = Config::default();
     no_gbs.gbs.enabled = false;
     let mut nearest = Config::default();
     nearest.users.association = crate::config::Association::Rule(crate::config::AssociationRule::Nearest);
-    let mut pair_steps = 0;
+    // Steps with the pair kernels: AVX-512's, AVX2's.
+    let mut pair_steps = [0usize; 2];
     for (interference, mut c) in [Interference::Previous, Interference::BestResponse]
         .into_iter()
         .flat_map(|i| [(i, four_corners()), (i, Config::default()), (i, no_gbs.clone()), (i, nearest.clone())])
     {
         c.allocation.interference = interference;
         let sc = c.validate().unwrap();
-        let mut fly_with = |avx512: bool| {
+        let mut fly_with = |avx512: bool, avx2: bool| {
             let mut env = Environment::new(&sc);
             env.s.avx512 = avx512 && has_avx512();
+            env.s.avx2 = avx2 && has_avx2();
             let mut fading = FadingRng::for_stream(9, Stream::EvalFading, &[0]);
             let mut pick = stream_rng(9, Stream::EvalAgent, &[0]);
             let mut out = Vec::new();
@@ -505,17 +508,22 @@ fn the_avx512_step_gives_the_portable_step_s_bits() {
                 out.extend(env.powers().iter().map(|p| p.to_bits()));
                 out.extend(env.served_users().iter().map(|&u| u as u64));
                 #[cfg(target_arch = "x86_64")]
-                {
-                    pair_steps += usize::from(env.s.pair_valid);
+                if env.s.pair_valid {
+                    pair_steps[usize::from(!env.s.avx512)] += 1;
                 }
             }
             out
         };
-        assert_eq!(fly_with(true), fly_with(false), "{interference:?}");
+        let portable = fly_with(false, false);
+        assert_eq!(fly_with(true, true), portable, "{interference:?}, AVX-512");
+        assert_eq!(fly_with(false, true), portable, "{interference:?}, AVX2");
     }
     // The pair kernels ran (and their rows gave the rates) where the CPU has them.
     if has_avx512() {
-        assert!(pair_steps > 60, "{pair_steps} steps with the pair kernels");
+        assert!(pair_steps[0] > 60, "{pair_steps:?} steps with the pair kernels");
+    }
+    if has_avx2() {
+        assert!(pair_steps[1] > 60, "{pair_steps:?} steps with the pair kernels");
     }
 }
 
