@@ -152,15 +152,16 @@ impl FadingRng {
             // SAFETY: AVX2 is enabled for this function; a row of n holds
             // whole chunks of 4 (unaligned stores inside it).
             unsafe {
-                let mut lanes = Lanes4::load(self);
+                let done = self.lanes_avx2(out, false);
+                debug_assert_eq!(done, out.len());
                 let mut values = out.chunks_exact_mut(4);
                 for &m in scales {
                     let m = _mm256_set1_pd(m);
                     for c in values.by_ref().take(n / 4) {
-                        _mm256_storeu_pd(c.as_mut_ptr(), _mm256_mul_pd(neg_ln_pd(lanes.next_uniform()), m));
+                        let u = std::arch::x86_64::_mm256_loadu_pd(c.as_ptr());
+                        _mm256_storeu_pd(c.as_mut_ptr(), _mm256_mul_pd(neg_ln_pd(u), m));
                     }
                 }
-                lanes.store(self);
             }
             return;
         }
@@ -219,8 +220,11 @@ impl FadingRng {
     #[target_feature(enable = "avx2")]
     unsafe fn fill_exp1_avx2(&mut self, out: &mut [f64]) {
         // SAFETY: AVX2 is enabled for this function.
-        let done = unsafe { self.lanes_avx2(out, true) };
-        self.fill_remainder(&mut out[done..]);
+        let done = unsafe { self.lanes_avx2(out, false) };
+        let (body, rest) = out.split_at_mut(done);
+        self.fill_remainder(rest);
+        // SAFETY: as above.
+        unsafe { crate::math::simd::neg_ln_avx2(body) };
     }
 
     /// The uniforms with AVX2, then the logarithms 8-wide with AVX-512F.

@@ -114,7 +114,7 @@ fn neg_ln_portable(xs: &mut [f64]) {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn neg_ln_avx2(xs: &mut [f64]) {
+pub(crate) unsafe fn neg_ln_avx2(xs: &mut [f64]) {
     use std::arch::x86_64::*;
     let mut chunks = xs.chunks_exact_mut(4);
     for c in &mut chunks {
