@@ -134,16 +134,16 @@ impl FadingRng {
     unsafe fn fill_exp1_scaled_avx512(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
         // SAFETY: AVX2 and AVX-512F are enabled for this function; the
         // length is a multiple of 8, so every value is in a whole chunk.
-        let done = unsafe { self.lanes_avx2(out, false) };
+        let done = unsafe { self.lanes_avx2(out) };
         debug_assert_eq!(done, out.len());
         unsafe { neg_ln_scaled_avx512(out, n, scales) };
     }
 
-    /// The draws with AVX2 and the rows scaled 4-wide: in the draws' own
-    /// loop when `n` is a multiple of 4 (a chunk of 4 then lies in one
-    /// row), else after them in the same function (compiled for AVX2, so
-    /// the multiplications vectorise). The same bits as
-    /// [`FadingRng::fill_exp1`] followed by the multiplication.
+    /// The uniforms with AVX2, then their logarithms times the rows' scales
+    /// 4-wide in one pass when `n` is a multiple of 4 (a chunk of 4 then
+    /// lies in one row); else the draws, then the multiplications in the
+    /// same function (compiled for AVX2, so they vectorise). The same bits
+    /// as [`FadingRng::fill_exp1`] followed by the multiplication.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_exp1_scaled_avx2(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
@@ -152,7 +152,7 @@ impl FadingRng {
             // SAFETY: AVX2 is enabled for this function; a row of n holds
             // whole chunks of 4 (unaligned stores inside it).
             unsafe {
-                let done = self.lanes_avx2(out, false);
+                let done = self.lanes_avx2(out);
                 debug_assert_eq!(done, out.len());
                 let mut values = out.chunks_exact_mut(4);
                 for &m in scales {
@@ -194,22 +194,23 @@ impl FadingRng {
 
     /// The four lanes 4-wide in AVX2 registers over the whole chunks of
     /// `out`: each chunk gets U = 2 - [1, 2) from the top 52 bits of the
-    /// lanes' next outputs, or -ln(U) with `take_ln`. Returns the number of
-    /// values written. Inlined into the `target_feature` callers below.
+    /// lanes' next outputs (the logarithms follow in a second pass: in one,
+    /// the long chain of a logarithm keeps fewer chunks in flight; here
+    /// the draws ran ~10% slower so). Returns the number of values written.
+    /// Inlined into the `target_feature` callers below.
     ///
     /// # Safety
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn lanes_avx2(&mut self, out: &mut [f64], take_ln: bool) -> usize {
+    unsafe fn lanes_avx2(&mut self, out: &mut [f64]) -> usize {
         let mut chunks = out.chunks_exact_mut(4);
         // SAFETY: the caller guarantees AVX2; stores are unaligned, within
         // `out`'s chunks of 4.
         unsafe {
             let mut lanes = Lanes4::load(self);
             for c in &mut chunks {
-                let u = lanes.next_uniform();
-                std::arch::x86_64::_mm256_storeu_pd(c.as_mut_ptr(), if take_ln { neg_ln_pd(u) } else { u });
+                std::arch::x86_64::_mm256_storeu_pd(c.as_mut_ptr(), lanes.next_uniform());
             }
             lanes.store(self);
         }
@@ -220,7 +221,7 @@ impl FadingRng {
     #[target_feature(enable = "avx2")]
     unsafe fn fill_exp1_avx2(&mut self, out: &mut [f64]) {
         // SAFETY: AVX2 is enabled for this function.
-        let done = unsafe { self.lanes_avx2(out, false) };
+        let done = unsafe { self.lanes_avx2(out) };
         let (body, rest) = out.split_at_mut(done);
         self.fill_remainder(rest);
         // SAFETY: as above.
@@ -232,7 +233,7 @@ impl FadingRng {
     #[target_feature(enable = "avx2,avx512f")]
     unsafe fn fill_exp1_avx512(&mut self, out: &mut [f64]) {
         // SAFETY: AVX2 and AVX-512F are enabled for this function.
-        let done = unsafe { self.lanes_avx2(out, false) };
+        let done = unsafe { self.lanes_avx2(out) };
         let (body, rest) = out.split_at_mut(done);
         self.fill_remainder(rest);
         // SAFETY: as above.
