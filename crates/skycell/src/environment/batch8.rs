@@ -17,7 +17,7 @@
 //! - the best user of every sub-channel by the certified reciprocal
 //!   estimate of [`super::kernel8`] (a lane whose estimate is not certain
 //!   takes the portable division of every row, for that lane alone);
-//! - the water-filling of [`crate::allocation::exact`]: the 19-comparator
+//! - the water-filling of [`crate::allocation::exact`](mod@crate::allocation::exact): the 19-comparator
 //!   network on whole registers (min and max of positive values are the
 //!   bit order), the excess sums in the same order, the level with m
 //!   channels as (P_max + e_m) / m (halving, quartering and eighthing are
@@ -394,7 +394,7 @@ impl Rows<'_> {
 
 /// The water-filling over the best users' gains of every lane (all
 /// positive and finite: certified lanes; the others are overwritten), as
-/// [`crate::allocation::exact`]'s all-usable level: returns the powers and
+/// [`crate::allocation::exact`](mod@crate::allocation::exact)'s all-usable level: returns the powers and
 /// the users (NO_USER where a sub-channel gets no power).
 #[target_feature(enable = "avx512f,avx512vl,avx2")]
 fn water_fill8(best: [__m512d; N], who: [__m512i; N], p_max: f64) -> ([__m512d; N], [__m512i; N]) {

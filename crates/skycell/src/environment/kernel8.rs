@@ -14,6 +14,12 @@
 //! takes the portable path. The loop over users touches each gain row once,
 //! with the other ABSs' powers and the GBS's power held in registers.
 //!
+//! [`search_pair`] runs the two ABSs' searches of a two-ABS step in one
+//! loop and keeps the winners' gain rows ([`WinnerRows`]), from which
+//! [`achieved_rates8_rows`] forms the achieved rates' SINRs without looking
+//! the users up. ([`super::kernel8_avx2`] has the pair kernels for CPUs
+//! with AVX2 only.)
+//!
 //! [`achieved_rate8`] forms the served sub-channels' SINRs and their
 //! logarithms in one register each.
 //!
@@ -135,7 +141,7 @@ pub(super) unsafe fn best_users8(st: Signals<'_>, j: usize, mine: &[usize], best
     true
 }
 
-/// The chosen users' rows of one ABS, from [`best_users8_pair`]: on every
+/// The chosen users' rows of one ABS, from [`search_pair`]: on every
 /// sub-channel the winner's own gain, its gain from the other ABS, and
 /// from the GBS (unset without one). With them [`achieved_rates8_rows`]
 /// forms the SINRs without looking the users up.
@@ -146,7 +152,7 @@ pub(super) struct WinnerRows {
     pub(super) gbs: [f64; 8],
 }
 
-/// One ABS's best-user search of [`best_users8_pair`], in registers: the
+/// One ABS's best-user search of [`search_pair`], in registers: the
 /// best and runner-up estimates, the largest interference, the winner (its
 /// index in the ABS's users) and the winner's rows.
 #[derive(Clone, Copy)]
@@ -394,7 +400,7 @@ pub(super) unsafe fn achieved_rates8_pair(st: Signals<'_>, user: &[u32]) -> [f64
     [sum_terms(&c0, &v0, t0.m), sum_terms(&c1, &v1, t1.m)]
 }
 
-/// [`achieved_rates8_pair`] from the rows [`best_users8_pair`] kept (the
+/// [`achieved_rates8_pair`] from the rows [`search_pair`] kept (the
 /// served users are the winners there): the SINRs' parts in registers,
 /// the served sub-channels packed to the front; the same bits.
 ///

@@ -21,7 +21,7 @@
 //!    through its cell at the same step, the two added), its largest over
 //!    the steps at which both can fly there (positions with no such step
 //!    are never read by the DP);
-//! 2. the exact rates of the [`FIRST_SHARE`] of positions with the largest
+//! 2. the exact rates of the [`SHARE`] of positions with the largest
 //!    separable bounds, and the DP on them alone (every other position
 //!    infeasible): its value V1 is the value of a real flight, so at most
 //!    the optimum;
