@@ -634,6 +634,54 @@ pub(super) mod tests {
         (c, mine)
     }
 
+    /// This step's powers of a pair case into `c.power` (some 0, a
+    /// negative zero too) and its served users: the winners `who` (local
+    /// indices into `mine`) where the power is above 0 and on some
+    /// sub-channels without power (which the rate leaves out); none where
+    /// there is no winner.
+    pub(in crate::environment) fn serve_winners(
+        rng: &mut crate::rng::SimRng,
+        c: &mut Case,
+        mine: &[Vec<usize>; 2],
+        who: &[[u32; 8]; 2],
+    ) -> Vec<u32> {
+        let mut user = vec![NO_USER; 16];
+        for j in 0..2 {
+            for s in 0..8 {
+                let u = unit_f64(rng);
+                let p = if u < 0.15 {
+                    0.0
+                } else if u < 0.2 {
+                    -0.0
+                } else {
+                    unit_f64(rng) * 0.05
+                };
+                c.power[j * 8 + s] = p;
+                let lu = who[j][s];
+                if lu != NO_USER && (p > 0.0 || unit_f64(rng) < 0.3) {
+                    user[j * 8 + s] = mine[j][lu as usize] as u32;
+                }
+            }
+        }
+        user
+    }
+
+    /// The portable achieved rate of ABS j: the served sub-channels' SINRs,
+    /// then crate::math::sum_ln1p.
+    pub(in crate::environment) fn portable_rate(st: Signals<'_>, j: usize, user: &[u32]) -> f64 {
+        let mut sinr = Vec::new();
+        for s in 0..8 {
+            let (p, k) = (st.power[j * 8 + s], user[j * 8 + s]);
+            if k == NO_USER || p <= 0.0 {
+                continue;
+            }
+            let k = k as usize;
+            sinr.push(p * st.gain[(j * st.users + k) * 8 + s] / st.interference(j, k, s));
+        }
+        let mut scratch = vec![0.0; sinr.len()];
+        crate::math::sum_ln1p(&mut sinr, &mut scratch) * std::f64::consts::LOG2_E
+    }
+
     #[test]
     fn the_pair_search_is_two_searches_and_keeps_the_winners_rows() {
         if !has_kernels() {
@@ -705,26 +753,7 @@ pub(super) mod tests {
                 continue;
             }
             checked += 1;
-            // This step's powers (some 0, a negative zero too); the winners
-            // served where the power is above 0 and on some sub-channels
-            // without power (which the rate leaves out).
-            let mut user = vec![NO_USER; 16];
-            for j in 0..2 {
-                for s in 0..8 {
-                    let u = unit_f64(&mut rng);
-                    let p = if u < 0.15 {
-                        0.0
-                    } else if u < 0.2 {
-                        -0.0
-                    } else {
-                        unit_f64(&mut rng) * 0.05
-                    };
-                    c.power[j * 8 + s] = p;
-                    if p > 0.0 || unit_f64(&mut rng) < 0.3 {
-                        user[j * 8 + s] = mine[j][w.who[j][s] as usize] as u32;
-                    }
-                }
-            }
+            let user = serve_winners(&mut rng, &mut c, &mine, &w.who);
             let st = c.step();
             // SAFETY: as above; the rows are this step's gains of the users served.
             let got = unsafe { achieved_rates8_rows(st, &w.rows, &user) };
@@ -795,17 +824,7 @@ pub(super) mod tests {
             let user: Vec<u32> = (0..c.landed.len() * 8)
                 .map(|_| if unit_f64(&mut rng) < 0.2 { NO_USER } else { (unit_f64(&mut rng) * c.users as f64) as u32 })
                 .collect();
-            let mut sinr = Vec::new();
-            for s in 0..8 {
-                let (p, k) = (c.power[j * 8 + s], user[j * 8 + s]);
-                if k == NO_USER || p <= 0.0 {
-                    continue;
-                }
-                let k = k as usize;
-                sinr.push(p * c.gain[(j * c.users + k) * 8 + s] / st.interference(j, k, s));
-            }
-            let mut scratch = vec![0.0; sinr.len()];
-            let want = crate::math::sum_ln1p(&mut sinr, &mut scratch) * std::f64::consts::LOG2_E;
+            let want = portable_rate(st, j, &user);
             // SAFETY: the CPU has the features (checked); users below K.
             let got = unsafe { achieved_rate8(st, j, &user) };
             assert_eq!(got.to_bits(), want.to_bits(), "case {i}: {got} against {want}");

@@ -229,8 +229,8 @@ pub(super) unsafe fn achieved_rates8_rows(st: Signals<'_>, w: &PairWinners, user
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::environment::kernel8::tests::{Case, pair_case, row};
-    use crate::rng::{Stream, stream_rng, unit_f64};
+    use crate::environment::kernel8::tests::{Case, pair_case, portable_rate, row, serve_winners};
+    use crate::rng::{Stream, stream_rng};
 
     fn has_kernels() -> bool {
         std::arch::is_x86_feature_detected!("avx2")
@@ -323,43 +323,12 @@ mod tests {
             let mut w = PairWinners::default();
             // SAFETY: the CPU has AVX2 (checked); indices below K.
             unsafe { search_pair(&c.gain, &pair, &mut w) };
-            // This step's powers (some 0, a negative zero too); the winners
-            // served where the power is above 0 and on some sub-channels
-            // without power (which the rate leaves out).
-            let mut user = vec![NO_USER; 16];
-            for j in 0..2 {
-                for s in 0..8 {
-                    let u = unit_f64(&mut rng);
-                    let p = if u < 0.15 {
-                        0.0
-                    } else if u < 0.2 {
-                        -0.0
-                    } else {
-                        unit_f64(&mut rng) * 0.05
-                    };
-                    c.power[j * 8 + s] = p;
-                    let lu = w.who[j][s];
-                    if lu != NO_USER && (p > 0.0 || unit_f64(&mut rng) < 0.3) {
-                        user[j * 8 + s] = mine[j][lu as usize] as u32;
-                    }
-                }
-            }
+            let user = serve_winners(&mut rng, &mut c, &mine, &w.who);
             let st = c.step();
             // SAFETY: as above; the rows are this step's gains of the users served.
             let got = unsafe { achieved_rates8_rows(st, &w, &user) };
             for j in 0..2 {
-                // The portable rate: the served sub-channels' SINRs, then sum_ln1p.
-                let mut sinr = Vec::new();
-                for s in 0..8 {
-                    let (p, k) = (c.power[j * 8 + s], user[j * 8 + s]);
-                    if k == NO_USER || p <= 0.0 {
-                        continue;
-                    }
-                    let k = k as usize;
-                    sinr.push(p * c.gain[(j * c.users + k) * 8 + s] / st.interference(j, k, s));
-                }
-                let mut scratch = vec![0.0; sinr.len()];
-                let want = crate::math::sum_ln1p(&mut sinr, &mut scratch) * std::f64::consts::LOG2_E;
+                let want = portable_rate(st, j, &user);
                 assert_eq!(got[j].to_bits(), want.to_bits(), "case {i}, ABS {j}: {} against {want}", got[j]);
             }
         }

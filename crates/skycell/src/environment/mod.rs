@@ -799,13 +799,7 @@ impl State {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512vl,avx2")]
     unsafe fn allocate_pair_avx512(&mut self, sc: &Scenario) {
-        let st = kernel8::PairStep {
-            users: sc.users.len(),
-            mine: [&self.users_of[0], &self.users_of[1]],
-            power: &self.prev_power,
-            noise_w: sc.noise_w,
-            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
-        };
+        let st = pair_step(sc, &self.users_of, &self.prev_power);
         // SAFETY (all kernel calls): the features hold (the caller's
         // contract), N = 8, the users are the scenario's.
         if !unsafe { kernel8::search_pair(&self.gain, &st, &mut self.pair) } {
@@ -835,13 +829,7 @@ impl State {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn allocate_pair_avx2(&mut self, sc: &Scenario) {
-        let st = kernel8::PairStep {
-            users: sc.users.len(),
-            mine: [&self.users_of[0], &self.users_of[1]],
-            power: &self.prev_power,
-            noise_w: sc.noise_w,
-            gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
-        };
+        let st = pair_step(sc, &self.users_of, &self.prev_power);
         // SAFETY (all kernel calls): the CPU has AVX2 (the caller's
         // contract), N = 8, the users are the scenario's.
         unsafe { kernel8_avx2::search_pair(&self.gain, &st, &mut self.pair) };
@@ -1010,6 +998,20 @@ fn positions<'a>(paths: &'a Option<UserPaths>, sc: &'a Scenario, t: usize) -> &'
     match paths {
         Some(p) => p.at(t),
         None => &sc.users,
+    }
+}
+
+/// What the pair kernels' search reads of a two-ABS step: the users of
+/// each ABS and the powers it allocates against.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn pair_step<'a>(sc: &Scenario, users_of: &'a [Vec<usize>], power: &'a [f64]) -> kernel8::PairStep<'a> {
+    kernel8::PairStep {
+        users: sc.users.len(),
+        mine: [&users_of[0], &users_of[1]],
+        power,
+        noise_w: sc.noise_w,
+        gbs_power_w: sc.gbs.as_ref().map(|g| g.power_w),
     }
 }
 
