@@ -6,9 +6,10 @@
 //! lanes, the uniforms made 4-wide with AVX2 and the logarithms 4- or 8-wide
 //! (AVX2, AVX-512F) where the CPU has them, detected at run time; every path
 //! gives the same bits. It is our own rather than `rand_distr::Exp1` for
-//! speed (criterion here: 480 draws in 0.9-1.1 µs, against 1.7-1.9 µs with
-//! `rand_distr::Exp1`) and value stability: the draws are defined by this
-//! code, whatever the platform's libm or a crate's next release.
+//! speed (criterion on an Intel Xeon with AVX-512: 480 draws in 0.9-1.1
+//! µs, against 1.7-1.9 µs with `rand_distr::Exp1`) and value stability:
+//! the draws are defined by this code, whatever the platform's libm or a
+//! crate's next release.
 
 use rand::Rng;
 
