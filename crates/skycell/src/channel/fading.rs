@@ -16,7 +16,7 @@ use rand::Rng;
 use crate::math::ln_positive;
 use crate::math::simd::neg_ln_in_place;
 #[cfg(target_arch = "x86_64")]
-use crate::math::simd::{neg_ln_avx512, neg_ln_pd, neg_ln_scaled_avx512};
+use crate::math::simd::{neg_ln_avx2, neg_ln_avx512, neg_ln_scaled_avx2, neg_ln_scaled_avx512};
 use crate::rng::{Stream, derive_seed, mix64};
 
 /// The generator of the fading draws: four interleaved Xoshiro256++
@@ -141,29 +141,19 @@ impl FadingRng {
     }
 
     /// The uniforms with AVX2, then their logarithms times the rows' scales
-    /// 4-wide in one pass when `n` is a multiple of 4 (a chunk of 4 then
-    /// lies in one row); else the draws, then the multiplications in the
-    /// same function (compiled for AVX2, so they vectorise). The same bits
-    /// as [`FadingRng::fill_exp1`] followed by the multiplication.
+    /// 4-wide in one pass ([`neg_ln_scaled_avx2`]) when `n` is a multiple
+    /// of 4; else the draws, then the multiplications in the same function
+    /// (compiled for AVX2, so they vectorise). The same bits as
+    /// [`FadingRng::fill_exp1`] followed by the multiplication.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_exp1_scaled_avx2(&mut self, out: &mut [f64], n: usize, scales: &[f64]) {
         if n.is_multiple_of(4) {
-            use std::arch::x86_64::{_mm256_mul_pd, _mm256_set1_pd, _mm256_storeu_pd};
-            // SAFETY: AVX2 is enabled for this function; a row of n holds
-            // whole chunks of 4 (unaligned stores inside it).
-            unsafe {
-                let done = self.lanes_avx2(out);
-                debug_assert_eq!(done, out.len());
-                let mut values = out.chunks_exact_mut(4);
-                for &m in scales {
-                    let m = _mm256_set1_pd(m);
-                    for c in values.by_ref().take(n / 4) {
-                        let u = std::arch::x86_64::_mm256_loadu_pd(c.as_ptr());
-                        _mm256_storeu_pd(c.as_mut_ptr(), _mm256_mul_pd(neg_ln_pd(u), m));
-                    }
-                }
-            }
+            // SAFETY: AVX2 is enabled for this function; the length is a
+            // multiple of 4, so every value is in a whole chunk.
+            let done = unsafe { self.lanes_avx2(out) };
+            debug_assert_eq!(done, out.len());
+            unsafe { neg_ln_scaled_avx2(out, n, scales) };
             return;
         }
         // SAFETY: AVX2 is enabled for this function.
@@ -205,15 +195,36 @@ impl FadingRng {
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn lanes_avx2(&mut self, out: &mut [f64]) -> usize {
+        use std::arch::x86_64::*;
         let mut chunks = out.chunks_exact_mut(4);
-        // SAFETY: the caller guarantees AVX2; stores are unaligned, within
-        // `out`'s chunks of 4.
+        // SAFETY: the caller guarantees AVX2; loads and stores are unaligned
+        // and within `self.s` and `out`'s chunks of 4.
         unsafe {
-            let mut lanes = Lanes4::load(self);
+            let mut s0 = _mm256_loadu_si256(self.s[0].as_ptr() as *const __m256i);
+            let mut s1 = _mm256_loadu_si256(self.s[1].as_ptr() as *const __m256i);
+            let mut s2 = _mm256_loadu_si256(self.s[2].as_ptr() as *const __m256i);
+            let mut s3 = _mm256_loadu_si256(self.s[3].as_ptr() as *const __m256i);
             for c in &mut chunks {
-                std::arch::x86_64::_mm256_storeu_pd(c.as_mut_ptr(), lanes.next_uniform());
+                let sum = _mm256_add_epi64(s0, s3);
+                let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
+                let x = _mm256_add_epi64(rot, s0);
+                let t = _mm256_slli_epi64::<17>(s1);
+                s2 = _mm256_xor_si256(s2, s0);
+                s3 = _mm256_xor_si256(s3, s1);
+                s1 = _mm256_xor_si256(s1, s2);
+                s0 = _mm256_xor_si256(s0, s3);
+                s2 = _mm256_xor_si256(s2, t);
+                s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(s3), _mm256_srli_epi64::<19>(s3));
+                let f = _mm256_castsi256_pd(_mm256_or_si256(
+                    _mm256_srli_epi64::<12>(x),
+                    _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
+                ));
+                _mm256_storeu_pd(c.as_mut_ptr(), _mm256_sub_pd(_mm256_set1_pd(2.0), f));
             }
-            lanes.store(self);
+            _mm256_storeu_si256(self.s[0].as_mut_ptr() as *mut __m256i, s0);
+            _mm256_storeu_si256(self.s[1].as_mut_ptr() as *mut __m256i, s1);
+            _mm256_storeu_si256(self.s[2].as_mut_ptr() as *mut __m256i, s2);
+            _mm256_storeu_si256(self.s[3].as_mut_ptr() as *mut __m256i, s3);
         }
         out.len() / 4 * 4
     }
@@ -226,7 +237,7 @@ impl FadingRng {
         let (body, rest) = out.split_at_mut(done);
         self.fill_remainder(rest);
         // SAFETY: as above.
-        unsafe { crate::math::simd::neg_ln_avx2(body) };
+        unsafe { neg_ln_avx2(body) };
     }
 
     /// The uniforms with AVX2, then the logarithms 8-wide with AVX-512F.
@@ -239,63 +250,6 @@ impl FadingRng {
         self.fill_remainder(rest);
         // SAFETY: as above.
         unsafe { neg_ln_avx512(body) };
-    }
-}
-
-/// The four lanes' state in AVX2 registers (`s[word]` one register).
-#[cfg(target_arch = "x86_64")]
-#[derive(Clone, Copy)]
-struct Lanes4([std::arch::x86_64::__m256i; 4]);
-
-#[cfg(target_arch = "x86_64")]
-impl Lanes4 {
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[inline(always)]
-    unsafe fn load(rng: &FadingRng) -> Self {
-        use std::arch::x86_64::*;
-        // SAFETY: the caller's features; 4 u64 per word.
-        Self(rng.s.map(|w| unsafe { _mm256_loadu_si256(w.as_ptr().cast()) }))
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[inline(always)]
-    unsafe fn store(&self, rng: &mut FadingRng) {
-        use std::arch::x86_64::*;
-        for (w, &v) in rng.s.iter_mut().zip(&self.0) {
-            // SAFETY: the caller's features; 4 u64 per word.
-            unsafe { _mm256_storeu_si256(w.as_mut_ptr().cast(), v) };
-        }
-    }
-
-    /// Every lane's next Xoshiro256++ output as U = 2 - [1, 2) from its top
-    /// 52 bits (see [`uniform52`]).
-    ///
-    /// # Safety
-    /// The CPU must support AVX2.
-    #[inline(always)]
-    unsafe fn next_uniform(&mut self) -> std::arch::x86_64::__m256d {
-        use std::arch::x86_64::*;
-        // SAFETY: the caller's features.
-        unsafe {
-            let [s0, s1, s2, s3] = &mut self.0;
-            let sum = _mm256_add_epi64(*s0, *s3);
-            let rot = _mm256_or_si256(_mm256_slli_epi64::<23>(sum), _mm256_srli_epi64::<41>(sum));
-            let x = _mm256_add_epi64(rot, *s0);
-            let t = _mm256_slli_epi64::<17>(*s1);
-            *s2 = _mm256_xor_si256(*s2, *s0);
-            *s3 = _mm256_xor_si256(*s3, *s1);
-            *s1 = _mm256_xor_si256(*s1, *s2);
-            *s0 = _mm256_xor_si256(*s0, *s3);
-            *s2 = _mm256_xor_si256(*s2, t);
-            *s3 = _mm256_or_si256(_mm256_slli_epi64::<45>(*s3), _mm256_srli_epi64::<19>(*s3));
-            let f = _mm256_castsi256_pd(_mm256_or_si256(
-                _mm256_srli_epi64::<12>(x),
-                _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
-            ));
-            _mm256_sub_pd(_mm256_set1_pd(2.0), f)
-        }
     }
 }
 

@@ -502,12 +502,15 @@ unsafe fn ln_parts(num: __m512d, den: __m512d) -> ([f64; 8], [f64; 8]) {
 }
 
 /// crate::math::sum_ln1p's order: the corrections first, then the logs.
-/// All eight lanes are summed (a fixed trip count, no branch on `m`):
-/// a lane past `m` holds the terms of 0 / 1, which are +0.0, and adding
-/// +0.0 to the corrections' sum (which starts at +0.0, so it is never
-/// -0.0) or subtracting it from the total leaves every bit as it is.
+/// All eight lanes are summed (a fixed trip count, no branch on `m`): a
+/// lane without a served sub-channel holds the terms of 0 / 1, which are
+/// +0.0, and adding +0.0 to the corrections' sum (which starts at +0.0 and
+/// whose terms are never -0.0, so it is never -0.0) or subtracting it from
+/// the total leaves every bit as it is, wherever such lanes lie. Lanes
+/// `m..` must be such lanes (here they are packed to the back; the AVX2
+/// kernels leave them in place and pass m = 8).
 #[inline(always)]
-fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
+pub(super) fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
     debug_assert!(c[m..].iter().chain(&v[m..]).all(|t| t.to_bits() == 0));
     let mut corr = 0.0;
     for &t in c {

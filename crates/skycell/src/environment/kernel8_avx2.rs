@@ -215,12 +215,7 @@ pub(super) unsafe fn achieved_rates8_rows(st: Signals<'_>, w: &PairWinners, user
                 _mm256_storeu_pd(c[4 * h..].as_mut_ptr(), corr);
                 _mm256_storeu_pd(v[4 * h..].as_mut_ptr(), crate::math::simd::neg_ln_pd(u1));
             }
-            // crate::math::sum_ln1p's order: the corrections first, then the logs.
-            let mut corr = 0.0;
-            for &t in &c {
-                corr += t;
-            }
-            *rate = v.iter().fold(corr, |acc, &l| acc - l) * std::f64::consts::LOG2_E;
+            *rate = super::kernel8::sum_terms(&c, &v, 8);
         }
     }
     rate

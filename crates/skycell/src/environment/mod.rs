@@ -782,11 +782,12 @@ impl State {
             && !self.landed[0]
             && !self.landed[1]
             && matches!(sc.solver, crate::allocation::Solver::Exact);
-        match (pair, self.avx512, self.avx2) {
-            (false, ..) => None,
-            (true, true, _) => Some(PairKernels::Avx512),
-            (true, false, true) => Some(PairKernels::Avx2),
-            (true, false, false) => None,
+        if !pair {
+            None
+        } else if self.avx512 {
+            Some(PairKernels::Avx512)
+        } else {
+            self.avx2.then_some(PairKernels::Avx2)
         }
     }
 
@@ -842,7 +843,7 @@ impl State {
             self.power[row.clone()].copy_from_slice(&p);
             let mine = &self.users_of[j];
             for (u, &lu) in self.user[row].iter_mut().zip(&who) {
-                *u = if lu == NO_USER { NO_USER } else { mine[lu as usize] as u32 };
+                *u = global_user(lu, mine);
             }
         }
     }
@@ -897,8 +898,7 @@ impl State {
             let p = self.trial_power[s];
             delta = delta.max((p - self.power[j * n + s]).abs());
             self.power[j * n + s] = p;
-            let lu = self.local_user[s];
-            self.user[j * n + s] = if lu == NO_USER { NO_USER } else { mine[lu as usize] as u32 };
+            self.user[j * n + s] = global_user(self.local_user[s], mine);
         }
         delta
     }
@@ -999,6 +999,13 @@ fn positions<'a>(paths: &'a Option<UserPaths>, sc: &'a Scenario, t: usize) -> &'
         Some(p) => p.at(t),
         None => &sc.users,
     }
+}
+
+/// The scenario's index of an ABS's local user `lu` (its index in `mine`);
+/// NO_USER stays NO_USER.
+#[inline(always)]
+fn global_user(lu: u32, mine: &[usize]) -> u32 {
+    if lu == NO_USER { NO_USER } else { mine[lu as usize] as u32 }
 }
 
 /// What the pair kernels' search reads of a two-ABS step: the users of

@@ -90,6 +90,23 @@ pub(crate) unsafe fn neg_ln_scaled_avx512(xs: &mut [f64], n: usize, scales: &[f6
     }
 }
 
+/// x <- -ln(x) * scale of its row, rows of `n` values (n a multiple of 4, so
+/// a chunk of 4 lies in one row), with AVX2: the same bits as
+/// [`neg_ln_in_place`] followed by the multiplication.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn neg_ln_scaled_avx2(xs: &mut [f64], n: usize, scales: &[f64]) {
+    use std::arch::x86_64::*;
+    debug_assert!(n.is_multiple_of(4) && xs.len().is_multiple_of(n));
+    for (row, &m) in xs.chunks_exact_mut(n).zip(scales) {
+        let m = _mm256_set1_pd(m);
+        for ch in row.chunks_exact_mut(4) {
+            // SAFETY: `ch` holds exactly 4 f64; unaligned loads and stores.
+            unsafe { _mm256_storeu_pd(ch.as_mut_ptr(), _mm256_mul_pd(neg_ln_pd(_mm256_loadu_pd(ch.as_ptr())), m)) };
+        }
+    }
+}
+
 /// x <- -ln(x) over a slice of normal positive values. On x86-64 with AVX2
 /// (detected at run time) it runs 4-wide; no fused multiply-add is used on
 /// either path, so both give the same bits.
