@@ -5,9 +5,12 @@
 //! in `$SKYCELL_CACHE_DIR`, else `$XDG_CACHE_HOME/skycell/optimum`, else
 //! `~/.cache/skycell/optimum`; `--no-cache` neither reads nor writes it.
 //! A file holds its full key, so a hash collision is a miss, not a wrong
-//! optimum; a damaged file is a miss too.
+//! optimum; a damaged file is a miss too, and so is an entry that does not
+//! verify ([`skycell::planning::optimum::verify`]: its plan re-flown on its
+//! samples gives its value, its bound recomputes).
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 use skycell::planning::optimum::{OptimumInfo, cache_key};
@@ -48,11 +51,22 @@ impl OptimumCache {
     }
 
     /// The optimum of `sc` with `samples` samples, if cached.
-    pub fn load(&self, sc: &Scenario, samples: usize) -> Option<OptimumInfo> {
+    pub fn load(&self, sc: &Arc<Scenario>, samples: usize) -> Option<OptimumInfo> {
         let key = cache_key(sc, samples);
         let bytes = std::fs::read(self.file(&key)?).ok()?;
         let entry: Entry = serde_json::from_slice(&bytes).ok()?;
-        (entry.key == key && !entry.optimum.paths.is_empty()).then_some(entry.optimum)
+        if entry.key != key {
+            return None;
+        }
+        // Verified before it is reported: an entry whose plan, value or
+        // bound do not re-compute is a miss.
+        match skycell::planning::optimum::verify(sc, &entry.optimum) {
+            Ok(()) => Some(entry.optimum),
+            Err(why) => {
+                eprintln!("warning: optimum cache entry ignored (it does not verify: {why}); recomputing");
+                None
+            }
+        }
     }
 
     /// Keeps a freshly computed optimum. A cache that cannot be written is

@@ -12,6 +12,23 @@ fn methods() -> PossibleValuesParser {
     PossibleValuesParser::new(skycell::planning::PLANNERS.iter().map(|p| PossibleValue::new(p.name()).help(p.about())))
 }
 
+/// A whole number >= 0, with a message that says what is wrong with it
+/// (`-5`, `2.5`, `ten`) rather than the Rust type it did not parse into.
+pub fn whole<T: std::str::FromStr>(s: &str) -> Result<T, String> {
+    let t = s.trim();
+    t.parse::<T>().map_err(|_| match t.parse::<f64>() {
+        Ok(x) if x < 0.0 => format!("`{t}` is negative: expected a whole number >= 0"),
+        Ok(_) => format!("`{t}` is not a whole number: expected a whole number >= 0"),
+        Err(_) => format!("`{t}` is not a number: expected a whole number >= 0"),
+    })
+}
+
+/// A whole number >= 1 (a count), with the message of [`whole`].
+pub fn positive<T: std::str::FromStr + PartialEq + Default>(s: &str) -> Result<T, String> {
+    let v = whole::<T>(s).map_err(|e| e.replace(">= 0", ">= 1"))?;
+    if v == T::default() { Err(format!("`{}` is zero: expected a whole number >= 1", s.trim())) } else { Ok(v) }
+}
+
 /// Distinct seeds, in the order given.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Seeds(pub Vec<u64>);
@@ -147,7 +164,7 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 1)]
     pub shard_count: usize,
     /// Worker threads (default: all cores; RAYON_NUM_THREADS also works).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub threads: Option<usize>,
     /// Output folder: OUT/<run>/seed-<s>/.
     #[arg(long, value_name = "DIR")]
@@ -197,7 +214,7 @@ pub struct StudyArgs {
     #[arg(long, value_name = "FILE")]
     pub optimum: Option<PathBuf>,
     /// Monte-Carlo fading samples per expected rate (optimum, greedy).
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub samples: usize,
     /// Compute the optimum even if the optimum cache has it (and do not
     /// store it).
@@ -219,7 +236,7 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub memory: MemoryArgs,
     /// Evaluation flights per method (default: `[eval] flights`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub flights: Option<usize>,
     /// Methods, comma-separated, in table order (default: direct, hover,
     /// greedy, random, qlearning and, with static users, optimum; with users
@@ -227,7 +244,7 @@ pub struct CompareArgs {
     #[arg(long, value_delimiter = ',', value_parser = methods())]
     pub methods: Vec<String>,
     /// Monte-Carlo fading samples per expected rate (hover, greedy, optimum).
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub samples: usize,
     /// Compute the optimum even if the optimum cache has it (and do not
     /// store it). The cache: $SKYCELL_CACHE_DIR, else
@@ -292,17 +309,17 @@ pub struct TrainArgs {
     #[command(flatten)]
     pub memory: MemoryArgs,
     /// Training episodes (overrides `[learning] episodes`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub episodes: Option<usize>,
     /// The seed (overrides the top-level `seed`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u64>)]
     pub seed: Option<u64>,
     /// Train several independent seeds in parallel: a range `A..B`
     /// (inclusive) or a list `A,B,C`. Writes DIR/seed-<s>/ and an aggregate.
     #[arg(long, value_name = "SEEDS", conflicts_with = "seed", value_parser = parse_seeds)]
     pub seeds: Option<Seeds>,
     /// Worker threads for evaluation and for --seeds (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub threads: Option<usize>,
     /// Output folder (default: runs/<config name>/).
     #[arg(long, value_name = "DIR")]
@@ -352,7 +369,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 1_000_000)]
     pub steps: u64,
     /// Independent trainings run at once, one per thread.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub threads: usize,
 }
 
@@ -365,10 +382,10 @@ pub struct EvalArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// Greedy flights (overrides `[eval] flights`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = positive::<usize>)]
     pub flights: Option<usize>,
     /// The seed of the evaluation's fading draws (overrides `seed`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = whole::<u64>)]
     pub seed: Option<u64>,
     /// Output folder (default: next to the policy).
     #[arg(long, value_name = "DIR")]

@@ -149,6 +149,14 @@ fn bad_config_is_rejected_with_exit_2_and_nothing_written() {
         (&["--episodes", "0"], "episodes"),
         (&["--seeds", "5..2"], "--seeds"),
         (&["--threads", "0"], "--threads"),
+        (&["--episodes", "-5"], "`-5` is negative: expected a whole number >= 1"),
+        (&["--episodes", "2.5"], "`2.5` is not a whole number"),
+        (
+            &["--set", "learning.episodes=-5"],
+            "`--set learning.episodes=-5`: invalid value: integer `-5`, expected a whole number >= 0",
+        ),
+        (&["--set", "users.cuont=3"], "did you mean `count`?"),
+        (&["--set", "learnign.episodes=3"], "did you mean `learning`?"),
     ];
     for (args, needle) in cases {
         let a = skycell().args(["train", "--quiet", "--out"]).arg(&out).args(*args).assert().code(2);
@@ -606,6 +614,27 @@ fn the_optimum_cache_returns_the_same_optimum_and_no_cache_recomputes() {
     assert_eq!(fresh["optimum"]["from_cache"], false);
     assert_eq!(fresh["optimum"]["expected_avg_sum_rate"], first["optimum"]["expected_avg_sum_rate"]);
     assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);
+    // An entry edited into valid JSON with another value and bound is not
+    // reported: it does not verify (its plan re-flown gives its real value),
+    // so the optimum is recomputed.
+    let mut tampered = 0;
+    for f in std::fs::read_dir(&cache).unwrap() {
+        let path = f.unwrap().path();
+        let mut entry = read_json(&path);
+        if entry["key"].as_str().unwrap().contains("\"samples\":8") {
+            let v = entry["optimum"]["expected_avg_sum_rate"].as_f64().unwrap();
+            let b = entry["optimum"]["upper_bound"].as_f64().unwrap();
+            entry["optimum"]["expected_avg_sum_rate"] = serde_json::json!(v + 10.0);
+            entry["optimum"]["upper_bound"] = serde_json::json!(b + 10.0);
+            std::fs::write(&path, serde_json::to_vec(&entry).unwrap()).unwrap();
+            tampered += 1;
+        }
+    }
+    assert_eq!(tampered, 1);
+    let recomputed = run("t", &[]);
+    assert_eq!(recomputed["optimum"]["from_cache"], false);
+    assert_eq!(recomputed["optimum"]["expected_avg_sum_rate"], first["optimum"]["expected_avg_sum_rate"]);
+    assert_eq!(recomputed["optimum"]["upper_bound"], first["optimum"]["upper_bound"]);
     // A damaged file is a miss, not an error.
     for f in std::fs::read_dir(&cache).unwrap() {
         std::fs::write(f.unwrap().path(), "{").unwrap();

@@ -17,6 +17,9 @@ const CASES: &[(&[&str], &[&str])] = &[
     (&["abs.p_max_w=0"], &["[abs] p_max_w"]),
     (&["abs.p_max_w=inf"], &["[abs] p_max_w", "finite"]),
     (&["abs.d_min_m=-1"], &["[abs] d_min_m"]),
+    (&["abs.d_min_m=0"], &["[abs] d_min_m", "> 0"]),
+    (&["abs.d_min_m=150"], &["[abs] d_min_m", "150", "< the cell's shorter side (100 m)"]),
+    (&["abs.d_min_m=100"], &["[abs] d_min_m", "100"]),
     (&["abs.start=[]"], &["[abs] start"]),
     (&["abs.end=[[1.0, 1.0]]"], &["[abs] end", "1 entries"]),
     (&["abs.start=[[5000.0, 50.0], [2950.0, 50.0]]"], &["[abs] start[0]", "5000"]),
@@ -37,6 +40,15 @@ const CASES: &[(&[&str], &[&str])] = &[
     (&["users.mobility=\"random-waypoint\"", "users.pause_s=-1"], &["[users] pause_s"]),
     (&["users.mobility=\"gauss-markov\"", "users.gm_alpha=1.5"], &["[users] gm_alpha", "[0, 1]"]),
     (&["users.mobility=\"gauss-markov\"", "users.gm_speed_std_mps=-1"], &["[users] gm_speed_std_mps"]),
+    // The keys of a model that is not selected are checked all the same.
+    (&["users.mobility=\"gauss-markov\"", "users.pause_s=-3"], &["[users] pause_s", "-3"]),
+    (&["users.mobility=\"gauss-markov\"", "users.speed_min_mps=nan"], &["[users] speed_min_mps", "NaN"]),
+    (&["users.gm_alpha=2"], &["[users] gm_alpha", "[0, 1]"]),
+    (&["users.walk_interval_s=0"], &["[users] walk_interval_s"]),
+    (&["users.cluster_radius_m=-5"], &["[users] cluster_radius_m", "-5"]),
+    (&["users.layout=\"uniform\"", "users.positions=[[nan, 1.0]]"], &["[users] positions[0]", "finite"]),
+    (&["gbs.enabled=false", "gbs.power_w=-1"], &["[gbs] power_w", "-1"]),
+    (&["gbs.enabled=false", "gbs.height_m=nan"], &["[gbs] height_m"]),
     (&["users.mobility=\"trace\""], &["[users] trace", "needs a CSV"]),
     (&["users.mobility=\"trace\"", "users.trace=\"/no/such/file.csv\""], &["[users] trace", "cannot be read"]),
     (&["users.trace=\"t.csv\""], &["[users] trace", "mobility = \"trace\""]),
@@ -67,7 +79,7 @@ const CASES: &[(&[&str], &[&str])] = &[
     (&["learning.gamma=1.2"], &["[learning] gamma"]),
     (&["learning.episodes=0"], &["[learning] episodes"]),
     (&["eval.flights=0"], &["[eval] flights"]),
-    (&["area.grid=1900", "flight.arrival=\"free\""], &["[area] grid", "512 MiB"]),
+    (&["area.grid=1900", "flight.arrival=\"free\"", "abs.d_min_m=1"], &["[area] grid", "512 MiB"]),
     (&["abs.pmax=1"], &["pmax", "p_max_w"]),
     (&["area.grid=\"thirty\""], &["thirty"]),
     (&["seed=-1"], &["seed"]),
@@ -110,5 +122,43 @@ fn bad_alloc_instances_name_the_field() {
         let inst: Instance = serde_json::from_str(json).unwrap();
         let err = inst.solve().unwrap_err().to_string();
         assert!(err.contains(needle), "{json}: {err}");
+    }
+}
+
+/// The environment's collision rule (two flying ABSs closer than `d_min_m`)
+/// and the planners' and the optimum's (never two flying ABSs in one cell)
+/// are one rule on every scenario validation accepts: on grids of several
+/// shapes and for collision distances across the accepted range, a pair of
+/// cells is closer than d_min exactly when it is one cell.
+#[test]
+fn collision_distance_means_sharing_a_cell() {
+    for (grid, x_max, y_max) in [(30usize, 3000.0, 3000.0), (7, 700.0, 350.0), (5, 123.0, 987.0)] {
+        let side = (x_max / grid as f64).min(y_max / grid as f64);
+        for frac in [1e-6, 0.05, 0.5, 0.999, 1.0 - 1e-8] {
+            let mut c = Config::default();
+            c.area.grid = grid;
+            c.area.x_max = x_max;
+            c.area.y_max = y_max;
+            c.abs.start = vec![[0.0, 0.0], [x_max, 0.0]];
+            c.abs.end = vec![[x_max, y_max], [0.0, y_max]];
+            c.flight.steps = 4 * grid;
+            c.users.positions = vec![[x_max / 2.0, y_max / 2.0]];
+            c.gbs.position = [x_max / 2.0, y_max / 2.0];
+            c.abs.d_min_m = frac * side;
+            let sc = c.validate().unwrap_or_else(|e| panic!("{grid} {frac}: {e}"));
+            for a in 0..sc.grid.cells() {
+                for b in 0..sc.grid.cells() {
+                    let collide = sc.grid.distance2_m(a, b) < sc.d_min2_m2;
+                    assert_eq!(collide, a == b, "grid {grid}, d_min {}: cells {a}, {b}", c.abs.d_min_m);
+                }
+            }
+        }
+        let mut c = Config::default();
+        c.area.grid = grid;
+        c.area.x_max = x_max;
+        c.area.y_max = y_max;
+        c.abs.d_min_m = side;
+        let err = c.validate().unwrap_err().to_string();
+        assert!(err.contains("[abs] d_min_m") && err.contains("shorter side"), "{err}");
     }
 }

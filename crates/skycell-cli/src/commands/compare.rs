@@ -64,10 +64,16 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
                 o.peak_memory_mb,
                 o.samples
             );
-            println!(
-                "optimum's own value {:.3} bit/s/Hz, certified upper bound {:.3} (gap at most {:.2}%)",
-                o.expected_avg_sum_rate, o.upper_bound, o.certified_gap_pct
-            );
+            match (o.upper_bound, o.certified_gap_pct) {
+                (Some(bound), Some(gap)) => println!(
+                    "optimum's own value {:.3} bit/s/Hz, certified upper bound {bound:.3} (gap at most {gap:.2}%)",
+                    o.expected_avg_sum_rate
+                ),
+                _ => println!(
+                    "optimum's own value {:.3} bit/s/Hz; no certified bound with the dual allocation (its argument needs method = \"exact\")",
+                    o.expected_avg_sum_rate
+                ),
+            }
         }
         println!("wrote {}", out.display());
     }

@@ -20,11 +20,7 @@ use crate::{Failure, input};
 
 pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     check_samples(a.samples)?;
-    let file: SuiteFile =
-        toml::from_str(&read_text(path)?).map_err(|e| input(anyhow!("{}: not a suite file: {e}", path.display())))?;
-    if file.layouts.is_empty() {
-        return Err(input(anyhow!("{}: no [[layouts]]", path.display())));
-    }
+    let file = SuiteFile::parse(&read_text(path)?).map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let base = match &a.config.config {
         Some(p) => read_text(p)?,

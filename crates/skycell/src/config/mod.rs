@@ -201,7 +201,7 @@ impl Config {
 
 /// A TOML error on one line: `line L, column C: message`.
 fn one_line(e: &toml::de::Error, text: &str) -> String {
-    let msg = e.message().trim().replace('\n', " ");
+    let msg = plain_words(&e.message().trim().replace('\n', " "));
     match e.span() {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];
@@ -216,7 +216,7 @@ fn one_line(e: &toml::de::Error, text: &str) -> String {
 /// The message of a TOML error without its source excerpt (the excerpt would
 /// show the merged document, not anything the user wrote).
 fn describe_toml_error(e: &toml::de::Error) -> String {
-    e.message().trim().replace('\n', " ")
+    plain_words(&e.message().trim().replace('\n', " "))
 }
 
 /// Applies one `section.key=value` (or `key=value` for top-level keys).
@@ -248,7 +248,16 @@ fn check_known_key(keys: &[&str]) -> Result<(), String> {
         [key] => match defaults.get(*key) {
             Some(toml::Value::Table(_)) => Err(format!("`{key}` is a section; name one of its keys")),
             Some(_) => Ok(()),
-            None => Err(format!("unknown key `{key}`")),
+            None => {
+                // A key of some section given without it?
+                let home = SECTIONS.iter().find(|(_, _, keys)| keys.iter().any(|(k, _)| k == key));
+                match home {
+                    Some((section, _, _)) => {
+                        Err(format!("unknown top-level key `{key}`: did you mean `{section}.{key}`?"))
+                    }
+                    None => Err(format!("unknown key `{key}`{}", did_you_mean(key, top_level_names()))),
+                }
+            }
         },
         [section, key] => match defaults.get(*section) {
             Some(toml::Value::Table(t)) => {
@@ -256,13 +265,80 @@ fn check_known_key(keys: &[&str]) -> Result<(), String> {
                     Ok(())
                 } else {
                     let known: Vec<&str> = t.keys().map(String::as_str).collect();
-                    Err(format!("unknown key `{key}` in `[{section}]` (known: {})", known.join(", ")))
+                    Err(format!(
+                        "unknown key `{key}` in `[{section}]`{} (known: {})",
+                        did_you_mean(key, known.iter().copied()),
+                        known.join(", ")
+                    ))
                 }
             }
-            _ => Err(format!("unknown section `[{section}]`")),
+            _ => Err(format!(
+                "unknown section `[{section}]`{} (sections: {})",
+                did_you_mean(section, SECTIONS.iter().map(|s| s.0)),
+                SECTIONS.iter().map(|s| s.0).collect::<Vec<_>>().join(", ")
+            )),
         },
         _ => Err("bad key".into()),
     }
+}
+
+/// The top-level names: the keys without a section and the sections.
+fn top_level_names() -> impl Iterator<Item = &'static str> {
+    TOP_LEVEL_KEYS.iter().map(|k| k.0).chain(SECTIONS.iter().map(|s| s.0))
+}
+
+/// `: did you mean `NAME`?` for the candidate nearest to `word` (edit
+/// distance at most a third of its length, and at least 1), else nothing.
+pub(crate) fn did_you_mean<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> String {
+    let limit = (word.chars().count() / 3).max(1);
+    candidates
+        .map(|c| (edit_distance(word, c), c))
+        .filter(|&(d, _)| d <= limit)
+        .min_by_key(|&(d, _)| d)
+        .map_or(String::new(), |(_, c)| format!(": did you mean `{c}`?"))
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions), with a
+/// swap of two neighbouring characters counted as one edit.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+    let w = b.len() + 1;
+    let mut d: Vec<usize> = vec![0; (a.len() + 1) * w];
+    for i in 0..=a.len() {
+        for j in 0..=b.len() {
+            d[i * w + j] = if i == 0 || j == 0 {
+                i + j
+            } else {
+                let sub = d[(i - 1) * w + j - 1] + usize::from(a[i - 1] != b[j - 1]);
+                let mut best = sub.min(d[(i - 1) * w + j] + 1).min(d[i * w + j - 1] + 1);
+                if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                    best = best.min(d[(i - 2) * w + j - 2] + 1);
+                }
+                best
+            };
+        }
+    }
+    d[a.len() * w + b.len()]
+}
+
+/// A TOML or serde message in words a user reads: the Rust type names of
+/// "expected usize" become the rule, and an unknown field gets the nearest
+/// known one.
+fn plain_words(msg: &str) -> String {
+    let mut out = msg
+        .replace("expected usize", "expected a whole number >= 0")
+        .replace("expected u64", "expected a whole number >= 0")
+        .replace("expected u32", "expected a whole number >= 0")
+        .replace("expected f64", "expected a number");
+    // serde: "unknown field `x`, expected one of `a`, `b`" (or "expected `a`").
+    if let Some(rest) = msg.strip_prefix("unknown field `") {
+        if let (Some(end), Some(list)) = (rest.find('`'), rest.split_once("expected ")) {
+            let word = &rest[..end];
+            let known = list.1.split('`').skip(1).step_by(2);
+            out = format!("{out}{}", did_you_mean(word, known));
+        }
+    }
+    out
 }
 
 /// A `--set` value: any TOML value, or else the raw text as a string.
@@ -448,5 +524,35 @@ mod tests {
         assert!(e.contains("p_max_w") || e.contains("big"), "{e}");
         let e = Config::from_toml_str("[abs]\npmax = 1\n").unwrap_err().to_string();
         assert!(e.contains("pmax") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn typos_get_the_nearest_key_or_section_and_numbers_their_rule() {
+        let set = |item: &str| Config::from_toml_with_overrides("", &[item.to_string()]).unwrap_err().to_string();
+        let e = set("users.cuont=3");
+        assert!(e.contains("unknown key `cuont` in `[users]`: did you mean `count`?"), "{e}");
+        let e = set("abs.p_maxw=0.1");
+        assert!(e.contains("did you mean `p_max_w`?"), "{e}");
+        let e = set("learnign.episodes=5");
+        assert!(e.contains("unknown section `[learnign]`: did you mean `learning`?"), "{e}");
+        assert!(
+            e.contains("(sections: area, abs, flight, users, channel, gbs, allocation, reward, learning, eval)"),
+            "{e}"
+        );
+        let e = set("zzz.episodes=5");
+        assert!(!e.contains("did you mean") && e.contains("sections: "), "{e}");
+        let e = set("episodes=5");
+        assert!(e.contains("did you mean `learning.episodes`?"), "{e}");
+        let e = set("learning.episodes=-5");
+        assert!(e.contains("`--set learning.episodes=-5`") && e.contains("a whole number >= 0"), "{e}");
+        assert!(!e.contains("usize"), "{e}");
+        // In a file: the line, the nearest key.
+        let e = Config::from_toml_str("[learning]\nepisodse = 5\n").unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("did you mean `episodes`?"), "{e}");
+        let e = Config::from_toml_str("[learning]\nepisodes = -5\n").unwrap_err().to_string();
+        assert!(e.contains("line 2") && e.contains("a whole number >= 0"), "{e}");
+        assert_eq!(edit_distance("cuont", "count"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
     }
 }

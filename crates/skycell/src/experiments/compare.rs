@@ -138,10 +138,9 @@ pub fn markdown(c: &Comparison) -> String {
         ));
     }
     if let Some(b) = &c.clairvoyant {
-        s.push_str(&format!(
-            "| upper bound (every ABS alone, time-indexed rates) | {:.3} | | | | | |\n",
-            b.upper_bound
-        ));
+        if let Some(bound) = b.upper_bound {
+            s.push_str(&format!("| upper bound (every ABS alone, time-indexed rates) | {bound:.3} | | | | | |\n"));
+        }
     }
     s
 }

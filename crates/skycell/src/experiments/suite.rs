@@ -80,6 +80,33 @@ pub struct SuiteFile {
     pub layouts: Vec<LayoutEntry>,
 }
 
+impl SuiteFile {
+    /// A suite file from its text: the schema, at least one layout, and
+    /// unique layout and learner names (the tables, the figure and the
+    /// optimum of each layout are found by name). The error names the entry.
+    pub fn parse(text: &str) -> Result<Self, ConfigError> {
+        let f: SuiteFile = toml::from_str(text).map_err(|e| ConfigError::Parse(format!("not a suite file: {e}")))?;
+        if f.layouts.is_empty() {
+            return Err(ConfigError::invalid("[[layouts]]", "[]", "a suite needs at least one layout"));
+        }
+        let names = |what: &str, list: Vec<&str>| {
+            for (i, n) in list.iter().enumerate() {
+                if let Some(first) = list[..i].iter().position(|m| m == n) {
+                    return Err(ConfigError::invalid(
+                        format!("[[{what}]] {i} name"),
+                        format!("{n:?}"),
+                        format!("is the name of entry {first} too; names must be unique"),
+                    ));
+                }
+            }
+            Ok(())
+        };
+        names("layouts", f.layouts.iter().map(|l| l.name.as_str()).collect())?;
+        names("learners", f.learners.iter().map(|l| l.name.as_str()).collect())?;
+        Ok(f)
+    }
+}
+
 /// `key = value` overrides as `--set` strings.
 pub fn set_strings(set: &BTreeMap<String, toml::Value>) -> Vec<String> {
     set.iter().map(|(k, v)| format!("{k}={v}")).collect()
@@ -562,6 +589,21 @@ mod tests {
         assert_eq!(set_strings(&f.layouts[0].set), vec!["users.layout=\"uniform\"", "users.seed=3"]);
         assert!(f.learners.is_empty());
         assert!(toml::from_str::<SuiteFile>("[[layouts]]\nname = \"x\"\nsplit = \"test\"\n").is_err());
+    }
+
+    #[test]
+    fn a_suite_file_with_two_entries_of_one_name_or_no_layout_is_refused() {
+        let err = SuiteFile::parse("[[layouts]]\nname = \"a\"\n[[layouts]]\nname = \"b\"\n[[layouts]]\nname = \"a\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("[[layouts]] 2 name") && err.contains("\"a\"") && err.contains("entry 0"), "{err}");
+        let err =
+            SuiteFile::parse("[[learners]]\nname = \"l\"\n[[learners]]\nname = \"l\"\n[[layouts]]\nname = \"a\"\n")
+                .unwrap_err()
+                .to_string();
+        assert!(err.contains("[[learners]] 1 name"), "{err}");
+        assert!(SuiteFile::parse("layouts = []\n").unwrap_err().to_string().contains("at least one layout"));
+        assert!(SuiteFile::parse("[[layouts]]\nname = \"a\"\n").is_ok());
     }
 
     #[test]

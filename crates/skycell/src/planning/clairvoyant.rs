@@ -123,7 +123,7 @@ mod tests {
         let mut ctx = Context { sc: &sc, oracle: &mut oracle, samples: 2, learned: None, known_optimum: None };
         let planned = ClairvoyantPlanner.plan(&mut ctx);
         let info = planned.optimum.unwrap();
-        assert!(info.expected_avg_sum_rate <= info.upper_bound * (1.0 + 1e-12));
+        assert!(info.expected_avg_sum_rate <= info.upper_bound.unwrap() * (1.0 + 1e-12));
         let paths: Vec<_> = (0..3).map(|f| crate::training::fly(&sc, planned.policy.as_ref(), f).path).collect();
         for (f, p) in paths.iter().enumerate() {
             assert!(planned.policy.for_flight(f as u64).is_some(), "a plan per flight");

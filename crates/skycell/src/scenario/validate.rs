@@ -75,6 +75,27 @@ fn area(c: &Config) -> Result<Grid, ConfigError> {
     Ok(Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max))
 }
 
+/// `[abs] d_min_m`: in (0, the cell's shorter side). ABSs fly between cell
+/// centres, so two flying ABSs are closer than d_min exactly when they share
+/// a cell: the environment's collision rule (distance < d_min) is then the
+/// rule the planners and the optimum enforce (never two flying ABSs in one
+/// cell). The bound keeps a relative margin of 1e-9 below the side, for the
+/// rounding of the centres' coordinates.
+fn collision_distance(d_min_m: f64, grid: &Grid) -> Result<f64, ConfigError> {
+    positive("[abs] d_min_m", d_min_m)?;
+    let side = grid.dx.min(grid.dy);
+    if d_min_m > side * (1.0 - 1e-9) {
+        return Err(ConfigError::invalid(
+            "[abs] d_min_m",
+            d_min_m,
+            format!(
+                "must be < the cell's shorter side ({side} m): the planners and the optimum forbid only sharing a cell, so a collision must mean sharing a cell"
+            ),
+        ));
+    }
+    Ok(d_min_m)
+}
+
 /// `[abs]` after its scalar checks: the start and end cells.
 struct Cells {
     start: Vec<usize>,
@@ -88,7 +109,7 @@ fn abs(c: &Config, grid: &Grid) -> Result<Cells, ConfigError> {
     positive("[abs] speed_mps", b.speed_mps)?;
     positive("[abs] p_max_w", b.p_max_w)?;
     in_range("[abs] p_max_w", b.p_max_w, 1e-30, 1e6, "W")?;
-    non_negative("[abs] d_min_m", b.d_min_m)?;
+    collision_distance(b.d_min_m, grid)?;
     if b.start.is_empty() {
         return Err(ConfigError::invalid("[abs] start", "[]", "needs at least one ABS"));
     }
@@ -162,6 +183,20 @@ fn flight(c: &Config, grid: &Grid, cells: &Cells) -> Result<(), ConfigError> {
 /// `[users]`: the positions of the layout.
 fn user_positions(c: &Config) -> Result<Vec<[f64; 2]>, ConfigError> {
     let u = &c.users;
+    // The keys of the layouts not selected: checked on their own (a rule
+    // that ties them to the area or to each other applies where they are read).
+    for (k, &p) in u.positions.iter().enumerate() {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Err(ConfigError::invalid(format!("[users] positions[{k}]"), fmt_pos(p), "must be finite"));
+        }
+    }
+    if u.count == 0 || u.count > 1_000_000 {
+        return Err(ConfigError::invalid("[users] count", u.count, "must be in 1..=1000000"));
+    }
+    if u.clusters == 0 {
+        return Err(ConfigError::invalid("[users] clusters", u.clusters, "must be >= 1"));
+    }
+    positive("[users] cluster_radius_m", u.cluster_radius_m)?;
     match u.layout {
         Layout::Positions => {
             if u.positions.is_empty() {
@@ -183,18 +218,14 @@ fn user_positions(c: &Config) -> Result<Vec<[f64; 2]>, ConfigError> {
             Ok(u.positions.clone())
         }
         Layout::Uniform | Layout::Clustered => {
-            if u.count == 0 || u.count > 1_000_000 {
-                return Err(ConfigError::invalid("[users] count", u.count, "must be in 1..=1000000"));
-            }
             if u.layout == Layout::Clustered {
-                if u.clusters == 0 || u.clusters > u.count {
+                if u.clusters > u.count {
                     return Err(ConfigError::invalid(
                         "[users] clusters",
                         u.clusters,
                         format!("must be in 1..=`[users] count` ({})", u.count),
                     ));
                 }
-                positive("[users] cluster_radius_m", u.cluster_radius_m)?;
             }
             Ok(draw_users(c))
         }
@@ -263,36 +294,31 @@ fn mobility(c: &Config) -> Result<Option<Arc<Trace>>, ConfigError> {
             "is read only with mobility = \"trace\"; set mobility = \"trace\" or remove it",
         ));
     }
+    // Every model's keys are checked whatever model is selected: a value the
+    // docs refuse is refused even where it is not read.
+    if !(u.speed_min_mps.is_finite() && u.speed_min_mps > 0.0) {
+        return Err(ConfigError::invalid(
+            "[users] speed_min_mps",
+            u.speed_min_mps,
+            "must be a finite number > 0 (with 0 the average speed of random waypoint decays towards 0)",
+        ));
+    }
+    finite("[users] speed_max_mps", u.speed_max_mps)?;
+    if u.speed_max_mps < u.speed_min_mps {
+        return Err(ConfigError::invalid(
+            "[users] speed_max_mps",
+            u.speed_max_mps,
+            format!("must be >= `[users] speed_min_mps` ({})", u.speed_min_mps),
+        ));
+    }
+    non_negative("[users] pause_s", u.pause_s)?;
+    positive("[users] walk_interval_s", u.walk_interval_s)?;
+    in_unit("[users] gm_alpha", u.gm_alpha, false)?;
+    non_negative("[users] gm_mean_speed_mps", u.gm_mean_speed_mps)?;
+    non_negative("[users] gm_speed_std_mps", u.gm_speed_std_mps)?;
+    non_negative("[users] gm_direction_std_rad", u.gm_direction_std_rad)?;
     match u.mobility {
-        Mobility::Static => {}
-        Mobility::RandomWaypoint | Mobility::RandomWalk => {
-            if !(u.speed_min_mps.is_finite() && u.speed_min_mps > 0.0) {
-                return Err(ConfigError::invalid(
-                    "[users] speed_min_mps",
-                    u.speed_min_mps,
-                    "must be a finite number > 0 (with 0 the average speed of random waypoint decays towards 0)",
-                ));
-            }
-            finite("[users] speed_max_mps", u.speed_max_mps)?;
-            if u.speed_max_mps < u.speed_min_mps {
-                return Err(ConfigError::invalid(
-                    "[users] speed_max_mps",
-                    u.speed_max_mps,
-                    format!("must be >= `[users] speed_min_mps` ({})", u.speed_min_mps),
-                ));
-            }
-            non_negative("[users] pause_s", u.pause_s)?;
-            positive("[users] walk_interval_s", u.walk_interval_s)?;
-        }
-        Mobility::GaussMarkov => {
-            finite("[users] gm_alpha", u.gm_alpha)?;
-            if !(0.0..=1.0).contains(&u.gm_alpha) {
-                return Err(ConfigError::invalid("[users] gm_alpha", u.gm_alpha, "must be in [0, 1]"));
-            }
-            non_negative("[users] gm_mean_speed_mps", u.gm_mean_speed_mps)?;
-            non_negative("[users] gm_speed_std_mps", u.gm_speed_std_mps)?;
-            non_negative("[users] gm_direction_std_rad", u.gm_direction_std_rad)?;
-        }
+        Mobility::Static | Mobility::RandomWaypoint | Mobility::RandomWalk | Mobility::GaussMarkov => {}
         Mobility::Trace => {
             if u.trace.is_empty() {
                 return Err(ConfigError::invalid(
@@ -340,15 +366,16 @@ fn channel(c: &Config) -> Result<(ChannelModel, f64), ConfigError> {
 /// `[gbs]`: the ground base station, if enabled.
 fn gbs(c: &Config) -> Result<Option<Gbs>, ConfigError> {
     let g = &c.gbs;
-    if !g.enabled {
-        return Ok(None);
-    }
+    // Checked even when the GBS is disabled.
     if !(g.position[0].is_finite() && g.position[1].is_finite()) {
         return Err(ConfigError::invalid("[gbs] position", fmt_pos(g.position), "must be finite"));
     }
     in_range("[gbs] height_m", g.height_m, 1.0, 1e5, "m")?;
     non_negative("[gbs] power_w", g.power_w)?;
     in_range("[gbs] power_w", g.power_w, 0.0, 1e6, "W")?;
+    if !g.enabled {
+        return Ok(None);
+    }
     Ok(Some(Gbs { position: g.position, height_m: g.height_m, power_w: g.power_w }))
 }
 

@@ -76,11 +76,14 @@ pub struct OptimumInfo {
     pub rounds: usize,
     /// An upper bound on the DP's own value (`expected_avg_sum_rate`) on the
     /// same samples: every ABS alone in the sky, no collision constraint
-    /// (see [`upper_bound`]), bits/s/Hz.
-    pub upper_bound: f64,
+    /// (see [`upper_bound`]), bits/s/Hz. Null under `[allocation] method =
+    /// "dual"`, where the argument does not hold (the dual method's rate
+    /// alone need not bound its rate under interference).
+    pub upper_bound: Option<f64>,
     /// 100 (upper_bound - expected_avg_sum_rate) / upper_bound: how far,
-    /// at most, the reported optimum is from the true one, percent.
-    pub certified_gap_pct: f64,
+    /// at most, the reported optimum is from the true one on the same
+    /// samples, percent; null where `upper_bound` is.
+    pub certified_gap_pct: Option<f64>,
     /// What the optimum is, in words.
     pub note: String,
     /// Taken from the optimum cache (`wall_s` is then the original DP's).
@@ -106,6 +109,10 @@ impl OptimumInfo {
                 sc.num_abs
             )
         };
+        // The bound's argument needs the exact allocation (module docs of
+        // [`upper_bound`]); under the dual method nothing is certified.
+        let certified = matches!(sc.solver, crate::allocation::Solver::Exact);
+        let upper_bound = certified.then_some(opt.upper_bound);
         OptimumInfo {
             proven: opt.proven,
             wall_s,
@@ -115,8 +122,8 @@ impl OptimumInfo {
             positions_evaluated: opt.positions_evaluated,
             states: opt.states,
             rounds: opt.rounds,
-            upper_bound: opt.upper_bound,
-            certified_gap_pct: 100.0 * (opt.upper_bound - opt.value) / opt.upper_bound,
+            upper_bound,
+            certified_gap_pct: upper_bound.map(|b| 100.0 * (b - opt.value) / b),
             note,
             from_cache: false,
             paths: opt.plan.paths.clone(),
@@ -142,6 +149,72 @@ pub fn cache_key(sc: &Scenario, samples: usize) -> String {
 /// The version of the optimum's DP and its oracle: bump it when a change
 /// moves any optimum, so cached ones are not reused.
 pub const DP_VERSION: u32 = 1;
+
+/// Relative tolerance of [`verify`]: the re-flown plan's value and the
+/// recomputed bound sum the same rates in other orders than the DP.
+const VERIFY_REL: f64 = 1e-9;
+
+/// Checks an optimum report taken from elsewhere (a cache) against the
+/// scenario before it is reported: its plan is a legal flight of every ABS
+/// (from its start, one move a step, landed by T, never two flying ABSs in
+/// one cell), the plan re-flown on the report's samples gives the report's
+/// value, `proven` is what the DP proves for this J, and the upper bound is
+/// recomputed and equal. The error says what disagrees.
+pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
+    let j_n = sc.num_abs;
+    if info.paths.len() != j_n {
+        return Err(format!("{} paths for {j_n} ABSs", info.paths.len()));
+    }
+    for (j, path) in info.paths.iter().enumerate() {
+        let legal = path.first() == Some(&sc.start[j])
+            && path.last() == Some(&sc.end[j])
+            && path.len() <= sc.steps + 1
+            && path.iter().all(|&c| c < sc.grid.cells())
+            && path.windows(2).all(|w| sc.grid.manhattan(w[0], w[1]) == 1)
+            && path[..path.len() - 1].iter().all(|&c| c != sc.end[j]);
+        if !legal {
+            return Err(format!("the path of ABS {j} is not a landing flight of this scenario"));
+        }
+    }
+    for t in 1..=sc.steps {
+        let flying: Vec<usize> = info.paths.iter().map(|p| at(p, t)).filter(|&(_, f)| f).map(|(c, _)| c).collect();
+        if (1..flying.len()).any(|i| flying[..i].contains(&flying[i])) {
+            return Err(format!("two ABSs share a cell after move {t}"));
+        }
+    }
+    if info.proven != (j_n <= 2) {
+        return Err(format!("proven = {} for J = {j_n}", info.proven));
+    }
+    let mut oracle = Oracle::new(sc, info.samples);
+    if oracle.samples != info.samples {
+        return Err(format!("{} samples where this scenario takes {}", info.samples, oracle.samples));
+    }
+    let plan = Plan { paths: info.paths.clone(), grid: sc.grid.clone() };
+    let value = plan_value(sc, &plan, &mut oracle) / sc.steps as f64;
+    let close = |a: f64, b: f64| (a - b).abs() <= VERIFY_REL * a.abs().max(b.abs());
+    if !close(value, info.expected_avg_sum_rate) {
+        return Err(format!("its plan is worth {value} on its samples, not {}", info.expected_avg_sum_rate));
+    }
+    let bound = matches!(sc.solver, crate::allocation::Solver::Exact).then(|| upper_bound(sc, info.samples));
+    let same_bound = match (bound, info.upper_bound) {
+        (Some(a), Some(b)) => close(a, b),
+        (None, None) => true,
+        _ => false,
+    };
+    if !same_bound {
+        return Err(format!("its upper bound is {:?}, recomputed {bound:?}", info.upper_bound));
+    }
+    let gap = bound.map(|b| 100.0 * (b - info.expected_avg_sum_rate) / b);
+    let same_gap = match (gap, info.certified_gap_pct) {
+        (Some(a), Some(b)) => (a - b).abs() <= 1e-6,
+        (None, None) => true,
+        _ => false,
+    };
+    if !same_gap {
+        return Err(format!("its certified gap is {:?}, recomputed {gap:?}", info.certified_gap_pct));
+    }
+    Ok(())
+}
 
 /// An optimum computed earlier (a cache), flown as the `optimum` method:
 /// its report, plan included.

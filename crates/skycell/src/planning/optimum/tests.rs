@@ -331,3 +331,54 @@ fn the_memory_estimate_counts_the_dps_both_flying_states() {
         assert_eq!(bytes("two steps"), Some(16 * layers.widest() as u64));
     }
 }
+
+#[test]
+fn a_report_verifies_and_an_edited_one_does_not() {
+    for (starts, ends, steps) in [
+        (vec![(0, 0), (3, 3)], vec![(3, 1), (0, 2)], 6),
+        (vec![(0, 0), (3, 3), (0, 3)], vec![(3, 1), (0, 2), (2, 0)], 7),
+    ] {
+        let sc = tiny(&starts, &ends, steps);
+        let info = OptimumInfo::of(&sc, &optimum(&sc, 6), 0.0);
+        assert_eq!(verify(&sc, &info), Ok(()));
+        let edited = |f: &dyn Fn(&mut OptimumInfo)| {
+            let mut e = info.clone();
+            f(&mut e);
+            verify(&sc, &e)
+        };
+        let err = edited(&|e| e.expected_avg_sum_rate += 1.0).unwrap_err();
+        assert!(err.contains("its plan is worth"), "{err}");
+        let err = edited(&|e| e.upper_bound = e.upper_bound.map(|b| b + 1.0)).unwrap_err();
+        assert!(err.contains("upper bound"), "{err}");
+        let err = edited(&|e| e.certified_gap_pct = Some(0.0)).unwrap_err();
+        assert!(err.contains("certified gap"), "{err}");
+        let err = edited(&|e| e.proven = !e.proven).unwrap_err();
+        assert!(err.contains("proven"), "{err}");
+        let err = edited(&|e| e.samples = 7).unwrap_err();
+        assert!(err.contains("worth"), "{err}");
+        // Another legal-looking flight: a path that jumps, and one that never lands.
+        let err = edited(&|e| e.paths[0].swap(1, 2)).unwrap_err();
+        assert!(err.contains("not a landing flight"), "{err}");
+        let err = edited(&|e| {
+            e.paths[0].pop();
+        })
+        .unwrap_err();
+        assert!(err.contains("not a landing flight"), "{err}");
+        // Both ABSs parked in one cell.
+        let err = edited(&|e| e.paths[1] = e.paths[0].clone()).unwrap_err();
+        assert!(err.contains("not a landing flight") || err.contains("share a cell"), "{err}");
+    }
+}
+
+#[test]
+fn the_bound_is_certified_only_with_the_exact_allocation() {
+    let exact = tiny(&[(0, 0), (3, 3)], &[(3, 1), (0, 2)], 6);
+    let info = OptimumInfo::of(&exact, &optimum(&exact, 6), 0.0);
+    assert!(info.upper_bound.is_some() && info.certified_gap_pct.is_some());
+    let mut c = exact.config.clone();
+    c.allocation.method = crate::config::Method::Dual;
+    let dual = c.validate().unwrap();
+    let info = OptimumInfo::of(&dual, &optimum(&dual, 6), 0.0);
+    assert_eq!((info.upper_bound, info.certified_gap_pct), (None, None));
+    assert_eq!(verify(&dual, &info), Ok(()));
+}
