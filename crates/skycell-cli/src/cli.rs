@@ -100,6 +100,23 @@ pub enum Command {
     /// Write the users' paths of a config as a trace CSV
     /// (flight,step,t_s,user,x_m,y_m), the format `[users] trace` reads.
     Trace(TraceArgs),
+    /// Regenerate the numbers of the README and the guides from the
+    /// committed artefacts under docs/ (the generated blocks and the
+    /// artefacts' own compare.md and suite.md); with --check, change nothing
+    /// and fail where a page or table differs or an artefact is stale.
+    Docs(DocsArgs),
+}
+
+/// `skycell docs`.
+#[derive(Debug, Args)]
+pub struct DocsArgs {
+    /// The repository's root (README.md and docs/).
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub root: PathBuf,
+    /// Change nothing; exit 1 where a page or an artefact's table differs
+    /// from what the artefacts give, or an artefact is stale.
+    #[arg(long)]
+    pub check: bool,
 }
 
 /// `skycell trace`.

@@ -6,6 +6,7 @@ mod alloc;
 mod bench;
 mod channel;
 mod compare;
+mod docs;
 mod eval;
 mod replay;
 mod study;
@@ -37,5 +38,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Aggregate(a) => aggregate::aggregate(a),
         Command::Replay(a) => replay::replay(a),
         Command::Trace(a) => trace::trace(a),
+        Command::Docs(a) => docs::docs(a),
     }
 }

@@ -331,12 +331,11 @@ fn plain_words(msg: &str) -> String {
         .replace("expected u32", "expected a whole number >= 0")
         .replace("expected f64", "expected a number");
     // serde: "unknown field `x`, expected one of `a`, `b`" (or "expected `a`").
-    if let Some(rest) = msg.strip_prefix("unknown field `") {
-        if let (Some(end), Some(list)) = (rest.find('`'), rest.split_once("expected ")) {
-            let word = &rest[..end];
-            let known = list.1.split('`').skip(1).step_by(2);
-            out = format!("{out}{}", did_you_mean(word, known));
-        }
+    if let Some(rest) = msg.strip_prefix("unknown field `")
+        && let (Some(end), Some(list)) = (rest.find('`'), rest.split_once("expected "))
+    {
+        let known = list.1.split('`').skip(1).step_by(2);
+        out = format!("{out}{}", did_you_mean(&rest[..end], known));
     }
     out
 }

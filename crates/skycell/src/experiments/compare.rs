@@ -137,12 +137,49 @@ pub fn markdown(c: &Comparison) -> String {
             r.reward.ci95
         ));
     }
-    if let Some(b) = &c.clairvoyant {
-        if let Some(bound) = b.upper_bound {
-            s.push_str(&format!("| upper bound (every ABS alone, time-indexed rates) | {bound:.3} | | | | | |\n"));
-        }
+    if let Some(bound) = c.clairvoyant.as_ref().and_then(|b| b.upper_bound) {
+        s.push_str(&format!("| upper bound (every ABS alone, time-indexed rates) | {bound:.3} | | | | | |\n"));
     }
     s
+}
+
+/// One line on the comparison's reference: what it is (the proven optimum
+/// of the DP's objective, or the best flight found), its own value on the
+/// planners' samples, the certified range where the bound holds, and what
+/// its plan earns flown by the evaluator (the row the gaps are taken
+/// against). `None` without an optimum or clairvoyant report.
+pub fn reference_line(c: &Comparison) -> Option<String> {
+    let (name, o) = match (&c.optimum, &c.clairvoyant) {
+        (Some(o), _) => ("optimum", o),
+        (None, Some(o)) => ("clairvoyant", o),
+        (None, None) => return None,
+    };
+    let what = if o.proven {
+        "the proven optimum of the DP's objective"
+    } else {
+        "the best flight found (best-response DP), not a proven optimum"
+    };
+    let range = match (o.upper_bound, o.certified_gap_pct) {
+        (Some(b), Some(g)) => format!(
+            "; the true optimum of that objective lies in [{:.3}, {b:.3}] (certified gap at most {g:.2}%)",
+            o.expected_avg_sum_rate
+        ),
+        _ => "; no certified bound (the bound needs the exact allocation)".to_string(),
+    };
+    let flown = c
+        .methods
+        .iter()
+        .find(|r| r.name == name)
+        .map_or(String::new(), |r| {
+            format!(
+                ". Its plan flown on the {} evaluation flights with the configured coupling earns {:.3} ± {:.3}, the row the gaps are taken against",
+                c.flights, r.avg_sum_rate.mean, r.avg_sum_rate.ci95
+            )
+        });
+    Some(format!(
+        "`{name}`: {what} (expected rates over {} planner fading samples, best-response coupling), value {:.3} bit/s/Hz{range}{flown}.\n",
+        o.samples, o.expected_avg_sum_rate
+    ))
 }
 
 /// `compare.csv`: one row per method (trajectories left out).

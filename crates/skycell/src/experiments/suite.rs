@@ -461,16 +461,11 @@ pub fn summary_csv(s: &SuiteStudy) -> Vec<u8> {
     }))
 }
 
-/// `suite.md`: the summary, the speed table, then every layout.
-pub fn markdown(s: &SuiteStudy) -> String {
-    let mut m = format!(
-        "{} layouts ({} tuning, {} held out), {} seeds each; % of each layout's exact optimum.\n\n",
-        s.layouts.len(),
-        s.layouts.iter().filter(|l| l.split == Split::Tune).count(),
-        s.layouts.iter().filter(|l| l.split == Split::HeldOut).count(),
-        s.seeds.len()
+/// The summary table of `suite.md`: one row per (part, learner, budget).
+pub fn summary_markdown(s: &SuiteStudy) -> String {
+    let mut m = String::from(
+        "| part | learner | episodes | layouts | mean % | min % | 5th pct % | worst run % | beats best baseline | train s |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
     );
-    m.push_str("| part | learner | episodes | layouts | mean % | min % | 5th pct % | worst run % | beats best baseline | train s |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for r in &s.summary {
         m.push_str(&format!(
             "| {} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {}/{} | {:.2} |\n",
@@ -487,6 +482,19 @@ pub fn markdown(s: &SuiteStudy) -> String {
             r.train_wall_s
         ));
     }
+    m
+}
+
+/// `suite.md`: the summary, the speed table, then every layout.
+pub fn markdown(s: &SuiteStudy) -> String {
+    let mut m = format!(
+        "{} layouts ({} tuning, {} held out), {} seeds each; % of each layout's exact optimum.\n\n",
+        s.layouts.len(),
+        s.layouts.iter().filter(|l| l.split == Split::Tune).count(),
+        s.layouts.iter().filter(|l| l.split == Split::HeldOut).count(),
+        s.seeds.len()
+    );
+    m.push_str(&summary_markdown(s));
     let opt = |x: Option<usize>| x.map_or("not reached".to_string(), |v| v.to_string());
     let opt_s = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2}"));
     m.push_str("\nMedian over layouts of the first budget reaching a share of the optimum:\n\n| learner | episodes to 95% | s to 95% | episodes to 98% | s to 98% |\n|---|---:|---:|---:|---:|\n");

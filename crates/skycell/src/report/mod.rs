@@ -4,6 +4,7 @@
 //! run gives the same bytes.
 
 pub mod csv;
+pub mod docs;
 pub mod figures;
 pub mod npy;
 pub mod policy;

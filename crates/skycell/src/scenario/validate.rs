@@ -218,14 +218,12 @@ fn user_positions(c: &Config) -> Result<Vec<[f64; 2]>, ConfigError> {
             Ok(u.positions.clone())
         }
         Layout::Uniform | Layout::Clustered => {
-            if u.layout == Layout::Clustered {
-                if u.clusters > u.count {
-                    return Err(ConfigError::invalid(
-                        "[users] clusters",
-                        u.clusters,
-                        format!("must be in 1..=`[users] count` ({})", u.count),
-                    ));
-                }
+            if u.layout == Layout::Clustered && u.clusters > u.count {
+                return Err(ConfigError::invalid(
+                    "[users] clusters",
+                    u.clusters,
+                    format!("must be in 1..=`[users] count` ({})", u.count),
+                ));
             }
             Ok(draw_users(c))
         }

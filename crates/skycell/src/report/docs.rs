@@ -1,0 +1,302 @@
+//! Pages whose numbers come from artefacts: generated blocks.
+//!
+//! A page (the README, a guide under `docs/`) marks each block of numbers
+//! it quotes as
+//!
+//! ```text
+//! <!-- generated: KIND PATH -->
+//! ...
+//! <!-- end generated -->
+//! ```
+//!
+//! where PATH is a committed artefact (relative to the repository root) and
+//! KIND says what of it the block shows. [`refresh`] rewrites every block
+//! from its artefact; a page whose blocks differ from what their artefacts
+//! give (a hand edit, a table whose format changed) or whose artefact was
+//! written by another version of skycell (a stale artefact) is refused by
+//! [`check`], with the page's line and the artefact named. The artefacts'
+//! own tables (`compare.md`, `suite.md`) are rendered from their JSON the
+//! same way ([`artefact_markdown`]), so words can change without re-running.
+//!
+//! Kinds:
+//! - `compare`: the table of a `compare.json` (what `compare.md` holds);
+//! - `optimum`: one line on the reference of a `compare.json`: what it is
+//!   (proven or best found), the DP's own value and the certified range;
+//! - `suite-summary`: the summary table of a `suite.json`;
+//! - `paper`: the evaluation of a training's `summary.json`;
+//! - `file`: a text artefact verbatim.
+//!
+//! Pure functions on texts: the caller reads the files.
+
+use serde::de::DeserializeOwned;
+
+use crate::experiments::compare::{self, Comparison};
+use crate::experiments::suite::{self, SuiteStudy};
+use crate::report::Summary;
+
+const BEGIN: &str = "<!-- generated: ";
+const END: &str = "<!-- end generated -->";
+
+/// What is wrong with a page or an artefact.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DocsError {
+    /// A marker is malformed or unclosed.
+    #[error("line {line}: {why}")]
+    Marker {
+        /// 1-based line of the marker.
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// An artefact cannot be read or parsed, or is stale.
+    #[error("line {line}: `{path}`: {why}")]
+    Artefact {
+        /// 1-based line of the block's marker.
+        line: usize,
+        /// The artefact.
+        path: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// A block differs from what its artefact gives.
+    #[error("line {line}: the block from `{path}` ({kind}) differs from what the artefact gives; run `skycell docs`")]
+    Differs {
+        /// 1-based line of the block's marker.
+        line: usize,
+        /// The block's kind.
+        kind: String,
+        /// The artefact.
+        path: String,
+    },
+}
+
+fn parse<T: DeserializeOwned>(text: &str) -> Result<T, String> {
+    serde_json::from_str(text).map_err(|e| format!("not the expected JSON: {e}"))
+}
+
+/// An artefact that records the version of skycell that wrote it must record
+/// this one: an older one may hold numbers the code no longer gives.
+fn fresh(version: &str) -> Result<(), String> {
+    if version == crate::VERSION {
+        Ok(())
+    } else {
+        Err(format!("written by skycell {version}, this is {}: regenerate it (scripts/reproduce)", crate::VERSION))
+    }
+}
+
+/// The block of `kind` from an artefact's text.
+pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
+    match kind {
+        "compare" => {
+            let c: Comparison = parse(artefact)?;
+            fresh(&c.version)?;
+            Ok(compare::markdown(&c))
+        }
+        "optimum" => {
+            let c: Comparison = parse(artefact)?;
+            fresh(&c.version)?;
+            compare::reference_line(&c).ok_or_else(|| "has no optimum or clairvoyant report".to_string())
+        }
+        "suite-summary" => {
+            let s: SuiteStudy = parse(artefact)?;
+            Ok(suite::summary_markdown(&s))
+        }
+        "paper" => {
+            let s: Summary = parse(artefact)?;
+            fresh(&s.version)?;
+            Ok(paper_lines(&s))
+        }
+        "file" => Ok(artefact.to_string()),
+        other => Err(format!("unknown kind `{other}` (compare, optimum, suite-summary, paper, file)")),
+    }
+}
+
+/// The evaluation of a training as the README quotes it.
+fn paper_lines(s: &Summary) -> String {
+    let (e, d) = (&s.eval, &s.baselines.direct);
+    format!(
+        "| policy | avg sum-rate (bit/s/Hz) | 95% CI | flights | arrival | collisions |\n|---|---:|---:|---:|---:|---:|\n\
+         | greedy policy after {} episodes | {:.3} | ± {:.3} | {} | {:.0}% | {} |\n\
+         | direct flight | {:.3} | ± {:.3} | {} | {:.0}% | {} |\n",
+        s.train.episodes,
+        e.avg_sum_rate.mean,
+        e.avg_sum_rate.ci95,
+        e.flights,
+        100.0 * e.arrival_rate,
+        e.collisions,
+        d.avg_sum_rate.mean,
+        d.avg_sum_rate.ci95,
+        d.flights,
+        100.0 * d.arrival_rate,
+        d.collisions,
+    )
+}
+
+/// One generated block of a page.
+struct Block {
+    /// 1-based line of the opening marker.
+    line: usize,
+    kind: String,
+    path: String,
+    /// Byte range of the block's body (after the opening marker's line,
+    /// before the closing marker).
+    body: std::ops::Range<usize>,
+}
+
+fn blocks(page: &str) -> Result<Vec<Block>, DocsError> {
+    let mut out = Vec::new();
+    let mut offset = 0;
+    let mut open: Option<(usize, String, String, usize)> = None;
+    for (i, line) in page.split_inclusive('\n').enumerate() {
+        let trimmed = line.trim_end();
+        if let Some(rest) = trimmed.strip_prefix(BEGIN) {
+            if open.is_some() {
+                return Err(DocsError::Marker { line: i + 1, why: "a block opens inside another".into() });
+            }
+            let spec = rest
+                .strip_suffix("-->")
+                .ok_or_else(|| DocsError::Marker { line: i + 1, why: "the marker does not end with `-->`".into() })?;
+            let mut words = spec.split_whitespace();
+            let (Some(kind), Some(path), None) = (words.next(), words.next(), words.next()) else {
+                return Err(DocsError::Marker { line: i + 1, why: "expected `<!-- generated: KIND PATH -->`".into() });
+            };
+            open = Some((i + 1, kind.to_string(), path.to_string(), offset + line.len()));
+        } else if trimmed == END {
+            let (line_no, kind, path, start) = open
+                .take()
+                .ok_or_else(|| DocsError::Marker { line: i + 1, why: "a block closes that never opened".into() })?;
+            out.push(Block { line: line_no, kind, path, body: start..offset });
+        }
+        offset += line.len();
+    }
+    match open {
+        Some((line, ..)) => Err(DocsError::Marker { line, why: "the block is never closed".into() }),
+        None => Ok(out),
+    }
+}
+
+/// The page with every generated block rewritten from its artefact;
+/// `read(path)` gives an artefact's text.
+pub fn refresh(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Result<String, DocsError> {
+    let mut out = String::with_capacity(page.len());
+    let mut last = 0;
+    for b in blocks(page)? {
+        let art = |why: String| DocsError::Artefact { line: b.line, path: b.path.clone(), why };
+        let text = read(&b.path).map_err(art)?;
+        let body = render(&b.kind, &text).map_err(art)?;
+        out.push_str(&page[last..b.body.start]);
+        out.push_str(&body);
+        if !body.is_empty() && !body.ends_with('\n') {
+            out.push('\n');
+        }
+        last = b.body.end;
+    }
+    out.push_str(&page[last..]);
+    Ok(out)
+}
+
+/// Every block of the page equals what its artefact gives, and every
+/// artefact is fresh. The first disagreement, else the artefacts quoted.
+pub fn check(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Result<Vec<String>, DocsError> {
+    let fresh_page = refresh(page, read)?;
+    let quoted = blocks(page)?;
+    if fresh_page != page {
+        let now = blocks(&fresh_page)?;
+        let differs = quoted
+            .iter()
+            .zip(&now)
+            .find(|(a, b)| page[a.body.clone()] != fresh_page[b.body.clone()])
+            .map_or(&quoted[0], |(a, _)| a);
+        return Err(DocsError::Differs { line: differs.line, kind: differs.kind.clone(), path: differs.path.clone() });
+    }
+    Ok(quoted.into_iter().map(|b| b.path).collect())
+}
+
+/// The markdown an artefact's JSON renders to, by file name: `compare.json`
+/// gives `compare.md`, `suite.json` gives `suite.md`; other files none.
+pub fn artefact_markdown(file_name: &str, json: &str) -> Result<Option<(&'static str, String)>, String> {
+    match file_name {
+        "compare.json" => Ok(Some(("compare.md", compare::markdown(&parse::<Comparison>(json)?)))),
+        "suite.json" => Ok(Some(("suite.md", suite::markdown(&parse::<SuiteStudy>(json)?)))),
+        _ => Ok(None),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    fn tiny_comparison() -> String {
+        let mut c = crate::config::Config::default();
+        c.area.grid = 5;
+        c.area.x_max = 500.0;
+        c.area.y_max = 500.0;
+        c.abs.start = vec![[50.0, 50.0], [450.0, 50.0]];
+        c.abs.end = vec![[450.0, 450.0], [50.0, 450.0]];
+        c.flight.steps = 12;
+        c.users.positions = vec![[100.0, 400.0], [400.0, 200.0], [250.0, 250.0]];
+        c.gbs.position = [250.0, 250.0];
+        let sc = c.validate().unwrap();
+        let planners: Vec<&dyn crate::planning::Planner> =
+            ["direct", "optimum"].iter().map(|n| crate::planning::find(n).unwrap()).collect();
+        serde_json::to_string(&compare::compare(&sc, &planners, 4, 4, None)).unwrap()
+    }
+
+    fn reader<'a>(files: &'a BTreeMap<&'a str, String>) -> impl Fn(&str) -> Result<String, String> + 'a {
+        move |p: &str| files.get(p).cloned().ok_or_else(|| format!("no such artefact {p}"))
+    }
+
+    #[test]
+    fn a_block_is_rewritten_from_its_artefact_and_a_hand_edit_or_a_stale_artefact_is_refused() {
+        let json = tiny_comparison();
+        let files = BTreeMap::from([("docs/x/compare.json", json.clone())]);
+        let read = reader(&files);
+        let page =
+            "# Page\n\ntext\n<!-- generated: compare docs/x/compare.json -->\nold\n<!-- end generated -->\nafter\n";
+        let fresh_page = refresh(page, &read).unwrap();
+        let table = compare::markdown(&serde_json::from_str(&json).unwrap());
+        assert_eq!(
+            fresh_page,
+            format!(
+                "# Page\n\ntext\n<!-- generated: compare docs/x/compare.json -->\n{table}<!-- end generated -->\nafter\n"
+            )
+        );
+        assert_eq!(check(&fresh_page, &read).unwrap(), vec!["docs/x/compare.json".to_string()]);
+        assert_eq!(refresh(&fresh_page, &read).unwrap(), fresh_page, "refresh is idempotent");
+        // One number edited by hand.
+        let edited = fresh_page.replacen("| direct | ", "| direct | 1", 1);
+        assert_ne!(edited, fresh_page);
+        match check(&edited, &read) {
+            Err(DocsError::Differs { line: 4, kind, path }) => {
+                assert_eq!((kind.as_str(), path.as_str()), ("compare", "docs/x/compare.json"))
+            }
+            other => panic!("{other:?}"),
+        }
+        // The artefact written by another version.
+        let stale = json.replacen(&format!("\"version\":\"{}\"", crate::VERSION), "\"version\":\"0.0.1\"", 1);
+        assert_ne!(stale, json);
+        let files = BTreeMap::from([("docs/x/compare.json", stale)]);
+        let err = check(&fresh_page, &reader(&files)).unwrap_err().to_string();
+        assert!(err.contains("line 4") && err.contains("0.0.1") && err.contains("regenerate"), "{err}");
+        // A missing artefact, an unknown kind, an unclosed block.
+        let err = check(&fresh_page, &reader(&BTreeMap::new())).unwrap_err().to_string();
+        assert!(err.contains("no such artefact"), "{err}");
+        let err =
+            refresh("<!-- generated: table docs/x/compare.json -->\n<!-- end generated -->\n", &read).unwrap_err();
+        assert!(err.to_string().contains("unknown kind `table`"), "{err}");
+        let err = refresh("<!-- generated: compare docs/x/compare.json -->\n", &read).unwrap_err();
+        assert_eq!(err, DocsError::Marker { line: 1, why: "the block is never closed".into() });
+    }
+
+    #[test]
+    fn the_optimum_line_names_the_reference_and_its_certified_range() {
+        let json = tiny_comparison();
+        let line = render("optimum", &json).unwrap();
+        let c: Comparison = serde_json::from_str(&json).unwrap();
+        let o = c.optimum.unwrap();
+        assert!(line.contains("proven optimum"), "{line}");
+        assert!(line.contains(&format!("{:.3}", o.expected_avg_sum_rate)), "{line}");
+        assert!(line.contains(&format!("{:.3}", o.upper_bound.unwrap())), "{line}");
+    }
+}
