@@ -271,6 +271,11 @@ pub struct CompareArgs {
     /// Use a policy saved by `skycell train` for qlearning instead of training.
     #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
+    /// Train the learner once per seed (`A..B` or `A,B,C`), all evaluated on
+    /// the same flights: the spread over training seeds beside the spread
+    /// over flights. The table's row is the first seed's.
+    #[arg(long, value_name = "SEEDS", conflicts_with = "policy", value_parser = parse_seeds)]
+    pub seeds: Option<Seeds>,
     /// Output folder (default: runs/<config name>/compare/).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,

@@ -304,6 +304,59 @@ fn many_seeds_in_parallel_match_single_runs() {
         std::fs::read(out.join("seed-2/metrics.csv")).unwrap(),
         std::fs::read(single.join("metrics.csv")).unwrap()
     );
+    // The aggregate: each seed's evaluation as its own summary.json says,
+    // and the mean and CI over seeds computed here by hand.
+    let agg = read_json(&out.join("seeds.json"));
+    let means: Vec<f64> = (1..=3)
+        .map(|s| {
+            read_json(&out.join(format!("seed-{s}/summary.json")))["eval"]["avg_sum_rate"]["mean"].as_f64().unwrap()
+        })
+        .collect();
+    for (i, m) in means.iter().enumerate() {
+        assert_eq!(agg["per_seed"][i]["seed"], i as u64 + 1);
+        assert_eq!(agg["per_seed"][i]["greedy_mean"].as_f64().unwrap(), *m);
+    }
+    let mean = means.iter().sum::<f64>() / 3.0;
+    let sd = (means.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    let half = 4.302652729911275 * sd / 3f64.sqrt(); // t(0.975, 2 df)
+    let over = &agg["greedy_over_seeds"];
+    assert!((over["mean"].as_f64().unwrap() - mean).abs() < 1e-12 * mean);
+    // skycell's t quantiles are tabulated to three decimals (4.303 here).
+    assert!((over["ci95"].as_f64().unwrap() - half).abs() < 2e-4 * half.max(1e-9), "{over} vs {half}");
+    let csv = std::fs::read_to_string(out.join("seeds.csv")).unwrap();
+    assert!(csv.starts_with("seed,greedy_mean,greedy_ci95,arrival_rate,collisions,direct_mean\n1,"), "{csv}");
+}
+
+#[test]
+fn compare_over_seeds_reports_both_spreads_and_its_first_seed_is_the_row() {
+    let dir = tmp("compare-seeds");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out = dir.join("out");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--methods", "direct,qlearning", "--seeds", "3,5,8", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let c = read_json(&out.join("compare.json"));
+    let spread = &c["learner_seeds"];
+    assert_eq!(spread["seeds"], serde_json::json!([3, 5, 8]));
+    let row = c["methods"].as_array().unwrap().iter().find(|m| m["name"] == "qlearning").unwrap();
+    assert_eq!(spread["per_seed"][0], row["avg_sum_rate"], "the table's row is the first seed's");
+    let means: Vec<f64> = (0..3).map(|i| spread["per_seed"][i]["mean"].as_f64().unwrap()).collect();
+    let mean = means.iter().sum::<f64>() / 3.0;
+    assert!((spread["over_seeds"]["mean"].as_f64().unwrap() - mean).abs() < 1e-12 * mean.abs().max(1.0));
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(
+        md.contains("`qlearning` over 3 training seeds (3, 5, 8)") && md.contains("95% CI over the seeds' means"),
+        "{md}"
+    );
+    assert!(md.contains("covers the fading draws only") && md.contains("The table's row is seed 3."), "{md}");
+    // --seeds and --policy exclude each other.
+    skycell().args(["compare", "--seeds", "1,2", "--policy", "p.json"]).assert().code(2);
 }
 
 /// Starts a training, waits for its first checkpoint, sends `signal`, and
@@ -984,4 +1037,57 @@ fn every_preset_validates_and_trains() {
             .success();
         assert!(out.join("summary.json").exists(), "{p}");
     }
+}
+
+/// Copies `src` into `dst` recursively.
+fn copy_tree(src: &Path, dst: &Path) {
+    std::fs::create_dir_all(dst).unwrap();
+    for e in std::fs::read_dir(src).unwrap() {
+        let p = e.unwrap().path();
+        let to = dst.join(p.file_name().unwrap());
+        if p.is_dir() { copy_tree(&p, &to) } else { std::fs::copy(&p, &to).map(|_| ()).unwrap() }
+    }
+}
+
+#[test]
+fn every_number_of_the_pages_agrees_with_its_artefact_and_an_edit_is_caught() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&root).assert().success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(out.contains("generated blocks agree"), "{out}");
+    // A copy of the README, docs/ and configs/, then one number of the README edited by hand.
+    let dir = tmp("docs");
+    copy_tree(&root.join("docs"), &dir.join("docs"));
+    copy_tree(&root.join("configs"), &dir.join("configs"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    std::fs::write(dir.join("README.md"), &readme).unwrap();
+    skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().success();
+    let line = readme.lines().find(|l| l.starts_with("| qlearning |")).expect("the README quotes the learner");
+    std::fs::write(
+        dir.join("README.md"),
+        readme.replacen(line, &line.replacen("| qlearning | 1", "| qlearning | 2", 1), 1),
+    )
+    .unwrap();
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("README.md: line") && err.contains("differs"), "{err}");
+    // `skycell docs` mends it; an artefact's own table edited is caught too.
+    skycell().args(["docs", "--root"]).arg(&dir).assert().success();
+    assert_eq!(std::fs::read_to_string(dir.join("README.md")).unwrap(), readme);
+    let md = dir.join("docs/compare/compare.md");
+    let text = std::fs::read_to_string(&md).unwrap();
+    std::fs::write(&md, text.replacen("| direct | ", "| direct | 1", 1)).unwrap();
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("compare.md: differs from what compare.json gives"), "{err}");
+    // A stale artefact: written by another version of skycell.
+    skycell().args(["docs", "--root"]).arg(&dir).assert().success();
+    let json = dir.join("docs/compare-learner/compare.json");
+    let text = std::fs::read_to_string(&json).unwrap();
+    let version = format!("\"version\": \"{}\"", env!("CARGO_PKG_VERSION"));
+    assert!(text.contains(&version), "compare.json records its version");
+    std::fs::write(&json, text.replacen(&version, "\"version\": \"0.0.1\"", 1)).unwrap();
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("written by skycell 0.0.1"), "{err}");
 }

@@ -52,4 +52,22 @@ fn main() {
     println!("fading_480_draws_skycell  {d:8.1} ns (median of {ROUNDS} blocks)");
     println!("env_step_paper            {s:8.1} ns");
     println!("step / draws              {r:8.3} (median of the rounds' ratios; 10%-90%: {lo:.3}-{hi:.3})");
+    // The artefact of docs/performance.md: SKYCELL_BENCH_JSON=FILE.
+    if let Some(path) = std::env::var_os("SKYCELL_BENCH_JSON") {
+        let json = serde_json::json!({
+            "bench": "step_ratio",
+            "version": skycell::VERSION,
+            "cpu": skycell::memory::cpu_model(),
+            "simd": common::simd_path(),
+            "rounds": ROUNDS,
+            "calls_per_block": CALLS,
+            "draws_ns": d,
+            "step_ns": s,
+            "ratio": r,
+            "ratio_p10": lo,
+            "ratio_p90": hi,
+        });
+        std::fs::write(&path, serde_json::to_string_pretty(&json).expect("JSON") + "\n")
+            .expect("SKYCELL_BENCH_JSON is writable");
+    }
 }

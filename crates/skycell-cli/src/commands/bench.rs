@@ -22,6 +22,8 @@ struct Bench {
     env_steps: u64,
     wall_s: f64,
     version: &'static str,
+    /// The processor (its model name), to name the machine.
+    cpu: String,
 }
 
 pub fn bench(a: BenchArgs) -> Result<(), Failure> {
@@ -59,6 +61,7 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
         env_steps: counts.iter().map(|c| c.0).sum(),
         wall_s: wall,
         version: skycell::VERSION,
+        cpu: skycell::memory::cpu_model(),
     };
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, anyhow};
 use skycell::agent::QTable;
-use skycell::experiments::compare::Comparison;
+use skycell::experiments::compare::{Comparison, SeedSpread};
 use skycell::planning::optimum::{KnownOptimum, OptimumPlanner};
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, PathSet};
@@ -44,10 +44,14 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     let planners: Vec<&dyn Planner> =
         planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("compare"));
-    let learned = if a.methods.iter().any(|m| m == "qlearning") { Some(learned(&a, &sc)?) } else { None };
+    let first_seed = a.seeds.as_ref().map(|s| s.0[0]);
+    let learned = if a.methods.iter().any(|m| m == "qlearning") { Some(learned(&a, &sc, first_seed)?) } else { None };
     let cache = OptimumCache::new(a.no_cache);
     let learned = learned.as_ref().map(|(t, wall)| (t.as_slice(), *wall));
-    let cmp = compare_cached(&cache, &sc, &planners, a.samples, learned);
+    let mut cmp = compare_cached(&cache, &sc, &planners, a.samples, learned);
+    if let Some(seeds) = a.seeds.as_ref().filter(|_| a.methods.iter().any(|m| m == "qlearning")) {
+        cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0)?);
+    }
     write_outputs(&sc, &cmp, &out)?;
     if !a.no_replay {
         let r = super::replay::of_comparison(&sc, &cmp, 0)?;
@@ -58,22 +62,12 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
         if let Some(o) = &cmp.optimum {
             println!(
                 "optimum: {} ({:.1} s{}, peak memory {:.0} MiB, {} samples per expected rate)",
-                if o.proven { "proven" } else { "best-response fixed point, not proven" },
+                if o.proven { "proven" } else { "best flight found (best-response DP), not proven" },
                 o.wall_s,
                 if o.from_cache { ", from the optimum cache" } else { "" },
                 o.peak_memory_mb,
                 o.samples
             );
-            match (o.upper_bound, o.certified_gap_pct) {
-                (Some(bound), Some(gap)) => println!(
-                    "optimum's own value {:.3} bit/s/Hz, certified upper bound {bound:.3} (gap at most {gap:.2}%)",
-                    o.expected_avg_sum_rate
-                ),
-                _ => println!(
-                    "optimum's own value {:.3} bit/s/Hz; no certified bound with the dual allocation (its argument needs method = \"exact\")",
-                    o.expected_avg_sum_rate
-                ),
-            }
         }
         println!("wrote {}", out.display());
     }
@@ -119,20 +113,47 @@ pub fn check_samples(samples: usize) -> Result<(), Failure> {
 }
 
 /// The learner's tables: the saved policy (`--policy`), or a training with
-/// the config's budget and a progress bar; with the training's wall time.
-fn learned(a: &CompareArgs, sc: &Arc<Scenario>) -> Result<(Vec<QTable>, f64), Failure> {
+/// the config's budget (and `seed`, else the config's) and a progress bar;
+/// with the training's wall time.
+fn learned(a: &CompareArgs, sc: &Arc<Scenario>, seed: Option<u64>) -> Result<(Vec<QTable>, f64), Failure> {
     match &a.policy {
         Some(p) => {
             let file = crate::run::load_policy(p)?;
             Ok((file.tables_for(sc).map_err(input)?, 0.0))
         }
         None => {
+            let trained = match seed {
+                Some(s) => with_seed(sc, s)?,
+                None => sc.clone(),
+            };
             let mut progress = Progress::new(sc.config.learning.episodes, 0, a.quiet);
-            let run = training::train(sc, &mut progress);
+            let run = training::train(&trained, &mut progress);
             progress.finish();
             Ok((run.agents, run.wall_s))
         }
     }
+}
+
+/// The scenario with another training seed.
+fn with_seed(sc: &Scenario, seed: u64) -> Result<Arc<Scenario>, Failure> {
+    let mut c = sc.config.clone();
+    c.seed = seed;
+    c.validate().map_err(input)
+}
+
+/// The learner trained once per seed (in parallel), each flown greedily on
+/// the evaluation flights of `sc` (the other methods' flights).
+fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64]) -> Result<SeedSpread, Failure> {
+    use rayon::prelude::*;
+    let trained = seeds.iter().map(|&s| with_seed(sc, s)).collect::<Result<Vec<_>, _>>()?;
+    let per_seed = trained
+        .par_iter()
+        .map(|t| {
+            let run = training::train(t, &mut training::Silent);
+            training::evaluate_greedy(sc, &run.agents, sc.config.eval.flights).0.avg_sum_rate
+        })
+        .collect();
+    Ok(SeedSpread::of(seeds.to_vec(), per_seed))
 }
 
 /// compare.json, .csv, .md, config.toml and the two figures.

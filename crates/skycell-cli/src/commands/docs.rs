@@ -1,12 +1,13 @@
 //! `skycell docs`: the numbers of the pages from the committed artefacts
 //! ([`skycell::report::docs`]). First every `compare.json` and `suite.json`
-//! under docs/ renders its own table (`compare.md`, `suite.md`), then every
+//! under docs/ renders its own tables (`compare.md`, `suite.md`, their
+//! CSVs), then every
 //! page (README.md, docs/**/*.md) rewrites its generated blocks.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
-use skycell::report::docs::{artefact_markdown, check, refresh};
+use skycell::report::docs::{artefact_tables, check, refresh};
 
 use crate::Failure;
 use crate::cli::DocsArgs;
@@ -38,14 +39,14 @@ pub fn docs(a: DocsArgs) -> Result<(), Failure> {
             continue;
         }
         let text = std::fs::read_to_string(json)?;
-        let rendered = artefact_markdown(name, &text).map_err(|e| anyhow!("{}: {e}", json.display()))?;
-        if let Some((md, body)) = rendered {
-            let target = json.with_file_name(md);
-            if std::fs::read_to_string(&target).ok().as_deref() != Some(body.as_str()) {
+        let rendered = artefact_tables(name, &text).map_err(|e| anyhow!("{}: {e}", json.display()))?;
+        for (table, body) in rendered {
+            let target = json.with_file_name(table);
+            if std::fs::read(&target).ok().as_deref() != Some(body.as_slice()) {
                 if a.check {
-                    problems.push(format!("{}: differs from what {name} gives", target.display()));
+                    problems.push(format!("{}: differs from what {name} gives; run `skycell docs`", target.display()));
                 } else {
-                    write_atomic(&target, body.as_bytes())?;
+                    write_atomic(&target, &body)?;
                     written += 1;
                 }
             }

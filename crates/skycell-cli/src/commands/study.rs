@@ -43,19 +43,20 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
         if a.budgets.is_empty() { vec![2000, 5000, 20000] } else { a.budgets.iter().map(|&b| b as usize).collect() };
     check_samples(a.samples)?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("study"));
-    let (optimum, greedy) = match &a.optimum {
+    let (optimum, greedy, proven) = match &a.optimum {
         Some(p) => references_from(p)?,
         None => {
             let planners = [&GreedyPlanner as &dyn Planner, &OptimumPlanner];
             let c = compare_cached(&OptimumCache::new(a.no_cache), &sc, &planners, a.samples, None);
-            (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean)
+            let proven = c.optimum.as_ref().is_some_and(|o| o.proven);
+            (c.methods[1].avg_sum_rate.mean, c.methods[0].avg_sum_rate.mean, proven)
         }
     };
     let variants = skycell::experiments::study::default_variants();
     let rows = skycell::experiments::study::run(&cfg, &variants, &budgets, seeds, optimum).map_err(input)?;
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("study.csv"), &skycell::experiments::study::csv(&rows))?;
-    let md = skycell::experiments::study::markdown(&rows, optimum, greedy);
+    let md = skycell::experiments::study::markdown(&rows, optimum, greedy, proven);
     write_atomic(&out.join("study.md"), md.as_bytes())?;
     write_atomic(&out.join("study.json"), &json_bytes(&rows))?;
     let series: Vec<figures::Series> = variants
@@ -73,9 +74,13 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
     let fig = figures::lines(
         &series,
         &refs,
-        &format!("Learners over {} seeds: % of the optimum (95% CI)", seeds.len()),
+        &format!(
+            "Learners over {} seeds: % of the {} (95% CI)",
+            seeds.len(),
+            if proven { "optimum row" } else { "best flight found (not proven)" }
+        ),
         "training episodes",
-        "% of the optimum's avg sum-rate",
+        "% of the reference's avg sum-rate",
         true,
     )
     .map_err(|e| anyhow!("figure: {e}"))?;
@@ -88,14 +93,15 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
 }
 
 /// The optimum's and the greedy planner's evaluated sum-rates from a
-/// `compare.json` of the same scenario.
-fn references_from(p: &Path) -> Result<(f64, f64), Failure> {
+/// `compare.json` of the same scenario, and whether its optimum is proven.
+fn references_from(p: &Path) -> Result<(f64, f64, bool), Failure> {
     let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display())).map_err(input)?;
     let c: skycell::experiments::compare::Comparison =
         serde_json::from_slice(&bytes).map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
     let get = |m: &str| c.methods.iter().find(|r| r.name == m).map(|r| r.avg_sum_rate.mean);
+    let proven = c.optimum.as_ref().is_some_and(|o| o.proven);
     match (get("optimum"), get("greedy")) {
-        (Some(o), Some(g)) => Ok((o, g)),
+        (Some(o), Some(g)) => Ok((o, g, proven)),
         _ => Err(input(anyhow!("{}: needs the methods `optimum` and `greedy`", p.display()))),
     }
 }

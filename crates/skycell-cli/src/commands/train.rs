@@ -14,7 +14,7 @@ use skycell::stats::MeanCi;
 use skycell::training::Trainer;
 
 use crate::cli::TrainArgs;
-use crate::output::{write_atomic, write_figure};
+use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::run::{MetricsStart, RunOptions, run_single, stop_flag};
 use crate::setup::{load, memory_gate, set_threads};
 use crate::{Failure, input};
@@ -201,11 +201,17 @@ fn run_seeds(
     )
     .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "convergence", &fig)?;
+    let aggregate = SeedsSummary::of(name, seeds, &runs);
+    write_atomic(&out.join("seeds.json"), &json_bytes(&aggregate))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in &aggregate.per_seed {
+        w.serialize(r)?;
+    }
+    write_atomic(&out.join("seeds.csv"), &w.into_inner().map_err(|e| anyhow!("{e}"))?)?;
     if !quiet {
-        let evals: Vec<f64> = runs.iter().map(|(s, _)| s.eval.avg_sum_rate.mean).collect();
-        let m = MeanCi::of(&evals);
+        let m = aggregate.greedy_over_seeds;
         println!(
-            "trained {} seeds x {} episodes in {wall:.2} s on {} threads; greedy avg sum-rate {:.3} ± {:.3} bit/s/Hz over seeds",
+            "trained {} seeds x {} episodes in {wall:.2} s on {} threads; greedy avg sum-rate {:.3} ± {:.3} bit/s/Hz (95% CI over the seeds' means; each seed's own ± over its flights is in seeds.csv)",
             seeds.len(),
             episodes,
             rayon::current_num_threads(),
@@ -215,4 +221,67 @@ fn run_seeds(
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// One seed of `seeds.csv`: its greedy policy and direct flight over its
+/// own evaluation flights.
+#[derive(Serialize)]
+struct SeedEval {
+    /// The training seed (its evaluation flights draw from it too).
+    seed: u64,
+    /// The greedy policy's average sum-rate, bits/s/Hz: mean over the flights.
+    greedy_mean: f64,
+    /// Its 95% CI over the flights (the fading draws only).
+    greedy_ci95: f64,
+    /// Fraction of (flight, ABS) pairs landed by T.
+    arrival_rate: f64,
+    /// Collision events over the flights.
+    collisions: u64,
+    /// The direct flight on the same draws, bits/s/Hz.
+    direct_mean: f64,
+}
+
+/// `seeds.json` of `train --seeds`: the spread over training seeds beside
+/// each seed's spread over its flights.
+#[derive(Serialize)]
+struct SeedsSummary {
+    /// skycell version.
+    version: &'static str,
+    /// The config's name.
+    config_name: String,
+    /// Evaluation flights per seed.
+    flights: usize,
+    /// The greedy policy's average sum-rate over seeds, bits/s/Hz: the mean
+    /// of the seeds' means and its 95% CI over seeds (Student's t).
+    greedy_over_seeds: MeanCi,
+    /// The direct flight over seeds, likewise.
+    direct_over_seeds: MeanCi,
+    /// Per seed.
+    per_seed: Vec<SeedEval>,
+}
+
+impl SeedsSummary {
+    fn of(name: &str, seeds: &[u64], runs: &[(Summary, Vec<f64>)]) -> Self {
+        let per_seed: Vec<SeedEval> = seeds
+            .iter()
+            .zip(runs)
+            .map(|(&seed, (s, _))| SeedEval {
+                seed,
+                greedy_mean: s.eval.avg_sum_rate.mean,
+                greedy_ci95: s.eval.avg_sum_rate.ci95,
+                arrival_rate: s.eval.arrival_rate,
+                collisions: s.eval.collisions,
+                direct_mean: s.baselines.direct.avg_sum_rate.mean,
+            })
+            .collect();
+        let over = |f: fn(&SeedEval) -> f64| MeanCi::of(&per_seed.iter().map(f).collect::<Vec<_>>());
+        SeedsSummary {
+            version: skycell::VERSION,
+            config_name: name.to_string(),
+            flights: runs.first().map_or(0, |(s, _)| s.eval.flights),
+            greedy_over_seeds: over(|r| r.greedy_mean),
+            direct_over_seeds: over(|r| r.direct_mean),
+            per_seed,
+        }
+    }
 }

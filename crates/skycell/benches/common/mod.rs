@@ -55,3 +55,19 @@ impl PaperDraws {
         black_box(&self.buf);
     }
 }
+
+/// The widest vector path the step takes on this CPU (the environment picks
+/// it at run time by the same tests).
+#[allow(dead_code)]
+pub fn simd_path() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512vl") {
+            return "avx512";
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return "avx2";
+        }
+    }
+    "portable"
+}

@@ -9,7 +9,9 @@
 //! `rate_of = "difference"` F1 is the ABS's own users' rate minus the rate
 //! its interference took from the others' users in the step (the
 //! environment's `harm`): the team's total less the others' rates with this
-//! ABS silent, a term its move does not change.
+//! ABS silent (their powers and users as they chose them), a term its move
+//! changes only through the others' allocation, which reacts to it
+//! (`crates/skycell/tests/difference_reward.rs` measures how much).
 
 use crate::config::{RateOf, RewardConfig};
 

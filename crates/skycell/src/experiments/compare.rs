@@ -60,6 +60,50 @@ pub struct Comparison {
     /// bound on time-indexed rates, if it was run.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub clairvoyant: Option<OptimumInfo>,
+    /// The learner trained once per seed (`compare --seeds`), if it was.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learner_seeds: Option<SeedSpread>,
+}
+
+/// The learner over training seeds, every seed flown on the same evaluation
+/// flights as the other methods: the spread over seeds apart from the
+/// spread over flights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedSpread {
+    /// The training seeds, in order; the table's `qlearning` row is the first's.
+    pub seeds: Vec<u64>,
+    /// Per seed: its average sum-rate over the evaluation flights, bits/s/Hz
+    /// (mean and 95% CI over the flights: the fading draws only).
+    pub per_seed: Vec<MeanCi>,
+    /// Over seeds: the mean of the seeds' means and its 95% CI over seeds
+    /// (Student's t), bits/s/Hz.
+    pub over_seeds: MeanCi,
+}
+
+impl SeedSpread {
+    /// The spread of `per_seed` (one evaluation per seed of `seeds`).
+    pub fn of(seeds: Vec<u64>, per_seed: Vec<MeanCi>) -> Self {
+        let means: Vec<f64> = per_seed.iter().map(|m| m.mean).collect();
+        Self { over_seeds: MeanCi::of(&means), seeds, per_seed }
+    }
+
+    /// One line for `compare.md`: which spread is which.
+    pub fn line(&self, flights: usize) -> String {
+        let widest = self.per_seed.iter().map(|m| m.ci95).fold(0.0, f64::max);
+        let (lo, hi) = self
+            .per_seed
+            .iter()
+            .map(|m| m.mean)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        format!(
+            "`qlearning` over {} training seeds ({}): {:.3} ± {:.3} bit/s/Hz (95% CI over the seeds' means, which range from {lo:.3} to {hi:.3}); within one seed the ± over the {flights} flights covers the fading draws only (at most ± {widest:.3}). The table's row is seed {}.\n",
+            self.seeds.len(),
+            self.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
+            self.over_seeds.mean,
+            self.over_seeds.ci95,
+            self.seeds[0],
+        )
+    }
 }
 
 fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
@@ -110,18 +154,32 @@ pub fn compare(
             r.gap_to_optimum_pct = Some(100.0 * (opt - r.avg_sum_rate.mean) / opt);
         }
     }
-    Comparison { version: crate::VERSION.into(), flights, samples: oracle.samples, methods: rows, optimum, clairvoyant }
+    Comparison {
+        version: crate::VERSION.into(),
+        flights,
+        samples: oracle.samples,
+        methods: rows,
+        optimum,
+        clairvoyant,
+        learner_seeds: None,
+    }
 }
 
-/// `compare.md`: a ready table.
+/// `compare.md`: a ready table, then the line on its reference
+/// ([`reference_line`]): what it is and, where it is not proven, that it is
+/// the best flight found, with the certified range.
 pub fn markdown(c: &Comparison) -> String {
-    let reference = if c.methods.iter().any(|r| r.name == "optimum") || c.clairvoyant.is_none() {
-        "optimum"
+    let (reference, report) = if c.methods.iter().any(|r| r.name == "optimum") || c.clairvoyant.is_none() {
+        ("optimum", c.optimum.as_ref())
     } else {
-        "clairvoyant"
+        ("clairvoyant", c.clairvoyant.as_ref())
+    };
+    let gap = match report {
+        Some(o) if !o.proven => format!("gap to {reference} (best found, not proven)"),
+        _ => format!("gap to {reference}"),
     };
     let mut s = format!(
-        "| method | avg sum-rate (bit/s/Hz) | 95% CI | gap to {reference} | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
+        "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in &c.methods {
         let gap = r.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%"));
@@ -139,6 +197,14 @@ pub fn markdown(c: &Comparison) -> String {
     }
     if let Some(bound) = c.clairvoyant.as_ref().and_then(|b| b.upper_bound) {
         s.push_str(&format!("| upper bound (every ABS alone, time-indexed rates) | {bound:.3} | | | | | |\n"));
+    }
+    if let Some(line) = reference_line(c) {
+        s.push('\n');
+        s.push_str(&line);
+    }
+    if let Some(spread) = &c.learner_seeds {
+        s.push('\n');
+        s.push_str(&spread.line(c.flights));
     }
     s
 }
@@ -159,8 +225,9 @@ pub fn reference_line(c: &Comparison) -> Option<String> {
     } else {
         "the best flight found (best-response DP), not a proven optimum"
     };
-    let range = match (o.upper_bound, o.certified_gap_pct) {
-        (Some(b), Some(g)) => format!(
+    let range = match (o.upper_bound, o.certified_gap_pct, o.proven) {
+        (Some(b), Some(g), true) => format!("; its certified upper bound is {b:.3} (the value is {g:.2}% below it)"),
+        (Some(b), Some(g), false) => format!(
             "; the true optimum of that objective lies in [{:.3}, {b:.3}] (certified gap at most {g:.2}%)",
             o.expected_avg_sum_rate
         ),

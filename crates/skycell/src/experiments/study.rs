@@ -23,12 +23,8 @@ pub struct Variant {
 /// initial values, the cell-time state with decaying epsilon and alpha, that
 /// with optimistic initial values (configs/skycell-q.toml), and that with
 /// each other update: double Q-learning, 3-step returns, and a 1/visits
-/// learning rate; then the model-based learners as first shipped in
-/// configs/skycell-learner-fast.toml (a map per cell) and
-/// configs/skycell-learner.toml (per cell and 5-step window), both learning
-/// from the sum-rate alone (both files have moved on since: windows, a
-/// prior, the fast one's bonus; the names are kept so that earlier studies
-/// stay comparable).
+/// learning rate; then the two recommended learners, read from the config
+/// files they are named after ([`from_config_file`]: one source).
 pub fn default_variants() -> Vec<Variant> {
     let v = |name: &str, set: &[&str]| Variant { name: name.into(), set: set.iter().map(|s| s.to_string()).collect() };
     let decaying = [
@@ -42,15 +38,6 @@ pub fn default_variants() -> Vec<Variant> {
     ];
     let mut optimistic = decaying.to_vec();
     optimistic.push("learning.q_init=5000");
-    let model = [
-        "learning.update=\"model\"",
-        "learning.state=\"cell-time\"",
-        "learning.epsilon=0.0",
-        "learning.bonus=1.0",
-        "reward.beta_distance=0.0",
-    ];
-    let mut windowed = model.to_vec();
-    windowed.extend(["learning.model_map=\"cell-window\"", "learning.model_window=5"]);
     let with = |extra: &[&'static str]| {
         let mut s = optimistic.clone();
         s.extend_from_slice(extra);
@@ -64,9 +51,31 @@ pub fn default_variants() -> Vec<Variant> {
         v("... + double-q", &with(&["learning.update=\"double-q\""])),
         v("... + n-step 3", &with(&["learning.update=\"n-step\"", "learning.n_step=3"])),
         v("... + alpha 0.3/visits", &with(&["learning.alpha_schedule=\"visits\""])),
-        v("model, cell map (skycell-learner-fast)", &model),
-        v("model, cell-window 5 (skycell-learner)", &windowed),
+        from_config_file("skycell-learner-fast", include_str!("../../../../configs/skycell-learner-fast.toml")),
+        from_config_file("skycell-learner", include_str!("../../../../configs/skycell-learner.toml")),
     ]
+}
+
+/// A variant of the learner of a config file: every key of its
+/// `[learning]` and `[reward]` that differs from the defaults, as `--set`
+/// overrides, under the file's name. `text` must be a valid config (the
+/// shipped ones are, by test).
+pub fn from_config_file(name: &str, text: &str) -> Variant {
+    let file: toml::Table =
+        toml::from_str(&Config::from_toml_str(text).expect("a shipped config parses").to_toml_string())
+            .expect("a config serialises to TOML");
+    let defaults: toml::Table = toml::from_str(&Config::default().to_toml_string()).expect("the defaults serialise");
+    let mut set = Vec::new();
+    for section in ["learning", "reward"] {
+        let (ours, base) =
+            (file[section].as_table().expect("a section"), defaults[section].as_table().expect("a section"));
+        for (key, value) in ours {
+            if base.get(key) != Some(value) {
+                set.push(format!("{section}.{key}={value}"));
+            }
+        }
+    }
+    Variant { name: name.into(), set }
 }
 
 /// One (variant, budget) cell of the study.
@@ -159,10 +168,16 @@ pub fn csv(rows: &[StudyRow]) -> Vec<u8> {
     }))
 }
 
-/// `study.md`.
-pub fn markdown(rows: &[StudyRow], optimum: f64, greedy: f64) -> String {
+/// `study.md`. `proven`: whether the reference is the proven optimum's plan
+/// (J <= 2) or the best flight found (J > 2).
+pub fn markdown(rows: &[StudyRow], optimum: f64, greedy: f64, proven: bool) -> String {
+    let what = if proven {
+        "the exact DP's plan flown by the evaluator"
+    } else {
+        "the best-response DP's plan flown by the evaluator: the best flight found, not a proven optimum"
+    };
     let mut s = format!(
-        "Optimum {optimum:.3} bit/s/Hz; one-step greedy planner {greedy:.3} ({:.2}% of the optimum).\n\n| learner | episodes | seeds | avg sum-rate (bit/s/Hz) | % of optimum |\n|---|---:|---:|---:|---:|\n",
+        "Reference: the `optimum` row, {optimum:.3} bit/s/Hz ({what}); one-step greedy planner {greedy:.3} ({:.2}% of the reference).\n\n| learner | episodes | seeds | avg sum-rate (bit/s/Hz) | % of the optimum row |\n|---|---:|---:|---:|---:|\n",
         100.0 * greedy / optimum
     );
     for r in rows {
@@ -178,4 +193,28 @@ pub fn markdown(rows: &[StudyRow], optimum: f64, greedy: f64) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_recommended_variants_fly_their_config_files() {
+        for (name, text) in [
+            ("skycell-learner", include_str!("../../../../configs/skycell-learner.toml")),
+            ("skycell-learner-fast", include_str!("../../../../configs/skycell-learner-fast.toml")),
+        ] {
+            let v = default_variants().into_iter().find(|v| v.name == name).unwrap();
+            let flown = Config::from_toml_with_overrides("", &v.set).unwrap();
+            let file = Config::from_toml_str(text).unwrap();
+            assert_eq!((&flown.learning, &flown.reward), (&file.learning, &file.reward), "{name}");
+        }
+        // Names are unique.
+        let names: Vec<String> = default_variants().into_iter().map(|v| v.name).collect();
+        let mut sorted = names.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), names.len());
+    }
 }

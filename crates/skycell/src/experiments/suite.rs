@@ -488,7 +488,7 @@ pub fn summary_markdown(s: &SuiteStudy) -> String {
 /// `suite.md`: the summary, the speed table, then every layout.
 pub fn markdown(s: &SuiteStudy) -> String {
     let mut m = format!(
-        "{} layouts ({} tuning, {} held out), {} seeds each; % of each layout's exact optimum.\n\n",
+        "{} layouts ({} tuning, {} held out), {} seeds each; % of each layout's `optimum` row: the exact DP's plan (best-response coupling, the planner's samples) flown by the evaluator on its draws, so a learner can come out above 100% by the row's sampling error (docs/optimum.md).\n\n",
         s.layouts.len(),
         s.layouts.iter().filter(|l| l.split == Split::Tune).count(),
         s.layouts.iter().filter(|l| l.split == Split::HeldOut).count(),
@@ -497,7 +497,7 @@ pub fn markdown(s: &SuiteStudy) -> String {
     m.push_str(&summary_markdown(s));
     let opt = |x: Option<usize>| x.map_or("not reached".to_string(), |v| v.to_string());
     let opt_s = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2}"));
-    m.push_str("\nMedian over layouts of the first budget reaching a share of the optimum:\n\n| learner | episodes to 95% | s to 95% | episodes to 98% | s to 98% |\n|---|---:|---:|---:|---:|\n");
+    m.push_str("\nMedian over layouts of the first budget reaching a share of the optimum row:\n\n| learner | episodes to 95% | s to 95% | episodes to 98% | s to 98% |\n|---|---:|---:|---:|---:|\n");
     for r in &s.speed {
         m.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
@@ -508,7 +508,7 @@ pub fn markdown(s: &SuiteStudy) -> String {
             opt_s(r.seconds_to_98)
         ));
     }
-    m.push_str("\n| layout | part | optimum (bit/s/Hz) | selfish eq. % | best baseline | learner | episodes | % of optimum | worst seed % |\n|---|---|---:|---:|---|---:|---:|---:|---:|\n");
+    m.push_str("\n| layout | part | optimum row (bit/s/Hz) | selfish eq. % | best baseline | learner | episodes | % of the optimum row | worst seed % |\n|---|---|---:|---:|---|---:|---:|---:|---:|\n");
     for lay in &s.layouts {
         let (bn, bv) = lay.best_baseline();
         let selfish = lay.selfish.map_or("-".to_string(), |v| format!("{:.2}", 100.0 * v / lay.optimum));

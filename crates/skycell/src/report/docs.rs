@@ -15,8 +15,8 @@
 //! give (a hand edit, a table whose format changed) or whose artefact was
 //! written by another version of skycell (a stale artefact) is refused by
 //! [`check`], with the page's line and the artefact named. The artefacts'
-//! own tables (`compare.md`, `suite.md`) are rendered from their JSON the
-//! same way ([`artefact_markdown`]), so words can change without re-running.
+//! own tables (`compare.md`, `suite.md`, their CSVs) are rendered from their
+//! JSON the same way ([`artefact_tables`]), so words can change without re-running.
 //!
 //! Kinds:
 //! - `compare`: the table of a `compare.json` (what `compare.md` holds);
@@ -24,6 +24,10 @@
 //!   (proven or best found), the DP's own value and the certified range;
 //! - `suite-summary`: the summary table of a `suite.json`;
 //! - `paper`: the evaluation of a training's `summary.json`;
+//! - `bench`: the speed `skycell bench` wrote (JSON), with its CPU;
+//! - `step-ratio`: the step against its fading draws, interleaved
+//!   (`SKYCELL_BENCH_JSON=FILE cargo bench -p skycell --bench step_ratio`);
+//! - `toml`: a config file in a fenced block;
 //! - `file`: a text artefact verbatim.
 //!
 //! Pure functions on texts: the caller reads the files.
@@ -106,9 +110,47 @@ pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
             fresh(&s.version)?;
             Ok(paper_lines(&s))
         }
+        "bench" => {
+            let v: serde_json::Value = parse(artefact)?;
+            fresh(v["version"].as_str().unwrap_or("none"))?;
+            let rate = v["env_steps_per_s"].as_f64().ok_or("no env_steps_per_s")?;
+            Ok(format!(
+                "| `skycell bench` | threads | env-steps/s | CPU |\n|---|---:|---:|---|\n| paper scenario, {} env-steps | {} | {} | {} |\n",
+                v["env_steps"],
+                v["threads"],
+                thousands(rate),
+                v["cpu"].as_str().unwrap_or("unknown")
+            ))
+        }
+        "step-ratio" => {
+            let v: serde_json::Value = parse(artefact)?;
+            fresh(v["version"].as_str().unwrap_or("none"))?;
+            let f = |k: &str| v[k].as_f64().ok_or(format!("no {k}"));
+            Ok(format!(
+                "| step of the paper scenario | its 480 fading draws | step / draws (median of {} rounds) | 10%-90% of the rounds | vector path | CPU |\n|---:|---:|---:|---|---|---|\n| {:.1} ns | {:.1} ns | **{:.3}** | {:.3}-{:.3} | {} | {} |\n",
+                v["rounds"],
+                f("step_ns")?,
+                f("draws_ns")?,
+                f("ratio")?,
+                f("ratio_p10")?,
+                f("ratio_p90")?,
+                v["simd"].as_str().unwrap_or("unknown"),
+                v["cpu"].as_str().unwrap_or("unknown")
+            ))
+        }
+        "toml" => Ok(format!("```toml\n{artefact}```\n")),
         "file" => Ok(artefact.to_string()),
-        other => Err(format!("unknown kind `{other}` (compare, optimum, suite-summary, paper, file)")),
+        other => Err(format!(
+            "unknown kind `{other}` (compare, optimum, suite-summary, paper, bench, step-ratio, toml, file)"
+        )),
     }
+}
+
+/// A rate rounded to the thousand, with thousands separators: 612,000.
+fn thousands(x: f64) -> String {
+    let k = (x / 1000.0).round() as u64;
+    let (hi, lo) = (k / 1000, k % 1000);
+    if hi > 0 { format!("{hi},{lo:03},000") } else { format!("{lo},000") }
 }
 
 /// The evaluation of a training as the README quotes it.
@@ -212,13 +254,25 @@ pub fn check(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Resul
     Ok(quoted.into_iter().map(|b| b.path).collect())
 }
 
-/// The markdown an artefact's JSON renders to, by file name: `compare.json`
-/// gives `compare.md`, `suite.json` gives `suite.md`; other files none.
-pub fn artefact_markdown(file_name: &str, json: &str) -> Result<Option<(&'static str, String)>, String> {
+/// The tables an artefact's JSON renders to, by file name: `compare.json`
+/// gives `compare.md` and `compare.csv`, `suite.json` gives `suite.md`,
+/// `suite.csv` and `suite-summary.csv` (what `compare` and `study --suite`
+/// write beside it, from the same record); other files none.
+pub fn artefact_tables(file_name: &str, json: &str) -> Result<Vec<(&'static str, Vec<u8>)>, String> {
     match file_name {
-        "compare.json" => Ok(Some(("compare.md", compare::markdown(&parse::<Comparison>(json)?)))),
-        "suite.json" => Ok(Some(("suite.md", suite::markdown(&parse::<SuiteStudy>(json)?)))),
-        _ => Ok(None),
+        "compare.json" => {
+            let c: Comparison = parse(json)?;
+            Ok(vec![("compare.md", compare::markdown(&c).into_bytes()), ("compare.csv", compare::csv(&c))])
+        }
+        "suite.json" => {
+            let s: SuiteStudy = parse(json)?;
+            Ok(vec![
+                ("suite.md", suite::markdown(&s).into_bytes()),
+                ("suite.csv", suite::layouts_csv(&s)),
+                ("suite-summary.csv", suite::summary_csv(&s)),
+            ])
+        }
+        _ => Ok(Vec::new()),
     }
 }
 
