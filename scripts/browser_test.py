@@ -92,6 +92,14 @@ def main():
             assert rewards == want_rewards, f"step {step}: page rewards {rewards}, replay.json {want_rewards}"
             seen[step] = (rates, html.unescape(dom.split('id="info-0"')[1][:4000]))
         assert seen[5] != seen[60], "moving the slider changed nothing"
+        # Without ?step= the page opens where run 0's sum-rate peaks, with
+        # the map's legend.
+        peak = max(range(len(frames)), key=lambda s: (frames[s]["sum_rate"], -s))
+        r = run_browser(browser, os.path.join(tmp, "profile-open"), "--dump-dom", page)
+        dom = r.stdout
+        assert r.returncode == 0 and 'data-ready="1"' in dom, f"chromium failed: {r.stderr[-2000:]}"
+        assert peak > 0 and f'data-step="{peak}"' in dom, f"the page does not open at the peak step {peak}"
+        assert 'id="legend"' in dom and "ground base station" in dom, "no legend"
         shot = os.path.join(tmp, "shot.png")
         r = run_browser(browser, os.path.join(tmp, "profile-shot"), "--window-size=1300,1000",
                         f"--screenshot={shot}", f"{page}?step=40")

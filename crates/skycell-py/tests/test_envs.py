@@ -148,6 +148,18 @@ def test_configs_by_keyword_dict_and_file_agree(tmp_path):
     assert "p_max_w = 0.2" in a.core.config_toml()
 
 
+def test_typos_are_named_as_the_keywords_written():
+    with pytest.raises(ValueError) as e:
+        skycell.ParallelEnv(users_cuont=3)
+    msg = str(e.value)
+    assert "keyword `users_cuont=3`" in msg and "did you mean `users_count`?" in msg, msg
+    assert "--set" not in msg, msg
+    with pytest.raises(ValueError, match="keyword `abs_p_max_w='big'`"):
+        skycell.BatchEnv(2, abs_p_max_w="big")
+    with pytest.raises(TypeError, match="did you mean 'learning_episodes'"):
+        skycell.ParallelEnv(learnign_episodes=5)
+
+
 def test_bad_configs_name_the_key_and_value():
     with pytest.raises(ValueError, match="p_max_w"):
         skycell.ParallelEnv(abs_p_max_w=-1.0)

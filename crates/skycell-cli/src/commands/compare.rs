@@ -163,6 +163,13 @@ fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(),
     write_atomic(&out.join("compare.csv"), &skycell::experiments::compare::csv(cmp))?;
     write_atomic(&out.join("compare.md"), skycell::experiments::compare::markdown(cmp).as_bytes())?;
     write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    write_figures(sc, cmp, out)
+}
+
+/// The comparison's two figures: every method's flight on the map, and the
+/// bars of their average sum-rates (also redrawn by `skycell docs` from a
+/// committed compare.json and config.toml).
+pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(), Failure> {
     let panels: Vec<PathSet> = cmp
         .methods
         .iter()

@@ -2,7 +2,8 @@
 //! ([`skycell::report::docs`]). First every `compare.json` and `suite.json`
 //! under docs/ renders its own tables (`compare.md`, `suite.md`, their
 //! CSVs), then every
-//! page (README.md, docs/**/*.md) rewrites its generated blocks.
+//! page (README.md, docs/**/*.md) rewrites its generated blocks. Without
+//! `--check` the comparisons' figures are redrawn from their records too.
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +40,9 @@ pub fn docs(a: DocsArgs) -> Result<(), Failure> {
             continue;
         }
         let text = std::fs::read_to_string(json)?;
+        if name == "compare.json" && !a.check {
+            redraw_comparison(json, &text)?;
+        }
         let rendered = artefact_tables(name, &text).map_err(|e| anyhow!("{}: {e}", json.display()))?;
         for (table, body) in rendered {
             let target = json.with_file_name(table);
@@ -81,4 +85,15 @@ pub fn docs(a: DocsArgs) -> Result<(), Failure> {
         println!("docs: {written} files rewritten");
     }
     Ok(())
+}
+
+/// A committed comparison's figures, redrawn from its compare.json and the
+/// config.toml beside it (the exact config it ran with).
+fn redraw_comparison(json: &Path, text: &str) -> Result<(), Failure> {
+    let dir = json.parent().unwrap_or(Path::new("."));
+    let Ok(config) = std::fs::read_to_string(dir.join("config.toml")) else { return Ok(()) };
+    let at = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", dir.display());
+    let sc = skycell::config::Config::from_toml_str(&config).and_then(|c| c.validate()).map_err(|e| at(&e))?;
+    let cmp: skycell::experiments::compare::Comparison = serde_json::from_str(text).map_err(|e| at(&e))?;
+    super::compare::write_figures(&sc, &cmp, dir)
 }

@@ -14,7 +14,7 @@ import json
 from typing import Any, Optional, Sequence
 
 from . import _core
-from ._config import SECTIONS, resolve, toml_value
+from ._config import SECTIONS, resolve, toml_value, with_python_words
 from .envs import ACTIONS, BatchEnv, GymEnv, ParallelEnv
 
 __version__ = _core.VERSION
@@ -41,7 +41,7 @@ def train(config: Any = None, **overrides) -> dict:
     ``abs`` with ``rate``, ``ret``, ``arrived``, ``collisions``) and
     policy.json of ``skycell train``."""
     text, sets = resolve(config, overrides)
-    return json.loads(_core.train(text, sets))
+    return json.loads(with_python_words(overrides, _core.train, text, sets))
 
 
 def compare(config: Any = None, methods: Optional[Sequence[str]] = None, samples: int = 64, **overrides) -> dict:
@@ -51,7 +51,7 @@ def compare(config: Any = None, methods: Optional[Sequence[str]] = None, samples
     Returns compare.json as a dict (``methods``: one row per method with
     ``avg_sum_rate``, ``gap_to_optimum_pct``, ...)."""
     text, sets = resolve(config, overrides)
-    return json.loads(_core.compare(text, sets, list(methods or []), int(samples)))
+    return json.loads(with_python_words(overrides, _core.compare, text, sets, list(methods or []), int(samples)))
 
 
 __all__ = [

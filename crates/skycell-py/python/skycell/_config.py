@@ -6,11 +6,13 @@ side checks every key and value with the same messages as ``skycell --set``.
 
 from __future__ import annotations
 
+import difflib
 import json
 import math
 import os
+import re
 import tomllib
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping, TypeVar
 
 from . import _core
 
@@ -64,10 +66,46 @@ def _keyword(name: str) -> str:
     for s in sorted(SECTIONS, key=len, reverse=True):
         if name.startswith(s + "_") and len(name) > len(s) + 1:
             return f"{s}.{name[len(s) + 1:]}"
+    near = difflib.get_close_matches(name, _KEYWORDS, n=1)
+    hint = f"; did you mean {near[0]!r}?" if near else ""
     raise TypeError(
         f"unknown keyword {name!r}: use <section>_<key> with a section of {list(SECTIONS)} "
-        f"(e.g. abs_p_max_w=0.2) or one of {list(TOP_LEVEL)}"
+        f"(e.g. abs_p_max_w=0.2) or one of {list(TOP_LEVEL)}{hint}"
     )
+
+
+#: Every keyword an override can take: ``seed``, ``abs_p_max_w``, ...
+_KEYWORDS = list(TOP_LEVEL) + [f"{s}_{k}" for s in SECTIONS for k in _DEFAULTS[s]]
+
+T = TypeVar("T")
+
+
+def python_words(message: str, overrides: Mapping[str, Any]) -> str:
+    """The Rust side's message about a bad override, in the words of the
+    keyword that made it: ``keyword `users_cuont=3``` for ``--set
+    users.cuont=3``, and a suggested key as a keyword too."""
+    for name, value in overrides.items():
+        try:
+            key = _keyword(name)
+        except TypeError:
+            continue
+        item = f"`--set {key}={toml_value(value)}`"
+        if item in message:
+            message = message.replace(item, f"keyword `{name}={value!r}`")
+            if "." in key:
+                section = key.split(".")[0]
+                message = re.sub(
+                    r"did you mean `([A-Za-z0-9_]+)`\?", lambda m: f"did you mean `{section}_{m.group(1)}`?", message
+                )
+    return message
+
+
+def with_python_words(overrides: Mapping[str, Any] | None, call: Callable[..., T], *args: Any) -> T:
+    """``call(*args)``, its ``ValueError`` worded by :func:`python_words`."""
+    try:
+        return call(*args)
+    except ValueError as e:
+        raise ValueError(python_words(str(e), overrides or {})) from None
 
 
 def resolve(config: Any = None, overrides: Mapping[str, Any] | None = None) -> tuple[str, list[str]]:

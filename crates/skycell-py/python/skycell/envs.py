@@ -56,7 +56,7 @@ def _policy_files(path) -> tuple[str, bytes | None]:
         return text, None
     with open(os.path.join(os.path.dirname(path), name), "rb") as f:
         return text, f.read()
-from ._config import resolve
+from ._config import resolve, with_python_words
 
 ACTIONS = ("right", "left", "forward", "backward")
 
@@ -70,7 +70,7 @@ class _Sim:
 
     def __init__(self, config, overrides, strict_actions, render_mode, render_size):
         text, sets = resolve(config, overrides)
-        self.core = _core.Core(text, sets, strict_actions)
+        self.core = with_python_words(overrides, _core.Core, text, sets, strict_actions)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: only 'rgb_array' (or None) is supported")
         self.render_mode = render_mode
@@ -331,7 +331,7 @@ class BatchEnv:
 
     def __init__(self, num_envs: int, config: Any = None, *, seed: int = 0, strict_actions: bool = False, **overrides):
         text, sets = resolve(config, overrides)
-        self.core = _core.BatchCore(text, sets, int(num_envs), int(seed), strict_actions)
+        self.core = with_python_words(overrides, _core.BatchCore, text, sets, int(num_envs), int(seed), strict_actions)
         self.num_envs = self.core.num_envs
         self.num_abs = self.core.num_abs
 

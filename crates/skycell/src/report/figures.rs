@@ -188,8 +188,9 @@ impl Draw for Map<'_> {
         let cols = (n as f64).sqrt().ceil() as usize;
         let rows = n.div_ceil(cols);
         let areas = root.split_evenly((rows, cols));
-        for (panel, area) in self.panels.iter().zip(areas.iter()) {
-            draw_map(self.sc, panel, area, n == 1, &[], None)?;
+        for (i, (panel, area)) in self.panels.iter().zip(areas.iter()).enumerate() {
+            // The legend once, in the first panel.
+            draw_map(self.sc, panel, area, i == 0, &[], None)?;
         }
         Ok(())
     }
@@ -206,8 +207,12 @@ fn draw_map<DB: DrawingBackend>(
     let a = &sc.config.area;
     // An animation frame (small) takes a smaller caption.
     let caption_px = if now.is_empty() { 22 } else { 16 };
+    // A still map of users who move shows them where they start.
+    let moving = sc.config.users.mobility != crate::config::Mobility::Static;
+    let caption =
+        if moving && now.is_empty() { format!("{} - users at t = 0", panel.title) } else { panel.title.clone() };
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", caption_px))
+        .caption(&caption, ("sans-serif", caption_px))
         .margin(10)
         .margin_right(30)
         .x_label_area_size(45)
@@ -289,33 +294,48 @@ fn draw_users<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
-/// Each ABS's path with its start (square) and end (cross) marks.
+/// Each ABS's path with its start (an open square) and end (a cross)
+/// marks, drawn after every path so that an end in another ABS's start
+/// cell shows both marks (the cross inside the square).
 fn draw_paths<'a, DB: DrawingBackend + 'a>(
     chart: &mut MapChart<'a, DB>,
     sc: &Scenario,
     panel: &PathSet,
     legend: bool,
 ) -> Result<(), String> {
-    // Paths with start (square) and end (cross) marks.
     for (j, path) in panel.paths.iter().enumerate() {
         let c = colour(j);
         let pts: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
-        let s = chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(3))).map_err(err)?;
+        let s = chart.draw_series(LineSeries::new(pts, c.stroke_width(3))).map_err(err)?;
         if legend {
             s.label(format!("ABS {j} path"))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
         }
-        if let (Some(&first), Some(_)) = (pts.first(), pts.last()) {
-            let sx = sc.grid.dx * 0.35;
-            chart
+    }
+    let (sx, sy) = (sc.grid.dx * 0.45, sc.grid.dy * 0.45);
+    for (j, path) in panel.paths.iter().enumerate() {
+        if let Some(first) = path.first() {
+            let (x, y) = (first[0], first[1]);
+            let s = chart
                 .draw_series(std::iter::once(Rectangle::new(
-                    [(first.0 - sx, first.1 - sx), (first.0 + sx, first.1 + sx)],
-                    c.filled(),
+                    [(x - sx, y - sy), (x + sx, y + sy)],
+                    colour(j).stroke_width(3),
                 )))
                 .map_err(err)?;
+            if legend && j == 0 {
+                s.label("start")
+                    .legend(|(x, y)| Rectangle::new([(x + 4, y - 6), (x + 16, y + 6)], BLACK.stroke_width(2)));
+            }
         }
+    }
+    for j in 0..sc.num_abs.min(panel.paths.len()) {
         let end = sc.grid.centre(sc.end[j]);
-        chart.draw_series(std::iter::once(Cross::new((end[0], end[1]), 9, c.stroke_width(3)))).map_err(err)?;
+        let s = chart
+            .draw_series(std::iter::once(Cross::new((end[0], end[1]), 8, colour(j).stroke_width(3))))
+            .map_err(err)?;
+        if legend && j == 0 {
+            s.label("end").legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));
+        }
     }
     Ok(())
 }
