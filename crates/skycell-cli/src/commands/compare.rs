@@ -174,13 +174,17 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result
         .methods
         .iter()
         .map(|r| PathSet {
-            title: format!("{} ({:.1} bit/s/Hz)", r.name, r.avg_sum_rate.mean),
+            title: format!(
+                "{} ({:.1} bit/s/Hz)",
+                skycell::experiments::compare::label(cmp, &r.name),
+                r.avg_sum_rate.mean
+            ),
             paths: r.trajectories.clone(),
         })
         .collect();
     let map = figures::trajectory_map(sc, &panels).map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectories", &map)?;
-    let labels: Vec<String> = cmp.methods.iter().map(|r| r.name.clone()).collect();
+    let labels: Vec<String> = cmp.methods.iter().map(|r| skycell::experiments::compare::label(cmp, &r.name)).collect();
     let means: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.mean).collect();
     let halves: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.ci95).collect();
     let bars = figures::bars(

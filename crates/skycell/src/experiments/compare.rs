@@ -165,18 +165,33 @@ pub fn compare(
     }
 }
 
+/// The method the gaps are taken against (`optimum`, else `clairvoyant`)
+/// and its report, if the comparison has one.
+pub fn reference(c: &Comparison) -> Option<(&'static str, &OptimumInfo)> {
+    if c.methods.iter().any(|r| r.name == "optimum") || c.clairvoyant.is_none() {
+        c.optimum.as_ref().map(|o| ("optimum", o))
+    } else {
+        c.clairvoyant.as_ref().map(|o| ("clairvoyant", o))
+    }
+}
+
+/// A method's name as the figures label it: the reference's says whether
+/// it is the best flight found rather than a proven optimum.
+pub fn label(c: &Comparison, method: &str) -> String {
+    match reference(c) {
+        Some((name, o)) if name == method && !o.proven => format!("{method}, best found"),
+        _ => method.to_string(),
+    }
+}
+
 /// `compare.md`: a ready table, then the line on its reference
 /// ([`reference_line`]): what it is and, where it is not proven, that it is
 /// the best flight found, with the certified range.
 pub fn markdown(c: &Comparison) -> String {
-    let (reference, report) = if c.methods.iter().any(|r| r.name == "optimum") || c.clairvoyant.is_none() {
-        ("optimum", c.optimum.as_ref())
-    } else {
-        ("clairvoyant", c.clairvoyant.as_ref())
-    };
-    let gap = match report {
-        Some(o) if !o.proven => format!("gap to {reference} (best found, not proven)"),
-        _ => format!("gap to {reference}"),
+    let gap = match reference(c) {
+        Some((name, o)) if !o.proven => format!("gap to {name} (best found, not proven)"),
+        Some((name, _)) => format!("gap to {name}"),
+        None => "gap to optimum".to_string(),
     };
     let mut s = format!(
         "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
@@ -215,11 +230,7 @@ pub fn markdown(c: &Comparison) -> String {
 /// its plan earns flown by the evaluator (the row the gaps are taken
 /// against). `None` without an optimum or clairvoyant report.
 pub fn reference_line(c: &Comparison) -> Option<String> {
-    let (name, o) = match (&c.optimum, &c.clairvoyant) {
-        (Some(o), _) => ("optimum", o),
-        (None, Some(o)) => ("clairvoyant", o),
-        (None, None) => return None,
-    };
+    let (name, o) = reference(c)?;
     let what = if o.proven {
         "the proven optimum of the DP's objective"
     } else {
@@ -269,7 +280,11 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         reward_ci95: f64,
         #[serde(serialize_with = "shortest")]
         plan_wall_s: f64,
+        /// Whether the row the gaps are taken against is a proven optimum
+        /// (false: the best flight found; empty: no reference ran).
+        reference_proven: Option<bool>,
     }
+    let proven = reference(c).map(|(_, o)| o.proven);
     records(c.methods.iter().map(|r| Row {
         method: &r.name,
         avg_sum_rate_mean: r.avg_sum_rate.mean,
@@ -280,6 +295,7 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         reward_mean: r.reward.mean,
         reward_ci95: r.reward.ci95,
         plan_wall_s: r.plan_wall_s,
+        reference_proven: proven,
     }))
 }
 

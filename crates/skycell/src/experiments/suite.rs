@@ -225,6 +225,16 @@ pub struct SpeedRow {
 /// The whole study.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SuiteStudy {
+    /// skycell version (empty in a suite written before it was recorded).
+    #[serde(default)]
+    pub version: String,
+    /// The processor the runs were timed on (its model name; empty where
+    /// not recorded): the machine of the `train s` columns.
+    #[serde(default)]
+    pub cpu: String,
+    /// Runs trained at once (threads; 0 where not recorded).
+    #[serde(default)]
+    pub threads: usize,
     /// Seeds per cell.
     pub seeds: Vec<u64>,
     /// The layouts and their references.
@@ -317,7 +327,17 @@ pub fn run(
     }
     let summary = summarise(&learners, budgets, &rows);
     let speed = learners.iter().map(|l| speed_of(&l.name, &layouts, &rows)).collect();
-    Ok(SuiteStudy { seeds: seeds.to_vec(), layouts, learners, rows, summary, speed })
+    Ok(SuiteStudy {
+        version: crate::VERSION.into(),
+        cpu: crate::memory::cpu_model(),
+        threads: rayon::current_num_threads(),
+        seeds: seeds.to_vec(),
+        layouts,
+        learners,
+        rows,
+        summary,
+        speed,
+    })
 }
 
 /// Summary rows: per learner and budget, over the tuning part, the held-out

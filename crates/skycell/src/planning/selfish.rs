@@ -23,7 +23,7 @@ impl Planner for SelfishPlanner {
     }
 
     fn about(&self) -> &'static str {
-        "the selfish equilibrium: each ABS in turn takes the best flight for its own users, until none changes (from fly-hover-fly and the optimum)"
+        "a selfish equilibrium found by best response: each ABS in turn takes the best flight for its own users, until none changes (from fly-hover-fly and the optimum; one equilibrium, not a ceiling)"
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

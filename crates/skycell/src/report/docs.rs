@@ -103,7 +103,13 @@ pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
         }
         "suite-summary" => {
             let s: SuiteStudy = parse(artefact)?;
-            Ok(suite::summary_markdown(&s))
+            fresh(if s.version.is_empty() { "unrecorded" } else { &s.version })?;
+            let machine = if s.cpu.is_empty() { "an unrecorded CPU".to_string() } else { s.cpu.clone() };
+            Ok(format!(
+                "{}\n(\"train s\": one run's training time, {} runs at once on {machine}.)\n",
+                suite::summary_markdown(&s),
+                s.threads
+            ))
         }
         "paper" => {
             let s: Summary = parse(artefact)?;
