@@ -48,6 +48,8 @@ pub mod policy;
 pub mod report;
 pub mod rng;
 pub mod scenario;
+#[cfg(test)]
+mod simd_test;
 pub mod stats;
 pub mod training;
 

@@ -406,7 +406,7 @@ mod kernel_tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx2_water_filling_gives_the_portable_bits() {
-        if !std::arch::is_x86_feature_detected!("avx2") {
+        if !crate::simd_test::present("avx2") {
             return;
         }
         let mut rng = stream_rng(18, Stream::Planner, &[]);
@@ -435,10 +435,7 @@ mod kernel_tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn the_avx512_exact_allocation_gives_the_portable_bits() {
-        if !(std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-            && std::arch::is_x86_feature_detected!("avx2"))
-        {
+        if !crate::simd_test::present("avx512") {
             return;
         }
         let mut rng = stream_rng(6, Stream::Planner, &[]);

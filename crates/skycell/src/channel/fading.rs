@@ -298,7 +298,7 @@ mod tests {
             a.fill_exp1(&mut x);
             b.fill_exp1_portable(&mut y);
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::simd_test::present("avx2") {
                 let mut c = FadingRng::new(5);
                 let mut w = vec![0.0; len];
                 // SAFETY: AVX2 checked just above.

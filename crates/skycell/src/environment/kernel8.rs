@@ -526,9 +526,7 @@ pub(super) mod tests {
     use crate::rng::{Stream, stream_rng, unit_f64};
 
     fn has_kernels() -> bool {
-        std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-            && std::arch::is_x86_feature_detected!("avx2")
+        crate::simd_test::present("avx512")
     }
 
     /// A random step: J ABSs, K users, gains over many decades, some

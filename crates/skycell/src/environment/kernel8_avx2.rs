@@ -228,7 +228,7 @@ mod tests {
     use crate::rng::{Stream, stream_rng};
 
     fn has_kernels() -> bool {
-        std::arch::is_x86_feature_detected!("avx2")
+        crate::simd_test::present("avx2")
     }
 
     /// A pair case, every eleventh with sub-channel 3 of ABS 0 silent (all

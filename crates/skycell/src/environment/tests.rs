@@ -519,10 +519,10 @@ fn the_simd_steps_give_the_portable_step_s_bits() {
         assert_eq!(fly_with(false, true), portable, "{interference:?}, AVX2");
     }
     // The pair kernels ran (and their rows gave the rates) where the CPU has them.
-    if has_avx512() {
+    if crate::simd_test::present("avx512") {
         assert!(pair_steps[0] > 60, "{pair_steps:?} steps with the pair kernels");
     }
-    if has_avx2() {
+    if crate::simd_test::present("avx2") {
         assert!(pair_steps[1] > 60, "{pair_steps:?} steps with the pair kernels");
     }
 }
@@ -600,7 +600,7 @@ fn eight_samples_at_once_give_the_sample_by_sample_bits() {
         }
     }
     // On a CPU with AVX-512 the blocks ran, and the ties took the portable lane.
-    if has_avx512() {
+    if crate::simd_test::present("avx512") {
         assert!(batched > 30, "{batched} scenarios batched");
         assert!(unsure > 0, "no lane left the certificate");
     }
