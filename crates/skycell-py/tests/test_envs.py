@@ -245,9 +245,12 @@ def test_batch_env_steps_many_envs_and_auto_resets():
 
 
 def test_methods_come_from_the_rust_registry():
-    assert skycell.METHODS == ("direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant", "selfish")
-    about = dict(skycell._core.methods())
-    assert set(about) == set(skycell.METHODS) and all(about.values())
+    # The registry's names, in its order, each with its line of help; no
+    # list of names is written here.
+    registry = skycell._core.methods()
+    assert skycell.METHODS == tuple(name for name, _ in registry)
+    assert len(set(skycell.METHODS)) == len(skycell.METHODS) and all(about for _, about in registry)
+    assert {"direct", "optimum"} <= set(skycell.METHODS)
 
 
 def test_compare_returns_the_cli_records():

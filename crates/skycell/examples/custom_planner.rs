@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use skycell::config::Config;
 use skycell::geometry::{Action, ActionMask};
-use skycell::planning::{Context, PLANNERS, Planned, Planner};
+use skycell::planning::{Context, PLANNERS, Planned, Planner, Role};
 use skycell::policy::Policy;
 use skycell::rng::SimRng;
 use skycell::scenario::Scenario;
@@ -48,6 +48,10 @@ impl Planner for NearestUser {
 
     fn about(&self) -> &'static str {
         "fly to the own user nearest to the start, hover there, leave just in time"
+    }
+
+    fn role(&self) -> Role {
+        Role::Baseline
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

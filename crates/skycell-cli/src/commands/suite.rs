@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, anyhow};
 use skycell::config::Config;
 use skycell::experiments::suite::{self, LayoutEntry, SuiteFile, SuiteLayout, SuiteLearner, SuiteStudy, set_strings};
-use skycell::planning::{self, Planner};
+use skycell::planning::optimum::OptimumPlanner;
+use skycell::planning::selfish::SelfishPlanner;
+use skycell::planning::{self, Planner, Role};
 use skycell::report::figures::{self, Series};
 
 use super::compare::{check_samples, compare_cached};
@@ -103,24 +105,21 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
         .collect()
 }
 
-/// The baselines a learner is judged against on a layout.
-const BASELINES: [&str; 4] = ["direct", "hover", "greedy", "random"];
-
-/// A layout's references: the [`BASELINES`], the optimum and the selfish
-/// equilibrium, on the config's own seed and `[eval] flights`.
+/// A layout's references: the baselines ([`Role::Baseline`]), the optimum
+/// and the selfish equilibrium, on the config's own seed and `[eval] flights`.
 fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: usize) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
     let planners: Vec<&dyn Planner> = planning::PLANNERS
         .iter()
         .copied()
-        .filter(|p| BASELINES.contains(&p.name()) || ["optimum", "selfish"].contains(&p.name()))
+        .filter(|p| p.role() == Role::Baseline || p.role() == Role::Reference || p.name() == SelfishPlanner.name())
         .collect();
     let c = compare_cached(cache, &sc, &planners, samples, None);
     let rate = |name: &str| c.methods.iter().find(|m| m.name == name).map(|m| m.avg_sum_rate.mean);
-    let optimum = rate("optimum").ok_or_else(|| input(anyhow!("no optimum")))?;
+    let optimum = rate(OptimumPlanner.name()).ok_or_else(|| input(anyhow!("no optimum")))?;
     let baselines: BTreeMap<String, f64> =
-        BASELINES.iter().filter_map(|&n| rate(n).map(|v| (n.to_string(), v))).collect();
-    let selfish = rate("selfish");
+        planning::names_of(Role::Baseline).filter_map(|n| rate(n).map(|v| (n.to_string(), v))).collect();
+    let selfish = rate(SelfishPlanner.name());
     Ok(SuiteLayout { name: entry.name.clone(), split: entry.split, config: Some(cfg), optimum, baselines, selfish })
 }
 

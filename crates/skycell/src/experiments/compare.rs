@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::agent::QTable;
 pub use crate::planning::OptimumInfo;
-use crate::planning::{Context, Oracle, Plan, Planner};
+use crate::planning::{Context, Oracle, Plan, Planner, Role};
 use crate::policy::Policy;
 use crate::report::csv::{records, shortest, shortest_opt};
 use crate::report::path_m;
@@ -130,7 +130,7 @@ pub fn compare(
     samples: usize,
     learned: Option<(&[QTable], f64)>,
 ) -> Comparison {
-    let mut rows = Vec::new();
+    let (mut rows, mut roles) = (Vec::new(), Vec::new());
     let (mut optimum, mut clairvoyant) = (None, None);
     let mut oracle = Oracle::new(sc, samples);
     for planner in planners {
@@ -141,14 +141,16 @@ pub fn compare(
         let planned = planner.plan(&mut ctx);
         let wall = planned.wall_s.unwrap_or_else(|| start.elapsed().as_secs_f64());
         rows.push(row(sc, planner.name(), planned.policy.as_ref(), flights, wall));
-        match planner.name() {
-            "optimum" => optimum = planned.optimum,
-            "clairvoyant" => clairvoyant = planned.optimum,
+        roles.push(planner.role());
+        match planner.role() {
+            Role::Reference => optimum = planned.optimum,
+            Role::MovingReference => clairvoyant = planned.optimum,
             _ => {}
         }
     }
     // The gap to the optimum, or with users who move to the clairvoyant plan.
-    let best = rows.iter().find(|r| r.name == "optimum").or_else(|| rows.iter().find(|r| r.name == "clairvoyant"));
+    let with_role = |role: Role| rows.iter().zip(&roles).find(|(_, r)| **r == role).map(|(row, _)| row);
+    let best = with_role(Role::Reference).or_else(|| with_role(Role::MovingReference));
     if let Some(opt) = best.map(|r| r.avg_sum_rate.mean) {
         for r in &mut rows {
             r.gap_to_optimum_pct = Some(100.0 * (opt - r.avg_sum_rate.mean) / opt);

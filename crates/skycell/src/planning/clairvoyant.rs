@@ -15,7 +15,7 @@
 
 use super::optimum::best_response::best_response_dp_with;
 use super::optimum::{OptimumInfo, upper_bound_timed};
-use super::{Context, Oracle, Plan, Planned, Planner};
+use super::{Context, Oracle, Plan, Planned, Planner, Role};
 use crate::config::Redraw;
 use crate::geometry::ActionMask;
 use crate::mobility::FlightOf;
@@ -33,6 +33,10 @@ impl Planner for ClairvoyantPlanner {
 
     fn about(&self) -> &'static str {
         "knows every user's path: best-response DP over (cell, t) on time-indexed rates (one per flight with redraw = \"episode\")"
+    }
+
+    fn role(&self) -> Role {
+        Role::MovingReference
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

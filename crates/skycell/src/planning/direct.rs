@@ -1,6 +1,6 @@
 //! `direct`: fly a shortest staircase path to the final cell and land.
 
-use super::{Context, Planned, Planner};
+use super::{Context, Planned, Planner, Role};
 use crate::policy::Direct;
 
 /// The `direct` method: [`Direct`] for every ABS.
@@ -14,6 +14,10 @@ impl Planner for DirectPlanner {
 
     fn about(&self) -> &'static str {
         "a shortest staircase path to the final cell"
+    }
+
+    fn role(&self) -> Role {
+        Role::Baseline
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

@@ -3,7 +3,7 @@
 //! expectation by the oracle, the other ABSs held at their current cells, a
 //! landing move worth 0), all ABSs moving at once.
 
-use super::{Context, Oracle, Plan, Planned, Planner, landing_mask};
+use super::{Context, Oracle, Plan, Planned, Planner, Role, landing_mask};
 use crate::environment::RewardWeights;
 use crate::geometry::Action;
 use crate::scenario::Scenario;
@@ -19,6 +19,10 @@ impl Planner for GreedyPlanner {
 
     fn about(&self) -> &'static str {
         "each step, the allowed move with the best expected immediate reward"
+    }
+
+    fn role(&self) -> Role {
+        Role::Baseline
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

@@ -2,7 +2,7 @@
 //! expected rate for its users (alone in the sky), circles between it and a
 //! neighbour, and leaves just in time to land at step T.
 
-use super::{Context, Oracle, Plan, Planned, Planner, feasible_cell, landing_mask};
+use super::{Context, Oracle, Plan, Planned, Planner, Role, feasible_cell, landing_mask};
 use crate::geometry::{Action, ActionMask};
 use crate::scenario::Scenario;
 
@@ -17,6 +17,10 @@ impl Planner for HoverPlanner {
 
     fn about(&self) -> &'static str {
         "fly to the cell with the best expected rate for the ABS's users, circle, leave just in time"
+    }
+
+    fn role(&self) -> Role {
+        Role::Baseline
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

@@ -16,9 +16,10 @@
 //! draws.
 //!
 //! **Adding a planner**: write `planning/NAME.rs` with a unit struct that
-//! implements [`Planner`] (its `plan` returns a [`Planned`] whose policy is
-//! any [`Policy`], often a fixed [`Plan`]), declare the module below and add
-//! one line to [`PLANNERS`]. `crates/skycell/examples/custom_planner.rs`
+//! implements [`Planner`] (its [`Role`] says whether `compare` runs it by
+//! default and what it is judged as; its `plan` returns a [`Planned`] whose
+//! policy is any [`Policy`], often a fixed [`Plan`]), declare the module
+//! below and add one line to [`PLANNERS`]. `crates/skycell/examples/custom_planner.rs`
 //! shows a planner written outside the library and compared beside these.
 
 pub mod clairvoyant;
@@ -57,17 +58,52 @@ pub static PLANNERS: &[&dyn Planner] = &[
     &selfish::SelfishPlanner,
 ];
 
-/// The methods `compare` runs when none are named: with static users the
-/// optimum; with users who move `stale` and `clairvoyant` instead (whose
+/// The methods `compare` runs when none are named, from their roles
+/// ([`Role::by_default`]): the baselines and the learner, and with static
+/// users the optimum, with users who move `stale` and `clairvoyant` (whose
 /// report holds the upper bound).
 pub fn default_names(c: &crate::config::Config) -> Vec<&'static str> {
-    let mut v = vec!["direct", "hover", "greedy", "random", "qlearning"];
-    if c.users.mobility == crate::config::Mobility::Static {
-        v.push("optimum");
-    } else {
-        v.extend(["stale", "clairvoyant"]);
+    let moving = c.users.mobility != crate::config::Mobility::Static;
+    PLANNERS.iter().filter(|p| p.role().by_default(moving)).map(|p| p.name()).collect()
+}
+
+/// The names of the planners of `role`, in table order.
+pub fn names_of(role: Role) -> impl Iterator<Item = &'static str> {
+    PLANNERS.iter().filter(move |p| p.role() == role).map(|p| p.name())
+}
+
+/// What a planner is in a comparison: where it runs by default and what it
+/// is judged as. Each planner declares its own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A baseline (the suite's "best baseline" is the best of these): run
+    /// by default.
+    Baseline,
+    /// A baseline for users who move: run by default when they move.
+    MovingBaseline,
+    /// The configured learner: run by default.
+    Learner,
+    /// The reference of static users, the row the gaps are taken against
+    /// (its report is `compare.json`'s `optimum`): run by default with
+    /// static users.
+    Reference,
+    /// The reference of users who move (its report is `compare.json`'s
+    /// `clairvoyant`): run by default when they move.
+    MovingReference,
+    /// An analysis that runs only when named.
+    Analysis,
+}
+
+impl Role {
+    /// Whether a planner of this role runs when `compare` names no methods.
+    pub fn by_default(self, moving_users: bool) -> bool {
+        match self {
+            Role::Baseline | Role::Learner => true,
+            Role::Reference => !moving_users,
+            Role::MovingBaseline | Role::MovingReference => moving_users,
+            Role::Analysis => false,
+        }
     }
-    v
 }
 
 /// The names of the built-in planners, in table order.
@@ -86,6 +122,8 @@ pub trait Planner: Sync {
     fn name(&self) -> &'static str;
     /// One line on what it does, for the CLI help and the docs.
     fn about(&self) -> &'static str;
+    /// What it is in a comparison ([`Role`]).
+    fn role(&self) -> Role;
     /// Plans for `ctx.sc`. The returned policy may borrow the scenario and
     /// the context's learned tables.
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a>;
@@ -153,11 +191,17 @@ impl Oracle {
 
     fn with_env(sc: &Arc<Scenario>, samples: usize, env: Environment) -> Self {
         let len = env.draws_per_step();
-        let samples = if sc.fading == Fading::None { 1 } else { samples.max(1) };
-        let mut fades = vec![1.0; len * samples];
-        if sc.fading == Fading::Rayleigh {
-            FadingRng::for_stream(sc.config.seed, Stream::Planner, &[]).fill_exp1(&mut fades);
-        }
+        // One arm per fading model: a new model must say here how the
+        // planners sample it (no silent all-ones draws).
+        let fades = match sc.fading {
+            Fading::None => vec![1.0; len],
+            Fading::Rayleigh => {
+                let mut fades = vec![1.0; len * samples.max(1)];
+                FadingRng::for_stream(sc.config.seed, Stream::Planner, &[]).fill_exp1(&mut fades);
+                fades
+            }
+        };
+        let samples = fades.len() / len.max(1);
         let fades = env.fading_samples(fades);
         Self { env, fades, samples, out: vec![0.0; sc.num_abs], capped: 0 }
     }
@@ -242,5 +286,11 @@ mod tests {
             assert!(!p.about().is_empty());
         }
         assert!(find("nope").is_none());
+        // The defaults follow from the roles.
+        let mut c = crate::config::Config::default();
+        assert_eq!(default_names(&c), ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
+        c.users.mobility = crate::config::Mobility::RandomWaypoint;
+        assert_eq!(default_names(&c), ["direct", "hover", "greedy", "random", "qlearning", "stale", "clairvoyant"]);
+        assert_eq!(names_of(Role::Baseline).collect::<Vec<_>>(), ["direct", "hover", "greedy", "random"]);
     }
 }

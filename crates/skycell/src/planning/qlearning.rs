@@ -2,7 +2,7 @@
 //! default), trained with the config's budget unless the caller brings
 //! trained tables, then flown greedily.
 
-use super::{Context, Planned, Planner};
+use super::{Context, Planned, Planner, Role};
 use crate::agent::{QTable, StateSpace};
 use crate::geometry::ActionMask;
 use crate::policy::{Greedy, Policy};
@@ -32,6 +32,10 @@ impl Planner for QLearningPlanner {
 
     fn about(&self) -> &'static str {
         "the configured [learning] learner (the paper's by default), trained, then flown greedily"
+    }
+
+    fn role(&self) -> Role {
+        Role::Learner
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

@@ -1,6 +1,6 @@
 //! `random`: uniformly random allowed moves (a floor for every method).
 
-use super::{Context, Planned, Planner};
+use super::{Context, Planned, Planner, Role};
 use crate::geometry::ActionMask;
 use crate::policy::Policy;
 use crate::rng::{SimRng, below};
@@ -26,6 +26,10 @@ impl Planner for RandomPlanner {
 
     fn about(&self) -> &'static str {
         "uniformly random allowed moves"
+    }
+
+    fn role(&self) -> Role {
+        Role::Baseline
     }
 
     fn plan<'a>(&self, _ctx: &mut Context<'a>) -> Planned<'a> {

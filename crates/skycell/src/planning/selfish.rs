@@ -11,7 +11,7 @@
 
 use super::hover::hover_plan;
 use super::optimum::selfish_equilibrium;
-use super::{Context, Planned, Planner};
+use super::{Context, Planned, Planner, Role};
 
 /// The `selfish` method of `skycell compare`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -24,6 +24,10 @@ impl Planner for SelfishPlanner {
 
     fn about(&self) -> &'static str {
         "a selfish equilibrium found by best response: each ABS in turn takes the best flight for its own users, until none changes (from fly-hover-fly and the optimum; one equilibrium, not a ceiling)"
+    }
+
+    fn role(&self) -> Role {
+        Role::Analysis
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

@@ -4,7 +4,7 @@
 //! optimum's plan.
 
 use super::optimum::optimum;
-use super::{Context, Planned, Planner};
+use super::{Context, Planned, Planner, Role};
 
 /// The `stale` method of `skycell compare`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -17,6 +17,10 @@ impl Planner for StalePlanner {
 
     fn about(&self) -> &'static str {
         "the optimum planned on the users' positions at t = 0 as if they stood still"
+    }
+
+    fn role(&self) -> Role {
+        Role::MovingBaseline
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {

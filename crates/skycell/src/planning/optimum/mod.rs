@@ -27,7 +27,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{Context, Oracle, Plan, Planned, Planner, feasible_cell};
+use super::{Context, Oracle, Plan, Planned, Planner, Role, feasible_cell};
 use crate::scenario::Scenario;
 use single::SingleDp;
 
@@ -230,6 +230,10 @@ impl Planner for KnownOptimum {
         OptimumPlanner.about()
     }
 
+    fn role(&self) -> Role {
+        OptimumPlanner.role()
+    }
+
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let plan = Plan { paths: self.0.paths.clone(), grid: ctx.sc.grid.clone() };
         let info = OptimumInfo { from_cache: true, ..self.0.clone() };
@@ -254,6 +258,10 @@ impl Planner for OptimumPlanner {
 
     fn about(&self) -> &'static str {
         "dynamic programming over joint trajectories: exact for J <= 2, best response for J > 2"
+    }
+
+    fn role(&self) -> Role {
+        Role::Reference
     }
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
