@@ -126,20 +126,28 @@ impl Trainer {
         }
     }
 
-    /// Runs one training episode and returns its record.
-    pub fn run_episode(&mut self) -> EpisodeRecord {
+    /// The episode's schedules (epsilon, the learning rates) and its fading
+    /// stream; the agents' streams reseeded from (seed, episode, j).
+    fn begin_episode(&mut self) -> (f64, Rates, FadingRng) {
         let sc = &*self.sc;
         let l = &sc.config.learning;
         let eps = l.epsilon_schedule.at(l.epsilon, l.epsilon_final, self.episode, l.episodes);
         let alpha = l.alpha_schedule.at(l.alpha, l.alpha_final, self.episode, l.episodes);
         let rates = Rates { alpha, alpha_final: l.alpha_final, gamma: l.gamma };
-        let states = sc.states();
         let e = self.episode as u64;
         let seed = sc.config.seed;
-        let mut fading = FadingRng::for_stream(seed, Stream::TrainFading, &[e]);
         for (j, r) in self.rngs.iter_mut().enumerate() {
             *r = stream_rng(seed, Stream::TrainAgent, &[e, j as u64]);
         }
+        (eps, rates, FadingRng::for_stream(seed, Stream::TrainFading, &[e]))
+    }
+
+    /// Runs one training episode and returns its record.
+    pub fn run_episode(&mut self) -> EpisodeRecord {
+        let (eps, rates, mut fading) = self.begin_episode();
+        let sc = &*self.sc;
+        let states = sc.states();
+        let e = self.episode as u64;
         let j_abs = sc.num_abs;
         let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
         let mut total_rate = 0.0;
@@ -189,10 +197,17 @@ impl Trainer {
                 break;
             }
         }
-        let last = self.episode + 1 >= l.episodes;
+        self.end_episode(abs, total_rate, capped)
+    }
+
+    /// The learners' end of the episode, and its record.
+    fn end_episode(&mut self, mut abs: Vec<AbsRecord>, total_rate: f64, capped: u32) -> EpisodeRecord {
+        let sc = &*self.sc;
+        let last = self.episode + 1 >= sc.config.learning.episodes;
         for (j, (learner, q)) in self.learners.iter_mut().zip(&mut self.agents).enumerate() {
             learner.end_episode(q, &OwnWorld { sc, j }, last);
         }
+        let j_abs = sc.num_abs;
         let inv_t = 1.0 / sc.steps as f64;
         for j in 0..j_abs {
             abs[j].rate *= inv_t;

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use skycell::config::Config;
 use skycell::training::Trainer;
 
-use crate::cli::SweepArgs;
+use crate::cli::{ConfigArgs, SweepArgs};
 use crate::output::{json_bytes, write_atomic};
 use crate::run::{MetricsStart, RunOptions, run_single};
 use crate::setup::{load, memory_gate, set_threads};
@@ -132,23 +132,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         let dir = a.manifest.parent().unwrap_or(Path::new("."));
         base.config = Some(dir.join(c));
     }
-    // Every job's config is checked before anything runs.
-    let mut jobs = Vec::new();
-    for (r, spec) in manifest.runs.iter().enumerate() {
-        for (s, &seed) in manifest.seeds.iter().enumerate() {
-            let index = r * manifest.seeds.len() + s;
-            let mut sets = overrides(spec);
-            sets.push(format!("seed={seed}"));
-            let (cfg, _) = load(&base, &sets).map_err(|e| match e {
-                Failure::Input(e) => input(anyhow!("run {:?}: {e:#}", spec.name)),
-                other => other,
-            })?;
-            cfg.validate().map_err(|e| input(anyhow!("run {:?}: {e}", spec.name)))?;
-            if index % a.shard_count == a.shard_index {
-                jobs.push(Job { index, run: r, seed, cfg, spec });
-            }
-        }
-    }
+    let jobs = shard_jobs(&manifest, &base, &a)?;
     // The largest job, as many at once as there are threads.
     let largest = jobs.iter().map(|j| skycell::memory::training(&j.cfg)).max_by_key(|e| e.total()).unwrap_or_default();
     let at_once = jobs.len().min(a.threads.unwrap_or_else(rayon::current_num_threads));
@@ -162,36 +146,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
             write_atomic(&a.out.join(&spec.name).join("run.json"), &json_bytes(&info))?;
         }
     }
-    let done = jobs
-        .par_iter()
-        .map(|job| -> Result<bool, Failure> {
-            let dir = a.out.join(&job.spec.name).join(format!("seed-{}", job.seed));
-            let same_config = std::fs::read_to_string(dir.join("config.toml")).ok().as_deref()
-                == Some(job.cfg.to_annotated_toml().as_str());
-            if same_config && dir.join("summary.json").is_file() {
-                return Ok(false);
-            }
-            let sc = job.cfg.validate().map_err(input)?;
-            let opts = RunOptions {
-                name: &job.spec.name,
-                out: &dir,
-                quiet: true,
-                checkpoint_every: usize::MAX,
-                stop: None,
-                replay: false,
-                npy: crate::run::wants_npy(crate::cli::PolicyFormat::Auto, &sc),
-                keep_rates: false,
-            };
-            run_single(
-                &sc,
-                Trainer::new(&sc),
-                TrainTally::new(sc.config.learning.episodes),
-                MetricsStart::Fresh,
-                &opts,
-            )?;
-            Ok(true)
-        })
-        .collect::<Result<Vec<bool>, Failure>>()?;
+    let done = jobs.par_iter().map(|job| run_job(job, &a.out)).collect::<Result<Vec<bool>, Failure>>()?;
     if !a.quiet {
         let ran = done.iter().filter(|&&d| d).count();
         let ids: Vec<String> = jobs.iter().map(|j| j.index.to_string()).collect();
@@ -207,4 +162,50 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// This shard's jobs (runs x seeds, runs outer), every job's config of the
+/// whole manifest checked before anything runs.
+fn shard_jobs<'m>(manifest: &'m Manifest, base: &ConfigArgs, a: &SweepArgs) -> Result<Vec<Job<'m>>, Failure> {
+    let mut jobs = Vec::new();
+    for (r, spec) in manifest.runs.iter().enumerate() {
+        for (s, &seed) in manifest.seeds.iter().enumerate() {
+            let index = r * manifest.seeds.len() + s;
+            let mut sets = overrides(spec);
+            sets.push(format!("seed={seed}"));
+            let (cfg, _) = load(base, &sets).map_err(|e| match e {
+                Failure::Input(e) => input(anyhow!("run {:?}: {e:#}", spec.name)),
+                other => other,
+            })?;
+            cfg.validate().map_err(|e| input(anyhow!("run {:?}: {e}", spec.name)))?;
+            if index % a.shard_count == a.shard_index {
+                jobs.push(Job { index, run: r, seed, cfg, spec });
+            }
+        }
+    }
+    Ok(jobs)
+}
+
+/// Trains one job into OUT/<run>/seed-<s>/, unless a finished run of the
+/// same config is there already (then `false`).
+fn run_job(job: &Job<'_>, out: &Path) -> Result<bool, Failure> {
+    let dir = out.join(&job.spec.name).join(format!("seed-{}", job.seed));
+    let same_config =
+        std::fs::read_to_string(dir.join("config.toml")).ok().as_deref() == Some(job.cfg.to_annotated_toml().as_str());
+    if same_config && dir.join("summary.json").is_file() {
+        return Ok(false);
+    }
+    let sc = job.cfg.validate().map_err(input)?;
+    let opts = RunOptions {
+        name: &job.spec.name,
+        out: &dir,
+        quiet: true,
+        checkpoint_every: usize::MAX,
+        stop: None,
+        replay: false,
+        npy: crate::run::wants_npy(crate::cli::PolicyFormat::Auto, &sc),
+        keep_rates: false,
+    };
+    run_single(&sc, Trainer::new(&sc), TrainTally::new(sc.config.learning.episodes), MetricsStart::Fresh, &opts)?;
+    Ok(true)
 }

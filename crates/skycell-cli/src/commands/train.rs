@@ -176,31 +176,7 @@ fn run_seeds(
         })
         .collect::<Result<Vec<_>, _>>()?;
     let wall = start.elapsed().as_secs_f64();
-    let curves: Vec<&Vec<f64>> = runs.iter().map(|(_, rates)| rates).collect();
-    let episodes = curves.iter().map(|c| c.len()).min().unwrap_or(0);
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut mean = Vec::with_capacity(episodes);
-    let mut half = Vec::with_capacity(episodes);
-    for e in 0..episodes {
-        let xs: Vec<f64> = curves.iter().map(|c| c[e]).collect();
-        let m = MeanCi::of(&xs);
-        w.serialize(SeedRow { episode: e, mean_avg_sum_rate: m.mean, ci95_avg_sum_rate: m.ci95, n_seeds: xs.len() })?;
-        mean.push(m.mean);
-        half.push(m.ci95);
-    }
-    write_atomic(&out.join("metrics.csv"), &w.into_inner().map_err(|e| anyhow!("{e}"))?)?;
-    let window = smoothing_window(episodes);
-    let sm = report::moving_average(&mean, window);
-    let sh = report::moving_average(&half, window);
-    let fig = figures::band(
-        &sm,
-        &sh,
-        &format!("Average sum-rate over {} seeds (moving average over {window} episodes)", seeds.len()),
-        "episode",
-        "average sum-rate (bit/s/Hz)",
-    )
-    .map_err(|e| anyhow!("figure: {e}"))?;
-    write_figure(out, "convergence", &fig)?;
+    let episodes = write_mean_curve(out, &runs)?;
     let aggregate = SeedsSummary::of(name, seeds, &runs);
     write_atomic(&out.join("seeds.json"), &json_bytes(&aggregate))?;
     let mut w = csv::Writer::from_writer(Vec::new());
@@ -221,6 +197,37 @@ fn run_seeds(
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// The aggregate of `--seeds`' training curves: `metrics.csv` (mean and CI
+/// over seeds per episode) and the convergence figure; the episodes shared.
+fn write_mean_curve(out: &Path, runs: &[(Summary, Vec<f64>)]) -> Result<usize, Failure> {
+    let curves: Vec<&Vec<f64>> = runs.iter().map(|(_, rates)| rates).collect();
+    let episodes = curves.iter().map(|c| c.len()).min().unwrap_or(0);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut mean = Vec::with_capacity(episodes);
+    let mut half = Vec::with_capacity(episodes);
+    for e in 0..episodes {
+        let xs: Vec<f64> = curves.iter().map(|c| c[e]).collect();
+        let m = MeanCi::of(&xs);
+        w.serialize(SeedRow { episode: e, mean_avg_sum_rate: m.mean, ci95_avg_sum_rate: m.ci95, n_seeds: xs.len() })?;
+        mean.push(m.mean);
+        half.push(m.ci95);
+    }
+    write_atomic(&out.join("metrics.csv"), &w.into_inner().map_err(|e| anyhow!("{e}"))?)?;
+    let window = smoothing_window(episodes);
+    let sm = report::moving_average(&mean, window);
+    let sh = report::moving_average(&half, window);
+    let fig = figures::band(
+        &sm,
+        &sh,
+        &format!("Average sum-rate over {} seeds (moving average over {window} episodes)", runs.len()),
+        "episode",
+        "average sum-rate (bit/s/Hz)",
+    )
+    .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "convergence", &fig)?;
+    Ok(episodes)
 }
 
 /// One seed of `seeds.csv`: its greedy policy and direct flight over its

@@ -107,6 +107,35 @@ fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usi
     (out, k)
 }
 
+/// The best joint move of a both-flying state whose ABSs have the moves
+/// `m0` and `m1`: its value and a0 * 4 + a1 (NEG and u8::MAX: none), the
+/// first of the largest in the order a0, then a1. A landing move is worth
+/// the other ABS's alone-in-the-sky value from its next cell, two landings
+/// 0, a collision nothing; `next` holds the values of step t + 1's
+/// both-flying states, `width_next` of them per row.
+#[inline]
+fn best_joint(m0: &[Move], m1: &[Move], both: &[f64], c_n: usize, next: &[f64], width_next: usize) -> (f64, u8) {
+    let mut best = (NEG, u8::MAX);
+    for e0 in m0 {
+        for e1 in m1 {
+            let value = match (e0.lands, e1.lands) {
+                (true, true) => 0.0,
+                (true, false) => e1.alone,
+                (false, true) => e0.alone,
+                (false, false) if e0.n == e1.n || e0.rank == u32::MAX || e1.rank == u32::MAX => NEG,
+                (false, false) => {
+                    let rest = next[e0.rank as usize * width_next + e1.rank as usize];
+                    if rest == NEG { NEG } else { both[e0.n * c_n + e1.n] + rest }
+                }
+            };
+            if value > best.0 {
+                best = (value, e0.a * 4 + e1.a);
+            }
+        }
+    }
+    best
+}
+
 /// What [`backward`] returns.
 struct Backward {
     /// The value of the start state: the optimum's total.
@@ -177,24 +206,7 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
                         continue;
                     }
                     count += 1;
-                    let mut best = (NEG, u8::MAX);
-                    for e0 in &m0[..k0] {
-                        for e1 in &m1[..k1] {
-                            let value = match (e0.lands, e1.lands) {
-                                (true, true) => 0.0,
-                                (true, false) => e1.alone,
-                                (false, true) => e0.alone,
-                                (false, false) if e0.n == e1.n || e0.rank == u32::MAX || e1.rank == u32::MAX => NEG,
-                                (false, false) => {
-                                    let rest = next_ref[e0.rank as usize * width_next + e1.rank as usize];
-                                    if rest == NEG { NEG } else { both[e0.n * c_n + e1.n] + rest }
-                                }
-                            };
-                            if value > best.0 {
-                                best = (value, e0.a * 4 + e1.a);
-                            }
-                        }
-                    }
+                    let best = best_joint(&m0[..k0], &m1[..k1], both, c_n, next_ref, width_next);
                     vrow[r1] = best.0;
                     if !arow.is_empty() {
                         arow[r1] = best.1;
