@@ -409,6 +409,23 @@ impl Config {
     }
 }
 
+/// The tiny scenario of the library's tests: a 6 x 6 grid of 100 m cells,
+/// two ABSs from the lower corners to the upper ones in 14 steps, four
+/// users, the GBS in the middle (the CLI tests' `TINY` is the same file).
+#[cfg(test)]
+pub(crate) fn tiny() -> Config {
+    let mut c = Config::default();
+    c.area.grid = 6;
+    c.area.x_max = 600.0;
+    c.area.y_max = 600.0;
+    c.abs.start = vec![[50.0, 50.0], [550.0, 50.0]];
+    c.abs.end = vec![[550.0, 550.0], [50.0, 550.0]];
+    c.flight.steps = 14;
+    c.users.positions = vec![[100.0, 400.0], [500.0, 200.0], [300.0, 300.0], [50.0, 550.0]];
+    c.gbs.position = [300.0, 300.0];
+    c
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -304,21 +304,11 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Config;
     use crate::planning;
 
     #[test]
     fn identical_trajectories_give_identical_numbers_and_planners_stay_legal() {
-        let mut c = Config::default();
-        c.area.grid = 6;
-        c.area.x_max = 600.0;
-        c.area.y_max = 600.0;
-        c.abs.start = vec![[50.0, 50.0], [550.0, 50.0]];
-        c.abs.end = vec![[550.0, 550.0], [50.0, 550.0]];
-        c.flight.steps = 14;
-        c.users.positions = vec![[100.0, 400.0], [500.0, 200.0], [300.0, 300.0], [50.0, 550.0]];
-        c.gbs.position = [300.0, 300.0];
-        let sc = c.validate().unwrap();
+        let sc = crate::config::tiny().validate().unwrap();
         let a = compare(&sc, planning::PLANNERS, 8, 8, None);
         let b = compare(&sc, planning::PLANNERS, 8, 8, None);
         for (x, y) in a.methods.iter().zip(&b.methods) {

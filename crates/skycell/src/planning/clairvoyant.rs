@@ -104,19 +104,11 @@ impl Policy for PerFlight {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{Config, Mobility};
+    use crate::config::Mobility;
 
     #[test]
     fn with_new_paths_every_flight_each_flight_flies_its_own_plan() {
-        let mut c = Config::default();
-        c.area.x_max = 600.0;
-        c.area.y_max = 600.0;
-        c.area.grid = 6;
-        c.abs.start = vec![[50.0, 50.0], [550.0, 50.0]];
-        c.abs.end = vec![[550.0, 550.0], [50.0, 550.0]];
-        c.flight.steps = 14;
-        c.users.positions = vec![[100.0, 400.0], [500.0, 200.0], [300.0, 300.0], [50.0, 550.0]];
-        c.gbs.position = [300.0, 300.0];
+        let mut c = crate::config::tiny();
         c.users.mobility = Mobility::RandomWaypoint;
         c.users.speed_min_mps = 4.0;
         c.users.speed_max_mps = 8.0;

@@ -288,16 +288,7 @@ mod tests {
     use std::collections::BTreeMap;
 
     fn tiny_comparison() -> String {
-        let mut c = crate::config::Config::default();
-        c.area.grid = 5;
-        c.area.x_max = 500.0;
-        c.area.y_max = 500.0;
-        c.abs.start = vec![[50.0, 50.0], [450.0, 50.0]];
-        c.abs.end = vec![[450.0, 450.0], [50.0, 450.0]];
-        c.flight.steps = 12;
-        c.users.positions = vec![[100.0, 400.0], [400.0, 200.0], [250.0, 250.0]];
-        c.gbs.position = [250.0, 250.0];
-        let sc = c.validate().unwrap();
+        let sc = crate::config::tiny().validate().unwrap();
         let planners: Vec<&dyn crate::planning::Planner> =
             ["direct", "optimum"].iter().map(|n| crate::planning::find(n).unwrap()).collect();
         serde_json::to_string(&compare::compare(&sc, &planners, 4, 4, None)).unwrap()
