@@ -1,9 +1,9 @@
 //! `skycell docs`: the numbers of the pages from the committed artefacts
 //! ([`skycell::report::docs`]). First every `compare.json` and `suite.json`
 //! under docs/ renders its own tables (`compare.md`, `suite.md`, their
-//! CSVs), then every
-//! page (README.md, docs/**/*.md) rewrites its generated blocks. Without
-//! `--check` the comparisons' figures are redrawn from their records too.
+//! CSVs), then every page (README.md, docs/**/*.md) rewrites its generated
+//! blocks. Without `--check` the comparisons' figures are redrawn from their
+//! records too.
 
 use std::path::{Path, PathBuf};
 
