@@ -13,9 +13,8 @@ policy and of the direct flight over the same evaluation flights.
 import argparse
 
 import numpy as np
-from stable_baselines3 import PPO
-
 import skycell
+from stable_baselines3 import PPO
 
 
 def average_sum_rate(env, act, flights: int) -> float:

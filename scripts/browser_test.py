@@ -75,7 +75,7 @@ def main():
             r = run_browser(browser, profile, "--enable-logging=stderr", "--v=0", "--dump-dom", f"{page}?step={step}")
             dom = r.stdout
             assert r.returncode == 0 and "<body" in dom, f"chromium failed: {r.stderr[-2000:]}"
-            console_errors = [l for l in r.stderr.splitlines() if "Uncaught" in l or ("CONSOLE" in l and "rror" in l)]
+            console_errors = [ln for ln in r.stderr.splitlines() if "Uncaught" in ln or ("CONSOLE" in ln and "rror" in ln)]
             assert not console_errors, f"script errors in the console: {console_errors}"
             assert 'data-ready="1"' in dom, "the page's script did not finish"
             assert "data-errors" not in dom, "the page reported script errors"

@@ -3,10 +3,9 @@ the Rust environment, seeding, configs and actions."""
 
 import numpy as np
 import pytest
+import skycell
 from gymnasium.utils.env_checker import check_env
 from pettingzoo.test import parallel_api_test, parallel_seed_test
-
-import skycell
 from skycell import _core
 
 FOUR = dict(
@@ -61,7 +60,7 @@ def test_python_env_equals_the_rust_env(kw):
     text, sets = skycell.resolve(None, kw)
     rust = _core.rollout(text, sets, 12345, actions)
     assert len(rust) == len(seen) == len(actions)
-    for (obs, rew), (cells, rewards, rates, masks, landed) in zip(seen, rust):
+    for (obs, rew), (cells, rewards, _rates, masks, _landed) in zip(seen, rust, strict=True):
         for a in obs:
             j = int(a.split("_")[1])
             assert obs[a]["cell"] == cells[j]
@@ -308,3 +307,12 @@ def test_gymnasium_make_finds_the_registered_env():
     check_env(env.unwrapped)
     obs, _ = env.reset(seed=1)
     assert env.observation_space.contains(obs)
+
+
+def test_parallel_env_is_the_pettingzoo_factory():
+    from pettingzoo.test import parallel_api_test
+
+    env = skycell.parallel_env(abs_p_max_w=0.1)
+    assert isinstance(env, skycell.ParallelEnv)
+    assert "p_max_w = 0.1" in env.core.config_toml()
+    parallel_api_test(env, num_cycles=20)

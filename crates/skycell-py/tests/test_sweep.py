@@ -7,7 +7,6 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import need
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
@@ -30,7 +29,7 @@ def unsharded(skycell_bin, tmp_path_factory):
 def test_manifest_has_2_configurations_x_4_seeds(unsharded):
     lines = unsharded["aggregate.csv"].decode().splitlines()
     assert lines[0] == "run,n_seeds,mean_avg_sum_rate,ci95_avg_sum_rate"
-    assert [l.split(",")[:2] for l in lines[1:]] == [["pmax-200mW", "4"], ["pmax-100mW", "4"]]
+    assert [ln.split(",")[:2] for ln in lines[1:]] == [["pmax-200mW", "4"], ["pmax-100mW", "4"]]
 
 
 def test_three_shards_by_hand_equal_the_unsharded_sweep(skycell_bin, unsharded, tmp_path):

@@ -11,7 +11,8 @@ on a Rust simulator.
 from __future__ import annotations
 
 import json
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 from . import _core
 from ._config import SECTIONS, resolve, toml_value, with_python_words
@@ -29,6 +30,12 @@ if "skycell/Skycell-v0" not in _gym.registry:
 METHODS = tuple(name for name, _about in _core.methods())
 
 
+def parallel_env(config: Any = None, **kwargs: Any) -> ParallelEnv:
+    """PettingZoo's factory convention: ``skycell.parallel_env(...)`` is
+    ``skycell.ParallelEnv(...)`` (the same keywords)."""
+    return ParallelEnv(config, **kwargs)
+
+
 def default_config() -> str:
     """The complete default config, commented TOML (``skycell config``)."""
     return _core.default_config_toml()
@@ -44,7 +51,7 @@ def train(config: Any = None, **overrides) -> dict:
     return json.loads(with_python_words(overrides, _core.train, text, sets))
 
 
-def compare(config: Any = None, methods: Optional[Sequence[str]] = None, samples: int = 64, **overrides) -> dict:
+def compare(config: Any = None, methods: Sequence[str] | None = None, samples: int = 64, **overrides) -> dict:
     """``skycell compare``: the methods on the same evaluation draws, with
     the exact optimum (default methods: as the CLI's, the optimum with
     static users, ``stale`` and ``clairvoyant`` with users who move).
@@ -63,6 +70,7 @@ __all__ = [
     "SECTIONS",
     "compare",
     "default_config",
+    "parallel_env",
     "resolve",
     "toml_value",
     "train",

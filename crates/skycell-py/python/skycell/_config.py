@@ -12,7 +12,8 @@ import math
 import os
 import re
 import tomllib
-from typing import Any, Callable, Mapping, TypeVar
+from collections.abc import Callable, Mapping
+from typing import Any, TypeVar
 
 from . import _core
 
@@ -93,10 +94,8 @@ def python_words(message: str, overrides: Mapping[str, Any]) -> str:
         if item in message:
             message = message.replace(item, f"keyword `{name}={value!r}`")
             if "." in key:
-                section = key.split(".")[0]
-                message = re.sub(
-                    r"did you mean `([A-Za-z0-9_]+)`\?", lambda m: f"did you mean `{section}_{m.group(1)}`?", message
-                )
+                prefix = key.split(".")[0] + "_"
+                message = re.sub(r"did you mean `([A-Za-z0-9_]+)`\?", rf"did you mean `{prefix}\1`?", message)
     return message
 
 

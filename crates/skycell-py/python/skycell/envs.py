@@ -32,7 +32,8 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -41,6 +42,7 @@ from gymnasium.utils import seeding
 from pettingzoo.utils.env import ParallelEnv as _PZParallelEnv
 
 from . import _core
+from ._config import resolve, with_python_words
 
 
 def _policy_files(path) -> tuple[str, bytes | None]:
@@ -56,8 +58,6 @@ def _policy_files(path) -> tuple[str, bytes | None]:
         return text, None
     with open(os.path.join(os.path.dirname(path), name), "rb") as f:
         return text, f.read()
-from ._config import resolve, with_python_words
-
 ACTIONS = ("right", "left", "forward", "backward")
 
 
