@@ -316,3 +316,13 @@ def test_parallel_env_is_the_pettingzoo_factory():
     assert isinstance(env, skycell.ParallelEnv)
     assert "p_max_w = 0.1" in env.core.config_toml()
     parallel_api_test(env, num_cycles=20)
+
+
+def test_the_step_result_names_the_cores_tuple():
+    env = skycell.ParallelEnv()
+    env.reset(seed=3)
+    raw = env.core.step([0, 1])
+    out = skycell.StepResult(*raw)
+    assert out.rate == raw[0] and out.reward == raw[1] and out.landed == raw[3] and out.cells == raw[4]
+    assert out.done is raw[5] and out.subchannels_used == raw[9]
+    assert len(skycell.StepResult._fields) == len(raw) == 10

@@ -16,7 +16,7 @@ from typing import Any
 
 from . import _core
 from ._config import SECTIONS, resolve, toml_value, with_python_words
-from .envs import ACTIONS, BatchEnv, GymEnv, ParallelEnv
+from .envs import ACTIONS, BatchEnv, GymEnv, ParallelEnv, StepResult
 
 __version__ = _core.VERSION
 
@@ -68,6 +68,7 @@ __all__ = [
     "METHODS",
     "ParallelEnv",
     "SECTIONS",
+    "StepResult",
     "compare",
     "default_config",
     "parallel_env",

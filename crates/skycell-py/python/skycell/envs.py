@@ -33,7 +33,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import gymnasium
 import numpy as np
@@ -143,16 +143,45 @@ class _Sim:
         return np.frombuffer(rgb, dtype=np.uint8).reshape(side, side, 3).copy()
 
 
-def _info(step_out, j: int) -> dict:
-    rate, _reward, collided, _landed, _cells, _done, replaced, power, served, used = step_out
+class StepResult(NamedTuple):
+    """One step of the Rust core (``Core.step``), by name: per ABS but
+    ``done``."""
+
+    #: Each ABS's users' achieved sum-rate in the step, bit/s/Hz.
+    rate: list[float]
+    #: The RL reward (docs/model.md 7).
+    reward: list[float]
+    #: Another flying ABS closer than ``[abs] d_min_m`` after the move.
+    collided: list[bool]
+    #: Landed (terminal).
+    landed: list[bool]
+    #: The cell after the step (``iy * M + ix``).
+    cells: list[int]
+    #: Every ABS landed, or T reached.
+    done: bool
+    #: The action was outside the mask and was replaced.
+    replaced: list[bool]
+    #: Transmit power, W.
+    power_w: list[float]
+    #: Users served.
+    users_served: list[int]
+    #: Sub-channels used.
+    subchannels_used: list[int]
+
+
+def _step(core: _core.Core, actions: list[int]) -> StepResult:
+    return StepResult(*core.step(actions))
+
+
+def _info(out: StepResult, j: int) -> dict:
     return {
-        "rate": float(rate[j]),
-        "sum_rate": float(sum(rate)),
-        "collided": bool(collided[j]),
-        "action_replaced": bool(replaced[j]),
-        "power_w": float(power[j]),
-        "users_served": int(served[j]),
-        "subchannels_used": int(used[j]),
+        "rate": float(out.rate[j]),
+        "sum_rate": float(sum(out.rate)),
+        "collided": bool(out.collided[j]),
+        "action_replaced": bool(out.replaced[j]),
+        "power_w": float(out.power_w[j]),
+        "users_served": int(out.users_served[j]),
+        "subchannels_used": int(out.subchannels_used[j]),
     }
 
 
@@ -209,17 +238,16 @@ class ParallelEnv(_PZParallelEnv):
             if a not in actions:
                 raise ValueError(f"no action for live agent {a!r}")
             acts[self._index[a]] = int(actions[a])
-        out = self.core.step(acts)
-        _rate, reward, _collided, landed, cells, done, _r, _p, _s, _u = out
+        out = _step(self.core, acts)
         t = self.core.t()
         masks = self.core.masks()
         obs, rew, term, trunc, infos = {}, {}, {}, {}, {}
         for a in live:
             j = self._index[a]
-            obs[a] = self._sim.observe(j, cells, masks, t)
-            rew[a] = float(reward[j])
-            term[a] = bool(landed[j])
-            trunc[a] = bool(done and not landed[j])
+            obs[a] = self._sim.observe(j, out.cells, masks, t)
+            rew[a] = float(out.reward[j])
+            term[a] = bool(out.landed[j])
+            trunc[a] = bool(out.done and not out.landed[j])
             infos[a] = _info(out, j)
         self.agents = [a for a in live if not (term[a] or trunc[a])]
         return obs, rew, term, trunc, infos
@@ -301,12 +329,11 @@ class GymEnv(gymnasium.Env):
     def step(self, action):
         acts = self._follow() if self._follow is not None else [0] * self._sim.num_abs
         acts[self.agent] = int(action)
-        out = self.core.step(acts)
-        reward, landed, done = out[1], out[3], out[5]
+        out = _step(self.core, acts)
         j = self.agent
         info = _info(out, j)
-        info["rewards"] = [float(r) for r in reward]
-        return self._obs(), float(reward[j]), bool(landed[j]), bool(done and not landed[j]), info
+        info["rewards"] = [float(r) for r in out.reward]
+        return self._obs(), float(out.reward[j]), bool(out.landed[j]), bool(out.done and not out.landed[j]), info
 
     def render(self):
         return self._sim.render()
