@@ -1,0 +1,239 @@
+//! The command line end to end, on tiny configs: `skycell compare` (and `study`
+//! on a tiny scenario): baselines, the optimum and its cache, seeds, moving
+//! users.
+
+mod common;
+
+use assert_cmd::Command;
+
+use common::*;
+
+#[test]
+fn compare_over_seeds_reports_both_spreads_and_its_first_seed_is_the_row() {
+    let dir = tmp("compare-seeds");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out = dir.join("out");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--methods", "direct,qlearning", "--seeds", "3,5,8", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let c = read_json(&out.join("compare.json"));
+    let spread = &c["learner_seeds"];
+    assert_eq!(spread["seeds"], serde_json::json!([3, 5, 8]));
+    let row = c["methods"].as_array().unwrap().iter().find(|m| m["name"] == "qlearning").unwrap();
+    assert_eq!(spread["per_seed"][0], row["avg_sum_rate"], "the table's row is the first seed's");
+    let means: Vec<f64> = (0..3).map(|i| spread["per_seed"][i]["mean"].as_f64().unwrap()).collect();
+    let mean = means.iter().sum::<f64>() / 3.0;
+    assert!((spread["over_seeds"]["mean"].as_f64().unwrap() - mean).abs() < 1e-12 * mean.abs().max(1.0));
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(
+        md.contains("`qlearning` over 3 training seeds (3, 5, 8)") && md.contains("95% CI over the seeds' means"),
+        "{md}"
+    );
+    assert!(md.contains("covers the fading draws only") && md.contains("The table's row is seed 3."), "{md}");
+    // --seeds and --policy exclude each other.
+    skycell().args(["compare", "--seeds", "1,2", "--policy", "p.json"]).assert().code(2);
+}
+
+#[test]
+fn compare_and_study_on_a_tiny_scenario() {
+    let dir = tmp("tiny");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let cmp = dir.join("compare");
+    skycell()
+        .args(["compare", "--quiet", "--samples", "8", "--set", "learning.episodes=300", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&cmp)
+        .assert()
+        .success();
+    let c = read_json(&cmp.join("compare.json"));
+    let names: Vec<&str> = c["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
+    assert_eq!(c["optimum"]["proven"], true);
+    assert!(c["optimum"]["peak_memory_mb"].as_f64().unwrap() > 0.0);
+    // The certified bound lies above the exact DP's own value.
+    let (value, bound) =
+        (c["optimum"]["expected_avg_sum_rate"].as_f64().unwrap(), c["optimum"]["upper_bound"].as_f64().unwrap());
+    assert!(bound >= value, "bound {bound} < value {value}");
+    let gap = c["optimum"]["certified_gap_pct"].as_f64().unwrap();
+    assert!((gap - 100.0 * (bound - value) / bound).abs() < 1e-9 && gap >= 0.0);
+    let opt = &c["methods"][5]["avg_sum_rate"];
+    for m in c["methods"].as_array().unwrap() {
+        assert_eq!(m["arrival_rate"], 1.0, "{}", m["name"]);
+        let mean = m["avg_sum_rate"]["mean"].as_f64().unwrap();
+        let ci = m["avg_sum_rate"]["ci95"].as_f64().unwrap();
+        assert!(
+            mean <= opt["mean"].as_f64().unwrap() + opt["ci95"].as_f64().unwrap() + ci,
+            "{} beats the optimum",
+            m["name"]
+        );
+        assert!(m["gap_to_optimum_pct"].is_number());
+    }
+    for f in ["compare.csv", "compare.md", "trajectories.png", "trajectories.svg", "compare.png", "compare.svg"] {
+        assert!(cmp.join(f).is_file(), "{f}");
+    }
+    // The replay of evaluation flight 0: every method on one page, the
+    // learner's GIF as flight.gif; its avg sum-rates are the evaluation's
+    // first flights' (the paths compare.json recorded, flown again).
+    for f in ["replay.html", "replay.json", "flight.gif", "flight-direct.gif", "flight-optimum.gif"] {
+        assert!(cmp.join(f).is_file(), "{f}");
+    }
+    let r = read_json(&cmp.join("replay.json"));
+    assert_eq!(r["schema"], 1);
+    let runs = r["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 6);
+    for run in runs {
+        let frames = run["frames"].as_array().unwrap();
+        assert_eq!(frames[0]["step"], 0);
+        let sum: f64 = frames.iter().map(|f| f["sum_rate"].as_f64().unwrap()).sum();
+        assert!((sum / 14.0 - run["avg_sum_rate"].as_f64().unwrap()).abs() < 1e-9);
+    }
+    let again = dir.join("replay");
+    skycell().args(["replay", "--quiet", "--compare"]).arg(&cmp).arg("--out").arg(&again).assert().success();
+    assert_eq!(read_json(&again.join("replay.json")), r, "replay --compare = compare's own replay");
+    skycell().args(["replay", "--out"]).arg(&again).assert().code(2);
+    let st = dir.join("study");
+    skycell()
+        .args(["study", "--quiet", "--budgets", "50,100", "--seeds", "1..3", "--config"])
+        .arg(&cfg)
+        .arg("--optimum")
+        .arg(cmp.join("compare.json"))
+        .arg("--out")
+        .arg(&st)
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(st.join("study.csv")).unwrap();
+    assert!(csv.starts_with("variant,episodes,n_seeds,mean_avg_sum_rate"));
+    assert_eq!(csv.lines().count(), 1 + skycell_variants() * 2);
+    assert!(st.join("study.png").is_file());
+    skycell().args(["compare", "--methods", "direct,teleport"]).assert().code(2);
+}
+
+/// Number of built-in study variants.
+fn skycell_variants() -> usize {
+    9
+}
+
+#[test]
+fn the_optimum_cache_returns_the_same_optimum_and_no_cache_recomputes() {
+    let dir = tmp("cache");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let cache = dir.join("optima");
+    let run = |out: &str, extra: &[&str]| {
+        let out = dir.join(out);
+        let samples: &[&str] = if extra.contains(&"4") { &[] } else { &["--samples", "8"] };
+        Command::cargo_bin("skycell")
+            .unwrap()
+            .env("SKYCELL_CACHE_DIR", &cache)
+            .args(["compare", "--quiet", "--methods", "direct,optimum"])
+            .args(samples.iter())
+            .arg("--config")
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .assert()
+            .success();
+        read_json(&out.join("compare.json"))
+    };
+    let first = run("a", &[]);
+    assert_eq!(first["optimum"]["from_cache"], false);
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 1, "one optimum stored");
+    let second = run("b", &[]);
+    assert_eq!(second["optimum"]["from_cache"], true);
+    for k in ["expected_avg_sum_rate", "upper_bound", "paths", "wall_s"] {
+        assert_eq!(first["optimum"][k], second["optimum"][k], "{k}");
+    }
+    assert_eq!(first["methods"], second["methods"], "the same evaluated flights");
+    // The optimum does not read the RL reward: another reward is the same key.
+    let other_reward = run("r", &["--set", "reward.beta_distance=0", "--set", "reward.rate_of=\"all\""]);
+    assert_eq!(other_reward["optimum"]["from_cache"], true);
+    // Another sample count is another key; --no-cache recomputes and stores nothing.
+    assert_eq!(run("c", &["--samples", "4"])["optimum"]["from_cache"], false);
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);
+    let fresh = run("d", &["--no-cache"]);
+    assert_eq!(fresh["optimum"]["from_cache"], false);
+    assert_eq!(fresh["optimum"]["expected_avg_sum_rate"], first["optimum"]["expected_avg_sum_rate"]);
+    assert_eq!(std::fs::read_dir(&cache).unwrap().count(), 2);
+    // An entry edited into valid JSON with another value and bound is not
+    // reported: it does not verify (its plan re-flown gives its real value),
+    // so the optimum is recomputed.
+    let mut tampered = 0;
+    for f in std::fs::read_dir(&cache).unwrap() {
+        let path = f.unwrap().path();
+        let mut entry = read_json(&path);
+        if entry["key"].as_str().unwrap().contains("\"samples\":8") {
+            let v = entry["optimum"]["expected_avg_sum_rate"].as_f64().unwrap();
+            let b = entry["optimum"]["upper_bound"].as_f64().unwrap();
+            entry["optimum"]["expected_avg_sum_rate"] = serde_json::json!(v + 10.0);
+            entry["optimum"]["upper_bound"] = serde_json::json!(b + 10.0);
+            std::fs::write(&path, serde_json::to_vec(&entry).unwrap()).unwrap();
+            tampered += 1;
+        }
+    }
+    assert_eq!(tampered, 1);
+    let recomputed = run("t", &[]);
+    assert_eq!(recomputed["optimum"]["from_cache"], false);
+    assert_eq!(recomputed["optimum"]["expected_avg_sum_rate"], first["optimum"]["expected_avg_sum_rate"]);
+    assert_eq!(recomputed["optimum"]["upper_bound"], first["optimum"]["upper_bound"]);
+    // A damaged file is a miss, not an error.
+    for f in std::fs::read_dir(&cache).unwrap() {
+        std::fs::write(f.unwrap().path(), "{").unwrap();
+    }
+    assert_eq!(run("e", &[])["optimum"]["from_cache"], false);
+}
+
+#[test]
+fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
+    let dir = tmp("moving-compare");
+    let cfg = tiny_moving(&dir);
+    let out = dir.join("compare");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--samples", "4", "--set", "learning.episodes=200", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    let cmp = read_json(&out.join("compare.json"));
+    let names: Vec<&str> = cmp["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["direct", "hover", "greedy", "random", "qlearning", "stale", "clairvoyant"]);
+    let rate = |n: &str| {
+        cmp["methods"].as_array().unwrap().iter().find(|m| m["name"] == n).unwrap()["avg_sum_rate"]["mean"]
+            .as_f64()
+            .unwrap()
+    };
+    let bound = cmp["clairvoyant"]["upper_bound"].as_f64().unwrap();
+    let own = cmp["clairvoyant"]["expected_avg_sum_rate"].as_f64().unwrap();
+    assert!(own <= bound * (1.0 + 1e-12), "clairvoyant's own value {own} above the bound {bound}");
+    // Knowing the paths is worth something against planning on t = 0.
+    assert!(rate("clairvoyant") >= rate("stale") * 0.99, "{} vs {}", rate("clairvoyant"), rate("stale"));
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(md.contains("gap to clairvoyant") && md.contains("upper bound"), "{md}");
+    // With new paths every flight it plans each evaluation flight on its own.
+    let per = dir.join("per-flight");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--samples", "2", "--methods", "stale,clairvoyant"])
+        .args(["--set", "users.redraw=\"episode\"", "--set", "eval.flights=3", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&per)
+        .assert()
+        .success();
+    let c = read_json(&per.join("compare.json"));
+    assert!(c["clairvoyant"]["note"].as_str().unwrap().contains("one per evaluation flight"));
+    let own = c["clairvoyant"]["expected_avg_sum_rate"].as_f64().unwrap();
+    assert!(own <= c["clairvoyant"]["upper_bound"].as_f64().unwrap() * (1.0 + 1e-12));
+    let trails = &c["methods"][1]["trajectories"];
+    assert!(trails.as_array().unwrap().len() == 2);
+}

@@ -1,0 +1,185 @@
+//! The command line end to end, on tiny configs: The small tools (`config`,
+//! `channel`, `alloc`, `bench`, `trace`) and `skycell docs`.
+
+mod common;
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use common::*;
+
+#[test]
+fn config_prints_the_commented_defaults() {
+    let out = skycell().arg("config").assert().success().get_output().stdout.clone();
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("# Training episodes (fill-in).\nepisodes = 5000\n"));
+    let paper = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/paper.toml")).unwrap();
+    assert_eq!(text, paper);
+}
+
+#[test]
+fn channel_prints_the_link_budget() {
+    let a = skycell()
+        .args(["channel", "--altitude-m", "100", "--max-distance-m", "1000", "--step-m", "250"])
+        .assert()
+        .success();
+    let text = String::from_utf8(a.get_output().stdout.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "distance_m,elevation_deg,p_los,path_loss_db");
+    assert_eq!(lines.len(), 6);
+    assert!(lines[1].starts_with("0.0,90.0,"));
+    skycell().args(["channel", "--step-m", "0"]).assert().code(2);
+}
+
+#[test]
+fn alloc_solves_and_rejects_bad_json() {
+    let input = r#"{"gain": [[1e-12, 1e-12], [4e-12, 2e-12]], "interference_w": [[0, 0], [0, 0]], "noise_w": 1e-12, "p_max_w": 1.0, "method": "exact"}"#;
+    let a = skycell().arg("alloc").write_stdin(input).assert().success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert_eq!(v["user"], serde_json::json!([1, 1]));
+    let p: Vec<f64> = v["power_w"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((p[0] - 0.625).abs() < 1e-12 && (p[1] - 0.375).abs() < 1e-12);
+    let r = v["sum_rate"].as_f64().unwrap();
+    assert!((r - (3.5f64.log2() + 1.75f64.log2())).abs() < 1e-12);
+    let dual = input.replace("exact", "dual");
+    let a = skycell().arg("alloc").write_stdin(dual).assert().success();
+    let d: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    assert!((d["sum_rate"].as_f64().unwrap() - r).abs() < 1e-8);
+    for (bad, needle) in [
+        ("{", "alloc input"),
+        (r#"{"gain": [[1, 2], [3]], "noise_w": 1, "p_max_w": 1}"#, "gain[1]"),
+        (r#"{"gain": [[1, -2]], "noise_w": 1, "p_max_w": 1}"#, "gain[0][1]"),
+        (r#"{"gain": [[1, 2]], "noise_w": 0, "p_max_w": 1}"#, "noise_w"),
+        (r#"{"gain": [[1, 2]], "noise_w": 1, "p_max_w": 1e999}"#, "alloc input"),
+        (r#"{"gain": [], "noise_w": 1, "p_max_w": 1}"#, "gain"),
+        (r#"{"gain": [[1]], "noise_w": 1, "p_max_w": 1, "extra": 3}"#, "extra"),
+        (r#"{"gain": [[1]], "interference_w": [[1],[2]], "noise_w": 1, "p_max_w": 1}"#, "interference_w"),
+    ] {
+        let a = skycell().arg("alloc").write_stdin(bad).assert().code(2);
+        let err = first_line(&a.get_output().stderr);
+        assert!(err.contains(needle), "{bad}: {err}");
+    }
+}
+
+#[test]
+fn bench_prints_its_json() {
+    let a = skycell().args(["bench", "--steps", "2000", "--threads", "2"]).assert().success();
+    let v: Value = serde_json::from_slice(&a.get_output().stdout).unwrap();
+    for k in ["env_steps_per_s", "abs_steps_per_s", "alloc_calls_per_s"] {
+        assert!(v[k].as_f64().unwrap() > 0.0, "{k}");
+    }
+    assert_eq!(v["threads"], 2);
+    assert_eq!(v["scenario"], serde_json::json!({"J": 2, "K": 20, "N": 8, "M": 30, "step_s": 10.0}));
+}
+
+#[test]
+fn a_generated_trace_replays_the_same_flights() {
+    let dir = tmp("trace");
+    let cfg = tiny_moving(&dir);
+    let csv = dir.join("paths.csv");
+    skycell().args(["trace", "--flights", "2", "--config"]).arg(&cfg).arg("--out").arg(&csv).assert().success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(text.starts_with("flight,step,t_s,user,x_m,y_m\n"));
+    // 2 flights x 15 positions x 4 users.
+    assert_eq!(text.lines().count(), 1 + 2 * 15 * 4);
+    let train = |out: &Path, sets: &[String]| {
+        let mut c = skycell();
+        c.args(["train", "--quiet", "--no-replay", "--episodes", "200", "--config"]).arg(&cfg);
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        c.arg("--out").arg(out).assert().success();
+    };
+    let (a, b) = (dir.join("generated"), dir.join("traced"));
+    train(&a, &[]);
+    train(&b, &["users.mobility=\"trace\"".into(), format!("users.trace={:?}", csv.display().to_string())]);
+    assert_eq!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(b.join("metrics.csv")).unwrap());
+    let (sa, sb) = (read_json(&a.join("summary.json")), read_json(&b.join("summary.json")));
+    assert_eq!(sa["eval"], sb["eval"]);
+    // A trace named in a config file is found beside that file.
+    let beside = dir.join("beside.toml");
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("mobility = \"random-waypoint\"", "mobility = \"trace\"\ntrace = \"paths.csv\"");
+    std::fs::write(&beside, text).unwrap();
+    let d = dir.join("beside");
+    skycell()
+        .args(["train", "--quiet", "--no-replay", "--episodes", "200", "--config"])
+        .arg(&beside)
+        .arg("--out")
+        .arg(&d)
+        .assert()
+        .success();
+    assert_eq!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(d.join("metrics.csv")).unwrap());
+    // The users moved: the flights differ from static users'.
+    let c = dir.join("static");
+    train(&c, &["users.mobility=\"static\"".into()]);
+    assert_ne!(std::fs::read(a.join("metrics.csv")).unwrap(), std::fs::read(c.join("metrics.csv")).unwrap());
+    // A broken trace is refused with its row and rule.
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "flight,step,t_s,user,x_m,y_m\n0,0,0,0,10,10\n0,1,10,0,9000,10\n").unwrap();
+    let bad_run = skycell()
+        .args(["train", "--quiet", "--config"])
+        .arg(&cfg)
+        .args(["--set", "users.mobility=\"trace\"", "--set", &format!("users.trace={:?}", bad.display().to_string())])
+        .arg("--out")
+        .arg(dir.join("bad"))
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&bad_run.get_output().stderr).to_string();
+    assert!(err.contains("[users] trace") && err.contains("row 2") && err.contains("leaves the area"), "{err}");
+}
+
+/// Copies `src` into `dst` recursively.
+fn copy_tree(src: &Path, dst: &Path) {
+    std::fs::create_dir_all(dst).unwrap();
+    for e in std::fs::read_dir(src).unwrap() {
+        let p = e.unwrap().path();
+        let to = dst.join(p.file_name().unwrap());
+        if p.is_dir() { copy_tree(&p, &to) } else { std::fs::copy(&p, &to).map(|_| ()).unwrap() }
+    }
+}
+
+#[test]
+fn every_number_of_the_pages_agrees_with_its_artefact_and_an_edit_is_caught() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&root).assert().success();
+    let out = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(out.contains("generated blocks agree"), "{out}");
+    // A copy of the README, docs/ and configs/, then one number of the README edited by hand.
+    let dir = tmp("docs");
+    copy_tree(&root.join("docs"), &dir.join("docs"));
+    copy_tree(&root.join("configs"), &dir.join("configs"));
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    std::fs::write(dir.join("README.md"), &readme).unwrap();
+    skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().success();
+    let line = readme.lines().find(|l| l.starts_with("| qlearning |")).expect("the README quotes the learner");
+    std::fs::write(
+        dir.join("README.md"),
+        readme.replacen(line, &line.replacen("| qlearning | 1", "| qlearning | 2", 1), 1),
+    )
+    .unwrap();
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("README.md: line") && err.contains("differs"), "{err}");
+    // `skycell docs` mends it; an artefact's own table edited is caught too.
+    skycell().args(["docs", "--root"]).arg(&dir).assert().success();
+    assert_eq!(std::fs::read_to_string(dir.join("README.md")).unwrap(), readme);
+    let md = dir.join("docs/compare/compare.md");
+    let text = std::fs::read_to_string(&md).unwrap();
+    std::fs::write(&md, text.replacen("| direct | ", "| direct | 1", 1)).unwrap();
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("compare.md: differs from what compare.json gives"), "{err}");
+    // A stale artefact: written by another version of skycell.
+    skycell().args(["docs", "--root"]).arg(&dir).assert().success();
+    let json = dir.join("docs/compare-learner/compare.json");
+    let text = std::fs::read_to_string(&json).unwrap();
+    let version = format!("\"version\": \"{}\"", env!("CARGO_PKG_VERSION"));
+    assert!(text.contains(&version), "compare.json records its version");
+    std::fs::write(&json, text.replacen(&version, "\"version\": \"0.0.1\"", 1)).unwrap();
+    let a = skycell().args(["docs", "--check", "--root"]).arg(&dir).assert().code(1);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+    assert!(err.contains("written by skycell 0.0.1"), "{err}");
+}
