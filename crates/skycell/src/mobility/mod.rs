@@ -31,9 +31,13 @@
 //!   clipped to 0.
 //! - **trace**: recorded positions ([`trace`]), linear in time between rows.
 
+pub mod gauss_markov;
+pub mod random_walk;
+pub mod random_waypoint;
 pub mod trace;
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use crate::config::{Config, Mobility, Redraw};
 use crate::rng::{SimRng, Stream, stream_rng, unit_f64};
@@ -119,52 +123,56 @@ impl Area {
     }
 }
 
-/// The motion model and its parameters, from `[users]`.
-#[derive(Debug, Clone, PartialEq)]
+/// A model of how the users move: one file under `mobility/` each and one
+/// line in [`model_of`]. It writes the positions after steps 1..=T of a
+/// flight into `out`, the positions at t = 0 being in `out.at(0)`, drawing
+/// from `rng` (the flight's own stream), each step lasting `dt` seconds,
+/// every position inside `area`.
+pub trait UserMotion: Send + Sync + std::fmt::Debug {
+    /// Fills `out`'s steps 1..=T (see the trait's docs).
+    fn fill(&self, rng: &mut SimRng, dt: f64, area: &Area, out: &mut UserPaths);
+}
+
+/// The generated model `[users] mobility` names, with its keys; `None` for
+/// static users and traces. The registration of the built-in models, one
+/// line each.
+pub fn model_of(c: &Config) -> Option<Arc<dyn UserMotion>> {
+    let u = &c.users;
+    match u.mobility {
+        Mobility::Static | Mobility::Trace => None,
+        Mobility::RandomWaypoint => Some(Arc::new(random_waypoint::RandomWaypoint::of(u))),
+        Mobility::RandomWalk => Some(Arc::new(random_walk::RandomWalk::of(u))),
+        Mobility::GaussMarkov => Some(Arc::new(gauss_markov::GaussMarkov::of(u))),
+    }
+}
+
+/// How the users move in a scenario: the model (or the trace) and the
+/// flights' streams.
+#[derive(Debug, Clone)]
 pub struct Motion {
-    /// The model.
-    pub model: Mobility,
+    /// The generated model; `None`: static users or a trace.
+    pub model: Option<Arc<dyn UserMotion>>,
     /// Same paths every flight, or new ones.
     pub redraw: Redraw,
     /// Step duration dt, seconds.
     pub dt: f64,
     /// The area.
     pub area: Area,
-    /// Random waypoint / walk: speed range, m/s.
-    pub speed: [f64; 2],
-    /// Random waypoint: pause, s.
-    pub pause_s: f64,
-    /// Random walk: time between new headings, s.
-    pub walk_interval_s: f64,
-    /// Gauss-Markov: alpha, mean speed, speed sd, direction sd.
-    pub gm: [f64; 4],
     /// The stream's seed (`[users] seed`).
     pub seed: u64,
     /// Mobility = "trace": the recorded flights.
-    pub trace: Option<std::sync::Arc<trace::Trace>>,
+    pub trace: Option<Arc<trace::Trace>>,
 }
 
 impl Motion {
     /// The motion of a config whose step lasts `dt` seconds.
-    pub fn of(c: &Config, dt: f64, trace: Option<std::sync::Arc<trace::Trace>>) -> Self {
-        let u = &c.users;
-        Self {
-            model: u.mobility,
-            redraw: u.redraw,
-            dt,
-            area: Area::of(c),
-            speed: [u.speed_min_mps, u.speed_max_mps],
-            pause_s: u.pause_s,
-            walk_interval_s: u.walk_interval_s,
-            gm: [u.gm_alpha, u.gm_mean_speed_mps, u.gm_speed_std_mps, u.gm_direction_std_rad],
-            seed: u.seed,
-            trace,
-        }
+    pub fn of(c: &Config, dt: f64, trace: Option<Arc<trace::Trace>>) -> Self {
+        Self { model: model_of(c), redraw: c.users.redraw, dt, area: Area::of(c), seed: c.users.seed, trace }
     }
 
     /// Whether the users move at all.
     pub fn moves(&self) -> bool {
-        self.model != Mobility::Static
+        self.model.is_some() || self.trace.is_some()
     }
 
     /// The stream of a flight's paths: one for every flight with redraw =
@@ -197,118 +205,20 @@ impl Motion {
             return;
         }
         out.xy[..k].copy_from_slice(&start[..k]);
-        let mut rng = self.rng(which);
-        match self.model {
-            Mobility::Static | Mobility::Trace => {
+        match &self.model {
+            Some(model) => model.fill(&mut self.rng(which), self.dt, &self.area, out),
+            None => {
                 for t in 1..=out.steps {
                     out.xy.copy_within(0..k, t * k);
                 }
             }
-            Mobility::RandomWaypoint => self.random_waypoint(&mut rng, out),
-            Mobility::RandomWalk => self.random_walk(&mut rng, out),
-            Mobility::GaussMarkov => self.gauss_markov(&mut rng, out),
         }
     }
+}
 
-    fn speed_draw(&self, rng: &mut SimRng) -> f64 {
-        self.speed[0] + (self.speed[1] - self.speed[0]) * unit_f64(rng)
-    }
-
-    fn random_waypoint(&self, rng: &mut SimRng, out: &mut UserPaths) {
-        let k = out.users;
-        // Per user, one leg at a time, so a user's draws do not depend on
-        // the others'.
-        for u in 0..k {
-            let mut p = out.xy[u];
-            let mut target = self.area.uniform(rng);
-            let mut v = self.speed_draw(rng);
-            let mut pause = 0.0f64;
-            for t in 1..=out.steps {
-                let mut left = self.dt;
-                while left > 0.0 {
-                    if pause > 0.0 {
-                        let used = pause.min(left);
-                        pause -= used;
-                        left -= used;
-                        continue;
-                    }
-                    let (dx, dy) = (target[0] - p[0], target[1] - p[1]);
-                    let dist = dx.hypot(dy);
-                    let reach = v * left;
-                    if reach < dist {
-                        p = [p[0] + dx / dist * reach, p[1] + dy / dist * reach];
-                        left = 0.0;
-                    } else {
-                        p = target;
-                        left -= dist / v;
-                        pause = self.pause_s;
-                        target = self.area.uniform(rng);
-                        v = self.speed_draw(rng);
-                    }
-                }
-                out.xy[t * k + u] = p;
-            }
-        }
-    }
-
-    fn random_walk(&self, rng: &mut SimRng, out: &mut UserPaths) {
-        let k = out.users;
-        let interval = self.walk_interval_s.max(1e-9);
-        for u in 0..k {
-            let mut p = out.xy[u];
-            let mut vel = [0.0; 2];
-            let mut until_turn = 0.0;
-            let mut unused = [0.0; 2];
-            for t in 1..=out.steps {
-                let mut left = self.dt;
-                while left > 0.0 {
-                    if until_turn <= 0.0 {
-                        let phi = 2.0 * PI * unit_f64(rng);
-                        let s = self.speed_draw(rng);
-                        vel = [s * phi.cos(), s * phi.sin()];
-                        until_turn = interval;
-                    }
-                    let used = until_turn.min(left);
-                    let mut d = [vel[0] * used, vel[1] * used];
-                    p = self.area.reflect(p, &mut d, &mut unused);
-                    // A reflection mirrors the heading too.
-                    vel = [d[0].signum() * vel[0].abs(), d[1].signum() * vel[1].abs()];
-                    until_turn -= used;
-                    left -= used;
-                }
-                out.xy[t * k + u] = p;
-            }
-        }
-    }
-
-    fn gauss_markov(&self, rng: &mut SimRng, out: &mut UserPaths) {
-        let k = out.users;
-        let [alpha, mean_s, sd_s, sd_d] = self.gm;
-        let keep = (1.0 - alpha * alpha).max(0.0).sqrt();
-        for u in 0..k {
-            let mut p = out.xy[u];
-            let phi0 = 2.0 * PI * unit_f64(rng);
-            // Direction as an angle, its mean as a unit vector (mirrored
-            // with the heading at an edge).
-            let mut mean_dir = [phi0.cos(), phi0.sin()];
-            let mut dir = phi0;
-            let mut s = mean_s;
-            for t in 1..=out.steps {
-                let (w1, w2) = normal_pair(rng);
-                let d_mean = mean_dir[1].atan2(mean_dir[0]);
-                // The heading drifts towards the mean by the short way round.
-                let gap = (d_mean - dir + PI).rem_euclid(2.0 * PI) - PI;
-                s = (alpha * s + (1.0 - alpha) * mean_s + keep * sd_s * w1).max(0.0);
-                dir = dir + (1.0 - alpha) * gap + keep * sd_d * w2;
-                let mut d = [s * self.dt * dir.cos(), s * self.dt * dir.sin()];
-                p = self.area.reflect(p, &mut d, &mut mean_dir);
-                if d[0] != 0.0 || d[1] != 0.0 {
-                    dir = d[1].atan2(d[0]);
-                }
-                out.xy[t * k + u] = p;
-            }
-        }
-    }
+/// A speed uniform in `range`, m/s.
+fn speed_between(range: [f64; 2], rng: &mut SimRng) -> f64 {
+    range[0] + (range[1] - range[0]) * unit_f64(rng)
 }
 
 /// Two independent standard normals (Box-Muller).

@@ -1,13 +1,29 @@
 use super::*;
 use crate::config::Config;
 
-/// A motion over a big square (edges rarely reached) with dt = 10 s.
-fn motion(model: Mobility, side: f64) -> Motion {
+/// A motion over a square of `side` metres with dt = 10 s, the `[users]`
+/// keys as `edit` sets them.
+fn motion_with(model: Mobility, side: f64, edit: impl Fn(&mut crate::config::UsersConfig)) -> Motion {
     let mut c = Config::default();
     c.users.mobility = model;
     c.area.x_max = side;
     c.area.y_max = side;
+    edit(&mut c.users);
     Motion::of(&c, 10.0, None)
+}
+
+/// [`motion_with`] with the default keys.
+fn motion(model: Mobility, side: f64) -> Motion {
+    motion_with(model, side, |_| {})
+}
+
+fn speeds(u: &mut crate::config::UsersConfig, lo: f64, hi: f64) {
+    u.speed_min_mps = lo;
+    u.speed_max_mps = hi;
+}
+
+fn gm(u: &mut crate::config::UsersConfig, g: [f64; 4]) {
+    [u.gm_alpha, u.gm_mean_speed_mps, u.gm_speed_std_mps, u.gm_direction_std_rad] = g;
 }
 
 fn paths(m: &Motion, users: usize, steps: usize, which: FlightOf) -> UserPaths {
@@ -37,9 +53,10 @@ fn inside(p: &UserPaths, area: Area) -> bool {
 fn users_stay_inside_the_area_in_every_model() {
     for model in [Mobility::RandomWaypoint, Mobility::RandomWalk, Mobility::GaussMarkov] {
         // A small area and fast users: the edges are hit often.
-        let mut m = motion(model, 300.0);
-        m.speed = [10.0, 20.0];
-        m.gm = [0.9, 15.0, 5.0, 0.5];
+        let m = motion_with(model, 300.0, |u| {
+            speeds(u, 10.0, 20.0);
+            gm(u, [0.9, 15.0, 5.0, 0.5]);
+        });
         for f in 0..5 {
             let p = paths(&m, 10, 500, FlightOf::Eval(f));
             assert!(inside(&p, m.area), "{model:?}");
@@ -51,8 +68,7 @@ fn users_stay_inside_the_area_in_every_model() {
 #[test]
 fn random_waypoint_s_time_average_speed_is_the_harmonic_one() {
     // No pause: (v_max - v_min) / ln(v_max / v_min), not the draw's mean.
-    let mut m = motion(Mobility::RandomWaypoint, 3000.0);
-    m.speed = [0.5, 1.5];
+    let m = motion_with(Mobility::RandomWaypoint, 3000.0, |u| speeds(u, 0.5, 1.5));
     let p = paths(&m, 50, 4000, FlightOf::Train(0));
     let expected = (1.5 - 0.5) / (1.5f64 / 0.5).ln();
     let got = mean_speed(&p, m.dt);
@@ -62,9 +78,10 @@ fn random_waypoint_s_time_average_speed_is_the_harmonic_one() {
 
 #[test]
 fn a_pause_lowers_random_waypoint_s_speed_by_the_time_it_takes() {
-    let mut m = motion(Mobility::RandomWaypoint, 3000.0);
-    m.speed = [1.0, 1.0];
-    m.pause_s = 500.0;
+    let m = motion_with(Mobility::RandomWaypoint, 3000.0, |u| {
+        speeds(u, 1.0, 1.0);
+        u.pause_s = 500.0;
+    });
     let p = paths(&m, 50, 4000, FlightOf::Train(0));
     // Mean leg in a square of side L: 0.5214 L; at 1 m/s it takes as long.
     let leg = 0.5214 * 3000.0;
@@ -75,8 +92,7 @@ fn a_pause_lowers_random_waypoint_s_speed_by_the_time_it_takes() {
 
 #[test]
 fn random_walk_s_mean_speed_is_the_draw_s_mean() {
-    let mut m = motion(Mobility::RandomWalk, 100_000.0);
-    m.speed = [0.5, 1.5];
+    let m = motion_with(Mobility::RandomWalk, 100_000.0, |u| speeds(u, 0.5, 1.5));
     let p = paths(&m, 50, 2000, FlightOf::Train(3));
     let got = mean_speed(&p, m.dt);
     assert!((got - 1.0).abs() < 0.05, "{got}");
@@ -84,8 +100,7 @@ fn random_walk_s_mean_speed_is_the_draw_s_mean() {
 
 #[test]
 fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
-    let mut m = motion(Mobility::GaussMarkov, 1e7);
-    m.gm = [1.0, 2.0, 0.5, 0.3];
+    let m = motion_with(Mobility::GaussMarkov, 1e7, |u| gm(u, [1.0, 2.0, 0.5, 0.3]));
     let p = paths(&m, 5, 200, FlightOf::Train(0));
     for k in 0..5 {
         let (a, b, c) = (p.at(0)[k], p.at(100)[k], p.at(200)[k]);
@@ -94,7 +109,7 @@ fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
         assert!(((b[0] - a[0]).hypot(b[1] - a[1]) - 2.0 * 10.0 * 100.0).abs() < 1e-6);
     }
     // alpha = 0: speeds i.i.d. around the mean with the given spread.
-    m.gm = [0.0, 2.0, 0.5, 0.3];
+    let m = motion_with(Mobility::GaussMarkov, 1e7, |u| gm(u, [0.0, 2.0, 0.5, 0.3]));
     let p = paths(&m, 20, 5000, FlightOf::Train(0));
     let speeds: Vec<f64> = (1..=p.steps)
         .flat_map(|t| {
@@ -108,7 +123,7 @@ fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
     let lag: f64 = speeds.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum::<f64>() / (speeds.len() - 1) as f64;
     assert!(lag.abs() / (sd * sd) < 0.05, "{}", lag / (sd * sd));
     // alpha = 0.75: the mean speed still holds.
-    m.gm = [0.75, 2.0, 0.5, 0.3];
+    let m = motion_with(Mobility::GaussMarkov, 1e7, |u| gm(u, [0.75, 2.0, 0.5, 0.3]));
     let p = paths(&m, 20, 5000, FlightOf::Train(1));
     let got = mean_speed(&p, m.dt);
     assert!((got - 2.0).abs() / 2.0 < 0.05, "{got}");

@@ -119,6 +119,16 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// This scenario with its users moved by `model`, a mobility model
+    /// written outside the library (`[users] redraw` and `[users] seed`
+    /// as configured; a trace is replaced).
+    pub fn with_motion(&self, model: Arc<dyn crate::mobility::UserMotion>) -> Arc<Scenario> {
+        let mut sc = self.clone();
+        sc.motion.model = Some(model);
+        sc.motion.trace = None;
+        Arc::new(sc)
+    }
+
     /// The paper scenario with the model's defaults.
     pub fn paper() -> Arc<Scenario> {
         Config::default().validate().expect("the default config is valid")
