@@ -11,6 +11,7 @@ use skycell::planning::optimum::{KnownOptimum, OptimumPlanner};
 use skycell::planning::{self, Planner};
 use skycell::report::figures::{self, PathSet};
 use skycell::scenario::Scenario;
+use skycell::stats::MeanCi;
 use skycell::training;
 
 use crate::cache::OptimumCache;
@@ -49,8 +50,9 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     let cache = OptimumCache::new(a.no_cache);
     let learned = learned.as_ref().map(|(t, wall)| (t.as_slice(), *wall));
     let mut cmp = compare_cached(&cache, &sc, &planners, a.samples, learned);
-    if let Some(seeds) = a.seeds.as_ref().filter(|_| a.methods.iter().any(|m| m == "qlearning")) {
-        cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0)?);
+    let first_row = cmp.methods.iter().find(|r| r.name == "qlearning").map(|r| r.avg_sum_rate);
+    if let (Some(seeds), Some(first)) = (&a.seeds, first_row) {
+        cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0, first)?);
     }
     write_outputs(&sc, &cmp, &out)?;
     if !a.no_replay {
@@ -141,19 +143,20 @@ fn with_seed(sc: &Scenario, seed: u64) -> Result<Arc<Scenario>, Failure> {
     c.validate().map_err(input)
 }
 
-/// The learner trained once per seed (in parallel), each flown greedily on
-/// the evaluation flights of `sc` (the other methods' flights).
-fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64]) -> Result<SeedSpread, Failure> {
+/// The learner over `seeds`: the first seed's is the table's row (`first`,
+/// trained already), the others trained here (in parallel), each flown
+/// greedily on the evaluation flights of `sc` (the other methods' flights).
+fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64], first: MeanCi) -> Result<SeedSpread, Failure> {
     use rayon::prelude::*;
-    let trained = seeds.iter().map(|&s| with_seed(sc, s)).collect::<Result<Vec<_>, _>>()?;
-    let per_seed = trained
+    let trained = seeds[1..].iter().map(|&s| with_seed(sc, s)).collect::<Result<Vec<_>, _>>()?;
+    let rest: Vec<MeanCi> = trained
         .par_iter()
         .map(|t| {
             let run = training::train(t, &mut training::Silent);
             training::evaluate_greedy(sc, &run.agents, sc.config.eval.flights).0.avg_sum_rate
         })
         .collect();
-    Ok(SeedSpread::of(seeds.to_vec(), per_seed))
+    Ok(SeedSpread::of(seeds.to_vec(), std::iter::once(first).chain(rest).collect()))
 }
 
 /// compare.json, .csv, .md, config.toml and the two figures.

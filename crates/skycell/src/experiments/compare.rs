@@ -170,11 +170,7 @@ pub fn compare(
 /// The method the gaps are taken against (`optimum`, else `clairvoyant`)
 /// and its report, if the comparison has one.
 pub fn reference(c: &Comparison) -> Option<(&'static str, &OptimumInfo)> {
-    if c.methods.iter().any(|r| r.name == "optimum") || c.clairvoyant.is_none() {
-        c.optimum.as_ref().map(|o| ("optimum", o))
-    } else {
-        c.clairvoyant.as_ref().map(|o| ("clairvoyant", o))
-    }
+    c.optimum.as_ref().map(|o| ("optimum", o)).or_else(|| c.clairvoyant.as_ref().map(|o| ("clairvoyant", o)))
 }
 
 /// A method's name as the figures label it: the reference's says whether

@@ -208,7 +208,7 @@ fn draw_map<DB: DrawingBackend>(
     // An animation frame (small) takes a smaller caption.
     let caption_px = if now.is_empty() { 22 } else { 16 };
     // A still map of users who move shows them where they start.
-    let moving = sc.config.users.mobility != crate::config::Mobility::Static;
+    let moving = sc.motion.moves();
     let caption =
         if moving && now.is_empty() { format!("{} - users at t = 0", panel.title) } else { panel.title.clone() };
     let mut chart = ChartBuilder::on(area)
