@@ -19,9 +19,8 @@
 //! JSON the same way ([`artefact_tables`]), so words can change without re-running.
 //!
 //! Kinds:
-//! - `compare`: the table of a `compare.json` (what `compare.md` holds);
-//! - `optimum`: one line on the reference of a `compare.json`: what it is
-//!   (proven or best found), the DP's own value and the certified range;
+//! - `compare`: the table of a `compare.json` with the line on its
+//!   reference (what `compare.md` holds);
 //! - `suite-summary`: the summary table of a `suite.json`;
 //! - `paper`: the evaluation of a training's `summary.json`;
 //! - `bench`: the speed `skycell bench` wrote (JSON), with its CPU;
@@ -96,11 +95,6 @@ pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
             fresh(&c.version)?;
             Ok(compare::markdown(&c))
         }
-        "optimum" => {
-            let c: Comparison = parse(artefact)?;
-            fresh(&c.version)?;
-            compare::reference_line(&c).ok_or_else(|| "has no optimum or clairvoyant report".to_string())
-        }
         "suite-summary" => {
             let s: SuiteStudy = parse(artefact)?;
             fresh(if s.version.is_empty() { "unrecorded" } else { &s.version })?;
@@ -146,9 +140,7 @@ pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
         }
         "toml" => Ok(format!("```toml\n{artefact}```\n")),
         "file" => Ok(artefact.to_string()),
-        other => Err(format!(
-            "unknown kind `{other}` (compare, optimum, suite-summary, paper, bench, step-ratio, toml, file)"
-        )),
+        other => Err(format!("unknown kind `{other}` (compare, suite-summary, paper, bench, step-ratio, toml, file)")),
     }
 }
 
@@ -341,9 +333,9 @@ mod tests {
     }
 
     #[test]
-    fn the_optimum_line_names_the_reference_and_its_certified_range() {
+    fn the_compare_block_names_the_reference_and_its_certified_range() {
         let json = tiny_comparison();
-        let line = render("optimum", &json).unwrap();
+        let line = render("compare", &json).unwrap();
         let c: Comparison = serde_json::from_str(&json).unwrap();
         let o = c.optimum.unwrap();
         assert!(line.contains("proven optimum"), "{line}");
