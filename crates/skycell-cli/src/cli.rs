@@ -371,7 +371,7 @@ pub struct TrainArgs {
 pub struct ChannelArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
-    /// Transmitter height, m (default: `[abs] altitude_m`).
+    /// Transmitter height, m (default: the lowest of `[abs] altitudes_m`).
     #[arg(long)]
     pub altitude_m: Option<f64>,
     /// Largest horizontal distance, m.

@@ -85,9 +85,14 @@ pub fn human(bytes: u64) -> String {
     }
 }
 
+/// Actions per state of `c`: four moves, or six with several levels.
+fn actions(c: &Config) -> u64 {
+    if c.abs.altitudes_m.len() > 1 { crate::geometry::MAX_ACTIONS as u64 } else { ACTIONS as u64 }
+}
+
 /// The acting Q-tables of every ABS of `c`, bytes.
 pub fn q_tables(c: &Config) -> u64 {
-    (c.abs.start.len() as u64).saturating_mul(c.state_space().count() as u64).saturating_mul(ACTIONS as u64 * 8)
+    (c.abs.start.len() as u64).saturating_mul(c.state_space().count() as u64).saturating_mul(actions(c) * 8)
 }
 
 /// A training run of `c` (train, one run of a sweep or study), outputs
@@ -102,9 +107,13 @@ pub fn training(c: &Config) -> Estimate {
         crate::config::Layout::Positions => c.users.positions.len(),
         _ => c.users.count,
     } as u64;
-    let table = states.saturating_mul(ACTIONS as u64 * 8);
+    let table = states.saturating_mul(actions(c) * 8);
     e.add(
-        format!("Q-tables: J = {j} x {states} states ({space_kind}) x 4 actions x 8 B", space_kind = kind(c)),
+        format!(
+            "Q-tables: J = {j} x {states} states ({space_kind}) x {a} actions x 8 B",
+            space_kind = kind(c),
+            a = actions(c)
+        ),
         q_tables(c),
     );
     match c.learning.update {
@@ -125,7 +134,7 @@ pub fn training(c: &Config) -> Estimate {
         Update::NStep | Update::Q => {}
     }
     if c.learning.alpha_schedule == Schedule::Visits {
-        e.add("visit counts: 4 B per table entry".into(), j * states * ACTIONS as u64 * 4);
+        e.add("visit counts: 4 B per table entry".into(), j * states * actions(c) * 4);
     }
     e.add(format!("mean gains: {cells} cells x {users} users x 8 B (and the GBS row)"), (cells * users + users) * 8);
     // The convergence trace: every episode's value and moving average up to
@@ -152,16 +161,20 @@ fn kind(c: &Config) -> &'static str {
 /// The optimum's DP of `c` (compare, study), without the process base.
 pub fn optimum(c: &Config) -> Estimate {
     let mut e = Estimate::default();
-    let cells = (c.area.grid as u64).saturating_mul(c.area.grid as u64);
+    let levels = c.abs.altitudes_m.len().max(1);
+    let cells = (c.area.grid as u64).saturating_mul(c.area.grid as u64).saturating_mul(levels as u64);
     let t = c.flight.steps as u64 + 1;
     let j = c.abs.start.len();
     if j == 2 {
         let pairs = cells.saturating_mul(cells);
         let a = &c.area;
-        let grid = crate::geometry::Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
+        let mut grid = crate::geometry::Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
+        if levels > 1 {
+            grid = grid.with_levels(c.abs.altitudes_m.clone());
+        }
         let cell = |p: &[[f64; 2]], j: usize| grid.snap(p[j]);
         let (start, end) = ([cell(&c.abs.start, 0), cell(&c.abs.start, 1)], [cell(&c.abs.end, 0), cell(&c.abs.end, 1)]);
-        let layers = crate::planning::optimum::prune::Layers::of(&grid, start, end, c.flight.steps);
+        let layers = crate::planning::optimum::prune::Layers::of(&grid, start, end, c.flight.steps, c.flight.steps);
         let (states, most) = (layers.len() as u64, layers.widest() as u64);
         e.add(
             format!("optimum: joint positions' rates, bounds, mixed rates and best through, 4 x {cells}^2 x 8 B"),

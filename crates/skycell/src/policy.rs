@@ -39,8 +39,8 @@ impl Policy for Greedy<'_> {
 }
 
 /// Flying straight to the final cell: a shortest staircase path along the
-/// diagonal (the axis with more moves left first, x on ties), landing on
-/// arrival.
+/// diagonal (the axis with more moves left first, x on ties), then up or
+/// down to the final level, landing on arrival.
 #[derive(Debug, Clone)]
 pub struct Direct<'a> {
     /// The grid.
@@ -66,6 +66,12 @@ impl Policy for Direct<'_> {
             if moves && mask.contains(a as usize) {
                 return a as usize;
             }
+        }
+        // Over the final cell: climb or descend to the final level.
+        let dl = self.grid.level(self.end[j]) as i64 - self.grid.level(cell) as i64;
+        let vertical = if dl > 0 { Action::Up } else { Action::Down };
+        if dl != 0 && mask.contains(vertical as usize) {
+            return vertical as usize;
         }
         mask.nth(0)
     }

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 /// A sample mean and the half-width of its 95% confidence interval
 /// (Student t; 0 for a single sample). Same unit as the samples.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MeanCi {
     /// The sample mean.
     pub mean: f64,

@@ -27,7 +27,7 @@ use crate::scenario::Scenario;
 use crate::stats::MeanCi;
 
 /// Per-ABS figures of one episode or flight.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct AbsRecord {
     /// Average achieved sum-rate of the ABS's users over the window T,
     /// bits/s/Hz (0 for the steps after landing).
@@ -38,6 +38,9 @@ pub struct AbsRecord {
     pub arrived: bool,
     /// Steps in which the ABS collided.
     pub collisions: u32,
+    /// Propulsion energy of the flight, J (docs/model.md 10).
+    #[serde(default)]
+    pub energy_j: f64,
 }
 
 /// One training episode.
@@ -97,7 +100,9 @@ pub struct Trainer {
 impl Trainer {
     /// A fresh trainer (Q = q_init).
     pub fn new(sc: &Arc<Scenario>) -> Self {
-        let agents = (0..sc.num_abs).map(|_| QTable::new(sc.states().count(), sc.config.learning.q_init)).collect();
+        let agents = (0..sc.num_abs)
+            .map(|_| QTable::with_actions(sc.states().count(), sc.grid.actions(), sc.config.learning.q_init))
+            .collect();
         Self::resume(sc, agents, 0)
     }
 
@@ -149,7 +154,7 @@ impl Trainer {
         let states = sc.states();
         let e = self.episode as u64;
         let j_abs = sc.num_abs;
-        let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
+        let mut abs = vec![AbsRecord::default(); j_abs];
         let mut total_rate = 0.0;
         let mut capped = 0;
         self.env.begin_flight(crate::mobility::FlightOf::Train(e));
@@ -174,8 +179,11 @@ impl Trainer {
                 }
                 let terminated = out.landed[j];
                 let next_cell = out.cell[j];
-                let next_mask =
-                    if terminated { ActionMask::NONE } else { mask::allowed(sc, j, next_cell, t + 1, sc.arrival) };
+                let next_mask = if terminated {
+                    ActionMask::NONE
+                } else {
+                    mask::allowed(sc, j, next_cell, t + 1, sc.arrival, out.spent_j[j])
+                };
                 self.masks[j] = next_mask;
                 let reward = out.reward[j];
                 let next_state = states.index(next_cell, t);
@@ -191,6 +199,7 @@ impl Trainer {
                 abs[j].rate += out.rate[j];
                 abs[j].ret += reward;
                 abs[j].collisions += u32::from(out.collided[j]);
+                abs[j].energy_j += out.energy_j[j];
                 total_rate += out.rate[j];
             }
             if done {
@@ -246,7 +255,10 @@ impl World for OwnWorld<'_> {
     }
 
     fn allowed(&self, cell: usize, t: usize) -> ActionMask {
-        mask::allowed(self.sc, self.j, cell, t, self.sc.arrival)
+        // The battery's energy test needs the energy spent, which a model
+        // of (place, step) does not hold: with several levels and a battery
+        // the model plans without it (the environment still masks).
+        mask::allowed(self.sc, self.j, cell, t, self.sc.arrival, 0.0)
     }
 }
 
@@ -380,7 +392,7 @@ pub fn fly_watched(
 /// Flies `policy` once with evaluation flight `f`'s random streams.
 pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
     let j_abs = sc.num_abs;
-    let mut abs = vec![AbsRecord { rate: 0.0, ret: 0.0, arrived: false, collisions: 0 }; j_abs];
+    let mut abs = vec![AbsRecord::default(); j_abs];
     let mut path: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
     let mut total = 0.0;
     let env = fly_watched(sc, policy, f, |_, out| {
@@ -390,6 +402,7 @@ pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
                 abs[j].rate += out.rate[j];
                 abs[j].ret += out.reward[j];
                 abs[j].collisions += u32::from(out.collided[j]);
+                abs[j].energy_j += out.energy_j[j];
                 total += out.rate[j];
                 path[j].push(out.cell[j]);
             }
@@ -418,6 +431,12 @@ pub struct Evaluation {
     pub flights: usize,
     /// Average rate of each ABS's users, bits/s/Hz: mean and 95% CI.
     pub abs_rate: Vec<MeanCi>,
+    /// Propulsion energy of all ABSs per flight, kJ: mean and 95% CI.
+    #[serde(default)]
+    pub energy_kj: MeanCi,
+    /// Propulsion energy of each ABS per flight, kJ: mean and 95% CI.
+    #[serde(default)]
+    pub abs_energy_kj: Vec<MeanCi>,
 }
 
 /// Flies `policy` over `flights` evaluation flights (in parallel, same result
@@ -435,6 +454,10 @@ pub fn summarise(sc: &Scenario, all: &[Flight]) -> Evaluation {
     let collisions = all.iter().flat_map(|f| f.abs.iter()).map(|a| a.collisions as u64).sum();
     let abs_rate =
         (0..sc.num_abs).map(|j| MeanCi::of(&all.iter().map(|f| f.abs[j].rate).collect::<Vec<_>>())).collect();
+    let energy: Vec<f64> = all.iter().map(|f| f.abs.iter().map(|a| a.energy_j).sum::<f64>() * 1e-3).collect();
+    let abs_energy_kj = (0..sc.num_abs)
+        .map(|j| MeanCi::of(&all.iter().map(|f| f.abs[j].energy_j * 1e-3).collect::<Vec<_>>()))
+        .collect();
     Evaluation {
         avg_sum_rate: MeanCi::of(&rates),
         reward: MeanCi::of(&rewards),
@@ -442,6 +465,8 @@ pub fn summarise(sc: &Scenario, all: &[Flight]) -> Evaluation {
         collisions,
         flights: all.len(),
         abs_rate,
+        energy_kj: MeanCi::of(&energy),
+        abs_energy_kj,
     }
 }
 

@@ -17,7 +17,7 @@ fn the_defaults_are_the_papers_simulation_values() {
     assert_eq!(c.channel.subchannels, 8, "N");
     assert_eq!(c.channel.carrier_hz, 2e9, "f_c");
     // H = 100 m, V = 10 m/s.
-    assert_eq!(c.abs.altitude_m, 100.0, "H");
+    assert_eq!(c.abs.altitudes_m, [100.0], "H");
     assert_eq!(c.abs.speed_mps, 10.0, "V");
     // The LoS model's (a, b) = (5, 0.5); the excess losses eta as the linear
     // factors 1 and 20 of eqs. 7-8 (the paper writes them as factors).

@@ -9,7 +9,7 @@ use crate::{Failure, input};
 pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
     let (cfg, _) = load(&a.config, &[])?;
     let sc = cfg.validate().map_err(input)?;
-    let h = a.altitude_m.unwrap_or(sc.altitude_m);
+    let h = a.altitude_m.unwrap_or(sc.grid.heights_m[0]);
     if !(h.is_finite() && h > 0.0) {
         return Err(input(anyhow!("`--altitude-m` is {h}; must be finite and > 0")));
     }

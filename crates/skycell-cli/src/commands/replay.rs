@@ -64,8 +64,12 @@ pub(crate) fn of_comparison(sc: &Arc<Scenario>, cmp: &Comparison, flight: u64) -
                 sc.num_abs
             )));
         }
-        let paths: Vec<Vec<usize>> =
-            m.trajectories.iter().map(|p| p.iter().map(|&x| sc.grid.snap(x)).collect()).collect();
+        let paths: Vec<Vec<usize>> = m
+            .trajectories
+            .iter()
+            .enumerate()
+            .map(|(j, p)| skycell::report::places_of(sc, p, m.heights_m.get(j)))
+            .collect();
         for (j, p) in paths.iter().enumerate() {
             if p.first() != Some(&sc.start[j]) || p.windows(2).any(|w| sc.grid.manhattan(w[0], w[1]) != 1) {
                 return Err(input(anyhow!(

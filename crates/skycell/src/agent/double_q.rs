@@ -11,7 +11,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::learner::{LearnerSpec, UpdateRule};
-use super::{ACTIONS, QTable, Transition};
+use super::{QTable, Transition};
 use crate::geometry::ActionMask;
 
 /// The two tables of one ABS.
@@ -53,7 +53,7 @@ impl DoubleQ {
                 None => tr.reward,
             }
         };
-        let i = tr.state * ACTIONS + tr.action;
+        let i = tr.state * acting.actions + tr.action;
         let td = target - chooser.q[i];
         chooser.q[i] += alpha * td;
         acting.q[i] = 0.5 * (self.a.q[i] + self.b.q[i]);

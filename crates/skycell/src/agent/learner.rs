@@ -167,7 +167,7 @@ impl Learner {
     /// The learner of `spec` for an ABS whose acting table starts as
     /// `start`.
     pub fn new(spec: &LearnerSpec, start: &QTable) -> Self {
-        let visits = (spec.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.states));
+        let visits = (spec.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.states, start.actions));
         Self { rule: Rule::new(spec, start), visits }
     }
 

@@ -24,8 +24,13 @@ use crate::geometry::ActionMask;
 use crate::rng::{below, unit_f64};
 pub use state::{StateKind, StateSpace};
 
-/// Number of actions.
+/// Number of actions with one level (the four moves); with several levels
+/// a table has [`crate::geometry::MAX_ACTIONS`] (up and down too).
 pub const ACTIONS: usize = 4;
+
+fn four() -> usize {
+    ACTIONS
+}
 
 /// One step of experience of one ABS.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,28 +50,36 @@ pub struct Transition {
     pub terminated: bool,
 }
 
-/// A Q-table over S states x 4 actions, flat: `q[state * 4 + action]`
-/// (S = M^2 cells, or cells x (T + 1) with `state = "cell-time"`; see
-/// [`StateSpace`]).
+/// A Q-table over S states x A actions, flat: `q[state * A + action]`
+/// (S = M^2 L places, or places x (T + 1) with `state = "cell-time"`; see
+/// [`StateSpace`]; A = 4 moves with one level, 6 with several).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct QTable {
     /// Number of states S.
     #[serde(alias = "cells")]
     pub states: usize,
-    /// The values, `states * 4`.
+    /// Actions per state, A.
+    #[serde(default = "four")]
+    pub actions: usize,
+    /// The values, `states * actions`.
     pub q: Vec<f64>,
 }
 
 impl QTable {
-    /// A table with every entry `q_init`.
+    /// A table of four actions with every entry `q_init`.
     pub fn new(states: usize, q_init: f64) -> Self {
-        Self { states, q: vec![q_init; states * ACTIONS] }
+        Self::with_actions(states, ACTIONS, q_init)
     }
 
-    /// The four values of a state.
+    /// A table of `actions` actions with every entry `q_init`.
+    pub fn with_actions(states: usize, actions: usize, q_init: f64) -> Self {
+        Self { states, actions, q: vec![q_init; states * actions] }
+    }
+
+    /// The values of a state, one per action.
     #[inline]
     pub fn row(&self, state: usize) -> &[f64] {
-        &self.q[state * ACTIONS..(state + 1) * ACTIONS]
+        &self.q[state * self.actions..(state + 1) * self.actions]
     }
 
     /// max over `mask` of Q(state, .); 0 for an empty mask.
@@ -117,7 +130,7 @@ impl QTable {
     pub fn update(&mut self, tr: &Transition, alpha: f64, gamma: f64) -> f64 {
         let target =
             if tr.terminated { tr.reward } else { tr.reward + gamma * self.max_value(tr.next_state, tr.next_mask) };
-        let q = &mut self.q[tr.state * ACTIONS + tr.action];
+        let q = &mut self.q[tr.state * self.actions + tr.action];
         let td = target - *q;
         *q += alpha * td;
         td

@@ -46,8 +46,9 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::learner::{LearnerSpec, UpdateRule, World};
-use super::{ACTIONS, QTable, Transition};
+use super::{QTable, Transition};
 use crate::geometry::ActionMask;
+use crate::geometry::MAX_ACTIONS;
 
 /// `[learning] model_map`: what the model-based learner's reward map is
 /// indexed by.
@@ -119,7 +120,7 @@ struct Scratch {
 struct Reach {
     cell: u32,
     mask: ActionMask,
-    next: [u32; ACTIONS],
+    next: [u32; MAX_ACTIONS],
 }
 
 impl PartialEq for Scratch {
@@ -141,7 +142,7 @@ impl Scratch {
             let mut next_frontier = Vec::new();
             for &c in &frontier {
                 let mask = world.allowed(c, t + 1);
-                let mut next = [0u32; ACTIONS];
+                let mut next = [0u32; MAX_ACTIONS];
                 for a in mask.iter() {
                     let n = world.next(c, a);
                     next[a] = n as u32;
@@ -304,7 +305,8 @@ impl ModelBased {
             let (before, after) = value.split_at_mut(t * cells);
             let now = &mut before[(t - 1) * cells..];
             for r in &reach[first[t - 1]..first[t]] {
-                let row = &mut q.q[((t - 1) * cells + r.cell as usize) * ACTIONS..][..ACTIONS];
+                let width = q.actions;
+                let row = &mut q.q[((t - 1) * cells + r.cell as usize) * width..][..width];
                 let mut best = f64::NEG_INFINITY;
                 for a in r.mask.iter() {
                     let next = r.next[a];
@@ -368,6 +370,7 @@ fn best(q: &QTable, state: usize, mask: ActionMask) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::ACTIONS;
 
     /// A 1-D corridor of `n` cells (0..n), moves 0 = right, 1 = left (2, 3
     /// never allowed), the end at cell n - 1, the deadline mask of a window

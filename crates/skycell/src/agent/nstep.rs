@@ -10,7 +10,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::learner::{LearnerSpec, UpdateRule};
-use super::{ACTIONS, QTable, Transition};
+use super::{QTable, Transition};
 
 /// The last moves of one ABS not yet learned from (a ring of n). Saved
 /// (checkpoints, between episodes, when nothing is pending) as n alone.
@@ -68,7 +68,7 @@ impl NStep {
         }
         let oldest = self.buf[self.head];
         let alpha = rate(oldest.state, oldest.action);
-        let v = &mut q.q[oldest.state * ACTIONS + oldest.action];
+        let v = &mut q.q[oldest.state * q.actions + oldest.action];
         *v += alpha * (g - *v);
         self.head = (self.head + 1) % self.n;
         self.len -= 1;

@@ -7,31 +7,36 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ACTIONS;
-
-/// Visit counts of one ABS, `n[state * 4 + action]`.
+/// Visit counts of one ABS, `n[state * A + action]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Visits {
     n: Vec<u32>,
+    /// Actions per state, A.
+    #[serde(default = "four")]
+    actions: usize,
+}
+
+fn four() -> usize {
+    super::ACTIONS
 }
 
 impl Visits {
-    /// No visits yet over `states` states.
-    pub fn new(states: usize) -> Self {
-        Self { n: vec![0; states * ACTIONS] }
+    /// No visits yet over `states` states of `actions` actions.
+    pub fn new(states: usize, actions: usize) -> Self {
+        Self { n: vec![0; states * actions], actions }
     }
 
     /// Counts a visit of (state, action) and returns its learning rate.
     #[inline]
     pub fn rate(&mut self, state: usize, action: usize, alpha: f64, alpha_final: f64) -> f64 {
-        let c = &mut self.n[state * ACTIONS + action];
+        let c = &mut self.n[state * self.actions + action];
         *c = c.saturating_add(1);
         (alpha / f64::from(*c)).max(alpha_final)
     }
 
     /// Visits of (state, action) so far.
     pub fn count(&self, state: usize, action: usize) -> u32 {
-        self.n[state * ACTIONS + action]
+        self.n[state * self.actions + action]
     }
 }
 
@@ -43,7 +48,7 @@ mod tests {
 
     #[test]
     fn one_over_visits_averages_the_targets() {
-        let mut v = Visits::new(2);
+        let mut v = Visits::new(2, 4);
         let mut q = QTable::new(2, 100.0);
         for (i, r) in [2.0, 4.0, 9.0].into_iter().enumerate() {
             let tr = Transition {

@@ -15,14 +15,14 @@ macro_rules! section {
     (
         $(#[doc = $sdoc:literal])+
         $name:ident {
-            $( $(#[doc = $doc:literal])+ $field:ident : $ty:ty = $default:expr, )+
+            $( $(#[doc = $doc:literal])+ $(#[serde $sattr:tt])* $field:ident : $ty:ty = $default:expr, )+
         }
     ) => {
         $(#[doc = $sdoc])+
         #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
         #[serde(default, deny_unknown_fields)]
         pub struct $name {
-            $( $(#[doc = $doc])+ pub $field: $ty, )+
+            $( $(#[doc = $doc])+ $(#[serde $sattr])* pub $field: $ty, )+
         }
 
         impl Default for $name {
@@ -42,6 +42,7 @@ mod abs;
 mod allocation;
 mod area;
 mod channel;
+mod energy;
 mod eval;
 mod flight;
 mod gbs;
@@ -53,6 +54,7 @@ pub use abs::AbsConfig;
 pub use allocation::{AllocationConfig, Interference, Method};
 pub use area::AreaConfig;
 pub use channel::{ChannelConfig, Fading};
+pub use energy::EnergyConfig;
 pub use eval::EvalConfig;
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
@@ -103,6 +105,8 @@ pub struct Config {
     pub allocation: AllocationConfig,
     /// The weights of the reward.
     pub reward: RewardConfig,
+    /// The propulsion power of an ABS.
+    pub energy: EnergyConfig,
     /// The Q-learning hyper-parameters.
     pub learning: LearningConfig,
     /// The evaluation of a trained policy.
@@ -121,6 +125,7 @@ impl Default for Config {
             gbs: GbsConfig::default(),
             allocation: AllocationConfig::default(),
             reward: RewardConfig::default(),
+            energy: EnergyConfig::default(),
             learning: LearningConfig::default(),
             eval: EvalConfig::default(),
         }
@@ -136,7 +141,7 @@ impl Config {
     pub fn state_space(&self) -> crate::agent::StateSpace {
         crate::agent::StateSpace {
             kind: self.learning.state,
-            cells: self.area.grid.saturating_mul(self.area.grid),
+            cells: self.area.grid.saturating_mul(self.area.grid).saturating_mul(self.abs.altitudes_m.len().max(1)),
             steps: self.flight.steps,
         }
     }
@@ -152,6 +157,7 @@ pub const SECTIONS: &[(&str, &str, KeyDocs)] = &[
     ("gbs", GbsConfig::DOC, GbsConfig::KEYS),
     ("allocation", AllocationConfig::DOC, AllocationConfig::KEYS),
     ("reward", RewardConfig::DOC, RewardConfig::KEYS),
+    ("energy", EnergyConfig::DOC, EnergyConfig::KEYS),
     ("learning", LearningConfig::DOC, LearningConfig::KEYS),
     ("eval", EvalConfig::DOC, EvalConfig::KEYS),
 ];
@@ -552,7 +558,9 @@ mod tests {
         let e = set("learnign.episodes=5");
         assert!(e.contains("unknown section `[learnign]`: did you mean `learning`?"), "{e}");
         assert!(
-            e.contains("(sections: area, abs, flight, users, channel, gbs, allocation, reward, learning, eval)"),
+            e.contains(
+                "(sections: area, abs, flight, users, channel, gbs, allocation, reward, energy, learning, eval)"
+            ),
             "{e}"
         );
         let e = set("zzz.episodes=5");

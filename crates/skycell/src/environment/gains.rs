@@ -41,15 +41,15 @@ impl GainSource for StaticUsers {
 
 /// The mean gains of step `t` for users at `positions` (moving users): the
 /// same formula as the scenario's static table (docs/model.md 4), from each
-/// ABS's cell centre at its altitude and from the GBS. J x K (+ K)
+/// ABS's cell centre at its place's height and from the GBS. J x K (+ K)
 /// path-loss evaluations; allocates nothing.
 #[inline]
 pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: &mut [f64]) {
     let k = positions.len();
     for (j, &c) in cells.iter().enumerate() {
-        let centre = sc.grid.centre(c);
+        let (centre, h) = (sc.grid.centre(c), sc.grid.height_m(c));
         for (o, &p) in out[j * k..(j + 1) * k].iter_mut().zip(positions) {
-            *o = sc.channel.mean_gain(sc.altitude_m, horizontal_m(centre, p));
+            *o = sc.channel.mean_gain(h, horizontal_m(centre, p));
         }
     }
     if let Some(g) = &sc.gbs {

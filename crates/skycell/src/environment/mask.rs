@@ -1,40 +1,75 @@
-//! The allowed moves A(s, t) (docs/model.md 2), written once for the learners,
-//! the environment, the planners and the DP.
+//! The allowed moves A(s, t) (docs/model.md 2, 10), written once for the
+//! learners, the environment, the planners and the DP.
 //!
-//! The move made at step t (1..=T) must stay inside the grid; in deadline
-//! mode it must also leave the ABS at most T - t moves (Manhattan distance in
-//! cells) from its final cell, so that every ABS lands by step T.
+//! The move made at step t (1..=T) must stay inside the grid (and the
+//! levels); in deadline mode it must also leave the ABS at most T - t moves
+//! (Manhattan distance in moves) from its final place, so that every ABS
+//! lands by step T. With a battery, it must also leave enough energy to land:
+//! with one level every move costs the same, and the battery is the deadline
+//! of the moves it pays for ([`FlightEnergy::battery_steps`]); with several
+//! levels the energy spent so far is tested against the cheapest landing.
+//!
+//! [`FlightEnergy::battery_steps`]: crate::energy::FlightEnergy::battery_steps
 
 use crate::config::Arrival;
 use crate::geometry::{Action, ActionMask};
 use crate::scenario::Scenario;
 
-/// A(s, t) of ABS j for the move made at step `t` (1..=T) from `cell`,
-/// under the arrival rule `arrival` (the environment passes the configured
-/// one; the planners pass [`Arrival::Deadline`]: every plan lands by T).
+/// The last step by which an ABS must land under `arrival`: T in deadline
+/// mode, and with one level the moves the battery pays for; `None` when
+/// nothing forces a landing.
 #[inline]
-pub fn allowed(sc: &Scenario, j: usize, cell: usize, t: usize, arrival: Arrival) -> ActionMask {
-    let inside = sc.grid.inside_mask(cell);
-    match arrival {
-        Arrival::Free => inside,
-        Arrival::Deadline => {
-            let left_after = sc.steps.saturating_sub(t);
+pub fn land_by(sc: &Scenario, arrival: Arrival) -> Option<usize> {
+    let battery = if sc.energy.uniform() { sc.energy.battery_steps() } else { None };
+    match (arrival, battery) {
+        (Arrival::Deadline, Some(b)) => Some(b.min(sc.steps)),
+        (Arrival::Deadline, None) => Some(sc.steps),
+        (Arrival::Free, b) => b,
+    }
+}
+
+/// A(s, t) of ABS j for the move made at step `t` (1..=T) from `place`,
+/// under the arrival rule `arrival` (the environment passes the configured
+/// one; the planners pass [`Arrival::Deadline`]: every plan lands by T),
+/// having spent `spent_j` joules (read only with a battery and several
+/// levels).
+#[inline]
+pub fn allowed(sc: &Scenario, j: usize, place: usize, t: usize, arrival: Arrival, spent_j: f64) -> ActionMask {
+    let inside = sc.grid.inside_mask(place);
+    let mut mask = match land_by(sc, arrival) {
+        None => inside,
+        Some(last) => {
+            let left_after = last.saturating_sub(t);
             // In cell coordinates: one division for each cell, not one per
             // move (the hot loop calls this for every ABS at every step).
-            let (x, y) = sc.grid.coords(cell);
+            let (x, y) = sc.grid.coords(place);
             let (ex, ey) = sc.grid.coords(sc.end[j]);
+            let (l, el) = (sc.grid.level(place) as i64, sc.grid.level(sc.end[j]) as i64);
             let (x, y, ex, ey) = (x as i64, y as i64, ex as i64, ey as i64);
             let mut mask = ActionMask::NONE;
             for a in inside.iter() {
-                let (dx, dy) = Action::from_index(a).delta();
-                let d = (x + dx - ex).unsigned_abs() + (y + dy - ey).unsigned_abs();
+                let act = Action::from_index(a);
+                let (dx, dy) = act.delta();
+                let d =
+                    (x + dx - ex).unsigned_abs() + (y + dy - ey).unsigned_abs() + (l + act.climb() - el).unsigned_abs();
                 if d <= left_after as u64 {
                     mask.insert(a);
                 }
             }
             mask
         }
+    };
+    if sc.energy.battery_j.is_some() && !sc.energy.uniform() {
+        let mut paid = ActionMask::NONE;
+        for a in mask.iter() {
+            let next = sc.grid.step(place, Action::from_index(a)).expect("inside the grid");
+            if sc.energy.affords(&sc.grid, spent_j, sc.energy.of_move(&sc.grid, place, a), next, sc.end[j]) {
+                paid.insert(a);
+            }
+        }
+        mask = paid;
     }
+    mask
 }
 
 #[cfg(test)]
@@ -59,19 +94,19 @@ mod tests {
         let (right, fwd) = (0, 2);
         let middle = sc.grid.cell(10, 10); // 38 moves from the end cell (29, 29)
         // Step 22 leaves 38 steps after the move: moves away (to 39) are dropped.
-        let m = allowed(&sc, 0, middle, 22, Arrival::Deadline);
+        let m = allowed(&sc, 0, middle, 22, Arrival::Deadline, 0.0);
         assert_eq!(m.iter().collect::<Vec<_>>(), vec![right, fwd]);
         // Step 21 leaves 39: every move still lands.
-        assert_eq!(allowed(&sc, 0, middle, 21, Arrival::Deadline).count(), 4);
+        assert_eq!(allowed(&sc, 0, middle, 21, Arrival::Deadline, 0.0).count(), 4);
         // Free mode never drops a move inside the grid.
-        assert_eq!(allowed(&sc, 0, middle, 60, Arrival::Free).count(), 4);
+        assert_eq!(allowed(&sc, 0, middle, 60, Arrival::Free, 0.0).count(), 4);
         // Two moves from the end at step T: no move lands in time.
         let near = sc.grid.cell(28, 28);
-        assert!(allowed(&sc, 0, near, 60, Arrival::Deadline).is_empty());
+        assert!(allowed(&sc, 0, near, 60, Arrival::Deadline, 0.0).is_empty());
         // One move from the end at step T: only the landing move.
         let next_to = sc.grid.cell(28, 29);
-        assert_eq!(allowed(&sc, 0, next_to, 60, Arrival::Deadline).iter().collect::<Vec<_>>(), vec![right]);
+        assert_eq!(allowed(&sc, 0, next_to, 60, Arrival::Deadline, 0.0).iter().collect::<Vec<_>>(), vec![right]);
         // The corner start: only two moves exist at all.
-        assert_eq!(allowed(&sc, 0, 0, 1, Arrival::Deadline).count(), 2);
+        assert_eq!(allowed(&sc, 0, 0, 1, Arrival::Deadline, 0.0).count(), 2);
     }
 }

@@ -64,8 +64,13 @@ pub struct StepOutcome {
     pub acted: Vec<bool>,
     /// Whether each ABS has landed (in this step or before): terminal.
     pub landed: Vec<bool>,
-    /// The cell of each ABS after the step.
+    /// The place (cell at its level) of each ABS after the step.
     pub cell: Vec<usize>,
+    /// Propulsion energy each ABS spent in the step, J (0 if it did not
+    /// move: landed before the step).
+    pub energy_j: Vec<f64>,
+    /// Propulsion energy each ABS has spent in the flight so far, J.
+    pub spent_j: Vec<f64>,
     /// The episode is over: every ABS landed or t = T.
     pub done: bool,
     /// Best-response rounds hit their cap in this step.
@@ -92,6 +97,8 @@ struct State {
     t: usize,
     cell: Vec<usize>,
     landed: Vec<bool>,
+    /// Propulsion energy each ABS has spent in this flight, J.
+    spent_j: Vec<f64>,
     /// Power of ABS j on sub-channel n in this step: `power[j * N + n]`.
     power: Vec<f64>,
     /// Powers of the previous step (equal split before the first).
@@ -212,6 +219,9 @@ impl Environment {
         }
         s.cell.copy_from_slice(&sc.start);
         s.landed.fill(false);
+        s.spent_j.fill(0.0);
+        s.out.spent_j.fill(0.0);
+        s.out.energy_j.fill(0.0);
         let split = sc.p_max_w / sc.subchannels as f64;
         s.prev_power.fill(split);
         s.power.fill(0.0);
@@ -328,7 +338,7 @@ impl Environment {
         if self.s.landed[j] {
             return ActionMask::NONE;
         }
-        mask::allowed(&self.sc, j, self.s.cell[j], self.s.t + 1, self.sc.arrival)
+        mask::allowed(&self.sc, j, self.s.cell[j], self.s.t + 1, self.sc.arrival, self.s.spent_j[j])
     }
 
     /// Makes one step. `actions[j]` is the action index of ABS j (ignored
@@ -500,6 +510,7 @@ impl State {
             t: 0,
             cell: sc.start.clone(),
             landed: vec![false; j],
+            spent_j: vec![0.0; j],
             power: vec![0.0; j * n],
             prev_power: vec![0.0; j * n],
             user: vec![NO_USER; j * n],
@@ -520,6 +531,8 @@ impl State {
                 acted: vec![false; j],
                 landed: vec![false; j],
                 cell: sc.start.clone(),
+                energy_j: vec![0.0; j],
+                spent_j: vec![0.0; j],
                 done: false,
                 best_response_capped: false,
             },
@@ -575,10 +588,15 @@ impl State {
         for j in 0..sc.num_abs {
             self.out.acted[j] = !self.landed[j];
             if self.landed[j] {
+                self.out.energy_j[j] = 0.0;
                 continue;
             }
             self.abs_steps += 1;
             let next = sc.grid.step(self.cell[j], Action::from_index(actions[j])).unwrap_or(self.cell[j]);
+            let e = sc.energy.of_move(&sc.grid, self.cell[j], actions[j]);
+            self.out.energy_j[j] = e;
+            self.spent_j[j] += e;
+            self.out.spent_j[j] = self.spent_j[j];
             self.cell[j] = next;
             if next == sc.end[j] {
                 self.landed[j] = true;
@@ -671,6 +689,7 @@ impl State {
             } else {
                 let d2 = sc.distance2(self.cell[j], sc.end[j]);
                 self.weights.reward(self.weights.f1(&self.out.rate, harm, j), d2, self.out.collided[j])
+                    - self.weights.beta_energy * self.out.energy_j[j] * 1e-3
             };
             self.out.landed[j] = self.landed[j];
             self.out.cell[j] = self.cell[j];

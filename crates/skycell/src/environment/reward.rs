@@ -11,7 +11,9 @@
 //! environment's `harm`): the team's total less the others' rates with this
 //! ABS silent (their powers and users as they chose them), a term its move
 //! changes only through the others' allocation, which reacts to it
-//! (`crates/skycell/tests/difference_reward.rs` measures how much).
+//! (`crates/skycell/tests/difference_reward.rs` measures how much). The
+//! environment subtracts `[reward] beta_energy` times the step's propulsion
+//! energy in kJ (docs/model.md 10; 0 by default).
 
 use crate::config::{RateOf, RewardConfig};
 
@@ -29,6 +31,8 @@ pub struct RewardWeights {
     /// The others' weight in F1 with `rate_of = All` (w times their rates)
     /// and `Difference` (w times the rate taken from them).
     pub others_weight: f64,
+    /// beta_energy, per kJ of the step's propulsion energy (docs/model.md 10).
+    pub beta_energy: f64,
 }
 
 impl From<&RewardConfig> for RewardWeights {
@@ -39,6 +43,7 @@ impl From<&RewardConfig> for RewardWeights {
             collision: r.beta_collision,
             rate_of: r.rate_of,
             others_weight: r.others_weight,
+            beta_energy: r.beta_energy,
         }
     }
 }

@@ -34,11 +34,18 @@ pub struct MethodRow {
     pub collisions: u64,
     /// The RL reward (docs/model.md 7) summed over ABSs and steps, per flight.
     pub reward: MeanCi,
+    /// Propulsion energy of all ABSs per flight, kJ (docs/model.md 10).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_kj: Option<MeanCi>,
     /// 100 (optimum - this) / optimum of the mean average sum-rate, percent
     /// (null when the optimum was not run).
     pub gap_to_optimum_pct: Option<f64>,
     /// Per ABS, the first evaluation flight as `[x_m, y_m]` cell centres.
     pub trajectories: Vec<Vec<[f64; 2]>>,
+    /// With several altitude levels: per ABS, the height of each point of
+    /// `trajectories`, m (empty with one level).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub heights_m: Vec<Vec<f64>>,
     /// Time to plan or train the method, seconds (not reproducible).
     pub plan_wall_s: f64,
 }
@@ -114,8 +121,10 @@ fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan
         arrival_rate: e.arrival_rate,
         collisions: e.collisions,
         reward: e.reward,
+        energy_kj: Some(e.energy_kj),
         gap_to_optimum_pct: None,
         trajectories: all[0].path.iter().map(|p| path_m(sc, p)).collect(),
+        heights_m: crate::report::path_heights(sc, &all[0].path),
         plan_wall_s,
     }
 }
@@ -192,12 +201,13 @@ pub fn markdown(c: &Comparison) -> String {
         None => "gap to optimum".to_string(),
     };
     let mut s = format!(
-        "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|\n",
+        "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | energy per flight (kJ) | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for r in &c.methods {
         let gap = r.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%"));
+        let energy = r.energy_kj.map_or("n/a".to_string(), |e| format!("{:.1} ± {:.1}", e.mean, e.ci95));
         s.push_str(&format!(
-            "| {} | {:.3} | ± {:.3} | {} | {:.0}% | {} | {:.0} ± {:.0} |\n",
+            "| {} | {:.3} | ± {:.3} | {} | {:.0}% | {} | {energy} | {:.0} ± {:.0} |\n",
             r.name,
             r.avg_sum_rate.mean,
             r.avg_sum_rate.ci95,
@@ -209,7 +219,7 @@ pub fn markdown(c: &Comparison) -> String {
         ));
     }
     if let Some(bound) = c.clairvoyant.as_ref().and_then(|b| b.upper_bound) {
-        s.push_str(&format!("| upper bound (every ABS alone, time-indexed rates) | {bound:.3} | | | | | |\n"));
+        s.push_str(&format!("| upper bound (every ABS alone, time-indexed rates) | {bound:.3} | | | | | | |\n"));
     }
     if let Some(line) = reference_line(c) {
         s.push('\n');
@@ -276,6 +286,10 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         reward_mean: f64,
         #[serde(serialize_with = "shortest")]
         reward_ci95: f64,
+        #[serde(serialize_with = "shortest_opt")]
+        energy_kj_mean: Option<f64>,
+        #[serde(serialize_with = "shortest_opt")]
+        energy_kj_ci95: Option<f64>,
         #[serde(serialize_with = "shortest")]
         plan_wall_s: f64,
         /// Whether the row the gaps are taken against is a proven optimum
@@ -292,6 +306,8 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         collisions: r.collisions,
         reward_mean: r.reward.mean,
         reward_ci95: r.reward.ci95,
+        energy_kj_mean: r.energy_kj.map(|e| e.mean),
+        energy_kj_ci95: r.energy_kj.map(|e| e.ci95),
         plan_wall_s: r.plan_wall_s,
         reference_proven: proven,
     }))

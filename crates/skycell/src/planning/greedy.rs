@@ -30,18 +30,20 @@ impl Planner for GreedyPlanner {
     }
 }
 
-/// ABS j's best next cell from `cells` at step t.
-fn best_move(
-    sc: &Scenario,
-    w: &RewardWeights,
-    oracle: &mut Oracle,
-    cells: &[usize],
-    landed: &[bool],
-    j: usize,
+/// Where the flight is: every ABS's place and whether it landed, the step
+/// to make (1..=T) and the energy ABS j has spent.
+struct Sky<'a> {
+    cells: &'a [usize],
+    landed: &'a [bool],
     t: usize,
-) -> usize {
-    let mut best = (f64::NEG_INFINITY, cells[j]);
-    for a in landing_mask(sc, j, cells[j], t).iter() {
+    spent_j: f64,
+}
+
+/// ABS j's best next place from `sky` and that move's energy.
+fn best_move(sc: &Scenario, w: &RewardWeights, oracle: &mut Oracle, sky: &Sky, j: usize) -> (usize, f64) {
+    let (cells, landed) = (sky.cells, sky.landed);
+    let mut best = (f64::NEG_INFINITY, cells[j], 0.0);
+    for a in landing_mask(sc, j, cells[j], sky.t, sky.spent_j).iter() {
         let n = sc.grid.step(cells[j], Action::from_index(a)).expect("inside");
         let value = if n == sc.end[j] {
             0.0
@@ -52,11 +54,13 @@ fn best_move(
             let collide = (0..sc.num_abs).any(|o| o != j && !landed[o] && cells[o] == n);
             w.reward(rate, sc.distance2(n, sc.end[j]), collide)
         };
+        let e = sc.energy.of_move(&sc.grid, cells[j], a);
+        let value = value - w.beta_energy * e * 1e-3;
         if value > best.0 {
-            best = (value, n);
+            best = (value, n, e);
         }
     }
-    best.1
+    (best.1, best.2)
 }
 
 /// The one-step greedy plan.
@@ -66,10 +70,14 @@ pub fn greedy_plan(sc: &Scenario, oracle: &mut Oracle) -> Plan {
     let mut landed = vec![false; sc.num_abs];
     let mut paths: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
     let mut next = cells.clone();
+    let mut spent = vec![0.0; sc.num_abs];
     for t in 1..=sc.steps {
         for j in 0..sc.num_abs {
             if !landed[j] {
-                next[j] = best_move(sc, &w, oracle, &cells, &landed, j, t);
+                let sky = Sky { cells: &cells, landed: &landed, t, spent_j: spent[j] };
+                let (n, e) = best_move(sc, &w, oracle, &sky, j);
+                next[j] = n;
+                spent[j] += e;
             }
         }
         for j in 0..sc.num_abs {

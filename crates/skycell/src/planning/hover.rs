@@ -35,14 +35,14 @@ fn towards(sc: &Scenario, cell: usize, target: usize, mask: ActionMask) -> Optio
     mask.iter().find(|&a| sc.grid.step(cell, Action::from_index(a)).is_some_and(|n| sc.grid.manhattan(n, target) < now))
 }
 
-/// The feasible cell (not the final one) with the best expected rate for
-/// ABS j's users, j alone in the sky.
+/// The feasible place (not the final one; any cell at any level) with the
+/// best expected rate for ABS j's users, j alone in the sky.
 fn best_cell(sc: &Scenario, j: usize, oracle: &mut Oracle) -> usize {
     let mut landed = vec![true; sc.num_abs];
     landed[j] = false;
     let mut cells = sc.start.clone();
     let mut best = (f64::NEG_INFINITY, sc.start[j]);
-    for c in 0..sc.grid.cells() {
+    for c in 0..sc.grid.places() {
         if c == sc.end[j] || !feasible_cell(sc, j, c) {
             continue;
         }
@@ -59,8 +59,9 @@ fn best_cell(sc: &Scenario, j: usize, oracle: &mut Oracle) -> usize {
 fn path_via(sc: &Scenario, j: usize, target: usize) -> Vec<usize> {
     let mut path = vec![sc.start[j]];
     let mut cell = sc.start[j];
+    let mut spent = 0.0;
     for t in 1..=sc.steps {
-        let mask = landing_mask(sc, j, cell, t);
+        let mask = landing_mask(sc, j, cell, t, spent);
         let a = if cell == target {
             // Circle: step to the neighbour closest to the end.
             towards(sc, cell, sc.end[j], mask).or_else(|| mask.iter().next())
@@ -70,6 +71,7 @@ fn path_via(sc: &Scenario, j: usize, target: usize) -> Vec<usize> {
                 .or_else(|| mask.iter().next())
         };
         let Some(a) = a else { break };
+        spent += sc.energy.of_move(&sc.grid, cell, a);
         cell = sc.grid.step(cell, Action::from_index(a)).unwrap_or(cell);
         path.push(cell);
         if cell == sc.end[j] {

@@ -241,7 +241,7 @@ pub struct Plan {
 }
 
 impl Plan {
-    /// The action index from `a` to the neighbouring cell `b`.
+    /// The action index from `a` to the neighbouring place `b`.
     fn action_between(&self, a: usize, b: usize) -> Option<usize> {
         Action::ALL.iter().find(|&&act| self.grid.step(a, act) == Some(b)).map(|&act| act as usize)
     }
@@ -258,16 +258,18 @@ impl Policy for Plan {
     }
 }
 
-/// The moves of ABS j from `cell` at step t (1..=T) that still land by T
-/// (whatever the arrival mode: every planner lands by T).
-pub(crate) fn landing_mask(sc: &Scenario, j: usize, cell: usize, t: usize) -> ActionMask {
-    mask::allowed(sc, j, cell, t, Arrival::Deadline)
+/// The moves of ABS j from `place` at step t (1..=T) that still land by T
+/// (whatever the arrival mode: every planner lands by T), having spent
+/// `spent_j` joules (read only with a battery and several levels).
+pub(crate) fn landing_mask(sc: &Scenario, j: usize, place: usize, t: usize, spent_j: f64) -> ActionMask {
+    mask::allowed(sc, j, place, t, Arrival::Deadline, spent_j)
 }
 
-/// Cells a flight of ABS j can visit: reachable from its start and able to
-/// land by T.
-pub fn feasible_cell(sc: &Scenario, j: usize, cell: usize) -> bool {
-    sc.grid.manhattan(sc.start[j], cell) + sc.grid.manhattan(cell, sc.end[j]) <= sc.steps
+/// Places a flight of ABS j can visit: reachable from its start and able to
+/// land by T (and, with one level, by the step its battery pays for).
+pub fn feasible_cell(sc: &Scenario, j: usize, place: usize) -> bool {
+    let last = mask::land_by(sc, Arrival::Deadline).unwrap_or(sc.steps);
+    sc.grid.manhattan(sc.start[j], place) + sc.grid.manhattan(place, sc.end[j]) <= last
 }
 
 #[cfg(test)]

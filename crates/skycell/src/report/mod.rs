@@ -37,6 +37,10 @@ pub struct Summary {
     /// Per ABS, the first greedy evaluation flight as `[x_m, y_m]` cell
     /// centres from start to landing.
     pub trajectories: Vec<Vec<[f64; 2]>>,
+    /// With several altitude levels: the height of each point of
+    /// `trajectories`, m (empty with one level).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub heights_m: Vec<Vec<f64>>,
 }
 
 /// The training part of a summary.
@@ -120,14 +124,19 @@ impl Summary {
                 .first()
                 .map(|f| f.path.iter().map(|p| path_m(sc, p)).collect())
                 .unwrap_or_default(),
+            heights_m: greedy_flights.first().map(|f| path_heights(sc, &f.path)).unwrap_or_default(),
             eval,
             baselines: Baselines { direct },
         }
     }
 }
 
+/// Columns of each ABS in a row of `metrics.csv`.
+const PER_ABS: usize = 5;
+
 /// The header of `metrics.csv`: `episode,steps,avg_sum_rate`, then per ABS
-/// j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j}`.
+/// j `rate_abs{j},return_abs{j},arrived_abs{j},collisions_abs{j},energy_j_abs{j}`
+/// (the flight's propulsion energy, J).
 pub fn metrics_header(num_abs: usize) -> Vec<String> {
     let mut header = vec!["episode".to_string(), "steps".into(), "avg_sum_rate".into()];
     for j in 0..num_abs {
@@ -136,6 +145,7 @@ pub fn metrics_header(num_abs: usize) -> Vec<String> {
             format!("return_abs{j}"),
             format!("arrived_abs{j}"),
             format!("collisions_abs{j}"),
+            format!("energy_j_abs{j}"),
         ]);
     }
     header
@@ -158,6 +168,7 @@ struct AbsColumns(
     #[serde(serialize_with = "csv::shortest")] f64,
     u8,
     u32,
+    #[serde(serialize_with = "csv::shortest")] f64,
 );
 
 fn metrics_row(r: &EpisodeRecord) -> MetricsRow {
@@ -165,7 +176,7 @@ fn metrics_row(r: &EpisodeRecord) -> MetricsRow {
         episode: r.episode,
         steps: r.steps,
         avg_sum_rate: r.avg_sum_rate,
-        abs: r.abs.iter().map(|a| AbsColumns(a.rate, a.ret, u8::from(a.arrived), a.collisions)).collect(),
+        abs: r.abs.iter().map(|a| AbsColumns(a.rate, a.ret, u8::from(a.arrived), a.collisions, a.energy_j)).collect(),
     }
 }
 
@@ -242,20 +253,26 @@ pub fn read_metrics_rows(
         if !r.read_record(&mut row).map_err(|e| format!("metrics.csv row {}: {e}", i + 1))? {
             break;
         }
-        if row.len() != 3 + 4 * num_abs {
-            return Err(format!("metrics.csv row {}: {} columns, expected {}", i + 1, row.len(), 3 + 4 * num_abs));
+        if row.len() != 3 + PER_ABS * num_abs {
+            return Err(format!(
+                "metrics.csv row {}: {} columns, expected {}",
+                i + 1,
+                row.len(),
+                3 + PER_ABS * num_abs
+            ));
         }
         let f = |k: usize| -> Result<f64, String> {
             row[k].parse::<f64>().map_err(|e| format!("metrics.csv row {} column {k}: {e}", i + 1))
         };
         let abs = (0..num_abs)
             .map(|j| {
-                let b = 3 + 4 * j;
+                let b = 3 + PER_ABS * j;
                 Ok(crate::training::AbsRecord {
                     rate: f(b)?,
                     ret: f(b + 1)?,
                     arrived: f(b + 2)? != 0.0,
                     collisions: f(b + 3)? as u32,
+                    energy_j: f(b + 4)?,
                 })
             })
             .collect::<Result<Vec<_>, String>>()?;
@@ -271,9 +288,33 @@ pub fn read_metrics_rows(
     Ok((count, r.position().byte()))
 }
 
-/// Cell centres of a path of cells.
+/// Cell centres of a path of places.
 pub fn path_m(sc: &Scenario, cells: &[usize]) -> Vec<[f64; 2]> {
     cells.iter().map(|&c| sc.grid.centre(c)).collect()
+}
+
+/// With several altitude levels, the heights of each path's places, m;
+/// empty with one level (the 2D records stay as they were).
+pub fn path_heights(sc: &Scenario, paths: &[Vec<usize>]) -> Vec<Vec<f64>> {
+    if sc.grid.levels() == 1 {
+        return Vec::new();
+    }
+    paths.iter().map(|p| p.iter().map(|&c| sc.grid.height_m(c)).collect()).collect()
+}
+
+/// The places of a recorded path: its points snapped to their cells, at the
+/// level of `heights_m` (the lowest level where no height is recorded or it
+/// is not a level).
+pub fn places_of(sc: &Scenario, points: &[[f64; 2]], heights_m: Option<&Vec<f64>>) -> Vec<usize> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let h = heights_m.and_then(|h| h.get(i));
+            let level = h.and_then(|h| sc.grid.heights_m.iter().position(|l| l == h)).unwrap_or(0);
+            sc.grid.place(sc.grid.snap(x), level)
+        })
+        .collect()
 }
 
 /// Trailing moving average with window `w` (shorter at the start).
@@ -302,13 +343,13 @@ mod tests {
             episode: 0,
             steps: 58,
             avg_sum_rate: 12.5,
-            abs: vec![AbsRecord { rate: 6.25, ret: -3.5, arrived: true, collisions: 0 }; 2],
+            abs: vec![AbsRecord { rate: 6.25, ret: -3.5, arrived: true, collisions: 0, energy_j: 73_080.5 }; 2],
             best_response_capped: 0,
         }];
         let bytes = metrics_csv(2, &recs);
         let text = String::from_utf8(bytes.clone()).unwrap();
         assert!(text.starts_with(
-            "episode,steps,avg_sum_rate,rate_abs0,return_abs0,arrived_abs0,collisions_abs0,rate_abs1,return_abs1,arrived_abs1,collisions_abs1\n0,58,12.5,6.25,-3.5,1,0,"
+            "episode,steps,avg_sum_rate,rate_abs0,return_abs0,arrived_abs0,collisions_abs0,energy_j_abs0,rate_abs1,return_abs1,arrived_abs1,collisions_abs1,energy_j_abs1\n0,58,12.5,6.25,-3.5,1,0,73080.5,"
         ));
         assert_eq!(parse_metrics_csv(2, &bytes).unwrap(), recs);
     }

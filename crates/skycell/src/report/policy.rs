@@ -274,7 +274,7 @@ impl PolicyFile {
                 self.q.first().map_or(0, |t| t.len() / 4)
             )));
         }
-        Ok(self.q.iter().map(|q| QTable { states, q: q.clone() }).collect())
+        Ok(self.q.iter().map(|q| QTable { states, actions: q.len() / states.max(1), q: q.clone() }).collect())
     }
 }
 

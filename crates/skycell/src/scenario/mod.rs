@@ -25,6 +25,8 @@ pub const MAX_GAIN_TABLE: usize = 1 << 26;
 pub const MAX_GRID: usize = 2000;
 /// Largest number of ABSs accepted.
 pub const MAX_ABS: usize = 64;
+/// Largest number of altitude levels accepted.
+pub const MAX_LEVELS: usize = 64;
 /// Largest number of sub-channels accepted.
 pub const MAX_SUBCHANNELS: usize = 4096;
 
@@ -68,9 +70,9 @@ pub struct Scenario {
     pub grid: Grid,
     /// Number of ABSs, J.
     pub num_abs: usize,
-    /// Start cell of each ABS.
+    /// Start place (cell at its level) of each ABS.
     pub start: Vec<usize>,
-    /// Final cell of each ABS.
+    /// Final place of each ABS.
     pub end: Vec<usize>,
     /// Flight window, T steps.
     pub steps: usize,
@@ -88,11 +90,14 @@ pub struct Scenario {
     pub fading: Fading,
     /// The path-loss model.
     pub channel: ChannelModel,
-    /// ABS altitude, metres.
-    pub altitude_m: f64,
+    /// The propulsion power model (`[energy]`).
+    pub propulsion: crate::energy::Propulsion,
+    /// The energy of every move, and the battery.
+    pub energy: crate::energy::FlightEnergy,
     /// The GBS, if enabled.
     pub gbs: Option<Gbs>,
-    /// Mean gain 1/PL from an ABS over cell c to user k: `abs_gain[c * K + k]`.
+    /// Mean gain 1/PL from an ABS at place p (cell at its level) to user k:
+    /// `abs_gain[p * K + k]`.
     pub abs_gain: Vec<f64>,
     /// Mean gain 1/PL from the GBS to user k (empty without a GBS).
     pub gbs_gain: Vec<f64>,

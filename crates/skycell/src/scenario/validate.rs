@@ -5,10 +5,11 @@
 use std::sync::Arc;
 
 use super::layout::draw_users;
-use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_SUBCHANNELS, Scenario};
+use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
 use crate::channel::{ChannelModel, dbm_to_w, horizontal_m};
 use crate::config::{Arrival, Association, AssociationRule, Config, Layout, Mobility, Schedule, StateKind, Update};
+use crate::energy::{FlightEnergy, Propulsion};
 use crate::error::ConfigError;
 use crate::geometry::Grid;
 use crate::mobility::trace::Trace;
@@ -72,7 +73,100 @@ fn area(c: &Config) -> Result<Grid, ConfigError> {
     if a.grid < 2 || a.grid > MAX_GRID {
         return Err(ConfigError::invalid("[area] grid", a.grid, format!("must be in 2..={MAX_GRID}")));
     }
-    Ok(Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max))
+    let grid = Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
+    Ok(grid.with_levels(levels(&c.abs.altitudes_m)?))
+}
+
+/// `[abs] altitudes_m`: at least one level, each in [1, 1e5] m, strictly
+/// ascending.
+fn levels(h: &[f64]) -> Result<Vec<f64>, ConfigError> {
+    if h.is_empty() {
+        return Err(ConfigError::invalid("[abs] altitudes_m", "[]", "needs at least one level"));
+    }
+    if h.len() > MAX_LEVELS {
+        return Err(ConfigError::invalid(
+            "[abs] altitudes_m",
+            format!("{} levels", h.len()),
+            format!("at most {MAX_LEVELS} levels"),
+        ));
+    }
+    for (l, &x) in h.iter().enumerate() {
+        in_range(&format!("[abs] altitudes_m[{l}]"), x, 1.0, 1e5, "m")?;
+        if l > 0 && x <= h[l - 1] {
+            return Err(ConfigError::invalid(
+                format!("[abs] altitudes_m[{l}]"),
+                x,
+                format!("must be > the level below it ({} m): levels are strictly ascending", h[l - 1]),
+            ));
+        }
+    }
+    Ok(h.to_vec())
+}
+
+/// `[energy]`: every parameter finite; the physical sizes > 0, the
+/// correction factors >= 0.
+fn energy(c: &Config) -> Result<Propulsion, ConfigError> {
+    let e = &c.energy;
+    for (k, v) in [
+        ("[energy] weight_n", e.weight_n),
+        ("[energy] air_density_kg_m3", e.air_density_kg_m3),
+        ("[energy] rotor_radius_m", e.rotor_radius_m),
+        ("[energy] rotor_area_m2", e.rotor_area_m2),
+        ("[energy] blade_speed_rad_s", e.blade_speed_rad_s),
+        ("[energy] tip_speed_mps", e.tip_speed_mps),
+        ("[energy] rotor_solidity", e.rotor_solidity),
+    ] {
+        positive(k, v)?;
+    }
+    for (k, v) in [
+        ("[energy] fuselage_drag_ratio", e.fuselage_drag_ratio),
+        ("[energy] induced_correction", e.induced_correction),
+        ("[energy] profile_drag", e.profile_drag),
+    ] {
+        non_negative(k, v)?;
+    }
+    Ok(Propulsion::new(e))
+}
+
+/// `[abs] climb_mps` against the level gaps, and `[abs] battery_j`: enough
+/// for a landing flight of every ABS.
+fn flight_energy(
+    c: &Config,
+    grid: &Grid,
+    places: &Places,
+    step_s: f64,
+    p: &Propulsion,
+) -> Result<FlightEnergy, ConfigError> {
+    let b = &c.abs;
+    positive("[abs] climb_mps", b.climb_mps)?;
+    for l in 1..grid.levels() {
+        let gap = grid.heights_m[l] - grid.heights_m[l - 1];
+        if gap > b.climb_mps * step_s * (1.0 + 1e-12) {
+            return Err(ConfigError::invalid(
+                format!("[abs] altitudes_m[{l}]"),
+                grid.heights_m[l],
+                format!(
+                    "is {gap} m above the level below; a move up climbs at most `[abs] climb_mps` x step = {} m",
+                    b.climb_mps * step_s
+                ),
+            ));
+        }
+    }
+    non_negative("[abs] battery_j", b.battery_j)?;
+    let energy = FlightEnergy::new(p, grid, b.speed_mps, step_s, b.battery_j);
+    if let Some(battery) = energy.battery_j {
+        for j in 0..places.start.len() {
+            let need = energy.to_land(grid, places.start[j], places.end[j]);
+            if need > battery * (1.0 + crate::energy::BATTERY_SLACK) {
+                return Err(ConfigError::invalid(
+                    "[abs] battery_j",
+                    battery,
+                    format!("is less than the {need:.1} J the shortest flight of ABS {j} to its end takes"),
+                ));
+            }
+        }
+    }
+    Ok(energy)
 }
 
 /// `[abs] d_min_m`: in (0, the cell's shorter side). ABSs fly between cell
@@ -96,16 +190,41 @@ fn collision_distance(d_min_m: f64, grid: &Grid) -> Result<f64, ConfigError> {
     Ok(d_min_m)
 }
 
-/// `[abs]` after its scalar checks: the start and end cells.
-struct Cells {
+/// `[abs]` after its scalar checks: the start and end places.
+struct Places {
     start: Vec<usize>,
     end: Vec<usize>,
 }
 
-/// `[abs]`: the scalars, then the start and end cells.
-fn abs(c: &Config, grid: &Grid) -> Result<Cells, ConfigError> {
+/// `[abs] start_height_m` or `end_height_m`: empty, or one level per ABS.
+fn heights(key: &str, list: &[f64], grid: &Grid, j_abs: usize) -> Result<Vec<usize>, ConfigError> {
+    if list.is_empty() {
+        return Ok(vec![0; j_abs]);
+    }
+    if list.len() != j_abs {
+        return Err(ConfigError::invalid(
+            key,
+            format!("{} entries", list.len()),
+            format!("must be empty (the lowest level) or have one entry per ABS ({j_abs})"),
+        ));
+    }
+    list.iter()
+        .enumerate()
+        .map(|(j, &h)| {
+            grid.heights_m.iter().position(|&x| x == h).ok_or_else(|| {
+                ConfigError::invalid(
+                    format!("{key}[{j}]"),
+                    h,
+                    format!("must be one of `[abs] altitudes_m` = {:?}", grid.heights_m),
+                )
+            })
+        })
+        .collect()
+}
+
+/// `[abs]`: the scalars, then the start and end places.
+fn abs(c: &Config, grid: &Grid) -> Result<Places, ConfigError> {
     let (a, b) = (&c.area, &c.abs);
-    in_range("[abs] altitude_m", b.altitude_m, 1.0, 1e5, "m")?;
     positive("[abs] speed_mps", b.speed_mps)?;
     positive("[abs] p_max_w", b.p_max_w)?;
     in_range("[abs] p_max_w", b.p_max_w, 1e-30, 1e6, "W")?;
@@ -143,21 +262,33 @@ fn abs(c: &Config, grid: &Grid) -> Result<Cells, ConfigError> {
             })
             .collect()
     };
-    let cells = Cells { start: snap(&b.start, "start")?, end: snap(&b.end, "end")? };
-    for j in 0..cells.start.len() {
-        if cells.start[j] == cells.end[j] {
+    let j_abs = b.start.len();
+    let (hs, he) = (
+        heights("[abs] start_height_m", &b.start_height_m, grid, j_abs)?,
+        heights("[abs] end_height_m", &b.end_height_m, grid, j_abs)?,
+    );
+    let (start, end) = (snap(&b.start, "start")?, snap(&b.end, "end")?);
+    let places = Places {
+        start: (0..j_abs).map(|j| grid.place(start[j], hs[j])).collect(),
+        end: (0..j_abs).map(|j| grid.place(end[j], he[j])).collect(),
+    };
+    for j in 0..j_abs {
+        if places.start[j] == places.end[j] {
             return Err(ConfigError::invalid(
                 format!("[abs] end[{j}]"),
                 fmt_pos(b.end[j]),
-                format!("is in the start cell of ABS {j} ({}); start and end must differ", fmt_pos(b.start[j])),
+                format!(
+                    "is in the start cell of ABS {j} ({}) at its height; start and end must differ",
+                    fmt_pos(b.start[j])
+                ),
             ));
         }
     }
-    Ok(cells)
+    Ok(places)
 }
 
 /// `[flight]`: the window, and in deadline mode that every ABS can land.
-fn flight(c: &Config, grid: &Grid, cells: &Cells) -> Result<(), ConfigError> {
+fn flight(c: &Config, grid: &Grid, cells: &Places) -> Result<(), ConfigError> {
     let f = &c.flight;
     if f.steps == 0 || f.steps > 1_000_000 {
         return Err(ConfigError::invalid("[flight] steps", f.steps, "must be in 1..=1000000"));
@@ -170,7 +301,7 @@ fn flight(c: &Config, grid: &Grid, cells: &Cells) -> Result<(), ConfigError> {
                     format!("[abs] start[{j}]"),
                     fmt_pos(c.abs.start[j]),
                     format!(
-                        "is {d} moves from its end cell but `[flight] steps` = {} (arrival = \"deadline\")",
+                        "is {d} moves from its end place but `[flight] steps` = {} (arrival = \"deadline\")",
                         f.steps
                     ),
                 ));
@@ -400,6 +531,7 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     finite("[reward] beta_rate", r.beta_rate)?;
     finite("[reward] beta_distance", r.beta_distance)?;
     finite("[reward] beta_collision", r.beta_collision)?;
+    finite("[reward] beta_energy", r.beta_energy)?;
     in_unit("[reward] others_weight", r.others_weight, false)?;
     if r.rate_of == crate::config::RateOf::Own && r.others_weight != 1.0 {
         return Err(ConfigError::invalid(
@@ -449,7 +581,7 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     Ok(())
 }
 
-/// The mean gains 1/PL of every (cell, user) pair at the ABS altitude and of
+/// The mean gains 1/PL of every (place, user) pair at the place's height and of
 /// the GBS to every user, after the memory check.
 fn mean_gains(
     c: &Config,
@@ -458,23 +590,23 @@ fn mean_gains(
     channel: &ChannelModel,
     gbs: Option<&Gbs>,
 ) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
-    let entries = grid.cells().saturating_mul(users.len());
+    let entries = grid.places().saturating_mul(users.len());
     if entries > MAX_GAIN_TABLE {
         return Err(ConfigError::invalid(
             "[area] grid",
             c.area.grid,
             format!(
-                "{} cells x {} users = {entries} mean gains exceed the limit of {MAX_GAIN_TABLE} (512 MiB); use a smaller grid or fewer users",
-                grid.cells(),
+                "{} places (cells x levels) x {} users = {entries} mean gains exceed the limit of {MAX_GAIN_TABLE} (512 MiB); use a smaller grid, fewer levels or fewer users",
+                grid.places(),
                 users.len()
             ),
         ));
     }
     let mut abs_gain = Vec::with_capacity(entries);
-    for cell in 0..grid.cells() {
-        let centre = grid.centre(cell);
+    for place in 0..grid.places() {
+        let (centre, h) = (grid.centre(place), grid.height_m(place));
         for &p in users {
-            abs_gain.push(channel.mean_gain(c.abs.altitude_m, horizontal_m(centre, p)));
+            abs_gain.push(channel.mean_gain(h, horizontal_m(centre, p)));
         }
     }
     let gbs_gain = match gbs {
@@ -492,6 +624,10 @@ impl Config {
         let grid = area(c)?;
         let cells = abs(c, &grid)?;
         flight(c, &grid, &cells)?;
+        let propulsion = energy(c)?;
+        positive("[abs] speed_mps", c.abs.speed_mps)?;
+        let step_s = grid.dx / c.abs.speed_mps;
+        let flight_energy = flight_energy(c, &grid, &cells, step_s, &propulsion)?;
         let trace = mobility(c)?;
         // A trace brings its own users: their positions at t = 0 of its
         // first flight.
@@ -508,8 +644,10 @@ impl Config {
         let (b, al) = (&c.abs, &c.allocation);
         Ok(Arc::new(Scenario {
             config: c.clone(),
-            step_s: grid.dx / b.speed_mps,
-            motion: Motion::of(c, grid.dx / b.speed_mps, trace),
+            step_s,
+            motion: Motion::of(c, step_s, trace),
+            propulsion,
+            energy: flight_energy,
             nearest_each_step,
             num_abs: cells.start.len(),
             start: cells.start,
@@ -522,7 +660,6 @@ impl Config {
             noise_w,
             fading: c.channel.fading,
             channel,
-            altitude_m: b.altitude_m,
             gbs,
             abs_gain,
             gbs_gain,

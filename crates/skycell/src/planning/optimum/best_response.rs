@@ -39,7 +39,7 @@ pub(super) fn with_j_at(
     make: &MakeOracle<'_>,
     objective: Objective,
 ) -> Vec<f64> {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     (0..(sc.steps + 1) * c_n)
         .into_par_iter()
         .map_init(
@@ -93,7 +93,7 @@ fn best_path(
     make: &MakeOracle<'_>,
     objective: Objective,
 ) -> (Vec<usize>, usize, usize) {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let others: Positions = (0..sc.num_abs).map(|o| (0..=sc.steps).map(|t| at(&plan.paths[o], t)).collect()).collect();
     let table = with_j_at(sc, j, &others, make, objective);
     let evaluated = table.iter().filter(|&&x| x != 0.0).count();

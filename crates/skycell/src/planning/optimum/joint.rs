@@ -1,7 +1,7 @@
 //! The exact J = 2 DP over (t, cell_1, cell_2).
 //!
 //! Over the states reachable from the starts that can still land (parity
-//! included: every move flips the parity of ix + iy), with the expected
+//! included: every move flips the parity of ix + iy + level), with the expected
 //! sum-rate of a joint position computed once, in parallel, and only where
 //! [`prune`]'s certified bounds say the optimum may pass; the best joint
 //! move of every state kept as one byte.
@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use super::prune::{self, Layers};
 use super::single::SingleDp;
 use super::{NEG, Optimum, alone_rates, alone_values, bound_of};
-use crate::geometry::Action;
+use crate::geometry::{Action, MAX_ACTIONS};
 use crate::planning::{Oracle, Plan, landing_mask};
 use crate::scenario::Scenario;
 
@@ -50,7 +50,7 @@ impl Singles {
 /// not computed yet (`both[p] == NEG`) for which `want(p)`, in parallel;
 /// returns how many.
 fn evaluate(sc: &Arc<Scenario>, samples: usize, both: &mut [f64], want: &(dyn Fn(usize) -> bool + Sync)) -> usize {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     both.par_chunks_mut(c_n)
         .enumerate()
         .map_init(
@@ -88,11 +88,11 @@ struct Move {
 }
 
 /// ABS j's moves from `c` at step t (its landing mask's order).
-fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usize) -> ([Move; 4], usize) {
-    let c_n = sc.grid.cells();
-    let mut out = [Move { a: 0, n: 0, lands: false, rank: u32::MAX, alone: NEG }; 4];
+fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usize) -> ([Move; MAX_ACTIONS], usize) {
+    let c_n = sc.grid.places();
+    let mut out = [Move { a: 0, n: 0, lands: false, rank: u32::MAX, alone: NEG }; MAX_ACTIONS];
     let mut k = 0;
-    for a in landing_mask(sc, j, c, t + 1).iter() {
+    for a in landing_mask(sc, j, c, t + 1, 0.0).iter() {
         let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
         let rest = s.single[j][(t + 1) * c_n + n];
         out[k] = Move {
@@ -108,7 +108,7 @@ fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usi
 }
 
 /// The best joint move of a both-flying state whose ABSs have the moves
-/// `m0` and `m1`: its value and a0 * 4 + a1 (NEG and u8::MAX: none), the
+/// `m0` and `m1`: its value and a0 * 6 + a1 (NEG and u8::MAX: none), the
 /// first of the largest in the order a0, then a1. A landing move is worth
 /// the other ABS's alone-in-the-sky value from its next cell, two landings
 /// 0, a collision nothing; `next` holds the values of step t + 1's
@@ -129,7 +129,7 @@ fn best_joint(m0: &[Move], m1: &[Move], both: &[f64], c_n: usize, next: &[f64], 
                 }
             };
             if value > best.0 {
-                best = (value, e0.a * 4 + e1.a);
+                best = (value, e0.a * MAX_ACTIONS as u8 + e1.a);
             }
         }
     }
@@ -140,7 +140,7 @@ fn best_joint(m0: &[Move], m1: &[Move], both: &[f64], c_n: usize, next: &[f64], 
 struct Backward {
     /// The value of the start state: the optimum's total.
     v0: f64,
-    /// The best joint move a0 * 4 + a1 of every both-flying state, in
+    /// The best joint move a0 * 6 + a1 of every both-flying state, in
     /// [`Layers`]' order (without `through`; u8::MAX: none).
     act: Vec<u8>,
     /// States visited.
@@ -161,7 +161,7 @@ struct Backward {
 /// other ABS's alone-in-the-sky value from its next cell, two landings 0,
 /// a collision nothing.
 fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: Option<&[f32]>) -> Backward {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let mut act = if through.is_none() { vec![u8::MAX; layers.len()] } else { Vec::new() };
     let mut max_through = if through.is_some() { vec![NEG; c_n * c_n] } else { Vec::new() };
     let mut next: Vec<f64> = Vec::new();
@@ -174,7 +174,8 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
             next = cur;
             continue;
         }
-        let col_moves: Vec<([Move; 4], usize)> = cols.iter().map(|&c2| moves(sc, s, layers, 1, c2, t)).collect();
+        let col_moves: Vec<([Move; MAX_ACTIONS], usize)> =
+            cols.iter().map(|&c2| moves(sc, s, layers, 1, c2, t)).collect();
         let (start, end) = (layers.offset[t], layers.offset[t + 1]);
         let acts: Vec<&mut [u8]> = if act.is_empty() {
             (0..rows.len()).map(|_| &mut [][..]).collect()
@@ -232,7 +233,7 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
 /// or without `prunes`: all of them), and the DP on them; and how many
 /// rates were computed.
 fn solve(sc: &Arc<Scenario>, samples: usize, s: &Singles, layers: &Layers, prunes: bool) -> (Backward, usize) {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let bound = prune::separable_through(sc, &s.alone, &s.single);
     let candidate = |p: usize| bound[p] > NEG;
     let mut both = vec![NEG; c_n * c_n];
@@ -283,7 +284,7 @@ pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
 /// [`optimum_two`], with or without [`prune`]'s branch and bound (without:
 /// every joint position's rate, the reference the tests compare with).
 pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool) -> Optimum {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let tb = Singles::new(sc, samples);
     let layers = Layers::new(sc);
     let (Backward { v0, act, states, .. }, evaluated) = solve(sc, samples, &tb, &layers, prunes);
@@ -296,8 +297,8 @@ pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool)
         if a == u8::MAX {
             break; // infeasible (cannot happen for a validated scenario)
         }
-        c0 = sc.grid.step(c0, Action::from_index((a / 4) as usize)).expect("inside");
-        c1 = sc.grid.step(c1, Action::from_index((a % 4) as usize)).expect("inside");
+        c0 = sc.grid.step(c0, Action::from_index(a as usize / MAX_ACTIONS)).expect("inside");
+        c1 = sc.grid.step(c1, Action::from_index(a as usize % MAX_ACTIONS)).expect("inside");
         paths[0].push(c0);
         paths[1].push(c1);
         t += 1;
@@ -327,7 +328,7 @@ pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool)
 /// one's alone sums elsewhere), and the exact rates of all candidates.
 #[cfg(test)]
 pub(super) fn bounds(sc: &Arc<Scenario>, samples: usize, exact: &(dyn Fn(usize) -> bool + Sync)) -> [Vec<f64>; 3] {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let s = Singles::new(sc, samples);
     let bound = prune::separable_through(sc, &s.alone, &s.single);
     let candidate = |p: usize| bound[p] > NEG;

@@ -169,7 +169,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
         let legal = path.first() == Some(&sc.start[j])
             && path.last() == Some(&sc.end[j])
             && path.len() <= sc.steps + 1
-            && path.iter().all(|&c| c < sc.grid.cells())
+            && path.iter().all(|&c| c < sc.grid.places())
             && path.windows(2).all(|w| sc.grid.manhattan(w[0], w[1]) == 1)
             && path[..path.len() - 1].iter().all(|&c| c != sc.end[j]);
         if !legal {
@@ -301,7 +301,7 @@ pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
 /// alone in the sky, its users where `make`'s oracles know them to be at
 /// each step (users who move). The same argument holds step by step.
 pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_>) -> f64 {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     // Every other ABS landed at every step: j alone in the sky.
     let nobody: Vec<Vec<(usize, bool)>> = sc.end.iter().map(|&e| vec![(e, false); sc.steps + 1]).collect();
     let values: Vec<Vec<f64>> = (0..sc.num_abs)
@@ -330,18 +330,25 @@ fn bound_of(sc: &Scenario, values: &[Vec<f64>]) -> f64 {
 
 /// Whether ABS j can be flying at `cell` after t moves.
 fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
-    can_fly(&sc.grid, sc.start[j], sc.end[j], sc.steps, cell, t)
+    can_fly(&sc.grid, sc.start[j], sc.end[j], last_step(sc), cell, t)
 }
 
-/// [`state_ok`] from the grid, the ABS's start and end cells and T.
-fn can_fly(grid: &crate::geometry::Grid, start: usize, end: usize, steps: usize, cell: usize, t: usize) -> bool {
+/// The step by which every plan lands: T, or with one level and a battery
+/// the moves it pays for if fewer (docs/model.md 10).
+pub(crate) fn last_step(sc: &Scenario) -> usize {
+    crate::environment::mask::land_by(sc, crate::config::Arrival::Deadline).unwrap_or(sc.steps)
+}
+
+/// [`state_ok`] from the grid, the ABS's start and end places and the step
+/// `last` by which it lands.
+fn can_fly(grid: &crate::geometry::Grid, start: usize, end: usize, last: usize, cell: usize, t: usize) -> bool {
     let d0 = grid.manhattan(start, cell);
-    cell != end && d0 <= t && (t - d0).is_multiple_of(2) && grid.manhattan(cell, end) <= steps - t
+    cell != end && d0 <= t && t <= last && (t - d0).is_multiple_of(2) && grid.manhattan(cell, end) <= last - t
 }
 
 /// Expected rate of ABS j's users with j alone in the sky, per cell.
 fn alone_rates(sc: &Arc<Scenario>, j: usize, samples: usize) -> Vec<f64> {
-    (0..sc.grid.cells())
+    (0..sc.grid.places())
         .into_par_iter()
         .map_init(
             || Oracle::new(sc, samples),
@@ -373,7 +380,7 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         plan: Plan { paths: vec![path], grid: sc.grid.clone() },
         proven: true,
         samples: Oracle::new(sc, samples).samples,
-        positions_evaluated: sc.grid.cells(),
+        positions_evaluated: sc.grid.places(),
         states: v.iter().filter(|x| x.is_finite()).count(),
         rounds: 0,
         // Alone in the sky is the problem itself: the bound is the optimum.

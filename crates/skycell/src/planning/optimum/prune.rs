@@ -41,7 +41,7 @@
 use rayon::prelude::*;
 
 use super::{NEG, can_fly, state_ok};
-use crate::geometry::{Action, Grid};
+use crate::geometry::{Action, Grid, MAX_ACTIONS};
 use crate::scenario::Scenario;
 
 /// The share of the candidate positions whose exact rates one round of
@@ -68,17 +68,18 @@ pub(crate) struct Layers {
 
 impl Layers {
     pub(super) fn new(sc: &Scenario) -> Self {
-        Self::of(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], sc.steps)
+        Self::of(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], sc.steps, super::last_step(sc))
     }
 
-    /// The layers from the grid, the two ABSs' start and end cells and T.
-    pub(crate) fn of(grid: &Grid, start: [usize; 2], end: [usize; 2], steps: usize) -> Self {
-        let c_n = grid.cells();
+    /// The layers from the grid, the two ABSs' start and end places, T and
+    /// the step by which they land (`last` <= T).
+    pub(crate) fn of(grid: &Grid, start: [usize; 2], end: [usize; 2], steps: usize, last: usize) -> Self {
+        let c_n = grid.places();
         let per = |j: usize| -> (Vec<Vec<usize>>, Vec<u32>) {
             let mut rank = vec![u32::MAX; (steps + 1) * c_n];
             let cells = (0..=steps)
                 .map(|t| {
-                    let cs: Vec<usize> = (0..c_n).filter(|&c| can_fly(grid, start[j], end[j], steps, c, t)).collect();
+                    let cs: Vec<usize> = (0..c_n).filter(|&c| can_fly(grid, start[j], end[j], last, c, t)).collect();
                     for (i, &c) in cs.iter().enumerate() {
                         rank[t * c_n + c] = i as u32;
                     }
@@ -118,12 +119,12 @@ impl Layers {
 /// `alone[c_1] + ... + alone[c_t]` over its flights from the start that are
 /// at c after move t (NEG where none).
 fn prefix(sc: &Scenario, j: usize, alone: &[f64]) -> Vec<f64> {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let mut g = vec![NEG; (sc.steps + 1) * c_n];
     g[sc.start[j]] = 0.0;
     for t in 1..=sc.steps {
         for c in (0..c_n).filter(|&c| state_ok(sc, j, c, t)) {
-            let best = (0..4)
+            let best = (0..MAX_ACTIONS)
                 .filter_map(|a| sc.grid.step(c, Action::from_index(a)))
                 .map(|p| g[(t - 1) * c_n + p])
                 .fold(NEG, f64::max);
@@ -141,7 +142,7 @@ fn prefix(sc: &Scenario, j: usize, alone: &[f64]) -> Vec<f64> {
 /// single-ABS value from there); NEG where there is no such step (the DP
 /// never reads those positions) or where c1 = c2.
 pub(super) fn separable_through(sc: &Scenario, alone: &[Vec<f64>; 2], single: &[Vec<f64>; 2]) -> Vec<f64> {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let through: [Vec<f64>; 2] = [0, 1].map(|j| {
         let g = prefix(sc, j, &alone[j]);
         g.iter().zip(&single[j]).map(|(a, b)| if *a == NEG || *b == NEG { NEG } else { a + b }).collect()
@@ -193,15 +194,15 @@ fn up(x: f64) -> f32 {
 /// as f32 rounded up (half the memory; each step's maximum is taken over
 /// the rounded prefixes, so every entry stays at least the exact prefix).
 pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64]) -> Vec<f32> {
-    let c_n = sc.grid.cells();
+    let c_n = sc.grid.places();
     let mut f = vec![f32::NEG_INFINITY; layers.len()];
     if let Some(i) = layers.at(c_n, 0, sc.start[0], sc.start[1]) {
         f[i] = 0.0;
     }
-    let preds = |j: usize, t: usize, c: usize| -> ([usize; 4], usize) {
-        let mut p = [0; 4];
+    let preds = |j: usize, t: usize, c: usize| -> ([usize; MAX_ACTIONS], usize) {
+        let mut p = [0; MAX_ACTIONS];
         let mut n = 0;
-        for a in 0..4 {
+        for a in 0..MAX_ACTIONS {
             if let Some(q) = sc.grid.step(c, Action::from_index(a)) {
                 let r = layers.rank[j][(t - 1) * c_n + q];
                 if r != u32::MAX {
@@ -220,7 +221,7 @@ pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64]) -> Vec<f32>
         if cells1.is_empty() {
             continue;
         }
-        let cols: Vec<([usize; 4], usize)> = cells1.iter().map(|&c2| preds(1, t, c2)).collect();
+        let cols: Vec<([usize; MAX_ACTIONS], usize)> = cells1.iter().map(|&c2| preds(1, t, c2)).collect();
         let block = &mut rest[..layers.offset[t + 1] - layers.offset[t]];
         block.par_chunks_mut(cells1.len()).zip(&layers.cells[0][t]).for_each(|(row, &c1)| {
             let (rows, nr) = preds(0, t, c1);

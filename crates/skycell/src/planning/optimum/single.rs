@@ -23,7 +23,7 @@ impl SingleDp<'_> {
     /// `V[t * C + c]`: the best total from (t, c) on (NEG where infeasible).
     pub fn values(&self) -> Vec<f64> {
         let sc = self.sc;
-        let c_n = sc.grid.cells();
+        let c_n = sc.grid.places();
         let mut v = vec![NEG; (sc.steps + 1) * c_n];
         for t in (0..sc.steps).rev() {
             for c in 0..c_n {
@@ -38,9 +38,9 @@ impl SingleDp<'_> {
     /// The best move from (t, c) given the values `v`: (value, next cell).
     fn best_move(&self, c: usize, t: usize, v: &[f64]) -> (f64, usize) {
         let sc = self.sc;
-        let c_n = sc.grid.cells();
+        let c_n = sc.grid.places();
         let mut best = (NEG, c);
-        for a in landing_mask(sc, self.j, c, t + 1).iter() {
+        for a in landing_mask(sc, self.j, c, t + 1, 0.0).iter() {
             let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
             let value = if n == sc.end[self.j] {
                 0.0

@@ -35,7 +35,7 @@ fn all_paths(sc: &Arc<Scenario>, j: usize) -> Vec<Vec<usize>> {
         if t == sc.steps {
             continue;
         }
-        for a in landing_mask(sc, j, c, t + 1).iter() {
+        for a in landing_mask(sc, j, c, t + 1, 0.0).iter() {
             let mut q = p.clone();
             q.push(sc.grid.step(c, Action::from_index(a)).unwrap());
             stack.push(q);
@@ -263,7 +263,7 @@ fn the_pruning_bounds_lie_above_every_flight_through_their_position() {
     let more = (vec![(1, 1), (2, 2)], vec![(3, 0), (0, 3)], 8);
     for (starts, ends, steps) in tiny_pairs().into_iter().chain([more]) {
         let sc = tiny(&starts, &ends, steps);
-        let c_n = sc.grid.cells();
+        let c_n = sc.grid.places();
         // The best flight through every joint position, by brute force.
         let mut oracle = Oracle::new(&sc, 6);
         let mut memo = std::collections::BTreeMap::new();
@@ -381,4 +381,90 @@ fn the_bound_is_certified_only_with_the_exact_allocation() {
     let info = OptimumInfo::of(&dual, &optimum(&dual, 6), 0.0);
     assert_eq!((info.upper_bound, info.certified_gap_pct), (None, None));
     assert_eq!(verify(&dual, &info), Ok(()));
+}
+
+/// [`tiny`] with a 3 x 3 grid, altitude levels and start and end heights.
+fn tiny_3d(
+    starts: &[(usize, usize, f64)],
+    ends: &[(usize, usize, f64)],
+    steps: usize,
+    battery_j: f64,
+) -> Arc<Scenario> {
+    let mut c = Config::default();
+    c.area.grid = 3;
+    c.area.x_max = 300.0;
+    c.area.y_max = 300.0;
+    c.abs.altitudes_m = vec![50.0, 120.0, 200.0];
+    let centre = |&(x, y, _): &(usize, usize, f64)| [x as f64 * 100.0 + 50.0, y as f64 * 100.0 + 50.0];
+    c.abs.start = starts.iter().map(centre).collect();
+    c.abs.end = ends.iter().map(centre).collect();
+    c.abs.start_height_m = starts.iter().map(|s| s.2).collect();
+    c.abs.end_height_m = ends.iter().map(|s| s.2).collect();
+    c.abs.battery_j = battery_j;
+    c.flight.steps = steps;
+    c.users.positions = vec![[120.0, 230.0], [210.0, 90.0], [250.0, 260.0], [40.0, 60.0]];
+    c.gbs.position = [150.0, 150.0];
+    c.validate().unwrap()
+}
+
+/// The best joint flight by enumeration (pairs that never share a place).
+fn brute_pair(sc: &Arc<Scenario>, samples: usize) -> f64 {
+    let mut oracle = Oracle::new(sc, samples);
+    let (p0, p1) = (all_paths(sc, 0), all_paths(sc, 1));
+    let mut best = NEG;
+    let mut memo = std::collections::BTreeMap::new();
+    for a in &p0 {
+        for b in &p1 {
+            if !collides(a, b, sc.steps) {
+                best = best.max(memo_value(sc, &[a, b], &mut oracle, &mut memo));
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn the_dp_over_levels_equals_brute_force_and_its_bound_is_above() {
+    let cases = [
+        (vec![(0, 0, 50.0), (2, 2, 200.0)], vec![(2, 1, 50.0), (0, 1, 120.0)], 5),
+        (vec![(0, 0, 120.0), (1, 0, 50.0)], vec![(2, 2, 200.0), (0, 2, 50.0)], 6),
+    ];
+    for (starts, ends, steps) in cases {
+        let sc = tiny_3d(&starts, &ends, steps, 0.0);
+        assert_eq!((sc.grid.places(), sc.grid.actions()), (27, 6));
+        let opt = optimum(&sc, 4);
+        assert!(opt.proven);
+        let best = brute_pair(&sc, 4);
+        let total = opt.value * steps as f64;
+        assert!((total - best).abs() < 1e-9 * best, "{starts:?}: dp {total} brute {best}");
+        let bound = opt.upper_bound;
+        assert!(bound >= opt.value * (1.0 - 1e-12), "bound {bound} below the optimum {}", opt.value);
+        // The plan flies on the levels: every step one move, 3D included.
+        for (j, p) in opt.plan.paths.iter().enumerate() {
+            assert_eq!(*p.last().unwrap(), sc.end[j]);
+            assert!(p.windows(2).all(|w| sc.grid.manhattan(w[0], w[1]) == 1));
+        }
+    }
+}
+
+#[test]
+fn with_one_level_a_battery_is_the_deadline_it_pays_for() {
+    // A battery for exactly 5 moves of P(V) dt, in a window of 7 steps.
+    let per_move = {
+        let sc = tiny(&[(0, 0), (3, 3)], &[(3, 1), (0, 2)], 7);
+        sc.energy.horizontal_j
+    };
+    let mut c = tiny(&[(0, 0), (3, 3)], &[(3, 1), (0, 2)], 7).config.clone();
+    c.abs.battery_j = 5.0 * per_move;
+    let battery = c.validate().unwrap();
+    c.abs.battery_j = 0.0;
+    c.flight.steps = 5;
+    let short = c.validate().unwrap();
+    let (a, b) = (optimum(&battery, 4), optimum(&short, 4));
+    assert!(a.proven && b.proven);
+    assert!((a.value * 7.0 - b.value * 5.0).abs() < 1e-9 * b.value, "{} vs {}", a.value * 7.0, b.value * 5.0);
+    assert!((a.value * 7.0 - brute_pair(&battery, 4)).abs() < 1e-9 * b.value);
+    for p in &a.plan.paths {
+        assert!(p.len() - 1 <= 5, "the plan lands within the battery's 5 moves");
+    }
 }
