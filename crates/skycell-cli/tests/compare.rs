@@ -237,3 +237,44 @@ fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
     let trails = &c["methods"][1]["trajectories"];
     assert!(trails.as_array().unwrap().len() == 2);
 }
+
+#[test]
+fn compare_in_three_dimensions_on_a_battery_reports_energy_heights_and_its_reference() {
+    let dir = tmp("compare-3d");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny3d.toml");
+    let levels = "altitudes_m = [50.0, 100.0, 200.0]\nstart_height_m = [100.0, 100.0]\nend_height_m = [100.0, 100.0]\n";
+    std::fs::write(&cfg, TINY.replace("[abs]\n", &format!("[abs]\n{levels}"))).unwrap();
+    let run = |extra: &[&str], out: &std::path::Path| {
+        skycell()
+            .args(["compare", "--quiet", "--samples", "4", "--set", "learning.episodes=100", "--config"])
+            .arg(&cfg)
+            .args(extra)
+            .arg("--out")
+            .arg(out)
+            .assert()
+            .success();
+        read_json(&out.join("compare.json"))
+    };
+    let free = run(&[], &dir.join("free"));
+    assert_eq!(free["optimum"]["proven"], true);
+    for m in free["methods"].as_array().unwrap() {
+        let e = m["energy_kj"]["mean"].as_f64().unwrap();
+        // Two ABSs, at least the 10 moves each of their shortest flights of 1,260 J.
+        assert!(e >= 2.0 * 10.0 * 1.26 - 1e-9, "{}: {e} kJ", m["name"]);
+        assert_eq!(m["heights_m"].as_array().unwrap().len(), 2, "{}", m["name"]);
+    }
+    let md = std::fs::read_to_string(dir.join("free/compare.md")).unwrap();
+    assert!(md.contains("| energy per flight (kJ) |"), "{md}");
+    // A battery just above the shortest flight's: every method still lands, within it.
+    let battery = run(&["--set", "abs.battery_j=16000"], &dir.join("battery"));
+    for m in battery["methods"].as_array().unwrap() {
+        assert_eq!(m["arrival_rate"], 1.0, "{}", m["name"]);
+        let per_abs = m["energy_kj"]["mean"].as_f64().unwrap() / 2.0;
+        assert!(per_abs <= 16.0 * (1.0 + 1e-9), "{}: {per_abs} kJ per ABS", m["name"]);
+    }
+    assert!(
+        battery["optimum"]["upper_bound"].as_f64().unwrap()
+            >= battery["optimum"]["expected_avg_sum_rate"].as_f64().unwrap()
+    );
+}

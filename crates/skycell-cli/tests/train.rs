@@ -29,7 +29,7 @@ fn train_writes_every_output_and_lands() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "episode,steps,avg_sum_rate,rate_abs0,return_abs0,arrived_abs0,collisions_abs0,rate_abs1,return_abs1,arrived_abs1,collisions_abs1"
+        "episode,steps,avg_sum_rate,rate_abs0,return_abs0,arrived_abs0,collisions_abs0,energy_j_abs0,rate_abs1,return_abs1,arrived_abs1,collisions_abs1,energy_j_abs1"
     );
     assert_eq!(lines.count(), 40);
     let s = read_json(&out.join("summary.json"));
@@ -381,7 +381,7 @@ fn the_memory_estimate_is_within_25_percent_of_the_measured_peak() {
 
 #[test]
 fn every_preset_validates_and_trains() {
-    for p in ["pedestrians", "vehicles", "dense-urban", "hotspots", "four-abs"] {
+    for p in ["pedestrians", "vehicles", "dense-urban", "hotspots", "four-abs", "3d", "battery", "3d-battery"] {
         let out = tmp(&format!("preset-{p}"));
         skycell()
             .args(["train", "--quiet", "--no-replay", "--episodes", "20", "--set", "eval.flights=2", "--config"])

@@ -50,6 +50,20 @@ fn scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Arc<Scenario
     cfg.validate().map_err(value_error)
 }
 
+/// [`scenario_of`] for the step-by-step environments, whose action space
+/// is the four moves: several altitude levels are refused (train and
+/// compare take them).
+fn flat_scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Arc<Scenario>> {
+    let sc = scenario_of(config_text, overrides)?;
+    if sc.grid.levels() > 1 {
+        return Err(value_error(format!(
+            "`[abs] altitudes_m` = {:?}: the Python environments fly one level (four moves); train and compare take several",
+            sc.grid.heights_m
+        )));
+    }
+    Ok(sc)
+}
+
 /// The legal action that brings ABS `j` closest to its final cell (lowest
 /// index on ties).
 fn closest_legal(env: &Environment, j: usize, mask: ActionMask) -> usize {
@@ -158,7 +172,7 @@ impl Core {
     #[new]
     #[pyo3(signature = (config_text, overrides, strict = false))]
     fn new(config_text: &str, overrides: Vec<String>, strict: bool) -> PyResult<Self> {
-        let sc = scenario_of(config_text, &overrides)?;
+        let sc = flat_scenario_of(config_text, &overrides)?;
         let j = sc.num_abs;
         let seed = sc.config.seed;
         let starts: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
@@ -512,7 +526,7 @@ impl BatchCore {
         if n_envs == 0 || n_envs > 65_536 {
             return Err(value_error(format!("num_envs is {n_envs}; must be in 1..=65536")));
         }
-        let sc = scenario_of(config_text, &overrides)?;
+        let sc = flat_scenario_of(config_text, &overrides)?;
         let j = sc.num_abs;
         let slots = (0..n_envs)
             .map(|i| Slot {

@@ -1,4 +1,4 @@
-//! Propulsion energy of a rotary-wing ABS (docs/model.md 10).
+//! Propulsion energy of a rotary-wing ABS (docs/model.md 12).
 //!
 //! Level flight at speed V takes the power of Zeng, Xu and Zhang, "Energy
 //! minimization for wireless communication with rotary-wing UAV", IEEE TWC
@@ -305,6 +305,10 @@ mod tests {
         let e = FlightEnergy::new(&p, &grid, 10.0, 10.0, 60.0 * p.power_w(10.0) * 10.0);
         assert!(e.uniform());
         assert_eq!(e.battery_steps(), Some(60));
+        // docs/model.md 12 and configs/battery.toml: 1,260 J a move at the
+        // paper's 10 m/s and 10 s steps; 90 kJ pays for 71 moves.
+        assert_eq!(e.horizontal_j.round(), 1260.0);
+        assert_eq!(FlightEnergy::new(&p, &grid, 10.0, 10.0, 90_000.0).battery_steps(), Some(71));
         // At step t (1-based) with t - 1 moves spent, a move to a place d moves
         // from the end is affordable exactly when t + d <= 60.
         let end = grid.cell(29, 29);

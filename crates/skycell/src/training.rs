@@ -38,7 +38,7 @@ pub struct AbsRecord {
     pub arrived: bool,
     /// Steps in which the ABS collided.
     pub collisions: u32,
-    /// Propulsion energy of the flight, J (docs/model.md 10).
+    /// Propulsion energy of the flight, J (docs/model.md 12).
     #[serde(default)]
     pub energy_j: f64,
 }

@@ -1,12 +1,12 @@
 //! `[energy]`: the rotary-wing propulsion power of Zeng, Xu and Zhang,
 //! "Energy minimization for wireless communication with rotary-wing UAV",
 //! IEEE TWC 18(4), 2019, eq. (12), with that paper's Table I values
-//! (docs/model.md 10).
+//! (docs/model.md 12).
 
 use serde::{Deserialize, Serialize};
 
 section! {
-    /// Rotary-wing propulsion power, Zeng, Xu and Zhang 2019 eq. (12) and Table I (docs/model.md 10).
+    /// Rotary-wing propulsion power, Zeng, Xu and Zhang 2019 eq. (12) and Table I (docs/model.md 12).
     EnergyConfig {
         /// Aircraft weight W, N.
         weight_n: f64 = 20.0,

@@ -242,9 +242,19 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError
         let entry = node.entry(section.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
         node = entry.as_table_mut().ok_or_else(|| bad("that section is not a table"))?;
     }
-    node.insert(keys[keys.len() - 1].to_string(), value);
+    let key = keys[keys.len() - 1];
+    // A key replaces the older name a file may still use for it.
+    for &(section, new, old) in ALIASES {
+        if keys.len() == 2 && keys[0] == section && key == new {
+            node.remove(old);
+        }
+    }
+    node.insert(key.to_string(), value);
     Ok(())
 }
+
+/// (section, key, the older name serde still reads for it).
+const ALIASES: &[(&str, &str, &str)] = &[("abs", "altitudes_m", "altitude_m")];
 
 /// Checks a `--set` key against the default configuration's keys, so a typo
 /// is named before anything else.
@@ -546,6 +556,16 @@ mod tests {
         assert!(e.contains("p_max_w") || e.contains("big"), "{e}");
         let e = Config::from_toml_str("[abs]\npmax = 1\n").unwrap_err().to_string();
         assert!(e.contains("pmax") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
+    fn the_older_altitude_key_reads_as_one_level_and_an_override_replaces_it() {
+        let c = Config::from_toml_str("[abs]\naltitude_m = 150.0\n").unwrap();
+        assert_eq!(c.abs.altitudes_m, [150.0]);
+        let c =
+            Config::from_toml_with_overrides("[abs]\naltitude_m = 150.0\n", &["abs.altitudes_m=[50.0, 100.0]".into()])
+                .unwrap();
+        assert_eq!(c.abs.altitudes_m, [50.0, 100.0]);
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! `[reward]`: r = beta_rate F1 - beta_distance F2 - beta_collision F3,
-//! eqs. 13, 22, 23 (model 7), less beta_energy times the step's energy (model 10).
+//! eqs. 13, 22, 23 (model 7), less beta_energy times the step's energy (model 12).
 
 use serde::{Deserialize, Serialize};
 
@@ -54,7 +54,7 @@ section! {
         /// (1: the team's total; 0.5: the ABS's own plus half the others'); with
         /// "difference": the weight of the rate taken from them.
         others_weight: f64 = 1.0,
-        /// Weight of the step's propulsion energy, per kJ (docs/model.md 10): r -= beta_energy E / 1000.
+        /// Weight of the step's propulsion energy, per kJ (docs/model.md 12): r -= beta_energy E / 1000.
         beta_energy: f64 = 0.0,
     }
 }

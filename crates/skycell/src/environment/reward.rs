@@ -13,7 +13,7 @@
 //! changes only through the others' allocation, which reacts to it
 //! (`crates/skycell/tests/difference_reward.rs` measures how much). The
 //! environment subtracts `[reward] beta_energy` times the step's propulsion
-//! energy in kJ (docs/model.md 10; 0 by default).
+//! energy in kJ (docs/model.md 12; 0 by default).
 
 use crate::config::{RateOf, RewardConfig};
 
@@ -31,7 +31,7 @@ pub struct RewardWeights {
     /// The others' weight in F1 with `rate_of = All` (w times their rates)
     /// and `Difference` (w times the rate taken from them).
     pub others_weight: f64,
-    /// beta_energy, per kJ of the step's propulsion energy (docs/model.md 10).
+    /// beta_energy, per kJ of the step's propulsion energy (docs/model.md 12).
     pub beta_energy: f64,
 }
 

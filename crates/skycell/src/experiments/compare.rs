@@ -34,7 +34,7 @@ pub struct MethodRow {
     pub collisions: u64,
     /// The RL reward (docs/model.md 7) summed over ABSs and steps, per flight.
     pub reward: MeanCi,
-    /// Propulsion energy of all ABSs per flight, kJ (docs/model.md 10).
+    /// Propulsion energy of all ABSs per flight, kJ (docs/model.md 12).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy_kj: Option<MeanCi>,
     /// 100 (optimum - this) / optimum of the mean average sum-rate, percent
@@ -241,8 +241,10 @@ pub fn reference_line(c: &Comparison) -> Option<String> {
     let (name, o) = reference(c)?;
     let what = if o.proven {
         "the proven optimum of the DP's objective"
-    } else {
+    } else if o.note.starts_with("best-response") {
         "the best flight found (best-response DP), not a proven optimum"
+    } else {
+        "the best flight found (the DP without the battery, its plan repaired to fit it), not a proven optimum"
     };
     let range = match (o.upper_bound, o.certified_gap_pct, o.proven) {
         (Some(b), Some(g), true) => format!("; its certified upper bound is {b:.3} (the value is {g:.2}% below it)"),

@@ -103,6 +103,11 @@ impl OptimumInfo {
                 "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
                 opt.samples
             )
+        } else if sc.num_abs <= 2 {
+            format!(
+                "the exact DP without the battery (levels: the energy spent is not in its state) on expected rates from {} fading samples, its plan repaired to fit the battery (each ABS straight for its end from the first move the battery refuses); not a proven optimum, its upper bound is the DP's value",
+                opt.samples
+            )
         } else {
             format!(
                 "best-response DP (J = {} > 2): each ABS optimal against the others' fixed paths until none improves; not a proven optimum",
@@ -182,8 +187,20 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
             return Err(format!("two ABSs share a cell after move {t}"));
         }
     }
-    if info.proven != (j_n <= 2) {
+    // With levels and a battery a J <= 2 plan may be the repaired one
+    // (`optimum`): not proven, its bound the DP's value.
+    let battery = sc.energy.battery_j.filter(|_| !sc.energy.uniform());
+    let repaired = battery.is_some() && !info.proven && j_n <= 2;
+    if info.proven != (j_n <= 2) && !repaired {
         return Err(format!("proven = {} for J = {j_n}", info.proven));
+    }
+    if let Some(b) = battery {
+        let fits = |p: &Vec<usize>| {
+            crate::energy::of_path(&sc.energy, &sc.grid, p) <= b * (1.0 + crate::energy::BATTERY_SLACK)
+        };
+        if !info.paths.iter().all(fits) {
+            return Err("a path does not fit the battery".into());
+        }
     }
     let mut oracle = Oracle::new(sc, info.samples);
     if oracle.samples != info.samples {
@@ -197,6 +214,8 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
     }
     let bound = matches!(sc.solver, crate::allocation::Solver::Exact).then(|| upper_bound(sc, info.samples));
     let same_bound = match (bound, info.upper_bound) {
+        // The DP's value, between the plan's and every ABS alone.
+        (Some(a), Some(b)) if repaired => b <= a * (1.0 + VERIFY_REL) && b >= value * (1.0 - VERIFY_REL),
         (Some(a), Some(b)) => close(a, b),
         (None, None) => true,
         _ => false,
@@ -204,6 +223,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
     if !same_bound {
         return Err(format!("its upper bound is {:?}, recomputed {bound:?}", info.upper_bound));
     }
+    let bound = if repaired { info.upper_bound } else { bound };
     let gap = bound.map(|b| 100.0 * (b - info.expected_avg_sum_rate) / b);
     let same_gap = match (gap, info.certified_gap_pct) {
         (Some(a), Some(b)) => (a - b).abs() <= 1e-6,
@@ -275,12 +295,65 @@ impl Planner for OptimumPlanner {
 
 /// The optimum of the scenario (see the module docs), with `samples` fading
 /// samples per expected rate.
+///
+/// With several levels and a battery the DP runs without the battery (the
+/// energy spent is not part of its state): when its plan fits every
+/// battery it is the optimum under the battery too (the battery only
+/// removes flights); otherwise the plan is repaired (each ABS leaves it,
+/// straight for its end, at the first move the battery refuses), reported
+/// as the best found, not proven, with the DP's value as its upper bound.
 pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    match sc.num_abs {
+    let opt = match sc.num_abs {
         1 => optimum_one(sc, samples),
         2 => joint::optimum_two(sc, samples),
         _ => best_response::best_response_dp(sc, samples),
+    };
+    match sc.energy.battery_j {
+        Some(b) if !sc.energy.uniform() => within_battery(sc, opt, b, samples),
+        _ => opt,
     }
+}
+
+/// [`optimum`]'s battery check and repair (several levels).
+fn within_battery(sc: &Arc<Scenario>, mut opt: Optimum, battery_j: f64, samples: usize) -> Optimum {
+    let fits = |p: &Vec<usize>| {
+        crate::energy::of_path(&sc.energy, &sc.grid, p) <= battery_j * (1.0 + crate::energy::BATTERY_SLACK)
+    };
+    if opt.plan.paths.iter().all(fits) {
+        return opt;
+    }
+    let direct = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
+    let mut rng = crate::rng::stream_rng(0, crate::rng::Stream::Planner, &[]);
+    let paths = (0..sc.num_abs)
+        .map(|j| {
+            let mut path = vec![sc.start[j]];
+            let (mut c, mut spent, mut off) = (sc.start[j], 0.0, false);
+            for t in 1..=sc.steps {
+                let mask = super::landing_mask(sc, j, c, t, spent);
+                let planned = opt.plan.paths[j]
+                    .get(t)
+                    .and_then(|&n| crate::geometry::Action::ALL.iter().position(|&a| sc.grid.step(c, a) == Some(n)));
+                off |= !planned.is_some_and(|a| mask.contains(a));
+                let a = match planned {
+                    Some(a) if !off => a,
+                    _ => crate::policy::Policy::act(&direct, j, c, t, mask, &mut rng),
+                };
+                spent += sc.energy.of_move(&sc.grid, c, a);
+                c = sc.grid.step(c, crate::geometry::Action::from_index(a)).expect("allowed");
+                path.push(c);
+                if c == sc.end[j] {
+                    break;
+                }
+            }
+            path
+        })
+        .collect();
+    let plan = Plan { paths, grid: sc.grid.clone() };
+    let mut oracle = Oracle::new(sc, samples);
+    let value = plan_value(sc, &plan, &mut oracle) / sc.steps as f64;
+    opt.upper_bound = opt.upper_bound.min(opt.value);
+    (opt.plan, opt.value, opt.proven) = (plan, value, false);
+    opt
 }
 
 /// A certified upper bound on the optimum's value (the expected average
@@ -334,7 +407,7 @@ fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
 }
 
 /// The step by which every plan lands: T, or with one level and a battery
-/// the moves it pays for if fewer (docs/model.md 10).
+/// the moves it pays for if fewer (docs/model.md 12).
 pub(crate) fn last_step(sc: &Scenario) -> usize {
     crate::environment::mask::land_by(sc, crate::config::Arrival::Deadline).unwrap_or(sc.steps)
 }
