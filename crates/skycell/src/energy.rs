@@ -120,10 +120,6 @@ pub struct FlightEnergy {
     levels: usize,
     /// Battery per ABS, J (`None`: no battery).
     pub battery_j: Option<f64>,
-    /// Hover power P(0), W (for reports).
-    pub hover_w: f64,
-    /// Level-flight power P(V) at `[abs] speed_mps`, W (for reports).
-    pub cruise_w: f64,
 }
 
 /// The relative slack of the battery test (rounding of sums of moves).
@@ -157,15 +153,7 @@ impl FlightEnergy {
                 };
             }
         }
-        Self {
-            move_j,
-            horizontal_j,
-            vertical_j,
-            levels,
-            battery_j: (battery_j > 0.0).then_some(battery_j),
-            hover_w: p.hover_w(),
-            cruise_w: p.power_w(speed_mps),
-        }
+        Self { move_j, horizontal_j, vertical_j, levels, battery_j: (battery_j > 0.0).then_some(battery_j) }
     }
 
     /// The energy of `action` made from `place`, J.
@@ -185,14 +173,23 @@ impl FlightEnergy {
         if self.levels > 1 { flat + self.vertical_j[grid.level(place) * self.levels + grid.level(end)] } else { flat }
     }
 
+    /// Whether the battery holds `joules` (within its relative slack;
+    /// always without a battery).
+    #[inline]
+    pub fn holds(&self, joules: f64) -> bool {
+        self.battery_j.is_none_or(|b| joules <= b * (1.0 + BATTERY_SLACK))
+    }
+
     /// Whether a move of energy `move_j` from an ABS that has spent
     /// `spent_j`, reaching `next`, still leaves enough to land at `end`.
     #[inline]
     pub fn affords(&self, grid: &Grid, spent_j: f64, move_j: f64, next: usize, end: usize) -> bool {
-        match self.battery_j {
-            None => true,
-            Some(b) => spent_j + move_j + self.to_land(grid, next, end) <= b * (1.0 + BATTERY_SLACK),
-        }
+        self.battery_j.is_none() || self.holds(spent_j + move_j + self.to_land(grid, next, end))
+    }
+
+    /// Whether the flight along `path` stays within the battery.
+    pub fn fits(&self, grid: &Grid, path: &[usize]) -> bool {
+        self.battery_j.is_none() || self.holds(of_path(self, grid, path))
     }
 
     /// Whether every move costs the same (one level): the energy spent is
@@ -215,12 +212,7 @@ impl FlightEnergy {
 /// The energy of a flight along `path` (the places from the start, one per
 /// step, to the landing or the last step), J.
 pub fn of_path(energy: &FlightEnergy, grid: &Grid, path: &[usize]) -> f64 {
-    path.windows(2)
-        .map(|w| {
-            let a = Action::ALL.iter().position(|&a| grid.step(w[0], a) == Some(w[1]));
-            a.map_or(0.0, |a| energy.of_move(grid, w[0], a))
-        })
-        .sum()
+    path.windows(2).map(|w| grid.action_between(w[0], w[1]).map_or(0.0, |a| energy.of_move(grid, w[0], a))).sum()
 }
 
 #[cfg(test)]

@@ -193,6 +193,11 @@ impl Grid {
         if self.levels() > 1 { place / self.cells() } else { 0 }
     }
 
+    /// The level whose height is `h_m` exactly, if any.
+    pub fn level_at(&self, h_m: f64) -> Option<usize> {
+        self.heights_m.iter().position(|&x| x == h_m)
+    }
+
     /// The height of a place, metres.
     #[inline]
     pub fn height_m(&self, place: usize) -> f64 {
@@ -244,6 +249,12 @@ impl Grid {
         } else {
             Some(self.place(self.cell(nx as usize, ny as usize), nl as usize))
         }
+    }
+
+    /// The action index from `a` to the neighbouring place `b`, if one move
+    /// leads there.
+    pub fn action_between(&self, a: usize, b: usize) -> Option<usize> {
+        Action::ALL.iter().find(|&&act| self.step(a, act) == Some(b)).map(|&act| act as usize)
     }
 
     /// The moves that stay inside the grid and the levels.

@@ -28,7 +28,8 @@ pub use state::{StateKind, StateSpace};
 /// a table has [`crate::geometry::MAX_ACTIONS`] (up and down too).
 pub const ACTIONS: usize = 4;
 
-fn four() -> usize {
+/// The serde default of a table's action count (files without one).
+pub(super) fn four() -> usize {
     ACTIONS
 }
 

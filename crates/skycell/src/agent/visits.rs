@@ -12,12 +12,8 @@ use serde::{Deserialize, Serialize};
 pub struct Visits {
     n: Vec<u32>,
     /// Actions per state, A.
-    #[serde(default = "four")]
+    #[serde(default = "super::four")]
     actions: usize,
-}
-
-fn four() -> usize {
-    super::ACTIONS
 }
 
 impl Visits {

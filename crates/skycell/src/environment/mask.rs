@@ -1,4 +1,4 @@
-//! The allowed moves A(s, t) (docs/model.md 2, 10), written once for the
+//! The allowed moves A(s, t) (docs/model.md 2, 12), written once for the
 //! learners, the environment, the planners and the DP.
 //!
 //! The move made at step t (1..=T) must stay inside the grid (and the
@@ -20,12 +20,23 @@ use crate::scenario::Scenario;
 /// nothing forces a landing.
 #[inline]
 pub fn land_by(sc: &Scenario, arrival: Arrival) -> Option<usize> {
-    let battery = if sc.energy.uniform() { sc.energy.battery_steps() } else { None };
-    match (arrival, battery) {
-        (Arrival::Deadline, Some(b)) => Some(b.min(sc.steps)),
-        (Arrival::Deadline, None) => Some(sc.steps),
-        (Arrival::Free, b) => b,
+    match arrival {
+        Arrival::Deadline => Some(deadline(sc)),
+        Arrival::Free => battery_deadline(sc),
     }
+}
+
+/// The step by which every plan lands (deadline mode): T, or with one level
+/// and a battery the moves it pays for if fewer.
+#[inline]
+pub fn deadline(sc: &Scenario) -> usize {
+    battery_deadline(sc).map_or(sc.steps, |b| b.min(sc.steps))
+}
+
+/// With one level and a battery, the moves it pays for.
+#[inline]
+fn battery_deadline(sc: &Scenario) -> Option<usize> {
+    if sc.energy.uniform() { sc.energy.battery_steps() } else { None }
 }
 
 /// A(s, t) of ABS j for the move made at step `t` (1..=T) from `place`,

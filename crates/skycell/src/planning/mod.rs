@@ -40,7 +40,7 @@ use crate::agent::QTable;
 use crate::channel::fading::FadingRng;
 use crate::config::{Arrival, Fading};
 use crate::environment::{Environment, FadingSamples, mask};
-use crate::geometry::{Action, ActionMask};
+use crate::geometry::ActionMask;
 use crate::policy::Policy;
 use crate::rng::{SimRng, Stream};
 use crate::scenario::Scenario;
@@ -240,17 +240,10 @@ pub struct Plan {
     pub grid: crate::geometry::Grid,
 }
 
-impl Plan {
-    /// The action index from `a` to the neighbouring place `b`.
-    fn action_between(&self, a: usize, b: usize) -> Option<usize> {
-        Action::ALL.iter().find(|&&act| self.grid.step(a, act) == Some(b)).map(|&act| act as usize)
-    }
-}
-
 impl Policy for Plan {
     fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, _rng: &mut SimRng) -> usize {
         let path = &self.paths[j];
-        match path.get(t).and_then(|&next| self.action_between(cell, next)) {
+        match path.get(t).and_then(|&next| self.grid.action_between(cell, next)) {
             Some(a) if mask.contains(a) => a,
             // Off the plan (cannot happen for a plan built on this scenario).
             _ => mask.nth(0),
@@ -268,8 +261,7 @@ pub(crate) fn landing_mask(sc: &Scenario, j: usize, place: usize, t: usize, spen
 /// Places a flight of ABS j can visit: reachable from its start and able to
 /// land by T (and, with one level, by the step its battery pays for).
 pub fn feasible_cell(sc: &Scenario, j: usize, place: usize) -> bool {
-    let last = mask::land_by(sc, Arrival::Deadline).unwrap_or(sc.steps);
-    sc.grid.manhattan(sc.start[j], place) + sc.grid.manhattan(place, sc.end[j]) <= last
+    sc.grid.manhattan(sc.start[j], place) + sc.grid.manhattan(place, sc.end[j]) <= mask::deadline(sc)
 }
 
 #[cfg(test)]

@@ -311,7 +311,7 @@ pub fn places_of(sc: &Scenario, points: &[[f64; 2]], heights_m: Option<&Vec<f64>
         .enumerate()
         .map(|(i, &x)| {
             let h = heights_m.and_then(|h| h.get(i));
-            let level = h.and_then(|h| sc.grid.heights_m.iter().position(|l| l == h)).unwrap_or(0);
+            let level = h.and_then(|&h| sc.grid.level_at(h)).unwrap_or(0);
             sc.grid.place(sc.grid.snap(x), level)
         })
         .collect()

@@ -157,7 +157,7 @@ fn flight_energy(
     if let Some(battery) = energy.battery_j {
         for j in 0..places.start.len() {
             let need = energy.to_land(grid, places.start[j], places.end[j]);
-            if need > battery * (1.0 + crate::energy::BATTERY_SLACK) {
+            if !energy.holds(need) {
                 return Err(ConfigError::invalid(
                     "[abs] battery_j",
                     battery,
@@ -211,7 +211,7 @@ fn heights(key: &str, list: &[f64], grid: &Grid, j_abs: usize) -> Result<Vec<usi
     list.iter()
         .enumerate()
         .map(|(j, &h)| {
-            grid.heights_m.iter().position(|&x| x == h).ok_or_else(|| {
+            grid.level_at(h).ok_or_else(|| {
                 ConfigError::invalid(
                     format!("{key}[{j}]"),
                     h,
@@ -625,7 +625,6 @@ impl Config {
         let cells = abs(c, &grid)?;
         flight(c, &grid, &cells)?;
         let propulsion = energy(c)?;
-        positive("[abs] speed_mps", c.abs.speed_mps)?;
         let step_s = grid.dx / c.abs.speed_mps;
         let flight_energy = flight_energy(c, &grid, &cells, step_s, &propulsion)?;
         let trace = mobility(c)?;

@@ -194,13 +194,8 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
     if info.proven != (j_n <= 2) && !repaired {
         return Err(format!("proven = {} for J = {j_n}", info.proven));
     }
-    if let Some(b) = battery {
-        let fits = |p: &Vec<usize>| {
-            crate::energy::of_path(&sc.energy, &sc.grid, p) <= b * (1.0 + crate::energy::BATTERY_SLACK)
-        };
-        if !info.paths.iter().all(fits) {
-            return Err("a path does not fit the battery".into());
-        }
+    if battery.is_some() && !info.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) {
+        return Err("a path does not fit the battery".into());
     }
     let mut oracle = Oracle::new(sc, info.samples);
     if oracle.samples != info.samples {
@@ -308,20 +303,15 @@ pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         2 => joint::optimum_two(sc, samples),
         _ => best_response::best_response_dp(sc, samples),
     };
-    match sc.energy.battery_j {
-        Some(b) if !sc.energy.uniform() => within_battery(sc, opt, b, samples),
-        _ => opt,
+    if sc.energy.uniform() || opt.plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) {
+        opt
+    } else {
+        repaired(sc, opt, samples)
     }
 }
 
-/// [`optimum`]'s battery check and repair (several levels).
-fn within_battery(sc: &Arc<Scenario>, mut opt: Optimum, battery_j: f64, samples: usize) -> Optimum {
-    let fits = |p: &Vec<usize>| {
-        crate::energy::of_path(&sc.energy, &sc.grid, p) <= battery_j * (1.0 + crate::energy::BATTERY_SLACK)
-    };
-    if opt.plan.paths.iter().all(fits) {
-        return opt;
-    }
+/// [`optimum`]'s repair of a plan that overdraws a battery (several levels).
+fn repaired(sc: &Arc<Scenario>, mut opt: Optimum, samples: usize) -> Optimum {
     let direct = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
     let mut rng = crate::rng::stream_rng(0, crate::rng::Stream::Planner, &[]);
     let paths = (0..sc.num_abs)
@@ -330,9 +320,7 @@ fn within_battery(sc: &Arc<Scenario>, mut opt: Optimum, battery_j: f64, samples:
             let (mut c, mut spent, mut off) = (sc.start[j], 0.0, false);
             for t in 1..=sc.steps {
                 let mask = super::landing_mask(sc, j, c, t, spent);
-                let planned = opt.plan.paths[j]
-                    .get(t)
-                    .and_then(|&n| crate::geometry::Action::ALL.iter().position(|&a| sc.grid.step(c, a) == Some(n)));
+                let planned = opt.plan.paths[j].get(t).and_then(|&n| sc.grid.action_between(c, n));
                 off |= !planned.is_some_and(|a| mask.contains(a));
                 let a = match planned {
                     Some(a) if !off => a,
@@ -403,13 +391,7 @@ fn bound_of(sc: &Scenario, values: &[Vec<f64>]) -> f64 {
 
 /// Whether ABS j can be flying at `cell` after t moves.
 fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
-    can_fly(&sc.grid, sc.start[j], sc.end[j], last_step(sc), cell, t)
-}
-
-/// The step by which every plan lands: T, or with one level and a battery
-/// the moves it pays for if fewer (docs/model.md 12).
-pub(crate) fn last_step(sc: &Scenario) -> usize {
-    crate::environment::mask::land_by(sc, crate::config::Arrival::Deadline).unwrap_or(sc.steps)
+    can_fly(&sc.grid, sc.start[j], sc.end[j], crate::environment::mask::deadline(sc), cell, t)
 }
 
 /// [`state_ok`] from the grid, the ABS's start and end places and the step

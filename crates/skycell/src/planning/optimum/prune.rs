@@ -68,7 +68,13 @@ pub(crate) struct Layers {
 
 impl Layers {
     pub(super) fn new(sc: &Scenario) -> Self {
-        Self::of(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], sc.steps, super::last_step(sc))
+        Self::of(
+            &sc.grid,
+            [sc.start[0], sc.start[1]],
+            [sc.end[0], sc.end[1]],
+            sc.steps,
+            crate::environment::mask::deadline(sc),
+        )
     }
 
     /// The layers from the grid, the two ABSs' start and end places, T and
