@@ -172,8 +172,14 @@ pub fn optimum(c: &Config) -> Estimate {
         if levels > 1 {
             grid = grid.with_levels(c.abs.altitudes_m.clone());
         }
-        let cell = |p: &[[f64; 2]], j: usize| grid.snap(p[j]);
-        let (start, end) = ([cell(&c.abs.start, 0), cell(&c.abs.start, 1)], [cell(&c.abs.end, 0), cell(&c.abs.end, 1)]);
+        // Each ABS's start and end place: its cell at its height's level
+        // (the lowest where none is given).
+        let cell = |p: &[[f64; 2]], h: &[f64], j: usize| {
+            grid.place(grid.snap(p[j]), h.get(j).and_then(|&h| grid.level_at(h)).unwrap_or(0))
+        };
+        let (hs, he) = (&c.abs.start_height_m, &c.abs.end_height_m);
+        let start = [cell(&c.abs.start, hs, 0), cell(&c.abs.start, hs, 1)];
+        let end = [cell(&c.abs.end, he, 0), cell(&c.abs.end, he, 1)];
         let layers = crate::planning::optimum::prune::Layers::of(&grid, start, end, c.flight.steps, c.flight.steps);
         let (states, most) = (layers.len() as u64, layers.widest() as u64);
         e.add(

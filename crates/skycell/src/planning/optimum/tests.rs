@@ -322,7 +322,12 @@ fn the_memory_estimate_counts_the_dps_both_flying_states() {
     let mut other = Config::default();
     other.abs.start = vec![[1550.0, 50.0], [50.0, 1550.0]];
     other.abs.end = vec![[1550.0, 2950.0], [2950.0, 1550.0]];
-    for c in [Config::default(), other] {
+    // Levels, starting and ending above the lowest.
+    let mut high = Config::default();
+    high.abs.altitudes_m = vec![50.0, 100.0, 200.0, 300.0];
+    high.abs.start_height_m = vec![100.0, 200.0];
+    high.abs.end_height_m = vec![100.0, 50.0];
+    for c in [Config::default(), other, high] {
         let sc = c.validate().unwrap();
         let layers = prune::Layers::new(&sc);
         let items = crate::memory::optimum(&c).items;
