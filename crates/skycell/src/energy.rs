@@ -242,6 +242,7 @@ mod tests {
         // least power about 126 W near 10.2 m/s; maximum range near 18.3 m/s.
         assert!((p.hover_w() - 168.5).abs() / 168.5 < 0.01, "{}", p.hover_w());
         assert!((p.p0_w - 79.86).abs() < 0.01 && (p.pi_w - 88.63).abs() < 0.01, "{} {}", p.p0_w, p.pi_w);
+        assert!((p.v0_mps - 4.03).abs() < 0.005, "{}", p.v0_mps);
         let v_me = p.min_power_speed();
         assert!((v_me - 10.2).abs() / 10.2 < 0.01, "{v_me}");
         assert!((p.power_w(v_me) - 126.0).abs() / 126.0 < 0.01, "{}", p.power_w(v_me));
