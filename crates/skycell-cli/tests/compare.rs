@@ -207,7 +207,10 @@ fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
         .success();
     let cmp = read_json(&out.join("compare.json"));
     let names: Vec<&str> = cmp["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["direct", "hover", "greedy", "random", "qlearning", "stale", "clairvoyant"]);
+    assert_eq!(
+        names,
+        ["direct", "hover", "greedy", "random", "qlearning", "stale", "mpc-hold", "mpc-velocity", "clairvoyant"]
+    );
     let rate = |n: &str| {
         cmp["methods"].as_array().unwrap().iter().find(|m| m["name"] == n).unwrap()["avg_sum_rate"]["mean"]
             .as_f64()

@@ -57,3 +57,63 @@ pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: 
         }
     }
 }
+
+/// [`fill_moving`] with each place's gains to the users kept for the step
+/// they were computed at: the expected rates of many places at one step (a
+/// planner's table) compute each (place, user) gain once. Filled lazily,
+/// place by place; a new step or new paths start afresh. The same bits as
+/// [`fill_moving`].
+#[derive(Debug, Clone)]
+pub(crate) struct PlaceGains {
+    /// The step the kept gains are of (`None`: none kept).
+    t: Option<usize>,
+    /// Bumped at every new step; a place's row is current when its stamp
+    /// equals it.
+    epoch: u64,
+    stamp: Vec<u64>,
+    /// `table[place * K + k]`.
+    table: Vec<f64>,
+    gbs: Vec<f64>,
+}
+
+impl PlaceGains {
+    pub(crate) fn new(sc: &Scenario) -> Self {
+        let k = sc.users.len();
+        let places = sc.grid.places();
+        Self { t: None, epoch: 0, stamp: vec![0; places], table: vec![0.0; places * k], gbs: vec![0.0; k] }
+    }
+
+    /// Forgets every kept gain (the users' paths changed).
+    pub(crate) fn clear(&mut self) {
+        self.t = None;
+    }
+
+    /// [`fill_moving`] for step `t`, the users at `positions`.
+    #[inline]
+    pub(crate) fn fill(&mut self, sc: &Scenario, positions: &[[f64; 2]], t: usize, cells: &[usize], out: &mut [f64]) {
+        let k = positions.len();
+        if self.t != Some(t) {
+            self.t = Some(t);
+            self.epoch += 1;
+            if let Some(g) = &sc.gbs {
+                for (o, &p) in self.gbs.iter_mut().zip(positions) {
+                    *o = sc.channel.mean_gain_at(g.position, g.height_m, p);
+                }
+            }
+        }
+        for (j, &c) in cells.iter().enumerate() {
+            let row = &mut self.table[c * k..(c + 1) * k];
+            if self.stamp[c] != self.epoch {
+                self.stamp[c] = self.epoch;
+                let (centre, h) = (sc.grid.centre(c), sc.grid.height_m(c));
+                for (o, &p) in row.iter_mut().zip(positions) {
+                    *o = sc.channel.mean_gain_at(centre, h, p);
+                }
+            }
+            out[j * k..(j + 1) * k].copy_from_slice(row);
+        }
+        if sc.gbs.is_some() {
+            out[cells.len() * k..].copy_from_slice(&self.gbs);
+        }
+    }
+}

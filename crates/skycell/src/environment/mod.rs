@@ -137,6 +137,9 @@ struct State {
     paths: Option<UserPaths>,
     /// Whether `paths` holds a flight's paths yet.
     paths_drawn: bool,
+    /// With [`Environment::keep_place_gains`]: the moving users' gains of
+    /// each place at the last step asked.
+    place_gains: Option<gains::PlaceGains>,
     /// The users of each ABS (the scenario's, re-assigned at every step
     /// with association = "nearest"; capacity K each).
     users_of: Vec<Vec<usize>>,
@@ -239,6 +242,9 @@ impl Environment {
             if !(s.paths_drawn && sc.motion.redraw == crate::config::Redraw::Never) {
                 sc.motion.fill(which, &sc.users, p);
                 s.paths_drawn = true;
+                if let Some(kept) = &mut s.place_gains {
+                    kept.clear();
+                }
             }
         }
         self.reset();
@@ -253,6 +259,32 @@ impl Environment {
     /// This flight's user paths (`None`: static users).
     pub fn user_paths(&self) -> Option<&UserPaths> {
         self.s.paths.as_ref()
+    }
+
+    /// Replaces this flight's user paths with `paths` (users who move: a
+    /// predicted future, say); the mean gains of every later step and
+    /// expected rate come from them. Allocates nothing.
+    ///
+    /// # Panics
+    /// With static users, or `paths` of another size.
+    pub fn set_user_paths(&mut self, paths: &UserPaths) {
+        let p = self.s.paths.as_mut().expect("users who move");
+        assert_eq!((p.users, p.steps), (paths.users, paths.steps), "paths of this scenario's size");
+        p.xy.copy_from_slice(&paths.xy);
+        self.s.paths_drawn = true;
+        if let Some(kept) = &mut self.s.place_gains {
+            kept.clear();
+        }
+    }
+
+    /// Keeps the moving users' gains of every place asked at a step until
+    /// the next step is asked (for many expected rates at one step, as a
+    /// planner's table needs; the same bits). Nothing changes with static
+    /// users, whose gains are a table already.
+    pub fn keep_place_gains(&mut self) {
+        if self.s.paths.is_some() {
+            self.s.place_gains = Some(gains::PlaceGains::new(&self.sc));
+        }
     }
 
     /// The users of ABS j in the last step.
@@ -541,6 +573,7 @@ impl State {
             avx2: has_avx2(),
             paths: (moving && sc.motion.moves()).then(|| UserPaths::new(k, sc.steps)),
             paths_drawn: false,
+            place_gains: None,
             users_of,
             alloc_calls: 0,
             abs_steps: 0,
@@ -565,7 +598,10 @@ impl State {
     fn mean_gains(&mut self, sc: &Scenario, gains: &dyn GainSource, t: usize) {
         let rows = sc.transmitter_rows();
         match &self.paths {
-            Some(p) => gains::fill_moving(sc, p.at(t), &self.cell, &mut self.row_scale[..rows]),
+            Some(p) => match &mut self.place_gains {
+                Some(kept) => kept.fill(sc, p.at(t), t, &self.cell, &mut self.row_scale[..rows]),
+                None => gains::fill_moving(sc, p.at(t), &self.cell, &mut self.row_scale[..rows]),
+            },
             None => gains.fill(sc, &self.cell, t, &mut self.row_scale[..rows]),
         }
         if sc.nearest_each_step && !self.landed.iter().all(|&l| l) {

@@ -15,12 +15,9 @@
 
 use super::optimum::best_response::best_response_dp_with;
 use super::optimum::{OptimumInfo, upper_bound_timed};
-use super::{Context, Oracle, Plan, Planned, Planner, Role};
+use super::{Context, Oracle, PerFlight, Planned, Planner, Role};
 use crate::config::Redraw;
-use crate::geometry::ActionMask;
 use crate::mobility::FlightOf;
-use crate::policy::Policy;
-use crate::rng::SimRng;
 
 /// The `clairvoyant` method of `skycell compare`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -85,19 +82,6 @@ impl Planner for ClairvoyantPlanner {
         plans.push(opt.plan);
         info.paths = Vec::new();
         Planned { policy: Box::new(PerFlight(plans)), wall_s: Some(wall_s), optimum: Some(info) }
-    }
-}
-
-/// One plan per evaluation flight.
-struct PerFlight(Vec<Plan>);
-
-impl Policy for PerFlight {
-    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
-        self.0[0].act(j, cell, t, mask, rng)
-    }
-
-    fn for_flight(&self, f: u64) -> Option<&dyn Policy> {
-        self.0.get(f as usize).map(|p| p as &dyn Policy)
     }
 }
 

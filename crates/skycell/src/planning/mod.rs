@@ -26,6 +26,7 @@ pub mod clairvoyant;
 pub mod direct;
 pub mod greedy;
 pub mod hover;
+pub mod mpc;
 pub mod optimum;
 pub mod qlearning;
 pub mod random;
@@ -54,7 +55,10 @@ pub static PLANNERS: &[&dyn Planner] = &[
     &qlearning::QLearningPlanner,
     &optimum::OptimumPlanner,
     &stale::StalePlanner,
+    &mpc::MpcPlanner(mpc::Predictor::Hold),
+    &mpc::MpcPlanner(mpc::Predictor::Velocity),
     &clairvoyant::ClairvoyantPlanner,
+    &mpc::MpcPlanner(mpc::Predictor::Perfect),
     &selfish::SelfishPlanner,
 ];
 
@@ -186,7 +190,20 @@ impl Oracle {
     /// t ([`Oracle::sum_rate_at`]) are those of the users' positions then
     /// (the clairvoyant planner's).
     pub fn knowing(sc: &Arc<Scenario>, samples: usize, which: crate::mobility::FlightOf) -> Self {
-        Self::with_env(sc, samples, Environment::for_flight(sc, which))
+        let mut env = Environment::for_flight(sc, which);
+        env.keep_place_gains();
+        Self::with_env(sc, samples, env)
+    }
+
+    /// The paths the oracle's rates come from (users who move), to be
+    /// replaced by [`Oracle::set_user_paths`].
+    pub fn user_paths(&self) -> Option<&crate::mobility::UserPaths> {
+        self.env.user_paths()
+    }
+
+    /// Replaces the users' paths the rates come from ([`Environment::set_user_paths`]).
+    pub fn set_user_paths(&mut self, paths: &crate::mobility::UserPaths) {
+        self.env.set_user_paths(paths);
     }
 
     fn with_env(sc: &Arc<Scenario>, samples: usize, env: Environment) -> Self {
@@ -251,6 +268,20 @@ impl Policy for Plan {
     }
 }
 
+/// One plan per evaluation flight (flight f flies `0[f]`; a flight past
+/// the last flies the first plan).
+pub(crate) struct PerFlight(pub Vec<Plan>);
+
+impl Policy for PerFlight {
+    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
+        self.0[0].act(j, cell, t, mask, rng)
+    }
+
+    fn for_flight(&self, f: u64) -> Option<&dyn Policy> {
+        self.0.get(f as usize).map(|p| p as &dyn Policy)
+    }
+}
+
 /// The moves of ABS j from `place` at step t (1..=T) that still land by T
 /// (whatever the arrival mode: every planner lands by T), having spent
 /// `spent_j` joules (read only with a battery and several levels).
@@ -273,7 +304,20 @@ mod tests {
         let all: Vec<&str> = names().collect();
         assert_eq!(
             all,
-            ["direct", "hover", "greedy", "random", "qlearning", "optimum", "stale", "clairvoyant", "selfish"]
+            [
+                "direct",
+                "hover",
+                "greedy",
+                "random",
+                "qlearning",
+                "optimum",
+                "stale",
+                "mpc-hold",
+                "mpc-velocity",
+                "clairvoyant",
+                "mpc-perfect",
+                "selfish"
+            ]
         );
         for p in PLANNERS {
             assert_eq!(find(p.name()).unwrap().name(), p.name());
@@ -284,7 +328,10 @@ mod tests {
         let mut c = crate::config::Config::default();
         assert_eq!(default_names(&c), ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
         c.users.mobility = crate::config::Mobility::RandomWaypoint;
-        assert_eq!(default_names(&c), ["direct", "hover", "greedy", "random", "qlearning", "stale", "clairvoyant"]);
+        assert_eq!(
+            default_names(&c),
+            ["direct", "hover", "greedy", "random", "qlearning", "stale", "mpc-hold", "mpc-velocity", "clairvoyant"]
+        );
         assert_eq!(names_of(Role::Baseline).collect::<Vec<_>>(), ["direct", "hover", "greedy", "random"]);
     }
 }

@@ -18,7 +18,7 @@ pub use best_response::selfish_equilibrium;
 
 mod joint;
 pub(crate) mod prune;
-mod single;
+pub(crate) mod single;
 #[cfg(test)]
 mod tests;
 

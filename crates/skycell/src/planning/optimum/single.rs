@@ -12,7 +12,7 @@ use crate::scenario::Scenario;
 
 /// One ABS's DP: its reward `r(t, cell)` for flying at `cell` after move t,
 /// and `forbidden(t, cell)`: cells it may not be in after move t.
-pub(super) struct SingleDp<'a> {
+pub(crate) struct SingleDp<'a> {
     pub sc: &'a Arc<Scenario>,
     pub j: usize,
     pub r: &'a dyn Fn(usize, usize) -> f64,
@@ -22,17 +22,31 @@ pub(super) struct SingleDp<'a> {
 impl SingleDp<'_> {
     /// `V[t * C + c]`: the best total from (t, c) on (NEG where infeasible).
     pub fn values(&self) -> Vec<f64> {
+        let mut v = vec![NEG; (self.sc.steps + 1) * self.sc.grid.places()];
+        self.values_from(0, self.sc.start[self.j], &mut v);
+        v
+    }
+
+    /// [`SingleDp::values`] into `v` for the states reachable from `place`
+    /// after move `t0` (those at t >= t0 within t - t0 moves of it; NEG
+    /// elsewhere): the same values there, for a flight re-planned from
+    /// where it is. From the start at t0 = 0 it is `values`.
+    pub fn values_from(&self, t0: usize, place: usize, v: &mut [f64]) {
         let sc = self.sc;
         let c_n = sc.grid.places();
-        let mut v = vec![NEG; (sc.steps + 1) * c_n];
-        for t in (0..sc.steps).rev() {
+        v.fill(NEG);
+        for t in (t0..sc.steps).rev() {
             for c in 0..c_n {
-                if state_ok(sc, self.j, c, t) {
-                    v[t * c_n + c] = self.best_move(c, t, &v).0;
+                if sc.grid.manhattan(place, c) <= t - t0 && state_ok(sc, self.j, c, t) {
+                    v[t * c_n + c] = self.best_move(c, t, v).0;
                 }
             }
         }
-        v
+    }
+
+    /// The DP's move from (t, c) given the values `v`: the next place.
+    pub fn next_place(&self, c: usize, t: usize, v: &[f64]) -> usize {
+        self.best_move(c, t, v).1
     }
 
     /// The best move from (t, c) given the values `v`: (value, next cell).
