@@ -125,9 +125,26 @@ pub struct TraceArgs {
     #[command(flatten)]
     pub config: ConfigArgs,
     /// Flights to write: the paths of evaluation flights 0..N (with
-    /// `[users] redraw = "never"` all the same).
+    /// `[users] redraw = "never"` all the same); with --from-sumo, N
+    /// consecutive windows of the simulation.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub flights: u64,
+    /// Vehicles from SUMO's floating-car output (`sumo --fcd-output`)
+    /// instead of the config's users: each flight T steps of the config's
+    /// step, K users as seats that one vehicle holds at a time (docs/moving-users.md).
+    #[arg(long, value_name = "FILE.xml")]
+    pub from_sumo: Option<PathBuf>,
+    /// With --from-sumo: the SUMO point "x,y" (metres) that lands on the
+    /// area's south-west corner.
+    #[arg(long, value_name = "X,Y", default_value = "0,0", requires = "from_sumo")]
+    pub sumo_offset: String,
+    /// With --from-sumo: the simulation time of flight 0's first step,
+    /// seconds (default: the first timestep).
+    #[arg(long, value_name = "S", requires = "from_sumo")]
+    pub sumo_begin: Option<f64>,
+    /// With --from-sumo: users per flight (default: the config's user count).
+    #[arg(long, value_name = "K", requires = "from_sumo", value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub users: Option<u64>,
     /// The CSV file to write.
     #[arg(long, value_name = "FILE")]
     pub out: PathBuf,

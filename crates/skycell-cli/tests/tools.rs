@@ -187,6 +187,93 @@ fn a_generated_trace_replays_the_same_flights() {
     assert!(err.contains("[users] trace") && err.contains("row 2") && err.contains("leaves the area"), "{err}");
 }
 
+/// A floating-car file in SUMO's format: `cars` vehicles on the tiny area,
+/// each driving east at 5 m/s on street i mod 9, one sample every 5 s over
+/// `until` seconds, vehicle i entering at 5 i s and leaving past x = 580 m.
+fn fcd(cars: usize, until: usize) -> String {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<fcd-export>\n");
+    for t in (0..=until).step_by(5) {
+        s += &format!("    <timestep time=\"{t}.00\">\n");
+        for i in (0..cars).filter(|i| 5 * i <= t) {
+            let x = 20.0 + 5.0 * (t - 5 * i) as f64;
+            if x <= 580.0 {
+                let y = 60.0 + 60.0 * (i % 9) as f64;
+                s += &format!(
+                    "        <vehicle id=\"car{i}\" x=\"{x:.2}\" y=\"{y:.2}\" angle=\"90.00\" type=\"DEFAULT_VEHTYPE\" speed=\"5.00\"/>\n"
+                );
+            }
+        }
+        s += "    </timestep>\n";
+    }
+    s + "</fcd-export>\n"
+}
+
+#[test]
+fn sumo_vehicles_become_a_trace_that_trains_and_broken_files_write_nothing() {
+    let dir = tmp("sumo");
+    let cfg = dir.join("tiny.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&cfg, TINY).unwrap();
+    let xml = dir.join("fcd.xml");
+    // Steps of 10 s, 14 a flight: two flights need 280 s from 20 s.
+    std::fs::write(&xml, fcd(64, 320)).unwrap();
+    let csv = dir.join("cars.csv");
+    let convert = |xml: &Path, csv: &Path, extra: &[&str]| {
+        let mut c = skycell();
+        c.args(["trace", "--flights", "2", "--sumo-begin", "20", "--config"]).arg(&cfg).arg("--from-sumo").arg(xml);
+        c.args(extra).arg("--out").arg(csv).assert()
+    };
+    convert(&xml, &csv, &[]).success();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<Vec<f64>> =
+        text.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    // 2 flights x 15 positions x 4 users (the config's).
+    assert_eq!(rows.len(), 2 * 15 * 4);
+    // Flight 0, step 0 (20 s): cars 0..3 are seated (entered first), car i
+    // at x = 20 + 5 (20 - 5 i) on its street.
+    for (k, r) in rows[..4].iter().enumerate() {
+        assert_eq!(r[..4], [0.0, 0.0, 0.0, k as f64]);
+        assert_eq!(r[4..], [20.0 + 5.0 * (20.0 - 5.0 * k as f64), 60.0 + 60.0 * k as f64], "user {k}");
+    }
+    // Car 0 leaves the area after x = 580 (t = 112 s): at step 10 (120 s)
+    // its seat is car 4's, at x = 20 + 5 (120 - 20).
+    let at = |f: usize, s: usize, k: usize| &rows[(f * 15 + s) * 4 + k][4..];
+    assert_eq!(at(0, 10, 0), [520.0, 300.0]);
+    // Train on it: the users are the trace's.
+    skycell()
+        .args(["train", "--quiet", "--no-replay", "--episodes", "50", "--config"])
+        .arg(&cfg)
+        .args(["--set", "users.mobility=\"trace\"", "--set", &format!("users.trace={:?}", csv.display().to_string())])
+        .arg("--out")
+        .arg(dir.join("trained"))
+        .assert()
+        .success();
+    let summary = read_json(&dir.join("trained/summary.json"));
+    assert!(summary["eval"]["avg_sum_rate"]["mean"].as_f64().unwrap() > 0.0, "{summary}");
+    // Refused, exit 2, nothing written: outside the area, too few cars,
+    // too short, non-monotone time, a missing attribute, empty.
+    let bad = [
+        (fcd(64, 320).replace("x=\"20.00\"", "x=\"620.00\""), &[][..], "line 4: vehicle \"car0\" at SUMO (620, 60)"),
+        (fcd(64, 320), &["--users", "9"][..], "at 20 s (flight 0, step 0) only 5 vehicles"),
+        (fcd(64, 200), &[][..], "the file covers 0..200 s"),
+        (
+            fcd(64, 320).replacen("time=\"10.00\"", "time=\"0.00\"", 1),
+            &[][..],
+            "line 10: timestep time = 0 is not after",
+        ),
+        (fcd(64, 320).replacen(" y=\"60.00\"", "", 1), &[][..], "line 4: <vehicle> without the attribute `y`"),
+        ("<fcd-export/>".to_string(), &[][..], "empty"),
+    ];
+    for (i, (text, extra, want)) in bad.iter().enumerate() {
+        let (xml, out) = (dir.join(format!("bad{i}.xml")), dir.join(format!("bad{i}.csv")));
+        std::fs::write(&xml, text).unwrap();
+        let run = convert(&xml, &out, extra).code(2);
+        let err = String::from_utf8_lossy(&run.get_output().stderr).to_string();
+        assert!(err.contains(want), "case {i}: {err:?} should say {want:?}");
+        assert!(!out.exists(), "case {i}: nothing written");
+    }
+}
+
 /// Copies `src` into `dst` recursively.
 fn copy_tree(src: &Path, dst: &Path) {
     std::fs::create_dir_all(dst).unwrap();

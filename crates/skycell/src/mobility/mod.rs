@@ -34,6 +34,7 @@
 pub mod gauss_markov;
 pub mod random_walk;
 pub mod random_waypoint;
+pub mod sumo;
 pub mod trace;
 
 use std::sync::Arc;
