@@ -209,7 +209,18 @@ fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
     let names: Vec<&str> = cmp["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
     assert_eq!(
         names,
-        ["direct", "hover", "greedy", "random", "qlearning", "stale", "mpc-hold", "mpc-velocity", "clairvoyant"]
+        [
+            "direct",
+            "hover",
+            "greedy",
+            "random",
+            "qlearning",
+            "stale",
+            "mpc-hold",
+            "mpc-velocity",
+            "mpc-joint",
+            "clairvoyant"
+        ]
     );
     let rate = |n: &str| {
         cmp["methods"].as_array().unwrap().iter().find(|m| m["name"] == n).unwrap()["avg_sum_rate"]["mean"]

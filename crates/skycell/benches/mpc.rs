@@ -1,35 +1,49 @@
-//! The receding-horizon planners' cost: `cargo bench -p skycell --bench mpc`.
+//! The receding-horizon planners' cost: `cargo bench -p skycell --bench mpc`
+//! (with `SKYCELL_BENCH_MD=FILE`, the table is also written there:
+//! docs/performance/mpc.md).
 //!
 //! One 100-step flight of the paper's scenario among pedestrians
 //! (configs/pedestrians.toml: J = 2, the 30 x 30 grid, 8 fading samples),
-//! re-planned at every step by `mpc-hold` and by `mpc-velocity`, each with
-//! one oracle (one core) and with two (the tables' places shared by both
-//! cores).
+//! re-planned at every step by `mpc-hold` and by `mpc-velocity`, with one
+//! oracle (one core) and with two (each table's places shared by both
+//! cores): the median wall time of 7 flights after one unmeasured.
 
-use std::hint::black_box;
+use std::time::Instant;
 
-use criterion::{Criterion, criterion_group, criterion_main};
 use skycell::config::Config;
 use skycell::mobility::FlightOf;
 use skycell::planning::Oracle;
-use skycell::planning::mpc::{Predictor, closed_loop};
+use skycell::planning::mpc::{HOLD, JOINT, VELOCITY, closed_loop};
 
-fn mpc(c: &mut Criterion) {
+fn main() {
     let cfg = Config::from_toml_str(include_str!("../../../configs/pedestrians.toml")).expect("the preset parses");
     let sc = cfg.validate().expect("the preset validates");
-    for (name, p) in [("hold", Predictor::Hold), ("velocity", Predictor::Velocity)] {
-        for workers in [1, 2] {
-            let mut oracles: Vec<Oracle> = (0..workers).map(|_| Oracle::knowing(&sc, 8, FlightOf::Eval(0))).collect();
-            c.bench_function(&format!("mpc_{name}_flight_pedestrians_{workers}_cores"), |b| {
-                b.iter(|| black_box(closed_loop(&sc, p, 0, &mut oracles)))
-            });
+    let mut md = String::from(
+        "| receding-horizon flight (pedestrians, J = 2, 30 x 30, 100 re-plans, 8 samples) | cores | s per flight (median of 7) | ms per re-plan | CPU |\n|---|---:|---:|---:|---|\n",
+    );
+    for (name, p) in [("mpc-hold", HOLD), ("mpc-velocity", VELOCITY), ("mpc-joint", JOINT)] {
+        for cores in [1, 2] {
+            let mut oracles: Vec<Oracle> = (0..cores).map(|_| Oracle::knowing(&sc, 8, FlightOf::Eval(0))).collect();
+            std::hint::black_box(closed_loop(&sc, p, 0, &mut oracles));
+            let mut times: Vec<f64> = (0..7)
+                .map(|_| {
+                    let start = Instant::now();
+                    std::hint::black_box(closed_loop(&sc, p, 0, &mut oracles));
+                    start.elapsed().as_secs_f64()
+                })
+                .collect();
+            times.sort_by(f64::total_cmp);
+            let median = times[times.len() / 2];
+            let line = format!(
+                "| `{name}` | {cores} | {median:.3} | {:.2} | {} |\n",
+                median * 1e3 / sc.steps as f64,
+                skycell::memory::cpu_model()
+            );
+            print!("{line}");
+            md += &line;
         }
     }
+    if let Some(path) = std::env::var_os("SKYCELL_BENCH_MD") {
+        std::fs::write(path, md).expect("SKYCELL_BENCH_MD is writable");
+    }
 }
-
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(10).warm_up_time(std::time::Duration::from_secs(1)).measurement_time(std::time::Duration::from_secs(8));
-    targets = mpc
-}
-criterion_main!(benches);

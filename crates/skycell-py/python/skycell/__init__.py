@@ -54,7 +54,8 @@ def train(config: Any = None, **overrides) -> dict:
 def compare(config: Any = None, methods: Sequence[str] | None = None, samples: int = 64, **overrides) -> dict:
     """``skycell compare``: the methods on the same evaluation draws, with
     the exact optimum (default methods: as the CLI's, the optimum with
-    static users, ``stale`` and ``clairvoyant`` with users who move).
+    static users, ``stale``, the ``mpc-*`` planners and ``clairvoyant``
+    with users who move).
     Returns compare.json as a dict (``methods``: one row per method with
     ``avg_sum_rate``, ``gap_to_optimum_pct``, ...)."""
     text, sets = resolve(config, overrides)

@@ -55,10 +55,11 @@ pub static PLANNERS: &[&dyn Planner] = &[
     &qlearning::QLearningPlanner,
     &optimum::OptimumPlanner,
     &stale::StalePlanner,
-    &mpc::MpcPlanner(mpc::Predictor::Hold),
-    &mpc::MpcPlanner(mpc::Predictor::Velocity),
+    &mpc::HOLD,
+    &mpc::VELOCITY,
+    &mpc::JOINT,
     &clairvoyant::ClairvoyantPlanner,
-    &mpc::MpcPlanner(mpc::Predictor::Perfect),
+    &mpc::PERFECT,
     &selfish::SelfishPlanner,
 ];
 
@@ -314,6 +315,7 @@ mod tests {
                 "stale",
                 "mpc-hold",
                 "mpc-velocity",
+                "mpc-joint",
                 "clairvoyant",
                 "mpc-perfect",
                 "selfish"
@@ -330,7 +332,18 @@ mod tests {
         c.users.mobility = crate::config::Mobility::RandomWaypoint;
         assert_eq!(
             default_names(&c),
-            ["direct", "hover", "greedy", "random", "qlearning", "stale", "mpc-hold", "mpc-velocity", "clairvoyant"]
+            [
+                "direct",
+                "hover",
+                "greedy",
+                "random",
+                "qlearning",
+                "stale",
+                "mpc-hold",
+                "mpc-velocity",
+                "mpc-joint",
+                "clairvoyant"
+            ]
         );
         assert_eq!(names_of(Role::Baseline).collect::<Vec<_>>(), ["direct", "hover", "greedy", "random"]);
     }

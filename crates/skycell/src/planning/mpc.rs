@@ -1,8 +1,8 @@
-//! `mpc-hold`, `mpc-velocity`, `mpc-perfect`: receding-horizon planners
-//! for users who move. At every step t, each flying ABS in turn re-plans
-//! its whole flight to the deadline (the single-ABS DP over (t', place) of
-//! the optimum) on expected rates predicted from what is known at t, flies
-//! the first move, and re-plans at t + 1.
+//! `mpc-hold`, `mpc-velocity`, `mpc-joint`, `mpc-perfect`: receding-horizon
+//! planners for users who move. At every step t, each flying ABS in turn
+//! re-plans its whole flight to the deadline (the single-ABS DP over
+//! (t', place) of the optimum) on expected rates predicted from what is
+//! known at t, flies the first move, and re-plans at t + 1.
 //!
 //! What a re-plan at step t knows:
 //! - the users' positions after steps 0..=t (never later ones, except for
@@ -12,12 +12,14 @@
 //!   (p(t) - p(t - 1)), clamped into the area; `hold` at t = 0), `perfect`
 //!   (the true future positions: what a perfect predictor would give, the
 //!   bound on what prediction can add);
-//! - every ABS's current place; the other ABSs are held there in the
-//!   predicted rates (interference and, with association = "nearest", the
-//!   users they take), and those that already chose their next place are
-//!   avoided at t + 1 (no collision). An ABS does not know the others'
-//!   future plans: the planners are decentralised, the ABSs only share
-//!   where they are and where they go next.
+//! - the other ABSs: decentralised (`mpc-hold`, `mpc-velocity`,
+//!   `mpc-perfect`), each ABS holds the others where they are now
+//!   (interference and, with association = "nearest", the users they take);
+//!   joint (`mpc-joint`, the network planning with `velocity`), each ABS
+//!   plans against the others' planned flights (this step's plans of the
+//!   ABSs before it, the last step's of those after it: one best-response
+//!   sweep per step). Either way the places the ABSs before it chose for
+//!   t + 1 are avoided (no collision).
 //!
 //! Each ABS maximises the predicted total sum-rate of all users with it at
 //! a place minus that with it landed (the optimum's objective, as in the
@@ -25,10 +27,12 @@
 //! samples, the configured allocation), computed at a few *frames* of the
 //! remaining window and held between them: one frame for `hold` (its
 //! prediction does not change with t'), frames at t + 1, t + 2, t + 4,
-//! t + 8, ... for `velocity`, every step for `perfect`; only at the places
-//! the ABS can still reach and land from. With J = 1 and `perfect`, the
-//! re-plans follow the clairvoyant planner's DP to the bit (Bellman's
-//! principle on the same rates; a test).
+//! t + 8, ... for `velocity` and the joint planner, every step for
+//! `perfect`; only at the places the ABS can still reach and land from,
+//! and for the realistic planners every place within [`NEAR`] moves and one
+//! per 2 x 2 block beyond. With J = 1 and `perfect`, the re-plans follow
+//! the clairvoyant planner's DP to the bit (Bellman's principle on the same
+//! rates; a test).
 //!
 //! With `[users] redraw = "episode"` each evaluation flight is planned on its
 //! own users (one closed loop per flight, in parallel), like `clairvoyant`.
@@ -98,35 +102,56 @@ impl Predictor {
     }
 }
 
-/// A receding-horizon method of `skycell compare` with its predictor.
+/// A receding-horizon method of `skycell compare`: its predictor, and
+/// whether the network plans the ABSs jointly.
 #[derive(Debug, Clone, Copy)]
-pub struct MpcPlanner(pub Predictor);
+pub struct MpcPlanner {
+    /// How the users' positions are predicted.
+    pub predictor: Predictor,
+    /// `false`: each ABS plans against the others held where they are now;
+    /// `true`: against the others' planned flights (each ABS's plan of this
+    /// step for those before it, of the last step for those after).
+    pub joint: bool,
+}
+
+/// `mpc-hold`.
+pub const HOLD: MpcPlanner = MpcPlanner { predictor: Predictor::Hold, joint: false };
+/// `mpc-velocity`.
+pub const VELOCITY: MpcPlanner = MpcPlanner { predictor: Predictor::Velocity, joint: false };
+/// `mpc-joint`.
+pub const JOINT: MpcPlanner = MpcPlanner { predictor: Predictor::Velocity, joint: true };
+/// `mpc-perfect`.
+pub const PERFECT: MpcPlanner = MpcPlanner { predictor: Predictor::Perfect, joint: false };
 
 impl Planner for MpcPlanner {
     fn name(&self) -> &'static str {
-        match self.0 {
-            Predictor::Hold => "mpc-hold",
-            Predictor::Velocity => "mpc-velocity",
-            Predictor::Perfect => "mpc-perfect",
+        match (self.predictor, self.joint) {
+            (_, true) => "mpc-joint",
+            (Predictor::Hold, false) => "mpc-hold",
+            (Predictor::Velocity, false) => "mpc-velocity",
+            (Predictor::Perfect, false) => "mpc-perfect",
         }
     }
 
     fn about(&self) -> &'static str {
-        match self.0 {
-            Predictor::Hold => {
+        match (self.predictor, self.joint) {
+            (_, true) => {
+                "the network re-plans every ABS's flight each step against the others' planned flights, users at their last step's velocity (knows: users now and one step ago, every ABS's plan)"
+            }
+            (Predictor::Hold, false) => {
                 "re-plans every step to the deadline on the users' positions now, as if they stood still (knows: users now, ABSs now)"
             }
-            Predictor::Velocity => {
+            (Predictor::Velocity, false) => {
                 "re-plans every step to the deadline, each user predicted at its last step's velocity (knows: users now and one step ago, ABSs now)"
             }
-            Predictor::Perfect => {
+            (Predictor::Perfect, false) => {
                 "re-plans every step to the deadline on the users' true future positions (an analysis: what a perfect predictor gives)"
             }
         }
     }
 
     fn role(&self) -> Role {
-        match self.0 {
+        match self.predictor {
             Predictor::Perfect => Role::Analysis,
             _ => Role::MovingBaseline,
         }
@@ -146,7 +171,7 @@ impl Planner for MpcPlanner {
         let workers = (rayon::current_num_threads() / flights.len()).max(1);
         let make = || (0..workers).map(|_| Oracle::knowing(sc, samples, FlightOf::Eval(0))).collect::<Vec<_>>();
         let plans: Vec<Plan> =
-            flights.par_iter().map_init(make, |oracles, &f| closed_loop(sc, self.0, f, oracles)).collect();
+            flights.par_iter().map_init(make, |oracles, &f| closed_loop(sc, *self, f, oracles)).collect();
         let wall_s = Some(start.elapsed().as_secs_f64());
         if plans.len() == 1 {
             let plan = plans.into_iter().next().expect("one flight");
@@ -156,18 +181,19 @@ impl Planner for MpcPlanner {
     }
 }
 
-/// The flight the receding-horizon loop flies in evaluation flight `f`
-/// with `predictor`, its rates from `oracles` (one per thread that shares
+/// The flight the receding-horizon loop `mpc` flies in evaluation flight
+/// `f`, its rates from `oracles` (one per thread that shares
 /// a table's places; their user paths are overwritten with each re-plan's
 /// prediction). The rates do not depend on how many oracles there are.
-pub fn closed_loop(sc: &std::sync::Arc<Scenario>, predictor: Predictor, f: u64, oracles: &mut [Oracle]) -> Plan {
+pub fn closed_loop(sc: &std::sync::Arc<Scenario>, mpc: MpcPlanner, f: u64, oracles: &mut [Oracle]) -> Plan {
+    let predictor = mpc.predictor;
     let truth = match Environment::for_flight(sc, FlightOf::Eval(f)).user_paths() {
         Some(p) => p.clone(),
         None => static_paths(sc),
     };
     let moving = oracles[0].user_paths().is_some();
     let mut pred = truth.clone();
-    let mut lp = Replan::new(sc);
+    let mut lp = Replan::new(sc, mpc.joint);
     let area = Area::of(&sc.config);
     let mut paths: Vec<Vec<usize>> = sc.start.iter().map(|&s| vec![s]).collect();
     for t in 0..sc.steps {
@@ -178,7 +204,9 @@ pub fn closed_loop(sc: &std::sync::Arc<Scenario>, predictor: Predictor, f: u64, 
             predictor.predict(&truth, t, &area, &mut pred);
             oracles.iter_mut().for_each(|o| o.set_user_paths(&pred));
         }
-        predictor.frames(t, sc.steps, &mut lp.frames);
+        // Joint plans move the other ABSs along the window: frames as velocity's.
+        let framing = if mpc.joint { Predictor::Velocity } else { predictor };
+        framing.frames(t, sc.steps, &mut lp.frames);
         let next = lp.step(sc, t, predictor != Predictor::Perfect, oracles);
         for (j, p) in paths.iter_mut().enumerate() {
             if p.last() != Some(&sc.end[j]) {
@@ -230,10 +258,15 @@ struct Replan {
     /// The places of a row that take another's value: (place, from).
     copied: Vec<(usize, usize)>,
     values: Vec<f64>,
+    /// Joint planning: each ABS's planned place after every step 0..=T
+    /// (its final place from its landing on).
+    plans: Option<Vec<Vec<usize>>>,
+    /// A planned flight from the re-planning ABS's place.
+    path: Vec<usize>,
 }
 
 impl Replan {
-    fn new(sc: &Scenario) -> Self {
+    fn new(sc: &Scenario, joint: bool) -> Self {
         let c_n = sc.grid.places();
         Self {
             cells: sc.start.clone(),
@@ -245,6 +278,8 @@ impl Replan {
             todo: Vec::with_capacity(c_n),
             copied: Vec::with_capacity(c_n),
             values: vec![0.0; (sc.steps + 1) * c_n],
+            plans: joint.then(|| sc.start.iter().map(|&p| vec![p; sc.steps + 1]).collect()),
+            path: Vec::with_capacity(sc.steps),
         }
     }
 
@@ -286,10 +321,10 @@ impl Replan {
     fn fill_table(&mut self, sc: &Scenario, j: usize, t: usize, coarse: bool, oracles: &mut [Oracle]) {
         let c_n = sc.grid.places();
         let (here, end, left) = (self.cells[j], sc.end[j], mask::deadline(sc).saturating_sub(t));
-        let mut landed = self.landed.clone();
         let w_n = oracles.len();
         self.parts.resize_with(w_n, Vec::new);
         for (f, &s) in self.frames.iter().enumerate() {
+            let mut landed = self.landed.clone();
             let until = self.frames.get(f + 1).map_or(sc.steps, |&n| n - 1);
             let reachable = |c: usize| {
                 let d = sc.grid.manhattan(here, c);
@@ -303,10 +338,17 @@ impl Replan {
                     _ => self.todo.push(c),
                 }
             }
+            let mut cells = self.cells.clone();
+            if let Some(plans) = &self.plans {
+                for k in (0..sc.num_abs).filter(|&k| k != j && !self.landed[k]) {
+                    cells[k] = plans[k][s];
+                    landed[k] = cells[k] == sc.end[k];
+                }
+            }
             landed[j] = true;
-            let base = if landed.iter().all(|&l| l) { 0.0 } else { oracles[0].sum_rate_at(&self.cells, &landed, s) };
+            let base = if landed.iter().all(|&l| l) { 0.0 } else { oracles[0].sum_rate_at(&cells, &landed, s) };
             landed[j] = false;
-            let (cells, landed, todo) = (&self.cells, &landed, &self.todo);
+            let (cells, landed, todo) = (&cells, &landed, &self.todo);
             oracles.par_iter_mut().zip(&mut self.parts).enumerate().for_each(|(w, (o, part))| {
                 let mut at = cells.clone();
                 part.clear();
@@ -330,22 +372,30 @@ impl Replan {
 
     /// ABS j's first move of its best flight on the table, avoiding
     /// `taken` after step t + 1 (ignored when every move is taken: a
-    /// collision rather than a missed deadline).
+    /// collision rather than a missed deadline); with joint planning, the
+    /// flight becomes j's plan.
     fn best_first_move(&mut self, sc: &std::sync::Arc<Scenario>, j: usize, t: usize, taken: &[usize]) -> usize {
         let c_n = sc.grid.places();
         let (table, frame_of) = (&self.table, &self.frame_of);
         let r = |s: usize, c: usize| table[frame_of[s] * c_n + c];
         let avoid = |s: usize, c: usize| s == t + 1 && taken.contains(&c);
-        let here = self.cells[j];
-        let dp = SingleDp { sc, j, r: &r, forbidden: &avoid };
-        dp.values_from(t, here, &mut self.values);
-        if self.values[t * c_n + here] > f64::NEG_INFINITY {
-            return dp.next_place(here, t, &self.values);
-        }
         let free = |_: usize, _: usize| false;
-        let dp = SingleDp { sc, j, r: &r, forbidden: &free };
+        let here = self.cells[j];
+        let mut dp = SingleDp { sc, j, r: &r, forbidden: &avoid };
         dp.values_from(t, here, &mut self.values);
-        dp.next_place(here, t, &self.values)
+        if self.values[t * c_n + here] == f64::NEG_INFINITY {
+            dp = SingleDp { sc, j, r: &r, forbidden: &free };
+            dp.values_from(t, here, &mut self.values);
+        }
+        let Some(plans) = &mut self.plans else {
+            return dp.next_place(here, t, &self.values);
+        };
+        self.path.clear();
+        dp.follow(t, here, &self.values, &mut self.path);
+        let plan = &mut plans[j];
+        plan[t + 1..].fill(sc.end[j]);
+        plan[t + 1..t + 1 + self.path.len()].copy_from_slice(&self.path);
+        self.path[0]
     }
 }
 
@@ -379,7 +429,7 @@ mod tests {
     fn with_one_abs_and_a_perfect_predictor_it_flies_the_clairvoyant_flight() {
         let sc = moving(1, 3);
         for f in 0..3 {
-            let mpc = planned(&sc, &MpcPlanner(Predictor::Perfect), f);
+            let mpc = planned(&sc, &PERFECT, f);
             assert_eq!(mpc, planned(&sc, &ClairvoyantPlanner, f), "flight {f}");
         }
     }
@@ -387,7 +437,7 @@ mod tests {
     #[test]
     fn every_predictor_lands_by_the_deadline_without_a_collision() {
         let sc = moving(2, 3);
-        for p in [Predictor::Hold, Predictor::Velocity, Predictor::Perfect] {
+        for p in [HOLD, VELOCITY, JOINT, PERFECT] {
             for f in 0..3 {
                 let mut oracles = [Oracle::knowing(&sc, 2, FlightOf::Eval(0))];
                 let plan = closed_loop(&sc, p, f, &mut oracles);
