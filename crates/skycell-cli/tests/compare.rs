@@ -207,21 +207,14 @@ fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
         .success();
     let cmp = read_json(&out.join("compare.json"));
     let names: Vec<&str> = cmp["methods"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
-    assert_eq!(
-        names,
-        [
-            "direct",
-            "hover",
-            "greedy",
-            "random",
-            "qlearning",
-            "stale",
-            "mpc-hold",
-            "mpc-velocity",
-            "mpc-joint",
-            "clairvoyant"
-        ]
-    );
+    // The baselines and the learner, then the moving users' baselines and
+    // reference (the library's test checks the whole list against the roles).
+    assert_eq!(names[..5], ["direct", "hover", "greedy", "random", "qlearning"]);
+    for (name, runs) in
+        [("stale", true), ("mpc-joint", true), ("clairvoyant", true), ("optimum", false), ("mpc-perfect", false)]
+    {
+        assert_eq!(names.contains(&name), runs, "{name} in {names:?}");
+    }
     let rate = |n: &str| {
         cmp["methods"].as_array().unwrap().iter().find(|m| m["name"] == n).unwrap()["avg_sum_rate"]["mean"]
             .as_f64()

@@ -460,6 +460,16 @@ mod tests {
     }
 
     #[test]
+    fn the_flight_does_not_depend_on_how_many_oracles_share_the_tables() {
+        let sc = moving(2, 2);
+        for p in [HOLD, JOINT] {
+            let mut one = [Oracle::knowing(&sc, 2, FlightOf::Eval(0))];
+            let mut three: Vec<Oracle> = (0..3).map(|_| Oracle::knowing(&sc, 2, FlightOf::Eval(0))).collect();
+            assert_eq!(closed_loop(&sc, p, 1, &mut one), closed_loop(&sc, p, 1, &mut three), "{p:?}");
+        }
+    }
+
+    #[test]
     fn the_realistic_predictors_never_read_a_later_position() {
         let sc = moving(2, 1);
         let truth = Environment::for_flight(&sc, FlightOf::Eval(0)).user_paths().unwrap().clone();
