@@ -47,16 +47,10 @@ impl Track {
         self.first() <= time && time <= self.last()
     }
 
-    /// The position at `time` (inside [first, last]), linear between samples.
+    /// The position at `time` (inside [first, last]), linear between
+    /// samples as a trace's.
     fn at(&self, time: f64) -> [f64; 2] {
-        let s = &self.samples;
-        let i = s.partition_point(|&(t, _)| t <= time);
-        if i == s.len() {
-            return s[i - 1].1;
-        }
-        let ((t0, a), (t1, b)) = (s[i - 1], s[i]);
-        let w = (time - t0) / (t1 - t0);
-        [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w]
+        super::trace::at(&self.samples, time)
     }
 }
 

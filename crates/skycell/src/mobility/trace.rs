@@ -39,17 +39,7 @@ impl Trace {
 
     /// Where user k of flight f is at `time_s` (linear between samples).
     pub fn position(&self, f: usize, k: usize, time_s: f64) -> [f64; 2] {
-        let s = &self.flights[f][k];
-        let i = s.partition_point(|&(t, _)| t <= time_s);
-        if i == 0 {
-            return s[0].1;
-        }
-        if i == s.len() {
-            return s[s.len() - 1].1;
-        }
-        let ((t0, a), (t1, b)) = (s[i - 1], s[i]);
-        let w = (time_s - t0) / (t1 - t0);
-        [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w]
+        at(&self.flights[f][k], time_s)
     }
 
     /// Flight f's paths at steps of `dt` seconds into `out`.
@@ -138,6 +128,21 @@ impl Trace {
         }
         Ok(Self { flights })
     }
+}
+
+/// The position at `time_s` of samples in time order (non-empty): linear
+/// between two samples, the first before them, the last after them.
+pub(super) fn at(s: &[(f64, [f64; 2])], time_s: f64) -> [f64; 2] {
+    let i = s.partition_point(|&(t, _)| t <= time_s);
+    if i == 0 {
+        return s[0].1;
+    }
+    if i == s.len() {
+        return s[s.len() - 1].1;
+    }
+    let ((t0, a), (t1, b)) = (s[i - 1], s[i]);
+    let w = (time_s - t0) / (t1 - t0);
+    [a[0] + (b[0] - a[0]) * w, a[1] + (b[1] - a[1]) * w]
 }
 
 /// Writes flights' paths as a trace: one row per (flight, step, user), t_s =
