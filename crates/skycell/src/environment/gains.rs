@@ -46,15 +46,19 @@ impl GainSource for StaticUsers {
 pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: &mut [f64]) {
     let k = positions.len();
     for (j, &c) in cells.iter().enumerate() {
-        let (centre, h) = (sc.grid.centre(c), sc.grid.height_m(c));
-        for (o, &p) in out[j * k..(j + 1) * k].iter_mut().zip(positions) {
-            *o = sc.channel.mean_gain_at(centre, h, p);
-        }
+        row(sc, sc.grid.centre(c), sc.grid.height_m(c), positions, &mut out[j * k..(j + 1) * k]);
     }
     if let Some(g) = &sc.gbs {
-        for (o, &p) in out[cells.len() * k..].iter_mut().zip(positions) {
-            *o = sc.channel.mean_gain_at(g.position, g.height_m, p);
-        }
+        row(sc, g.position, g.height_m, positions, &mut out[cells.len() * k..]);
+    }
+}
+
+/// The mean gains from a transmitter at `from`, `h` m up, to the users at
+/// `positions`.
+#[inline]
+fn row(sc: &Scenario, from: [f64; 2], h: f64, positions: &[[f64; 2]], out: &mut [f64]) {
+    for (o, &p) in out.iter_mut().zip(positions) {
+        *o = sc.channel.mean_gain_at(from, h, p);
     }
 }
 
@@ -96,21 +100,16 @@ impl PlaceGains {
             self.t = Some(t);
             self.epoch += 1;
             if let Some(g) = &sc.gbs {
-                for (o, &p) in self.gbs.iter_mut().zip(positions) {
-                    *o = sc.channel.mean_gain_at(g.position, g.height_m, p);
-                }
+                row(sc, g.position, g.height_m, positions, &mut self.gbs);
             }
         }
         for (j, &c) in cells.iter().enumerate() {
-            let row = &mut self.table[c * k..(c + 1) * k];
+            let kept = &mut self.table[c * k..(c + 1) * k];
             if self.stamp[c] != self.epoch {
                 self.stamp[c] = self.epoch;
-                let (centre, h) = (sc.grid.centre(c), sc.grid.height_m(c));
-                for (o, &p) in row.iter_mut().zip(positions) {
-                    *o = sc.channel.mean_gain_at(centre, h, p);
-                }
+                row(sc, sc.grid.centre(c), sc.grid.height_m(c), positions, kept);
             }
-            out[j * k..(j + 1) * k].copy_from_slice(row);
+            out[j * k..(j + 1) * k].copy_from_slice(kept);
         }
         if sc.gbs.is_some() {
             out[cells.len() * k..].copy_from_slice(&self.gbs);
