@@ -86,6 +86,27 @@ const CASES: &[(&[&str], &[&str])] = &[
         &["[channel] map_pixel_m", "> 0"],
     ),
     (
+        &[
+            "channel.model=\"map\"",
+            "channel.map=\"tests/data/maps/open.npy\"",
+            "channel.map_pixel_m=100",
+            "channel.map_losses=\"3gpp-uma-av\"",
+            "gbs.height_m=20",
+        ],
+        &["[gbs] height_m", "20", "map_losses = \"3gpp-uma-av\" holds for heights in (22.5, 300] m"],
+    ),
+    (
+        &[
+            "channel.model=\"map\"",
+            "channel.map=\"tests/data/maps/open.npy\"",
+            "channel.map_pixel_m=100",
+            "channel.map_losses=\"3gpp-umi-av\"",
+            "channel.eta_nlos=30",
+        ],
+        &["[channel] eta_nlos", "30", "map_losses = \"excess\"", "\"3gpp-umi-av\""],
+    ),
+    (&["channel.map_losses=\"3gpp-rma-av\""], &["[channel] map_losses", "belongs to model map", "al-hourani"]),
+    (
         &["channel.model=\"3gpp-rma-av\"", "channel.shadow_decorrelation_m=-1"],
         &["[channel] shadow_decorrelation_m", "-1", ">= 0"],
     ),

@@ -49,3 +49,39 @@ fn a_block_between_an_abs_and_a_user_costs_the_nlos_excess() {
     let d = horizontal_m([1550.0, 1750.0], [1562.0, 1953.0]).hypot(100.0);
     assert_eq!(sc.abs_gain[above * k + user], 1.0 / free.fspl(d));
 }
+
+/// TR 36.777 Table B-2, UMa-AV at 2 GHz, written out here (not the
+/// library's code): LoS 28 + 22 log d3D + 20 log fc; NLoS
+/// -17.5 + (46 - 7 log h) log d3D + 20 log(40 pi fc / 3), dB.
+fn uma_db(h: f64, d3d: f64, los: bool) -> f64 {
+    let fc: f64 = 2.0;
+    if los {
+        28.0 + 22.0 * d3d.log10() + 20.0 * fc.log10()
+    } else {
+        -17.5 + (46.0 - 7.0 * h.log10()) * d3d.log10() + 20.0 * (40.0 * std::f64::consts::PI * fc / 3.0).log10()
+    }
+}
+
+#[test]
+fn with_3gpp_losses_the_map_picks_the_models_los_or_nlos_path_loss() {
+    let mut c = map_config("gbs-roof.npy");
+    c.gbs.position = [500.0, 500.0];
+    c.channel.map_losses = skycell::config::MapLosses::UmaAv;
+    let sc = c.validate().unwrap();
+    let k = sc.users.len();
+    let user = sc.users.iter().position(|&p| p == [1562.0, 1953.0]).unwrap();
+    let close = |got: f64, want_db: f64| {
+        let want = 10f64.powf(-want_db / 10.0);
+        assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
+    };
+    // Blocked by the 60 m block (the excess-loss test above): NLoS.
+    let below = sc.grid.snap([1550.0, 1050.0]);
+    let d = horizontal_m([1550.0, 1050.0], [1562.0, 1953.0]).hypot(100.0);
+    close(sc.abs_gain[below * k + user], uma_db(100.0, d, false));
+    // North of the block: LoS.
+    let above = sc.grid.snap([1550.0, 1750.0]);
+    let d = horizontal_m([1550.0, 1750.0], [1562.0, 1953.0]).hypot(100.0);
+    close(sc.abs_gain[above * k + user], uma_db(100.0, d, true));
+    // The NLoS loss is the larger here, as the report's curves have it.
+    assert!(uma_db(100.0, d, false) > uma_db(100.0, d, true));
+}

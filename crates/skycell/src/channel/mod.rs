@@ -22,7 +22,7 @@ pub mod shadowing;
 mod tr36777;
 
 pub use al_hourani::AlHourani;
-pub use map::{HeightMap, MapChannel, MapError};
+pub use map::{HeightMap, MapChannel, MapError, MapLosses};
 pub use tr36777::{Aerial, Environment};
 
 use serde::Serialize;

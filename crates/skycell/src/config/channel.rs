@@ -31,9 +31,27 @@ pub enum PathLossModel {
     #[serde(rename = "3gpp-rma-av")]
     RmaAv,
     /// A building map (`map`): line of sight decided by the buildings, the
-    /// paper's free-space loss with `eta_los` or `eta_nlos`.
+    /// link's loss from `map_losses`.
     #[serde(rename = "map")]
     Map,
+}
+
+/// `[channel] map_losses`: the path loss a building map gives its LoS and
+/// NLoS links (docs/model.md 14).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MapLosses {
+    /// The paper's free-space loss times `eta_los` or `eta_nlos`.
+    #[serde(rename = "excess")]
+    Excess,
+    /// TR 36.777's UMa-AV LoS or NLoS path loss (heights 22.5-300 m).
+    #[serde(rename = "3gpp-uma-av")]
+    UmaAv,
+    /// TR 36.777's UMi-AV LoS or NLoS path loss (heights 22.5-300 m).
+    #[serde(rename = "3gpp-umi-av")]
+    UmiAv,
+    /// TR 36.777's RMa-AV LoS or NLoS path loss (heights 10-300 m).
+    #[serde(rename = "3gpp-rma-av")]
+    RmaAv,
 }
 
 impl PathLossModel {
@@ -56,7 +74,31 @@ impl PathLossModel {
         match self {
             Self::AlHourani => &["los_a", "los_b", "eta_los", "eta_nlos"],
             Self::UmaAv | Self::UmiAv | Self::RmaAv => &["shadowing", "shadow_seed", "shadow_decorrelation_m"],
-            Self::Map => &["map", "map_origin_m", "map_pixel_m", "eta_los", "eta_nlos"],
+            Self::Map => &["map", "map_origin_m", "map_pixel_m", "map_losses", "eta_los", "eta_nlos"],
+        }
+    }
+}
+
+impl MapLosses {
+    /// The TR 36.777 environment whose LoS / NLoS losses a map's links
+    /// take; `None` for the excess losses.
+    pub fn environment(self) -> Option<crate::channel::Environment> {
+        use crate::channel::Environment;
+        match self {
+            Self::Excess => None,
+            Self::UmaAv => Some(Environment::Uma),
+            Self::UmiAv => Some(Environment::Umi),
+            Self::RmaAv => Some(Environment::Rma),
+        }
+    }
+
+    /// The name a config file uses.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Excess => "excess",
+            Self::UmaAv => "3gpp-uma-av",
+            Self::UmiAv => "3gpp-umi-av",
+            Self::RmaAv => "3gpp-rma-av",
         }
     }
 }
@@ -72,9 +114,9 @@ section! {
         los_b: f64 = 0.5,
         /// Carrier frequency, Hz.
         carrier_hz: f64 = 2e9,
-        /// Excess loss of LoS links, linear factor (al-hourani, map).
+        /// Excess loss of LoS links, linear factor (al-hourani; map with map_losses = "excess").
         eta_los: f64 = 1.0,
-        /// Excess loss of NLoS links, linear factor (al-hourani, map).
+        /// Excess loss of NLoS links, linear factor (al-hourani; map with map_losses = "excess").
         eta_nlos: f64 = 20.0,
         /// 3GPP models: false = each link's mean path loss (LoS-probability weighted, linear); true = one frozen draw per (place, user) of its LoS state and log-normal shadowing.
         shadowing: bool = false,
@@ -88,6 +130,8 @@ section! {
         map_origin_m: [f64; 2] = [0.0, 0.0],
         /// model = "map": the side of a pixel, m.
         map_pixel_m: f64 = 1.0,
+        /// model = "map": the loss of LoS and NLoS links: "excess" (free space times eta_los / eta_nlos) or a TR 36.777 model's LoS / NLoS path loss ("3gpp-uma-av", "3gpp-umi-av", "3gpp-rma-av", no shadowing).
+        map_losses: MapLosses = MapLosses::Excess,
         /// "rayleigh" (|rho|^2 ~ Exp(1) per transmitter, user, sub-channel, step) or "none".
         fading: Fading = Fading::Rayleigh,
         /// Sub-channels N, shared by all ABSs.

@@ -53,7 +53,7 @@ mod users;
 pub use abs::AbsConfig;
 pub use allocation::{AllocationConfig, Interference, Method};
 pub use area::AreaConfig;
-pub use channel::{ChannelConfig, Fading, PathLossModel};
+pub use channel::{ChannelConfig, Fading, MapLosses, PathLossModel};
 pub use energy::EnergyConfig;
 pub use eval::EvalConfig;
 pub use flight::{Arrival, FlightConfig};

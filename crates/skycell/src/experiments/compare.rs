@@ -181,10 +181,14 @@ pub fn compare(
     }
 }
 
-/// `[channel] model`, with its shadowing draw if there is one.
+/// `[channel] model`, with its shadowing draw if there is one, or a map's
+/// 3GPP losses.
 pub fn channel_label(c: &crate::config::ChannelConfig) -> String {
+    use crate::config::{MapLosses, PathLossModel};
     if c.shadowing {
         format!("{}, one shadowing draw (shadow_seed {})", c.model.name(), c.shadow_seed)
+    } else if c.model == PathLossModel::Map && c.map_losses != MapLosses::Excess {
+        format!("{}, {} losses", c.model.name(), c.map_losses.name())
     } else {
         c.model.name().to_string()
     }

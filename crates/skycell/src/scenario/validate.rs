@@ -8,7 +8,7 @@ use super::layout::draw_users;
 use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
 use crate::channel::shadowing::draw_gains;
-use crate::channel::{AlHourani, ChannelModel, Environment, HeightMap, MapChannel, dbm_to_w};
+use crate::channel::{Aerial, AlHourani, ChannelModel, Environment, HeightMap, MapChannel, MapLosses, dbm_to_w};
 use crate::config::{
     Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, PathLossModel, Schedule, StateKind,
     Update,
@@ -497,7 +497,7 @@ fn channel(c: &Config) -> Result<(ChannelModel, f64), ConfigError> {
     }
     let model = match ChannelModel::statistical(ch) {
         Some(m) => m,
-        None => ChannelModel::Map(MapChannel { map: Arc::new(building_map(c)?), losses: AlHourani::from(ch) }),
+        None => ChannelModel::Map(MapChannel { map: Arc::new(building_map(c)?), losses: map_losses(c)? }),
     };
     if let ChannelModel::Aerial(a) = &model {
         aerial_heights(c, a.environment)?;
@@ -534,6 +534,30 @@ fn building_map(c: &Config) -> Result<HeightMap, ConfigError> {
         ));
     }
     Ok(map)
+}
+
+/// `[channel] map_losses`: the excess losses (with `eta_los`, `eta_nlos`)
+/// or a TR 36.777 model's pair, whose heights must hold for every ABS level
+/// and the GBS (and whose links take no eta: those keys keep their defaults).
+fn map_losses(c: &Config) -> Result<MapLosses, ConfigError> {
+    let ch = &c.channel;
+    let Some(env) = ch.map_losses.environment() else { return Ok(MapLosses::Excess(AlHourani::from(ch))) };
+    let default = ChannelConfig::default();
+    for (key, value, default) in [("eta_los", ch.eta_los, default.eta_los), ("eta_nlos", ch.eta_nlos, default.eta_nlos)]
+    {
+        if value != default {
+            return Err(ConfigError::invalid(
+                format!("[channel] {key}"),
+                value,
+                format!(
+                    "is a loss of map_losses = \"excess\", not of the chosen \"{}\" (remove it or keep its default)",
+                    ch.map_losses.name()
+                ),
+            ));
+        }
+    }
+    aerial_heights(c, env)?;
+    Ok(MapLosses::Aerial(Aerial::new(env, ch.carrier_hz)))
 }
 
 /// With a map: no user inside a building, every ABS level above the
@@ -602,7 +626,11 @@ fn model_keys(ch: &ChannelConfig) -> Result<(), ConfigError> {
 /// for; a frozen shadowing draw needs users who stand still.
 fn aerial_heights(c: &Config, env: Environment) -> Result<(), ConfigError> {
     let (lo, hi) = env.heights_m();
-    let rule = || format!("{} holds for heights in ({lo}, {hi}] m", c.channel.model.name());
+    let model = match c.channel.model {
+        PathLossModel::Map => format!("map_losses = \"{}\"", c.channel.map_losses.name()),
+        m => m.name().to_string(),
+    };
+    let rule = || format!("{model} holds for heights in ({lo}, {hi}] m");
     if let Some(&h) = c.abs.altitudes_m.iter().find(|&&h| !env.holds_at(h)) {
         return Err(ConfigError::invalid("[abs] altitudes_m", h, rule()));
     }

@@ -272,26 +272,46 @@ impl HeightMap {
     }
 }
 
-/// The map channel: line of sight from the map, the paper's free-space loss
-/// with its excess losses on LoS and NLoS links.
+/// The map channel: line of sight from the map, then the LoS or NLoS path
+/// loss of `losses` (`[channel] map_losses`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MapChannel {
     /// The buildings.
     pub map: Arc<HeightMap>,
-    /// The losses of LoS (eta_los) and NLoS (eta_nlos) links.
-    pub losses: super::AlHourani,
+    /// The losses of LoS and NLoS links.
+    pub losses: MapLosses,
+}
+
+/// What a map's LoS and NLoS links lose (`[channel] map_losses`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MapLosses {
+    /// Free space times eta_los or eta_nlos (the paper's excess losses).
+    Excess(super::AlHourani),
+    /// A TR 36.777 model's LoS or NLoS path loss (Table B-2), no shadowing.
+    Aerial(super::Aerial),
+}
+
+impl MapLosses {
+    /// The model whose LoS and NLoS path losses the links take.
+    fn channel(&self) -> &dyn super::Channel {
+        match self {
+            Self::Excess(m) => m,
+            Self::Aerial(m) => m,
+        }
+    }
 }
 
 impl MapChannel {
     /// Path loss (linear) of the link from (`from`, `height_m`) to a ground
-    /// user at `to`: FSPL eta_los if the map gives line of sight, else FSPL eta_nlos.
+    /// user at `to`: the LoS loss if the map gives line of sight, else the
+    /// NLoS loss.
     pub fn path_loss(&self, from: [f64; 2], height_m: f64, to: [f64; 2]) -> f64 {
-        use super::Channel;
         let horizontal = super::horizontal_m(from, to);
+        let losses = self.losses.channel();
         if self.map.sees(from, height_m, to) {
-            self.losses.path_loss_los(height_m, horizontal)
+            losses.path_loss_los(height_m, horizontal)
         } else {
-            self.losses.path_loss_nlos(height_m, horizontal)
+            losses.path_loss_nlos(height_m, horizontal)
         }
     }
 }
