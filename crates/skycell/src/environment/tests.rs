@@ -1,9 +1,11 @@
 //! Environment conformance: determinism, the deadline mask, landing,
 //! collisions, interference coupling.
 
+use super::simd::Kernels;
 use super::*;
 use crate::channel::fading::FadingRng;
 use crate::config::{Config, Interference, Method};
+use crate::geometry::Action;
 use crate::policy::{Direct, Policy};
 use crate::rng::{Stream, below, stream_rng};
 use crate::training::fly;
@@ -327,8 +329,10 @@ proptest! {
 /// generic width; returns every number of every step.
 fn flight_with_width(sc: &Arc<Scenario>, fixed: bool) -> Vec<u64> {
     let mut env = Environment::new(sc);
-    assert_eq!(env.s.fixed_width, sc.subchannels == FIXED_WIDTH);
-    env.s.fixed_width = fixed;
+    assert_eq!(env.s.kernels.fixed_width(), sc.subchannels == FIXED_WIDTH);
+    if !fixed {
+        env.s.kernels = Kernels::Generic;
+    }
     let mut fading = FadingRng::for_stream(3, Stream::EvalFading, &[0]);
     let mut pick = stream_rng(3, Stream::EvalAgent, &[0]);
     let mut actions = vec![0; sc.num_abs];
@@ -490,8 +494,7 @@ fn the_simd_steps_give_the_portable_step_s_bits() {
         let sc = c.validate().unwrap();
         let mut fly_with = |avx512: bool, avx2: bool| {
             let mut env = Environment::new(&sc);
-            env.s.avx512 = avx512 && has_avx512();
-            env.s.avx2 = avx2 && has_avx2();
+            env.s.kernels = Kernels::allowing(sc.subchannels, avx512, avx2);
             let mut fading = FadingRng::for_stream(9, Stream::EvalFading, &[0]);
             let mut pick = stream_rng(9, Stream::EvalAgent, &[0]);
             let mut out = Vec::new();
@@ -509,7 +512,7 @@ fn the_simd_steps_give_the_portable_step_s_bits() {
                 out.extend(env.served_users().iter().map(|&u| u as u64));
                 #[cfg(target_arch = "x86_64")]
                 if env.s.pair_valid {
-                    pair_steps[usize::from(!env.s.avx512)] += 1;
+                    pair_steps[usize::from(env.s.kernels != Kernels::Avx512)] += 1;
                 }
             }
             out

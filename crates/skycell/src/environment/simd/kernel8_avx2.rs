@@ -16,9 +16,9 @@
 
 use std::arch::x86_64::*;
 
-use super::Signals;
 use super::kernel8::{PairStep, PairWinners};
 use crate::allocation::NO_USER;
+use crate::environment::signals::Signals;
 
 /// One half (sub-channels 4h..4h + 4) of one ABS's best-user search.
 #[derive(Clone, Copy)]
@@ -118,7 +118,7 @@ impl Half {
 /// # Safety
 /// The CPU must support AVX2.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn search_pair(gain: &[f64], st: &PairStep<'_>, out: &mut PairWinners) {
+pub(in crate::environment) unsafe fn search_pair(gain: &[f64], st: &PairStep<'_>, out: &mut PairWinners) {
     // SAFETY: the caller's features.
     unsafe {
         match st.gbs_power_w {
@@ -182,7 +182,7 @@ unsafe fn pair_pass<const GBS: bool>(gain: &[f64], st: &PairStep<'_>, out: &mut 
 /// The CPU must support AVX2; `rows` are the rows of this step's gains of
 /// the users in `user` wherever they are served.
 #[target_feature(enable = "avx2")]
-pub(super) unsafe fn achieved_rates8_rows(st: Signals<'_>, w: &PairWinners, user: &[u32]) -> [f64; 2] {
+pub(in crate::environment) unsafe fn achieved_rates8_rows(st: Signals<'_>, w: &PairWinners, user: &[u32]) -> [f64; 2] {
     assert!(st.n == 8 && st.landed.len() == 2 && st.power.len() >= 16 && user.len() >= 16);
     let mut rate = [0.0; 2];
     // SAFETY: the caller's features; 4 values in every half read (asserted).
@@ -224,7 +224,7 @@ pub(super) unsafe fn achieved_rates8_rows(st: Signals<'_>, w: &PairWinners, user
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::environment::kernel8::tests::{Case, pair_case, portable_rate, row, serve_winners};
+    use crate::environment::simd::kernel8::tests::{Case, pair_case, portable_rate, row, serve_winners};
     use crate::rng::{Stream, stream_rng};
 
     fn has_kernels() -> bool {

@@ -43,14 +43,14 @@ use crate::allocation::{NO_USER, Problem, Scratch};
 use crate::scenario::Scenario;
 
 /// Lanes (samples) per block.
-pub(super) const LANES: usize = 8;
+pub(in crate::environment) const LANES: usize = 8;
 /// Sub-channels (the paper's N).
 const N: usize = 8;
 
 /// The samples' fading draws reordered for the blocks: block b, then
 /// `[tx][s][k][lane]` (lane l: sample 8b + l), so that one register load
 /// is one (transmitter, user, sub-channel) of eight samples.
-pub(super) fn to_lanes(draws: &[f64], rows: usize, users: usize) -> Vec<f64> {
+pub(in crate::environment) fn to_lanes(draws: &[f64], rows: usize, users: usize) -> Vec<f64> {
     let len = rows * N;
     let blocks = draws.len() / len / LANES;
     let mut lanes = vec![0.0; blocks * LANES * len];
@@ -71,7 +71,7 @@ pub(super) fn to_lanes(draws: &[f64], rows: usize, users: usize) -> Vec<f64> {
 
 /// Buffers of the blocks (allocated once, with the environment).
 #[derive(Debug, Clone, Default)]
-pub(super) struct Batch8 {
+pub(in crate::environment) struct Batch8 {
     /// The ABSs' gains of one block, `[j][s][k][lane]`.
     gain: Vec<f64>,
     /// The GBS's received power P_GBS x gain, `[s][k][lane]`.
@@ -88,11 +88,11 @@ pub(super) struct Batch8 {
     h: Vec<f64>,
     scratch: Scratch,
     /// Lanes allocated by [`portable_lane`] (for the tests).
-    pub(super) unsure_lanes: u64,
+    pub(in crate::environment) unsure_lanes: u64,
 }
 
 impl Batch8 {
-    pub(super) fn new(sc: &Scenario) -> Self {
+    pub(in crate::environment) fn new(sc: &Scenario) -> Self {
         let (j, k) = (sc.num_abs, sc.users.len());
         Self {
             gain: vec![0.0; j * N * k * LANES],
@@ -111,7 +111,7 @@ impl Batch8 {
 /// Whether a block can run for these landings: N = 8, the exact solver, at
 /// most [`MAX_OTHERS`] interferers, the noise inside the certified range,
 /// at least one round. (The CPU features are the caller's check.)
-pub(super) fn applies(sc: &Scenario, landed: &[bool]) -> bool {
+pub(in crate::environment) fn applies(sc: &Scenario, landed: &[bool]) -> bool {
     let flying = landed.iter().filter(|&&l| !l).count();
     sc.subchannels == N
         && matches!(sc.solver, crate::allocation::Solver::Exact)
@@ -123,7 +123,7 @@ pub(super) fn applies(sc: &Scenario, landed: &[bool]) -> bool {
 }
 
 /// What one block needs to read.
-pub(super) struct Block<'a> {
+pub(in crate::environment) struct Block<'a> {
     pub sc: &'a Scenario,
     /// This block's draws, [`to_lanes`]'s layout.
     pub draws: &'a [f64],
@@ -135,10 +135,10 @@ pub(super) struct Block<'a> {
 
 /// Lanes still iterating at or below this count leave the lockstep (see
 /// [`converge8`]).
-pub(super) const HANDOFF: u32 = 2;
+pub(in crate::environment) const HANDOFF: u32 = 2;
 
 /// Where [`converge8`] left a block.
-pub(super) struct Lockstep {
+pub(in crate::environment) struct Lockstep {
     /// Lanes that had not converged when the lockstep ended.
     pub active: u8,
     /// Rounds made.
@@ -158,7 +158,7 @@ pub(super) struct Lockstep {
 /// The CPU must support AVX-512F, AVX-512VL and AVX2; [`applies`] holds;
 /// the buffers are [`Batch8::new`]'s for this scenario.
 #[target_feature(enable = "avx512f,avx512vl,avx2")]
-pub(super) unsafe fn converge8(b: &mut Batch8, blk: Block<'_>) -> Lockstep {
+pub(in crate::environment) unsafe fn converge8(b: &mut Batch8, blk: Block<'_>) -> Lockstep {
     let Block { sc, draws, row_scale, landed, users_of } = blk;
     let (n_abs, kk) = (sc.num_abs, sc.users.len());
     let plane = N * kk * LANES;
@@ -215,7 +215,7 @@ pub(super) unsafe fn converge8(b: &mut Batch8, blk: Block<'_>) -> Lockstep {
 
 /// ABS j's powers and served users (global indices, NO_USER for none) in
 /// lane `l`.
-pub(super) fn lane_state(b: &Batch8, j: usize, l: usize, power: &mut [f64], user: &mut [u32]) {
+pub(in crate::environment) fn lane_state(b: &Batch8, j: usize, l: usize, power: &mut [f64], user: &mut [u32]) {
     for s in 0..N {
         power[s] = b.power[(j * N + s) * LANES + l];
         user[s] = b.user[(j * N + s) * LANES + l] as u32;
@@ -485,7 +485,12 @@ fn portable_lane(b: &mut Batch8, sc: &Scenario, oth: &[usize], mine: &[usize], j
 /// # Safety
 /// As [`converge8`].
 #[target_feature(enable = "avx512f,avx512vl,avx2")]
-pub(super) unsafe fn achieved_rate(b: &Batch8, sc: &Scenario, landed: &[bool], j: usize) -> [f64; LANES] {
+pub(in crate::environment) unsafe fn achieved_rate(
+    b: &Batch8,
+    sc: &Scenario,
+    landed: &[bool],
+    j: usize,
+) -> [f64; LANES] {
     let kk = sc.users.len();
     let plane = N * kk * LANES;
     let (oth, n_o) = others(landed, j);

@@ -33,17 +33,17 @@
 
 use std::arch::x86_64::*;
 
-use super::Signals;
 use crate::allocation::NO_USER;
+use crate::environment::signals::Signals;
 
 /// Estimates within this factor of the best one count as a possible tie.
-pub(super) const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
+pub(in crate::environment) const MARGIN: f64 = 1.0 - 1.0 / 2048.0;
 /// The best estimate and every interference must lie in [SAFE_LO, SAFE_HI]:
 /// far from subnormals and overflow, where the reciprocal's bound holds.
-pub(super) const SAFE_LO: f64 = 1e-270;
-pub(super) const SAFE_HI: f64 = 1e270;
+pub(in crate::environment) const SAFE_LO: f64 = 1e-270;
+pub(in crate::environment) const SAFE_HI: f64 = 1e270;
 /// Other transmitters held in registers; with more, the portable path.
-pub(super) const MAX_OTHERS: usize = 4;
+pub(in crate::environment) const MAX_OTHERS: usize = 4;
 
 /// The best user of every sub-channel for ABS j among `mine` (indices into
 /// the scenario's users), when certain: writes its exact normalised gain
@@ -63,7 +63,13 @@ pub(super) const MAX_OTHERS: usize = 4;
 /// `st.users`; `st.gain` holds the rows of every transmitter and
 /// `st.power` 8 powers per ABS.
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn best_users8(st: Signals<'_>, j: usize, mine: &[usize], best: &mut [f64], who: &mut [u32]) -> bool {
+pub(in crate::environment) unsafe fn best_users8(
+    st: Signals<'_>,
+    j: usize,
+    mine: &[usize],
+    best: &mut [f64],
+    who: &mut [u32],
+) -> bool {
     assert_eq!(st.n, 8);
     let n_abs = st.landed.len();
     let rows = (n_abs + usize::from(st.gbs_power_w.is_some())) * st.users;
@@ -146,10 +152,10 @@ pub(super) unsafe fn best_users8(st: Signals<'_>, j: usize, mine: &[usize], best
 /// from the GBS (unset without one). With them [`achieved_rates8_rows`]
 /// forms the SINRs without looking the users up.
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct WinnerRows {
-    pub(super) own: [f64; 8],
-    pub(super) other: [f64; 8],
-    pub(super) gbs: [f64; 8],
+pub(in crate::environment) struct WinnerRows {
+    pub(in crate::environment) own: [f64; 8],
+    pub(in crate::environment) other: [f64; 8],
+    pub(in crate::environment) gbs: [f64; 8],
 }
 
 /// One ABS's best-user search of [`search_pair`], in registers: the
@@ -255,22 +261,22 @@ impl Search {
 /// The result of [`search_pair`]: per ABS the winners' exact normalised
 /// gains, their indices in the ABS's users, and their rows.
 #[derive(Clone, Copy, Debug, Default)]
-pub(super) struct PairWinners {
-    pub(super) best: [[f64; 8]; 2],
-    pub(super) who: [[u32; 8]; 2],
-    pub(super) rows: [WinnerRows; 2],
+pub(in crate::environment) struct PairWinners {
+    pub(in crate::environment) best: [[f64; 8]; 2],
+    pub(in crate::environment) who: [[u32; 8]; 2],
+    pub(in crate::environment) rows: [WinnerRows; 2],
 }
 
 /// What [`search_pair`] reads of a two-ABS step besides the gains.
-pub(super) struct PairStep<'a> {
+pub(in crate::environment) struct PairStep<'a> {
     /// K, all users.
-    pub(super) users: usize,
+    pub(in crate::environment) users: usize,
     /// The users of ABS 0 and of ABS 1 (indices below K).
-    pub(super) mine: [&'a [usize]; 2],
+    pub(in crate::environment) mine: [&'a [usize]; 2],
     /// The powers the search allocates against (8 per ABS).
-    pub(super) power: &'a [f64],
-    pub(super) noise_w: f64,
-    pub(super) gbs_power_w: Option<f64>,
+    pub(in crate::environment) power: &'a [f64],
+    pub(in crate::environment) noise_w: f64,
+    pub(in crate::environment) gbs_power_w: Option<f64>,
 }
 
 /// [`best_users8`] of ABSs 0 and 1 of a two-ABS step, both flying, in one
@@ -283,7 +289,7 @@ pub(super) struct PairStep<'a> {
 /// The CPU must support AVX-512F and AVX2.
 #[inline]
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn search_pair(gain: &[f64], st: &PairStep<'_>, out: &mut PairWinners) -> bool {
+pub(in crate::environment) unsafe fn search_pair(gain: &[f64], st: &PairStep<'_>, out: &mut PairWinners) -> bool {
     // SAFETY: the caller's features.
     unsafe {
         match st.gbs_power_w {
@@ -341,7 +347,7 @@ unsafe fn pair_pass<const GBS: bool>(gain: &[f64], st: &PairStep<'_>, out: &mut 
 /// The CPU must support AVX-512F and AVX2; every local index other than
 /// NO_USER is below `mine.len()`.
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn take_trial8(
+pub(in crate::environment) unsafe fn take_trial8(
     trial: &[f64],
     local: &[u32],
     mine: &[usize],
@@ -380,7 +386,7 @@ pub(super) unsafe fn take_trial8(
 /// The CPU must support AVX-512F and AVX2; every served user is below
 /// `st.users`.
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn achieved_rate8(st: Signals<'_>, j: usize, user: &[u32]) -> f64 {
+pub(in crate::environment) unsafe fn achieved_rate8(st: Signals<'_>, j: usize, user: &[u32]) -> f64 {
     let t = rate_terms(st, j, user);
     // SAFETY: the caller's contract.
     let (c, v) = unsafe { ln_terms(&t) };
@@ -393,7 +399,7 @@ pub(super) unsafe fn achieved_rate8(st: Signals<'_>, j: usize, user: &[u32]) -> 
 /// # Safety
 /// As [`achieved_rate8`]; ABSs 0 and 1 exist.
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn achieved_rates8_pair(st: Signals<'_>, user: &[u32]) -> [f64; 2] {
+pub(in crate::environment) unsafe fn achieved_rates8_pair(st: Signals<'_>, user: &[u32]) -> [f64; 2] {
     let (t0, t1) = (rate_terms(st, 0, user), rate_terms(st, 1, user));
     // SAFETY: the caller's contract.
     let ((c0, v0), (c1, v1)) = unsafe { (ln_terms(&t0), ln_terms(&t1)) };
@@ -410,7 +416,11 @@ pub(super) unsafe fn achieved_rates8_pair(st: Signals<'_>, user: &[u32]) -> [f64
 /// wherever they are served.
 #[inline]
 #[target_feature(enable = "avx512f,avx2")]
-pub(super) unsafe fn achieved_rates8_rows(st: Signals<'_>, rows: &[WinnerRows; 2], user: &[u32]) -> [f64; 2] {
+pub(in crate::environment) unsafe fn achieved_rates8_rows(
+    st: Signals<'_>,
+    rows: &[WinnerRows; 2],
+    user: &[u32],
+) -> [f64; 2] {
     assert!(st.n == 8 && st.landed.len() == 2 && st.power.len() >= 16 && user.len() >= 16);
     // SAFETY: the caller's features; 8 values in every row read (asserted).
     unsafe {
@@ -510,7 +520,7 @@ unsafe fn ln_parts(num: __m512d, den: __m512d) -> ([f64; 8], [f64; 8]) {
 /// `m..` must be such lanes (here they are packed to the back; the AVX2
 /// kernels leave them in place and pass m = 8).
 #[inline(always)]
-pub(super) fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
+pub(in crate::environment) fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
     debug_assert!(c[m..].iter().chain(&v[m..]).all(|t| t.to_bits() == 0));
     let mut corr = 0.0;
     for &t in c {
@@ -521,7 +531,7 @@ pub(super) fn sum_terms(c: &[f64; 8], v: &[f64; 8], m: usize) -> f64 {
 
 /// Test cases shared with [`super::kernel8_avx2`]'s tests.
 #[cfg(test)]
-pub(super) mod tests {
+pub(in crate::environment) mod tests {
     use super::*;
     use crate::rng::{Stream, stream_rng, unit_f64};
 
