@@ -1,0 +1,304 @@
+//! `Core`: one simulator (scenario + environment + fading stream), one call
+//! per step.
+
+use pyo3::exceptions::PyRuntimeError;
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use skycell::agent::QTable;
+use skycell::allocation::NO_USER;
+use skycell::channel::fading::FadingRng;
+use skycell::config::Arrival;
+use skycell::environment::Environment;
+use skycell::policy::{Direct, Greedy};
+use skycell::report::figures::{PathSet, flight_frame_rgb};
+use skycell::report::path_m;
+use skycell::report::policy::PolicyFile;
+use skycell::report::replay::caption;
+use skycell::rng::{SimRng, Stream, stream_rng};
+use skycell::scenario::Scenario;
+
+use crate::{flat_scenario_of, mask_bytes, policy_actions, sanitize, value_error};
+
+/// What one step of [`Core::step`] returns (a tuple on the Python side).
+type StepTuple = (Vec<f64>, Vec<f64>, Vec<bool>, Vec<bool>, Vec<usize>, bool, Vec<bool>, Vec<f64>, Vec<u32>, Vec<u32>);
+
+/// One simulator: the scenario of a config, its environment and the fading
+/// stream of the current flight.
+#[pyclass(module = "skycell._core")]
+pub(crate) struct Core {
+    env: Environment,
+    fading: FadingRng,
+    /// Tie-breaking streams of the follower policy, one per ABS.
+    tie: Vec<SimRng>,
+    actions: Vec<usize>,
+    replaced: Vec<bool>,
+    paths: Vec<Vec<usize>>,
+    tables: Option<Vec<QTable>>,
+    strict: bool,
+    /// The last step's sum over ABSs of F1 (0 at the start).
+    last_sum_rate: f64,
+}
+
+impl Core {
+    fn sc(&self) -> &Scenario {
+        self.env.scenario()
+    }
+
+    fn restart(&mut self, fading: FadingRng, tie: Vec<SimRng>, which: skycell::mobility::FlightOf) {
+        self.fading = fading;
+        self.tie = tie;
+        // Users who move: this flight's paths (redraw = "episode": new ones).
+        self.env.begin_flight(which);
+        self.last_sum_rate = 0.0;
+        let starts = self.sc().start.clone();
+        self.paths = starts.into_iter().map(|c| vec![c]).collect();
+    }
+}
+
+#[pymethods]
+impl Core {
+    /// A simulator of `config_text` (TOML; empty = the paper's defaults)
+    /// with `overrides` (`section.key=value`, TOML values). `strict`: raise
+    /// on actions outside the mask instead of replacing them.
+    #[new]
+    #[pyo3(signature = (config_text, overrides, strict = false))]
+    fn new(config_text: &str, overrides: Vec<String>, strict: bool) -> PyResult<Self> {
+        let sc = flat_scenario_of(config_text, &overrides)?;
+        let j = sc.num_abs;
+        let seed = sc.config.seed;
+        let starts: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
+        let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[0, a as u64])).collect();
+        Ok(Core {
+            env: Environment::new(&sc),
+            fading: FadingRng::for_stream(seed, Stream::EvalFading, &[0]),
+            tie,
+            actions: vec![0; j],
+            replaced: vec![false; j],
+            paths: starts,
+            tables: None,
+            strict,
+            last_sum_rate: 0.0,
+        })
+    }
+
+    /// The validated config as commented TOML.
+    fn config_toml(&self) -> String {
+        self.sc().config.to_annotated_toml()
+    }
+
+    /// J.
+    #[getter]
+    fn num_abs(&self) -> usize {
+        self.sc().num_abs
+    }
+
+    /// M (cells per side).
+    #[getter]
+    fn grid_m(&self) -> usize {
+        self.sc().grid.m
+    }
+
+    /// T (steps per episode).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.sc().steps
+    }
+
+    /// N.
+    #[getter]
+    fn subchannels(&self) -> usize {
+        self.sc().subchannels
+    }
+
+    /// K.
+    #[getter]
+    fn num_users(&self) -> usize {
+        self.sc().users.len()
+    }
+
+    /// Whether `[flight] arrival = "deadline"` (else "free").
+    #[getter]
+    fn deadline(&self) -> bool {
+        matches!(self.sc().arrival, Arrival::Deadline)
+    }
+
+    /// `(x_min, y_min, x_max, y_max)`, metres.
+    #[getter]
+    fn area(&self) -> (f64, f64, f64, f64) {
+        let g = &self.sc().grid;
+        (g.x_min, g.y_min, g.x_min + g.m as f64 * g.dx, g.y_min + g.m as f64 * g.dy)
+    }
+
+    /// Start cell of each ABS.
+    #[getter]
+    fn start_cells(&self) -> Vec<usize> {
+        self.sc().start.clone()
+    }
+
+    /// Final cell of each ABS.
+    #[getter]
+    fn end_cells(&self) -> Vec<usize> {
+        self.sc().end.clone()
+    }
+
+    /// The config's top-level seed.
+    #[getter]
+    fn config_seed(&self) -> u64 {
+        self.sc().config.seed
+    }
+
+    /// User positions, metres.
+    #[getter]
+    fn users(&self) -> Vec<[f64; 2]> {
+        self.sc().users.clone()
+    }
+
+    /// Centre of a cell, metres.
+    fn centre(&self, cell: usize) -> PyResult<[f64; 2]> {
+        if cell >= self.sc().grid.cells() {
+            return Err(value_error(format!("cell {cell} is outside the {0} x {0} grid", self.sc().grid.m)));
+        }
+        Ok(self.sc().grid.centre(cell))
+    }
+
+    /// Starts a flight whose fading is the stream of `fading_seed`
+    /// (`FadingRng::new`; follower ties from the same seed).
+    fn reset(&mut self, fading_seed: u64) {
+        let j = self.sc().num_abs;
+        let tie = (0..j).map(|a| stream_rng(fading_seed, Stream::EvalAgent, &[a as u64])).collect();
+        self.restart(FadingRng::new(fading_seed), tie, skycell::mobility::FlightOf::Train(fading_seed));
+    }
+
+    /// Starts evaluation flight `f` of the config's seed: the same fading
+    /// and tie-breaking streams as flight `f` of `skycell eval` / `train`.
+    fn reset_eval_flight(&mut self, f: u64) {
+        let seed = self.sc().config.seed;
+        let j = self.sc().num_abs;
+        let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[f, a as u64])).collect();
+        self.restart(FadingRng::for_stream(seed, Stream::EvalFading, &[f]), tie, skycell::mobility::FlightOf::Eval(f));
+    }
+
+    /// Steps done in this flight.
+    fn t(&self) -> usize {
+        self.env.t()
+    }
+
+    /// Current cell of each ABS.
+    fn cells(&self) -> Vec<usize> {
+        self.env.cells().to_vec()
+    }
+
+    /// Whether each ABS has landed.
+    fn landed(&self) -> Vec<bool> {
+        self.env.landed().to_vec()
+    }
+
+    /// Whether the flight is over.
+    fn done(&self) -> bool {
+        self.env.done()
+    }
+
+    /// A(s, t) of each ABS as four 0/1 values (all 0 once landed).
+    fn masks(&self) -> Vec<[i8; 4]> {
+        (0..self.sc().num_abs).map(|j| mask_bytes(&self.env, j)).collect()
+    }
+
+    /// Cells visited by each ABS in this flight, from its start.
+    fn paths(&self) -> Vec<Vec<usize>> {
+        self.paths.clone()
+    }
+
+    /// One step with `actions[j]` for ABS j (ignored for landed ABSs).
+    /// Returns (rate, reward, collided, landed, cell, done, replaced,
+    /// power_w, users_served, subchannels_used), per ABS but `done`.
+    fn step(&mut self, actions: Vec<i64>) -> PyResult<StepTuple> {
+        let j_abs = self.sc().num_abs;
+        if actions.len() != j_abs {
+            return Err(value_error(format!("got {} actions; need one per ABS ({j_abs})", actions.len())));
+        }
+        if self.env.done() {
+            return Err(PyRuntimeError::new_err("the flight is over; call reset() first"));
+        }
+        let strict = self.strict;
+        let Core { env, fading, actions: acts, replaced, paths, last_sum_rate, .. } = self;
+        let n = env.scenario().subchannels;
+        (|| -> PyResult<StepTuple> {
+            sanitize(env, |j| actions[j], strict, acts, replaced).map_err(value_error)?;
+            let out = env.step(acts, fading).clone();
+            *last_sum_rate = out.rate.iter().sum();
+            for j in 0..j_abs {
+                if out.acted[j] {
+                    paths[j].push(out.cell[j]);
+                }
+            }
+            let powers = env.powers();
+            let users = env.served_users();
+            let power_w = (0..j_abs).map(|j| powers[j * n..(j + 1) * n].iter().sum()).collect();
+            let mut served = Vec::with_capacity(j_abs);
+            let mut used = Vec::with_capacity(j_abs);
+            for j in 0..j_abs {
+                let mut row: Vec<u32> = users[j * n..(j + 1) * n].iter().copied().filter(|&u| u != NO_USER).collect();
+                used.push(row.len() as u32);
+                row.sort_unstable();
+                row.dedup();
+                served.push(row.len() as u32);
+            }
+            Ok((
+                out.rate,
+                out.reward,
+                out.collided,
+                out.landed,
+                out.cell,
+                out.done,
+                replaced.to_vec(),
+                power_w,
+                served,
+                used,
+            ))
+        })()
+    }
+
+    /// Loads a `policy.json` of `skycell train` (checked against this
+    /// scenario) for [`Core::greedy_actions`]; `npy`: the bytes of the
+    /// `policy.npy` it names when its values are not inline.
+    #[pyo3(signature = (json_text, npy=None))]
+    fn load_policy(&mut self, json_text: &str, npy: Option<Vec<u8>>) -> PyResult<()> {
+        let file = PolicyFile::from_json_with(json_text.as_bytes(), |name| {
+            npy.ok_or_else(|| format!("its Q values are in `{name}`: pass that file's bytes"))
+        })
+        .map_err(value_error)?;
+        self.tables = Some(file.tables_for(self.sc()).map_err(value_error)?);
+        Ok(())
+    }
+
+    /// The loaded policy's greedy action of every ABS (0 for landed ones),
+    /// random ties from the flight's tie-breaking streams.
+    fn greedy_actions(&mut self) -> PyResult<Vec<usize>> {
+        let Core { env, tie, tables, .. } = self;
+        let tables =
+            tables.as_deref().ok_or_else(|| PyRuntimeError::new_err("no policy loaded; call load_policy first"))?;
+        let states = env.scenario().states();
+        Ok(policy_actions(env, &Greedy { tables, states }, tie))
+    }
+
+    /// The direct-flight action of every ABS (0 for landed ones).
+    fn direct_actions(&mut self) -> Vec<usize> {
+        let Core { env, tie, .. } = self;
+        let sc = env.scenario();
+        policy_actions(env, &Direct { grid: &sc.grid, end: &sc.end }, tie)
+    }
+
+    /// This flight so far as RGB bytes, `side` x `side` pixels, row-major:
+    /// the frame `skycell replay` puts in flight.gif (trails, each ABS, the
+    /// step and its sum-rate).
+    fn render_rgb<'py>(&self, py: Python<'py>, side: u32) -> PyResult<Bound<'py, PyBytes>> {
+        let sc = self.sc();
+        let panel = PathSet {
+            title: caption("flight", self.env.t(), self.last_sum_rate),
+            paths: self.paths.iter().map(|p| path_m(sc, p)).collect(),
+        };
+        let now: Vec<[f64; 2]> = self.env.cells().iter().map(|&c| sc.grid.centre(c)).collect();
+        let rgb = flight_frame_rgb(sc, &panel, &now, side.clamp(64, 4096)).map_err(PyRuntimeError::new_err)?;
+        Ok(PyBytes::new(py, &rgb))
+    }
+}

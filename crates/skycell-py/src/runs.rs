@@ -1,0 +1,111 @@
+//! The Rust trainer and comparison as functions that return their records
+//! as JSON text (the same records as the CLI's files), and a fixed-action
+//! rollout for tests.
+
+use pyo3::prelude::*;
+use skycell::channel::fading::FadingRng;
+use skycell::config::Config;
+use skycell::environment::Environment;
+use skycell::report::Summary;
+use skycell::report::policy::PolicyFile;
+use skycell::training::{self, Silent};
+
+use crate::{scenario_of, value_error};
+
+/// The complete default config as commented TOML.
+#[pyfunction]
+pub(crate) fn default_config_toml() -> String {
+    Config::default().to_annotated_toml()
+}
+
+/// Trains with the Rust trainer; returns JSON text `{"summary": ...,
+/// "records": [...], "policy": ...}`: summary.json, the rows of
+/// metrics.csv and policy.json of `skycell train`.
+#[pyfunction]
+#[pyo3(signature = (config_text, overrides, name = "python".to_string()))]
+pub(crate) fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, name: String) -> PyResult<String> {
+    let sc = scenario_of(config_text, &overrides)?;
+    py.detach(move || {
+        let run = training::train(&sc, &mut Silent);
+        let summary = Summary::of_training(&sc, &name, &run);
+        let policy: serde_json::Value =
+            serde_json::from_slice(&PolicyFile::new(&sc, &run.agents, run.records.len()).to_json())
+                .map_err(value_error)?;
+        let out = serde_json::json!({ "summary": summary, "records": run.records, "policy": policy });
+        serde_json::to_string(&out).map_err(value_error)
+    })
+}
+
+/// The methods of `skycell compare`, `(name, about)` in table order, from
+/// the library's planner registry.
+#[pyfunction]
+pub(crate) fn methods() -> Vec<(&'static str, &'static str)> {
+    skycell::planning::PLANNERS.iter().map(|p| (p.name(), p.about())).collect()
+}
+
+/// Runs `skycell compare` (methods in order; "qlearning" trains with the
+/// config's budget); returns compare.json as text.
+#[pyfunction]
+#[pyo3(signature = (config_text, overrides, methods, samples = 64))]
+pub(crate) fn compare(
+    py: Python<'_>,
+    config_text: &str,
+    overrides: Vec<String>,
+    methods: Vec<String>,
+    samples: usize,
+) -> PyResult<String> {
+    let sc = scenario_of(config_text, &overrides)?;
+    let methods: Vec<String> = if methods.is_empty() {
+        skycell::planning::default_names(&sc.config).into_iter().map(String::from).collect()
+    } else {
+        methods
+    };
+    let planners = methods
+        .iter()
+        .map(|m| {
+            skycell::planning::find(m).ok_or_else(|| {
+                let known: Vec<&str> = skycell::planning::names().collect();
+                value_error(format!("unknown method {m:?}; choose from {}", known.join(",")))
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    if samples == 0 || samples > 100_000 {
+        return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
+    }
+    py.detach(move || {
+        // "qlearning" trains with the config's budget itself.
+        let cmp = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
+        serde_json::to_string(&cmp).map_err(value_error)
+    })
+}
+
+/// The pure-Rust environment driven by a fixed action sequence, for tests:
+/// `FadingRng::new(fading_seed)`, `actions[t][j]` (must be legal); returns
+/// per step (cells, rewards, rates, masks after the step, landed).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+pub(crate) fn rollout(
+    config_text: &str,
+    overrides: Vec<String>,
+    fading_seed: u64,
+    actions: Vec<Vec<usize>>,
+) -> PyResult<Vec<(Vec<usize>, Vec<f64>, Vec<f64>, Vec<u8>, Vec<bool>)>> {
+    let sc = scenario_of(config_text, &overrides)?;
+    let mut env = Environment::new(&sc);
+    let mut fading = FadingRng::new(fading_seed);
+    let mut out = Vec::new();
+    for (t, a) in actions.iter().enumerate() {
+        if env.done() {
+            break;
+        }
+        for j in 0..sc.num_abs {
+            if !env.landed()[j] && !env.mask(j).contains(a[j]) {
+                return Err(value_error(format!("step {t}: action {} of ABS {j} is illegal", a[j])));
+            }
+        }
+        let o = env.step(a, &mut fading).clone();
+        let masks = (0..sc.num_abs).map(|j| env.mask(j).0).collect();
+        out.push((o.cell, o.reward, o.rate, masks, o.landed));
+    }
+    Ok(out)
+}
