@@ -139,7 +139,12 @@ fn sort8_by_bits(v: &mut [f64]) {
 /// The CPU must support AVX-512F and AVX-512VL; `problem.n == 8`.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx2")]
-pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user: &mut [u32], scratch: &mut Scratch) {
+pub(crate) unsafe fn exact_powers8_avx512(
+    problem: Problem<'_>,
+    power: &mut [f64],
+    user: &mut [u32],
+    scratch: &mut Scratch,
+) {
     use std::arch::x86_64::*;
     let Problem { h, k, n, p_max } = problem;
     assert!(n == 8 && h.len() >= k * 8 && power.len() >= 8 && user.len() >= 8);
@@ -175,7 +180,7 @@ pub unsafe fn exact_powers8_avx512(problem: Problem<'_>, power: &mut [f64], user
 /// hold 8 values.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx2")]
-pub unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], user: &mut [u32]) {
+pub(crate) unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], user: &mut [u32]) {
     use std::arch::x86_64::*;
     assert!(best.len() >= 8 && power.len() >= 8 && user.len() >= 8);
     // SAFETY: 8 values in each buffer (asserted); unaligned loads and stores.
@@ -252,7 +257,7 @@ pub unsafe fn fill_best8_avx512(best: &[f64], p_max: f64, power: &mut [f64], use
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-pub unsafe fn fill_best8_avx2(best: &[f64; 8], p_max: f64, power: &mut [f64; 8], user: &mut [u32; 8]) {
+pub(crate) unsafe fn fill_best8_avx2(best: &[f64; 8], p_max: f64, power: &mut [f64; 8], user: &mut [u32; 8]) {
     let inv: [f64; 8] = std::array::from_fn(|s| 1.0 / best[s]);
     let ok: [bool; 8] = std::array::from_fn(|s| best[s] > 0.0 && inv[s].is_finite());
     let usable = ok.iter().filter(|&&o| o).count();

@@ -187,7 +187,7 @@ pub(crate) unsafe fn neg_ln_pd(x: std::arch::x86_64::__m256d) -> std::arch::x86_
 /// The CPU must support AVX-512F; both slices must hold at least 8 values.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-pub unsafe fn div8_avx512(num: &[f64], den: &mut [f64]) {
+pub(crate) unsafe fn div8_avx512(num: &[f64], den: &mut [f64]) {
     assert!(num.len() >= 8 && den.len() >= 8);
     use std::arch::x86_64::{_mm512_div_pd, _mm512_loadu_pd, _mm512_storeu_pd};
     // SAFETY: 8 values in each (asserted); unaligned loads and stores.

@@ -89,6 +89,58 @@ fn fresh(version: &str) -> Result<(), String> {
     }
 }
 
+/// The `bench` block: `skycell bench`'s JSON as a table (with a map's LoS
+/// queries when measured).
+fn bench_block(artefact: &str) -> Result<String, String> {
+    let v: serde_json::Value = parse(artefact)?;
+    fresh(v["version"].as_str().unwrap_or("none"))?;
+    let rate = v["env_steps_per_s"].as_f64().ok_or("no env_steps_per_s")?;
+    if let Some(los) = v["map_los_per_s"].as_f64() {
+        return Ok(format!(
+            "| `skycell bench` | threads | env-steps/s | map LoS queries/s | CPU |\n|---|---:|---:|---:|---|\n| building-map scenario, {} env-steps | {} | {} | {} | {} |\n",
+            v["env_steps"],
+            v["threads"],
+            thousands(rate),
+            thousands(los),
+            v["cpu"].as_str().unwrap_or("unknown")
+        ));
+    }
+    Ok(format!(
+        "| `skycell bench` | threads | env-steps/s | CPU |\n|---|---:|---:|---|\n| paper scenario, {} env-steps | {} | {} | {} |\n",
+        v["env_steps"],
+        v["threads"],
+        thousands(rate),
+        v["cpu"].as_str().unwrap_or("unknown")
+    ))
+}
+
+/// The `step-ratio` block: the step against its fading draws, and under
+/// other channel models when measured.
+fn step_ratio_block(artefact: &str) -> Result<String, String> {
+    let v: serde_json::Value = parse(artefact)?;
+    fresh(v["version"].as_str().unwrap_or("none"))?;
+    let f = |k: &str| v[k].as_f64().ok_or(format!("no {k}"));
+    // The same step under other channel models, when measured.
+    let channels = match (v["uma_over_paper"].as_f64(), v["map_over_paper"].as_f64()) {
+        (Some(u), Some(m)) => format!(
+            "\n| the same step under `[channel] model` | step / the paper step of its round (median of {} rounds) |\n|---|---:|\n| \"3gpp-uma-av\" | {u:.3} |\n| \"map\" | {m:.3} |\n",
+            v["rounds"]
+        ),
+        _ => String::new(),
+    };
+    Ok(format!(
+        "| step of the paper scenario | its 480 fading draws | step / draws (median of {} rounds) | 10%-90% of the rounds | vector path | CPU |\n|---:|---:|---:|---|---|---|\n| {:.1} ns | {:.1} ns | **{:.3}** | {:.3}-{:.3} | {} | {} |\n",
+        v["rounds"],
+        f("step_ns")?,
+        f("draws_ns")?,
+        f("ratio")?,
+        f("ratio_p10")?,
+        f("ratio_p90")?,
+        v["simd"].as_str().unwrap_or("unknown"),
+        v["cpu"].as_str().unwrap_or("unknown")
+    ) + &channels)
+}
+
 /// The block of `kind` from an artefact's text.
 pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
     match kind {
@@ -112,52 +164,8 @@ pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
             fresh(&s.version)?;
             Ok(paper_lines(&s))
         }
-        "bench" => {
-            let v: serde_json::Value = parse(artefact)?;
-            fresh(v["version"].as_str().unwrap_or("none"))?;
-            let rate = v["env_steps_per_s"].as_f64().ok_or("no env_steps_per_s")?;
-            if let Some(los) = v["map_los_per_s"].as_f64() {
-                return Ok(format!(
-                    "| `skycell bench` | threads | env-steps/s | map LoS queries/s | CPU |\n|---|---:|---:|---:|---|\n| building-map scenario, {} env-steps | {} | {} | {} | {} |\n",
-                    v["env_steps"],
-                    v["threads"],
-                    thousands(rate),
-                    thousands(los),
-                    v["cpu"].as_str().unwrap_or("unknown")
-                ));
-            }
-            Ok(format!(
-                "| `skycell bench` | threads | env-steps/s | CPU |\n|---|---:|---:|---|\n| paper scenario, {} env-steps | {} | {} | {} |\n",
-                v["env_steps"],
-                v["threads"],
-                thousands(rate),
-                v["cpu"].as_str().unwrap_or("unknown")
-            ))
-        }
-        "step-ratio" => {
-            let v: serde_json::Value = parse(artefact)?;
-            fresh(v["version"].as_str().unwrap_or("none"))?;
-            let f = |k: &str| v[k].as_f64().ok_or(format!("no {k}"));
-            // The same step under other channel models, when measured.
-            let channels = match (v["uma_over_paper"].as_f64(), v["map_over_paper"].as_f64()) {
-                (Some(u), Some(m)) => format!(
-                    "\n| the same step under `[channel] model` | step / the paper step of its round (median of {} rounds) |\n|---|---:|\n| \"3gpp-uma-av\" | {u:.3} |\n| \"map\" | {m:.3} |\n",
-                    v["rounds"]
-                ),
-                _ => String::new(),
-            };
-            Ok(format!(
-                "| step of the paper scenario | its 480 fading draws | step / draws (median of {} rounds) | 10%-90% of the rounds | vector path | CPU |\n|---:|---:|---:|---|---|---|\n| {:.1} ns | {:.1} ns | **{:.3}** | {:.3}-{:.3} | {} | {} |\n",
-                v["rounds"],
-                f("step_ns")?,
-                f("draws_ns")?,
-                f("ratio")?,
-                f("ratio_p10")?,
-                f("ratio_p90")?,
-                v["simd"].as_str().unwrap_or("unknown"),
-                v["cpu"].as_str().unwrap_or("unknown")
-            ) + &channels)
-        }
+        "bench" => bench_block(artefact),
+        "step-ratio" => step_ratio_block(artefact),
         "channels" => {
             let cs: Vec<Comparison> = parse(artefact)?;
             for c in &cs {

@@ -78,20 +78,9 @@ pub(in crate::environment) unsafe fn best_users8(
         return false;
     }
     // The interfering transmitters: each one's power row and gain block.
-    let mut pw = [_mm512_setzero_pd(); MAX_OTHERS];
-    let mut base = [std::ptr::null::<f64>(); MAX_OTHERS];
-    let mut n_o = 0;
-    for o in 0..n_abs {
-        if o != j && !st.landed[o] {
-            if n_o == MAX_OTHERS {
-                return false;
-            }
-            // SAFETY: 8 powers of ABS o inside `power` (asserted).
-            pw[n_o] = unsafe { _mm512_loadu_pd(st.power.as_ptr().add(o * 8)) };
-            base[n_o] = st.gain[o * st.users * 8..].as_ptr();
-            n_o += 1;
-        }
-    }
+    // SAFETY: the features hold (the caller's contract); `power` holds 8
+    // powers per ABS (asserted).
+    let Some((pw, base, n_o)) = (unsafe { others8(st, j) }) else { return false };
     let gbs = st.gbs_power_w.map(|p| (_mm512_set1_pd(p), st.gain[n_abs * st.users * 8..].as_ptr()));
     let own_base = st.gain[j * st.users * 8..].as_ptr();
     let noise = _mm512_set1_pd(st.noise_w);
@@ -145,6 +134,33 @@ pub(in crate::environment) unsafe fn best_users8(
         _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(w));
     }
     true
+}
+
+/// The ABSs that interfere with ABS `j` (flying, not `j`): each one's 8
+/// powers in a register and the start of its gain block, and how many;
+/// `None` beyond [`MAX_OTHERS`].
+///
+/// # Safety
+/// The CPU must support AVX-512F; `st.power` holds 8 powers per ABS.
+#[target_feature(enable = "avx512f")]
+#[inline]
+#[allow(clippy::type_complexity)]
+unsafe fn others8(st: Signals<'_>, j: usize) -> Option<([__m512d; MAX_OTHERS], [*const f64; MAX_OTHERS], usize)> {
+    let mut pw = [_mm512_setzero_pd(); MAX_OTHERS];
+    let mut base = [std::ptr::null::<f64>(); MAX_OTHERS];
+    let mut n_o = 0;
+    for o in 0..st.landed.len() {
+        if o != j && !st.landed[o] {
+            if n_o == MAX_OTHERS {
+                return None;
+            }
+            // SAFETY: 8 powers of ABS o inside `power` (the caller's contract).
+            pw[n_o] = unsafe { _mm512_loadu_pd(st.power.as_ptr().add(o * 8)) };
+            base[n_o] = st.gain[o * st.users * 8..].as_ptr();
+            n_o += 1;
+        }
+    }
+    Some((pw, base, n_o))
 }
 
 /// The chosen users' rows of one ABS, from [`search_pair`]: on every
