@@ -5,7 +5,7 @@
 //! (streamed), so they add only their buffers.
 
 use crate::agent::ACTIONS;
-use crate::config::{Config, ModelMap, Schedule, Update};
+use crate::config::{Config, Schedule};
 
 /// One line of an estimate.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,22 +116,9 @@ pub fn training(c: &Config) -> Estimate {
         ),
         q_tables(c),
     );
-    match c.learning.update {
-        Update::DoubleQ => e.add("double-q: two more tables per ABS".into(), 2 * j * table),
-        Update::Model => {
-            let windows = match c.learning.model_map {
-                ModelMap::CellWindow => c.flight.steps.div_ceil(c.learning.model_window.max(1)) as u64,
-                _ => 0,
-            };
-            // Means and counts per cell (and window), V(c, t) and the
-            // reachable states with their moves (at most every state).
-            let per_abs = cells * 12 * (1 + windows) + states * 8 + states * 24;
-            e.add(
-                format!("model: reward map, plan values and reachable states per ABS ({windows} windows)"),
-                j * per_abs,
-            );
-        }
-        Update::NStep | Update::Q => {}
+    let spec = crate::agent::learner::LearnerSpec::of(c);
+    if let Some((what, bytes)) = c.learning.update.memory(&spec, table) {
+        e.add(format!("{what} per ABS"), j.saturating_mul(bytes));
     }
     if c.learning.alpha_schedule == Schedule::Visits {
         e.add("visit counts: 4 B per table entry".into(), j * states * actions(c) * 4);

@@ -79,6 +79,10 @@ impl UpdateRule for DoubleQ {
         DoubleQ::new(start)
     }
 
+    fn memory(_spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
+        Some(("double-q: two more tables".into(), 2 * table_bytes))
+    }
+
     #[inline]
     fn learn<R: Rng + ?Sized>(
         &mut self,

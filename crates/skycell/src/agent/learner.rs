@@ -57,6 +57,14 @@ pub trait UpdateRule: Sized {
     fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
         let _ = (q, world, last);
     }
+
+    /// The memory the rule keeps per ABS beyond its acting table of
+    /// `table_bytes` (what it is, bytes), for `skycell`'s estimate before
+    /// a run; `None`: nothing more.
+    fn memory(spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
+        let _ = (spec, table_bytes);
+        None
+    }
 }
 
 /// Registers the update rules: each line `Variant(Type) = "name";` with its
@@ -79,6 +87,14 @@ macro_rules! update_rules {
             pub fn name(self) -> &'static str {
                 match self {
                     $( Update::$variant => $name, )+
+                }
+            }
+
+            /// The rule's own memory per ABS beyond the acting table
+            /// ([`UpdateRule::memory`]).
+            pub fn memory(self, spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
+                match self {
+                    $( Update::$variant => <$ty as UpdateRule>::memory(spec, table_bytes), )+
                 }
             }
         }

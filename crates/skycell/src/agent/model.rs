@@ -326,6 +326,21 @@ impl ModelBased {
 }
 
 impl UpdateRule for ModelBased {
+    fn memory(spec: &LearnerSpec, _table_bytes: u64) -> Option<(String, u64)> {
+        let steps = spec.states.steps as u64;
+        let (windows, per_step) = match spec.model_map {
+            ModelMap::CellWindow => (steps.div_ceil(spec.model_window.max(1) as u64), 0),
+            ModelMap::CellStep => (0, steps + 1),
+            ModelMap::Cell => (0, 0),
+        };
+        let (cells, states) = (spec.states.cells as u64, spec.states.count() as u64);
+        // A mean (8 B) and a count (4 B) per cell (and window, and step),
+        // V(c, t) and the reachable states with their moves (at most every
+        // state).
+        let bytes = cells * 12 * (1 + windows) + per_step * 12 + states * 8 + states * 24;
+        Some((format!("model: reward map, plan values and reachable states ({windows} windows)"), bytes))
+    }
+
     fn new(spec: &LearnerSpec, _start: &QTable) -> Self {
         ModelBased::new(
             spec.states.cells,
