@@ -12,39 +12,94 @@ pub mod simd;
 /// ln 2.
 pub const LN2: f64 = std::f64::consts::LN_2;
 
-/// Natural logarithm of a normal, positive, finite `x`, to about 1 ulp,
-/// written so that a loop over a slice vectorises (no branches, no calls):
-/// x = 2^e m with m in [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s), s = (m-1)/(m+1).
-#[inline(always)]
-pub fn ln_positive(x: f64) -> f64 {
-    let bits = x.to_bits();
-    // The exponent as an f64, exactly, without an integer conversion.
-    let e_bits = (bits >> 52) | 0x4330_0000_0000_0000;
-    let mut e = f64::from_bits(e_bits) - (4_503_599_627_370_496.0 + 1023.0);
-    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    let big = m > std::f64::consts::SQRT_2;
-    m = if big { m * 0.5 } else { m };
-    e += if big { 1.0 } else { 0.0 };
-    let s = (m - 1.0) / (m + 1.0);
-    let z = s * s;
-    e * LN2 + (2.0 * s) * atanh_series(z)
+/// The logarithm's algorithm, written once over a lane type's operations
+/// so that the scalar code ([`ln_positive`]) and the 4- and 8-lane paths
+/// ([`simd`]) are the same operations in the same order by construction
+/// (no fused multiply-add), hence the same bits. `$split(x)` gives the
+/// exponent as an f64 and the mantissa m in [1, 2) from the bits; `$fold(m,
+/// e)` halves m and adds 1 to e where m > sqrt 2, so x = 2^e m with m in
+/// [sqrt(1/2), sqrt(2)); then ln x = e ln 2 + 2 s atanh_series(s^2), s =
+/// (m - 1)/(m + 1), the series 1 + z/3 + z^2/5 + ... + z^9/19 by Estrin's
+/// scheme (short dependency chains; for z <= 0.0295 its truncation is below
+/// 3e-17 relative). `$splat`, `$add`, `$sub`, `$mul`, `$div`: a constant in
+/// every lane and the four operations, lane by lane.
+macro_rules! ln_lanes {
+    ($x:expr, split = $split:expr, fold = $fold:expr, splat = $c:path,
+     add = $add:path, sub = $sub:path, mul = $mul:path, div = $div:path) => {{
+        let (e, m) = $split($x);
+        let (m, e) = $fold(m, e);
+        let one = $c(1.0);
+        let s = $div($sub(m, one), $add(m, one));
+        let z = $mul(s, s);
+        let z2 = $mul(z, z);
+        let z4 = $mul(z2, z2);
+        let z8 = $mul(z4, z4);
+        let q0 = $add(one, $mul($c(1.0 / 3.0), z));
+        let q1 = $add($c(1.0 / 5.0), $mul($c(1.0 / 7.0), z));
+        let q2 = $add($c(1.0 / 9.0), $mul($c(1.0 / 11.0), z));
+        let q3 = $add($c(1.0 / 13.0), $mul($c(1.0 / 15.0), z));
+        let q4 = $add($c(1.0 / 17.0), $mul($c(1.0 / 19.0), z));
+        let r0 = $add(q0, $mul(q1, z2));
+        let r1 = $add(q2, $mul(q3, z2));
+        let p = $add($add(r0, $mul(r1, z4)), $mul(q4, z8));
+        $add($mul(e, $c(crate::math::LN2)), $mul($mul($c(2.0), s), p))
+    }};
+}
+pub(crate) use ln_lanes;
+
+/// The scalar lanes of [`ln_lanes`]: one f64.
+mod scalar {
+    #[inline(always)]
+    pub(super) fn splat(v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    pub(super) fn add(a: f64, b: f64) -> f64 {
+        a + b
+    }
+    #[inline(always)]
+    pub(super) fn sub(a: f64, b: f64) -> f64 {
+        a - b
+    }
+    #[inline(always)]
+    pub(super) fn mul(a: f64, b: f64) -> f64 {
+        a * b
+    }
+    #[inline(always)]
+    pub(super) fn div(a: f64, b: f64) -> f64 {
+        a / b
+    }
+    /// (the exponent as an f64, exactly and without an integer conversion;
+    /// the mantissa in [1, 2)).
+    #[inline(always)]
+    pub(super) fn split(x: f64) -> (f64, f64) {
+        let bits = x.to_bits();
+        let e = f64::from_bits((bits >> 52) | 0x4330_0000_0000_0000) - (4_503_599_627_370_496.0 + 1023.0);
+        let m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+        (e, m)
+    }
+    #[inline(always)]
+    pub(super) fn fold(m: f64, e: f64) -> (f64, f64) {
+        let big = m > std::f64::consts::SQRT_2;
+        (if big { m * 0.5 } else { m }, e + if big { 1.0 } else { 0.0 })
+    }
 }
 
-/// 1 + z/3 + z^2/5 + ... + z^9/19 by Estrin's scheme (short dependency
-/// chains); for z <= 0.0295 the truncation is below 3e-17 relative.
+/// Natural logarithm of a normal, positive, finite `x`, to about 1 ulp,
+/// written so that a loop over a slice vectorises (no branches, no calls):
+/// the `ln_lanes!` algorithm on one lane.
 #[inline(always)]
-pub fn atanh_series(z: f64) -> f64 {
-    let z2 = z * z;
-    let z4 = z2 * z2;
-    let z8 = z4 * z4;
-    let q0 = 1.0 + (1.0 / 3.0) * z;
-    let q1 = 1.0 / 5.0 + (1.0 / 7.0) * z;
-    let q2 = 1.0 / 9.0 + (1.0 / 11.0) * z;
-    let q3 = 1.0 / 13.0 + (1.0 / 15.0) * z;
-    let q4 = 1.0 / 17.0 + (1.0 / 19.0) * z;
-    let r0 = q0 + q1 * z2;
-    let r1 = q2 + q3 * z2;
-    (r0 + r1 * z4) + q4 * z8
+pub fn ln_positive(x: f64) -> f64 {
+    ln_lanes!(
+        x,
+        split = scalar::split,
+        fold = scalar::fold,
+        splat = scalar::splat,
+        add = scalar::add,
+        sub = scalar::sub,
+        mul = scalar::mul,
+        div = scalar::div
+    )
 }
 
 /// ln(1 + x) for x >= 0, to a few ulps: ln(u) with u = 1 + x rounded, plus

@@ -5,44 +5,39 @@
 //! ([`crate::channel::fading::FadingRng`]) and the achieved rates
 //! ([`super::sum_ln1p`]) run on it.
 
-#[cfg(target_arch = "x86_64")]
-use super::LN2;
 use super::ln_positive;
 
-/// -ln(x) of 8 lanes with AVX-512F (same operations and order as
-/// [`ln_positive`]: same bits), as 0 - ln(x).
+/// -ln(x) of 8 lanes with AVX-512F: [`super::ln_lanes`] on 512-bit
+/// registers (the scalar code's operations and order: its bits), as 0 - ln(x).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
 pub(crate) fn neg_ln_512(x: std::arch::x86_64::__m512d) -> std::arch::x86_64::__m512d {
     use std::arch::x86_64::*;
-    let c = |v: f64| _mm512_set1_pd(v);
-    let bits = _mm512_castpd_si512(x);
-    let e_bits = _mm512_or_si512(_mm512_srli_epi64::<52>(bits), _mm512_set1_epi64(0x4330_0000_0000_0000));
-    let mut e = _mm512_sub_pd(_mm512_castsi512_pd(e_bits), c(4_503_599_627_370_496.0 + 1023.0));
-    let m_bits = _mm512_or_si512(
-        _mm512_and_si512(bits, _mm512_set1_epi64(0x000f_ffff_ffff_ffff)),
-        _mm512_set1_epi64(0x3ff0_0000_0000_0000),
+    let split = |x: __m512d| {
+        let bits = _mm512_castpd_si512(x);
+        let e_bits = _mm512_or_si512(_mm512_srli_epi64::<52>(bits), _mm512_set1_epi64(0x4330_0000_0000_0000));
+        let e = _mm512_sub_pd(_mm512_castsi512_pd(e_bits), _mm512_set1_pd(4_503_599_627_370_496.0 + 1023.0));
+        let m_bits = _mm512_or_si512(
+            _mm512_and_si512(bits, _mm512_set1_epi64(0x000f_ffff_ffff_ffff)),
+            _mm512_set1_epi64(0x3ff0_0000_0000_0000),
+        );
+        (e, _mm512_castsi512_pd(m_bits))
+    };
+    let fold = |m: __m512d, e: __m512d| {
+        let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(m, _mm512_set1_pd(std::f64::consts::SQRT_2));
+        (_mm512_mask_mul_pd(m, big, m, _mm512_set1_pd(0.5)), _mm512_mask_add_pd(e, big, e, _mm512_set1_pd(1.0)))
+    };
+    let ln = super::ln_lanes!(
+        x,
+        split = split,
+        fold = fold,
+        splat = _mm512_set1_pd,
+        add = _mm512_add_pd,
+        sub = _mm512_sub_pd,
+        mul = _mm512_mul_pd,
+        div = _mm512_div_pd
     );
-    let mut m = _mm512_castsi512_pd(m_bits);
-    let big = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(m, c(std::f64::consts::SQRT_2));
-    m = _mm512_mask_mul_pd(m, big, m, c(0.5));
-    e = _mm512_mask_add_pd(e, big, e, c(1.0));
-    let one = c(1.0);
-    let s = _mm512_div_pd(_mm512_sub_pd(m, one), _mm512_add_pd(m, one));
-    let z = _mm512_mul_pd(s, s);
-    let z2 = _mm512_mul_pd(z, z);
-    let z4 = _mm512_mul_pd(z2, z2);
-    let z8 = _mm512_mul_pd(z4, z4);
-    let q0 = _mm512_add_pd(one, _mm512_mul_pd(c(1.0 / 3.0), z));
-    let q1 = _mm512_add_pd(c(1.0 / 5.0), _mm512_mul_pd(c(1.0 / 7.0), z));
-    let q2 = _mm512_add_pd(c(1.0 / 9.0), _mm512_mul_pd(c(1.0 / 11.0), z));
-    let q3 = _mm512_add_pd(c(1.0 / 13.0), _mm512_mul_pd(c(1.0 / 15.0), z));
-    let q4 = _mm512_add_pd(c(1.0 / 17.0), _mm512_mul_pd(c(1.0 / 19.0), z));
-    let r0 = _mm512_add_pd(q0, _mm512_mul_pd(q1, z2));
-    let r1 = _mm512_add_pd(q2, _mm512_mul_pd(q3, z2));
-    let p = _mm512_add_pd(_mm512_add_pd(r0, _mm512_mul_pd(r1, z4)), _mm512_mul_pd(q4, z8));
-    let ln = _mm512_add_pd(_mm512_mul_pd(e, c(LN2)), _mm512_mul_pd(_mm512_mul_pd(c(2.0), s), p));
     _mm512_sub_pd(_mm512_setzero_pd(), ln)
 }
 
@@ -141,42 +136,38 @@ pub(crate) unsafe fn neg_ln_avx2(xs: &mut [f64]) {
     neg_ln_portable(chunks.into_remainder());
 }
 
-/// -[`ln_positive`] on four lanes with AVX2: the same operations in the same
-/// order (no fused multiply-add), so the same bits as the scalar code.
+/// -[`ln_positive`] on four lanes with AVX2: [`super::ln_lanes`] on 256-bit
+/// registers (the scalar code's operations and order: its bits), as 0 - ln(x).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
 pub(crate) unsafe fn neg_ln_pd(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m256d {
     use std::arch::x86_64::*;
-    let bits = _mm256_castpd_si256(x);
-    let e_bits = _mm256_or_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x4330_0000_0000_0000));
-    let mut e = _mm256_sub_pd(_mm256_castsi256_pd(e_bits), _mm256_set1_pd(4_503_599_627_370_496.0 + 1023.0));
-    let m_bits = _mm256_or_si256(
-        _mm256_and_si256(bits, _mm256_set1_epi64x(0x000f_ffff_ffff_ffff)),
-        _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
+    let split = |x: __m256d| {
+        let bits = _mm256_castpd_si256(x);
+        let e_bits = _mm256_or_si256(_mm256_srli_epi64::<52>(bits), _mm256_set1_epi64x(0x4330_0000_0000_0000));
+        let e = _mm256_sub_pd(_mm256_castsi256_pd(e_bits), _mm256_set1_pd(4_503_599_627_370_496.0 + 1023.0));
+        let m_bits = _mm256_or_si256(
+            _mm256_and_si256(bits, _mm256_set1_epi64x(0x000f_ffff_ffff_ffff)),
+            _mm256_set1_epi64x(0x3ff0_0000_0000_0000),
+        );
+        (e, _mm256_castsi256_pd(m_bits))
+    };
+    let fold = |m: __m256d, e: __m256d| {
+        let big = _mm256_cmp_pd::<_CMP_GT_OQ>(m, _mm256_set1_pd(std::f64::consts::SQRT_2));
+        let m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
+        (m, _mm256_add_pd(e, _mm256_and_pd(big, _mm256_set1_pd(1.0))))
+    };
+    let ln = super::ln_lanes!(
+        x,
+        split = split,
+        fold = fold,
+        splat = _mm256_set1_pd,
+        add = _mm256_add_pd,
+        sub = _mm256_sub_pd,
+        mul = _mm256_mul_pd,
+        div = _mm256_div_pd
     );
-    let mut m = _mm256_castsi256_pd(m_bits);
-    let big = _mm256_cmp_pd::<_CMP_GT_OQ>(m, _mm256_set1_pd(std::f64::consts::SQRT_2));
-    m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
-    e = _mm256_add_pd(e, _mm256_and_pd(big, _mm256_set1_pd(1.0)));
-    let one = _mm256_set1_pd(1.0);
-    let s = _mm256_div_pd(_mm256_sub_pd(m, one), _mm256_add_pd(m, one));
-    let z = _mm256_mul_pd(s, s);
-    // atanh_series(z), Estrin, in the scalar code's order.
-    let c = |v: f64| _mm256_set1_pd(v);
-    let z2 = _mm256_mul_pd(z, z);
-    let z4 = _mm256_mul_pd(z2, z2);
-    let z8 = _mm256_mul_pd(z4, z4);
-    let q0 = _mm256_add_pd(one, _mm256_mul_pd(c(1.0 / 3.0), z));
-    let q1 = _mm256_add_pd(c(1.0 / 5.0), _mm256_mul_pd(c(1.0 / 7.0), z));
-    let q2 = _mm256_add_pd(c(1.0 / 9.0), _mm256_mul_pd(c(1.0 / 11.0), z));
-    let q3 = _mm256_add_pd(c(1.0 / 13.0), _mm256_mul_pd(c(1.0 / 15.0), z));
-    let q4 = _mm256_add_pd(c(1.0 / 17.0), _mm256_mul_pd(c(1.0 / 19.0), z));
-    let r0 = _mm256_add_pd(q0, _mm256_mul_pd(q1, z2));
-    let r1 = _mm256_add_pd(q2, _mm256_mul_pd(q3, z2));
-    let p = _mm256_add_pd(_mm256_add_pd(r0, _mm256_mul_pd(r1, z4)), _mm256_mul_pd(q4, z8));
-    let two_s = _mm256_mul_pd(c(2.0), s);
-    let ln = _mm256_add_pd(_mm256_mul_pd(e, c(LN2)), _mm256_mul_pd(two_s, p));
     _mm256_sub_pd(_mm256_setzero_pd(), ln)
 }
 
@@ -215,7 +206,7 @@ mod tests {
         }
         assert!(worst < 1e-14, "worst relative error {worst}");
         assert_eq!(ln_positive(1.0), 0.0);
-        assert!((ln_positive(2.0) - LN2).abs() < 1e-16);
+        assert!((ln_positive(2.0) - super::super::LN2).abs() < 1e-16);
     }
 
     #[test]
