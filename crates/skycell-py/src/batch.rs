@@ -8,7 +8,7 @@ use skycell::channel::fading::FadingRng;
 use skycell::environment::Environment;
 use skycell::rng::{Stream, derive_seed};
 
-use crate::{flat_scenario_of, mask_bytes, sanitize, value_error};
+use crate::{push_mask, sanitize, scenario_of, value_error};
 
 /// Batches at least this large are stepped on rayon's threads.
 const PARALLEL_MIN_ENVS: usize = 64;
@@ -88,10 +88,12 @@ pub(crate) struct BatchCore {
     slots: Vec<Slot>,
     seed: u64,
     j: usize,
+    /// Actions per ABS (4, or 6 with several levels).
+    actions: usize,
     strict: bool,
 }
 
-/// Observation arrays of a batch: cells (n, J), steps done (n), masks (n, J, 4).
+/// Observation arrays of a batch: places (n, J), steps done (n), masks (n, J, A).
 type BatchObs<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i8>>);
 
 impl BatchCore {
@@ -103,13 +105,13 @@ impl BatchCore {
         let j = self.j;
         let mut cells = Vec::with_capacity(self.slots.len() * j);
         let mut t = Vec::with_capacity(self.slots.len());
-        let mut masks = Vec::with_capacity(self.slots.len() * j * 4);
+        let mut masks = Vec::with_capacity(self.slots.len() * j * self.actions);
         for s in &self.slots {
             let env = &s.env;
             cells.extend(env.cells().iter().map(|&c| c as i64));
             t.push(env.t() as i64);
             for a in 0..j {
-                masks.extend_from_slice(&mask_bytes(env, a));
+                push_mask(env, a, &mut masks);
             }
         }
         (PyArray1::from_vec(py, cells), PyArray1::from_vec(py, t), PyArray1::from_vec(py, masks))
@@ -124,7 +126,7 @@ impl BatchCore {
         if n_envs == 0 || n_envs > 65_536 {
             return Err(value_error(format!("num_envs is {n_envs}; must be in 1..=65536")));
         }
-        let sc = flat_scenario_of(config_text, &overrides)?;
+        let sc = scenario_of(config_text, &overrides)?;
         let j = sc.num_abs;
         let slots = (0..n_envs)
             .map(|i| Slot {
@@ -135,7 +137,7 @@ impl BatchCore {
                 replaced: vec![false; j],
             })
             .collect();
-        Ok(BatchCore { slots, seed, j, strict })
+        Ok(BatchCore { slots, seed, j, actions: sc.grid.actions(), strict })
     }
 
     /// Restarts every environment (flight counters back to 0, with the
@@ -235,5 +237,11 @@ impl BatchCore {
     #[getter]
     fn num_abs(&self) -> usize {
         self.j
+    }
+
+    /// Actions per ABS (4, or 6 with several levels).
+    #[getter]
+    fn num_actions(&self) -> usize {
+        self.actions
     }
 }

@@ -17,10 +17,23 @@ use skycell::report::replay::caption;
 use skycell::rng::{SimRng, Stream, stream_rng};
 use skycell::scenario::Scenario;
 
-use crate::{flat_scenario_of, mask_bytes, policy_actions, sanitize, value_error};
+use crate::{policy_actions, push_mask, sanitize, scenario_of, value_error};
 
 /// What one step of [`Core::step`] returns (a tuple on the Python side).
-type StepTuple = (Vec<f64>, Vec<f64>, Vec<bool>, Vec<bool>, Vec<usize>, bool, Vec<bool>, Vec<f64>, Vec<u32>, Vec<u32>);
+type StepTuple = (
+    Vec<f64>,
+    Vec<f64>,
+    Vec<bool>,
+    Vec<bool>,
+    Vec<usize>,
+    bool,
+    Vec<bool>,
+    Vec<f64>,
+    Vec<u32>,
+    Vec<u32>,
+    Vec<f64>,
+    Vec<f64>,
+);
 
 /// One simulator: the scenario of a config, its environment and the fading
 /// stream of the current flight.
@@ -63,7 +76,7 @@ impl Core {
     #[new]
     #[pyo3(signature = (config_text, overrides, strict = false))]
     fn new(config_text: &str, overrides: Vec<String>, strict: bool) -> PyResult<Self> {
-        let sc = flat_scenario_of(config_text, &overrides)?;
+        let sc = scenario_of(config_text, &overrides)?;
         let j = sc.num_abs;
         let seed = sc.config.seed;
         let starts: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
@@ -96,6 +109,31 @@ impl Core {
     #[getter]
     fn grid_m(&self) -> usize {
         self.sc().grid.m
+    }
+
+    /// Actions per ABS: the four moves, or six (up, down) with several
+    /// altitude levels.
+    #[getter]
+    fn num_actions(&self) -> usize {
+        self.sc().grid.actions()
+    }
+
+    /// The altitude levels' heights, metres (one in the paper's model). A
+    /// place is `level * M^2 + cell`.
+    #[getter]
+    fn heights_m(&self) -> Vec<f64> {
+        self.sc().grid.heights_m.clone()
+    }
+
+    /// `[abs] battery_j`, J (None: no battery).
+    #[getter]
+    fn battery_j(&self) -> Option<f64> {
+        self.sc().energy.battery_j
+    }
+
+    /// Propulsion energy each ABS has spent in this flight, J.
+    fn spent_j(&self) -> Vec<f64> {
+        if self.env.t() == 0 { vec![0.0; self.sc().num_abs] } else { self.env.last_outcome().spent_j.clone() }
     }
 
     /// T (steps per episode).
@@ -198,9 +236,15 @@ impl Core {
         self.env.done()
     }
 
-    /// A(s, t) of each ABS as four 0/1 values (all 0 once landed).
-    fn masks(&self) -> Vec<[i8; 4]> {
-        (0..self.sc().num_abs).map(|j| mask_bytes(&self.env, j)).collect()
+    /// A(s, t) of each ABS as one 0/1 value per action (all 0 once landed).
+    fn masks(&self) -> Vec<Vec<i8>> {
+        (0..self.sc().num_abs)
+            .map(|j| {
+                let mut m = Vec::with_capacity(self.sc().grid.actions());
+                push_mask(&self.env, j, &mut m);
+                m
+            })
+            .collect()
     }
 
     /// Cells visited by each ABS in this flight, from its start.
@@ -210,7 +254,9 @@ impl Core {
 
     /// One step with `actions[j]` for ABS j (ignored for landed ABSs).
     /// Returns (rate, reward, collided, landed, cell, done, replaced,
-    /// power_w, users_served, subchannels_used), per ABS but `done`.
+    /// power_w, users_served, subchannels_used, energy_j, spent_j), per ABS
+    /// but `done`: `energy_j` this step's propulsion energy, `spent_j` the
+    /// flight's so far.
     fn step(&mut self, actions: Vec<i64>) -> PyResult<StepTuple> {
         let j_abs = self.sc().num_abs;
         if actions.len() != j_abs {
@@ -254,6 +300,8 @@ impl Core {
                 power_w,
                 served,
                 used,
+                out.energy_j,
+                out.spent_j,
             ))
         })()
     }

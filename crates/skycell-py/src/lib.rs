@@ -48,20 +48,6 @@ pub(crate) fn scenario_of(config_text: &str, overrides: &[String]) -> PyResult<A
     cfg.validate().map_err(value_error)
 }
 
-/// [`scenario_of`] for the step-by-step environments, whose action space
-/// is the four moves: several altitude levels are refused (train and
-/// compare take them).
-pub(crate) fn flat_scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Arc<Scenario>> {
-    let sc = scenario_of(config_text, overrides)?;
-    if sc.grid.levels() > 1 {
-        return Err(value_error(format!(
-            "`[abs] altitudes_m` = {:?}: the Python environments fly one level (four moves); train and compare take several",
-            sc.grid.heights_m
-        )));
-    }
-    Ok(sc)
-}
-
 /// The legal action that brings ABS `j` closest to its final cell (lowest
 /// index on ties).
 fn closest_legal(env: &Environment, j: usize, mask: ActionMask) -> usize {
@@ -91,9 +77,12 @@ pub(crate) fn sanitize(
             continue;
         }
         let a = raw(j);
-        if !(0..4).contains(&a) {
+        let actions = env.scenario().grid.actions();
+        if !(0..actions as i64).contains(&a) {
+            let moves = if actions > 4 { ", 4 up, 5 down" } else { "" };
             return Err(format!(
-                "action of abs_{j} is {a}; must be 0..=3 (0 right/+x, 1 left/-x, 2 forward/+y, 3 backward/-y)"
+                "action of abs_{j} is {a}; must be 0..={} (0 right/+x, 1 left/-x, 2 forward/+y, 3 backward/-y{moves})",
+                actions - 1
             ));
         }
         let mask = env.mask(j);
@@ -113,10 +102,11 @@ pub(crate) fn sanitize(
     Ok(())
 }
 
-/// The four mask bits of ABS j as 0/1 bytes.
-pub(crate) fn mask_bytes(env: &Environment, j: usize) -> [i8; 4] {
+/// The mask bits of ABS j as 0/1 bytes, one per action (4, or 6 with
+/// several levels), appended to `out`.
+pub(crate) fn push_mask(env: &Environment, j: usize, out: &mut Vec<i8>) {
     let m = env.mask(j);
-    [0, 1, 2, 3].map(|a| i8::from(m.contains(a)))
+    out.extend((0..env.scenario().grid.actions()).map(|a| i8::from(m.contains(a))));
 }
 
 /// The action of `policy` for every ABS of `env` (0 for landed ones).

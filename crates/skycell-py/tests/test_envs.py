@@ -325,4 +325,71 @@ def test_the_step_result_names_the_cores_tuple():
     out = skycell.StepResult(*raw)
     assert out.rate == raw[0] and out.reward == raw[1] and out.landed == raw[3] and out.cells == raw[4]
     assert out.done is raw[5] and out.subchannels_used == raw[9]
-    assert len(skycell.StepResult._fields) == len(raw) == 10
+    assert out.energy_j == raw[10] and out.spent_j == raw[11] and out.energy_j == out.spent_j
+    assert len(skycell.StepResult._fields) == len(raw) == 12
+
+
+THREE_D = dict(
+    abs_altitudes_m=[50.0, 100.0, 200.0, 300.0],
+    abs_start_height_m=[100.0, 100.0],
+    abs_end_height_m=[100.0, 100.0],
+    abs_battery_j=110000.0,
+)
+
+
+def test_the_checkers_pass_on_a_3d_battery_scenario():
+    parallel_api_test(skycell.ParallelEnv(**THREE_D), num_cycles=300)
+    parallel_seed_test(lambda: skycell.ParallelEnv(**THREE_D))
+    check_env(skycell.GymEnv(render_mode="rgb_array", others="direct", **THREE_D))
+
+
+def test_3d_flights_have_six_actions_heights_and_a_battery_that_never_runs_dry():
+    env = skycell.ParallelEnv(**THREE_D)
+    assert env.action_space("abs_0").n == 6 == len(skycell.ACTIONS_3D)
+    rng = np.random.default_rng(3)
+    obs, _ = env.reset(seed=5)
+    heights = {50.0, 100.0, 200.0, 300.0}
+    for a in env.agents:
+        assert obs[a]["height_m"][0] == 100.0 and obs[a]["level"] == 1
+        assert obs[a]["battery_j"][0] == 110000.0
+        assert obs[a]["action_mask"].shape == (6,)
+    spent = {a: 0.0 for a in env.agents}
+    climbs = 0
+    while env.agents:
+        act = random_legal(obs, env.agents, rng)
+        climbs += sum(v >= 4 for v in act.values())
+        obs, _, term, trunc, info = env.step(act)
+        for a in info:
+            # The step's energy adds up to the flight's, and the battery
+            # observed is what is left of it.
+            spent[a] += info[a]["energy_j"]
+            assert info[a]["spent_j"] == pytest.approx(spent[a], rel=1e-12)
+            assert obs[a]["battery_j"][0] == pytest.approx(110000.0 - spent[a], rel=1e-6)
+            assert obs[a]["battery_j"][0] >= 0.0
+            assert float(obs[a]["height_m"][0]) in heights
+            assert not trunc[a], "the deadline and the battery masks let every flight land"
+    assert climbs > 0, "random legal flights use the vertical moves"
+
+
+def test_the_batch_env_takes_the_vertical_moves():
+    env = skycell.BatchEnv(8, seed=1, **THREE_D)
+    assert env.num_actions == 6
+    obs = env.reset()
+    assert obs["action_mask"].shape == (8, 2, 6)
+    rng = np.random.default_rng(0)
+    for _ in range(150):
+        obs, _, _, _, info = env.step(env.sample_actions(obs["action_mask"], rng))
+        assert not info["action_replaced"].any()
+    # Places run over the levels: level * M^2 + cell.
+    assert obs["cell"].max() < 4 * 30 * 30
+
+
+def test_an_action_beyond_the_moves_is_refused_by_name():
+    env = skycell.ParallelEnv(strict_actions=True)
+    env.reset(seed=1)
+    with pytest.raises(ValueError, match=r"must be 0..=3"):
+        env.step({"abs_0": 4, "abs_1": 0})
+    env3 = skycell.ParallelEnv(strict_actions=True, **THREE_D)
+    env3.reset(seed=1)
+    with pytest.raises(ValueError, match=r"must be 0..=5 .*4 up, 5 down"):
+        env3.step({"abs_0": 6, "abs_1": 0})

@@ -16,7 +16,7 @@ from typing import Any
 
 from . import _core
 from ._config import SECTIONS, resolve, toml_value, with_python_words
-from .envs import ACTIONS, BatchEnv, GymEnv, ParallelEnv, StepResult
+from .envs import ACTIONS, ACTIONS_3D, BatchEnv, GymEnv, ParallelEnv, StepResult
 
 __version__ = _core.VERSION
 
@@ -64,6 +64,7 @@ def compare(config: Any = None, methods: Sequence[str] | None = None, samples: i
 
 __all__ = [
     "ACTIONS",
+    "ACTIONS_3D",
     "BatchEnv",
     "GymEnv",
     "METHODS",

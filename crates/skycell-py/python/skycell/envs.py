@@ -7,11 +7,18 @@ per agent):
 - ``step``: steps done in the flight, 0..T (``Discrete(T + 1)``);
 - ``position``: the cell centre, metres (``Box``, float32);
 - ``target``: the centre of its final cell, metres;
-- ``action_mask``: A(s, t) as four 0/1 int8 values (docs/model.md 2: inside the
-  area and, in deadline mode, still able to land by T); all 0 once landed.
+- ``action_mask``: A(s, t) as one 0/1 int8 value per action (docs/model.md 2:
+  inside the area and, in deadline mode, still able to land by T; with a
+  battery, still able to land on what is left); all 0 once landed;
+- with several altitude levels (``[abs] altitudes_m``), also ``level``
+  (``Discrete(L)``) and ``height_m`` (``Box``, float32);
+- with a battery (``[abs] battery_j``), also ``battery_j``: the energy left,
+  J (``Box`` from 0 to the battery, float32).
 
 Actions: ``Discrete(4)``: 0 right (+x), 1 left (-x), 2 forward (+y),
-3 backward (-y). An action outside the mask is replaced by the legal action
+3 backward (-y); with several levels ``Discrete(6)``: also 4 up and 5 down
+(one level each). Every step's ``info`` has ``energy_j`` (the step's
+propulsion energy, J) and ``spent_j`` (the flight's so far). An action outside the mask is replaced by the legal action
 that brings the ABS closest to its final cell (reported as
 ``info["action_replaced"]``), or raises ``ValueError`` with
 ``strict_actions=True``.
@@ -59,6 +66,8 @@ def _policy_files(path) -> tuple[str, bytes | None]:
     with open(os.path.join(os.path.dirname(path), name), "rb") as f:
         return text, f.read()
 ACTIONS = ("right", "left", "forward", "backward")
+#: The actions with several altitude levels (``Discrete(6)``).
+ACTIONS_3D = ACTIONS + ("up", "down")
 
 
 def _fading_seed(rng: np.random.Generator) -> int:
@@ -79,36 +88,54 @@ class _Sim:
         self.num_abs = c.num_abs
         self.m = c.grid_m
         self.steps = c.steps
+        self.num_actions = c.num_actions
+        self.heights = list(c.heights_m)
+        self.battery = c.battery_j
         x0, y0, x1, y1 = c.area
         self.lo = np.array([x0, y0], dtype=np.float32)
         self.hi = np.array([x1, y1], dtype=np.float32)
         self.span = np.array([x1 - x0, y1 - y0], dtype=np.float64)
         self.origin = np.array([x0, y0], dtype=np.float64)
         self.centres = [tuple(c.centre(cell)) for cell in range(self.m * self.m)] if self.m <= 300 else None
-        self.targets = [self.centre(e) for e in c.end_cells]
+        self.targets = [self.centre(e % (self.m * self.m)) for e in c.end_cells]
 
     def centre(self, cell: int):
         return self.centres[cell] if self.centres is not None else tuple(self.core.centre(cell))
 
     def observation_space(self) -> spaces.Dict:
-        return spaces.Dict(
-            {
-                "cell": spaces.Discrete(self.m * self.m),
-                "step": spaces.Discrete(self.steps + 1),
-                "position": spaces.Box(self.lo, self.hi, dtype=np.float32),
-                "target": spaces.Box(self.lo, self.hi, dtype=np.float32),
-                "action_mask": spaces.Box(0, 1, shape=(4,), dtype=np.int8),
-            }
-        )
+        space: dict[str, spaces.Space] = {
+            "cell": spaces.Discrete(self.m * self.m),
+            "step": spaces.Discrete(self.steps + 1),
+            "position": spaces.Box(self.lo, self.hi, dtype=np.float32),
+            "target": spaces.Box(self.lo, self.hi, dtype=np.float32),
+            "action_mask": spaces.Box(0, 1, shape=(self.num_actions,), dtype=np.int8),
+        }
+        if len(self.heights) > 1:
+            space["level"] = spaces.Discrete(len(self.heights))
+            space["height_m"] = spaces.Box(min(self.heights), max(self.heights), shape=(1,), dtype=np.float32)
+        if self.battery is not None:
+            space["battery_j"] = spaces.Box(0.0, self.battery, shape=(1,), dtype=np.float32)
+        return spaces.Dict(space)
 
-    def observe(self, j: int, cells, masks, t: int) -> dict:
-        return {
-            "cell": np.int64(cells[j]),
+    def observe(self, j: int, places, masks, t: int, spent=None) -> dict:
+        """ABS j's observation; `places` as the core gives them (``level *
+        M^2 + cell``), `spent` the energy spent (the core's when None)."""
+        cells = self.m * self.m
+        place = int(places[j])
+        obs = {
+            "cell": np.int64(place % cells),
             "step": np.int64(t),
-            "position": np.array(self.centre(cells[j]), dtype=np.float32),
+            "position": np.array(self.centre(place % cells), dtype=np.float32),
             "target": np.array(self.targets[j], dtype=np.float32),
             "action_mask": np.array(masks[j], dtype=np.int8),
         }
+        if len(self.heights) > 1:
+            obs["level"] = np.int64(place // cells)
+            obs["height_m"] = np.array([self.heights[place // cells]], dtype=np.float32)
+        if self.battery is not None:
+            used = (self.core.spent_j() if spent is None else spent)[j]
+            obs["battery_j"] = np.array([min(max(self.battery - used, 0.0), self.battery)], dtype=np.float32)
+        return obs
 
     def reset_core(self, rng: np.random.Generator, options: dict | None) -> dict:
         options = options or {}
@@ -167,6 +194,10 @@ class StepResult(NamedTuple):
     users_served: list[int]
     #: Sub-channels used.
     subchannels_used: list[int]
+    #: Propulsion energy of the step's move, J (0 once landed).
+    energy_j: list[float]
+    #: Propulsion energy spent in the flight so far, J.
+    spent_j: list[float]
 
 
 def _step(core: _core.Core, actions: list[int]) -> StepResult:
@@ -182,6 +213,8 @@ def _info(out: StepResult, j: int) -> dict:
         "power_w": float(out.power_w[j]),
         "users_served": int(out.users_served[j]),
         "subchannels_used": int(out.subchannels_used[j]),
+        "energy_j": float(out.energy_j[j]),
+        "spent_j": float(out.spent_j[j]),
     }
 
 
@@ -205,7 +238,7 @@ class ParallelEnv(_PZParallelEnv):
         self.agents: list[str] = []
         self._index = {a: j for j, a in enumerate(self.possible_agents)}
         self._obs_spaces = {a: self._sim.observation_space() for a in self.possible_agents}
-        self._act_spaces = {a: spaces.Discrete(4) for a in self.possible_agents}
+        self._act_spaces = {a: spaces.Discrete(self._sim.num_actions) for a in self.possible_agents}
         self.state_space = self._sim.state_space()
         self._np_random: np.random.Generator | None = None
 
@@ -244,7 +277,7 @@ class ParallelEnv(_PZParallelEnv):
         obs, rew, term, trunc, infos = {}, {}, {}, {}, {}
         for a in live:
             j = self._index[a]
-            obs[a] = self._sim.observe(j, out.cells, masks, t)
+            obs[a] = self._sim.observe(j, out.cells, masks, t, out.spent_j)
             rew[a] = float(out.reward[j])
             term[a] = bool(out.landed[j])
             trunc[a] = bool(out.done and not out.landed[j])
@@ -311,7 +344,7 @@ class GymEnv(gymnasium.Env):
             else:
                 raise TypeError(f"others must be 'direct', a policy.json path or a callable, not {type(others).__name__}")
         self.observation_space = self._sim.observation_space()
-        self.action_space = spaces.Discrete(4)
+        self.action_space = spaces.Discrete(self._sim.num_actions)
 
     @property
     def core(self):
@@ -350,7 +383,8 @@ class BatchEnv:
     ``BatchEnv(num_envs, config=None, seed=0, strict_actions=False,
     **overrides)``. ``reset()`` and ``step(actions)`` (an ``(n, J)`` integer
     array) return observation arrays ``{"cell": (n, J), "step": (n,),
-    "action_mask": (n, J, 4)}``; ``step`` also returns rewards, terminated
+    "action_mask": (n, J, A)}`` (A = ``num_actions``: 4, or 6 with several
+    levels, where ``cell`` is the place ``level * M^2 + cell``); ``step`` also returns rewards, terminated
     and truncated ``(n, J)`` and info (``rate`` (n, J), ``done`` (n,),
     ``action_replaced`` (n, J)). A finished environment starts its next
     flight at once; the observation returned is that of the new flight.
@@ -361,10 +395,11 @@ class BatchEnv:
         self.core = with_python_words(overrides, _core.BatchCore, text, sets, int(num_envs), int(seed), strict_actions)
         self.num_envs = self.core.num_envs
         self.num_abs = self.core.num_abs
+        self.num_actions = self.core.num_actions
 
     def _obs(self, cells, t, masks) -> dict:
         n, j = self.num_envs, self.num_abs
-        return {"cell": cells.reshape(n, j), "step": t, "action_mask": masks.reshape(n, j, 4)}
+        return {"cell": cells.reshape(n, j), "step": t, "action_mask": masks.reshape(n, j, self.num_actions)}
 
     def reset(self, seed: int | None = None) -> dict:
         return self._obs(*self.core.reset(seed))
@@ -378,7 +413,7 @@ class BatchEnv:
 
     @staticmethod
     def sample_actions(action_mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Uniformly random legal actions for an ``(n, J, 4)`` mask (0 where
+        """Uniformly random legal actions for an ``(n, J, A)`` mask (0 where
         nothing is legal)."""
         u = rng.random(action_mask.shape) * action_mask
         return u.argmax(axis=-1)
