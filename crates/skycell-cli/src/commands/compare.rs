@@ -187,6 +187,16 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result
         .collect();
     let map = figures::trajectory_map(sc, &panels).map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectories", &map)?;
+    if sc.grid.levels() > 1 || sc.energy.battery_j.is_some() {
+        let profiles: Vec<figures::Profile> = cmp
+            .methods
+            .iter()
+            .zip(&panels)
+            .map(|(r, p)| figures::Profile::of_points(sc, p.title.clone(), &r.trajectories, &r.heights_m))
+            .collect();
+        let fig = figures::flight_profiles(sc, &profiles).map_err(|e| anyhow!("figure: {e}"))?;
+        write_figure(out, "profiles", &fig)?;
+    }
     let labels: Vec<String> = cmp.methods.iter().map(|r| skycell::experiments::compare::label(cmp, &r.name)).collect();
     let means: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.mean).collect();
     let halves: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.ci95).collect();

@@ -837,3 +837,121 @@ pub fn points(
 ) -> Result<Figure, String> {
     render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x: false, join: false })
 }
+
+/// One panel of [`flight_profiles`]: a method's flight, per ABS its height
+/// at every step and, with a battery, the energy left.
+#[derive(Debug, Clone)]
+pub struct Profile {
+    /// Panel title.
+    pub title: String,
+    /// Per ABS, the height after each step (the start first), m.
+    pub heights_m: Vec<Vec<f64>>,
+    /// Per ABS, the battery's energy left after each step, kJ (empty
+    /// without a battery).
+    pub battery_kj: Vec<Vec<f64>>,
+}
+
+impl Profile {
+    /// The profile of the flights `paths` (per ABS, the places from the
+    /// start to landing) in `sc`: heights from the levels, the energy left
+    /// from the battery and each move's energy.
+    pub fn of(sc: &Scenario, title: String, paths: &[Vec<usize>]) -> Self {
+        let heights_m = paths.iter().map(|p| p.iter().map(|&q| sc.grid.height_m(q)).collect()).collect();
+        let battery_kj = match sc.energy.battery_j {
+            None => Vec::new(),
+            Some(b) => paths
+                .iter()
+                .map(|p| {
+                    let mut left = b;
+                    std::iter::once(b * 1e-3)
+                        .chain(p.windows(2).map(|w| {
+                            let a = sc.grid.action_between(w[0], w[1]).unwrap_or(0);
+                            left -= sc.energy.of_move(&sc.grid, w[0], a);
+                            left * 1e-3
+                        }))
+                        .collect()
+                })
+                .collect(),
+        };
+        Self { title, heights_m, battery_kj }
+    }
+
+    /// [`Profile::of`] from a report's points: per ABS the cell centres
+    /// visited (metres) and, with several levels, their heights.
+    pub fn of_points(sc: &Scenario, title: String, points: &[Vec<[f64; 2]>], heights_m: &[Vec<f64>]) -> Self {
+        let paths: Vec<Vec<usize>> = points
+            .iter()
+            .enumerate()
+            .map(|(j, pts)| {
+                pts.iter()
+                    .enumerate()
+                    .map(|(t, &p)| {
+                        let level = heights_m.get(j).and_then(|h| h.get(t)).and_then(|&h| sc.grid.level_at(h));
+                        sc.grid.place(sc.grid.snap(p), level.unwrap_or(0))
+                    })
+                    .collect()
+            })
+            .collect();
+        Self::of(sc, title, &paths)
+    }
+}
+
+struct Profiles<'a> {
+    panels: &'a [Profile],
+    steps: usize,
+    heights: (f64, f64),
+    battery_kj: Option<f64>,
+}
+
+impl Draw for Profiles<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let n = self.panels.len().max(1);
+        let cols = (n as f64).sqrt().ceil() as usize;
+        let areas = root.split_evenly((n.div_ceil(cols), cols));
+        let x = -0.5..self.steps as f64 + 0.5;
+        let fmt = |v: &f64| format!("{v:.0}");
+        for (panel, area) in self.panels.iter().zip(areas.iter()) {
+            let (top, bottom) = match self.battery_kj {
+                Some(_) => {
+                    let (t, b) = area.split_vertically(area.dim_in_pixel().1 / 2);
+                    (t, Some(b))
+                }
+                None => (area.clone(), None),
+            };
+            let span = (self.heights.1 - self.heights.0).max(1.0);
+            let y = self.heights.0 - 0.1 * span..self.heights.1 + 0.1 * span;
+            let mut chart = line_chart(&top, &panel.title, x.clone(), y, "step", "height (m)", &fmt)?;
+            for (j, h) in panel.heights_m.iter().enumerate() {
+                let pts = h.iter().enumerate().map(|(t, &v)| (t as f64, v));
+                chart
+                    .draw_series(LineSeries::new(pts, colour(j).stroke_width(2)))
+                    .map_err(err)?
+                    .label(format!("ABS {j}"))
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour(j).stroke_width(4)));
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+            if let (Some(b), Some(bottom)) = (self.battery_kj, bottom) {
+                let mut chart = line_chart(&bottom, "", x.clone(), 0.0..b * 1.05, "step", "battery left (kJ)", &fmt)?;
+                for (j, e) in panel.battery_kj.iter().enumerate() {
+                    let pts = e.iter().enumerate().map(|(t, &v)| (t as f64, v));
+                    chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Each method's flight over time (one panel each): every ABS's height and,
+/// with a battery, the energy it has left (docs/energy.md).
+pub fn flight_profiles(sc: &Scenario, panels: &[Profile]) -> Result<Figure, String> {
+    let steps = panels.iter().flat_map(|p| p.heights_m.iter().map(|h| h.len().saturating_sub(1))).max().unwrap_or(1);
+    let heights = sc.grid.heights_m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
+    let battery_kj = sc.energy.battery_j.map(|b| b * 1e-3);
+    let n = panels.len().max(1);
+    let cols = (n as f64).sqrt().ceil() as u32;
+    let rows = n.div_ceil(cols as usize) as u32;
+    let per_row = if battery_kj.is_some() { 560 } else { 320 };
+    render((560 * cols, per_row * rows), &Profiles { panels, steps: steps.max(1), heights, battery_kj })
+}
