@@ -82,6 +82,12 @@ pub struct Frame {
     /// Association "nearest": each user's serving ABS in the step.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub user_abs: Option<Vec<usize>>,
+    /// With several altitude levels: each ABS's height after the step, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height_m: Option<Vec<f64>>,
+    /// With a battery: the energy each ABS has left after the step, J.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_j: Option<Vec<f64>>,
 }
 
 /// One method's flight.
@@ -119,6 +125,9 @@ pub struct Replay {
     pub steps: usize,
     /// The evaluation flight replayed.
     pub flight: u64,
+    /// `[abs] battery_j`, J (the gauge's full scale), with a battery.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub battery_j: Option<f64>,
     /// One flight per method.
     pub runs: Vec<Run>,
 }
@@ -151,6 +160,7 @@ impl Replay {
             subchannels: sc.subchannels,
             steps: sc.steps,
             flight,
+            battery_j: sc.energy.battery_j,
             runs: Vec::new(),
         }
     }
@@ -210,6 +220,11 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
                 env.users_of(j).iter().for_each(|&k| owner[k] = j);
             }
             owner
+        }),
+        height_m: (sc.grid.levels() > 1).then(|| env.cells().iter().map(|&c| sc.grid.height_m(c)).collect()),
+        battery_j: sc.energy.battery_j.map(|b| {
+            let spent = env.last_outcome().spent_j.iter();
+            if env.t() == 0 { vec![b; sc.num_abs] } else { spent.map(|&e| b - e).collect() }
         }),
     }
 }
@@ -431,9 +446,44 @@ mod tests {
                 }
             }
             assert!(run.frames[0].served.iter().flatten().all(Option::is_none));
-            // Static users: no per-frame positions.
+            // Static users: no per-frame positions; one level and no
+            // battery: no heights, no gauge.
             assert!(run.frames.iter().all(|fr| fr.users.is_none() && fr.user_abs.is_none()));
+            assert!(run.frames.iter().all(|fr| fr.height_m.is_none() && fr.battery_j.is_none()));
         }
+    }
+
+    #[test]
+    fn a_3d_replay_on_a_battery_carries_the_heights_and_the_energy_left() {
+        let mut c = Config::default();
+        c.abs.altitudes_m = vec![50.0, 100.0, 200.0];
+        c.abs.start_height_m = vec![200.0, 50.0];
+        c.abs.end_height_m = vec![100.0, 100.0];
+        c.abs.battery_j = 110_000.0;
+        let sc = c.validate().unwrap();
+        let policy = Direct { grid: &sc.grid, end: &sc.end };
+        let run = record(&sc, "direct", &policy, 1);
+        let flight = crate::training::fly(&sc, &policy, 1);
+        let mut replay = Replay::new(&sc, 1);
+        assert_eq!(replay.battery_j, Some(110_000.0));
+        for (j, path) in flight.path.iter().enumerate() {
+            // The energy left after each step: the battery less every move
+            // of the path so far (each move's energy from its action).
+            let mut left = 110_000.0;
+            for (t, fr) in run.frames.iter().enumerate().take(path.len()) {
+                if t > 0 {
+                    let a = sc.grid.action_between(path[t - 1], path[t]).unwrap();
+                    left -= sc.energy.of_move(&sc.grid, path[t - 1], a);
+                }
+                assert_eq!(fr.height_m.as_ref().unwrap()[j], sc.grid.height_m(path[t]));
+                let got = fr.battery_j.as_ref().unwrap()[j];
+                assert!((got - left).abs() <= 1e-9 * left, "ABS {j}, step {t}: {got} vs {left}");
+            }
+            assert!(left > 0.0, "the battery mask lands every flight");
+        }
+        assert_eq!(run.frames[0].height_m.as_deref(), Some(&[200.0, 50.0][..]));
+        replay.runs.push(run);
+        assert!(html(&replay).contains("battery left"));
     }
 
     #[test]
