@@ -60,6 +60,7 @@ pub static PLANNERS: &[&dyn Planner] = &[
     &mpc::JOINT,
     &clairvoyant::ClairvoyantPlanner,
     &mpc::PERFECT,
+    &mpc::JOINT_PERFECT,
     &selfish::SelfishPlanner,
 ];
 
@@ -318,6 +319,7 @@ mod tests {
                 "mpc-joint",
                 "clairvoyant",
                 "mpc-perfect",
+                "mpc-joint-perfect",
                 "selfish"
             ]
         );

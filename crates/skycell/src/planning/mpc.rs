@@ -122,10 +122,13 @@ pub const VELOCITY: MpcPlanner = MpcPlanner { predictor: Predictor::Velocity, jo
 pub const JOINT: MpcPlanner = MpcPlanner { predictor: Predictor::Velocity, joint: true };
 /// `mpc-perfect`.
 pub const PERFECT: MpcPlanner = MpcPlanner { predictor: Predictor::Perfect, joint: false };
+/// `mpc-joint-perfect`.
+pub const JOINT_PERFECT: MpcPlanner = MpcPlanner { predictor: Predictor::Perfect, joint: true };
 
 impl Planner for MpcPlanner {
     fn name(&self) -> &'static str {
         match (self.predictor, self.joint) {
+            (Predictor::Perfect, true) => "mpc-joint-perfect",
             (_, true) => "mpc-joint",
             (Predictor::Hold, false) => "mpc-hold",
             (Predictor::Velocity, false) => "mpc-velocity",
@@ -135,6 +138,9 @@ impl Planner for MpcPlanner {
 
     fn about(&self) -> &'static str {
         match (self.predictor, self.joint) {
+            (Predictor::Perfect, true) => {
+                "mpc-joint on the users' true future positions (an analysis: what a perfect predictor gives the network's planning)"
+            }
             (_, true) => {
                 "the network re-plans every ABS's flight each step against the others' planned flights, users at their last step's velocity (knows: users now and one step ago, every ABS's plan)"
             }
@@ -437,7 +443,7 @@ mod tests {
     #[test]
     fn every_predictor_lands_by_the_deadline_without_a_collision() {
         let sc = moving(2, 3);
-        for p in [HOLD, VELOCITY, JOINT, PERFECT] {
+        for p in [HOLD, VELOCITY, JOINT, PERFECT, JOINT_PERFECT] {
             for f in 0..3 {
                 let mut oracles = [Oracle::knowing(&sc, 2, FlightOf::Eval(0))];
                 let plan = closed_loop(&sc, p, f, &mut oracles);
