@@ -293,7 +293,7 @@ fn write_run(
         "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",
         s.train.episodes, s.eval.avg_sum_rate.mean
     );
-    if sc.grid.levels() > 1 || sc.energy.battery_j.is_some() {
+    if figures::has_profiles(sc) {
         let what = format!("The greedy flight ({:.2} bit/s/Hz)", s.eval.avg_sum_rate.mean);
         let profile = figures::Profile::of_points(sc, what, &s.trajectories, &s.heights_m);
         let fig = figures::flight_profiles(sc, &[profile]).map_err(|e| anyhow!("figure: {e}"))?;

@@ -133,7 +133,7 @@ impl Core {
 
     /// Propulsion energy each ABS has spent in this flight, J.
     fn spent_j(&self) -> Vec<f64> {
-        if self.env.t() == 0 { vec![0.0; self.sc().num_abs] } else { self.env.last_outcome().spent_j.clone() }
+        self.env.spent_j().to_vec()
     }
 
     /// T (steps per episode).

@@ -212,7 +212,12 @@ impl FlightEnergy {
 /// The energy of a flight along `path` (the places from the start, one per
 /// step, to the landing or the last step), J.
 pub fn of_path(energy: &FlightEnergy, grid: &Grid, path: &[usize]) -> f64 {
-    path.windows(2).map(|w| grid.action_between(w[0], w[1]).map_or(0.0, |a| energy.of_move(grid, w[0], a))).sum()
+    of_moves(energy, grid, path).sum()
+}
+
+/// The energy of each move of a flight along `path`, J (as [`of_path`]).
+pub fn of_moves<'a>(energy: &'a FlightEnergy, grid: &'a Grid, path: &'a [usize]) -> impl Iterator<Item = f64> + 'a {
+    path.windows(2).map(|w| grid.action_between(w[0], w[1]).map_or(0.0, |a| energy.of_move(grid, w[0], a)))
 }
 
 #[cfg(test)]

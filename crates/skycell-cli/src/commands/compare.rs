@@ -187,7 +187,7 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result
         .collect();
     let map = figures::trajectory_map(sc, &panels).map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectories", &map)?;
-    if sc.grid.levels() > 1 || sc.energy.battery_j.is_some() {
+    if figures::has_profiles(sc) {
         let profiles: Vec<figures::Profile> = cmp
             .methods
             .iter()

@@ -290,6 +290,12 @@ impl Environment {
         self.s.abs_steps
     }
 
+    /// Propulsion energy each ABS has spent in this flight so far, J (0
+    /// after a reset).
+    pub fn spent_j(&self) -> &[f64] {
+        &self.s.spent_j
+    }
+
     /// A(s, t) of ABS j for its next move (docs/model.md 2); empty once landed.
     #[inline]
     pub fn mask(&self, j: usize) -> ActionMask {

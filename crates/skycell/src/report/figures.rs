@@ -863,13 +863,11 @@ impl Profile {
                 .iter()
                 .map(|p| {
                     let mut left = b;
-                    std::iter::once(b * 1e-3)
-                        .chain(p.windows(2).map(|w| {
-                            let a = sc.grid.action_between(w[0], w[1]).unwrap_or(0);
-                            left -= sc.energy.of_move(&sc.grid, w[0], a);
-                            left * 1e-3
-                        }))
-                        .collect()
+                    let moves = crate::energy::of_moves(&sc.energy, &sc.grid, p).map(|e| {
+                        left -= e;
+                        left * 1e-3
+                    });
+                    std::iter::once(b * 1e-3).chain(moves).collect()
                 })
                 .collect(),
         };
@@ -941,6 +939,12 @@ impl Draw for Profiles<'_> {
         }
         Ok(())
     }
+}
+
+/// Whether [`flight_profiles`] has something to show in `sc`: several
+/// altitude levels or a battery.
+pub fn has_profiles(sc: &Scenario) -> bool {
+    sc.grid.levels() > 1 || sc.energy.battery_j.is_some()
 }
 
 /// Each method's flight over time (one panel each): every ABS's height and,

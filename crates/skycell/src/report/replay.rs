@@ -222,10 +222,7 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
             owner
         }),
         height_m: (sc.grid.levels() > 1).then(|| env.cells().iter().map(|&c| sc.grid.height_m(c)).collect()),
-        battery_j: sc.energy.battery_j.map(|b| {
-            let spent = env.last_outcome().spent_j.iter();
-            if env.t() == 0 { vec![b; sc.num_abs] } else { spent.map(|&e| b - e).collect() }
-        }),
+        battery_j: sc.energy.battery_j.map(|b| env.spent_j().iter().map(|&e| b - e).collect()),
     }
 }
 
