@@ -64,7 +64,11 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
         if let Some(o) = &cmp.optimum {
             println!(
                 "optimum: {} ({:.1} s{}, peak memory {:.0} MiB, {} samples per expected rate)",
-                if o.proven { "proven" } else { "best flight found (best-response DP), not proven" },
+                if o.proven {
+                    "proven".to_string()
+                } else {
+                    format!("best flight found ({}), not proven", skycell::experiments::compare::found_by(o))
+                },
                 o.wall_s,
                 if o.from_cache { ", from the optimum cache" } else { "" },
                 o.peak_memory_mb,

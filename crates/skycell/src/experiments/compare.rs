@@ -284,6 +284,17 @@ pub fn markdown(c: &Comparison) -> String {
     s
 }
 
+/// How a reference that is not proven was found: the best-response DP
+/// (J > 2, clairvoyant), or under a battery with several levels the DP with
+/// its energy priced.
+pub fn found_by(o: &OptimumInfo) -> &'static str {
+    if o.note.contains("Lagrangian") {
+        "that fits the battery: the DP with its energy priced, the Lagrangian dual"
+    } else {
+        "best-response DP"
+    }
+}
+
 /// One line on the comparison's reference: what it is (the proven optimum
 /// of the DP's objective, or the best flight found), its own value on the
 /// planners' samples, the certified range where the bound holds, and what
@@ -292,11 +303,9 @@ pub fn markdown(c: &Comparison) -> String {
 pub fn reference_line(c: &Comparison) -> Option<String> {
     let (name, o) = reference(c)?;
     let what = if o.proven {
-        "the proven optimum of the DP's objective"
-    } else if o.note.starts_with("best-response") {
-        "the best flight found (best-response DP), not a proven optimum"
+        "the proven optimum of the DP's objective".to_string()
     } else {
-        "the best flight found (the DP without the battery, its plan repaired to fit it), not a proven optimum"
+        format!("the best flight found ({}), not a proven optimum", found_by(o))
     };
     let range = match (o.upper_bound, o.certified_gap_pct, o.proven) {
         (Some(b), Some(g), true) => format!("; its certified upper bound is {b:.3} (the value is {g:.2}% below it)"),

@@ -387,10 +387,10 @@ impl Replan {
         let avoid = |s: usize, c: usize| s == t + 1 && taken.contains(&c);
         let free = |_: usize, _: usize| false;
         let here = self.cells[j];
-        let mut dp = SingleDp { sc, j, r: &r, forbidden: &avoid };
+        let mut dp = SingleDp { sc, j, r: &r, forbidden: &avoid, price: 0.0 };
         dp.values_from(t, here, &mut self.values);
         if self.values[t * c_n + here] == f64::NEG_INFINITY {
-            dp = SingleDp { sc, j, r: &r, forbidden: &free };
+            dp = SingleDp { sc, j, r: &r, forbidden: &free, price: 0.0 };
             dp.values_from(t, here, &mut self.values);
         }
         let Some(plans) = &mut self.plans else {

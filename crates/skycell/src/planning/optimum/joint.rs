@@ -18,17 +18,18 @@ use crate::planning::{Oracle, Plan, landing_mask};
 use crate::scenario::Scenario;
 
 /// Each ABS's tables alone: its rate alone in the sky per cell and its
-/// single-ABS values (what is left after the other has landed).
+/// single-ABS values at a price per joule (what is left after the other has
+/// landed).
 struct Singles {
     alone: [Vec<f64>; 2],
     single: [Vec<f64>; 2],
+    price: f64,
 }
 
 impl Singles {
-    fn new(sc: &Arc<Scenario>, samples: usize) -> Self {
-        let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-        let single = [0, 1].map(|j| alone_values(sc, j, &alone[j]));
-        Self { alone, single }
+    fn priced(sc: &Arc<Scenario>, alone: &[Vec<f64>; 2], price: f64) -> Self {
+        let single = [0, 1].map(|j| alone_values(sc, j, &alone[j], price));
+        Self { alone: alone.clone(), single, price }
     }
 
     /// The mixed rates of [`prune`]: `both[p]` where computed (not NEG),
@@ -85,12 +86,14 @@ struct Move {
     /// Its rate alone plus its single-ABS value from there: what the move
     /// is worth once the other has landed (NEG if it cannot land in time).
     alone: f64,
+    /// The price of its energy (0 without a price).
+    cost: f64,
 }
 
 /// ABS j's moves from `c` at step t (its landing mask's order).
 fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usize) -> ([Move; MAX_ACTIONS], usize) {
     let c_n = sc.grid.places();
-    let mut out = [Move { a: 0, n: 0, lands: false, rank: u32::MAX, alone: NEG }; MAX_ACTIONS];
+    let mut out = [Move { a: 0, n: 0, lands: false, rank: u32::MAX, alone: NEG, cost: 0.0 }; MAX_ACTIONS];
     let mut k = 0;
     for a in landing_mask(sc, j, c, t + 1, 0.0).iter() {
         let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
@@ -101,6 +104,7 @@ fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usi
             lands: n == sc.end[j],
             rank: layers.rank[j][(t + 1) * c_n + n],
             alone: if rest == NEG { NEG } else { s.alone[j][n] + rest },
+            cost: if s.price == 0.0 { 0.0 } else { s.price * sc.energy.of_move(&sc.grid, c, a) },
         };
         k += 1;
     }
@@ -111,8 +115,9 @@ fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usi
 /// `m0` and `m1`: its value and a0 * 6 + a1 (NEG and u8::MAX: none), the
 /// first of the largest in the order a0, then a1. A landing move is worth
 /// the other ABS's alone-in-the-sky value from its next cell, two landings
-/// 0, a collision nothing; `next` holds the values of step t + 1's
-/// both-flying states, `width_next` of them per row.
+/// 0, a collision nothing, each less the price of both moves' energy;
+/// `next` holds the values of step t + 1's both-flying states,
+/// `width_next` of them per row.
 #[inline]
 fn best_joint(m0: &[Move], m1: &[Move], both: &[f64], c_n: usize, next: &[f64], width_next: usize) -> (f64, u8) {
     let mut best = (NEG, u8::MAX);
@@ -127,7 +132,7 @@ fn best_joint(m0: &[Move], m1: &[Move], both: &[f64], c_n: usize, next: &[f64], 
                     let rest = next[e0.rank as usize * width_next + e1.rank as usize];
                     if rest == NEG { NEG } else { both[e0.n * c_n + e1.n] + rest }
                 }
-            };
+            } - (e0.cost + e1.cost);
             if value > best.0 {
                 best = (value, e0.a * MAX_ACTIONS as u8 + e1.a);
             }
@@ -230,31 +235,38 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
 
 /// The joint positions' rates the exact DP needs, by [`prune`]'s branch
 /// and bound (with the dual solver, whose rates the bound does not cover,
-/// or without `prunes`: all of them), and the DP on them; and how many
-/// rates were computed.
-fn solve(sc: &Arc<Scenario>, samples: usize, s: &Singles, layers: &Layers, prunes: bool) -> (Backward, usize) {
+/// or without `prunes`: all of them), added to `both` (the rates computed
+/// so far, NEG where not yet), and the DP on them; and how many rates were
+/// computed.
+fn solve(
+    sc: &Arc<Scenario>,
+    samples: usize,
+    s: &Singles,
+    layers: &Layers,
+    prunes: bool,
+    both: &mut [f64],
+) -> (Backward, usize) {
     let c_n = sc.grid.places();
-    let bound = prune::separable_through(sc, &s.alone, &s.single);
+    let bound = prune::separable_through(sc, &s.alone, &s.single, s.price);
     let candidate = |p: usize| bound[p] > NEG;
-    let mut both = vec![NEG; c_n * c_n];
     if !(prunes && matches!(sc.solver, crate::allocation::Solver::Exact)) {
-        let n = evaluate(sc, samples, &mut both, &candidate);
-        return (backward(sc, s, &both, layers, None), n);
+        let n = evaluate(sc, samples, both, &candidate);
+        return (backward(sc, s, both, layers, None), n);
     }
     let finite: Vec<f64> = bound.iter().copied().filter(|&b| b > NEG).collect();
     let tranche = prune::tranche(finite.len());
     let first = prune::top_threshold(finite, tranche);
-    let mut evaluated = evaluate(sc, samples, &mut both, &|p| candidate(p) && bound[p] >= first);
+    let mut evaluated = evaluate(sc, samples, both, &|p| candidate(p) && bound[p] >= first);
     loop {
-        let dp = backward(sc, s, &both, layers, None);
+        let dp = backward(sc, s, both, layers, None);
         let v = dp.v0;
         // The missing positions' scores: with a flight found (v, the value
         // of a real flight, at most the optimum), the mixed bound through
         // them, and a flight through one scored below v is not the
         // optimum; without one yet, the separable bound.
         let (score, lb) = if v > NEG {
-            let mixed = s.mixed(&both, &candidate);
-            let fwd = prune::forward(sc, layers, &mixed);
+            let mixed = s.mixed(both, &candidate);
+            let fwd = prune::forward(sc, layers, &mixed, s.price);
             (backward(sc, s, &mixed, layers, Some(&fwd)).max_through, v - prune::MARGIN_REL * v.abs())
         } else {
             (bound.clone(), NEG)
@@ -269,57 +281,117 @@ fn solve(sc: &Arc<Scenario>, samples: usize, s: &Singles, layers: &Layers, prune
         // the next tranche of them by score.
         let all = needed.len() <= tranche;
         let cut = if all { lb } else { prune::top_threshold(needed, tranche) };
-        evaluated += evaluate(sc, samples, &mut both, &|p| candidate(p) && score[p] > lb && score[p] >= cut);
+        evaluated += evaluate(sc, samples, both, &|p| candidate(p) && score[p] > lb && score[p] >= cut);
         if all {
-            return (backward(sc, s, &both, layers, None), evaluated);
+            return (backward(sc, s, both, layers, None), evaluated);
         }
     }
 }
 
-/// The exact optimum of two ABSs.
-pub(super) fn optimum_two(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    optimum_two_with(sc, samples, true)
-}
-
-/// [`optimum_two`], with or without [`prune`]'s branch and bound (without:
+/// The exact optimum of two ABSs, with or without [`prune`]'s branch and bound (without:
 /// every joint position's rate, the reference the tests compare with).
+#[cfg(test)]
 pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool) -> Optimum {
-    let c_n = sc.grid.places();
-    let tb = Singles::new(sc, samples);
-    let layers = Layers::new(sc);
-    let (Backward { v0, act, states, .. }, evaluated) = solve(sc, samples, &tb, &layers, prunes);
-    let (s0, s1) = (sc.start[0], sc.start[1]);
-    // Follow the joint moves forward; after a landing, the other's single DP.
-    let mut paths = vec![vec![s0], vec![s1]];
-    let (mut c0, mut c1, mut t) = (s0, s1, 0);
-    while t < sc.steps && c0 != sc.end[0] && c1 != sc.end[1] {
-        let a = layers.at(c_n, t, c0, c1).map_or(u8::MAX, |i| act[i]);
-        if a == u8::MAX {
-            break; // infeasible (cannot happen for a validated scenario)
-        }
-        c0 = sc.grid.step(c0, Action::from_index(a as usize / MAX_ACTIONS)).expect("inside");
-        c1 = sc.grid.step(c1, Action::from_index(a as usize % MAX_ACTIONS)).expect("inside");
-        paths[0].push(c0);
-        paths[1].push(c1);
-        t += 1;
+    Joint::new(sc, samples, prunes).optimum()
+}
+
+/// The J = 2 DP of one scenario, solved at any price per joule: each ABS's
+/// rates alone and the joint positions' rates computed so far are kept
+/// from one price to the next.
+pub(super) struct Joint<'a> {
+    sc: &'a Arc<Scenario>,
+    samples: usize,
+    prunes: bool,
+    alone: [Vec<f64>; 2],
+    layers: Layers,
+    /// Joint positions' expected sum-rates, NEG where not computed.
+    both: Vec<f64>,
+    /// How many of them were computed.
+    evaluated: usize,
+}
+
+/// One solution of [`Joint`] at a price.
+struct Solved {
+    plan: Plan,
+    /// The rates over the window less the price of the energy, summed.
+    total: f64,
+    states: usize,
+    /// Each ABS's single-ABS values at the price.
+    single: [Vec<f64>; 2],
+}
+
+impl<'a> Joint<'a> {
+    pub(super) fn new(sc: &'a Arc<Scenario>, samples: usize, prunes: bool) -> Self {
+        let c_n = sc.grid.places();
+        let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
+        Self { sc, samples, prunes, alone, layers: Layers::new(sc), both: vec![NEG; c_n * c_n], evaluated: 0 }
     }
-    let no = |_t: usize, _c: usize| false;
-    for (j, c) in [(0, c0), (1, c1)] {
-        if c != sc.end[j] {
-            let r = |_t: usize, c: usize| tb.alone[j][c];
-            SingleDp { sc, j, r: &r, forbidden: &no }.follow(t, c, &tb.single[j], &mut paths[j]);
+
+    /// The optimum without a price: the rates alone.
+    pub(super) fn optimum(&mut self) -> Optimum {
+        let sc = self.sc;
+        let s = self.solve_at(0.0);
+        Optimum {
+            plan: s.plan,
+            value: s.total / sc.steps as f64,
+            proven: true,
+            samples: Oracle::new(sc, self.samples).samples,
+            positions_evaluated: self.positions(),
+            states: s.states,
+            rounds: 0,
+            // The DP's own single-ABS tables are the bound's.
+            upper_bound: bound_of(sc, &s.single),
         }
     }
-    Optimum {
-        plan: Plan { paths, grid: sc.grid.clone() },
-        value: v0 / sc.steps as f64,
-        proven: true,
-        samples: Oracle::new(sc, samples).samples,
-        positions_evaluated: evaluated + 2 * c_n,
-        states,
-        rounds: 0,
-        // The DP's own single-ABS tables are the bound's.
-        upper_bound: bound_of(sc, &tb.single),
+
+    /// The rates whose expectations were computed: the joint positions and
+    /// each ABS's alone.
+    fn positions(&self) -> usize {
+        self.evaluated + 2 * self.sc.grid.places()
+    }
+
+    fn solve_at(&mut self, price: f64) -> Solved {
+        let sc = self.sc;
+        let c_n = sc.grid.places();
+        let tb = Singles::priced(sc, &self.alone, price);
+        let (Backward { v0, act, states, .. }, evaluated) =
+            solve(sc, self.samples, &tb, &self.layers, self.prunes, &mut self.both);
+        self.evaluated += evaluated;
+        let layers = &self.layers;
+        let (s0, s1) = (sc.start[0], sc.start[1]);
+        // Follow the joint moves forward; after a landing, the other's single DP.
+        let mut paths = vec![vec![s0], vec![s1]];
+        let (mut c0, mut c1, mut t) = (s0, s1, 0);
+        while t < sc.steps && c0 != sc.end[0] && c1 != sc.end[1] {
+            let a = layers.at(c_n, t, c0, c1).map_or(u8::MAX, |i| act[i]);
+            if a == u8::MAX {
+                break; // infeasible (cannot happen for a validated scenario)
+            }
+            c0 = sc.grid.step(c0, Action::from_index(a as usize / MAX_ACTIONS)).expect("inside");
+            c1 = sc.grid.step(c1, Action::from_index(a as usize % MAX_ACTIONS)).expect("inside");
+            paths[0].push(c0);
+            paths[1].push(c1);
+            t += 1;
+        }
+        let no = |_t: usize, _c: usize| false;
+        for (j, c) in [(0, c0), (1, c1)] {
+            if c != sc.end[j] {
+                let r = |_t: usize, c: usize| tb.alone[j][c];
+                SingleDp { sc, j, r: &r, forbidden: &no, price }.follow(t, c, &tb.single[j], &mut paths[j]);
+            }
+        }
+        Solved { plan: Plan { paths, grid: sc.grid.clone() }, total: v0, states, single: tb.single }
+    }
+}
+
+impl super::lagrange::PricedDp for Joint<'_> {
+    fn solve(&mut self, price: f64) -> (Plan, f64) {
+        let s = self.solve_at(price);
+        (s.plan, s.total)
+    }
+
+    fn positions(&self) -> usize {
+        Joint::positions(self)
     }
 }
 
@@ -329,15 +401,16 @@ pub(super) fn optimum_two_with(sc: &Arc<Scenario>, samples: usize, prunes: bool)
 #[cfg(test)]
 pub(super) fn bounds(sc: &Arc<Scenario>, samples: usize, exact: &(dyn Fn(usize) -> bool + Sync)) -> [Vec<f64>; 3] {
     let c_n = sc.grid.places();
-    let s = Singles::new(sc, samples);
-    let bound = prune::separable_through(sc, &s.alone, &s.single);
+    let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
+    let s = Singles::priced(sc, &alone, 0.0);
+    let bound = prune::separable_through(sc, &s.alone, &s.single, s.price);
     let candidate = |p: usize| bound[p] > NEG;
     let mut both = vec![NEG; c_n * c_n];
     evaluate(sc, samples, &mut both, &candidate);
     let known: Vec<f64> = (0..c_n * c_n).map(|p| if exact(p) { both[p] } else { NEG }).collect();
     let mixed = s.mixed(&known, &candidate);
     let layers = Layers::new(sc);
-    let fwd = prune::forward(sc, &layers, &mixed);
+    let fwd = prune::forward(sc, &layers, &mixed, s.price);
     let through = backward(sc, &s, &mixed, &layers, Some(&fwd)).max_through;
     [bound, through, both]
 }

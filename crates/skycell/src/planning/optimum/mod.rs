@@ -17,6 +17,7 @@ pub(crate) mod best_response;
 pub use best_response::selfish_equilibrium;
 
 mod joint;
+pub mod lagrange;
 pub(crate) mod prune;
 pub(crate) mod single;
 #[cfg(test)]
@@ -48,7 +49,8 @@ pub struct Optimum {
     pub positions_evaluated: usize,
     /// DP states visited.
     pub states: usize,
-    /// Best-response rounds (J > 2), else 0.
+    /// Best-response rounds (J > 2); under a battery with several levels
+    /// (J <= 2) the prices the Lagrangian dual tried; else 0.
     pub rounds: usize,
     /// A certified upper bound on `value` ([`upper_bound`]), bits/s/Hz.
     pub upper_bound: f64,
@@ -72,7 +74,8 @@ pub struct OptimumInfo {
     pub positions_evaluated: usize,
     /// DP states visited.
     pub states: usize,
-    /// Best-response rounds (J > 2).
+    /// Best-response rounds (J > 2); under a battery with several levels
+    /// (J <= 2) the prices the Lagrangian dual tried.
     pub rounds: usize,
     /// An upper bound on the DP's own value (`expected_avg_sum_rate`) on the
     /// same samples: every ABS alone in the sky, no collision constraint
@@ -105,8 +108,8 @@ impl OptimumInfo {
             )
         } else if sc.num_abs <= 2 {
             format!(
-                "the exact DP without the battery (levels: the energy spent is not in its state) on expected rates from {} fading samples, its plan repaired to fit the battery (each ABS straight for its end from the first move the battery refuses); not a proven optimum, its upper bound is the DP's value",
-                opt.samples
+                "the best flight found that fits the battery, by the exact DP with the energy priced (the Lagrangian dual of the battery constraint, {} prices) on expected rates from {} fading samples; not a proven optimum, its upper bound is the least of the dual's bounds",
+                opt.rounds, opt.samples
             )
         } else {
             format!(
@@ -153,7 +156,7 @@ pub fn cache_key(sc: &Scenario, samples: usize) -> String {
 
 /// The version of the optimum's DP and its oracle: bump it when a change
 /// moves any optimum, so cached ones are not reused.
-pub const DP_VERSION: u32 = 1;
+pub const DP_VERSION: u32 = 2;
 
 /// Relative tolerance of [`verify`]: the re-flown plan's value and the
 /// recomputed bound sum the same rates in other orders than the DP.
@@ -294,24 +297,37 @@ impl Planner for OptimumPlanner {
 /// With several levels and a battery the DP runs without the battery (the
 /// energy spent is not part of its state): when its plan fits every
 /// battery it is the optimum under the battery too (the battery only
-/// removes flights); otherwise the plan is repaired (each ABS leaves it,
-/// straight for its end, at the first move the battery refuses), reported
-/// as the best found, not proven, with the DP's value as its upper bound.
+/// removes flights). Otherwise, for J <= 2, [`lagrange`] prices the energy:
+/// the best flight found that fits, not proven, with the Lagrangian dual's
+/// certified bound; for J > 2 the best-response plan is repaired (each ABS
+/// straight for its end from the first move the battery refuses).
 pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    let opt = match sc.num_abs {
-        1 => optimum_one(sc, samples),
-        2 => joint::optimum_two(sc, samples),
-        _ => best_response::best_response_dp(sc, samples),
-    };
-    if sc.energy.uniform() || opt.plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) {
-        opt
-    } else {
-        repaired(sc, opt, samples)
+    let fits = |opt: &Optimum| sc.energy.uniform() || opt.plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p));
+    match sc.num_abs {
+        1 => {
+            let (opt, mut one) = optimum_one(sc, samples);
+            if fits(&opt) { opt } else { lagrange::under_battery(sc, samples, opt, &mut one) }
+        }
+        2 => {
+            let mut dp = joint::Joint::new(sc, samples, true);
+            let opt = dp.optimum();
+            if fits(&opt) { opt } else { lagrange::under_battery(sc, samples, opt, &mut dp) }
+        }
+        _ => {
+            let mut opt = best_response::best_response_dp(sc, samples);
+            if !fits(&opt) {
+                opt.plan = repair(sc, &opt.plan);
+                opt.value = plan_value(sc, &opt.plan, &mut Oracle::new(sc, samples)) / sc.steps as f64;
+            }
+            opt
+        }
     }
 }
 
-/// [`optimum`]'s repair of a plan that overdraws a battery (several levels).
-fn repaired(sc: &Arc<Scenario>, mut opt: Optimum, samples: usize) -> Optimum {
+/// A plan that fits the batteries made from one that may not (several
+/// levels): each ABS follows its path until the battery refuses a move,
+/// then flies straight for its end.
+fn repair(sc: &Scenario, plan: &Plan) -> Plan {
     let direct = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
     let mut rng = crate::rng::stream_rng(0, crate::rng::Stream::Planner, &[]);
     let paths = (0..sc.num_abs)
@@ -320,7 +336,7 @@ fn repaired(sc: &Arc<Scenario>, mut opt: Optimum, samples: usize) -> Optimum {
             let (mut c, mut spent, mut off) = (sc.start[j], 0.0, false);
             for t in 1..=sc.steps {
                 let mask = super::landing_mask(sc, j, c, t, spent);
-                let planned = opt.plan.paths[j].get(t).and_then(|&n| sc.grid.action_between(c, n));
+                let planned = plan.paths[j].get(t).and_then(|&n| sc.grid.action_between(c, n));
                 off |= !planned.is_some_and(|a| mask.contains(a));
                 let a = match planned {
                     Some(a) if !off => a,
@@ -336,12 +352,7 @@ fn repaired(sc: &Arc<Scenario>, mut opt: Optimum, samples: usize) -> Optimum {
             path
         })
         .collect();
-    let plan = Plan { paths, grid: sc.grid.clone() };
-    let mut oracle = Oracle::new(sc, samples);
-    let value = plan_value(sc, &plan, &mut oracle) / sc.steps as f64;
-    opt.upper_bound = opt.upper_bound.min(opt.value);
-    (opt.plan, opt.value, opt.proven) = (plan, value, false);
-    opt
+    Plan { paths, grid: sc.grid.clone() }
 }
 
 /// A certified upper bound on the optimum's value (the expected average
@@ -354,7 +365,7 @@ fn repaired(sc: &Arc<Scenario>, mut opt: Optimum, samples: usize) -> Optimum {
 /// larger alone), and dropping a constraint can only raise a maximum.
 pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
     let alone: Vec<Vec<f64>> = (0..sc.num_abs).map(|j| alone_rates(sc, j, samples)).collect();
-    let values: Vec<Vec<f64>> = alone.iter().enumerate().map(|(j, rates)| alone_values(sc, j, rates)).collect();
+    let values: Vec<Vec<f64>> = alone.iter().enumerate().map(|(j, rates)| alone_values(sc, j, rates, 0.0)).collect();
     bound_of(sc, &values)
 }
 
@@ -370,17 +381,18 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
             let table = best_response::with_j_at(sc, j, &nobody, make, best_response::Objective::Total);
             let r = |t: usize, c: usize| table[t * c_n + c];
             let no = |_t: usize, _c: usize| false;
-            SingleDp { sc, j, r: &r, forbidden: &no }.values()
+            SingleDp { sc, j, r: &r, forbidden: &no, price: 0.0 }.values()
         })
         .collect();
     bound_of(sc, &values)
 }
 
-/// ABS j's single-ABS DP values on its rates alone in the sky, `rates[c]`.
-fn alone_values(sc: &Arc<Scenario>, j: usize, rates: &[f64]) -> Vec<f64> {
+/// ABS j's single-ABS DP values on its rates alone in the sky, `rates[c]`,
+/// less `price` per joule of its moves.
+fn alone_values(sc: &Arc<Scenario>, j: usize, rates: &[f64], price: f64) -> Vec<f64> {
     let r = |_t: usize, c: usize| rates[c];
     let no = |_t: usize, _c: usize| false;
-    SingleDp { sc, j, r: &r, forbidden: &no }.values()
+    SingleDp { sc, j, r: &r, forbidden: &no, price }.values()
 }
 
 /// The bound from each ABS's alone-in-the-sky DP values (t = 0 row at its
@@ -421,26 +433,45 @@ fn alone_rates(sc: &Arc<Scenario>, j: usize, samples: usize) -> Vec<f64> {
         .collect()
 }
 
-fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> Optimum {
-    let rates = alone_rates(sc, 0, samples);
-    let r = |_t: usize, c: usize| rates[c];
-    let no = |_t: usize, _c: usize| false;
-    let dp = SingleDp { sc, j: 0, r: &r, forbidden: &no };
-    let v = alone_values(sc, 0, &rates);
-    let mut path = vec![sc.start[0]];
-    dp.follow(0, sc.start[0], &v, &mut path);
-    let upper_bound = bound_of(sc, std::slice::from_ref(&v));
-    Optimum {
-        value: v[sc.start[0]] / sc.steps as f64,
-        plan: Plan { paths: vec![path], grid: sc.grid.clone() },
+/// The J = 1 DP at any price per joule, on the ABS's rates alone.
+struct One<'a> {
+    sc: &'a Arc<Scenario>,
+    rates: Vec<f64>,
+}
+
+impl lagrange::PricedDp for One<'_> {
+    fn solve(&mut self, price: f64) -> (Plan, f64) {
+        let (sc, rates) = (self.sc, &self.rates);
+        let r = |_t: usize, c: usize| rates[c];
+        let no = |_t: usize, _c: usize| false;
+        let dp = SingleDp { sc, j: 0, r: &r, forbidden: &no, price };
+        let v = dp.values();
+        let mut path = vec![sc.start[0]];
+        dp.follow(0, sc.start[0], &v, &mut path);
+        (Plan { paths: vec![path], grid: sc.grid.clone() }, v[sc.start[0]])
+    }
+
+    fn positions(&self) -> usize {
+        self.sc.grid.places()
+    }
+}
+
+fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> (Optimum, One<'_>) {
+    let mut one = One { sc, rates: alone_rates(sc, 0, samples) };
+    let v = alone_values(sc, 0, &one.rates, 0.0);
+    let (plan, total) = lagrange::PricedDp::solve(&mut one, 0.0);
+    let opt = Optimum {
+        value: total / sc.steps as f64,
+        plan,
         proven: true,
         samples: Oracle::new(sc, samples).samples,
         positions_evaluated: sc.grid.places(),
         states: v.iter().filter(|x| x.is_finite()).count(),
         rounds: 0,
         // Alone in the sky is the problem itself: the bound is the optimum.
-        upper_bound,
-    }
+        upper_bound: bound_of(sc, std::slice::from_ref(&v)),
+    };
+    (opt, one)
 }
 
 /// The cell of a planned path after move t (the final cell once landed),

@@ -15,7 +15,7 @@
 //! DP's backward values on the mixed rates) is at least the value of every
 //! flight through it.
 //!
-//! The search (`joint::optimum_two`):
+//! The search (`joint::Joint`):
 //! 1. each ABS's rates alone; per joint position the separable bound
 //!    ([`separable_through`]: each ABS's best alone-in-the-sky flight
 //!    through its cell at the same step, the two added), its largest over
@@ -121,10 +121,21 @@ impl Layers {
     }
 }
 
+/// The price of the energy of the move from `from` to its neighbour `to`
+/// (0 without a price).
+#[inline]
+fn cost(sc: &Scenario, price: f64, from: usize, to: usize) -> f64 {
+    if price == 0.0 {
+        return 0.0;
+    }
+    sc.grid.action_between(from, to).map_or(0.0, |a| price * sc.energy.of_move(&sc.grid, from, a))
+}
+
 /// ABS j's best alone-in-the-sky prefix: `g[t * C + c]`, the largest sum of
-/// `alone[c_1] + ... + alone[c_t]` over its flights from the start that are
-/// at c after move t (NEG where none).
-fn prefix(sc: &Scenario, j: usize, alone: &[f64]) -> Vec<f64> {
+/// `alone[c_1] + ... + alone[c_t]`, less `price` per joule of its moves,
+/// over its flights from the start that are at c after move t (NEG where
+/// none).
+fn prefix(sc: &Scenario, j: usize, alone: &[f64], price: f64) -> Vec<f64> {
     let c_n = sc.grid.places();
     let mut g = vec![NEG; (sc.steps + 1) * c_n];
     g[sc.start[j]] = 0.0;
@@ -132,7 +143,7 @@ fn prefix(sc: &Scenario, j: usize, alone: &[f64]) -> Vec<f64> {
         for c in (0..c_n).filter(|&c| state_ok(sc, j, c, t)) {
             let best = (0..MAX_ACTIONS)
                 .filter_map(|a| sc.grid.step(c, Action::from_index(a)))
-                .map(|p| g[(t - 1) * c_n + p])
+                .map(|p| g[(t - 1) * c_n + p] - cost(sc, price, p, c))
                 .fold(NEG, f64::max);
             if best > NEG {
                 g[t * c_n + c] = best + alone[c];
@@ -145,12 +156,13 @@ fn prefix(sc: &Scenario, j: usize, alone: &[f64]) -> Vec<f64> {
 /// Per joint position `c1 * C + c2`: the separable bound's largest value
 /// over the steps t >= 1 at which both ABSs can fly there, each ABS's best
 /// alone-in-the-sky flight through its cell at t (prefix plus its
-/// single-ABS value from there); NEG where there is no such step (the DP
-/// never reads those positions) or where c1 = c2.
-pub(super) fn separable_through(sc: &Scenario, alone: &[Vec<f64>; 2], single: &[Vec<f64>; 2]) -> Vec<f64> {
+/// single-ABS value from there, both at `price` per joule: `single` holds
+/// the values at that price); NEG where there is no such step (the DP never
+/// reads those positions) or where c1 = c2.
+pub(super) fn separable_through(sc: &Scenario, alone: &[Vec<f64>; 2], single: &[Vec<f64>; 2], price: f64) -> Vec<f64> {
     let c_n = sc.grid.places();
     let through: [Vec<f64>; 2] = [0, 1].map(|j| {
-        let g = prefix(sc, j, &alone[j]);
+        let g = prefix(sc, j, &alone[j], price);
         g.iter().zip(&single[j]).map(|(a, b)| if *a == NEG || *b == NEG { NEG } else { a + b }).collect()
     });
     let mut out = vec![NEG; c_n * c_n];
@@ -195,24 +207,27 @@ fn up(x: f64) -> f32 {
 
 /// The best prefix of every both-flying state on the `mixed` rates (rate
 /// of the joint position `c1 * C + c2`, earned at every step t >= 1 the
-/// ABSs are there), from the starts at t = 0, collisions dropped (a
-/// relaxation); states in [`Layers`]' order, NEG where unreachable. Kept
+/// ABSs are there) less `price` per joule of both ABSs' moves, from the
+/// starts at t = 0, collisions dropped (a relaxation); states in
+/// [`Layers`]' order, NEG where unreachable. Kept
 /// as f32 rounded up (half the memory; each step's maximum is taken over
 /// the rounded prefixes, so every entry stays at least the exact prefix).
-pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64]) -> Vec<f32> {
+pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64], price: f64) -> Vec<f32> {
     let c_n = sc.grid.places();
     let mut f = vec![f32::NEG_INFINITY; layers.len()];
     if let Some(i) = layers.at(c_n, 0, sc.start[0], sc.start[1]) {
         f[i] = 0.0;
     }
-    let preds = |j: usize, t: usize, c: usize| -> ([usize; MAX_ACTIONS], usize) {
-        let mut p = [0; MAX_ACTIONS];
+    // The ranks of a cell's predecessors at t - 1 and the price of each
+    // one's move to it.
+    let preds = |j: usize, t: usize, c: usize| -> ([(usize, f64); MAX_ACTIONS], usize) {
+        let mut p = [(0, 0.0); MAX_ACTIONS];
         let mut n = 0;
         for a in 0..MAX_ACTIONS {
             if let Some(q) = sc.grid.step(c, Action::from_index(a)) {
                 let r = layers.rank[j][(t - 1) * c_n + q];
                 if r != u32::MAX {
-                    p[n] = r as usize;
+                    p[n] = (r as usize, cost(sc, price, q, c));
                     n += 1;
                 }
             }
@@ -227,7 +242,7 @@ pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64]) -> Vec<f32>
         if cells1.is_empty() {
             continue;
         }
-        let cols: Vec<([usize; MAX_ACTIONS], usize)> = cells1.iter().map(|&c2| preds(1, t, c2)).collect();
+        let cols: Vec<([(usize, f64); MAX_ACTIONS], usize)> = cells1.iter().map(|&c2| preds(1, t, c2)).collect();
         let block = &mut rest[..layers.offset[t + 1] - layers.offset[t]];
         block.par_chunks_mut(cells1.len()).zip(&layers.cells[0][t]).for_each(|(row, &c1)| {
             let (rows, nr) = preds(0, t, c1);
@@ -235,15 +250,15 @@ pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64]) -> Vec<f32>
                 if c1 == c2 {
                     continue;
                 }
-                let mut best = f32::NEG_INFINITY;
-                for &p0 in &rows[..nr] {
+                let mut best = NEG;
+                for &(p0, k0) in &rows[..nr] {
                     let base = &prev[p0 * width_prev..(p0 + 1) * width_prev];
-                    for &p1 in &cp[..nc] {
-                        best = best.max(base[p1]);
+                    for &(p1, k1) in &cp[..nc] {
+                        best = best.max(f64::from(base[p1]) - (k0 + k1));
                     }
                 }
-                if best > f32::NEG_INFINITY {
-                    *o = up(f64::from(best) + mixed[c1 * c_n + c2]);
+                if best > NEG {
+                    *o = up(best + mixed[c1 * c_n + c2]);
                 }
             }
         });

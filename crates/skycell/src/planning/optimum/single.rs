@@ -11,12 +11,14 @@ use crate::planning::landing_mask;
 use crate::scenario::Scenario;
 
 /// One ABS's DP: its reward `r(t, cell)` for flying at `cell` after move t,
-/// and `forbidden(t, cell)`: cells it may not be in after move t.
+/// less `price` per joule of every move it makes (0: the rates alone), and
+/// `forbidden(t, cell)`: cells it may not be in after move t.
 pub(crate) struct SingleDp<'a> {
     pub sc: &'a Arc<Scenario>,
     pub j: usize,
     pub r: &'a dyn Fn(usize, usize) -> f64,
     pub forbidden: &'a dyn Fn(usize, usize) -> bool,
+    pub price: f64,
 }
 
 impl SingleDp<'_> {
@@ -56,13 +58,14 @@ impl SingleDp<'_> {
         let mut best = (NEG, c);
         for a in landing_mask(sc, self.j, c, t + 1, 0.0).iter() {
             let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
+            let cost = if self.price == 0.0 { 0.0 } else { self.price * sc.energy.of_move(&sc.grid, c, a) };
             let value = if n == sc.end[self.j] {
-                0.0
+                0.0 - cost
             } else if (self.forbidden)(t + 1, n) {
                 NEG
             } else {
                 let rest = v[(t + 1) * c_n + n];
-                if rest == NEG { NEG } else { (self.r)(t + 1, n) + rest }
+                if rest == NEG { NEG } else { (self.r)(t + 1, n) + rest - cost }
             };
             if value > best.0 {
                 best = (value, n);

@@ -473,3 +473,73 @@ fn with_one_level_a_battery_is_the_deadline_it_pays_for() {
         assert!(p.len() - 1 <= 5, "the plan lands within the battery's 5 moves");
     }
 }
+
+/// A joint flight's score from its two paths and its rates' total (`None`:
+/// not counted).
+type Score<'a> = &'a dyn Fn(&[usize], &[usize], f64) -> Option<f64>;
+
+/// The largest `score(a, b, rates)` over the joint flights that never share
+/// a place, by enumeration.
+fn brute_pair_by(sc: &Arc<Scenario>, samples: usize, score: Score<'_>) -> f64 {
+    let mut oracle = Oracle::new(sc, samples);
+    let (p0, p1) = (all_paths(sc, 0), all_paths(sc, 1));
+    let mut best = NEG;
+    let mut memo = std::collections::BTreeMap::new();
+    for a in &p0 {
+        for b in &p1 {
+            if !collides(a, b, sc.steps)
+                && let Some(s) = score(a, b, memo_value(sc, &[a, b], &mut oracle, &mut memo))
+            {
+                best = best.max(s);
+            }
+        }
+    }
+    best
+}
+
+fn energy_of(sc: &Scenario, path: &[usize]) -> f64 {
+    crate::energy::of_path(&sc.energy, &sc.grid, path)
+}
+
+#[test]
+fn the_priced_dp_equals_brute_force_at_every_price() {
+    let sc = tiny_3d(&[(0, 0, 120.0), (1, 0, 50.0)], &[(2, 2, 200.0), (0, 2, 50.0)], 6, 0.0);
+    let plain = optimum(&sc, 4).value * 6.0;
+    let typical = plain / (energy_of(&sc, &[sc.start[0]]) + 12.0 * sc.energy.horizontal_j);
+    for price in [0.0, 0.2 * typical, typical, 5.0 * typical] {
+        let priced = |a: &[usize], b: &[usize], r: f64| Some(r - price * (energy_of(&sc, a) + energy_of(&sc, b)));
+        let best = brute_pair_by(&sc, 4, &priced);
+        for prunes in [true, false] {
+            let (plan, total) = lagrange::PricedDp::solve(&mut joint::Joint::new(&sc, 4, prunes), price);
+            assert!((total - best).abs() < 1e-9 * best.abs().max(1.0), "price {price}: dp {total} brute {best}");
+            // The plan is worth what the DP says.
+            let flown = priced(&plan.paths[0], &plan.paths[1], plan_value(&sc, &plan, &mut Oracle::new(&sc, 4)));
+            assert!((flown.unwrap() - total).abs() < 1e-9 * best.abs().max(1.0));
+        }
+    }
+}
+
+#[test]
+fn under_a_battery_the_best_found_fits_and_the_dual_bound_is_above_the_brute_force_optimum() {
+    let (starts, ends) = ([(0, 0, 120.0), (2, 2, 50.0)], [(1, 0, 120.0), (2, 1, 50.0)]);
+    let free = tiny_3d(&starts, &ends, 5, 0.0);
+    let plan = optimum(&free, 4).plan;
+    let most = plan.paths.iter().map(|p| energy_of(&free, p)).fold(0.0, f64::max);
+    let least = (0..2).map(|j| free.energy.to_land(&free.grid, free.start[j], free.end[j])).fold(0.0, f64::max);
+    assert!(most > least * 1.05, "the unconstrained plan spends more than landing needs");
+    let sc = tiny_3d(&starts, &ends, 5, 0.5 * (most + least));
+    let battery = sc.energy.battery_j.unwrap();
+    let fits =
+        |a: &[usize], b: &[usize], r: f64| (energy_of(&sc, a) <= battery && energy_of(&sc, b) <= battery).then_some(r);
+    let best = brute_pair_by(&sc, 4, &fits);
+    let opt = optimum(&sc, 4);
+    assert!(!opt.proven && opt.rounds >= 1);
+    assert!(opt.plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)), "the best found fits the battery");
+    let (found, bound) = (opt.value * 5.0, opt.upper_bound * 5.0);
+    assert!(found <= best * (1.0 + 1e-12), "found {found} above the optimum {best}");
+    assert!(bound >= best * (1.0 - 1e-12), "bound {bound} below the optimum {best}");
+    // The dual bound is no looser than the DP without the battery.
+    assert!(bound <= optimum(&free, 4).value * 5.0 * (1.0 + 1e-12));
+    let info = OptimumInfo::of(&sc, &opt, 0.0);
+    assert_eq!(verify(&sc, &info), Ok(()));
+}
