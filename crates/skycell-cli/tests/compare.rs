@@ -246,6 +246,42 @@ fn compare_with_moving_users_has_stale_clairvoyant_and_the_bound() {
 }
 
 #[test]
+fn compare_under_the_energy_efficiency_objective_ranks_by_it() {
+    let dir = tmp("compare-ee");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny3d.toml");
+    let levels = "altitudes_m = [50.0, 100.0, 200.0]\nstart_height_m = [100.0, 100.0]\nend_height_m = [100.0, 100.0]\n";
+    std::fs::write(&cfg, TINY.replace("[abs]\n", &format!("[abs]\n{levels}"))).unwrap();
+    let out = dir.join("out");
+    skycell()
+        .args(["compare", "--quiet", "--samples", "4", "--methods", "direct,greedy,optimum", "--config"])
+        .arg(&cfg)
+        .args(["--set", "eval.objective=\"energy-efficiency\"", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let c = read_json(&out.join("compare.json"));
+    assert_eq!(c["objective"], "energy-efficiency");
+    let o = &c["optimum"];
+    assert_eq!(o["proven"], true);
+    let (value, bound) = (o["efficiency"]["value"].as_f64().unwrap(), o["efficiency"]["bound"].as_f64().unwrap());
+    assert!(value > 0.0 && bound >= value && bound <= value * (1.0 + 1e-6), "{value} {bound}");
+    for m in c["methods"].as_array().unwrap() {
+        // The ratio of the means: the bits per Hz over the flight per kJ.
+        let steps = 14.0; // TINY's window
+        let step_s = 10.0; // 100 m cells at 10 m/s
+        let want =
+            m["avg_sum_rate"]["mean"].as_f64().unwrap() * steps * step_s / m["energy_kj"]["mean"].as_f64().unwrap();
+        let ee = m["energy_efficiency"].as_f64().unwrap();
+        assert!((ee - want).abs() <= 1e-9 * want, "{}: {ee} vs {want}", m["name"]);
+    }
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(md.contains("| energy efficiency (bit/Hz per kJ) |") && md.contains("Dinkelbach"), "{md}");
+    let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().contains("energy_efficiency"), "{csv}");
+}
+
+#[test]
 fn compare_in_three_dimensions_on_a_battery_reports_energy_heights_and_its_reference() {
     let dir = tmp("compare-3d");
     std::fs::create_dir_all(&dir).unwrap();

@@ -381,7 +381,17 @@ fn the_memory_estimate_is_within_25_percent_of_the_measured_peak() {
 
 #[test]
 fn every_preset_validates_and_trains() {
-    for p in ["pedestrians", "vehicles", "dense-urban", "hotspots", "four-abs", "3d", "battery", "3d-battery"] {
+    for p in [
+        "pedestrians",
+        "vehicles",
+        "dense-urban",
+        "hotspots",
+        "four-abs",
+        "3d",
+        "battery",
+        "3d-battery",
+        "energy-efficiency",
+    ] {
         let out = tmp(&format!("preset-{p}"));
         skycell()
             .args(["train", "--quiet", "--no-replay", "--episodes", "20", "--set", "eval.flights=2", "--config"])

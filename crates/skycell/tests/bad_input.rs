@@ -117,6 +117,29 @@ const CASES: &[(&[&str], &[&str])] = &[
     (&["abs.end_height_m=[100.0]"], &["[abs] end_height_m", "1 entries", "one entry per ABS"]),
     (&["abs.battery_j=-1"], &["[abs] battery_j", "-1", ">= 0"]),
     (&["abs.battery_j=1000"], &["[abs] battery_j", "1000", "shortest flight of ABS 0"]),
+    (&["eval.objective=\"bits\""], &["objective", "energy-efficiency"]),
+    (
+        &[
+            "eval.objective=\"energy-efficiency\"",
+            "abs.start=[[50.0, 50.0], [2950.0, 50.0], [50.0, 2950.0]]",
+            "abs.end=[[2950.0, 2950.0], [50.0, 2950.0], [2950.0, 50.0]]",
+        ],
+        &["[eval] objective", "energy-efficiency", "at most 2 ABSs"],
+    ),
+    (
+        &["eval.objective=\"energy-efficiency\"", "users.mobility=\"random-walk\""],
+        &["[eval] objective", "energy-efficiency", "users who stand still"],
+    ),
+    (
+        &[
+            "eval.objective=\"energy-efficiency\"",
+            "abs.altitudes_m=[50.0, 100.0]",
+            "abs.start_height_m=[100.0, 100.0]",
+            "abs.end_height_m=[100.0, 100.0]",
+            "abs.battery_j=200000",
+        ],
+        &["[eval] objective", "energy-efficiency", "battery with several levels"],
+    ),
     (&["energy.weight_n=nan"], &["[energy] weight_n", "finite"]),
     (&["energy.rotor_radius_m=-0.4"], &["[energy] rotor_radius_m", "-0.4", "> 0"]),
     (&["energy.profile_drag=-1"], &["[energy] profile_drag", ">= 0"]),

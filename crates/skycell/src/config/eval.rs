@@ -2,10 +2,38 @@
 
 use serde::{Deserialize, Serialize};
 
+/// What the optimum maximises and a comparison ranks its methods by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// The users' expected sum-rate over the window (the paper).
+    #[default]
+    SumRate,
+    /// Bits per joule (Zeng, Xu and Zhang 2019): the users' bits over the
+    /// flight, per Hz of bandwidth, over the propulsion energy of all ABSs,
+    /// bit/Hz per kJ.
+    EnergyEfficiency,
+}
+
+impl Objective {
+    /// The `[eval] objective` value.
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::SumRate => "sum-rate",
+            Objective::EnergyEfficiency => "energy-efficiency",
+        }
+    }
+}
+
 section! {
     /// Evaluation of the greedy policy (docs/model.md 9).
     EvalConfig {
         /// Greedy evaluation flights, each over its own fading draws.
         flights: usize = 100,
+        /// What the optimum maximises and `compare` ranks by: "sum-rate" (the paper) or
+        /// "energy-efficiency" (bits per joule: the users' bits per Hz over the flight / the
+        /// propulsion energy of all ABSs; Dinkelbach's method over the exact DP, J <= 2, users
+        /// standing still, no battery with several levels).
+        objective: Objective = Objective::SumRate,
     }
 }

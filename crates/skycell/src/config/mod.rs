@@ -55,7 +55,7 @@ pub use allocation::{AllocationConfig, Interference, Method};
 pub use area::AreaConfig;
 pub use channel::{ChannelConfig, Fading, MapLosses, PathLossModel};
 pub use energy::EnergyConfig;
-pub use eval::EvalConfig;
+pub use eval::{EvalConfig, Objective};
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
 pub use learning::{LearningConfig, ModelMap, Schedule, StateKind, Update};

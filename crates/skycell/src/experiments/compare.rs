@@ -12,6 +12,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::QTable;
+use crate::config::Objective;
 pub use crate::planning::OptimumInfo;
 use crate::planning::{Context, Oracle, Plan, Planner, Role};
 use crate::policy::Policy;
@@ -37,8 +38,14 @@ pub struct MethodRow {
     /// Propulsion energy of all ABSs per flight, kJ (docs/model.md 12).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy_kj: Option<MeanCi>,
-    /// 100 (optimum - this) / optimum of the mean average sum-rate, percent
-    /// (null when the optimum was not run).
+    /// Under `[eval] objective = "energy-efficiency"`: the users' bits per
+    /// Hz over the flights over the ABSs' propulsion energy (the ratio of
+    /// the means), bit/Hz per kJ.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_efficiency: Option<f64>,
+    /// 100 (optimum - this) / optimum of the mean average sum-rate (of the
+    /// energy efficiency under that objective), percent (null when the
+    /// optimum was not run).
     pub gap_to_optimum_pct: Option<f64>,
     /// Per ABS, the first evaluation flight as `[x_m, y_m]` cell centres.
     pub trajectories: Vec<Vec<[f64; 2]>>,
@@ -74,6 +81,13 @@ pub struct Comparison {
     /// its shadowing draw if there is one).
     #[serde(default)]
     pub channel: String,
+    /// What the optimum maximised and the gaps measure (`[eval] objective`).
+    #[serde(default, skip_serializing_if = "is_sum_rate")]
+    pub objective: Objective,
+}
+
+fn is_sum_rate(o: &Objective) -> bool {
+    *o == Objective::SumRate
 }
 
 /// The learner over training seeds, every seed flown on the same evaluation
@@ -126,6 +140,13 @@ fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan
         collisions: e.collisions,
         reward: e.reward,
         energy_kj: Some(e.energy_kj),
+        energy_efficiency: (sc.config.eval.objective == Objective::EnergyEfficiency).then(|| {
+            crate::planning::optimum::lagrange::bits_per_hz_per_kj(
+                e.avg_sum_rate.mean * sc.steps as f64,
+                sc.step_s,
+                e.energy_kj.mean * 1000.0,
+            )
+        }),
         gap_to_optimum_pct: None,
         trajectories: all[0].path.iter().map(|p| path_m(sc, p)).collect(),
         heights_m: crate::report::path_heights(sc, &all[0].path),
@@ -164,9 +185,11 @@ pub fn compare(
     // The gap to the optimum, or with users who move to the clairvoyant plan.
     let with_role = |role: Role| rows.iter().zip(&roles).find(|(_, r)| **r == role).map(|(row, _)| row);
     let best = with_role(Role::Reference).or_else(|| with_role(Role::MovingReference));
-    if let Some(opt) = best.map(|r| r.avg_sum_rate.mean) {
+    // The measure the gaps take: the sum-rate or the energy efficiency.
+    let measure = |r: &MethodRow| r.energy_efficiency.unwrap_or(r.avg_sum_rate.mean);
+    if let Some(opt) = best.map(measure) {
         for r in &mut rows {
-            r.gap_to_optimum_pct = Some(100.0 * (opt - r.avg_sum_rate.mean) / opt);
+            r.gap_to_optimum_pct = Some(100.0 * (opt - measure(r)) / opt);
         }
     }
     Comparison {
@@ -178,6 +201,7 @@ pub fn compare(
         clairvoyant,
         learner_seeds: None,
         channel: channel_label(&sc.config.channel),
+        objective: sc.config.eval.objective,
     }
 }
 
@@ -252,12 +276,23 @@ pub fn markdown(c: &Comparison) -> String {
         Some((name, _)) => format!("gap to {name}"),
         None => "gap to optimum".to_string(),
     };
+    // Under the energy-efficiency objective its column, which the gaps take.
+    let efficient = c.objective == Objective::EnergyEfficiency;
+    let (gap, ee_head) = if efficient {
+        (format!("{gap} (energy efficiency)"), " energy efficiency (bit/Hz per kJ) |")
+    } else {
+        (gap, "")
+    };
     let mut s = format!(
-        "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | energy per flight (kJ) | RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | energy per flight (kJ) |{ee_head} RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|{}---:|\n",
+        if efficient { "---:|" } else { "" }
     );
     for r in &c.methods {
         let gap = r.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%"));
-        let energy = r.energy_kj.map_or("n/a".to_string(), |e| format!("{:.1} ± {:.1}", e.mean, e.ci95));
+        let mut energy = r.energy_kj.map_or("n/a".to_string(), |e| format!("{:.1} ± {:.1}", e.mean, e.ci95));
+        if efficient {
+            energy += &r.energy_efficiency.map_or(" | n/a".to_string(), |e| format!(" | {e:.3}"));
+        }
         s.push_str(&format!(
             "| {} | {:.3} | ± {:.3} | {} | {:.0}% | {} | {energy} | {:.0} ± {:.0} |\n",
             r.name,
@@ -302,6 +337,9 @@ pub fn found_by(o: &OptimumInfo) -> &'static str {
 /// against). `None` without an optimum or clairvoyant report.
 pub fn reference_line(c: &Comparison) -> Option<String> {
     let (name, o) = reference(c)?;
+    if let Some(e) = o.efficiency {
+        return Some(efficiency_line(c, name, o, e));
+    }
     let what = if o.proven {
         "the proven optimum of the DP's objective".to_string()
     } else {
@@ -331,6 +369,26 @@ pub fn reference_line(c: &Comparison) -> Option<String> {
     ))
 }
 
+/// [`reference_line`] under the energy-efficiency objective.
+fn efficiency_line(c: &Comparison, name: &str, o: &OptimumInfo, e: crate::planning::optimum::Efficiency) -> String {
+    let what = if o.proven { "the largest energy efficiency" } else { "the best energy efficiency found, not proven" };
+    let flown = c.methods.iter().find(|r| r.name == name).and_then(|r| r.energy_efficiency).map_or(String::new(), |f| {
+        format!(
+            ". Its plan flown on the {} evaluation flights with the configured coupling gives {f:.3}, the row the gaps are taken against",
+            c.flights
+        )
+    });
+    format!(
+        "`{name}`: {what} (Dinkelbach's method over the exact DP with the energy priced, {} prices; expected rates over {} planner fading samples, best-response coupling), {:.3} bit/Hz per kJ at an average sum-rate of {:.3} bit/s/Hz; no flight exceeds {:.3} (certified gap at most {:.2}%){flown}.\n",
+        o.rounds,
+        o.samples,
+        e.value,
+        o.expected_avg_sum_rate,
+        e.bound,
+        100.0 * (e.bound - e.value) / e.bound
+    )
+}
+
 /// `compare.csv`: one row per method (trajectories left out).
 pub fn csv(c: &Comparison) -> Vec<u8> {
     #[derive(Serialize)]
@@ -353,6 +411,8 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         energy_kj_mean: Option<f64>,
         #[serde(serialize_with = "shortest_opt")]
         energy_kj_ci95: Option<f64>,
+        #[serde(serialize_with = "shortest_opt", skip_serializing_if = "Option::is_none")]
+        energy_efficiency: Option<f64>,
         #[serde(serialize_with = "shortest")]
         plan_wall_s: f64,
         /// Whether the row the gaps are taken against is a proven optimum
@@ -371,6 +431,7 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         reward_ci95: r.reward.ci95,
         energy_kj_mean: r.energy_kj.map(|e| e.mean),
         energy_kj_ci95: r.energy_kj.map(|e| e.ci95),
+        energy_efficiency: r.energy_efficiency,
         plan_wall_s: r.plan_wall_s,
         reference_proven: proven,
     }))

@@ -737,6 +737,24 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     if c.eval.flights == 0 {
         return Err(ConfigError::invalid("[eval] flights", 0, "must be >= 1"));
     }
+    objective(c)
+}
+
+/// `[eval] objective = "energy-efficiency"`: what its optimum covers.
+fn objective(c: &Config) -> Result<(), ConfigError> {
+    if c.eval.objective != crate::config::Objective::EnergyEfficiency {
+        return Ok(());
+    }
+    let refuse = |rule: &str| Err(ConfigError::invalid("[eval] objective", "\"energy-efficiency\"", rule));
+    if c.abs.start.len() > 2 {
+        return refuse("needs at most 2 ABSs (its optimum is the exact DP's)");
+    }
+    if c.users.mobility != crate::config::Mobility::Static {
+        return refuse("needs users who stand still (the optimum's rates are those of fixed positions)");
+    }
+    if c.abs.altitudes_m.len() > 1 && c.abs.battery_j > 0.0 {
+        return refuse("does not take a battery with several levels (the battery is not in the DP's state)");
+    }
     Ok(())
 }
 

@@ -1,5 +1,6 @@
-//! The optimum under a battery with several levels: the Lagrangian dual of
-//! the energy constraint.
+//! Optima with the energy priced: under a battery with several levels
+//! (the Lagrangian dual of the energy constraint, `under_battery`) and of
+//! the energy efficiency (`energy_efficiency`, Dinkelbach's method).
 //!
 //! With several levels a flight's energy depends on its moves (a climb
 //! costs more than a cruise, a descent less), and the battery constraint
@@ -27,7 +28,7 @@
 
 use std::sync::Arc;
 
-use super::{Optimum, Plan, plan_value, repair};
+use super::{Efficiency, Optimum, Plan, plan_value, repair};
 use crate::planning::Oracle;
 use crate::scenario::Scenario;
 
@@ -105,6 +106,60 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
         positions_evaluated: dp.positions(),
         rounds,
         upper_bound: bound / steps,
+        ..first
+    }
+}
+
+/// The users' bits per Hz over a flight per kJ of the ABSs' propulsion
+/// energy, from the rates' total `rates` (bit/s/Hz summed over the steps)
+/// and the energy `joules`.
+pub fn bits_per_hz_per_kj(rates: f64, step_s: f64, joules: f64) -> f64 {
+    rates * step_s / (joules / 1000.0)
+}
+
+/// The plan of the largest energy efficiency R / E (the rates' total over
+/// the propulsion energy of all ABSs) over the landing, collision-free
+/// flights, by Dinkelbach's method on the priced DP: from the ratio q of
+/// `first` (the DP's optimum of the rates alone), solve
+/// F(q) = max R - q E, take the ratio of its flight, repeat. F(q) >= 0 (the
+/// flight of ratio q gives 0) and the ratios rise strictly until F(q) = 0,
+/// where q is the largest ratio: every flight has R - q E <= 0. At any q,
+/// R / E <= q + F(q) / E_min for every flight, E_min the least landing
+/// energy of all ABSs: the certified bound. Proven when F(q) is 0 up to
+/// the rounding of the DP's sums; `rounds` counts the prices tried.
+pub(super) fn energy_efficiency(sc: &Arc<Scenario>, samples: usize, first: Optimum, dp: &mut dyn PricedDp) -> Optimum {
+    let energy =
+        |plan: &Plan| -> f64 { plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum() };
+    let least: f64 = (0..sc.num_abs).map(|j| sc.energy.to_land(&sc.grid, sc.start[j], sc.end[j])).sum();
+    let steps = sc.steps as f64;
+    let mut plan = first.plan.clone();
+    let mut ratio = first.value * steps / energy(&plan);
+    let (mut rounds, mut bound, mut proven) = (0, f64::INFINITY, false);
+    while rounds < MAX_PRICES {
+        let (next, f) = dp.solve(ratio);
+        rounds += 1;
+        bound = bound.min(ratio + f.max(0.0) / least);
+        let e = energy(&next);
+        let r = f + ratio * e;
+        if f <= ON_ENVELOPE_REL * r.abs() {
+            proven = true;
+            break;
+        }
+        (plan, ratio) = (next, r / e);
+    }
+    let value = plan_value(sc, &plan, &mut Oracle::new(sc, samples));
+    let efficiency = bits_per_hz_per_kj(value, sc.step_s, energy(&plan));
+    // The plan's own efficiency is a flight's, so at most the optimum's: a
+    // bound below it only by the rounding of sums in other orders is
+    // raised to it.
+    let bound = (bound * sc.step_s * 1000.0).max(efficiency);
+    Optimum {
+        efficiency: Some(Efficiency { value: efficiency, bound }),
+        plan,
+        value: value / steps,
+        proven,
+        positions_evaluated: dp.positions(),
+        rounds,
         ..first
     }
 }

@@ -54,6 +54,21 @@ pub struct Optimum {
     pub rounds: usize,
     /// A certified upper bound on `value` ([`upper_bound`]), bits/s/Hz.
     pub upper_bound: f64,
+    /// Under `[eval] objective = "energy-efficiency"`: the plan's energy
+    /// efficiency and its certified bound.
+    pub efficiency: Option<Efficiency>,
+}
+
+/// An energy efficiency and its certified bound, bit/Hz per kJ
+/// (Dinkelbach's method, [`lagrange`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Efficiency {
+    /// The plan's: its users' bits per Hz over the flight on the oracle's
+    /// rates, over the propulsion energy of all ABSs.
+    pub value: f64,
+    /// At least the energy efficiency of every landing, collision-free
+    /// flight, on the same rates.
+    pub bound: f64,
 }
 
 /// What the optimum reports about itself in `compare.json`.
@@ -96,12 +111,26 @@ pub struct OptimumInfo {
     /// landing.
     #[serde(default)]
     pub paths: Vec<Vec<usize>>,
+    /// Under `[eval] objective = "energy-efficiency"`: the plan's energy
+    /// efficiency and its certified bound, bit/Hz per kJ (then `proven`
+    /// says Dinkelbach's method reached its fixed point).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub efficiency: Option<Efficiency>,
 }
 
 impl OptimumInfo {
     /// The report of `opt`, computed in `wall_s` seconds.
     pub fn of(sc: &Scenario, opt: &Optimum, wall_s: f64) -> Self {
-        let note = if opt.proven {
+        let note = if let Some(e) = opt.efficiency {
+            format!(
+                "{} energy efficiency {:.4} bit/Hz per kJ (certified bound {:.4}): Dinkelbach's method over the exact DP with the energy priced ({} prices) on expected rates from {} fading samples (best-response coupling)",
+                if opt.proven { "the largest" } else { "the best found" },
+                e.value,
+                e.bound,
+                opt.rounds,
+                opt.samples
+            )
+        } else if opt.proven {
             format!(
                 "exact DP over all joint trajectories that land by T without collisions, on expected rates from {} fading samples (best-response coupling)",
                 opt.samples
@@ -135,6 +164,7 @@ impl OptimumInfo {
             note,
             from_cache: false,
             paths: opt.plan.paths.clone(),
+            efficiency: opt.efficiency,
         }
     }
 }
@@ -151,6 +181,11 @@ pub fn cache_key(sc: &Scenario, samples: usize) -> String {
     map.remove("learning");
     map.remove("reward");
     map.remove("eval");
+    // The objective is the one `[eval]` key the optimum reads (named only
+    // when it is not the sum-rate, so the sum-rate optima keep their keys).
+    if sc.config.eval.objective != crate::config::Objective::SumRate {
+        map.insert("objective".into(), sc.config.eval.objective.name().into());
+    }
     serde_json::json!({ "dp": DP_VERSION, "samples": samples, "scenario": c }).to_string()
 }
 
@@ -194,7 +229,11 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
     // (`optimum`): not proven, its bound the DP's value.
     let battery = sc.energy.battery_j.filter(|_| !sc.energy.uniform());
     let repaired = battery.is_some() && !info.proven && j_n <= 2;
-    if info.proven != (j_n <= 2) && !repaired {
+    let efficient = sc.config.eval.objective == crate::config::Objective::EnergyEfficiency;
+    if efficient != info.efficiency.is_some() {
+        return Err("its objective is not the scenario's".into());
+    }
+    if info.proven != (j_n <= 2) && !repaired && !efficient {
         return Err(format!("proven = {} for J = {j_n}", info.proven));
     }
     if battery.is_some() && !info.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) {
@@ -209,6 +248,13 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
     let close = |a: f64, b: f64| (a - b).abs() <= VERIFY_REL * a.abs().max(b.abs());
     if !close(value, info.expected_avg_sum_rate) {
         return Err(format!("its plan is worth {value} on its samples, not {}", info.expected_avg_sum_rate));
+    }
+    if let Some(e) = info.efficiency {
+        let joules: f64 = plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum();
+        let flown = lagrange::bits_per_hz_per_kj(value * sc.steps as f64, sc.step_s, joules);
+        if !close(flown, e.value) || e.bound < e.value * (1.0 - VERIFY_REL) {
+            return Err(format!("its energy efficiency is {} (bound {}), flown {flown}", e.value, e.bound));
+        }
     }
     let bound = matches!(sc.solver, crate::allocation::Solver::Exact).then(|| upper_bound(sc, info.samples));
     let same_bound = match (bound, info.upper_bound) {
@@ -303,15 +349,21 @@ impl Planner for OptimumPlanner {
 /// straight for its end from the first move the battery refuses).
 pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     let fits = |opt: &Optimum| sc.energy.uniform() || opt.plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p));
+    let efficient = sc.config.eval.objective == crate::config::Objective::EnergyEfficiency;
+    let finish = |opt: Optimum, dp: &mut dyn lagrange::PricedDp| match (efficient, fits(&opt)) {
+        (true, _) => lagrange::energy_efficiency(sc, samples, opt, dp),
+        (false, true) => opt,
+        (false, false) => lagrange::under_battery(sc, samples, opt, dp),
+    };
     match sc.num_abs {
         1 => {
             let (opt, mut one) = optimum_one(sc, samples);
-            if fits(&opt) { opt } else { lagrange::under_battery(sc, samples, opt, &mut one) }
+            finish(opt, &mut one)
         }
         2 => {
             let mut dp = joint::Joint::new(sc, samples, true);
             let opt = dp.optimum();
-            if fits(&opt) { opt } else { lagrange::under_battery(sc, samples, opt, &mut dp) }
+            finish(opt, &mut dp)
         }
         _ => {
             let mut opt = best_response::best_response_dp(sc, samples);
@@ -470,6 +522,7 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> (Optimum, One<'_>) {
         rounds: 0,
         // Alone in the sky is the problem itself: the bound is the optimum.
         upper_bound: bound_of(sc, std::slice::from_ref(&v)),
+        efficiency: None,
     };
     (opt, one)
 }

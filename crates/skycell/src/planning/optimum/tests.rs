@@ -543,3 +543,30 @@ fn under_a_battery_the_best_found_fits_and_the_dual_bound_is_above_the_brute_for
     let info = OptimumInfo::of(&sc, &opt, 0.0);
     assert_eq!(verify(&sc, &info), Ok(()));
 }
+
+#[test]
+fn the_energy_efficiency_optimum_equals_brute_force_and_its_bound_is_above() {
+    let cases = [
+        (vec![(0, 0, 120.0), (1, 0, 50.0)], vec![(2, 2, 200.0), (0, 2, 50.0)], 6),
+        (vec![(0, 0, 120.0), (2, 2, 50.0)], vec![(1, 0, 120.0), (2, 1, 50.0)], 5),
+    ];
+    for (starts, ends, steps) in cases {
+        let mut c = tiny_3d(&starts, &ends, steps, 0.0).config.clone();
+        c.eval.objective = crate::config::Objective::EnergyEfficiency;
+        let sc = c.validate().unwrap();
+        let per_kj = |a: &[usize], b: &[usize], r: f64| {
+            Some(lagrange::bits_per_hz_per_kj(r, sc.step_s, energy_of(&sc, a) + energy_of(&sc, b)))
+        };
+        let best = brute_pair_by(&sc, 4, &per_kj);
+        let opt = optimum(&sc, 4);
+        let e = opt.efficiency.expect("an energy efficiency");
+        assert!(opt.proven && opt.rounds >= 1);
+        assert!((e.value - best).abs() < 1e-9 * best, "{starts:?}: dinkelbach {} brute {best}", e.value);
+        assert!(e.bound >= best * (1.0 - 1e-12) && e.bound <= best * (1.0 + 1e-6), "bound {} for {best}", e.bound);
+        // The sum-rate optimum is no more efficient, and the report verifies.
+        let rate_plan = optimum(&tiny_3d(&starts, &ends, steps, 0.0), 4).plan;
+        let rates = plan_value(&sc, &rate_plan, &mut Oracle::new(&sc, 4));
+        assert!(per_kj(&rate_plan.paths[0], &rate_plan.paths[1], rates).unwrap() <= best * (1.0 + 1e-12));
+        assert_eq!(verify(&sc, &OptimumInfo::of(&sc, &opt, 0.0)), Ok(()));
+    }
+}
