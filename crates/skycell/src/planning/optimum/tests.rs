@@ -414,18 +414,7 @@ fn tiny_3d(
 
 /// The best joint flight by enumeration (pairs that never share a place).
 fn brute_pair(sc: &Arc<Scenario>, samples: usize) -> f64 {
-    let mut oracle = Oracle::new(sc, samples);
-    let (p0, p1) = (all_paths(sc, 0), all_paths(sc, 1));
-    let mut best = NEG;
-    let mut memo = std::collections::BTreeMap::new();
-    for a in &p0 {
-        for b in &p1 {
-            if !collides(a, b, sc.steps) {
-                best = best.max(memo_value(sc, &[a, b], &mut oracle, &mut memo));
-            }
-        }
-    }
-    best
+    brute_pair_by(sc, samples, &|_, _, rates| Some(rates))
 }
 
 #[test]
