@@ -559,3 +559,22 @@ fn the_energy_efficiency_optimum_equals_brute_force_and_its_bound_is_above() {
         assert_eq!(verify(&sc, &OptimumInfo::of(&sc, &opt, 0.0)), Ok(()));
     }
 }
+
+#[test]
+fn with_one_abs_the_energy_efficiency_optimum_equals_brute_force() {
+    let mut c = tiny_3d(&[(0, 0, 120.0)], &[(2, 1, 50.0)], 6, 0.0).config.clone();
+    c.eval.objective = crate::config::Objective::EnergyEfficiency;
+    let sc = c.validate().unwrap();
+    let mut oracle = Oracle::new(&sc, 4);
+    let best = all_paths(&sc, 0)
+        .iter()
+        .map(|p| {
+            let plan = Plan { paths: vec![p.clone()], grid: sc.grid.clone() };
+            lagrange::bits_per_hz_per_kj(plan_value(&sc, &plan, &mut oracle), sc.step_s, energy_of(&sc, p))
+        })
+        .fold(NEG, f64::max);
+    let opt = optimum(&sc, 4);
+    let e = opt.efficiency.unwrap();
+    assert!(opt.proven && (e.value - best).abs() < 1e-9 * best, "dinkelbach {} brute {best}", e.value);
+    assert!(e.bound >= e.value && e.bound <= best * (1.0 + 1e-6));
+}
