@@ -22,7 +22,9 @@
 //! [`MAX_PRICES`]). The best found is the best, by its expected rate on the
 //! same samples, of the flights found that fit every battery and the
 //! repairs of the others (each ABS straight for its end from the first move
-//! the battery refuses). The bound and the best found can
+//! the battery refuses), and of the flights that take each ABS's path from
+//! one flight found and the other's from another; a repair or a mix that
+//! brings two ABSs to one place is not counted. The bound and the best found can
 //! differ: the dual relaxes the batteries to their sum and has a duality
 //! gap in general; the report gives both and the gap.
 
@@ -63,8 +65,12 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
         |plan: &Plan| -> f64 { plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum() };
     let mut oracle = Oracle::new(sc, samples);
     let mut best: Option<(f64, Plan)> = None;
-    let mut consider = |plan: Plan| {
-        let fit = if plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) { plan } else { repair(sc, &plan) };
+    // A flight that fits (a repair if need be) and keeps the ABSs apart.
+    let mut consider = |plan: &Plan| {
+        let fit = if plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) { plan.clone() } else { repair(sc, plan) };
+        if !apart(sc, &fit) {
+            return;
+        }
         let value = plan_value(sc, &fit, &mut oracle);
         if best.as_ref().is_none_or(|(v, _)| value > *v) {
             best = Some((value, fit));
@@ -74,7 +80,7 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
     let total0 = first.value * steps;
     let mut lines = vec![(total0, energy(&first.plan))];
     let mut bound = total0.min(first.upper_bound * steps);
-    consider(first.plan.clone());
+    let mut found = vec![first.plan.clone()];
     let mut price = 0.0;
     let mut rounds = 0;
     while rounds < MAX_PRICES {
@@ -93,12 +99,25 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
             total + price * budget <= model + ON_ENVELOPE_REL * model.abs()
         };
         lines.push((total + price * e, e));
-        consider(plan);
+        found.push(plan);
         if on_envelope {
             break;
         }
     }
-    let (value, plan) = best.expect("the first plan was considered");
+    // Each flight found, and each ABS's path from one with the others'
+    // from another (at one price one ABS may fit where the other does
+    // not).
+    for a in &found {
+        for b in &found {
+            let mixed = Plan { paths: vec![a.paths[0].clone()], grid: sc.grid.clone() };
+            let mixed = Plan { paths: [mixed.paths, b.paths[1..].to_vec()].concat(), ..mixed };
+            consider(&mixed);
+        }
+    }
+    let (value, plan) = best.unwrap_or_else(|| {
+        let plan = repair(sc, &first.plan);
+        (plan_value(sc, &plan, &mut Oracle::new(sc, samples)), plan)
+    });
     Optimum {
         plan,
         value: value / steps,
@@ -162,6 +181,15 @@ pub(super) fn energy_efficiency(sc: &Arc<Scenario>, samples: usize, first: Optim
         rounds,
         ..first
     }
+}
+
+/// Whether no two flying ABSs of `plan` share a place at any step.
+fn apart(sc: &Scenario, plan: &Plan) -> bool {
+    (1..=sc.steps).all(|t| {
+        let flying: Vec<usize> =
+            plan.paths.iter().map(|p| super::at(p, t)).filter(|&(_, f)| f).map(|(c, _)| c).collect();
+        (1..flying.len()).all(|i| !flying[..i].contains(&flying[i]))
+    })
 }
 
 /// The envelope of the lines at `price`: max over (R, E) of
