@@ -379,8 +379,8 @@ fn efficiency_line(c: &Comparison, name: &str, o: &OptimumInfo, e: crate::planni
         )
     });
     format!(
-        "`{name}`: {what} (Dinkelbach's method over the exact DP with the energy priced, {} prices; expected rates over {} planner fading samples, best-response coupling), {:.3} bit/Hz per kJ at an average sum-rate of {:.3} bit/s/Hz; no flight exceeds {:.3} (certified gap at most {:.2}%){flown}.\n",
-        o.rounds,
+        "`{name}`: {what} (Dinkelbach's method over the exact DP with the energy priced, {}; expected rates over {} planner fading samples, best-response coupling), {:.3} bit/Hz per kJ at an average sum-rate of {:.3} bit/s/Hz; no flight exceeds {:.3} (certified gap at most {:.2}%){flown}.\n",
+        crate::planning::optimum::prices(o.rounds),
         o.samples,
         e.value,
         o.expected_avg_sum_rate,

@@ -123,11 +123,11 @@ impl OptimumInfo {
     pub fn of(sc: &Scenario, opt: &Optimum, wall_s: f64) -> Self {
         let note = if let Some(e) = opt.efficiency {
             format!(
-                "{} energy efficiency {:.4} bit/Hz per kJ (certified bound {:.4}): Dinkelbach's method over the exact DP with the energy priced ({} prices) on expected rates from {} fading samples (best-response coupling)",
+                "{} energy efficiency {:.4} bit/Hz per kJ (certified bound {:.4}): Dinkelbach's method over the exact DP with the energy priced ({}) on expected rates from {} fading samples (best-response coupling)",
                 if opt.proven { "the largest" } else { "the best found" },
                 e.value,
                 e.bound,
-                opt.rounds,
+                prices(opt.rounds),
                 opt.samples
             )
         } else if opt.proven {
@@ -137,8 +137,9 @@ impl OptimumInfo {
             )
         } else if sc.num_abs <= 2 {
             format!(
-                "the best flight found that fits the battery, by the exact DP with the energy priced (the Lagrangian dual of the battery constraint, {} prices) on expected rates from {} fading samples; not a proven optimum, its upper bound is the least of the dual's bounds",
-                opt.rounds, opt.samples
+                "the best flight found that fits the battery, by the exact DP with the energy priced (the Lagrangian dual of the battery constraint, {}) on expected rates from {} fading samples; not a proven optimum, its upper bound is the least of the dual's bounds",
+                prices(opt.rounds),
+                opt.samples
             )
         } else {
             format!(
@@ -167,6 +168,11 @@ impl OptimumInfo {
             efficiency: opt.efficiency,
         }
     }
+}
+
+/// "1 price", "n prices".
+pub fn prices(n: usize) -> String {
+    if n == 1 { "1 price".into() } else { format!("{n} prices") }
 }
 
 /// What the optimum of a scenario depends on, as canonical JSON: the
