@@ -211,10 +211,12 @@ pub fn channel_label(c: &crate::config::ChannelConfig) -> String {
     use crate::config::{MapLosses, PathLossModel};
     if c.shadowing {
         format!("{}, one shadowing draw (shadow_seed {})", c.model.name(), c.shadow_seed)
-    } else if c.model == PathLossModel::Map && c.map_losses != MapLosses::Excess {
-        format!("{}, {} losses", c.model.name(), c.map_losses.name())
     } else {
-        c.model.name().to_string()
+        match (c.model, c.map_losses) {
+            (PathLossModel::Map, MapLosses::Excess) => c.model.name().to_string(),
+            (PathLossModel::Map, losses) => format!("{}, {} losses", c.model.name(), losses.name()),
+            (model, _) => model.name().to_string(),
+        }
     }
 }
 
