@@ -30,7 +30,7 @@
 
 use std::sync::Arc;
 
-use super::{Efficiency, Optimum, Plan, plan_value, repair};
+use super::{Efficiency, Optimum, Plan, first_shared, plan_energy, plan_value, repair};
 use crate::planning::Oracle;
 use crate::scenario::Scenario;
 
@@ -61,14 +61,13 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
     let steps = sc.steps as f64;
     let battery = sc.energy.battery_j.expect("a battery");
     let budget = battery * sc.num_abs as f64;
-    let energy =
-        |plan: &Plan| -> f64 { plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum() };
+    let energy = |plan: &Plan| plan_energy(sc, plan);
     let mut oracle = Oracle::new(sc, samples);
     let mut best: Option<(f64, Plan)> = None;
     // A flight that fits (a repair if need be) and keeps the ABSs apart.
     let mut consider = |plan: &Plan| {
         let fit = if plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) { plan.clone() } else { repair(sc, plan) };
-        if !apart(sc, &fit) {
+        if first_shared(sc.steps, &fit.paths).is_some() {
             return;
         }
         let value = plan_value(sc, &fit, &mut oracle);
@@ -104,14 +103,14 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
             break;
         }
     }
-    // Each flight found, and each ABS's path from one with the others'
-    // from another (at one price one ABS may fit where the other does
-    // not).
-    for a in &found {
-        for b in &found {
-            let mixed = Plan { paths: vec![a.paths[0].clone()], grid: sc.grid.clone() };
-            let mixed = Plan { paths: [mixed.paths, b.paths[1..].to_vec()].concat(), ..mixed };
-            consider(&mixed);
+    // Each flight found, and with two ABSs each one's path from one flight
+    // with the other's from another (at one price one ABS may fit where the
+    // other does not).
+    for (i, a) in found.iter().enumerate() {
+        let partners = if sc.num_abs == 2 { &found[..] } else { &found[i..=i] };
+        for b in partners {
+            let paths = std::iter::once(a.paths[0].clone()).chain(b.paths[1..].iter().cloned()).collect();
+            consider(&Plan { paths, grid: sc.grid.clone() });
         }
     }
     let (value, plan) = best.unwrap_or_else(|| {
@@ -147,8 +146,7 @@ pub fn bits_per_hz_per_kj(rates: f64, step_s: f64, joules: f64) -> f64 {
 /// energy of all ABSs: the certified bound. Proven when F(q) is 0 up to
 /// the rounding of the DP's sums; `rounds` counts the prices tried.
 pub(super) fn energy_efficiency(sc: &Arc<Scenario>, samples: usize, first: Optimum, dp: &mut dyn PricedDp) -> Optimum {
-    let energy =
-        |plan: &Plan| -> f64 { plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum() };
+    let energy = |plan: &Plan| plan_energy(sc, plan);
     let least: f64 = (0..sc.num_abs).map(|j| sc.energy.to_land(&sc.grid, sc.start[j], sc.end[j])).sum();
     let steps = sc.steps as f64;
     let mut plan = first.plan.clone();
@@ -181,15 +179,6 @@ pub(super) fn energy_efficiency(sc: &Arc<Scenario>, samples: usize, first: Optim
         rounds,
         ..first
     }
-}
-
-/// Whether no two flying ABSs of `plan` share a place at any step.
-fn apart(sc: &Scenario, plan: &Plan) -> bool {
-    (1..=sc.steps).all(|t| {
-        let flying: Vec<usize> =
-            plan.paths.iter().map(|p| super::at(p, t)).filter(|&(_, f)| f).map(|(c, _)| c).collect();
-        (1..flying.len()).all(|i| !flying[..i].contains(&flying[i]))
-    })
 }
 
 /// The envelope of the lines at `price`: max over (R, E) of

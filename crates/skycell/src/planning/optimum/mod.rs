@@ -49,8 +49,9 @@ pub struct Optimum {
     pub positions_evaluated: usize,
     /// DP states visited.
     pub states: usize,
-    /// Best-response rounds (J > 2); under a battery with several levels
-    /// (J <= 2) the prices the Lagrangian dual tried; else 0.
+    /// Best-response rounds (J > 2); with the energy priced (J <= 2, under
+    /// a battery with several levels or the energy-efficiency objective)
+    /// the prices tried; else 0.
     pub rounds: usize,
     /// A certified upper bound on `value` ([`upper_bound`]), bits/s/Hz.
     pub upper_bound: f64,
@@ -89,8 +90,9 @@ pub struct OptimumInfo {
     pub positions_evaluated: usize,
     /// DP states visited.
     pub states: usize,
-    /// Best-response rounds (J > 2); under a battery with several levels
-    /// (J <= 2) the prices the Lagrangian dual tried.
+    /// Best-response rounds (J > 2); with the energy priced (J <= 2, under
+    /// a battery with several levels or the energy-efficiency objective)
+    /// the prices tried.
     pub rounds: usize,
     /// An upper bound on the DP's own value (`expected_avg_sum_rate`) on the
     /// same samples: every ABS alone in the sky, no collision constraint
@@ -177,9 +179,9 @@ pub fn prices(n: usize) -> String {
 
 /// What the optimum of a scenario depends on, as canonical JSON: the
 /// scenario's keys (all but `[learning]`, `[reward]` and `[eval]`, which the
-/// optimum does not read: it maximises the users' sum-rate and forbids
-/// collisions whatever the RL reward), the fading samples per expected rate
-/// and the version of the DP. Equal keys, equal optimum: the key of an
+/// optimum does not read: it forbids collisions whatever the RL reward),
+/// `[eval] objective` when it is not the sum-rate, the fading samples per
+/// expected rate and the version of the DP. Equal keys, equal optimum: the key of an
 /// optimum cache.
 pub fn cache_key(sc: &Scenario, samples: usize) -> String {
     let mut c = serde_json::to_value(&sc.config).expect("a config serialises");
@@ -225,11 +227,8 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
             return Err(format!("the path of ABS {j} is not a landing flight of this scenario"));
         }
     }
-    for t in 1..=sc.steps {
-        let flying: Vec<usize> = info.paths.iter().map(|p| at(p, t)).filter(|&(_, f)| f).map(|(c, _)| c).collect();
-        if (1..flying.len()).any(|i| flying[..i].contains(&flying[i])) {
-            return Err(format!("two ABSs share a cell after move {t}"));
-        }
+    if let Some(t) = first_shared(sc.steps, &info.paths) {
+        return Err(format!("two ABSs share a cell after move {t}"));
     }
     // With levels and a battery a J <= 2 plan may be the repaired one
     // (`optimum`): not proven, its bound the DP's value.
@@ -256,8 +255,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
         return Err(format!("its plan is worth {value} on its samples, not {}", info.expected_avg_sum_rate));
     }
     if let Some(e) = info.efficiency {
-        let joules: f64 = plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum();
-        let flown = lagrange::bits_per_hz_per_kj(value * sc.steps as f64, sc.step_s, joules);
+        let flown = lagrange::bits_per_hz_per_kj(value * sc.steps as f64, sc.step_s, plan_energy(sc, &plan));
         if !close(flown, e.value) || e.bound < e.value * (1.0 - VERIFY_REL) {
             return Err(format!("its energy efficiency is {} (bound {}), flown {flown}", e.value, e.bound));
         }
@@ -497,8 +495,9 @@ struct One<'a> {
     rates: Vec<f64>,
 }
 
-impl lagrange::PricedDp for One<'_> {
-    fn solve(&mut self, price: f64) -> (Plan, f64) {
+impl One<'_> {
+    /// The best plan at `price`, its value and the DP's values.
+    fn solve_with_values(&self, price: f64) -> (Plan, f64, Vec<f64>) {
         let (sc, rates) = (self.sc, &self.rates);
         let r = |_t: usize, c: usize| rates[c];
         let no = |_t: usize, _c: usize| false;
@@ -506,7 +505,15 @@ impl lagrange::PricedDp for One<'_> {
         let v = dp.values();
         let mut path = vec![sc.start[0]];
         dp.follow(0, sc.start[0], &v, &mut path);
-        (Plan { paths: vec![path], grid: sc.grid.clone() }, v[sc.start[0]])
+        let total = v[sc.start[0]];
+        (Plan { paths: vec![path], grid: sc.grid.clone() }, total, v)
+    }
+}
+
+impl lagrange::PricedDp for One<'_> {
+    fn solve(&mut self, price: f64) -> (Plan, f64) {
+        let (plan, total, _) = self.solve_with_values(price);
+        (plan, total)
     }
 
     fn positions(&self) -> usize {
@@ -515,9 +522,8 @@ impl lagrange::PricedDp for One<'_> {
 }
 
 fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> (Optimum, One<'_>) {
-    let mut one = One { sc, rates: alone_rates(sc, 0, samples) };
-    let v = alone_values(sc, 0, &one.rates, 0.0);
-    let (plan, total) = lagrange::PricedDp::solve(&mut one, 0.0);
+    let one = One { sc, rates: alone_rates(sc, 0, samples) };
+    let (plan, total, v) = one.solve_with_values(0.0);
     let opt = Optimum {
         value: total / sc.steps as f64,
         plan,
@@ -531,6 +537,20 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> (Optimum, One<'_>) {
         efficiency: None,
     };
     (opt, one)
+}
+
+/// The first move (1..=`steps`) after which two flying ABSs of `paths`
+/// share a place, if any.
+fn first_shared(steps: usize, paths: &[Vec<usize>]) -> Option<usize> {
+    (1..=steps).find(|&t| {
+        let flying: Vec<usize> = paths.iter().map(|p| at(p, t)).filter(|&(_, f)| f).map(|(c, _)| c).collect();
+        (1..flying.len()).any(|i| flying[..i].contains(&flying[i]))
+    })
+}
+
+/// The propulsion energy of every ABS's flight of `plan`, J, in all.
+fn plan_energy(sc: &Scenario, plan: &Plan) -> f64 {
+    plan.paths.iter().map(|p| crate::energy::of_path(&sc.energy, &sc.grid, p)).sum()
 }
 
 /// The cell of a planned path after move t (the final cell once landed),
