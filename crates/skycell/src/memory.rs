@@ -117,7 +117,7 @@ pub fn training(c: &Config) -> Estimate {
         q_tables(c),
     );
     let spec = crate::agent::learner::LearnerSpec::of(c);
-    if let Some((what, bytes)) = c.learning.update.memory(&spec, table) {
+    if let Some((what, bytes)) = spec.rule().and_then(|r| r.memory(&spec, table)) {
         e.add(format!("{what} per ABS"), j.saturating_mul(bytes));
     }
     if c.learning.alpha_schedule == Schedule::Visits {

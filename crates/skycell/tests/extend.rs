@@ -1,11 +1,17 @@
 //! Extending skycell from outside the library, as docs/extending.md shows:
-//! a planner and a mobility model written here, flown through the library's
-//! own comparison and environment.
+//! a planner, a mobility model and an update rule with a parameter written
+//! here, flown through the library's own comparison, environment and
+//! trainer.
 
 use std::sync::Arc;
 
-use skycell::config::Config;
+use serde::{Deserialize, Serialize};
+use skycell::agent::learner::{LearnerSpec, RuleParams, UpdateRule};
+use skycell::agent::rules::{self, RegisterError};
+use skycell::agent::{QTable, Transition};
+use skycell::config::{Config, Section};
 use skycell::environment::Environment;
+use skycell::error::ConfigError;
 use skycell::experiments::compare::compare;
 use skycell::geometry::ActionMask;
 use skycell::mobility::{Area, UserMotion, UserPaths};
@@ -13,6 +19,68 @@ use skycell::planning::{self, Context, Planned, Planner, Role};
 use skycell::policy::Policy;
 use skycell::rng::SimRng;
 use skycell::scenario::Scenario;
+use skycell::training::{self, Silent, Trainer};
+
+/// `[learning] clip`: the one key of the rule below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ClipParams {
+    clip: f64,
+}
+
+impl Default for ClipParams {
+    fn default() -> Self {
+        ClipParams { clip: 100.0 }
+    }
+}
+
+impl Section for ClipParams {
+    const DOC: &'static str = "The clipped rule's key.";
+    const KEYS: &'static [(&'static str, &'static str)] =
+        &[("clip", "update = \"clipped-q\": rewards are clipped to [-clip, clip] before the one-step update.")];
+}
+
+impl RuleParams for ClipParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        if self.clip > 0.0 { Ok(()) } else { Err(ConfigError::invalid("[learning] clip", self.clip, "must be > 0")) }
+    }
+}
+
+/// One-step Q-learning on rewards clipped to [-clip, clip]; counts the
+/// rewards it clipped (its state, saved in checkpoints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct ClippedQ {
+    clip: f64,
+    clipped: u64,
+}
+
+impl UpdateRule for ClippedQ {
+    const NAME: &'static str = "clipped-q";
+    const ABOUT: &'static str = "one-step Q-learning on rewards clipped to [-clip, clip]";
+    type Params = ClipParams;
+
+    fn new(p: &ClipParams, _spec: &LearnerSpec, _start: &QTable) -> Self {
+        ClippedQ { clip: p.clip, clipped: 0 }
+    }
+
+    fn learn(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
+        gamma: f64,
+        _episode_over: bool,
+        _rng: &mut SimRng,
+    ) {
+        let reward = tr.reward.clamp(-self.clip, self.clip);
+        self.clipped += u64::from(reward != tr.reward);
+        q.update(&Transition { reward, ..tr }, rate(tr.state, tr.action), gamma);
+    }
+
+    fn memory(_: &ClipParams, _spec: &LearnerSpec, _table_bytes: u64) -> Option<(String, u64)> {
+        Some(("clipped-q: its counter".into(), 16))
+    }
+}
 
 /// Every user walks east at `speed_mps`, stopping at the area's edge.
 #[derive(Debug)]
@@ -109,5 +177,102 @@ fn a_planner_written_outside_is_compared_beside_the_built_in_ones() {
         for w in p.windows(2) {
             assert!(((w[0][0] - w[1][0]).abs() + (w[0][1] - w[1][1]).abs() - 100.0).abs() < 1e-9);
         }
+    }
+}
+
+/// The one registration line of the rule (idempotent: every test calls it).
+fn register() {
+    rules::register::<ClippedQ>().unwrap();
+}
+
+/// The tiny scenario with 40 episodes as a TOML file, `learning` (TOML
+/// lines) set in its `[learning]` section.
+fn tiny_with(learning: &str) -> Result<Config, ConfigError> {
+    let mut c = tiny().config.clone();
+    c.learning.episodes = 40;
+    let mut doc: toml::Table = toml::from_str(&c.to_toml_string()).unwrap();
+    let extra: toml::Table = toml::from_str(learning).unwrap();
+    doc["learning"].as_table_mut().unwrap().extend(extra);
+    Config::from_toml_str(&toml::to_string(&doc).unwrap())
+}
+
+#[test]
+fn an_update_rule_written_outside_trains_with_its_own_key() {
+    register();
+    // Its key is read from the file and checked by its own rule.
+    let c = tiny_with("update = \"clipped-q\"\nclip = 5.0").unwrap();
+    assert_eq!(c.learning.params::<ClipParams>().unwrap().clip, 5.0);
+    let sc = c.validate().unwrap();
+    let a = training::train(&sc, &mut Silent);
+    assert!(a.records.iter().all(|r| r.abs.iter().all(|x| x.arrived)));
+    // Rewards clipped to 5 keep every value within 5 / (1 - gamma) of q_init = 0
+    // (the paper's rewards reach the hundreds: the clip acts).
+    let bound = 5.0 / (1.0 - c.learning.gamma) + 1e-9;
+    assert!(a.agents.iter().flat_map(|t| t.q.iter()).all(|v| v.abs() <= bound));
+    let mut plain = c.clone();
+    plain.learning.update = "q".into();
+    let p = training::train(&plain.validate().unwrap(), &mut Silent);
+    assert!(p.agents.iter().flat_map(|t| t.q.iter()).any(|v| v.abs() > bound), "the clip never acted");
+    // A clip no reward reaches is the paper's update, bit for bit.
+    let wide = tiny_with("update = \"clipped-q\"\nclip = 1e300").unwrap();
+    let w = training::train(&wide.validate().unwrap(), &mut Silent);
+    assert_eq!((w.records, w.agents), (p.records, p.agents));
+}
+
+#[test]
+fn an_update_rule_written_outside_is_checked_documented_estimated_and_saved() {
+    register();
+    // Its key's value is checked by its rule, named with the value.
+    let e = tiny_with("update = \"clipped-q\"\nclip = -1.0").unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[learning] clip") && e.contains("-1") && e.contains("must be > 0"), "{e}");
+    let e = tiny_with("clip = \"wide\"").unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[learning] clip") && e.contains("wide"), "{e}");
+    // A key no rule declares is still refused, at its line.
+    let e = tiny_with("clipp = 5.0").unwrap_err().to_string();
+    assert!(e.contains("did you mean `clip`?"), "{e}");
+    // `skycell config` documents the rule and its key.
+    let text = Config::default().to_annotated_toml();
+    assert!(text.contains("\"clipped-q\" (one-step Q-learning on rewards clipped to [-clip, clip])"), "{text}");
+    assert!(text.contains("before the one-step update.\nclip = 100.0\n"), "{text}");
+    // The memory estimate adds its own line.
+    let c = tiny_with("update = \"clipped-q\"").unwrap();
+    let est = skycell::memory::training(&c);
+    assert!(est.items.iter().any(|i| i.what == "clipped-q: its counter per ABS" && i.bytes == 32), "{est:?}");
+    // Its state goes into a checkpoint and comes back.
+    let sc = c.validate().unwrap();
+    let mut t = Trainer::new(&sc);
+    for _ in 0..5 {
+        t.run_episode();
+    }
+    let json = serde_json::to_string(&t.learners).unwrap();
+    assert!(json.contains("\"clipped-q\":{\"clip\":100.0,\"clipped\":"), "{json}");
+    let back: Vec<skycell::agent::learner::Learner> = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, t.learners);
+    assert!(back[0].rule.get::<ClippedQ>().unwrap().clipped > 0);
+    // A second rule may not take its name or its key.
+    assert_eq!(rules::register::<ClippedQ>(), Ok(()));
+    assert!(matches!(rules::register::<Thief>(), Err(RegisterError::Key { key: "clip", .. })));
+}
+
+/// A rule that would read `clip` too.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Thief;
+
+impl UpdateRule for Thief {
+    const NAME: &'static str = "thief";
+    const ABOUT: &'static str = "reads another rule's key";
+    type Params = ClipParams;
+    fn new(_: &ClipParams, _spec: &LearnerSpec, _start: &QTable) -> Self {
+        Thief
+    }
+    fn learn(
+        &mut self,
+        _: &mut QTable,
+        _: Transition,
+        _: &mut dyn FnMut(usize, usize) -> f64,
+        _: f64,
+        _: bool,
+        _: &mut SimRng,
+    ) {
     }
 }

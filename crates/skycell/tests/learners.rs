@@ -2,7 +2,7 @@
 //! assertion fails on an illegal move), lands every episode under the
 //! deadline, is deterministic, and resumes exactly from its saved state.
 
-use skycell::config::{Config, ModelMap, Schedule, StateKind, Update};
+use skycell::config::{Config, Schedule, StateKind};
 use skycell::training::{self, Silent, Trainer};
 
 fn variants() -> Vec<(&'static str, Config)> {
@@ -17,12 +17,12 @@ fn variants() -> Vec<(&'static str, Config)> {
     };
     let mut out = vec![("q", base())];
     let mut c = base();
-    c.learning.update = Update::DoubleQ;
+    c.learning.update = "double-q".into();
     out.push(("double-q", c));
     for n in [1, 3, 8] {
         let mut c = base();
-        c.learning.update = Update::NStep;
-        c.learning.n_step = n;
+        c.learning.update = "n-step".into();
+        c.learning.set("n_step", n);
         let name = match n {
             1 => "n-step 1",
             3 => "n-step 3",
@@ -37,26 +37,26 @@ fn variants() -> Vec<(&'static str, Config)> {
     out.push(("visits", c));
     let mut c = base();
     c.learning.state = StateKind::CellTime;
-    c.learning.update = Update::DoubleQ;
+    c.learning.update = "double-q".into();
     c.learning.alpha_schedule = Schedule::Visits;
     c.learning.q_init = 500.0;
     out.push(("cell-time double-q visits", c));
-    for map in [ModelMap::Cell, ModelMap::CellStep] {
+    for map in ["cell", "cell-step"] {
         let mut c = base();
         c.learning.state = StateKind::CellTime;
-        c.learning.update = Update::Model;
-        c.learning.model_map = map;
+        c.learning.update = "model".into();
+        c.learning.set("model_map", map);
         c.learning.epsilon = 0.0;
-        out.push((if map == ModelMap::Cell { "model" } else { "model cell-step" }, c));
+        out.push((if map == "cell" { "model" } else { "model cell-step" }, c));
     }
     // The recommended map: windows of 20 steps shrunk toward their cell with
     // a prior of 10, on the team reward and the difference reward too.
     let mut c = base();
     c.learning.state = StateKind::CellTime;
-    c.learning.update = Update::Model;
-    c.learning.model_map = ModelMap::CellWindow;
-    c.learning.model_window = 20;
-    c.learning.model_prior = 10.0;
+    c.learning.update = "model".into();
+    c.learning.set("model_map", "cell-window");
+    c.learning.set("model_window", 20);
+    c.learning.set("model_prior", 10.0);
     c.learning.epsilon = 0.0;
     out.push(("model cell-window prior", c.clone()));
     c.reward.rate_of = skycell::config::RateOf::All;

@@ -27,7 +27,7 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
     biggest.learning.episodes = budgets_max as usize;
     // Every variant with the largest budget (double-q: the largest tables),
     // as many at once as there are threads, beside the optimum.
-    biggest.learning.update = skycell::config::Update::DoubleQ;
+    biggest.learning.update = "double-q".into();
     biggest.learning.state = skycell::config::StateKind::CellTime;
     let est = skycell::memory::training(&biggest).times(rayon::current_num_threads()).with(if a.optimum.is_none() {
         skycell::memory::optimum(&cfg)

@@ -10,9 +10,10 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, UpdateRule};
+use super::learner::{LearnerSpec, NoParams, UpdateRule};
 use super::{QTable, Transition};
 use crate::geometry::ActionMask;
+use crate::rng::SimRng;
 
 /// The two tables of one ABS.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -75,23 +76,27 @@ impl DoubleQ {
 }
 
 impl UpdateRule for DoubleQ {
-    fn new(_spec: &LearnerSpec, start: &QTable) -> Self {
+    const NAME: &'static str = "double-q";
+    const ABOUT: &'static str = "two tables, act on their mean: no max bias under the fading noise; twice the memory";
+    type Params = NoParams;
+
+    fn new(_: &NoParams, _spec: &LearnerSpec, start: &QTable) -> Self {
         DoubleQ::new(start)
     }
 
-    fn memory(_spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
+    fn memory(_: &NoParams, _spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
         Some(("double-q: two more tables".into(), 2 * table_bytes))
     }
 
     #[inline]
-    fn learn<R: Rng + ?Sized>(
+    fn learn(
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut impl FnMut(usize, usize) -> f64,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
         gamma: f64,
         _episode_over: bool,
-        rng: &mut R,
+        rng: &mut SimRng,
     ) {
         self.update(q, &tr, rate(tr.state, tr.action), gamma, rng);
     }

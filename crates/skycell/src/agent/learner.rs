@@ -2,23 +2,28 @@
 //! `agents`) plus what `[learning] update` and `alpha_schedule = "visits"`
 //! need.
 //!
-//! **The update rules are registered here, one line each** (the
-//! `update_rules!` invocation below): the `[learning] update` value, the
-//! rule's type (its own module, implementing [`UpdateRule`]) and its
-//! documentation. The config's `Update` enum, the checkpoint's saved state
-//! ([`Rule`]) and the dispatch all follow from that line.
+//! An update rule is one type implementing [`UpdateRule`], with its own
+//! `[learning]` keys ([`UpdateRule::Params`]), its checks and its memory
+//! estimate; it is registered by one line in [`super::rules::RULES`] (or,
+//! from outside the library, one call of [`super::rules::register`]).
+//! The `[learning] update` values, the keys `skycell config` documents, the
+//! checkpoint's saved state ([`Rule`]) and the dispatch all follow from
+//! that line.
 
-use rand::Rng;
+use std::any::Any;
+use std::fmt::Debug;
+
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use super::double_q::DoubleQ;
-use super::model::{ModelBased, ModelMap};
-use super::nstep::NStep;
-use super::one_step::OneStep;
+use super::rules::{self, RuleEntry};
 use super::schedule::Schedule;
 use super::visits::Visits;
 use super::{QTable, StateSpace, Transition};
+use crate::config::Section;
+use crate::error::ConfigError;
 use crate::geometry::ActionMask;
+use crate::rng::SimRng;
 
 /// What an ABS knows of the world it flies in, beyond its own rewards: its
 /// moves, its final cell and the allowed moves A(s, t). No channel, no
@@ -34,22 +39,64 @@ pub trait World {
     fn allowed(&self, cell: usize, t: usize) -> ActionMask;
 }
 
-/// An update rule: how one ABS learns from its own moves.
-pub trait UpdateRule: Sized {
+/// The `[learning]` keys an update rule reads beyond the common ones: a
+/// struct whose fields are the keys (serde names), whose `Default` is their
+/// defaults and whose [`Section::KEYS`] documents each (the `section!`
+/// declaration of the config gives all three). Keys of every registered
+/// rule are accepted in `[learning]` and checked, whichever rule runs.
+pub trait RuleParams:
+    Section + Default + Clone + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static
+{
+    /// Checks the values; an error names the key (`[learning] KEY`) and
+    /// the value.
+    fn check(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}
+
+/// The parameters of a rule that has none.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoParams {}
+
+impl Section for NoParams {
+    const DOC: &'static str = "No keys of its own.";
+    const KEYS: &'static [(&'static str, &'static str)] = &[];
+}
+
+impl RuleParams for NoParams {}
+
+/// An update rule: how one ABS learns from its own moves. Its value is the
+/// rule's state for one ABS (saved in checkpoints, so it serialises).
+pub trait UpdateRule: Clone + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static {
+    /// The rule's `[learning] update` value.
+    const NAME: &'static str;
+    /// What it does, in a few words (the `update` key's documentation).
+    const ABOUT: &'static str;
+    /// Its own `[learning]` keys ([`NoParams`] for none).
+    type Params: RuleParams;
+
     /// The rule's state for an ABS whose acting table starts as `start`.
-    fn new(spec: &LearnerSpec, start: &QTable) -> Self;
+    fn new(params: &Self::Params, spec: &LearnerSpec, start: &QTable) -> Self;
+
+    /// Checks what the rule needs of the other keys when it is the one
+    /// chosen (the common `[learning]` keys are in `spec`).
+    fn check(params: &Self::Params, spec: &LearnerSpec) -> Result<(), ConfigError> {
+        let _ = (params, spec);
+        Ok(())
+    }
 
     /// Learns from one move. `rate(state, action)` is the learning rate of
     /// the entry an update changes (the 1/visits rate counts that visit);
     /// `episode_over`: the last step of the episode.
-    fn learn<R: Rng + ?Sized>(
+    fn learn(
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut impl FnMut(usize, usize) -> f64,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
         gamma: f64,
         episode_over: bool,
-        rng: &mut R,
+        rng: &mut SimRng,
     );
 
     /// Called after every training episode (`last`: the run's final one);
@@ -61,113 +108,142 @@ pub trait UpdateRule: Sized {
     /// The memory the rule keeps per ABS beyond its acting table of
     /// `table_bytes` (what it is, bytes), for `skycell`'s estimate before
     /// a run; `None`: nothing more.
-    fn memory(spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
-        let _ = (spec, table_bytes);
+    fn memory(params: &Self::Params, spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
+        let _ = (params, spec, table_bytes);
         None
     }
 }
 
-/// Registers the update rules: each line `Variant(Type) = "name";` with its
-/// doc comment gives the `[learning] update` value `"name"`, the saved state
-/// `Rule::Variant(Type)` and the dispatch to `Type`'s [`UpdateRule`].
-macro_rules! update_rules {
-    ($( $(#[doc = $doc:literal])+ $variant:ident($ty:ty) = $name:literal; )+) => {
-        /// `[learning] update`: how a move is learned from (the rules
-        /// registered in [`crate::agent::learner`]).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-        pub enum Update {
-            $( $(#[doc = $doc])+ #[serde(rename = $name)] $variant, )+
-        }
-
-        impl Update {
-            /// Every rule, in registration order.
-            pub const ALL: &'static [Update] = &[$(Update::$variant),+];
-
-            /// The rule's `[learning] update` value.
-            pub fn name(self) -> &'static str {
-                match self {
-                    $( Update::$variant => $name, )+
-                }
-            }
-
-            /// The rule's own memory per ABS beyond the acting table
-            /// ([`UpdateRule::memory`]).
-            pub fn memory(self, spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
-                match self {
-                    $( Update::$variant => <$ty as UpdateRule>::memory(spec, table_bytes), )+
-                }
-            }
-        }
-
-        /// The update rule's own state (saved in checkpoints).
-        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-        pub enum Rule {
-            $( $(#[doc = $doc])+ $variant($ty), )+
-        }
-
-        impl Rule {
-            fn new(spec: &LearnerSpec, start: &QTable) -> Self {
-                match spec.update {
-                    $( Update::$variant => Rule::$variant(<$ty as UpdateRule>::new(spec, start)), )+
-                }
-            }
-
-            #[inline]
-            fn learn<R: Rng + ?Sized>(
-                &mut self,
-                q: &mut QTable,
-                tr: Transition,
-                rate: &mut impl FnMut(usize, usize) -> f64,
-                gamma: f64,
-                episode_over: bool,
-                rng: &mut R,
-            ) {
-                match self {
-                    $( Rule::$variant(r) => r.learn(q, tr, rate, gamma, episode_over, rng), )+
-                }
-            }
-
-            fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
-                match self {
-                    $( Rule::$variant(r) => r.end_episode(q, world, last), )+
-                }
-            }
-        }
-    };
-}
-
-update_rules! {
-    /// One-step Q-learning (the paper).
-    Q(OneStep) = "q";
-    /// Double Q-learning (two tables, act on their mean): no max bias under the fading noise.
-    DoubleQ(DoubleQ) = "double-q";
-    /// n-step Q-learning (`n_step` rewards, then bootstrap).
-    NStep(NStep) = "n-step";
-    /// Model-based with optimism: a learned reward map and a plan over (cell, step) each episode.
-    Model(ModelBased) = "model";
-}
-
 /// What a learner is built from (`[learning]` keys).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LearnerSpec {
-    /// The update rule.
-    pub update: Update,
-    /// n of the n-step rule.
-    pub n_step: usize,
+    /// The update rule's `[learning] update` value.
+    pub update: String,
+    /// The update rules' own keys as given (see [`RuleParams`]).
+    pub keys: toml::Table,
     /// The learning-rate schedule (`visits` needs a counter per entry).
     pub alpha_schedule: Schedule,
     /// The acting table's states.
     pub states: StateSpace,
-    /// kappa of the model-based rule's optimism bonus.
-    pub bonus: f64,
-    /// The model-based rule's reward map.
-    pub model_map: ModelMap,
-    /// The model-based rule's weight floor of a new reward.
-    pub model_forgetting: f64,
-    /// The model-based rule's window, steps (`model_map = "cell-window"`).
-    pub model_window: usize,
-    /// The model-based rule's prior weight of a cell's mean in its windows.
-    pub model_prior: f64,
+}
+
+impl LearnerSpec {
+    /// The registered rule it names (`None`: no such rule).
+    pub fn rule(&self) -> Option<&'static dyn RuleEntry> {
+        rules::find(&self.update)
+    }
+}
+
+/// A rule's state behind the registry: what [`Learner`] holds and a
+/// checkpoint saves. Implemented for every [`UpdateRule`].
+pub trait DynRule: Debug + Send + Sync {
+    /// [`UpdateRule::learn`].
+    fn learn(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
+        gamma: f64,
+        episode_over: bool,
+        rng: &mut SimRng,
+    );
+    /// [`UpdateRule::end_episode`].
+    fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool);
+    /// The state as JSON (what a checkpoint holds).
+    fn save(&self) -> serde_json::Value;
+    /// A copy.
+    fn clone_box(&self) -> Box<dyn DynRule>;
+    /// Whether `other` is the same rule in the same state.
+    fn same(&self, other: &dyn DynRule) -> bool;
+    /// The state as [`Any`], to read a rule's own fields.
+    fn as_any(&self) -> &dyn Any;
+}
+
+impl<R: UpdateRule> DynRule for R {
+    #[inline]
+    fn learn(
+        &mut self,
+        q: &mut QTable,
+        tr: Transition,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
+        gamma: f64,
+        episode_over: bool,
+        rng: &mut SimRng,
+    ) {
+        UpdateRule::learn(self, q, tr, rate, gamma, episode_over, rng);
+    }
+    fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
+        UpdateRule::end_episode(self, q, world, last);
+    }
+    fn save(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("a rule's state serialises")
+    }
+    fn clone_box(&self) -> Box<dyn DynRule> {
+        Box::new(self.clone())
+    }
+    fn same(&self, other: &dyn DynRule) -> bool {
+        other.as_any().downcast_ref::<R>() == Some(self)
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+/// The update rule's own state, with the rule it belongs to (saved in
+/// checkpoints as `{"NAME": state}`).
+#[derive(Debug)]
+pub struct Rule {
+    entry: &'static dyn RuleEntry,
+    state: Box<dyn DynRule>,
+}
+
+impl Rule {
+    /// The rule's `[learning] update` value.
+    pub fn name(&self) -> &'static str {
+        self.entry.name()
+    }
+
+    /// The state, if the rule is `R`.
+    pub fn get<R: UpdateRule>(&self) -> Option<&R> {
+        self.state.as_any().downcast_ref()
+    }
+}
+
+impl Clone for Rule {
+    fn clone(&self) -> Self {
+        Rule { entry: self.entry, state: self.state.clone_box() }
+    }
+}
+
+impl PartialEq for Rule {
+    fn eq(&self, other: &Self) -> bool {
+        self.name() == other.name() && self.state.same(other.state.as_ref())
+    }
+}
+
+impl Serialize for Rule {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(1))?;
+        m.serialize_entry(self.name(), &self.state.save())?;
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Rule {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let map = serde_json::Map::<String, serde_json::Value>::deserialize(d)?;
+        let mut entries = map.into_iter();
+        let (Some((name, state)), None) = (entries.next(), entries.next()) else {
+            return Err(D::Error::custom("a rule's state is one `{\"name\": state}` entry"));
+        };
+        let entry = rules::find_saved(&name).ok_or_else(|| {
+            D::Error::custom(format!("unknown update rule `{name}` (registered: {})", rules::names().join(", ")))
+        })?;
+        let state = entry.restore(state).map_err(|e| D::Error::custom(format!("the state of rule `{name}`: {e}")))?;
+        Ok(Rule { entry, state })
+    }
 }
 
 /// Everything an ABS learns with beyond its acting table.
@@ -182,9 +258,13 @@ pub struct Learner {
 impl Learner {
     /// The learner of `spec` for an ABS whose acting table starts as
     /// `start`.
+    ///
+    /// # Panics
+    /// If `spec` names no registered rule (a validated config always does).
     pub fn new(spec: &LearnerSpec, start: &QTable) -> Self {
+        let entry = spec.rule().unwrap_or_else(|| panic!("no update rule `{}` is registered", spec.update));
         let visits = (spec.alpha_schedule == Schedule::Visits).then(|| Visits::new(start.states, start.actions));
-        Self { rule: Rule::new(spec, start), visits }
+        Self { rule: Rule { entry, state: entry.build(spec, start) }, visits }
     }
 
     /// Learns from one move. `rates.alpha` is the episode's rate (or, with
@@ -193,25 +273,18 @@ impl Learner {
     /// rate is that of the (state, action) the update changes: for n-step,
     /// the oldest pending move, not the newest.
     #[inline]
-    pub fn learn<R: Rng + ?Sized>(
-        &mut self,
-        q: &mut QTable,
-        tr: Transition,
-        rates: Rates,
-        episode_over: bool,
-        rng: &mut R,
-    ) {
+    pub fn learn(&mut self, q: &mut QTable, tr: Transition, rates: Rates, episode_over: bool, rng: &mut SimRng) {
         let visits = &mut self.visits;
         let mut rate = |state: usize, action: usize| match visits {
             Some(v) => v.rate(state, action, rates.alpha, rates.alpha_final),
             None => rates.alpha,
         };
-        self.rule.learn(q, tr, &mut rate, rates.gamma, episode_over, rng);
+        self.rule.state.learn(q, tr, &mut rate, rates.gamma, episode_over, rng);
     }
 
     /// After every training episode (`last`: the run's final one).
     pub fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
-        self.rule.end_episode(q, world, last);
+        self.rule.state.end_episode(q, world, last);
     }
 }
 
@@ -239,15 +312,10 @@ mod tests {
     #[test]
     fn n_step_with_visits_rates_the_move_it_updates() {
         let spec = LearnerSpec {
-            update: Update::NStep,
-            n_step: 2,
+            update: "n-step".into(),
+            keys: toml::toml! { n_step = 2 },
             alpha_schedule: Schedule::Visits,
             states: crate::agent::StateSpace { kind: crate::agent::StateKind::Cell, cells: 3, steps: 10 },
-            bonus: 1.0,
-            model_map: ModelMap::Cell,
-            model_forgetting: 0.0,
-            model_window: 10,
-            model_prior: 0.0,
         };
         let mut q = QTable::new(3, 0.0);
         let mut learner = Learner::new(&spec, &q);

@@ -13,6 +13,7 @@ pub mod learner;
 pub mod model;
 pub mod nstep;
 pub mod one_step;
+pub mod rules;
 pub mod schedule;
 pub mod state;
 pub mod visits;

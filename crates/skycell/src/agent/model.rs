@@ -42,13 +42,53 @@
 //! cell (and per step or window); no channel model, no user positions,
 //! nothing of the other ABSs.
 
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, UpdateRule, World};
+use super::StateKind;
+use super::learner::{LearnerSpec, RuleParams, UpdateRule, World};
 use super::{QTable, Transition};
+use crate::error::ConfigError;
 use crate::geometry::ActionMask;
 use crate::geometry::MAX_ACTIONS;
+use crate::rng::SimRng;
+
+crate::config::section! {
+    /// The model-based rule's `[learning]` keys.
+    ModelParams {
+        /// update = "model": optimism kappa; a cell's value is its mean + kappa R / sqrt(visits),
+        /// an unvisited one's the best mean + kappa R, R the range of the cell means (scale-free).
+        bonus: f64 = 1.0,
+        /// update = "model": "cell" (a mean per cell), "cell-step" (plus a mean correction per
+        /// step, for what changes along the flight: the other ABSs' interference) or
+        /// "cell-window" (a mean per cell and window of model_window steps).
+        model_map: ModelMap = ModelMap::Cell,
+        /// update = "model": a new reward's weight in its cell's mean is max(1 / visits, this): 0
+        /// keeps the plain mean; > 0 forgets old rewards (the other ABSs' flights change).
+        model_forgetting: f64 = 0.0,
+        /// update = "model", model_map = "cell-window": steps per window.
+        model_window: usize = 10,
+        /// update = "model", model_map = "cell-window": a window's mean is shrunk toward its
+        /// cell's mean, which counts as this many observations of the window (at most the
+        /// cell's arrivals), and so is its bonus: 0 keeps the windows apart, large tends to a
+        /// cell map.
+        model_prior: f64 = 0.0,
+    }
+}
+
+impl RuleParams for ModelParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        use crate::scenario::validate::{in_unit, non_negative};
+        if !(self.bonus.is_finite() && self.bonus >= 0.0) {
+            return Err(ConfigError::invalid("[learning] bonus", self.bonus, "must be finite and >= 0"));
+        }
+        in_unit("[learning] model_forgetting", self.model_forgetting, false)?;
+        non_negative("[learning] model_prior", self.model_prior)?;
+        if self.model_window == 0 {
+            return Err(ConfigError::invalid("[learning] model_window", 0, "must be >= 1"));
+        }
+        Ok(())
+    }
+}
 
 /// `[learning] model_map`: what the model-based learner's reward map is
 /// indexed by.
@@ -326,10 +366,27 @@ impl ModelBased {
 }
 
 impl UpdateRule for ModelBased {
-    fn memory(spec: &LearnerSpec, _table_bytes: u64) -> Option<(String, u64)> {
+    const NAME: &'static str = "model";
+    const ABOUT: &'static str = "a map of the mean reward on arriving at each cell, planned over (cell, step) under the \
+         deadline mask every episode, optimistic where little is known; needs state = \"cell-time\", a mean and a \
+         counter per cell; ignores alpha and gamma";
+    type Params = ModelParams;
+
+    fn check(_: &ModelParams, spec: &LearnerSpec) -> Result<(), ConfigError> {
+        if spec.states.kind != StateKind::CellTime {
+            return Err(ConfigError::invalid(
+                "[learning] state",
+                "\"cell\"",
+                "update = \"model\" plans over (cell, step) and acts on that plan: it needs state = \"cell-time\"",
+            ));
+        }
+        Ok(())
+    }
+
+    fn memory(p: &ModelParams, spec: &LearnerSpec, _table_bytes: u64) -> Option<(String, u64)> {
         let steps = spec.states.steps as u64;
-        let (windows, per_step) = match spec.model_map {
-            ModelMap::CellWindow => (steps.div_ceil(spec.model_window.max(1) as u64), 0),
+        let (windows, per_step) = match p.model_map {
+            ModelMap::CellWindow => (steps.div_ceil(p.model_window.max(1) as u64), 0),
             ModelMap::CellStep => (0, steps + 1),
             ModelMap::Cell => (0, 0),
         };
@@ -341,27 +398,27 @@ impl UpdateRule for ModelBased {
         Some((format!("model: reward map, plan values and reachable states ({windows} windows)"), bytes))
     }
 
-    fn new(spec: &LearnerSpec, _start: &QTable) -> Self {
+    fn new(p: &ModelParams, spec: &LearnerSpec, _start: &QTable) -> Self {
         ModelBased::new(
             spec.states.cells,
             spec.states.steps,
-            spec.bonus,
-            spec.model_map,
-            spec.model_forgetting,
-            spec.model_window,
-            spec.model_prior,
+            p.bonus,
+            p.model_map,
+            p.model_forgetting,
+            p.model_window,
+            p.model_prior,
         )
     }
 
     #[inline]
-    fn learn<R: Rng + ?Sized>(
+    fn learn(
         &mut self,
         _q: &mut QTable,
         tr: Transition,
-        _rate: &mut impl FnMut(usize, usize) -> f64,
+        _rate: &mut dyn FnMut(usize, usize) -> f64,
         _gamma: f64,
         _episode_over: bool,
-        _rng: &mut R,
+        _rng: &mut SimRng,
     ) {
         // The landing move earns 0 by definition: nothing to learn of it.
         if !tr.terminated {

@@ -9,8 +9,28 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, UpdateRule};
+use super::learner::{LearnerSpec, RuleParams, UpdateRule};
 use super::{QTable, Transition};
+use crate::error::ConfigError;
+use crate::rng::SimRng;
+
+crate::config::section! {
+    /// The n-step rule's `[learning]` key.
+    NStepParams {
+        /// update = "n-step": n, the rewards summed before the bootstrap (1 = the paper's
+        /// one-step update).
+        n_step: usize = 3,
+    }
+}
+
+impl RuleParams for NStepParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        if !(1..=64).contains(&self.n_step) {
+            return Err(ConfigError::invalid("[learning] n_step", self.n_step, "must be in 1..=64"));
+        }
+        Ok(())
+    }
+}
 
 /// The last moves of one ABS not yet learned from (a ring of n). Saved
 /// (checkpoints, between episodes, when nothing is pending) as n alone.
@@ -111,21 +131,25 @@ impl NStep {
 }
 
 impl UpdateRule for NStep {
-    fn new(spec: &LearnerSpec, _start: &QTable) -> Self {
-        NStep::new(spec.n_step)
+    const NAME: &'static str = "n-step";
+    const ABOUT: &'static str = "n_step rewards then bootstrap; needs the ABS's last n moves";
+    type Params = NStepParams;
+
+    fn new(p: &NStepParams, _spec: &LearnerSpec, _start: &QTable) -> Self {
+        NStep::new(p.n_step)
     }
 
     #[inline]
-    fn learn<R: rand::Rng + ?Sized>(
+    fn learn(
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut impl FnMut(usize, usize) -> f64,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
         gamma: f64,
         episode_over: bool,
-        _rng: &mut R,
+        _rng: &mut SimRng,
     ) {
-        self.push(q, tr, rate, gamma, episode_over);
+        self.push(q, tr, &mut &mut *rate, gamma, episode_over);
     }
 }
 

@@ -3,30 +3,34 @@
 //! target r alone when s' is terminal ([`QTable::update`]). The ABS needs
 //! nothing beyond its Q-table.
 
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, UpdateRule};
+use super::learner::{LearnerSpec, NoParams, UpdateRule};
 use super::{QTable, Transition};
+use crate::rng::SimRng;
 
 /// The paper's update: no state of its own.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct OneStep;
 
 impl UpdateRule for OneStep {
-    fn new(_spec: &LearnerSpec, _start: &QTable) -> Self {
+    const NAME: &'static str = "q";
+    const ABOUT: &'static str = "one-step Q-learning, the paper's";
+    type Params = NoParams;
+
+    fn new(_: &NoParams, _spec: &LearnerSpec, _start: &QTable) -> Self {
         OneStep
     }
 
     #[inline]
-    fn learn<R: Rng + ?Sized>(
+    fn learn(
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut impl FnMut(usize, usize) -> f64,
+        rate: &mut dyn FnMut(usize, usize) -> f64,
         gamma: f64,
         _episode_over: bool,
-        _rng: &mut R,
+        _rng: &mut SimRng,
     ) {
         q.update(&tr, rate(tr.state, tr.action), gamma);
     }

@@ -1,10 +1,12 @@
 //! `[learning]`: distributed tabular Q-learning, Algorithm 1 (model 8), and
-//! skycell's learner options.
+//! skycell's learner options. The update rules' own keys are declared with
+//! each rule ([`crate::agent::learner::RuleParams`]) and live here as given
+//! ([`RuleKeys`]).
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::agent::learner::Update;
 pub use crate::agent::model::ModelMap;
+use crate::agent::rules;
 pub use crate::agent::schedule::Schedule;
 pub use crate::agent::state::StateKind;
 
@@ -33,31 +35,75 @@ section! {
         alpha_schedule: Schedule = Schedule::Constant,
         /// Learning rate of the last episode (decaying schedules); floor of "visits".
         alpha_final: f64 = 0.01,
-        /// "q" (the paper), "double-q" (two tables, act on their mean: no max bias; twice the
-        /// memory), "n-step" (n_step rewards then bootstrap; needs the ABS's last n moves) or
-        /// "model" (a map of the mean reward on arriving at each cell, planned over (cell, step)
-        /// under the deadline mask every episode, optimistic where little is known; needs
-        /// state = "cell-time", a mean and a counter per cell; ignores alpha and gamma).
-        update: Update = Update::Q,
-        /// n of update = "n-step" (1 = the paper's one-step update).
-        n_step: usize = 3,
-        /// update = "model": optimism kappa; a cell's value is its mean + kappa R / sqrt(visits),
-        /// an unvisited one's the best mean + kappa R, R the range of the cell means (scale-free).
-        bonus: f64 = 1.0,
-        /// update = "model": "cell" (a mean per cell), "cell-step" (plus a mean correction per
-        /// step, for what changes along the flight: the other ABSs' interference) or
-        /// "cell-window" (a mean per cell and window of model_window steps).
-        model_map: ModelMap = ModelMap::Cell,
-        /// update = "model": a new reward's weight in its cell's mean is max(1 / visits, this): 0
-        /// keeps the plain mean; > 0 forgets old rewards (the other ABSs' flights change).
-        model_forgetting: f64 = 0.0,
-        /// update = "model", model_map = "cell-window": steps per window.
-        model_window: usize = 10,
-        /// update = "model", model_map = "cell-window": a window's mean is shrunk toward its
-        /// cell's mean, which counts as this many observations of the window (at most the
-        /// cell's arrivals), and so is its bonus: 0 keeps the windows apart, large tends to a
-        /// cell map.
-        model_prior: f64 = 0.0,
+        /// The update rule, how a move is learned from (one of the registered rules).
+        update: String = "q".to_string(),
+    }
+    rest
+    /// The update rules' own keys (each rule declares its own).
+    rules: RuleKeys
+}
+
+/// The update rules' own `[learning]` keys as given. Each registered rule
+/// reads its own ([`crate::agent::learner::RuleParams`]), with its defaults
+/// for the keys not given; a key no rule declares is refused when the
+/// config is read. Two of them are equal when every rule reads the same
+/// values from them.
+#[derive(Debug, Clone, Default)]
+pub struct RuleKeys(pub toml::Table);
+
+impl RuleKeys {
+    /// Every registered rule's keys with their values (defaults where not
+    /// given), in registration order; a key whose value does not parse as
+    /// given.
+    fn values(&self) -> Vec<(&'static str, toml::Value)> {
+        let mut out = Vec::new();
+        for rule in rules::all() {
+            match rule.values(&self.0) {
+                Ok(v) => out.extend(v),
+                Err(_) => out.extend(rule.keys().iter().filter_map(|(k, _)| self.0.get(*k).map(|v| (*k, v.clone())))),
+            }
+        }
+        out
+    }
+}
+
+impl PartialEq for RuleKeys {
+    fn eq(&self, other: &Self) -> bool {
+        self.values() == other.values()
+    }
+}
+
+impl Serialize for RuleKeys {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let values = self.values();
+        let mut m = s.serialize_map(Some(values.len()))?;
+        for (k, v) in &values {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl super::RestKeys for RuleKeys {
+    fn keys() -> Vec<&'static str> {
+        rules::keys().into_iter().map(|(k, _)| k).collect()
+    }
+    fn insert(&mut self, key: String, value: toml::Value) {
+        self.0.insert(key, value);
+    }
+}
+
+impl LearningConfig {
+    /// Sets the update rules' key `key` (e.g. `n_step`), as `[learning] key =
+    /// value` would.
+    pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) {
+        self.rules.0.insert(key.to_string(), value.into());
+    }
+
+    /// The parameters `P` of an update rule from these keys.
+    pub fn params<P: crate::agent::learner::RuleParams>(&self) -> Result<P, crate::error::ConfigError> {
+        rules::params(&self.rules.0)
     }
 }
 
@@ -66,15 +112,10 @@ impl crate::agent::learner::LearnerSpec {
     pub fn of(c: &super::Config) -> Self {
         let l = &c.learning;
         Self {
-            update: l.update,
-            n_step: l.n_step,
+            update: l.update.clone(),
+            keys: l.rules.0.clone(),
             alpha_schedule: l.alpha_schedule,
             states: c.state_space(),
-            bonus: l.bonus,
-            model_map: l.model_map,
-            model_forgetting: l.model_forgetting,
-            model_window: l.model_window,
-            model_prior: l.model_prior,
         }
     }
 }

@@ -15,6 +15,56 @@ macro_rules! section {
     (
         $(#[doc = $sdoc:literal])+
         $name:ident {
+            $( $(#[doc = $doc:literal])+ $field:ident : $ty:ty = $default:expr, )+
+        }
+        rest $(#[doc = $rdoc:literal])+ $rest:ident : $rty:ty
+    ) => {
+        $(#[doc = $sdoc])+
+        #[derive(Debug, Clone, PartialEq, Serialize)]
+        pub struct $name {
+            $( $(#[doc = $doc])+ pub $field: $ty, )+
+            $(#[doc = $rdoc])+ #[serde(flatten)] pub $rest: $rty,
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $default, )+ $rest: <$rty>::default() }
+            }
+        }
+
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                const FIELDS: &[&str] = &[$(stringify!($field)),+];
+                struct Visit;
+                impl<'de> serde::de::Visitor<'de> for Visit {
+                    type Value = $name;
+                    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                        f.write_str("a table of keys")
+                    }
+                    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<$name, A::Error> {
+                        let mut out = $name::default();
+                        let seed = $crate::config::KnownKey { fields: FIELDS, rest: <$rty as $crate::config::RestKeys>::keys };
+                        while let Some(key) = map.next_key_seed(seed)? {
+                            match key.as_str() {
+                                $( stringify!($field) => out.$field = map.next_value()?, )+
+                                _ => $crate::config::RestKeys::insert(&mut out.$rest, key, map.next_value()?),
+                            }
+                        }
+                        Ok(out)
+                    }
+                }
+                d.deserialize_map(Visit)
+            }
+        }
+
+        impl $crate::config::Section for $name {
+            const DOC: &'static str = concat!($($sdoc),+);
+            const KEYS: &'static [(&'static str, &'static str)] = &[ $( (stringify!($field), concat!($($doc),+)), )+ ];
+        }
+    };
+    (
+        $(#[doc = $sdoc:literal])+
+        $name:ident {
             $( $(#[doc = $doc:literal])+ $(#[serde $sattr:tt])* $field:ident : $ty:ty = $default:expr, )+
         }
     ) => {
@@ -37,6 +87,7 @@ macro_rules! section {
         }
     };
 }
+pub(crate) use section;
 
 mod abs;
 mod allocation;
@@ -58,13 +109,46 @@ pub use energy::EnergyConfig;
 pub use eval::{EvalConfig, Objective};
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
-pub use learning::{LearningConfig, ModelMap, Schedule, StateKind, Update};
+pub use learning::{LearningConfig, ModelMap, RuleKeys, Schedule, StateKind};
 pub use reward::{DistanceUnit, RateOf, RewardConfig};
 pub use users::{Association, AssociationRule, Layout, Mobility, PAPER_USERS, Redraw, UsersConfig};
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
+
+/// The keys a section takes beyond its declared ones (`rest` in its
+/// `section!`): the update rules' own `[learning]` keys.
+pub(crate) trait RestKeys {
+    /// Every such key (the keys a file may hold).
+    fn keys() -> Vec<&'static str>;
+    /// Takes the value of one of them.
+    fn insert(&mut self, key: String, value: toml::Value);
+}
+
+/// Reads a key of a section whose extra keys are `rest()`: an unknown key is
+/// an error at the key itself (the TOML error then points at its line),
+/// naming every known key.
+#[derive(Clone, Copy)]
+pub(crate) struct KnownKey {
+    /// The declared keys.
+    pub(crate) fields: &'static [&'static str],
+    /// The extra keys.
+    pub(crate) rest: fn() -> Vec<&'static str>,
+}
+
+impl<'de> serde::de::DeserializeSeed<'de> for KnownKey {
+    type Value = String;
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<String, D::Error> {
+        let key = String::deserialize(d)?;
+        let rest = (self.rest)();
+        if self.fields.contains(&key.as_str()) || rest.contains(&key.as_str()) {
+            return Ok(key);
+        }
+        let expected: Vec<String> = self.fields.iter().chain(rest.iter()).map(|k| format!("`{k}`")).collect();
+        Err(serde::de::Error::custom(format!("unknown field `{key}`, expected one of {}", expected.join(", "))))
+    }
+}
 
 /// The documentation of a config section and of each of its keys (what
 /// `skycell config` prints), from the section's doc comments.
@@ -147,8 +231,9 @@ impl Config {
     }
 }
 
-/// Every section: its TOML name, description and keys, in file order.
-pub const SECTIONS: &[(&str, &str, KeyDocs)] = &[
+/// Every section: its TOML name, description and declared keys, in file
+/// order ([`sections`] adds the update rules' keys).
+const SECTIONS: &[(&str, &str, KeyDocs)] = &[
     ("area", AreaConfig::DOC, AreaConfig::KEYS),
     ("abs", AbsConfig::DOC, AbsConfig::KEYS),
     ("flight", FlightConfig::DOC, FlightConfig::KEYS),
@@ -161,6 +246,34 @@ pub const SECTIONS: &[(&str, &str, KeyDocs)] = &[
     ("learning", LearningConfig::DOC, LearningConfig::KEYS),
     ("eval", EvalConfig::DOC, EvalConfig::KEYS),
 ];
+
+/// A section: its TOML name, description and keys with their documentation.
+pub type SectionDocs = (&'static str, &'static str, Vec<(&'static str, String)>);
+
+/// Every section with its keys and their documentation, in file order:
+/// `[learning]` adds every registered update rule's own keys, and its
+/// `update` key lists the rules.
+pub fn sections() -> Vec<SectionDocs> {
+    SECTIONS
+        .iter()
+        .map(|&(name, doc, keys)| {
+            let mut keys: Vec<(&'static str, String)> = keys.iter().map(|&(k, d)| (k, d.to_string())).collect();
+            if name == "learning" {
+                for (k, d) in keys.iter_mut() {
+                    if *k == "update" {
+                        let each: Vec<String> = crate::agent::rules::all()
+                            .iter()
+                            .map(|r| format!("\"{}\" ({})", r.name(), r.about()))
+                            .collect();
+                        *d = format!("{}: {}.", d.trim_end_matches('.'), each.join("; "));
+                    }
+                }
+                keys.extend(crate::agent::rules::keys().into_iter().map(|(k, d)| (k, d.to_string())));
+            }
+            (name, doc, keys)
+        })
+        .collect()
+}
 
 /// The documentation of the top-level keys.
 pub const TOP_LEVEL_KEYS: &[(&str, &str)] = &[("seed", seed_doc!())];
@@ -266,7 +379,7 @@ fn check_known_key(keys: &[&str]) -> Result<(), String> {
             Some(_) => Ok(()),
             None => {
                 // A key of some section given without it?
-                let home = SECTIONS.iter().find(|(_, _, keys)| keys.iter().any(|(k, _)| k == key));
+                let home = sections().into_iter().find(|(_, _, keys)| keys.iter().any(|(k, _)| k == key));
                 match home {
                     Some((section, _, _)) => {
                         Err(format!("unknown top-level key `{key}`: did you mean `{section}.{key}`?"))
@@ -411,12 +524,12 @@ impl Config {
             comment(&mut out, doc);
             key_value(&mut out, key, &table[*key]);
         }
-        for (name, doc, keys) in SECTIONS {
+        for (name, doc, keys) in sections() {
             out.push('\n');
             comment(&mut out, doc);
             out.push_str(&format!("[{name}]\n"));
-            let section = table[*name].as_table().expect("a section is a table");
-            for (key, doc) in *keys {
+            let section = table[name].as_table().expect("a section is a table");
+            for (key, doc) in &keys {
                 comment(&mut out, doc);
                 key_value(&mut out, key, &section[*key]);
             }
@@ -451,7 +564,8 @@ mod tests {
         let text = Config::default().to_annotated_toml();
         assert_eq!(Config::from_toml_str(&text).unwrap(), Config::default());
         let table: toml::Table = toml::from_str(&text).unwrap();
-        let documented = |section: &str, key: &str| match SECTIONS.iter().find(|(s, _, _)| *s == section) {
+        let sections = sections();
+        let documented = |section: &str, key: &str| match sections.iter().find(|(s, _, _)| *s == section) {
             Some((_, _, keys)) => keys.iter().any(|(k, doc)| *k == key && !doc.trim().is_empty()),
             None => false,
         };
@@ -471,7 +585,7 @@ mod tests {
             }
         }
         // Every key of the document is one of the declared keys, and back.
-        let declared = TOP_LEVEL_KEYS.len() + SECTIONS.iter().map(|(_, _, k)| k.len()).sum::<usize>();
+        let declared = TOP_LEVEL_KEYS.len() + sections.iter().map(|(_, _, k)| k.len()).sum::<usize>();
         assert_eq!(keys, declared);
         assert!(
             text.contains("# Cells per side M (M x M states); a state's position is its cell centre.\ngrid = 30\n")
@@ -480,12 +594,16 @@ mod tests {
 
     #[test]
     fn every_registered_update_rule_is_a_config_value_and_documented() {
-        let (_, _, keys) = SECTIONS.iter().find(|(s, _, _)| *s == "learning").unwrap();
-        let doc = keys.iter().find(|(k, _)| *k == "update").unwrap().1;
-        for &u in Update::ALL {
-            let c = Config::from_toml_with_overrides("", &[format!("learning.update=\"{}\"", u.name())]).unwrap();
-            assert_eq!(c.learning.update, u);
-            assert!(doc.contains(&format!("\"{}\"", u.name())), "`[learning] update` does not document {}", u.name());
+        let sections = sections();
+        let (_, _, keys) = sections.iter().find(|(s, _, _)| *s == "learning").unwrap();
+        let doc = &keys.iter().find(|(k, _)| *k == "update").unwrap().1;
+        for rule in crate::agent::rules::RULES {
+            let c = Config::from_toml_with_overrides("", &[format!("learning.update=\"{}\"", rule.name())]).unwrap();
+            assert_eq!(c.learning.update, rule.name());
+            assert!(doc.contains(&format!("\"{}\" ({})", rule.name(), rule.about())), "{doc}");
+            for (key, _) in rule.keys() {
+                assert!(keys.iter().any(|(k, _)| k == key), "[learning] {key} of {} is not documented", rule.name());
+            }
         }
     }
 
@@ -505,11 +623,12 @@ mod tests {
         let learner = Config::from_toml_str(include_str!("../../../../configs/skycell-learner.toml")).unwrap();
         learner.validate().unwrap();
         let l = &learner.learning;
+        let m: crate::agent::model::ModelParams = l.params().unwrap();
         assert_eq!(
-            (l.update, l.state, l.model_map, l.model_window),
-            (Update::Model, StateKind::CellTime, ModelMap::CellWindow, 20)
+            (l.update.as_str(), l.state, m.model_map, m.model_window),
+            ("model", StateKind::CellTime, ModelMap::CellWindow, 20)
         );
-        assert_eq!((l.episodes, l.epsilon, l.bonus, l.model_prior), (3000, 0.0, 1.0, 10.0));
+        assert_eq!((l.episodes, l.epsilon, m.bonus, m.model_prior), (3000, 0.0, 1.0, 10.0));
         // Only the learner and the aligned reward differ from the paper scenario.
         let mut same = learner.clone();
         same.learning = LearningConfig::default();
@@ -523,16 +642,16 @@ mod tests {
         let fast = Config::from_toml_str(include_str!("../../../../configs/skycell-learner-fast.toml")).unwrap();
         fast.validate().unwrap();
         let mut expect = learner.clone();
-        expect.learning.model_window = 10;
+        expect.learning.set("model_window", 10);
         expect.learning.episodes = 500;
-        expect.learning.bonus = 1.5;
+        expect.learning.set("bonus", 1.5);
         assert_eq!(fast, expect);
         // The best tabular Q-learner.
         let q = Config::from_toml_str(include_str!("../../../../configs/skycell-q.toml")).unwrap();
         q.validate().unwrap();
         assert_eq!(
-            (q.learning.update, q.learning.state, q.learning.episodes),
-            (Update::Q, StateKind::CellTime, 20_000)
+            (q.learning.update.as_str(), q.learning.state, q.learning.episodes),
+            ("q", StateKind::CellTime, 20_000)
         );
         assert_eq!(q.learning.q_init, 5000.0);
         let mut same = q.clone();

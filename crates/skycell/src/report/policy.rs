@@ -334,7 +334,7 @@ mod tests {
         c.abs.start = vec![[50.0, 50.0], [2950.0, 50.0]];
         c.abs.end = vec![[2950.0, 2950.0], [50.0, 2950.0]];
         c.learning.episodes = 5;
-        c.learning.update = crate::config::Update::DoubleQ;
+        c.learning.update = "double-q".into();
         let sc = c.validate().unwrap();
         let mut t = crate::training::Trainer::new(&sc);
         let mut tally = crate::report::tally::TrainTally::new(5);

@@ -7,7 +7,7 @@
 //! once.
 
 mod layout;
-mod validate;
+pub(crate) mod validate;
 
 use std::sync::Arc;
 

@@ -10,8 +10,7 @@ use crate::allocation::Solver;
 use crate::channel::shadowing::draw_gains;
 use crate::channel::{Aerial, AlHourani, ChannelModel, Environment, HeightMap, MapChannel, MapLosses, dbm_to_w};
 use crate::config::{
-    Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, PathLossModel, Schedule, StateKind,
-    Update,
+    Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, PathLossModel, Schedule,
 };
 use crate::energy::{FlightEnergy, Propulsion};
 use crate::error::ConfigError;
@@ -19,7 +18,7 @@ use crate::geometry::Grid;
 use crate::mobility::trace::Trace;
 use crate::mobility::{Area, Motion, nearest_flying};
 
-fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+pub(crate) fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be a finite number")) }
 }
 
@@ -28,12 +27,12 @@ fn positive(key: &str, v: f64) -> Result<f64, ConfigError> {
     if v > 0.0 { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be > 0")) }
 }
 
-fn non_negative(key: &str, v: f64) -> Result<f64, ConfigError> {
+pub(crate) fn non_negative(key: &str, v: f64) -> Result<f64, ConfigError> {
     finite(key, v)?;
     if v >= 0.0 { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be >= 0")) }
 }
 
-fn in_unit(key: &str, v: f64, open_low: bool) -> Result<f64, ConfigError> {
+pub(crate) fn in_unit(key: &str, v: f64, open_low: bool) -> Result<f64, ConfigError> {
     finite(key, v)?;
     let ok = if open_low { v > 0.0 && v <= 1.0 } else { (0.0..=1.0).contains(&v) };
     let rule = if open_low { "must be in (0, 1]" } else { "must be in [0, 1]" };
@@ -716,28 +715,26 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
             "is for alpha_schedule only; choose \"constant\", \"linear\" or \"exponential\"",
         ));
     }
-    if l.update == Update::Model && l.state != StateKind::CellTime {
-        return Err(ConfigError::invalid(
-            "[learning] state",
-            "\"cell\"",
-            "update = \"model\" plans over (cell, step) and acts on that plan: it needs state = \"cell-time\"",
-        ));
-    }
-    if !(l.bonus.is_finite() && l.bonus >= 0.0) {
-        return Err(ConfigError::invalid("[learning] bonus", l.bonus, "must be finite and >= 0"));
-    }
-    in_unit("[learning] model_forgetting", l.model_forgetting, false)?;
-    non_negative("[learning] model_prior", l.model_prior)?;
-    if l.model_window == 0 {
-        return Err(ConfigError::invalid("[learning] model_window", 0, "must be >= 1"));
-    }
-    if !(1..=64).contains(&l.n_step) {
-        return Err(ConfigError::invalid("[learning] n_step", l.n_step, "must be in 1..=64"));
-    }
+    update_rules(c)?;
     if c.eval.flights == 0 {
         return Err(ConfigError::invalid("[eval] flights", 0, "must be >= 1"));
     }
     objective(c)
+}
+
+/// `[learning] update` names a registered rule, and every rule's own keys
+/// check (the chosen rule's also against the other keys).
+fn update_rules(c: &Config) -> Result<(), ConfigError> {
+    let spec = crate::agent::learner::LearnerSpec::of(c);
+    if spec.rule().is_none() {
+        let names: Vec<String> = crate::agent::rules::names().iter().map(|n| format!("\"{n}\"")).collect();
+        return Err(ConfigError::invalid(
+            "[learning] update",
+            format!("\"{}\"", spec.update),
+            format!("is not an update rule; choose one of {}", names.join(", ")),
+        ));
+    }
+    crate::agent::rules::all().iter().try_for_each(|r| r.check(&spec))
 }
 
 /// `[eval] objective = "energy-efficiency"`: what its optimum covers.
