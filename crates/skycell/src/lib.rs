@@ -36,6 +36,7 @@ pub mod agent;
 pub mod allocation;
 pub mod channel;
 pub mod config;
+pub mod cpu;
 pub mod energy;
 pub mod environment;
 pub mod error;

@@ -21,22 +21,12 @@ pub(crate) fn present(feature: &str) -> bool {
     has
 }
 
-#[cfg(target_arch = "x86_64")]
 fn detect(feature: &str) -> bool {
     match feature {
-        "avx2" => std::arch::is_x86_feature_detected!("avx2"),
-        "avx512" => {
-            std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512vl")
-                && std::arch::is_x86_feature_detected!("avx2")
-        }
+        "avx2" => crate::cpu::has_avx2(),
+        "avx512" => crate::cpu::has_avx512(),
         other => panic!("unknown SIMD feature {other}"),
     }
-}
-
-#[cfg(not(target_arch = "x86_64"))]
-fn detect(_feature: &str) -> bool {
-    false
 }
 
 #[test]

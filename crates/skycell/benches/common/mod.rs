@@ -66,14 +66,11 @@ impl PaperDraws {
 /// it at run time by the same tests).
 #[allow(dead_code)]
 pub fn simd_path() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512vl") {
-            return "avx512";
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return "avx2";
-        }
+    if skycell::cpu::has_avx512() {
+        "avx512"
+    } else if skycell::cpu::has_avx2() {
+        "avx2"
+    } else {
+        "portable"
     }
-    "portable"
 }

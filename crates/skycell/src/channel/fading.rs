@@ -87,12 +87,12 @@ impl FadingRng {
     pub fn fill_exp1(&mut self, out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
+            if crate::cpu::has_avx512() {
                 // SAFETY: the CPU supports AVX-512F and AVX2 (checked just above).
                 unsafe { self.fill_exp1_avx512(out) };
                 return;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::cpu::has_avx2() {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { self.fill_exp1_avx2(out) };
                 return;
@@ -109,15 +109,12 @@ impl FadingRng {
         debug_assert!(n > 0 && out.len() == n * scales.len());
         #[cfg(target_arch = "x86_64")]
         {
-            if n.is_multiple_of(8)
-                && std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx2")
-            {
+            if n.is_multiple_of(8) && crate::cpu::has_avx512() {
                 // SAFETY: the CPU supports AVX-512F and AVX2 (checked just above).
                 unsafe { self.fill_exp1_scaled_avx512(out, n, scales) };
                 return;
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::cpu::has_avx2() {
                 // SAFETY: the CPU supports AVX2 (checked just above).
                 unsafe { self.fill_exp1_scaled_avx2(out, n, scales) };
                 return;
@@ -329,7 +326,7 @@ mod tests {
             // The AVX2 path too, where the CPU has it (whichever path the
             // dispatch above chose).
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if crate::simd_test::present("avx2") {
                 let mut c = FadingRng::new(11);
                 let mut z = vec![0.0; n * rows];
                 // SAFETY: the CPU supports AVX2 (checked just above).

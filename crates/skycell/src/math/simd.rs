@@ -108,7 +108,7 @@ pub(crate) unsafe fn neg_ln_scaled_avx2(xs: &mut [f64], n: usize, scales: &[f64]
 pub fn neg_ln_in_place(xs: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if crate::cpu::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             unsafe { neg_ln_avx2(xs) };
             return;

@@ -47,9 +47,9 @@ impl Kernels {
     pub(super) fn allowing(n: usize, avx512: bool, avx2: bool) -> Self {
         if n != FIXED_WIDTH {
             Self::Generic
-        } else if avx512 && has_avx512() {
+        } else if avx512 && crate::cpu::has_avx512() {
             Self::Avx512
-        } else if avx2 && has_avx2() {
+        } else if avx2 && crate::cpu::has_avx2() {
             Self::Avx2
         } else {
             Self::Width8
@@ -101,30 +101,4 @@ pub(super) fn pair_step<'a>(sc: &Scenario, users_of: &'a [Vec<usize>], power: &'
 pub(super) enum PairKernels {
     Avx512,
     Avx2,
-}
-
-/// Whether the CPU has AVX2.
-pub(super) fn has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
-
-/// Whether the CPU has AVX-512F and AVX2.
-pub(super) fn has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl")
-            && std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
 }
