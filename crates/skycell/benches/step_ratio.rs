@@ -39,7 +39,7 @@ fn paper_under(model: skycell::config::PathLossModel) -> common::PaperStep {
 
 fn main() {
     let mut paper_step = common::PaperStep::new();
-    let mut uma_step = paper_under(skycell::config::PathLossModel::UmaAv);
+    let mut uma_step = paper_under(skycell::config::PathLossModel::Aerial(skycell::channel::Environment::Uma));
     let mut map_step = paper_under(skycell::config::PathLossModel::Map);
     let mut paper_draws = common::PaperDraws::new();
     let mut step = || paper_step.run();

@@ -106,12 +106,23 @@ fn the_config_chooses_the_model() {
         };
         match (m, got) {
             (PathLossModel::AlHourani, ChannelModel::AlHourani(_)) => {}
-            (PathLossModel::UmaAv, ChannelModel::Aerial(a)) => assert_eq!(a.environment, Environment::Uma),
-            (PathLossModel::UmiAv, ChannelModel::Aerial(a)) => assert_eq!(a.environment, Environment::Umi),
-            (PathLossModel::RmaAv, ChannelModel::Aerial(a)) => assert_eq!(a.environment, Environment::Rma),
+            (PathLossModel::Aerial(e), ChannelModel::Aerial(a)) => assert_eq!(a.environment, e),
             (m, got) => panic!("{m:?} built {got:?}"),
         }
     }
+    // The names a file uses, each the model the report means.
+    for (name, want) in [
+        ("al-hourani", PathLossModel::AlHourani),
+        ("3gpp-uma-av", PathLossModel::Aerial(Environment::Uma)),
+        ("3gpp-umi-av", PathLossModel::Aerial(Environment::Umi)),
+        ("3gpp-rma-av", PathLossModel::Aerial(Environment::Rma)),
+        ("map", PathLossModel::Map),
+    ] {
+        let c = skycell::config::Config::from_toml_str(&format!("[channel]\nmodel = \"{name}\"\n")).unwrap();
+        assert_eq!((c.channel.model, c.channel.model.name()), (want, name));
+    }
+    let e = skycell::config::Config::from_toml_str("[channel]\nmodel = \"3gpp-uma\"\n").unwrap_err().to_string();
+    assert!(e.contains("line 2") && e.contains("`3gpp-uma`") && e.contains("`3gpp-uma-av`"), "{e}");
 }
 
 /// With shadowing, the scenario's gains are one draw per (place, user):
@@ -122,7 +133,7 @@ fn a_shadowed_scenario_is_one_repeatable_draw() {
     use skycell::config::Config;
     let cfg = |seed: u64| {
         let mut c = Config::default();
-        c.channel.model = PathLossModel::UmaAv;
+        c.channel.model = PathLossModel::Aerial(Environment::Uma);
         c.channel.shadowing = true;
         c.channel.shadow_seed = seed;
         c.validate().unwrap()
@@ -133,7 +144,7 @@ fn a_shadowed_scenario_is_one_repeatable_draw() {
     assert_ne!(a.abs_gain, other.abs_gain);
     let mean = {
         let mut c = Config::default();
-        c.channel.model = PathLossModel::UmaAv;
+        c.channel.model = PathLossModel::Aerial(Environment::Uma);
         c.validate().unwrap()
     };
     let k = a.users.len();

@@ -22,7 +22,7 @@ pub mod shadowing;
 mod tr36777;
 
 pub use al_hourani::AlHourani;
-pub use map::{HeightMap, MapChannel, MapError, MapLosses};
+pub use map::{HeightMap, LinkLosses, MapChannel, MapError};
 pub use tr36777::{Aerial, Environment};
 
 use serde::Serialize;
@@ -87,9 +87,7 @@ impl ChannelModel {
     pub fn statistical(c: &ChannelConfig) -> Option<Self> {
         Some(match c.model {
             PathLossModel::AlHourani => Self::AlHourani(AlHourani::from(c)),
-            PathLossModel::UmaAv => Self::Aerial(Aerial::new(Environment::Uma, c.carrier_hz)),
-            PathLossModel::UmiAv => Self::Aerial(Aerial::new(Environment::Umi, c.carrier_hz)),
-            PathLossModel::RmaAv => Self::Aerial(Aerial::new(Environment::Rma, c.carrier_hz)),
+            PathLossModel::Aerial(e) => Self::Aerial(Aerial::new(e, c.carrier_hz)),
             PathLossModel::Map => return None,
         })
     }

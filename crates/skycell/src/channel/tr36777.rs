@@ -44,6 +44,23 @@ pub enum Environment {
 }
 
 impl Environment {
+    /// The three, in the report's order.
+    pub const ALL: [Environment; 3] = [Self::Uma, Self::Umi, Self::Rma];
+
+    /// The name a config file uses (`[channel] model`, `map_losses`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Uma => "3gpp-uma-av",
+            Self::Umi => "3gpp-umi-av",
+            Self::Rma => "3gpp-rma-av",
+        }
+    }
+
+    /// The environment a config file's name means.
+    pub fn named(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|e| e.name() == name)
+    }
+
     /// The heights the aerial formulas hold for, metres: above the first,
     /// at most the second.
     pub fn heights_m(self) -> (f64, f64) {

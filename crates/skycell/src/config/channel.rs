@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::channel::Environment;
+
 /// Small-scale fading model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -13,58 +15,54 @@ pub enum Fading {
     None,
 }
 
-/// The large-scale (path-loss) model of every link.
+/// The large-scale (path-loss) model of every link (`[channel] model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
 pub enum PathLossModel {
     /// The paper's: Al-Hourani's LoS probability over elevation with two
     /// excess losses on free space (eqs. 5-8); keys `los_a`, `los_b`,
     /// `eta_los`, `eta_nlos`.
-    #[serde(rename = "al-hourani")]
     AlHourani,
-    /// TR 36.777 Annex B, urban macro with aerial vehicles (heights 22.5-300 m).
-    #[serde(rename = "3gpp-uma-av")]
-    UmaAv,
-    /// TR 36.777 Annex B, urban micro with aerial vehicles (heights 22.5-300 m).
-    #[serde(rename = "3gpp-umi-av")]
-    UmiAv,
-    /// TR 36.777 Annex B, rural macro with aerial vehicles (heights 10-300 m).
-    #[serde(rename = "3gpp-rma-av")]
-    RmaAv,
+    /// TR 36.777 Annex B with aerial vehicles, in one of its environments
+    /// (its name, heights and ranges are the [`Environment`]'s).
+    Aerial(Environment),
     /// A building map (`map`): line of sight decided by the buildings, the
     /// link's loss from `map_losses`.
-    #[serde(rename = "map")]
     Map,
 }
 
 /// `[channel] map_losses`: the path loss a building map gives its LoS and
 /// NLoS links (docs/model.md 14).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
 pub enum MapLosses {
     /// The paper's free-space loss times `eta_los` or `eta_nlos`.
-    #[serde(rename = "excess")]
     Excess,
-    /// TR 36.777's UMa-AV LoS or NLoS path loss (heights 22.5-300 m).
-    #[serde(rename = "3gpp-uma-av")]
-    UmaAv,
-    /// TR 36.777's UMi-AV LoS or NLoS path loss (heights 22.5-300 m).
-    #[serde(rename = "3gpp-umi-av")]
-    UmiAv,
-    /// TR 36.777's RMa-AV LoS or NLoS path loss (heights 10-300 m).
-    #[serde(rename = "3gpp-rma-av")]
-    RmaAv,
+    /// A TR 36.777 environment's LoS or NLoS path loss.
+    Aerial(Environment),
+}
+
+/// The error of a name that is none of `all`'s, as serde words it.
+fn unknown_name<T: Copy>(name: &str, all: &[T], name_of: fn(T) -> &'static str) -> String {
+    let expected: Vec<String> = all.iter().map(|&v| format!("`{}`", name_of(v))).collect();
+    format!("unknown variant `{name}`, expected one of {}", expected.join(", "))
 }
 
 impl PathLossModel {
     /// Every model, in documentation order.
-    pub const ALL: [PathLossModel; 5] = [Self::AlHourani, Self::UmaAv, Self::UmiAv, Self::RmaAv, Self::Map];
+    pub const ALL: [PathLossModel; 5] = [
+        Self::AlHourani,
+        Self::Aerial(Environment::Uma),
+        Self::Aerial(Environment::Umi),
+        Self::Aerial(Environment::Rma),
+        Self::Map,
+    ];
 
     /// The name a config file uses.
     pub fn name(self) -> &'static str {
         match self {
             Self::AlHourani => "al-hourani",
-            Self::UmaAv => "3gpp-uma-av",
-            Self::UmiAv => "3gpp-umi-av",
-            Self::RmaAv => "3gpp-rma-av",
+            Self::Aerial(e) => e.name(),
             Self::Map => "map",
         }
     }
@@ -73,22 +71,36 @@ impl PathLossModel {
     pub fn own_keys(self) -> &'static [&'static str] {
         match self {
             Self::AlHourani => &["los_a", "los_b", "eta_los", "eta_nlos"],
-            Self::UmaAv | Self::UmiAv | Self::RmaAv => &["shadowing", "shadow_seed", "shadow_decorrelation_m"],
+            Self::Aerial(_) => &["shadowing", "shadow_seed", "shadow_decorrelation_m"],
             Self::Map => &["map", "map_origin_m", "map_pixel_m", "map_losses", "eta_los", "eta_nlos"],
         }
     }
 }
 
+impl TryFrom<String> for PathLossModel {
+    type Error = String;
+    fn try_from(name: String) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| unknown_name(&name, &Self::ALL, Self::name))
+    }
+}
+
+impl From<PathLossModel> for String {
+    fn from(m: PathLossModel) -> String {
+        m.name().to_string()
+    }
+}
+
 impl MapLosses {
+    /// Every choice, in documentation order.
+    pub const ALL: [MapLosses; 4] =
+        [Self::Excess, Self::Aerial(Environment::Uma), Self::Aerial(Environment::Umi), Self::Aerial(Environment::Rma)];
+
     /// The TR 36.777 environment whose LoS / NLoS losses a map's links
     /// take; `None` for the excess losses.
-    pub fn environment(self) -> Option<crate::channel::Environment> {
-        use crate::channel::Environment;
+    pub fn environment(self) -> Option<Environment> {
         match self {
             Self::Excess => None,
-            Self::UmaAv => Some(Environment::Uma),
-            Self::UmiAv => Some(Environment::Umi),
-            Self::RmaAv => Some(Environment::Rma),
+            Self::Aerial(e) => Some(e),
         }
     }
 
@@ -96,10 +108,21 @@ impl MapLosses {
     pub fn name(self) -> &'static str {
         match self {
             Self::Excess => "excess",
-            Self::UmaAv => "3gpp-uma-av",
-            Self::UmiAv => "3gpp-umi-av",
-            Self::RmaAv => "3gpp-rma-av",
+            Self::Aerial(e) => e.name(),
         }
+    }
+}
+
+impl TryFrom<String> for MapLosses {
+    type Error = String;
+    fn try_from(name: String) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| unknown_name(&name, &Self::ALL, Self::name))
+    }
+}
+
+impl From<MapLosses> for String {
+    fn from(m: MapLosses) -> String {
+        m.name().to_string()
     }
 }
 

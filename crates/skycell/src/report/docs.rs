@@ -349,7 +349,10 @@ mod tests {
                 ["greedy", "qlearning", "optimum"].iter().map(|n| crate::planning::find(n).unwrap()).collect();
             compare::compare(&sc, &planners, 4, 4, None)
         };
-        let (a, b) = (run(crate::config::PathLossModel::AlHourani), run(crate::config::PathLossModel::UmiAv));
+        let (a, b) = (
+            run(crate::config::PathLossModel::AlHourani),
+            run(crate::config::PathLossModel::Aerial(crate::channel::Environment::Umi)),
+        );
         let files = BTreeMap::from([
             ("docs/a/compare.json", serde_json::to_string(&a).unwrap()),
             ("docs/b/compare.json", serde_json::to_string(&b).unwrap()),

@@ -8,7 +8,7 @@ use super::layout::draw_users;
 use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
 use crate::channel::shadowing::draw_gains;
-use crate::channel::{Aerial, AlHourani, ChannelModel, Environment, HeightMap, MapChannel, MapLosses, dbm_to_w};
+use crate::channel::{Aerial, AlHourani, ChannelModel, Environment, HeightMap, LinkLosses, MapChannel, dbm_to_w};
 use crate::config::{
     Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, PathLossModel, Schedule,
 };
@@ -538,9 +538,9 @@ fn building_map(c: &Config) -> Result<HeightMap, ConfigError> {
 /// `[channel] map_losses`: the excess losses (with `eta_los`, `eta_nlos`)
 /// or a TR 36.777 model's pair, whose heights must hold for every ABS level
 /// and the GBS (and whose links take no eta: those keys keep their defaults).
-fn map_losses(c: &Config) -> Result<MapLosses, ConfigError> {
+fn map_losses(c: &Config) -> Result<LinkLosses, ConfigError> {
     let ch = &c.channel;
-    let Some(env) = ch.map_losses.environment() else { return Ok(MapLosses::Excess(AlHourani::from(ch))) };
+    let Some(env) = ch.map_losses.environment() else { return Ok(LinkLosses::Excess(AlHourani::from(ch))) };
     let default = ChannelConfig::default();
     for (key, value, default) in [("eta_los", ch.eta_los, default.eta_los), ("eta_nlos", ch.eta_nlos, default.eta_nlos)]
     {
@@ -556,7 +556,7 @@ fn map_losses(c: &Config) -> Result<MapLosses, ConfigError> {
         }
     }
     aerial_heights(c, env)?;
-    Ok(MapLosses::Aerial(Aerial::new(env, ch.carrier_hz)))
+    Ok(LinkLosses::Aerial(Aerial::new(env, ch.carrier_hz)))
 }
 
 /// With a map: no user inside a building, every ABS level above the

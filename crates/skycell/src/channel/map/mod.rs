@@ -279,19 +279,19 @@ pub struct MapChannel {
     /// The buildings.
     pub map: Arc<HeightMap>,
     /// The losses of LoS and NLoS links.
-    pub losses: MapLosses,
+    pub losses: LinkLosses,
 }
 
 /// What a map's LoS and NLoS links lose (`[channel] map_losses`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum MapLosses {
+pub enum LinkLosses {
     /// Free space times eta_los or eta_nlos (the paper's excess losses).
     Excess(super::AlHourani),
     /// A TR 36.777 model's LoS or NLoS path loss (Table B-2), no shadowing.
     Aerial(super::Aerial),
 }
 
-impl MapLosses {
+impl LinkLosses {
     /// The model whose LoS and NLoS path losses the links take.
     fn channel(&self) -> &dyn super::Channel {
         match self {
