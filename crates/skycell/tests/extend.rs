@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
-use skycell::agent::learner::{LearnerSpec, RuleParams, UpdateRule};
+use skycell::agent::learner::{LearnerSpec, RuleParams, StepSize, UpdateRule};
 use skycell::agent::rules::{self, RegisterError};
 use skycell::agent::{QTable, Transition};
 use skycell::config::{Config, Section};
@@ -67,14 +67,14 @@ impl UpdateRule for ClippedQ {
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         _episode_over: bool,
         _rng: &mut SimRng,
     ) {
         let reward = tr.reward.clamp(-self.clip, self.clip);
         self.clipped += u64::from(reward != tr.reward);
-        q.update(&Transition { reward, ..tr }, rate(tr.state, tr.action), gamma);
+        q.update(&Transition { reward, ..tr }, rate.of(tr.state, tr.action), gamma);
     }
 
     fn memory(_: &ClipParams, _spec: &LearnerSpec, _table_bytes: u64) -> Option<(String, u64)> {
@@ -265,14 +265,5 @@ impl UpdateRule for Thief {
     fn new(_: &ClipParams, _spec: &LearnerSpec, _start: &QTable) -> Self {
         Thief
     }
-    fn learn(
-        &mut self,
-        _: &mut QTable,
-        _: Transition,
-        _: &mut dyn FnMut(usize, usize) -> f64,
-        _: f64,
-        _: bool,
-        _: &mut SimRng,
-    ) {
-    }
+    fn learn(&mut self, _: &mut QTable, _: Transition, _: &mut StepSize<'_>, _: f64, _: bool, _: &mut SimRng) {}
 }

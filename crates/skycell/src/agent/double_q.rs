@@ -10,7 +10,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, NoParams, UpdateRule};
+use super::learner::{LearnerSpec, NoParams, StepSize, UpdateRule};
 use super::{QTable, Transition};
 use crate::geometry::ActionMask;
 use crate::rng::SimRng;
@@ -93,12 +93,12 @@ impl UpdateRule for DoubleQ {
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         _episode_over: bool,
         rng: &mut SimRng,
     ) {
-        self.update(q, &tr, rate(tr.state, tr.action), gamma, rng);
+        self.update(q, &tr, rate.of(tr.state, tr.action), gamma, rng);
     }
 }
 

@@ -86,14 +86,14 @@ pub trait UpdateRule: Clone + Debug + PartialEq + Serialize + DeserializeOwned +
         Ok(())
     }
 
-    /// Learns from one move. `rate(state, action)` is the learning rate of
-    /// the entry an update changes (the 1/visits rate counts that visit);
+    /// Learns from one move. `rate.of(state, action)` is the learning rate
+    /// of the entry an update changes (the 1/visits rate counts that visit);
     /// `episode_over`: the last step of the episode.
     fn learn(
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         episode_over: bool,
         rng: &mut SimRng,
@@ -142,7 +142,7 @@ pub trait DynRule: Debug + Send + Sync {
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         episode_over: bool,
         rng: &mut SimRng,
@@ -165,7 +165,7 @@ impl<R: UpdateRule> DynRule for R {
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         episode_over: bool,
         rng: &mut SimRng,
@@ -274,17 +274,39 @@ impl Learner {
     /// the oldest pending move, not the newest.
     #[inline]
     pub fn learn(&mut self, q: &mut QTable, tr: Transition, rates: Rates, episode_over: bool, rng: &mut SimRng) {
-        let visits = &mut self.visits;
-        let mut rate = |state: usize, action: usize| match visits {
-            Some(v) => v.rate(state, action, rates.alpha, rates.alpha_final),
-            None => rates.alpha,
-        };
+        let mut rate = StepSize { alpha: rates.alpha, alpha_final: rates.alpha_final, visits: self.visits.as_mut() };
         self.rule.state.learn(q, tr, &mut rate, rates.gamma, episode_over, rng);
     }
 
     /// After every training episode (`last`: the run's final one).
     pub fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
         self.rule.state.end_episode(q, world, last);
+    }
+}
+
+/// The learning rate of the entries an update changes: the episode's
+/// alpha, or with `alpha_schedule = "visits"` alpha / visits of the entry
+/// (floored at alpha_final; each call counts a visit).
+#[derive(Debug)]
+pub struct StepSize<'a> {
+    alpha: f64,
+    alpha_final: f64,
+    visits: Option<&'a mut Visits>,
+}
+
+impl StepSize<'_> {
+    /// The rate `alpha` for every entry.
+    pub fn constant(alpha: f64) -> StepSize<'static> {
+        StepSize { alpha, alpha_final: alpha, visits: None }
+    }
+
+    /// The rate of the update of (`state`, `action`).
+    #[inline]
+    pub fn of(&mut self, state: usize, action: usize) -> f64 {
+        match &mut self.visits {
+            Some(v) => v.rate(state, action, self.alpha, self.alpha_final),
+            None => self.alpha,
+        }
     }
 }
 

@@ -45,7 +45,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::StateKind;
-use super::learner::{LearnerSpec, RuleParams, UpdateRule, World};
+use super::learner::{LearnerSpec, RuleParams, StepSize, UpdateRule, World};
 use super::{QTable, Transition};
 use crate::error::ConfigError;
 use crate::geometry::ActionMask;
@@ -415,7 +415,7 @@ impl UpdateRule for ModelBased {
         &mut self,
         _q: &mut QTable,
         tr: Transition,
-        _rate: &mut dyn FnMut(usize, usize) -> f64,
+        _rate: &mut StepSize<'_>,
         _gamma: f64,
         _episode_over: bool,
         _rng: &mut SimRng,

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, RuleParams, UpdateRule};
+use super::learner::{LearnerSpec, RuleParams, StepSize, UpdateRule};
 use super::{QTable, Transition};
 use crate::error::ConfigError;
 use crate::rng::SimRng;
@@ -144,12 +144,12 @@ impl UpdateRule for NStep {
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         episode_over: bool,
         _rng: &mut SimRng,
     ) {
-        self.push(q, tr, &mut &mut *rate, gamma, episode_over);
+        self.push(q, tr, &mut |s, a| rate.of(s, a), gamma, episode_over);
     }
 }
 

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::learner::{LearnerSpec, NoParams, UpdateRule};
+use super::learner::{LearnerSpec, NoParams, StepSize, UpdateRule};
 use super::{QTable, Transition};
 use crate::rng::SimRng;
 
@@ -27,11 +27,11 @@ impl UpdateRule for OneStep {
         &mut self,
         q: &mut QTable,
         tr: Transition,
-        rate: &mut dyn FnMut(usize, usize) -> f64,
+        rate: &mut StepSize<'_>,
         gamma: f64,
         _episode_over: bool,
         _rng: &mut SimRng,
     ) {
-        q.update(&tr, rate(tr.state, tr.action), gamma);
+        q.update(&tr, rate.of(tr.state, tr.action), gamma);
     }
 }
