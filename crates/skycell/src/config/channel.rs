@@ -42,11 +42,29 @@ pub enum MapLosses {
     Aerial(Environment),
 }
 
-/// The error of a name that is none of `all`'s, as serde words it.
-fn unknown_name<T: Copy>(name: &str, all: &[T], name_of: fn(T) -> &'static str) -> String {
-    let expected: Vec<String> = all.iter().map(|&v| format!("`{}`", name_of(v))).collect();
-    format!("unknown variant `{name}`, expected one of {}", expected.join(", "))
+/// Reads and writes each enum as the name of its value (`ALL`, `name`),
+/// an unknown name refused as serde words it.
+macro_rules! by_name {
+    ($($t:ty),+) => {$(
+        impl TryFrom<String> for $t {
+            type Error = String;
+            fn try_from(name: String) -> Result<Self, String> {
+                Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
+                    let expected: Vec<String> = Self::ALL.iter().map(|m| format!("`{}`", m.name())).collect();
+                    format!("unknown variant `{name}`, expected one of {}", expected.join(", "))
+                })
+            }
+        }
+
+        impl From<$t> for String {
+            fn from(m: $t) -> String {
+                m.name().to_string()
+            }
+        }
+    )+};
 }
+
+by_name!(PathLossModel, MapLosses);
 
 impl PathLossModel {
     /// Every model, in documentation order.
@@ -77,19 +95,6 @@ impl PathLossModel {
     }
 }
 
-impl TryFrom<String> for PathLossModel {
-    type Error = String;
-    fn try_from(name: String) -> Result<Self, String> {
-        Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| unknown_name(&name, &Self::ALL, Self::name))
-    }
-}
-
-impl From<PathLossModel> for String {
-    fn from(m: PathLossModel) -> String {
-        m.name().to_string()
-    }
-}
-
 impl MapLosses {
     /// Every choice, in documentation order.
     pub const ALL: [MapLosses; 4] =
@@ -110,19 +115,6 @@ impl MapLosses {
             Self::Excess => "excess",
             Self::Aerial(e) => e.name(),
         }
-    }
-}
-
-impl TryFrom<String> for MapLosses {
-    type Error = String;
-    fn try_from(name: String) -> Result<Self, String> {
-        Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| unknown_name(&name, &Self::ALL, Self::name))
-    }
-}
-
-impl From<MapLosses> for String {
-    fn from(m: MapLosses) -> String {
-        m.name().to_string()
     }
 }
 
