@@ -356,4 +356,26 @@ mod tests {
         let v = learner.visits.as_ref().unwrap();
         assert_eq!((v.count(0, 0), v.count(1, 1)), (2, 1));
     }
+
+    #[test]
+    fn a_rule_state_saved_under_its_earlier_name_reads_back() {
+        let mut spec = LearnerSpec {
+            update: "q".into(),
+            keys: toml::Table::new(),
+            alpha_schedule: Schedule::Constant,
+            states: crate::agent::StateSpace { kind: crate::agent::StateKind::CellTime, cells: 3, steps: 10 },
+        };
+        let q = QTable::new(33, 0.0);
+        for (name, old) in [("q", "Q"), ("double-q", "DoubleQ"), ("n-step", "NStep"), ("model", "Model")] {
+            spec.update = name.into();
+            let learner = Learner::new(&spec, &q);
+            let json = serde_json::to_string(&learner).unwrap();
+            assert!(json.starts_with(&format!("{{\"rule\":{{\"{name}\":")), "{json}");
+            let earlier = json.replacen(&format!("\"{name}\""), &format!("\"{old}\""), 1);
+            let back: Learner = serde_json::from_str(&earlier).unwrap();
+            assert_eq!((back.rule.name(), &back), (name, &learner));
+        }
+        let e = serde_json::from_str::<Learner>(r#"{"rule":{"sarsa":null},"visits":null}"#).unwrap_err().to_string();
+        assert!(e.contains("unknown update rule `sarsa`"), "{e}");
+    }
 }
