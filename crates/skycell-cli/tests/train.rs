@@ -363,11 +363,13 @@ fn memory_is_known_before_the_run_and_a_run_above_the_limit_is_refused() {
 #[test]
 fn the_memory_estimate_is_within_25_percent_of_the_measured_peak() {
     // Tables that the run touches in full (q_init != 0), with one and with
-    // three tables per ABS.
+    // three tables per ABS, and a checkpoint every 4 of the 8 episodes (it
+    // streams the tables and the learners' states: no copy of them).
     for (grid, steps, extra) in [(100, 200, "learning.update=\"q\""), (80, 200, "learning.update=\"double-q\"")] {
         let out = tmp(&format!("mem-{grid}-{steps}"));
         skycell()
-            .args(["train", "--quiet", "--no-replay", "--set", "learning.q_init=5000", "--set", extra, "--out"])
+            .args(["train", "--quiet", "--no-replay", "--checkpoint-every", "4"])
+            .args(["--set", "learning.q_init=5000", "--set", extra, "--out"])
             .arg(&out)
             .args(big(grid, steps))
             .assert()

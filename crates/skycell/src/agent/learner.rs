@@ -149,8 +149,9 @@ pub trait DynRule: Debug + Send + Sync {
     );
     /// [`UpdateRule::end_episode`].
     fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool);
-    /// The state as JSON (what a checkpoint holds).
-    fn save(&self) -> serde_json::Value;
+    /// The state to serialise (what a checkpoint holds), borrowed: a
+    /// checkpoint streams it with no copy of the rule's tables.
+    fn state(&self) -> &dyn erased_serde::Serialize;
     /// A copy.
     fn clone_box(&self) -> Box<dyn DynRule>;
     /// Whether `other` is the same rule in the same state.
@@ -175,8 +176,8 @@ impl<R: UpdateRule> DynRule for R {
     fn end_episode(&mut self, q: &mut QTable, world: &dyn World, last: bool) {
         UpdateRule::end_episode(self, q, world, last);
     }
-    fn save(&self) -> serde_json::Value {
-        serde_json::to_value(self).expect("a rule's state serialises")
+    fn state(&self) -> &dyn erased_serde::Serialize {
+        self
     }
     fn clone_box(&self) -> Box<dyn DynRule> {
         Box::new(self.clone())
@@ -225,7 +226,7 @@ impl Serialize for Rule {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
         let mut m = s.serialize_map(Some(1))?;
-        m.serialize_entry(self.name(), &self.state.save())?;
+        m.serialize_entry(self.name(), self.state.state())?;
         m.end()
     }
 }

@@ -49,7 +49,7 @@ pub trait RuleEntry: Sync + Send {
     /// The memory the rule keeps per ABS beyond an acting table of
     /// `table_bytes` (what it is, bytes).
     fn memory(&self, spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)>;
-    /// A state saved by [`DynRule::save`].
+    /// A state saved from [`DynRule::state`].
     fn restore(&self, state: serde_json::Value) -> Result<Box<dyn DynRule>, serde_json::Error>;
 }
 
