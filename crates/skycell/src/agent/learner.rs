@@ -233,17 +233,47 @@ impl Serialize for Rule {
 
 impl<'de> Deserialize<'de> for Rule {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_map(RuleVisitor)
+    }
+}
+
+/// Reads `{"name": state}`, the state straight into its rule's type (no
+/// copy of its tables).
+struct RuleVisitor;
+
+impl<'de> serde::de::Visitor<'de> for RuleVisitor {
+    type Value = Rule;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("a rule's state as one `{\"name\": state}` entry")
+    }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Rule, A::Error> {
         use serde::de::Error;
-        let map = serde_json::Map::<String, serde_json::Value>::deserialize(d)?;
-        let mut entries = map.into_iter();
-        let (Some((name, state)), None) = (entries.next(), entries.next()) else {
-            return Err(D::Error::custom("a rule's state is one `{\"name\": state}` entry"));
+        let Some(name) = map.next_key::<String>()? else {
+            return Err(A::Error::custom("a rule's state is one `{\"name\": state}` entry"));
         };
         let entry = rules::find_saved(&name).ok_or_else(|| {
-            D::Error::custom(format!("unknown update rule `{name}` (registered: {})", rules::names().join(", ")))
+            A::Error::custom(format!("unknown update rule `{name}` (registered: {})", rules::names().join(", ")))
         })?;
-        let state = entry.restore(state).map_err(|e| D::Error::custom(format!("the state of rule `{name}`: {e}")))?;
+        let state = map.next_value_seed(Restore(entry))?;
+        if map.next_key::<serde::de::IgnoredAny>()?.is_some() {
+            return Err(A::Error::custom("a rule's state is one `{\"name\": state}` entry"));
+        }
         Ok(Rule { entry, state })
+    }
+}
+
+/// The state of `entry`'s rule.
+struct Restore(&'static dyn RuleEntry);
+
+impl<'de> serde::de::DeserializeSeed<'de> for Restore {
+    type Value = Box<dyn DynRule>;
+
+    fn deserialize<D: serde::Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        use serde::de::Error;
+        let mut erased = <dyn erased_serde::Deserializer>::erase(d);
+        self.0.restore(&mut erased).map_err(|e| D::Error::custom(format!("the state of rule `{}`: {e}", self.0.name())))
     }
 }
 

@@ -49,8 +49,8 @@ pub trait RuleEntry: Sync + Send {
     /// The memory the rule keeps per ABS beyond an acting table of
     /// `table_bytes` (what it is, bytes).
     fn memory(&self, spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)>;
-    /// A state saved from [`DynRule::state`].
-    fn restore(&self, state: serde_json::Value) -> Result<Box<dyn DynRule>, serde_json::Error>;
+    /// A state saved from [`DynRule::state`], read from `d`.
+    fn restore(&self, d: &mut dyn erased_serde::Deserializer<'_>) -> Result<Box<dyn DynRule>, erased_serde::Error>;
 }
 
 impl std::fmt::Debug for dyn RuleEntry {
@@ -113,8 +113,8 @@ impl<R: UpdateRule> RuleEntry for Register<R> {
     fn memory(&self, spec: &LearnerSpec, table_bytes: u64) -> Option<(String, u64)> {
         R::memory(&params::<R::Params>(&spec.keys).ok()?, spec, table_bytes)
     }
-    fn restore(&self, state: serde_json::Value) -> Result<Box<dyn DynRule>, serde_json::Error> {
-        Ok(Box::new(serde_json::from_value::<R>(state)?))
+    fn restore(&self, d: &mut dyn erased_serde::Deserializer<'_>) -> Result<Box<dyn DynRule>, erased_serde::Error> {
+        Ok(Box::new(erased_serde::deserialize::<R>(d)?))
     }
 }
 
