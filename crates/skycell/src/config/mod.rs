@@ -259,16 +259,12 @@ pub fn sections() -> Vec<SectionDocs> {
         .map(|&(name, doc, keys)| {
             let mut keys: Vec<(&'static str, String)> = keys.iter().map(|&(k, d)| (k, d.to_string())).collect();
             if name == "learning" {
-                for (k, d) in keys.iter_mut() {
-                    if *k == "update" {
-                        let each: Vec<String> = crate::agent::rules::all()
-                            .iter()
-                            .map(|r| format!("\"{}\" ({})", r.name(), r.about()))
-                            .collect();
-                        *d = format!("{}: {}.", d.trim_end_matches('.'), each.join("; "));
-                    }
+                let rules = crate::agent::rules::all();
+                if let Some((_, d)) = keys.iter_mut().find(|(k, _)| *k == "update") {
+                    let each: Vec<String> = rules.iter().map(|r| format!("\"{}\" ({})", r.name(), r.about())).collect();
+                    *d = format!("{}: {}.", d.trim_end_matches('.'), each.join("; "));
                 }
-                keys.extend(crate::agent::rules::keys().into_iter().map(|(k, d)| (k, d.to_string())));
+                keys.extend(rules.iter().flat_map(|r| r.keys()).map(|&(k, d)| (k, d.to_string())));
             }
             (name, doc, keys)
         })

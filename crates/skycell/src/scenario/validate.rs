@@ -18,7 +18,7 @@ use crate::geometry::Grid;
 use crate::mobility::trace::Trace;
 use crate::mobility::{Area, Motion, nearest_flying};
 
-pub(crate) fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
+fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
     if v.is_finite() { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be a finite number")) }
 }
 
