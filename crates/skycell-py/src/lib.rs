@@ -112,7 +112,7 @@ pub(crate) fn push_mask(env: &Environment, j: usize, out: &mut Vec<i8>) {
 /// The action of `policy` for every ABS of `env` (0 for landed ones).
 pub(crate) fn policy_actions(env: &Environment, policy: &dyn Policy, tie: &mut [SimRng]) -> Vec<usize> {
     (0..env.cells().len())
-        .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut tie[j]) })
+        .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, &env.seen(j), env.mask(j), &mut tie[j]) })
         .collect()
 }
 

@@ -12,6 +12,7 @@
 
 use std::sync::Arc;
 
+use skycell::agent::Seen;
 use skycell::config::Config;
 use skycell::geometry::{Action, ActionMask};
 use skycell::planning::{Context, PLANNERS, Planned, Planner, Role};
@@ -27,7 +28,7 @@ struct ToTarget {
 }
 
 impl Policy for ToTarget {
-    fn act(&self, j: usize, cell: usize, _t: usize, mask: ActionMask, _rng: &mut SimRng) -> usize {
+    fn act(&self, j: usize, cell: usize, _t: usize, _seen: &Seen, mask: ActionMask, _rng: &mut SimRng) -> usize {
         let grid = &self.sc.grid;
         let goal = if cell == self.target[j] { self.sc.end[j] } else { self.target[j] };
         // The allowed move that gets closest to the goal (the mask already

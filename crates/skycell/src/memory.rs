@@ -142,6 +142,7 @@ fn kind(c: &Config) -> &'static str {
     match c.learning.state {
         crate::agent::StateKind::Cell => "cell",
         crate::agent::StateKind::CellTime => "cell-time",
+        crate::agent::StateKind::Sight => "sight",
     }
 }
 

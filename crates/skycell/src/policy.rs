@@ -2,16 +2,18 @@
 //! The trained Q-tables and the planners of `skycell compare` implement
 //! [`Policy`], so one evaluator judges them all.
 
-use crate::agent::{QTable, StateSpace};
+use crate::agent::{QTable, Seen, StateSpace};
 use crate::geometry::{Action, ActionMask, Grid};
 use crate::rng::SimRng;
 
 /// A stationary or time-dependent trajectory policy for every ABS.
 pub trait Policy: Sync {
     /// The action index ABS `j` takes from `cell` at step `t` (1..=T), from
-    /// the non-empty allowed set `mask`. `rng` is the ABS's own stream (for
-    /// tie-breaking or randomised policies).
-    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize;
+    /// the non-empty allowed set `mask`, having observed `seen` (where it and
+    /// the users are now, and which it serves: what an ABS knows online;
+    /// [`Seen::NOTHING`] where a caller has no users to show). `rng` is the
+    /// ABS's own stream (for tie-breaking or randomised policies).
+    fn act(&self, j: usize, cell: usize, t: usize, seen: &Seen, mask: ActionMask, rng: &mut SimRng) -> usize;
 
     /// The policy to fly in evaluation flight `f` instead of this one, for
     /// a policy made of one plan per flight (the clairvoyant planner with
@@ -33,8 +35,8 @@ pub struct Greedy<'a> {
 
 impl Policy for Greedy<'_> {
     #[inline]
-    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
-        self.tables[j].greedy(self.states.index(cell, t - 1), mask, rng)
+    fn act(&self, j: usize, cell: usize, t: usize, seen: &Seen, mask: ActionMask, rng: &mut SimRng) -> usize {
+        self.tables[j].greedy(self.states.index(cell, t - 1, seen), mask, rng)
     }
 }
 
@@ -50,7 +52,7 @@ pub struct Direct<'a> {
 }
 
 impl Policy for Direct<'_> {
-    fn act(&self, j: usize, cell: usize, _t: usize, mask: ActionMask, _rng: &mut SimRng) -> usize {
+    fn act(&self, j: usize, cell: usize, _t: usize, _seen: &Seen, mask: ActionMask, _rng: &mut SimRng) -> usize {
         let (x, y) = self.grid.coords(cell);
         let (tx, ty) = self.grid.coords(self.end[j]);
         let dx = tx as i64 - x as i64;

@@ -165,12 +165,13 @@ impl Trainer {
             let t = self.env.t() + 1;
             for j in 0..j_abs {
                 if !self.env.landed()[j] {
-                    let state = states.index(self.env.cells()[j], t - 1);
+                    let state = states.index(self.env.cells()[j], t - 1, &self.env.seen(j));
                     self.from[j] = state;
                     self.actions[j] = self.agents[j].select(state, self.masks[j], eps, &mut self.rngs[j]);
                 }
             }
-            let out = self.env.step(&self.actions, &mut fading);
+            self.env.step(&self.actions, &mut fading);
+            let out = self.env.last_outcome();
             capped += u32::from(out.best_response_capped);
             let done = out.done;
             for j in 0..j_abs {
@@ -186,7 +187,7 @@ impl Trainer {
                 };
                 self.masks[j] = next_mask;
                 let reward = out.reward[j];
-                let next_state = states.index(next_cell, t);
+                let next_state = states.index(next_cell, t, &self.env.seen(j));
                 let tr = Transition {
                     state: self.from[j],
                     action: self.actions[j],
@@ -376,7 +377,7 @@ pub fn fly_watched(
         let t = env.t() + 1;
         for j in 0..sc.num_abs {
             if !env.landed()[j] {
-                actions[j] = policy.act(j, env.cells()[j], t, env.mask(j), &mut rngs[j]);
+                actions[j] = policy.act(j, env.cells()[j], t, &env.seen(j), env.mask(j), &mut rngs[j]);
             }
         }
         env.step(&actions, &mut fading);

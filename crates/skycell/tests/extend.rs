@@ -8,7 +8,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 use skycell::agent::learner::{LearnerSpec, RuleParams, StepSize, UpdateRule};
 use skycell::agent::rules::{self, RegisterError};
-use skycell::agent::{QTable, Transition};
+use skycell::agent::{QTable, Seen, Transition};
 use skycell::config::{Config, Section};
 use skycell::environment::Environment;
 use skycell::error::ConfigError;
@@ -104,7 +104,7 @@ impl UserMotion for East {
 struct FirstMove;
 
 impl Policy for FirstMove {
-    fn act(&self, _j: usize, _cell: usize, _t: usize, mask: ActionMask, _rng: &mut SimRng) -> usize {
+    fn act(&self, _j: usize, _cell: usize, _t: usize, _seen: &Seen, mask: ActionMask, _rng: &mut SimRng) -> usize {
         mask.nth(0)
     }
 }

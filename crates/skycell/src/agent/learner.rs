@@ -368,7 +368,12 @@ mod tests {
             update: "n-step".into(),
             keys: toml::toml! { n_step = 2 },
             alpha_schedule: Schedule::Visits,
-            states: crate::agent::StateSpace { kind: crate::agent::StateKind::Cell, cells: 3, steps: 10 },
+            states: crate::agent::StateSpace {
+                kind: crate::agent::StateKind::Cell,
+                cells: 3,
+                steps: 10,
+                sight_radius_m: 500.0,
+            },
         };
         let mut q = QTable::new(3, 0.0);
         let mut learner = Learner::new(&spec, &q);
@@ -394,7 +399,12 @@ mod tests {
             update: "q".into(),
             keys: toml::Table::new(),
             alpha_schedule: Schedule::Constant,
-            states: crate::agent::StateSpace { kind: crate::agent::StateKind::CellTime, cells: 3, steps: 10 },
+            states: crate::agent::StateSpace {
+                kind: crate::agent::StateKind::CellTime,
+                cells: 3,
+                steps: 10,
+                sight_radius_m: 500.0,
+            },
         };
         let q = QTable::new(33, 0.0);
         for (name, old) in [("q", "Q"), ("double-q", "DoubleQ"), ("n-step", "NStep"), ("model", "Model")] {

@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::geometry::ActionMask;
 use crate::rng::{below, unit_f64};
-pub use state::{StateKind, StateSpace};
+pub use state::{Seen, Sight, StateKind, StateSpace};
 
 /// Number of actions with one level (the four moves); with several levels
 /// a table has [`crate::geometry::MAX_ACTIONS`] (up and down too).
@@ -161,27 +161,28 @@ mod tests {
 
     #[test]
     fn cell_time_states_by_hand() {
-        let s = StateSpace { kind: StateKind::CellTime, cells: 900, steps: 100 };
+        let s = StateSpace { kind: StateKind::CellTime, cells: 900, steps: 100, sight_radius_m: 500.0 };
+        let o = &Seen::NOTHING;
         assert_eq!(s.count(), 900 * 101);
-        assert_eq!(s.index(5, 0), 5);
-        assert_eq!(s.index(5, 3), 3 * 900 + 5);
+        assert_eq!(s.index(5, 0, o), 5);
+        assert_eq!(s.index(5, 3, o), 3 * 900 + 5);
         let c = StateSpace { kind: StateKind::Cell, ..s };
-        assert_eq!((c.count(), c.index(5, 3)), (900, 5));
+        assert_eq!((c.count(), c.index(5, 3, o)), (900, 5));
         // An update in the cell-time space bootstraps from the next state's
         // own row (cell 7 at time 4), over its mask, not from time 3's row.
         let mut q = QTable::new(s.count(), 0.0);
-        q.q[s.index(7, 4) * 4 + 2] = 10.0;
-        q.q[s.index(7, 3) * 4 + 2] = 99.0;
+        q.q[s.index(7, 4, o) * 4 + 2] = 10.0;
+        q.q[s.index(7, 3, o) * 4 + 2] = 99.0;
         let tr = Transition {
-            state: s.index(6, 3),
+            state: s.index(6, 3, o),
             action: 0,
             reward: 1.0,
-            next_state: s.index(7, 4),
+            next_state: s.index(7, 4, o),
             next_mask: ActionMask(0b0100),
             terminated: false,
         };
         q.update(&tr, 0.5, 0.9);
-        assert!((q.q[s.index(6, 3) * 4] - 0.5 * (1.0 + 9.0)).abs() < 1e-12);
+        assert!((q.q[s.index(6, 3, o) * 4] - 0.5 * (1.0 + 9.0)).abs() < 1e-12);
     }
 
     #[test]

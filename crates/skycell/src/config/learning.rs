@@ -23,9 +23,13 @@ section! {
         gamma: f64 = 0.9,
         /// Training episodes (fill-in).
         episodes: usize = 5000,
-        /// Learner state: "cell" (the paper) or "cell-time" (cell and steps done: knows the steps
-        /// left).
+        /// Learner state: "cell" (the paper), "cell-time" (cell and steps done: knows the steps
+        /// left) or "sight" (not the cell: the sector, of 8, with the most of its served users
+        /// within sight_radius_m now, else the sector of their centroid; 17 states, for users who
+        /// move: follows today's traffic).
         state: StateKind = StateKind::Cell,
+        /// state = "sight": the radius within which an ABS counts its served users, m.
+        sight_radius_m: f64 = 500.0,
         /// "constant" (the paper), "linear" or "exponential" decay from epsilon to epsilon_final.
         epsilon_schedule: Schedule = Schedule::Constant,
         /// Exploration probability of the last episode (decaying schedules).

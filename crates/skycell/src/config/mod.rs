@@ -227,6 +227,7 @@ impl Config {
             kind: self.learning.state,
             cells: self.area.grid.saturating_mul(self.area.grid).saturating_mul(self.abs.altitudes_m.len().max(1)),
             steps: self.flight.steps,
+            sight_radius_m: self.learning.sight_radius_m,
         }
     }
 }

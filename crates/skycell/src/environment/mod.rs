@@ -31,6 +31,7 @@ mod state;
 
 use std::sync::Arc;
 
+use crate::agent::Seen;
 use crate::allocation::NO_USER;
 use crate::channel::fading::FadingRng;
 use crate::config::Interference;
@@ -216,6 +217,19 @@ impl Environment {
     /// The users of ABS j in the last step.
     pub fn users_of(&self, j: usize) -> &[usize] {
         &self.s.users_of[j]
+    }
+
+    /// What ABS j observes now: its cell's centre, the users' positions
+    /// after the steps done, and the users it served in the last step (at
+    /// t = 0, the scenario's association). Allocates nothing.
+    pub fn seen(&self, j: usize) -> Seen<'_> {
+        let g = &self.sc.grid;
+        Seen {
+            at: g.centre(self.s.cell[j]),
+            half: [0.5 * g.dx, 0.5 * g.dy],
+            users: self.user_positions(self.s.t),
+            served: &self.s.users_of[j],
+        }
     }
 
     /// The scenario.

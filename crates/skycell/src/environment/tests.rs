@@ -397,7 +397,11 @@ fn a_gain_source_plugs_in_without_touching_the_step() {
         while !env.done() {
             let acts: Vec<usize> = (0..sc.num_abs)
                 .map(|j| {
-                    if env.landed()[j] { 0 } else { direct.act(j, env.cells()[j], env.t() + 1, env.mask(j), &mut rng) }
+                    if env.landed()[j] {
+                        0
+                    } else {
+                        direct.act(j, env.cells()[j], env.t() + 1, &env.seen(j), env.mask(j), &mut rng)
+                    }
                 })
                 .collect();
             rates.extend(env.step(&acts, &mut fading).rate.iter().map(|r| r.to_bits()));

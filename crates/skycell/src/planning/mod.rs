@@ -37,7 +37,7 @@ use std::sync::Arc;
 
 pub use optimum::{Optimum, OptimumInfo, optimum};
 
-use crate::agent::QTable;
+use crate::agent::{QTable, Seen};
 use crate::channel::fading::FadingRng;
 use crate::config::{Arrival, Fading};
 use crate::environment::{Environment, FadingSamples, mask};
@@ -260,7 +260,7 @@ pub struct Plan {
 }
 
 impl Policy for Plan {
-    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, _rng: &mut SimRng) -> usize {
+    fn act(&self, j: usize, cell: usize, t: usize, _seen: &Seen, mask: ActionMask, _rng: &mut SimRng) -> usize {
         let path = &self.paths[j];
         match path.get(t).and_then(|&next| self.grid.action_between(cell, next)) {
             Some(a) if mask.contains(a) => a,
@@ -275,8 +275,8 @@ impl Policy for Plan {
 pub(crate) struct PerFlight(pub Vec<Plan>);
 
 impl Policy for PerFlight {
-    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
-        self.0[0].act(j, cell, t, mask, rng)
+    fn act(&self, j: usize, cell: usize, t: usize, seen: &Seen, mask: ActionMask, rng: &mut SimRng) -> usize {
+        self.0[0].act(j, cell, t, seen, mask, rng)
     }
 
     fn for_flight(&self, f: u64) -> Option<&dyn Policy> {

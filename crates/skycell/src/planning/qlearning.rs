@@ -3,7 +3,7 @@
 //! trained tables, then flown greedily.
 
 use super::{Context, Planned, Planner, Role};
-use crate::agent::{QTable, StateSpace};
+use crate::agent::{QTable, Seen, StateSpace};
 use crate::geometry::ActionMask;
 use crate::policy::{Greedy, Policy};
 use crate::rng::SimRng;
@@ -20,8 +20,8 @@ struct Trained {
 }
 
 impl Policy for Trained {
-    fn act(&self, j: usize, cell: usize, t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
-        Greedy { tables: &self.tables, states: self.states }.act(j, cell, t, mask, rng)
+    fn act(&self, j: usize, cell: usize, t: usize, seen: &Seen, mask: ActionMask, rng: &mut SimRng) -> usize {
+        Greedy { tables: &self.tables, states: self.states }.act(j, cell, t, seen, mask, rng)
     }
 }
 

@@ -1,6 +1,7 @@
 //! `random`: uniformly random allowed moves (a floor for every method).
 
 use super::{Context, Planned, Planner, Role};
+use crate::agent::Seen;
 use crate::geometry::ActionMask;
 use crate::policy::Policy;
 use crate::rng::{SimRng, below};
@@ -10,7 +11,7 @@ use crate::rng::{SimRng, below};
 pub struct RandomMoves;
 
 impl Policy for RandomMoves {
-    fn act(&self, _j: usize, _cell: usize, _t: usize, mask: ActionMask, rng: &mut SimRng) -> usize {
+    fn act(&self, _j: usize, _cell: usize, _t: usize, _seen: &Seen, mask: ActionMask, rng: &mut SimRng) -> usize {
         mask.nth(below(rng, mask.count()) as usize)
     }
 }

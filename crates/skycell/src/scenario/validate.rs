@@ -705,6 +705,7 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     in_unit("[learning] gamma", l.gamma, false)?;
     in_unit("[learning] epsilon_final", l.epsilon_final, false)?;
     in_unit("[learning] alpha_final", l.alpha_final, true)?;
+    positive("[learning] sight_radius_m", l.sight_radius_m)?;
     if l.episodes == 0 {
         return Err(ConfigError::invalid("[learning] episodes", 0, "must be >= 1"));
     }

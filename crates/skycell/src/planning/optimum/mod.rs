@@ -396,7 +396,7 @@ fn repair(sc: &Scenario, plan: &Plan) -> Plan {
                 off |= !planned.is_some_and(|a| mask.contains(a));
                 let a = match planned {
                     Some(a) if !off => a,
-                    _ => crate::policy::Policy::act(&direct, j, c, t, mask, &mut rng),
+                    _ => crate::policy::Policy::act(&direct, j, c, t, &crate::agent::Seen::NOTHING, mask, &mut rng),
                 };
                 spent += sc.energy.of_move(&sc.grid, c, a);
                 c = sc.grid.step(c, crate::geometry::Action::from_index(a)).expect("allowed");
