@@ -4,8 +4,10 @@
 //!
 //! One 100-step flight of the paper's scenario among pedestrians
 //! (configs/pedestrians.toml: J = 2, the 30 x 30 grid, 8 fading samples),
-//! re-planned at every step by `mpc-hold` and by `mpc-velocity`, with one
-//! oracle (one core) and with two (each table's places shared by both
+//! re-planned at every step by `mpc-hold`, `mpc-velocity` and `mpc-joint`,
+//! with the default far field (one place per 2 x 2 block beyond 4 moves) and
+//! with `[eval] mpc_far_moves = 8` (one per 4 x 4 block beyond 8 moves), with
+//! one oracle (one core) and with two (each table's places shared by both
 //! cores): the median wall time of 7 flights after one unmeasured.
 
 use std::time::Instant;
@@ -17,12 +19,14 @@ use skycell::planning::mpc::{HOLD, JOINT, VELOCITY, closed_loop};
 
 fn main() {
     let cfg = Config::from_toml_str(include_str!("../../../configs/pedestrians.toml")).expect("the preset parses");
-    let sc = cfg.validate().expect("the preset validates");
     let mut md = String::from(
-        "| receding-horizon flight (pedestrians, J = 2, 30 x 30, 100 re-plans, 8 samples) | cores | s per flight (median of 7) | ms per re-plan | CPU |\n|---|---:|---:|---:|---|\n",
+        "| receding-horizon flight (pedestrians, J = 2, 30 x 30, 100 re-plans, 8 samples) | mpc_far_moves | cores | s per flight (median of 7) | ms per re-plan | CPU |\n|---|---:|---:|---:|---:|---|\n",
     );
     for (name, p) in [("mpc-hold", HOLD), ("mpc-velocity", VELOCITY), ("mpc-joint", JOINT)] {
-        for cores in [1, 2] {
+        for (far, cores) in [(0, 1), (0, 2), (8, 1), (8, 2)] {
+            let mut c = cfg.clone();
+            c.eval.mpc_far_moves = far;
+            let sc = c.validate().expect("the preset validates");
             let mut oracles: Vec<Oracle> = (0..cores).map(|_| Oracle::knowing(&sc, 8, FlightOf::Eval(0))).collect();
             std::hint::black_box(closed_loop(&sc, p, 0, &mut oracles));
             let mut times: Vec<f64> = (0..7)
@@ -35,7 +39,7 @@ fn main() {
             times.sort_by(f64::total_cmp);
             let median = times[times.len() / 2];
             let line = format!(
-                "| `{name}` | {cores} | {median:.3} | {:.2} | {} |\n",
+                "| `{name}` | {far} | {cores} | {median:.3} | {:.2} | {} |\n",
                 median * 1e3 / sc.steps as f64,
                 skycell::memory::cpu_model()
             );

@@ -63,6 +63,15 @@ fn variants() -> Vec<(&'static str, Config)> {
     out.push(("model cell-window prior, team reward", c.clone()));
     c.reward.rate_of = skycell::config::RateOf::Difference;
     out.push(("model cell-window prior, difference reward", c));
+    // What the ABS sees of its users who move, a new day each episode.
+    let mut c = base();
+    c.learning.state = StateKind::Sight;
+    c.learning.sight_radius_m = 800.0;
+    c.users.mobility = skycell::config::Mobility::RandomWaypoint;
+    c.users.speed_min_mps = 5.0;
+    c.users.speed_max_mps = 15.0;
+    c.users.redraw = skycell::config::Redraw::Episode;
+    out.push(("sight, users who move", c));
     out
 }
 

@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, anyhow};
 use skycell::config::Config;
 use skycell::experiments::suite::{self, LayoutEntry, SuiteFile, SuiteLayout, SuiteLearner, SuiteStudy, set_strings};
-use skycell::planning::optimum::OptimumPlanner;
 use skycell::planning::selfish::SelfishPlanner;
 use skycell::planning::{self, Planner, Role};
 use skycell::report::figures::{self, Series};
@@ -59,10 +58,11 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
         if !a.quiet {
             let (bn, bv) = lay.best_baseline();
             eprintln!(
-                "layout {}/{} {}: optimum {:.3} bit/s/Hz, best baseline {bn} {:.2}%",
+                "layout {}/{} {}: {} {:.3} bit/s/Hz, best baseline {bn} {:.2}%",
                 i + 1,
                 file.layouts.len(),
                 entry.name,
+                lay.reference,
                 lay.optimum,
                 100.0 * bv / lay.optimum
             );
@@ -105,22 +105,42 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
         .collect()
 }
 
-/// A layout's references: the baselines ([`Role::Baseline`]), the optimum
-/// and the selfish equilibrium, on the config's own seed and `[eval] flights`.
+/// A layout's references, on the config's own seed and `[eval] flights`:
+/// with static users the baselines ([`Role::Baseline`]), the optimum and
+/// the selfish equilibrium; with users who move the baselines of both kinds
+/// (the receding-horizon planners among them) and the clairvoyant planner,
+/// the reference.
 fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: usize) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
+    let moving = sc.motion.moves();
+    let (reference, baseline) =
+        if moving { (Role::MovingReference, Role::MovingBaseline) } else { (Role::Reference, Role::Baseline) };
     let planners: Vec<&dyn Planner> = planning::PLANNERS
         .iter()
         .copied()
-        .filter(|p| p.role() == Role::Baseline || p.role() == Role::Reference || p.name() == SelfishPlanner.name())
+        .filter(|p| {
+            let r = p.role();
+            r == Role::Baseline || r == baseline || r == reference || (!moving && p.name() == SelfishPlanner.name())
+        })
         .collect();
     let c = compare_cached(cache, &sc, &planners, samples, None);
     let rate = |name: &str| c.methods.iter().find(|m| m.name == name).map(|m| m.avg_sum_rate.mean);
-    let optimum = rate(OptimumPlanner.name()).ok_or_else(|| input(anyhow!("no optimum")))?;
-    let baselines: BTreeMap<String, f64> =
-        planning::names_of(Role::Baseline).filter_map(|n| rate(n).map(|v| (n.to_string(), v))).collect();
+    let reference_name = suite::reference_of(moving);
+    let optimum = rate(reference_name).ok_or_else(|| input(anyhow!("no {reference_name} row")))?;
+    let baselines: BTreeMap<String, f64> = planning::names_of(Role::Baseline)
+        .chain(planning::names_of(baseline))
+        .filter_map(|n| rate(n).map(|v| (n.to_string(), v)))
+        .collect();
     let selfish = rate(SelfishPlanner.name());
-    Ok(SuiteLayout { name: entry.name.clone(), split: entry.split, config: Some(cfg), optimum, baselines, selfish })
+    Ok(SuiteLayout {
+        name: entry.name.clone(),
+        split: entry.split,
+        config: Some(cfg),
+        optimum,
+        reference: reference_name.to_string(),
+        baselines,
+        selfish,
+    })
 }
 
 fn write_outputs(s: &SuiteStudy, out: &Path) -> Result<(), Failure> {
@@ -153,12 +173,13 @@ fn write_outputs(s: &SuiteStudy, out: &Path) -> Result<(), Failure> {
         })
         .collect();
     let held = s.layouts.iter().position(|l| l.split == suite::Split::HeldOut).map_or(0, |i| i + 1);
+    let r = s.layouts.first().map_or("optimum", |l| l.reference.as_str());
     let title = if held > 0 {
-        format!("% of each layout's optimum ({} seeds; layouts {held}.. held out)", s.seeds.len())
+        format!("% of each layout's {r} ({} seeds; layouts {held}.. held out)", s.seeds.len())
     } else {
-        format!("% of each layout's optimum ({} seeds)", s.seeds.len())
+        format!("% of each layout's {r} ({} seeds)", s.seeds.len())
     };
-    let fig = figures::points(&series, &[], &title, "layout (suite order)", "% of the layout's optimum")
+    let fig = figures::points(&series, &[], &title, "layout (suite order)", &format!("% of the layout's {r}"))
         .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "suite", &fig)?;
     Ok(())

@@ -35,5 +35,9 @@ section! {
         /// propulsion energy of all ABSs; Dinkelbach's method over the exact DP, J <= 2, users
         /// standing still, no battery with several levels).
         objective: Objective = Objective::SumRate,
+        /// The receding-horizon planners (mpc-hold, mpc-velocity, mpc-joint) compute every place
+        /// within 4 moves of the ABS and one per 2 x 2 block beyond; > 0: one per 4 x 4 block
+        /// beyond this many moves (fewer rate evaluations, a faster re-plan; 0: never).
+        mpc_far_moves: usize = 0,
     }
 }

@@ -53,6 +53,22 @@ fn tune() -> Split {
     Split::Tune
 }
 
+fn optimum_name() -> String {
+    reference_of(false).to_string()
+}
+
+/// The reference of a layout: the optimum with static users, the
+/// clairvoyant planner (best found with the users' paths known, not a proven
+/// optimum) with users who move.
+pub fn reference_of(moving_users: bool) -> &'static str {
+    use crate::planning::Planner;
+    if moving_users {
+        crate::planning::clairvoyant::ClairvoyantPlanner.name()
+    } else {
+        crate::planning::optimum::OptimumPlanner.name()
+    }
+}
+
 /// One learner of a suite file: `[[learners]]` with `name` and a `config`
 /// file (relative to the suite file) whose `[learning]` and `[reward]` it
 /// takes, and optional `set` overrides of those.
@@ -133,8 +149,14 @@ pub struct SuiteLayout {
     /// The layout's config (base + its overrides).
     #[serde(skip)]
     pub config: Option<Config>,
-    /// The exact optimum's evaluated average sum-rate, bits/s/Hz.
+    /// The reference's evaluated average sum-rate, bits/s/Hz: the exact
+    /// optimum's with static users, the clairvoyant planner's with users
+    /// who move (see `reference`).
     pub optimum: f64,
+    /// The method of the reference row: `optimum` or `clairvoyant`
+    /// ([`reference_of`]).
+    #[serde(default = "optimum_name")]
+    pub reference: String,
     /// The baselines' evaluated average sum-rates, by method name.
     pub baselines: BTreeMap<String, f64>,
     /// The selfish equilibrium's evaluated average sum-rate (planner
@@ -507,8 +529,19 @@ pub fn summary_markdown(s: &SuiteStudy) -> String {
 
 /// `suite.md`: the summary, the speed table, then every layout.
 pub fn markdown(s: &SuiteStudy) -> String {
+    let reference = match s.layouts.first().map(|l| l.reference.as_str()) {
+        Some(r) if s.layouts.iter().all(|l| l.reference == r) => r,
+        _ => "reference",
+    };
+    let what = if reference == reference_of(false) {
+        "the exact DP's plan (best-response coupling, the planner's samples) flown by the evaluator on its draws, so a learner can come out above 100% by the row's sampling error (docs/optimum.md)"
+    } else if reference == reference_of(true) {
+        "the best-response DP that knows each evaluation flight's user paths (one plan per flight, the planner's samples) flown by the evaluator on its draws: the best flight found with the future known, not a proven optimum, so a method can come out above 100% (docs/moving-users.md)"
+    } else {
+        "the optimum with static users, the clairvoyant planner with users who move"
+    };
     let mut m = format!(
-        "{} layouts ({} tuning, {} held out), {} seeds each; % of each layout's `optimum` row: the exact DP's plan (best-response coupling, the planner's samples) flown by the evaluator on its draws, so a learner can come out above 100% by the row's sampling error (docs/optimum.md).\n\n",
+        "{} layouts ({} tuning, {} held out), {} seeds each; % of each layout's `{reference}` row: {what}.\n\n",
         s.layouts.len(),
         s.layouts.iter().filter(|l| l.split == Split::Tune).count(),
         s.layouts.iter().filter(|l| l.split == Split::HeldOut).count(),
@@ -517,7 +550,8 @@ pub fn markdown(s: &SuiteStudy) -> String {
     m.push_str(&summary_markdown(s));
     let opt = |x: Option<usize>| x.map_or("not reached".to_string(), |v| v.to_string());
     let opt_s = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.2}"));
-    m.push_str("\nMedian over layouts of the first budget reaching a share of the optimum row:\n\n| learner | episodes to 95% | s to 95% | episodes to 98% | s to 98% |\n|---|---:|---:|---:|---:|\n");
+    m.push_str(&format!("\nMedian over layouts of the first budget reaching a share of the {reference} row:\n\n"));
+    m.push_str("| learner | episodes to 95% | s to 95% | episodes to 98% | s to 98% |\n|---|---:|---:|---:|---:|\n");
     for r in &s.speed {
         m.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
@@ -528,7 +562,7 @@ pub fn markdown(s: &SuiteStudy) -> String {
             opt_s(r.seconds_to_98)
         ));
     }
-    m.push_str("\n| layout | part | optimum row (bit/s/Hz) | selfish eq. % | best baseline | learner | episodes | % of the optimum row | worst seed % |\n|---|---|---:|---:|---|---:|---:|---:|---:|\n");
+    m.push_str(&format!("\n| layout | part | {reference} row (bit/s/Hz) | selfish eq. % | best baseline | learner | episodes | % of the {reference} row | worst seed % |\n|---|---|---:|---:|---|---:|---:|---:|---:|\n"));
     for lay in &s.layouts {
         let (bn, bv) = lay.best_baseline();
         let selfish = lay.selfish.map_or("-".to_string(), |v| format!("{:.2}", 100.0 * v / lay.optimum));
@@ -590,6 +624,27 @@ mod tests {
     }
 
     #[test]
+    fn the_mobility_suite_moves_every_layout_redraws_every_day_and_holds_some_out() {
+        let f: SuiteFile = toml::from_str(include_str!("../../../../configs/suite-mobility.toml")).unwrap();
+        let held = f.layouts.iter().filter(|l| l.split == Split::HeldOut).count();
+        assert!(held >= 3 && held < f.layouts.len(), "{held} held out");
+        for l in &f.layouts {
+            let mut set = l.set.clone();
+            // The trace is named from the repository's root; tests run in the crate.
+            if let Some(toml::Value::String(t)) = set.get_mut("users.trace") {
+                *t = format!("{}/../../{t}", env!("CARGO_MANIFEST_DIR"));
+            }
+            let sc = Config::from_toml_with_overrides("", &set_strings(&set))
+                .and_then(|c| c.validate())
+                .unwrap_or_else(|e| panic!("{}: {e}", l.name));
+            assert!(sc.motion.moves(), "{}", l.name);
+            assert_eq!(sc.config.users.redraw, crate::config::Redraw::Episode, "{}", l.name);
+            assert!(sc.config.eval.flights >= 20, "{}", l.name);
+        }
+        assert!(f.learners.iter().any(|l| l.name == "skycell-sight"));
+    }
+
+    #[test]
     fn quantiles_by_hand() {
         let xs = [5.0, 1.0, 3.0, 2.0, 4.0];
         assert_eq!(quantile(&xs, 0.0), 1.0);
@@ -641,6 +696,7 @@ mod tests {
             split: Split::Tune,
             config: None,
             optimum: 1.0,
+            reference: "optimum".into(),
             baselines: BTreeMap::new(),
             selfish: None,
         };

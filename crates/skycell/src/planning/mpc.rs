@@ -30,7 +30,8 @@
 //! t + 8, ... for `velocity` and the joint planner, every step for
 //! `perfect`; only at the places the ABS can still reach and land from,
 //! and for the realistic planners every place within [`NEAR`] moves and one
-//! per 2 x 2 block beyond. With J = 1 and `perfect`, the re-plans follow
+//! per 2 x 2 block beyond (one per 4 x 4 block beyond `[eval]
+//! mpc_far_moves` moves, when that is > 0: a faster re-plan). With J = 1 and `perfect`, the re-plans follow
 //! the clairvoyant planner's DP to the bit (Bellman's principle on the same
 //! rates; a test).
 //!
@@ -238,13 +239,16 @@ fn static_paths(sc: &Scenario) -> UserPaths {
 pub const NEAR: usize = 4;
 
 /// With `coarse`, the place whose rate a place `c` more than [`NEAR`] moves
-/// from `here` takes: the south-west place of its 2 x 2 block at its level.
+/// from `here` takes: the south-west place of its 2 x 2 block at its level,
+/// or of its 4 x 4 block beyond `[eval] mpc_far_moves` moves (when > 0).
 fn anchor(sc: &Scenario, here: usize, c: usize, coarse: bool) -> Option<usize> {
     if !coarse || sc.grid.manhattan(here, c) <= NEAR {
         return None;
     }
     let (ix, iy) = sc.grid.coords(c);
-    Some(sc.grid.place(sc.grid.cell(ix & !1, iy & !1), sc.grid.level(c)))
+    let far = sc.config.eval.mpc_far_moves;
+    let mask = if far > 0 && sc.grid.manhattan(here, c) > far { !3 } else { !1 };
+    Some(sc.grid.place(sc.grid.cell(ix & mask, iy & mask), sc.grid.level(c)))
 }
 
 /// The state of the loop and the buffers of one re-plan.
@@ -442,11 +446,18 @@ mod tests {
 
     #[test]
     fn every_predictor_lands_by_the_deadline_without_a_collision() {
-        let sc = moving(2, 3);
+        let mut far = moving(2, 3).config.clone();
+        far.eval.mpc_far_moves = 2;
+        for sc in [moving(2, 3), far.validate().unwrap()] {
+            lands_without_a_collision(&sc);
+        }
+    }
+
+    fn lands_without_a_collision(sc: &std::sync::Arc<Scenario>) {
         for p in [HOLD, VELOCITY, JOINT, PERFECT, JOINT_PERFECT] {
             for f in 0..3 {
-                let mut oracles = [Oracle::knowing(&sc, 2, FlightOf::Eval(0))];
-                let plan = closed_loop(&sc, p, f, &mut oracles);
+                let mut oracles = [Oracle::knowing(sc, 2, FlightOf::Eval(0))];
+                let plan = closed_loop(sc, p, f, &mut oracles);
                 for (j, path) in plan.paths.iter().enumerate() {
                     assert_eq!(path.last(), Some(&sc.end[j]), "{p:?} flight {f}: ABS {j} lands");
                     assert!(path.len() <= sc.steps + 1);
@@ -459,7 +470,7 @@ mod tests {
                     }
                 }
                 // The flight as flown is the plan.
-                let flown = crate::training::fly(&sc, &plan, f).path;
+                let flown = crate::training::fly(sc, &plan, f).path;
                 assert_eq!(flown, plan.paths);
             }
         }
