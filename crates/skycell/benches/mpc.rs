@@ -8,7 +8,8 @@
 //! with the default far field (one place per 2 x 2 block beyond 4 moves) and
 //! with `[eval] mpc_far_moves = 8` (one per 4 x 4 block beyond 8 moves), with
 //! one oracle (one core) and with two (each table's places shared by both
-//! cores): the median wall time of 7 flights after one unmeasured.
+//! cores): the median wall time of 7 flights after one unmeasured, the two
+//! settings alternating flight by flight, and their ratio.
 
 use std::time::Instant;
 
@@ -20,31 +21,48 @@ use skycell::planning::mpc::{HOLD, JOINT, VELOCITY, closed_loop};
 fn main() {
     let cfg = Config::from_toml_str(include_str!("../../../configs/pedestrians.toml")).expect("the preset parses");
     let mut md = String::from(
-        "| receding-horizon flight (pedestrians, J = 2, 30 x 30, 100 re-plans, 8 samples) | mpc_far_moves | cores | s per flight (median of 7) | ms per re-plan | CPU |\n|---|---:|---:|---:|---:|---|\n",
+        "| receding-horizon flight (pedestrians, J = 2, 30 x 30, 100 re-plans, 8 samples) | mpc_far_moves | cores | s per flight (median of 7) | ms per re-plan | vs mpc_far_moves = 0 | CPU |\n|---|---:|---:|---:|---:|---:|---|\n",
     );
+    let scenario = |far: usize| {
+        let mut c = cfg.clone();
+        c.eval.mpc_far_moves = far;
+        c.validate().expect("the preset validates")
+    };
+    let (near, far) = (scenario(0), scenario(8));
     for (name, p) in [("mpc-hold", HOLD), ("mpc-velocity", VELOCITY), ("mpc-joint", JOINT)] {
-        for (far, cores) in [(0, 1), (0, 2), (8, 1), (8, 2)] {
-            let mut c = cfg.clone();
-            c.eval.mpc_far_moves = far;
-            let sc = c.validate().expect("the preset validates");
-            let mut oracles: Vec<Oracle> = (0..cores).map(|_| Oracle::knowing(&sc, 8, FlightOf::Eval(0))).collect();
-            std::hint::black_box(closed_loop(&sc, p, 0, &mut oracles));
-            let mut times: Vec<f64> = (0..7)
-                .map(|_| {
-                    let start = Instant::now();
-                    std::hint::black_box(closed_loop(&sc, p, 0, &mut oracles));
-                    start.elapsed().as_secs_f64()
-                })
+        for cores in [1, 2] {
+            // The two settings alternate, so that a change of the machine's
+            // speed during the run reaches both alike.
+            let mut times = [Vec::new(), Vec::new()];
+            let mut oracles: Vec<Vec<Oracle>> = [&near, &far]
+                .iter()
+                .map(|sc| (0..cores).map(|_| Oracle::knowing(sc, 8, FlightOf::Eval(0))).collect())
                 .collect();
-            times.sort_by(f64::total_cmp);
-            let median = times[times.len() / 2];
-            let line = format!(
-                "| `{name}` | {far} | {cores} | {median:.3} | {:.2} | {} |\n",
-                median * 1e3 / sc.steps as f64,
-                skycell::memory::cpu_model()
-            );
-            print!("{line}");
-            md += &line;
+            for round in 0..8 {
+                for (k, sc) in [&near, &far].into_iter().enumerate() {
+                    let start = Instant::now();
+                    std::hint::black_box(closed_loop(sc, p, 0, &mut oracles[k]));
+                    if round > 0 {
+                        times[k].push(start.elapsed().as_secs_f64());
+                    }
+                }
+            }
+            let median = |t: &mut Vec<f64>| {
+                t.sort_by(f64::total_cmp);
+                t[t.len() / 2]
+            };
+            let m = [median(&mut times[0]), median(&mut times[1])];
+            for (k, moves) in [0, 8].into_iter().enumerate() {
+                let ratio = if k == 0 { "1".to_string() } else { format!("{:.2}", m[1] / m[0]) };
+                let line = format!(
+                    "| `{name}` | {moves} | {cores} | {:.3} | {:.2} | {ratio} | {} |\n",
+                    m[k],
+                    m[k] * 1e3 / near.steps as f64,
+                    skycell::memory::cpu_model()
+                );
+                print!("{line}");
+                md += &line;
+            }
         }
     }
     if let Some(path) = std::env::var_os("SKYCELL_BENCH_MD") {
