@@ -14,6 +14,7 @@
 use std::time::Instant;
 
 use skycell::config::Config;
+use skycell::experiments::suite::quantile;
 use skycell::mobility::FlightOf;
 use skycell::planning::Oracle;
 use skycell::planning::mpc::{HOLD, JOINT, VELOCITY, closed_loop};
@@ -47,11 +48,7 @@ fn main() {
                     }
                 }
             }
-            let median = |t: &mut Vec<f64>| {
-                t.sort_by(f64::total_cmp);
-                t[t.len() / 2]
-            };
-            let m = [median(&mut times[0]), median(&mut times[1])];
+            let m = times.map(|t| quantile(&t, 0.5));
             for (k, moves) in [0, 8].into_iter().enumerate() {
                 let ratio = if k == 0 { "1".to_string() } else { format!("{:.2}", m[1] / m[0]) };
                 let line = format!(
