@@ -217,7 +217,7 @@ pub fn run_single(
     let (name, out) = (opts.name, opts.out);
     let total = sc.config.learning.episodes;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, out).as_bytes())?;
     let progress = Progress::new(total, trainer.episode, opts.quiet);
     let metrics = MetricsFile::start(out, sc.num_abs, start)?;
     let mut obs = RunObserver { progress, sc, opts, metrics, tally, rates: Vec::new(), stopped: false, error: None };

@@ -12,54 +12,37 @@ pub(crate) fn read_text(path: &std::path::Path) -> Result<String, Failure> {
     std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display())).map_err(input)
 }
 
-/// Loads the config file (or the defaults), applies `--set` and the extra
-/// overrides; returns it with its name (file stem, or "paper").
+/// Loads the config file (with the files it `extends`; or the defaults),
+/// applies `--set` and the extra overrides; returns it with its name (file
+/// stem, or "paper"). A file a config file names (a trace, a building map)
+/// is relative to that file; one given with `--set`, to the working
+/// directory.
 pub(crate) fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, String), Failure> {
-    let (text, name) = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read config {}", path.display()))
-                .map_err(input)?;
-            let name = path.file_stem().and_then(|s| s.to_str()).unwrap_or("config").to_string();
-            (text, name)
-        }
-        None => (String::new(), "paper".to_string()),
-    };
     let mut sets = args.set.clone();
     sets.extend_from_slice(extra);
-    let mut cfg = Config::from_toml_with_overrides(&text, &sets).map_err(|e| match &args.config {
-        Some(p) => input(anyhow!("{}: {e}", p.display())),
-        None => input(e),
-    })?;
-    // A file a config file names (a trace, a building map) is relative to
-    // that file (one given with --set, to the working directory); the run's
-    // config.toml records the resolved path.
-    if let Some(file) = &args.config {
-        let dir = file.parent().unwrap_or(std::path::Path::new(""));
-        for (key, path) in [("users.trace", &mut cfg.users.trace), ("channel.map", &mut cfg.channel.map)] {
-            let set = sets.iter().any(|s| s.trim_start().starts_with(key));
-            if !set && !path.is_empty() && std::path::Path::new(path.as_str()).is_relative() {
-                *path = lexically_normal(&dir.join(path.as_str())).to_string_lossy().into_owned();
-            }
-        }
-    }
-    Ok((cfg, name))
+    let name = match &args.config {
+        Some(path) => path.file_stem().and_then(|s| s.to_str()).unwrap_or("config").to_string(),
+        None => "paper".to_string(),
+    };
+    Ok((config_file(args.config.as_deref(), &sets).map_err(input)?, name))
 }
 
-/// `a/b/../c` as `a/c` (no file system access; a leading `..` stays).
-fn lexically_normal(p: &std::path::Path) -> std::path::PathBuf {
-    use std::path::Component;
-    let mut out = std::path::PathBuf::new();
-    for c in p.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir if matches!(out.components().next_back(), Some(Component::Normal(_))) => {
-                out.pop();
-            }
-            other => out.push(other),
-        }
+/// A config file with the files it `extends` (or the defaults), with
+/// `sets` applied.
+pub(crate) fn config_file(
+    path: Option<&std::path::Path>,
+    sets: &[String],
+) -> Result<Config, skycell::error::ConfigError> {
+    match path {
+        Some(path) => Config::from_file_with_overrides(path, sets),
+        None => Config::from_toml_with_overrides("", sets),
     }
-    out
+}
+
+/// The `config.toml` a run writes into `out`: the files it names relative
+/// to `out`, so that it re-runs as it is from any folder.
+pub(crate) fn written_config(cfg: &Config, out: &std::path::Path) -> String {
+    cfg.with_paths_relative_to(out).to_annotated_toml()
 }
 
 pub(crate) fn set_threads(threads: Option<usize>) -> Result<(), Failure> {

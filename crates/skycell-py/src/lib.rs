@@ -122,6 +122,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<core::Core>()?;
     m.add_class::<batch::BatchCore>()?;
     m.add_function(wrap_pyfunction!(runs::default_config_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::config_file_toml, m)?)?;
     m.add_function(wrap_pyfunction!(runs::train, m)?)?;
     m.add_function(wrap_pyfunction!(runs::compare, m)?)?;
     m.add_function(wrap_pyfunction!(runs::methods, m)?)?;

@@ -18,6 +18,13 @@ pub(crate) fn default_config_toml() -> String {
     Config::default().to_annotated_toml()
 }
 
+/// A config file with the files it `extends` as one TOML document (the
+/// files it names resolved against the file that names them).
+#[pyfunction]
+pub(crate) fn config_file_toml(path: std::path::PathBuf) -> PyResult<String> {
+    Ok(Config::from_file_with_overrides(&path, &[]).map_err(crate::value_error)?.to_toml_string())
+}
+
 /// Trains with the Rust trainer; returns JSON text `{"summary": ...,
 /// "records": [...], "policy": ...}`: summary.json, the rows of
 /// metrics.csv and policy.json of `skycell train`.

@@ -10,6 +10,15 @@ pub enum ConfigError {
     /// wrong type); the message names the key with line and column.
     #[error("config: {0}")]
     Parse(String),
+    /// A config file cannot be read, or the files it `extends` are missing,
+    /// a folder or a cycle.
+    #[error("config {file}: {rule}")]
+    File {
+        /// The file, as given or as the file naming it resolves it.
+        file: String,
+        /// What is wrong, with the key and value where one is to blame.
+        rule: String,
+    },
     /// A `--set` override is malformed or names an unknown key.
     #[error("config override: {0}")]
     Override(String),

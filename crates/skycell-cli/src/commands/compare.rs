@@ -169,7 +169,7 @@ fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(),
     write_atomic(&out.join("compare.json"), &json_bytes(cmp))?;
     write_atomic(&out.join("compare.csv"), &skycell::experiments::compare::csv(cmp))?;
     write_atomic(&out.join("compare.md"), skycell::experiments::compare::markdown(cmp).as_bytes())?;
-    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, out).as_bytes())?;
     write_figures(sc, cmp, out)
 }
 

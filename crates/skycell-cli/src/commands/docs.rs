@@ -41,7 +41,7 @@ pub fn docs(a: DocsArgs) -> Result<(), Failure> {
         }
         let text = std::fs::read_to_string(json)?;
         if name == "compare.json" && !a.check {
-            redraw_comparison(root, json, &text)?;
+            redraw_comparison(json, &text)?;
         }
         let rendered = artefact_tables(name, &text).map_err(|e| anyhow!("{}: {e}", json.display()))?;
         for (table, body) in rendered {
@@ -89,17 +89,15 @@ pub fn docs(a: DocsArgs) -> Result<(), Failure> {
 
 /// A committed comparison's figures, redrawn from its compare.json and the
 /// config.toml beside it (the exact config it ran with; the files it names,
-/// a trace or a map, are relative to the repository's root, where it ran).
-fn redraw_comparison(root: &Path, json: &Path, text: &str) -> Result<(), Failure> {
+/// a trace or a map, are relative to that config.toml).
+fn redraw_comparison(json: &Path, text: &str) -> Result<(), Failure> {
     let dir = json.parent().unwrap_or(Path::new("."));
-    let Ok(config) = std::fs::read_to_string(dir.join("config.toml")) else { return Ok(()) };
-    let at = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", dir.display());
-    let mut cfg = skycell::config::Config::from_toml_str(&config).map_err(|e| at(&e))?;
-    for path in [&mut cfg.users.trace, &mut cfg.channel.map] {
-        if !path.is_empty() && Path::new(path.as_str()).is_relative() {
-            *path = root.join(path.as_str()).to_string_lossy().into_owned();
-        }
+    let config = dir.join("config.toml");
+    if !config.is_file() {
+        return Ok(());
     }
+    let at = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", dir.display());
+    let cfg = skycell::config::Config::from_file_with_overrides(&config, &[]).map_err(|e| at(&e))?;
     let sc = cfg.validate().map_err(|e| at(&e))?;
     let cmp: skycell::experiments::compare::Comparison = serde_json::from_str(text).map_err(|e| at(&e))?;
     super::compare::write_figures(&sc, &cmp, dir)

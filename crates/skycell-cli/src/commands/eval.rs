@@ -59,7 +59,7 @@ pub fn eval(a: EvalArgs) -> Result<(), Failure> {
         baselines: Baselines { direct },
     };
     write_atomic(&out.join("summary.json"), &json_bytes(&s))?;
-    write_atomic(&out.join("config.toml"), sc.config.to_annotated_toml().as_bytes())?;
+    write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, &out).as_bytes())?;
     println!(
         "greedy policy: avg sum-rate {:.3} ± {:.3} bit/s/Hz over {} flights, arrival {:.0}%; wrote {}",
         s.eval.avg_sum_rate.mean,

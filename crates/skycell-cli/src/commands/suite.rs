@@ -16,19 +16,16 @@ use super::compare::{check_samples, compare_cached};
 use crate::cache::OptimumCache;
 use crate::cli::StudyArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
-use crate::setup::read_text;
+use crate::setup::{config_file, read_text};
 use crate::{Failure, input};
 
 pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     check_samples(a.samples)?;
     let file = SuiteFile::parse(&read_text(path)?).map_err(|e| input(anyhow!("{}: {e}", path.display())))?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let base = match &a.config.config {
-        Some(p) => read_text(p)?,
-        None => String::new(),
-    };
+    let base = a.config.config.as_deref();
     let learners = learners(&file, dir, &a.config.set)?;
-    let base_cfg = Config::from_toml_with_overrides(&base, &a.config.set).map_err(input)?;
+    let base_cfg = config_file(base, &a.config.set).map_err(input)?;
     // The largest learner, as many runs at once as there are threads, beside
     // the optimum's DP.
     let largest = learners
@@ -49,8 +46,8 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     for (i, entry) in file.layouts.iter().enumerate() {
         let mut sets = set_strings(&entry.set);
         sets.extend_from_slice(&a.config.set);
-        let cfg = Config::from_toml_with_overrides(&base, &sets)
-            .map_err(|e| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name)))?;
+        let cfg =
+            config_file(base, &sets).map_err(|e| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name)))?;
         let lay = references(&cache, entry, cfg, a.samples).map_err(|e| match e {
             Failure::Input(e) => input(e.context(format!("{}: layout `{}`", path.display(), entry.name))),
             other => other,
@@ -92,13 +89,9 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
     file.learners
         .iter()
         .map(|l| {
-            let text = match &l.config {
-                Some(p) => read_text(&dir.join(p))?,
-                None => String::new(),
-            };
             let mut sets = set_strings(&l.set);
             sets.extend_from_slice(cli_set);
-            let c = Config::from_toml_with_overrides(&text, &sets)
+            let c = config_file(l.config.as_ref().map(|p| dir.join(p)).as_deref(), &sets)
                 .map_err(|e| input(anyhow!("learner `{}`: {e}", l.name)))?;
             Ok(SuiteLearner { name: l.name.clone(), learning: c.learning, reward: c.reward })
         })

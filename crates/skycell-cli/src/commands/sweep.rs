@@ -190,8 +190,8 @@ fn shard_jobs<'m>(manifest: &'m Manifest, base: &ConfigArgs, a: &SweepArgs) -> R
 /// same config is there already (then `false`).
 fn run_job(job: &Job<'_>, out: &Path) -> Result<bool, Failure> {
     let dir = out.join(&job.spec.name).join(format!("seed-{}", job.seed));
-    let same_config =
-        std::fs::read_to_string(dir.join("config.toml")).ok().as_deref() == Some(job.cfg.to_annotated_toml().as_str());
+    let same_config = std::fs::read_to_string(dir.join("config.toml")).ok().as_deref()
+        == Some(crate::setup::written_config(&job.cfg, &dir).as_str());
     if same_config && dir.join("summary.json").is_file() {
         return Ok(false);
     }

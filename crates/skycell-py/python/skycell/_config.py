@@ -115,8 +115,8 @@ def resolve(config: Any = None, overrides: Mapping[str, Any] | None = None) -> t
     if config is None:
         pass
     elif isinstance(config, (str, os.PathLike)):
-        with open(config, encoding="utf-8") as f:
-            text = f.read()
+        # The file with the files it `extends`, its file keys resolved.
+        text = _core.config_file_toml(config)
     elif isinstance(config, Mapping):
         sets.extend(_flatten(config))
     else:

@@ -97,6 +97,7 @@ mod energy;
 mod eval;
 mod flight;
 mod gbs;
+mod layers;
 mod learning;
 mod reward;
 mod users;
@@ -109,6 +110,7 @@ pub use energy::EnergyConfig;
 pub use eval::{EvalConfig, Objective};
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
+pub use layers::{EXTENDS, FILE_KEYS, lexically_normal};
 pub use learning::{LearningConfig, ModelMap, RuleKeys, Schedule, StateKind};
 pub use reward::{DistanceUnit, RateOf, RewardConfig};
 pub use users::{Association, AssociationRule, Layout, Mobility, PAPER_USERS, Redraw, UsersConfig};
@@ -287,7 +289,12 @@ impl Config {
     pub fn from_toml_with_overrides(text: &str, overrides: &[String]) -> Result<Self, ConfigError> {
         // Parse the file alone first, so its errors point at its own lines.
         Self::from_toml_str(text)?;
-        let mut table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))?;
+        let table: toml::Table = toml::from_str(text).map_err(|e| ConfigError::Parse(one_line(&e, text)))?;
+        Self::from_table_with_overrides(table, overrides)
+    }
+
+    /// A parsed TOML table with `section.key=value` overrides applied.
+    fn from_table_with_overrides(mut table: toml::Table, overrides: &[String]) -> Result<Self, ConfigError> {
         let base = table.clone();
         for item in overrides {
             apply_override(&mut table, item)?;
@@ -341,9 +348,16 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError
     let (path, raw) = item.split_once('=').ok_or_else(|| bad("expected `section.key=value`"))?;
     let path = path.trim();
     let raw = raw.trim();
-    let keys: Vec<&str> = path.split('.').map(str::trim).collect();
+    let mut keys: Vec<&str> = path.split('.').map(str::trim).collect();
     if keys.iter().any(|k| k.is_empty()) || keys.len() > 2 {
         return Err(bad("the key must be `section.key` or a top-level `key`"));
+    }
+    // One rule for an older name, in files and here: it is read as the key
+    // it became.
+    if let [section, key] = keys[..]
+        && let Some(&(_, new, _)) = ALIASES.iter().find(|&&(s, _, old)| s == section && old == key)
+    {
+        keys[1] = new;
     }
     check_known_key(&keys).map_err(|why| bad(&why))?;
     let value = parse_value(raw);
@@ -682,6 +696,11 @@ mod tests {
             Config::from_toml_with_overrides("[abs]\naltitude_m = 150.0\n", &["abs.altitudes_m=[50.0, 100.0]".into()])
                 .unwrap();
         assert_eq!(c.abs.altitudes_m, [50.0, 100.0]);
+        // One rule in files and in `--set`: the older name is the key it became.
+        for file in ["", "[abs]\naltitude_m = 150.0\n", "[abs]\naltitudes_m = [50.0, 100.0]\n"] {
+            let c = Config::from_toml_with_overrides(file, &["abs.altitude_m=200.0".into()]).unwrap();
+            assert_eq!(c.abs.altitudes_m, [200.0], "{file}");
+        }
     }
 
     #[test]

@@ -76,6 +76,15 @@ fn area(c: &Config) -> Result<Grid, ConfigError> {
     if a.grid < 2 || a.grid > MAX_GRID {
         return Err(ConfigError::invalid("[area] grid", a.grid, format!("must be in 2..={MAX_GRID}")));
     }
+    for (k, v, limit) in [
+        ("[area] origin_lat_deg", a.origin_lat_deg, 90.0),
+        ("[area] origin_lon_deg", a.origin_lon_deg, 180.0),
+        ("[area] rotation_deg", a.rotation_deg, 360.0),
+    ] {
+        if !(v.abs() <= limit) {
+            return Err(ConfigError::invalid(k, v, format!("must be in [-{limit}, {limit}]")));
+        }
+    }
     let grid = Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
     Ok(grid.with_levels(levels(&c.abs.altitudes_m)?))
 }
