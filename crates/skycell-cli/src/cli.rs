@@ -100,11 +100,55 @@ pub enum Command {
     /// Write the users' paths of a config as a trace CSV
     /// (flight,step,t_s,user,x_m,y_m), the format `[users] trace` reads.
     Trace(TraceArgs),
+    /// Write one evaluation flight of a train or compare output for an
+    /// autopilot (QGroundControl .plan, QGC WPL), a map (KML, GeoJSON), a
+    /// network simulator (ns-2 trace for ns-3) or a table (CSV).
+    Export(ExportArgs),
     /// Regenerate the numbers of the README and the guides from the
     /// committed artefacts under docs/ (the generated blocks and the
     /// artefacts' own compare.md and suite.md); with --check, change nothing
     /// and fail where a page or table differs or an artefact is stale.
     Docs(DocsArgs),
+}
+
+/// The formats of `export --format`, named and described by their
+/// registration ([`skycell::export::FORMATS`]).
+fn formats() -> PossibleValuesParser {
+    PossibleValuesParser::new(skycell::export::FORMATS.iter().map(|f| PossibleValue::new(f.name()).help(f.about())))
+}
+
+/// `skycell export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// A `skycell train` or `skycell compare` output folder (its paths.csv
+    /// and config.toml).
+    #[arg(long, value_name = "DIR")]
+    pub from: PathBuf,
+    /// The method whose flight to write (default: the folder's only method;
+    /// `qlearning` is a train output's learner).
+    #[arg(long, value_name = "NAME")]
+    pub method: Option<String>,
+    /// The evaluation flight.
+    #[arg(long, default_value_t = 0, value_parser = whole::<usize>)]
+    pub flight: usize,
+    /// The format.
+    #[arg(long, value_parser = formats())]
+    pub format: String,
+    /// The file to write. A mission format (qgc-plan, wpl) holds one ABS:
+    /// with several ABSs and no `--abs`, one file per ABS, FILE's name with
+    /// `-abs<j>` before its extension.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// With a mission format: only this ABS (0-based), into FILE itself.
+    #[arg(long, value_name = "J", value_parser = whole::<usize>)]
+    pub abs: Option<usize>,
+    /// The take-off's clock time, UTC, for the formats that carry clock
+    /// times (KML): t = 0 of the flight.
+    #[arg(long, value_name = "TIME", default_value = "2000-01-01T00:00:00Z")]
+    pub takeoff_utc: String,
+    /// Nothing on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `skycell docs`.

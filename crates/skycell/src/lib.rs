@@ -41,6 +41,7 @@ pub mod energy;
 pub mod environment;
 pub mod error;
 pub mod experiments;
+pub mod export;
 pub mod geometry;
 pub mod math;
 pub mod memory;

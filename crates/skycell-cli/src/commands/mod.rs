@@ -8,6 +8,7 @@ mod channel;
 mod compare;
 mod docs;
 mod eval;
+mod export;
 mod replay;
 mod study;
 mod suite;
@@ -38,6 +39,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Aggregate(a) => aggregate::aggregate(a),
         Command::Replay(a) => replay::replay(a),
         Command::Trace(a) => trace::trace(a),
+        Command::Export(a) => export::export(a),
         Command::Docs(a) => docs::docs(a),
     }
 }

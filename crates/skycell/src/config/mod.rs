@@ -429,7 +429,7 @@ fn top_level_names() -> impl Iterator<Item = &'static str> {
 
 /// `: did you mean `NAME`?` for the candidate nearest to `word` (edit
 /// distance at most a third of its length, and at least 1), else nothing.
-fn did_you_mean<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> String {
+pub(crate) fn did_you_mean<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> String {
     let limit = (word.chars().count() / 3).max(1);
     candidates
         .map(|c| (edit_distance(word, c), c))

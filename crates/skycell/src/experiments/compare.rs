@@ -55,6 +55,10 @@ pub struct MethodRow {
     pub heights_m: Vec<Vec<f64>>,
     /// Time to plan or train the method, seconds (not reproducible).
     pub plan_wall_s: f64,
+    /// Every evaluation flight's cells, per ABS (`paths.csv`; not in
+    /// compare.json).
+    #[serde(skip)]
+    pub flight_paths: Vec<Vec<Vec<usize>>>,
 }
 
 /// `compare.json`.
@@ -151,6 +155,7 @@ fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan
         trajectories: all[0].path.iter().map(|p| path_m(sc, p)).collect(),
         heights_m: crate::report::path_heights(sc, &all[0].path),
         plan_wall_s,
+        flight_paths: all.into_iter().map(|f| f.path).collect(),
     }
 }
 

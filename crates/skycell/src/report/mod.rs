@@ -7,6 +7,7 @@ pub mod csv;
 pub mod docs;
 pub mod figures;
 pub mod npy;
+pub mod paths;
 pub mod policy;
 pub mod replay;
 pub mod tally;
@@ -41,6 +42,10 @@ pub struct Summary {
     /// `trajectories`, m (empty with one level).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub heights_m: Vec<Vec<f64>>,
+    /// Every evaluation flight's cells, per ABS (`paths.csv`; not in
+    /// summary.json).
+    #[serde(skip)]
+    pub flight_paths: Vec<Vec<Vec<usize>>>,
 }
 
 /// The training part of a summary.
@@ -125,6 +130,7 @@ impl Summary {
                 .map(|f| f.path.iter().map(|p| path_m(sc, p)).collect())
                 .unwrap_or_default(),
             heights_m: greedy_flights.first().map(|f| path_heights(sc, &f.path)).unwrap_or_default(),
+            flight_paths: greedy_flights.into_iter().map(|f| f.path).collect(),
             eval,
             baselines: Baselines { direct },
         }

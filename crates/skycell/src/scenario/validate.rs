@@ -81,7 +81,7 @@ fn area(c: &Config) -> Result<Grid, ConfigError> {
         ("[area] origin_lon_deg", a.origin_lon_deg, 180.0),
         ("[area] rotation_deg", a.rotation_deg, 360.0),
     ] {
-        if !(v.abs() <= limit) {
+        if v.is_nan() || v.abs() > limit {
             return Err(ConfigError::invalid(k, v, format!("must be in [-{limit}, {limit}]")));
         }
     }

@@ -1,0 +1,93 @@
+//! `skycell export`: one evaluation flight of a run's paths.csv in a format
+//! another tool reads.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
+use skycell::export::{Flight, Format, parse_utc};
+
+use crate::cli::ExportArgs;
+use crate::output::write_atomic;
+use crate::setup::read_text;
+use crate::{Failure, input};
+
+pub fn export(a: ExportArgs) -> Result<(), Failure> {
+    let format = skycell::export::format(&a.format).ok_or_else(|| input(anyhow!("unknown format `{}`", a.format)))?;
+    let takeoff = parse_utc(&a.takeoff_utc).map_err(|e| input(anyhow!("`--takeoff-utc`: {e}")))?;
+    let (config, paths) = (a.from.join("config.toml"), a.from.join("paths.csv"));
+    for f in [&config, &paths] {
+        if !f.is_file() {
+            return Err(input(anyhow!(
+                "{} has no {}: `--from` takes a folder that `skycell train` or `skycell compare` wrote",
+                a.from.display(),
+                f.file_name().and_then(|n| n.to_str()).unwrap_or("")
+            )));
+        }
+    }
+    let cfg = skycell::config::Config::from_file_with_overrides(&config, &[]).map_err(input)?;
+    let sc = cfg.validate().map_err(input)?;
+    let rows = skycell::report::paths::read(read_text(&paths)?.as_bytes())
+        .map_err(|e| input(anyhow!("{}: {e}", paths.display())))?;
+    let method = match &a.method {
+        Some(m) => m.clone(),
+        None => only_method(&rows, &paths)?,
+    };
+    let flight = Flight::from_rows(&sc, &rows, &method, a.flight, takeoff).map_err(input)?;
+    let files = targets(format, &a.out, a.abs, sc.num_abs)?;
+    if !a.quiet && cfg.area.origin_lat_deg == 0.0 && cfg.area.origin_lon_deg == 0.0 && format.name() != "ns2" {
+        eprintln!(
+            "note: `[area] origin_lat_deg` and `origin_lon_deg` are 0, 0 (the default): set them to place the area on the map"
+        );
+    }
+    for (abs, file) in &files {
+        if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)?;
+        }
+        write_atomic(file, &format.write(&flight, *abs))?;
+        if !a.quiet {
+            println!("wrote {}", file.display());
+        }
+    }
+    Ok(())
+}
+
+/// The one method of a paths.csv, else bad input naming them.
+fn only_method(rows: &[skycell::report::paths::PathRow], paths: &Path) -> Result<String, Failure> {
+    let mut names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
+    names.dedup();
+    names.sort_unstable();
+    names.dedup();
+    match names[..] {
+        [one] => Ok(one.to_string()),
+        _ => {
+            Err(input(anyhow!("{} holds the methods {}: name one with `--method`", paths.display(), names.join(", "))))
+        }
+    }
+}
+
+/// The files to write, with the ABS each holds.
+fn targets(
+    format: &dyn Format,
+    out: &Path,
+    abs: Option<usize>,
+    num_abs: usize,
+) -> Result<Vec<(usize, PathBuf)>, Failure> {
+    if let Some(j) = abs {
+        if !format.per_abs() {
+            return Err(input(anyhow!(
+                "`--abs` goes with a mission format (qgc-plan, wpl); `{}` holds every ABS",
+                format.name()
+            )));
+        }
+        if j >= num_abs {
+            return Err(input(anyhow!("`--abs` = {j}: the scenario has ABSs 0..={}", num_abs - 1)));
+        }
+        return Ok(vec![(j, out.to_path_buf())]);
+    }
+    if !format.per_abs() || num_abs == 1 {
+        return Ok(vec![(0, out.to_path_buf())]);
+    }
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("flight");
+    let ext = out.extension().and_then(|s| s.to_str()).unwrap_or(format.extension());
+    Ok((0..num_abs).map(|j| (j, out.with_file_name(format!("{stem}-abs{j}.{ext}")))).collect())
+}
