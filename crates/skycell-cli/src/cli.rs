@@ -347,6 +347,10 @@ pub struct CompareArgs {
     /// (replay.html, replay.json, flight.gif and flight-<method>.gif).
     #[arg(long)]
     pub no_replay: bool,
+    /// How the figures are drawn: "screen", or "paper" (no title, serif,
+    /// a column wide, with a PDF).
+    #[arg(long, value_enum, default_value_t = FigureStyle::Screen)]
+    pub style: FigureStyle,
 }
 
 /// Where the config comes from.
@@ -358,6 +362,26 @@ pub struct ConfigArgs {
     /// Override one value, as `section.key=value` (TOML value syntax). Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+}
+
+/// `--style`: how the figures are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum FigureStyle {
+    /// Titles, sans-serif, sized for a screen.
+    #[default]
+    Screen,
+    /// For a paper: no title, serif, one column wide (3.5 in; maps of
+    /// several panels two, 7 in), a PDF beside the PNG (300 dpi) and SVG.
+    Paper,
+}
+
+impl From<FigureStyle> for skycell::report::figures::Style {
+    fn from(s: FigureStyle) -> Self {
+        match s {
+            FigureStyle::Screen => Self::Screen,
+            FigureStyle::Paper => Self::Paper,
+        }
+    }
 }
 
 /// `--policy-format`.
@@ -425,6 +449,10 @@ pub struct TrainArgs {
     /// numpy.load reads) or "auto" (npy above 64 MiB of tables).
     #[arg(long, value_enum, default_value_t = PolicyFormat::Auto)]
     pub policy_format: PolicyFormat,
+    /// How the figures are drawn: "screen", or "paper" (no title, serif,
+    /// a column wide, with a PDF).
+    #[arg(long, value_enum, default_value_t = FigureStyle::Screen)]
+    pub style: FigureStyle,
 }
 
 /// `skycell channel`.

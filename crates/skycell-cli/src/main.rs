@@ -5,6 +5,7 @@ mod cache;
 mod cli;
 mod commands;
 mod output;
+mod paper;
 mod progress;
 mod run;
 mod setup;

@@ -39,6 +39,10 @@ pub fn write_atomic_with(
 /// Writes a figure as `<stem>.svg` and `<stem>.png` in `dir`.
 pub fn write_figure(dir: &Path, stem: &str, fig: &skycell::report::figures::Figure) -> anyhow::Result<()> {
     write_atomic(&dir.join(format!("{stem}.svg")), fig.svg.as_bytes())?;
+    if fig.style == skycell::report::figures::Style::Paper {
+        write_atomic(&dir.join(format!("{stem}.pdf")), &crate::paper::pdf(&fig.svg)?)?;
+        return write_atomic(&dir.join(format!("{stem}.png")), &crate::paper::png(&fig.svg)?);
+    }
     write_atomic(&dir.join(format!("{stem}.png")), &fig.png)
 }
 

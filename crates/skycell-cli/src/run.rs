@@ -147,6 +147,8 @@ pub struct RunOptions<'x> {
     /// --seeds` aggregates them); otherwise memory does not grow with the
     /// episodes.
     pub keep_rates: bool,
+    /// How the figures are drawn.
+    pub style: figures::Style,
 }
 
 /// Whether `format` puts these tables in a `.npy` file.
@@ -236,7 +238,7 @@ pub fn run_single(
     }
     let tally = obs.tally;
     let mut summary = Summary::of_tally(sc, name, &run.agents, &tally, run.wall_s, run.env_steps);
-    write_run(sc, out, &tally, &summary, &run.agents, opts.npy)?;
+    write_run(sc, out, &tally, &summary, &run.agents, opts)?;
     if opts.replay {
         let mut r = skycell::report::replay::Replay::new(sc, 0);
         let greedy = skycell::policy::Greedy { tables: &run.agents, states: sc.states() };
@@ -278,8 +280,9 @@ fn write_run(
     tally: &TrainTally,
     s: &Summary,
     agents: &[skycell::agent::QTable],
-    npy: bool,
+    opts: &RunOptions<'_>,
 ) -> Result<(), Failure> {
+    let (npy, st) = (opts.npy, opts.style);
     let mut policy = PolicyView::new(sc, agents, tally.episodes);
     if npy {
         policy = policy.with_npy("policy.npy");
@@ -297,17 +300,17 @@ fn write_run(
     if figures::has_profiles(sc) {
         let what = format!("The greedy flight ({:.2} bit/s/Hz)", s.eval.avg_sum_rate.mean);
         let profile = figures::Profile::of_points(sc, what, &s.trajectories, &s.heights_m);
-        let fig = figures::flight_profiles(sc, &[profile]).map_err(|e| anyhow!("figure: {e}"))?;
+        let fig = figures::flight_profiles(sc, &[profile], st).map_err(|e| anyhow!("figure: {e}"))?;
         write_figure(out, "profile", &fig)?;
     }
-    let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }])
+    let map = figures::trajectory_map(sc, &[PathSet { title, paths: s.trajectories.clone() }], st)
         .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectory", &map)?;
     let refs = [
         Reference { label: "greedy policy, evaluation".into(), value: s.eval.avg_sum_rate.mean },
         Reference { label: "direct flight, evaluation".into(), value: s.baselines.direct.avg_sum_rate.mean },
     ];
-    let conv = figures::convergence_of(&tally.trace, &refs, "Average sum-rate over the training episodes")
+    let conv = figures::convergence_of(&tally.trace, &refs, "Average sum-rate over the training episodes", st)
         .map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "convergence", &conv)?;
     Ok(())

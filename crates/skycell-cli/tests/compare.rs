@@ -321,3 +321,43 @@ fn compare_in_three_dimensions_on_a_battery_reports_energy_heights_and_its_refer
             >= battery["optimum"]["expected_avg_sum_rate"].as_f64().unwrap()
     );
 }
+
+#[test]
+fn paper_style_figures_come_with_a_pdf_and_a_300_dpi_png() {
+    let dir = tmp("paper-style");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let out = dir.join("cmp");
+    skycell()
+        .args([
+            "compare",
+            "--quiet",
+            "--no-replay",
+            "--samples",
+            "2",
+            "--methods",
+            "direct,optimum",
+            "--style",
+            "paper",
+        ])
+        .arg("--config")
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    for stem in ["compare", "trajectories"] {
+        let pdf = std::fs::read(out.join(format!("{stem}.pdf"))).unwrap();
+        assert!(pdf.starts_with(b"%PDF-"), "{stem}.pdf");
+        let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("font-family=\"serif\"") && !svg.contains("Average sum-rate over"), "{stem}.svg");
+        // The PNG says 300 dpi (11811 px per metre) in its pHYs chunk.
+        let png = std::fs::read(out.join(format!("{stem}.png"))).unwrap();
+        let at = png.windows(4).position(|w| w == b"pHYs").expect("a pHYs chunk");
+        assert_eq!(u32::from_be_bytes(png[at + 4..at + 8].try_into().unwrap()), 11811, "{stem}.png");
+    }
+    // The PDF is 7 in wide (two panels): 504 pt.
+    let pdf = String::from_utf8_lossy(&std::fs::read(out.join("compare.pdf")).unwrap()).to_string();
+    assert!(pdf.contains("/MediaBox [0 0 504 "), "{}", &pdf[..pdf.len().min(400)]);
+}

@@ -54,7 +54,7 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     if let (Some(seeds), Some(first)) = (&a.seeds, first_row) {
         cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0, first)?);
     }
-    write_outputs(&sc, &cmp, &out)?;
+    write_outputs(&sc, &cmp, &out, a.style.into())?;
     if !a.no_replay {
         let r = super::replay::of_comparison(&sc, &cmp, 0)?;
         crate::output::write_replay(&sc, &r, &out, 400)?;
@@ -164,7 +164,7 @@ fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64], first: MeanCi) -> Resul
 }
 
 /// compare.json, .csv, .md, paths.csv, config.toml and the figures.
-fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(), Failure> {
+fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("compare.json"), &json_bytes(cmp))?;
     write_atomic(&out.join("compare.csv"), &skycell::experiments::compare::csv(cmp))?;
@@ -172,26 +172,25 @@ fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(),
     let paths = cmp.methods.iter().map(|r| (r.name.as_str(), r.flight_paths.as_slice()));
     write_atomic(&out.join("paths.csv"), &skycell::report::paths::csv(sc, paths))?;
     write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, out).as_bytes())?;
-    write_figures(sc, cmp, out)
+    write_figures(sc, cmp, out, st)
 }
 
-/// The comparison's two figures: every method's flight on the map, and the
-/// bars of their average sum-rates (also redrawn by `skycell docs` from a
-/// committed compare.json and config.toml).
-pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result<(), Failure> {
+/// The comparison's figures: every method's flight on the map, the bars
+/// of their average sum-rates beside their gaps to the reference, and with
+/// levels or a battery the flights' profiles (also redrawn by `skycell
+/// docs` from a committed compare.json and config.toml).
+pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
+    use skycell::experiments::compare::{figure_label, reference};
+    let name = |r: &skycell::experiments::compare::MethodRow| figure_label(cmp, &sc.config.learning, &r.name);
     let panels: Vec<PathSet> = cmp
         .methods
         .iter()
         .map(|r| PathSet {
-            title: format!(
-                "{} ({:.1} bit/s/Hz)",
-                skycell::experiments::compare::label(cmp, &r.name),
-                r.avg_sum_rate.mean
-            ),
+            title: format!("{} ({:.1} bit/s/Hz)", name(r), r.avg_sum_rate.mean),
             paths: r.trajectories.clone(),
         })
         .collect();
-    let map = figures::trajectory_map(sc, &panels).map_err(|e| anyhow!("figure: {e}"))?;
+    let map = figures::trajectory_map(sc, &panels, st).map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "trajectories", &map)?;
     if figures::has_profiles(sc) {
         let profiles: Vec<figures::Profile> = cmp
@@ -200,20 +199,35 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path) -> Result
             .zip(&panels)
             .map(|(r, p)| figures::Profile::of_points(sc, p.title.clone(), &r.trajectories, &r.heights_m))
             .collect();
-        let fig = figures::flight_profiles(sc, &profiles).map_err(|e| anyhow!("figure: {e}"))?;
+        let fig = figures::flight_profiles(sc, &profiles, st).map_err(|e| anyhow!("figure: {e}"))?;
         write_figure(out, "profiles", &fig)?;
     }
-    let labels: Vec<String> = cmp.methods.iter().map(|r| skycell::experiments::compare::label(cmp, &r.name)).collect();
-    let means: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.mean).collect();
-    let halves: Vec<f64> = cmp.methods.iter().map(|r| r.avg_sum_rate.ci95).collect();
-    let bars = figures::bars(
-        &labels,
-        &means,
-        &halves,
-        &format!("Average sum-rate over {} flights (95% CI)", cmp.flights),
-        "average sum-rate (bit/s/Hz)",
-    )
-    .map_err(|e| anyhow!("figure: {e}"))?;
-    write_figure(out, "compare", &bars)?;
+    // The gaps' half-widths: each method's own 95% CI over the flights,
+    // relative to the reference's mean (sum-rate gaps only).
+    let ref_row = reference(cmp).and_then(|(n, _)| cmp.methods.iter().find(|r| r.name == n));
+    let by_rate = cmp.objective == skycell::config::Objective::SumRate;
+    let bars: Vec<figures::Bar> = cmp
+        .methods
+        .iter()
+        .map(|r| figures::Bar {
+            label: name(r),
+            mean: r.avg_sum_rate.mean,
+            ci95: r.avg_sum_rate.ci95,
+            gap_pct: r.gap_to_optimum_pct,
+            gap_ci_pct: match ref_row {
+                Some(o) if by_rate => 100.0 * r.avg_sum_rate.ci95 / o.avg_sum_rate.mean,
+                _ => 0.0,
+            },
+        })
+        .collect();
+    let bound = ref_row.and(reference(cmp)).and_then(|(_, o)| o.upper_bound);
+    let what = if by_rate { "sum-rate" } else { "energy efficiency" };
+    let desc = match reference(cmp) {
+        Some((n, _)) => format!("gap to {} in {what} (%)", figure_label(cmp, &sc.config.learning, n)),
+        None => String::new(),
+    };
+    let fig = figures::comparison(&bars, bound.filter(|b| b.is_finite()), cmp.flights, &desc, st)
+        .map_err(|e| anyhow!("figure: {e}"))?;
+    write_figure(out, "compare", &fig)?;
     Ok(())
 }

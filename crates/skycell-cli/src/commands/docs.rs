@@ -100,5 +100,5 @@ fn redraw_comparison(json: &Path, text: &str) -> Result<(), Failure> {
     let cfg = skycell::config::Config::from_file_with_overrides(&config, &[]).map_err(|e| at(&e))?;
     let sc = cfg.validate().map_err(|e| at(&e))?;
     let cmp: skycell::experiments::compare::Comparison = serde_json::from_str(text).map_err(|e| at(&e))?;
-    super::compare::write_figures(&sc, &cmp, dir)
+    super::compare::write_figures(&sc, &cmp, dir, skycell::report::figures::Style::Screen)
 }

@@ -205,6 +205,7 @@ fn run_job(job: &Job<'_>, out: &Path) -> Result<bool, Failure> {
         replay: false,
         npy: crate::run::wants_npy(crate::cli::PolicyFormat::Auto, &sc),
         keep_rates: false,
+        style: skycell::report::figures::Style::Screen,
     };
     run_single(&sc, Trainer::new(&sc), TrainTally::new(sc.config.learning.episodes), MetricsStart::Fresh, &opts)?;
     Ok(true)

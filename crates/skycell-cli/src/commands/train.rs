@@ -53,6 +53,7 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
                 replay: !a.no_replay,
                 npy: crate::run::wants_npy(a.policy_format, &sc),
                 keep_rates: false,
+                style: a.style.into(),
             };
             let fresh = TrainTally::new(sc.config.learning.episodes);
             let (summary, _) = run_single(&sc, Trainer::new(&sc), fresh, MetricsStart::Fresh, &opts)?;
@@ -97,6 +98,7 @@ fn resume(dir: &Path, a: &TrainArgs) -> Result<(), Failure> {
         replay: !a.no_replay,
         npy: crate::run::wants_npy(a.policy_format, &sc),
         keep_rates: false,
+        style: a.style.into(),
     };
     let start = match len {
         Some(len) => MetricsStart::Prefix { from: &metrics, len },
@@ -170,6 +172,7 @@ fn run_seeds(
                 replay: false,
                 npy: crate::run::wants_npy(policy_format, sc),
                 keep_rates: true,
+                style: skycell::report::figures::Style::Screen,
             };
             let fresh = TrainTally::new(sc.config.learning.episodes);
             run_single(sc, Trainer::new(sc), fresh, MetricsStart::Fresh, &opts)

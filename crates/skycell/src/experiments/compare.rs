@@ -265,6 +265,32 @@ pub fn reference(c: &Comparison) -> Option<(&'static str, &OptimumInfo)> {
     c.optimum.as_ref().map(|o| ("optimum", o)).or_else(|| c.clairvoyant.as_ref().map(|o| ("clairvoyant", o)))
 }
 
+/// The configured learner's name in the figures (its row is `qlearning`
+/// in the tables): its update rule and, other than the paper's cell, its
+/// state ("Q-learning", "model learner, cell-time").
+pub fn learner_name(l: &crate::config::LearningConfig) -> String {
+    let rule = match l.update.as_str() {
+        "q" => "Q-learning".to_string(),
+        "double-q" => "double Q-learning".to_string(),
+        "n-step" => "n-step Q-learning".to_string(),
+        other => format!("{other} learner"),
+    };
+    match l.state {
+        crate::config::StateKind::Cell => rule,
+        s => format!(
+            "{rule}, {}",
+            serde_json::to_value(s).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
+        ),
+    }
+}
+
+/// A method's name in the figures: the learner's by [`learner_name`],
+/// the reference's saying whether it is the best flight found rather than
+/// a proven optimum.
+pub fn figure_label(c: &Comparison, learning: &crate::config::LearningConfig, method: &str) -> String {
+    if method == "qlearning" { learner_name(learning) } else { label(c, method) }
+}
+
 /// A method's name as the figures label it: the reference's says whether
 /// it is the best flight found rather than a proven optimum.
 pub fn label(c: &Comparison, method: &str) -> String {

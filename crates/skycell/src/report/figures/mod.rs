@@ -1,10 +1,15 @@
-//! The paper's figures, drawn with a font embedded in the library (DejaVu
-//! Sans, see `assets/DejaVuSans-LICENSE.txt`): no system font is needed, so
-//! labelled SVG and PNG figures come out on any machine.
+//! The paper's figures, drawn with fonts embedded in the library (DejaVu
+//! Sans and DejaVu Serif, see `assets/DejaVuSans-LICENSE.txt`, which covers
+//! both): no system font is needed, so labelled SVG and PNG figures come
+//! out on any machine. Each figure is drawn in a [`Style`]: for a screen,
+//! or for a paper (no title, serif, a column's width).
 //!
 //! - [`trajectory_map`]: Fig. 1, the area and grid, users coloured by their
-//!   ABS, the GBS, each ABS's path with start and end marked (over the
-//!   buildings, with a building map).
+//!   ABS, the GBS, each ABS's path with start and end marked and an arrow
+//!   every tenth of the flight (over the buildings, with a building map,
+//!   and their heights' scale), the legend below the maps.
+//! - [`comparison`]: every method's average sum-rate (bars with their 95%
+//!   CI, the certified bound dashed) beside its gap to the reference.
 //! - [`coverage`]: a building map's line of sight to one ABS.
 //! - [`convergence`]: Fig. 2, the average sum-rate per episode, raw and
 //!   smoothed, with reference lines.
@@ -21,16 +26,27 @@ use plotters::style::FontStyle;
 use super::tally::ConvergenceTrace;
 use crate::scenario::Scenario;
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+mod comparison;
+mod legend;
+mod style;
+
+pub use comparison::{Bar, comparison};
+use legend::{Entry, Mark};
+pub use style::{PAPER_DPI, Style};
+
+/// DejaVu Sans, the screen style's font ("sans-serif").
+pub static SANS_TTF: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
+/// DejaVu Serif, the paper style's font ("serif").
+pub static SERIF_TTF: &[u8] = include_bytes!("../../../assets/DejaVuSerif.ttf");
 static REGISTER: Once = Once::new();
 
-/// Registers the embedded font under every family name the figures use.
+/// Registers the embedded fonts under every family name the figures use.
 pub fn register_fonts() {
     REGISTER.call_once(|| {
-        for family in ["sans-serif", "DejaVu Sans"] {
+        for (family, font) in [("sans-serif", SANS_TTF), ("DejaVu Sans", SANS_TTF), ("serif", SERIF_TTF)] {
             for style in [FontStyle::Normal, FontStyle::Bold] {
-                // The font is valid (a test draws with it).
-                let _ = plotters::style::register_font(family, style, FONT);
+                // The fonts are valid (a test draws with each).
+                let _ = plotters::style::register_font(family, style, font);
             }
         }
     });
@@ -43,6 +59,8 @@ pub struct Figure {
     pub svg: String,
     /// PNG file bytes.
     pub png: Vec<u8>,
+    /// The style it was drawn in (a paper's figure also goes to PDF).
+    pub style: Style,
 }
 
 /// Something that can draw itself on any plotters backend.
@@ -79,7 +97,7 @@ fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, String> {
         let mut w = enc.write_header().map_err(|e| e.to_string())?;
         w.write_image_data(&rgb).map_err(|e| e.to_string())?;
     }
-    Ok(Figure { svg, png: png_bytes })
+    Ok(Figure { svg, png: png_bytes, style: Style::Screen })
 }
 
 fn err<E: std::fmt::Debug>(e: E) -> String {
@@ -90,19 +108,21 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
 fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
+    st: Style,
 ) -> Result<(), String> {
     chart
         .configure_series_labels()
         .position(position)
-        .label_font(("sans-serif", 14))
+        .label_font((st.family(), 14))
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(180, 180, 180))
         .draw()
         .map_err(err)
 }
 
-/// A line chart with the common frame: caption, margins, labelled axes,
-/// light mesh.
+/// A line chart with the common frame: caption (in the screen style),
+/// margins, labelled axes, light mesh.
+#[allow(clippy::too_many_arguments)]
 fn line_chart<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     title: &str,
@@ -111,9 +131,13 @@ fn line_chart<'a, DB: DrawingBackend>(
     x_desc: &str,
     y_desc: &str,
     x_fmt: &dyn Fn(&f64) -> String,
+    st: Style,
 ) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
-    let mut chart = ChartBuilder::on(root)
-        .caption(title, ("sans-serif", 22))
+    let mut b = ChartBuilder::on(root);
+    if !title.is_empty() {
+        b.caption(title, (st.family(), 22));
+    }
+    let mut chart = b
         .margin(12)
         .margin_right(40)
         .x_label_area_size(45)
@@ -125,8 +149,8 @@ fn line_chart<'a, DB: DrawingBackend>(
         .x_desc(x_desc)
         .y_desc(y_desc)
         .x_label_formatter(x_fmt)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
+        .label_style((st.family(), 15))
+        .axis_desc_style((st.family(), 17))
         .light_line_style(RGBColor(240, 240, 240))
         .draw()
         .map_err(err)?;
@@ -181,47 +205,86 @@ pub struct PathSet {
 struct Map<'a> {
     sc: &'a Scenario,
     panels: &'a [PathSet],
+    st: Style,
 }
+
+/// Font size of a legend strip, px.
+const LEGEND_PX: u32 = 15;
 
 impl Draw for Map<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
+        let entries = map_legend(self.sc, self.panels);
+        let (w, h) = root.dim_in_pixel();
+        let strip = legend::height(&entries, LEGEND_PX, w);
+        let (maps, below) = root.split_vertically(h.saturating_sub(strip));
         let n = self.panels.len().max(1);
-        let cols = (n as f64).sqrt().ceil() as usize;
-        let rows = n.div_ceil(cols);
-        let areas = root.split_evenly((rows, cols));
-        for (i, (panel, area)) in self.panels.iter().zip(areas.iter()).enumerate() {
-            // The legend once, in the first panel.
-            draw_map(self.sc, panel, area, i == 0, &[], None)?;
+        let cols = self.st.map_panel(n).1;
+        let areas = maps.split_evenly((n.div_ceil(cols), cols));
+        for (panel, area) in self.panels.iter().zip(areas.iter()) {
+            // A paper's figure keeps the panels' names, not its own title.
+            let title = if n > 1 { panel.title.as_str() } else { self.st.title(&panel.title) };
+            let panel = PathSet { title: title.to_string(), paths: panel.paths.clone() };
+            draw_map(self.sc, &panel, area, &[], None, self.st)?;
         }
-        Ok(())
+        legend::draw(&below, &entries, self.st.family(), LEGEND_PX)
     }
+}
+
+/// Steps between two arrows of a path: a tenth of the flight window.
+fn arrow_every(sc: &Scenario) -> usize {
+    sc.steps.div_ceil(10).max(1)
+}
+
+/// The legend of a map: users, GBS, paths, marks, arrows and, with a
+/// building map, the buildings' height scale.
+fn map_legend(sc: &Scenario, panels: &[PathSet]) -> Vec<Entry> {
+    let mut e = Vec::new();
+    let moving = if sc.motion.moves() { " at t = 0" } else { "" };
+    for j in 0..sc.num_abs {
+        e.push(Entry::new(Mark::Dot(colour(j).mix(0.55)), format!("users of ABS {j}{moving}")));
+    }
+    if sc.gbs.is_some() {
+        e.push(Entry::new(Mark::Triangle, "GBS"));
+    }
+    for j in 0..sc.num_abs.min(panels.iter().map(|p| p.paths.len()).max().unwrap_or(0)) {
+        e.push(Entry::new(Mark::Line(colour(j)), format!("ABS {j} path")));
+    }
+    e.push(Entry::new(Mark::Square, "start"));
+    e.push(Entry::new(Mark::Cross, "end"));
+    let k = arrow_every(sc);
+    e.push(Entry::new(
+        Mark::Arrow(RGBColor(90, 90, 90)),
+        format!("direction, every {k} steps ({:.0} s)", k as f64 * sc.step_s),
+    ));
+    if let crate::channel::ChannelModel::Map(m) = &sc.channel {
+        e.extend(building_scale(&m.map));
+    }
+    e
 }
 
 fn draw_map<DB: DrawingBackend>(
     sc: &Scenario,
     panel: &PathSet,
     area: &DrawingArea<DB, Shift>,
-    legend: bool,
     now: &[[f64; 2]],
     users: Option<UsersAt<'_>>,
+    st: Style,
 ) -> Result<(), String> {
-    let a = &sc.config.area;
     // An animation frame (small) takes a smaller caption.
     let caption_px = if now.is_empty() { 22 } else { 16 };
-    // A still map of users who move shows them where they start.
-    let moving = sc.motion.moves();
-    let caption =
-        if moving && now.is_empty() { format!("{} - users at t = 0", panel.title) } else { panel.title.clone() };
-    let mut chart = area_chart(area, sc, &caption, caption_px)?;
+    // (A still map of users who move shows them where they start; its
+    // legend says so.)
+    let mut chart = area_chart(area, sc, &panel.title, caption_px, st)?;
+    let ticks = if area.dim_in_pixel().0 < 400 { 4 } else { 7 };
     chart
         .configure_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .x_labels(7)
-        .y_labels(7)
+        .label_style((st.family(), 15))
+        .axis_desc_style((st.family(), 17))
+        .x_labels(ticks)
+        .y_labels(ticks)
         .x_label_formatter(&|v| format!("{v:.0}"))
         .y_label_formatter(&|v| format!("{v:.0}"))
         .light_line_style(RGBColor(238, 238, 238))
@@ -231,8 +294,22 @@ fn draw_map<DB: DrawingBackend>(
     if let crate::channel::ChannelModel::Map(m) = &sc.channel {
         draw_buildings(&mut chart, &m.map, None)?;
     }
-    // The grid's cells.
-    let g = &sc.grid;
+    draw_grid(&mut chart, sc)?;
+    draw_users(&mut chart, sc, users)?;
+    draw_paths(&mut chart, sc, panel, now.is_empty())?;
+    // Where each ABS is now (an animation frame).
+    for (j, p) in now.iter().enumerate() {
+        let at = (p[0], p[1]);
+        chart
+            .draw_series([Circle::new(at, 9, colour(j).filled()), Circle::new(at, 9, BLACK.stroke_width(2))])
+            .map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The grid's cells (up to 60 x 60 of them).
+fn draw_grid<'a, DB: DrawingBackend + 'a>(chart: &mut MapChart<'a, DB>, sc: &Scenario) -> Result<(), String> {
+    let (a, g) = (&sc.config.area, &sc.grid);
     let grid_style = RGBColor(232, 232, 232).stroke_width(1);
     if g.m <= 60 {
         for i in 0..=g.m {
@@ -242,40 +319,59 @@ fn draw_map<DB: DrawingBackend>(
             chart.draw_series(LineSeries::new([(a.x_min, y), (a.x_max, y)], grid_style)).map_err(err)?;
         }
     }
-    draw_users(&mut chart, sc, legend, users)?;
-    draw_paths(&mut chart, sc, panel, legend)?;
-    // Where each ABS is now (an animation frame).
-    for (j, p) in now.iter().enumerate() {
-        let at = (p[0], p[1]);
-        chart
-            .draw_series([Circle::new(at, 9, colour(j).filled()), Circle::new(at, 9, BLACK.stroke_width(2))])
-            .map_err(err)?;
-    }
-    if legend {
-        draw_legend(&mut chart, SeriesLabelPosition::UpperMiddle)?;
-    }
     Ok(())
 }
 
 /// The map's chart: metres on both axes.
 type MapChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// A chart over the scenario's area in metres, with its caption.
+/// A chart over the scenario's area in metres, with its caption (in the
+/// screen style).
 fn area_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     sc: &Scenario,
     caption: &str,
     caption_px: u32,
+    st: Style,
 ) -> Result<MapChart<'a, DB>, String> {
     let a = &sc.config.area;
-    ChartBuilder::on(area)
-        .caption(caption, ("sans-serif", caption_px))
-        .margin(10)
+    let mut b = ChartBuilder::on(area);
+    if !caption.is_empty() {
+        b.caption(caption, (st.family(), caption_px));
+    }
+    b.margin(10)
         .margin_right(30)
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(a.x_min..a.x_max, a.y_min..a.y_max)
         .map_err(err)
+}
+
+/// Shades of building heights: shade s in 2..=6 holds the heights in
+/// ((s - 2) / 5, (s - 1) / 5] of the tallest.
+const SHADES: u8 = 5;
+
+/// The grey of building shade `s` (2..=6), darker for taller.
+fn building_grey(s: u8) -> RGBColor {
+    let v = 215 - 28 * (s as i32 - 2);
+    RGBColor(v as u8, v as u8, v as u8)
+}
+
+/// The tallest building of a map, m.
+fn tallest(map: &crate::channel::HeightMap) -> f64 {
+    map.heights_m.iter().copied().fold(0.0, f64::max).max(1e-9)
+}
+
+/// The legend of the buildings' heights: one swatch per shade.
+fn building_scale(map: &crate::channel::HeightMap) -> Vec<Entry> {
+    let top = tallest(map);
+    (0..SHADES)
+        .map(|i| {
+            let (lo, hi) = (top * i as f64 / SHADES as f64, top * (i + 1) as f64 / SHADES as f64);
+            let words = if i == 0 { format!("building up to {hi:.0} m") } else { format!("{lo:.0}-{hi:.0} m") };
+            Entry::new(Mark::Swatch(building_grey(i + 2)), words)
+        })
+        .collect()
 }
 
 /// The buildings of a map, grey by height in five shades (up to the
@@ -291,7 +387,7 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
 ) -> Result<(), String> {
     let k = map.rows.max(map.cols).div_ceil(200).max(1);
     let (rows, cols) = (map.rows.div_ceil(k), map.cols.div_ceil(k));
-    let tallest = map.heights_m.iter().copied().fold(0.0, f64::max).max(1e-9);
+    let top = tallest(map);
     let block_height = |r: usize, c: usize| {
         let mut h = 0.0f64;
         for rr in r * k..((r + 1) * k).min(map.rows) {
@@ -305,7 +401,7 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
     let shade = |r: usize, c: usize| -> u8 {
         let h = block_height(r, c);
         if h > 0.0 {
-            1 + ((h / tallest * 5.0).ceil() as u8).clamp(1, 5)
+            1 + ((h / top * SHADES as f64).ceil() as u8).clamp(1, SHADES)
         } else {
             let centre = [map.origin_m[0] + (c as f64 + 0.5) * side, map.origin_m[1] + (r as f64 + 0.5) * side];
             los.map_or(0, |f| u8::from(!f(centre)))
@@ -314,10 +410,7 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
     let colour_of = |s: u8| match s {
         0 if los.is_some() => RGBColor(190, 235, 190),
         1 => RGBColor(245, 190, 190),
-        s => {
-            let v = 215 - 28 * (s as i32 - 2);
-            RGBColor(v as u8, v as u8, v as u8)
-        }
+        s => building_grey(s),
     };
     let mut rects = Vec::new();
     for r in 0..rows {
@@ -343,12 +436,25 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
 
 /// The LoS coverage of an ABS at `at`, `height_m` over a map's scenario:
 /// each open pixel green where it sees the ABS, red where a building
-/// blocks it; buildings grey by height; the users and the ABS marked.
+/// blocks it; buildings grey by height (their scale in the legend); the
+/// users and the ABS marked.
 pub fn coverage(sc: &Scenario, at: [f64; 2], height_m: f64) -> Result<Figure, String> {
     let crate::channel::ChannelModel::Map(m) = &sc.channel else {
         return Err("a coverage map needs [channel] model = \"map\"".into());
     };
-    render((820, 820), &Coverage { sc, map: &m.map, at, height_m })
+    let strip = legend::height(&coverage_legend(&m.map), LEGEND_PX, 820);
+    render((820, 820 + strip), &Coverage { sc, map: &m.map, at, height_m })
+}
+
+/// The legend of a coverage map: the ABS, what sees it, the heights.
+fn coverage_legend(map: &crate::channel::HeightMap) -> Vec<Entry> {
+    let mut entries = vec![
+        Entry::new(Mark::Dot(colour(0).to_rgba()), "ABS"),
+        Entry::new(Mark::Swatch(RGBColor(190, 235, 190)), "sees the ABS"),
+        Entry::new(Mark::Swatch(RGBColor(245, 190, 190)), "blocked"),
+    ];
+    entries.extend(building_scale(map));
+    entries
 }
 
 struct Coverage<'a> {
@@ -361,28 +467,32 @@ struct Coverage<'a> {
 impl Draw for Coverage<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
+        let st = Style::Screen;
+        let entries = coverage_legend(self.map);
+        let (w, h) = root.dim_in_pixel();
+        let strip = legend::height(&entries, LEGEND_PX, w);
+        let (top, below) = root.split_vertically(h.saturating_sub(strip));
         let caption =
             format!("line of sight to an ABS at ({:.0}, {:.0}) m, {:.0} m up", self.at[0], self.at[1], self.height_m);
-        let mut chart = area_chart(root, self.sc, &caption, 20)?;
+        let caption = st.title(&caption);
+        let mut chart = area_chart(&top, self.sc, caption, 20, st)?;
         chart
             .configure_mesh()
             .disable_mesh()
             .x_desc("x (m)")
             .y_desc("y (m)")
-            .label_style(("sans-serif", 15))
+            .label_style((st.family(), 15))
             .draw()
             .map_err(err)?;
         let (at, h) = (self.at, self.height_m);
         let sees = move |p: [f64; 2]| self.map.sees(at, h, p);
         draw_buildings(&mut chart, self.map, Some(&sees))?;
-        draw_users(&mut chart, self.sc, true, None)?;
+        draw_users(&mut chart, self.sc, None)?;
         let p = (at[0], at[1]);
         chart
             .draw_series([Circle::new(p, 9, colour(0).filled()), Circle::new(p, 9, BLACK.stroke_width(2))])
-            .map_err(err)?
-            .label("ABS")
-            .legend(|(x, y)| Circle::new((x + 10, y), 6, colour(0).filled()));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
+            .map_err(err)?;
+        legend::draw(&below, &entries, st.family(), LEGEND_PX)
     }
 }
 
@@ -390,7 +500,6 @@ impl Draw for Coverage<'_> {
 fn draw_users<'a, DB: DrawingBackend + 'a>(
     chart: &mut MapChart<'a, DB>,
     sc: &Scenario,
-    legend: bool,
     users: Option<UsersAt<'_>>,
 ) -> Result<(), String> {
     let pos = users.map_or(&sc.users[..], |u| u.pos);
@@ -402,76 +511,93 @@ fn draw_users<'a, DB: DrawingBackend + 'a>(
             Some(o) => (0..pos.len()).filter(|&k| o[k] == j).map(|k| (pos[k][0], pos[k][1])).collect(),
             None => sc.users_of[j].iter().map(|&k| (pos[k][0], pos[k][1])).collect(),
         };
-        let s = chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.mix(0.55).filled()))).map_err(err)?;
-        if legend {
-            s.label(format!("users of ABS {j}"))
-                .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.mix(0.55).filled()));
-        }
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.mix(0.55).filled()))).map_err(err)?;
     }
     if let Some(gbs) = &sc.gbs {
         let p = (gbs.position[0], gbs.position[1]);
-        let s = chart.draw_series(std::iter::once(TriangleMarker::new(p, 10, BLACK.filled()))).map_err(err)?;
-        if legend {
-            s.label("GBS").legend(|(x, y)| TriangleMarker::new((x + 10, y), 7, BLACK.filled()));
-        }
+        chart.draw_series(std::iter::once(TriangleMarker::new(p, 10, BLACK.filled()))).map_err(err)?;
     }
     Ok(())
 }
 
 /// Each ABS's path with its start (an open square) and end (a cross)
 /// marks, drawn after every path so that an end in another ABS's start
-/// cell shows both marks (the cross inside the square).
+/// cell shows both marks (the cross inside the square); with `arrows`, an
+/// arrowhead every [`arrow_every`] steps, on the move that step makes.
 fn draw_paths<'a, DB: DrawingBackend + 'a>(
     chart: &mut MapChart<'a, DB>,
     sc: &Scenario,
     panel: &PathSet,
-    legend: bool,
+    arrows: bool,
 ) -> Result<(), String> {
     for (j, path) in panel.paths.iter().enumerate() {
         let c = colour(j);
         let pts: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
-        let s = chart.draw_series(LineSeries::new(pts, c.stroke_width(3))).map_err(err)?;
-        if legend {
-            s.label(format!("ABS {j} path"))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(3)));
+        chart.draw_series(LineSeries::new(pts, c.stroke_width(3))).map_err(err)?;
+    }
+    if arrows {
+        let k = arrow_every(sc);
+        // A twentieth of the area's shorter side.
+        let a = &sc.config.area;
+        let size = (a.x_max - a.x_min).min(a.y_max - a.y_min) / 20.0;
+        for (j, path) in panel.paths.iter().enumerate() {
+            let heads = path
+                .windows(2)
+                .enumerate()
+                .filter(|(t, _)| t % k == k / 2)
+                .filter_map(|(_, w)| arrowhead(w[0], w[1], size));
+            chart.draw_series(heads.map(|tri| Polygon::new(tri.to_vec(), colour(j).filled()))).map_err(err)?;
         }
     }
     let (sx, sy) = (sc.grid.dx * 0.45, sc.grid.dy * 0.45);
     for (j, path) in panel.paths.iter().enumerate() {
         if let Some(first) = path.first() {
             let (x, y) = (first[0], first[1]);
-            let s = chart
+            chart
                 .draw_series(std::iter::once(Rectangle::new(
                     [(x - sx, y - sy), (x + sx, y + sy)],
                     colour(j).stroke_width(3),
                 )))
                 .map_err(err)?;
-            if legend && j == 0 {
-                s.label("start")
-                    .legend(|(x, y)| Rectangle::new([(x + 4, y - 6), (x + 16, y + 6)], BLACK.stroke_width(2)));
-            }
         }
     }
     for j in 0..sc.num_abs.min(panel.paths.len()) {
         let end = sc.grid.centre(sc.end[j]);
-        let s = chart
-            .draw_series(std::iter::once(Cross::new((end[0], end[1]), 8, colour(j).stroke_width(3))))
-            .map_err(err)?;
-        if legend && j == 0 {
-            s.label("end").legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));
-        }
+        chart.draw_series(std::iter::once(Cross::new((end[0], end[1]), 8, colour(j).stroke_width(3)))).map_err(err)?;
     }
     Ok(())
 }
 
-/// Fig. 1: the trajectories over the users (one panel per path set).
-/// Starts are squares, final cells crosses, the GBS a triangle.
-pub fn trajectory_map(sc: &Scenario, panels: &[PathSet]) -> Result<Figure, String> {
+/// The arrowhead of the move from `a` to `b` (its tip a third of `size`
+/// past the move's middle), or none where the ABS did not move
+/// horizontally.
+fn arrowhead(a: [f64; 2], b: [f64; 2], size: f64) -> Option<[(f64, f64); 3]> {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len = dx.hypot(dy);
+    if len == 0.0 {
+        return None;
+    }
+    let (ux, uy) = (dx / len, dy / len);
+    let (mx, my) = ((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0);
+    let (tip, back, half) = (size / 3.0, size / 3.0, size / 3.5);
+    Some([
+        (mx + ux * tip, my + uy * tip),
+        (mx - ux * back - uy * half, my - uy * back + ux * half),
+        (mx - ux * back + uy * half, my - uy * back - ux * half),
+    ])
+}
+
+/// Fig. 1: the trajectories over the users (one panel per path set), the
+/// legend below the panels. Starts are squares, final cells crosses, the
+/// GBS a triangle, an arrowhead every tenth of the window shows the
+/// direction of flight.
+pub fn trajectory_map(sc: &Scenario, panels: &[PathSet], st: Style) -> Result<Figure, String> {
     let n = panels.len().max(1);
-    let cols = (n as f64).sqrt().ceil() as u32;
-    let rows = (n as u32).div_ceil(cols);
-    let side = if n == 1 { 820 } else { 520 };
-    render((side * cols, side * rows), &Map { sc, panels })
+    let (side, cols) = st.map_panel(n);
+    let rows = n.div_ceil(cols) as u32;
+    let width = side * cols as u32;
+    let strip = legend::height(&map_legend(sc, panels), LEGEND_PX, width);
+    Ok(Figure { style: st, ..render((width, side * rows + strip), &Map { sc, panels, st })? })
 }
 
 /// One animation frame of a flight: the trails so far (`panel`, its title
@@ -497,7 +623,7 @@ pub struct UsersAt<'a> {
 impl Draw for FlightFrame<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
-        draw_map(self.sc, self.panel, root, false, self.now, self.users)
+        draw_map(self.sc, self.panel, root, self.now, self.users, Style::Screen)
     }
 }
 
@@ -532,6 +658,7 @@ struct Convergence<'a> {
     trace: &'a ConvergenceTrace,
     refs: &'a [Reference],
     title: &'a str,
+    st: Style,
 }
 
 fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -555,8 +682,16 @@ impl Draw for Convergence<'_> {
         let values = t.raw().iter().copied().chain(t.columns().iter().flat_map(|c| [c.lo, c.hi]));
         let (lo, hi) = y_range(values.chain(self.refs.iter().map(|r| r.value)));
         let int = |v: &f64| format!("{v:.0}");
-        let mut chart =
-            line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, "episode", "average sum-rate (bit/s/Hz)", &int)?;
+        let mut chart = line_chart(
+            root,
+            self.st.title(self.title),
+            0f64..(n - 1) as f64,
+            lo..hi,
+            "episode",
+            "average sum-rate (bit/s/Hz)",
+            &int,
+            self.st,
+        )?;
         let raw = RGBColor(31, 119, 180).mix(0.25);
         let dark = RGBColor(31, 119, 180);
         if t.decimated() {
@@ -574,7 +709,7 @@ impl Draw for Convergence<'_> {
                 .label(format!("moving average ({} episodes), at each column's centre", t.window()))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
             draw_references(&mut chart, self.refs, 0.0..(n - 1) as f64, 1)?;
-            return draw_legend(&mut chart, SeriesLabelPosition::LowerRight);
+            return draw_legend(&mut chart, SeriesLabelPosition::LowerRight, self.st);
         }
         chart
             .draw_series(LineSeries::new(t.raw().iter().enumerate().map(|(i, &v)| (i as f64, v)), raw.stroke_width(1)))
@@ -590,21 +725,21 @@ impl Draw for Convergence<'_> {
             .label(format!("moving average ({} episodes)", t.window()))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], dark.stroke_width(3)));
         draw_references(&mut chart, self.refs, 0.0..(n - 1) as f64, 1)?;
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, self.st)?;
         Ok(())
     }
 }
 
 /// Fig. 2: the average sum-rate per episode, raw and smoothed over
 /// `window` episodes, with horizontal reference lines.
-pub fn convergence(raw: &[f64], window: usize, refs: &[Reference], title: &str) -> Result<Figure, String> {
-    convergence_of(&ConvergenceTrace::of(raw, window), refs, title)
+pub fn convergence(raw: &[f64], window: usize, refs: &[Reference], title: &str, st: Style) -> Result<Figure, String> {
+    convergence_of(&ConvergenceTrace::of(raw, window), refs, title, st)
 }
 
 /// Fig. 2 from a trace fed while the run trained (decimated beyond
 /// [`super::tally::MAX_RAW_POINTS`] episodes).
-pub fn convergence_of(trace: &ConvergenceTrace, refs: &[Reference], title: &str) -> Result<Figure, String> {
-    render((960, 540), &Convergence { trace, refs, title })
+pub fn convergence_of(trace: &ConvergenceTrace, refs: &[Reference], title: &str, st: Style) -> Result<Figure, String> {
+    Ok(Figure { style: st, ..render(st.chart(), &Convergence { trace, refs, title, st })? })
 }
 
 struct Band<'a> {
@@ -621,7 +756,8 @@ impl Draw for Band<'_> {
         let n = self.mean.len().max(2);
         let (lo, hi) = y_range(self.mean.iter().zip(self.half).flat_map(|(m, h)| [m - h, m + h]));
         let int = |v: &f64| format!("{v:.0}");
-        let mut chart = line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, self.x_desc, self.y_desc, &int)?;
+        let mut chart =
+            line_chart(root, self.title, 0f64..(n - 1) as f64, lo..hi, self.x_desc, self.y_desc, &int, Style::Screen)?;
         let c = RGBColor(31, 119, 180);
         let upper: Vec<(f64, f64)> =
             self.mean.iter().zip(self.half).enumerate().map(|(i, (m, h))| (i as f64, m + h)).collect();
@@ -638,7 +774,7 @@ impl Draw for Band<'_> {
             .map_err(err)?
             .label("mean over seeds")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, Style::Screen)?;
         Ok(())
     }
 }
@@ -667,7 +803,7 @@ impl Draw for Bars<'_> {
             .margin_right(40)
             .x_label_area_size(45)
             .y_label_area_size(70)
-            .build_cartesian_2d((0..n).into_segmented(), 0f64..hi)
+            .build_cartesian_2d((0..n.saturating_sub(1)).into_segmented(), 0f64..hi)
             .map_err(err)?;
         let labels = self.labels.to_vec();
         chart
@@ -685,12 +821,10 @@ impl Draw for Bars<'_> {
             .map_err(err)?;
         for (i, (&m, &h)) in self.mean.iter().zip(self.half).enumerate() {
             let c = colour(i);
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), m)],
-                    c.mix(0.75).filled(),
-                )))
-                .map_err(err)?;
+            let mut bar =
+                Rectangle::new([(SegmentValue::Exact(i), 0.0), (SegmentValue::Exact(i + 1), m)], c.mix(0.75).filled());
+            bar.set_margin(0, 0, 14, 14);
+            chart.draw_series(std::iter::once(bar)).map_err(err)?;
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     [(SegmentValue::CenterOf(i), m - h), (SegmentValue::CenterOf(i), m + h)],
@@ -715,11 +849,14 @@ mod tests {
     fn figures_render_with_the_embedded_font() {
         let sc = Scenario::paper();
         let path: Vec<[f64; 2]> = (0..30).map(|i| sc.grid.centre(sc.grid.cell(i, i.min(29)))).collect();
-        let fig = trajectory_map(&sc, &[PathSet { title: "test".into(), paths: vec![path.clone(), path] }]).unwrap();
+        let fig =
+            trajectory_map(&sc, &[PathSet { title: "test".into(), paths: vec![path.clone(), path] }], Style::Screen)
+                .unwrap();
         assert!(fig.svg.contains("<svg") && fig.svg.contains("x (m)"));
         assert_eq!(&fig.png[1..4], b"PNG");
         let raw: Vec<f64> = (0..100).map(|i| (i as f64).sqrt()).collect();
-        let fig = convergence(&raw, 10, &[Reference { label: "direct".into(), value: 3.0 }], "c").unwrap();
+        let fig =
+            convergence(&raw, 10, &[Reference { label: "direct".into(), value: 3.0 }], "c", Style::Screen).unwrap();
         assert!(fig.svg.contains("average sum-rate"));
         let fig = bars(&["a".into(), "b".into()], &[1.0, 2.0], &[0.1, 0.2], "b", "y").unwrap();
         assert!(fig.png.len() > 1000);
@@ -728,16 +865,56 @@ mod tests {
     }
 
     #[test]
+    fn the_comparison_shows_every_method_its_gap_and_the_bound_and_a_paper_s_has_no_title() {
+        let bar = |label: &str, mean: f64, gap: f64| Bar {
+            label: label.into(),
+            mean,
+            ci95: 0.1,
+            gap_pct: Some(gap),
+            gap_ci_pct: 0.07,
+        };
+        let bars =
+            [bar("direct", 46.2, 66.79), bar("model learner, cell-time", 138.7, 0.22), bar("optimum", 139.0, 0.0)];
+        for st in [Style::Screen, Style::Paper] {
+            let fig = comparison(&bars, Some(151.6), 100, "gap to optimum (%)", st).unwrap();
+            assert_eq!(fig.style, st);
+            for text in ["direct", "model learner, cell-time", "certified bound 151.6", "66.79% &gt;", "0.22%"] {
+                assert!(fig.svg.contains(text), "{st:?}: {text}");
+            }
+            assert_eq!(fig.svg.contains("Average sum-rate over 100 flights"), st == Style::Screen);
+            assert_eq!(fig.svg.contains("font-family=\"serif\""), st == Style::Paper, "{st:?}");
+        }
+        // Without a reference: no gap panel.
+        let alone = [Bar { gap_pct: None, ..bars[0].clone() }];
+        assert!(!comparison(&alone, None, 5, "", Style::Screen).unwrap().svg.contains("&gt;"));
+    }
+
+    #[test]
+    fn a_map_s_legend_is_below_its_panels_and_names_the_arrows() {
+        let sc = Scenario::paper();
+        let path: Vec<[f64; 2]> = (0..30).map(|i| sc.grid.centre(sc.grid.cell(i, i))).collect();
+        let panels = [PathSet { title: "a".into(), paths: vec![path.clone(), path] }];
+        let fig = trajectory_map(&sc, &panels, Style::Screen).unwrap();
+        // 820 px of map, then the strip.
+        let height: u32 = fig.svg.split("height=\"").nth(1).and_then(|h| h.split('"').next()).unwrap().parse().unwrap();
+        assert!(height > 820, "{height}");
+        assert!(fig.svg.contains("direction, every 10 steps (100 s)"));
+        let (lo, hi) = arrowhead([0.0, 0.0], [100.0, 0.0], 30.0).map(|t| (t[1], t[0])).unwrap();
+        assert!(hi.0 > lo.0, "the tip points along the move");
+        assert!(arrowhead([5.0, 5.0], [5.0, 5.0], 30.0).is_none());
+    }
+
+    #[test]
     fn a_long_run_s_convergence_figure_is_decimated_and_keeps_the_spread() {
         // 10^6 episodes with one spike and one dip.
         let mut raw: Vec<f64> = (0..1_000_000).map(|i| 100.0 + ((i % 97) as f64).sin()).collect();
         raw[123_456] = 250.0;
         raw[654_321] = -40.0;
-        let fig = convergence(&raw, 100, &[], "long").unwrap();
+        let fig = convergence(&raw, 100, &[], "long", Style::Screen).unwrap();
         assert!(fig.svg.len() < 1_000_000, "{} bytes", fig.svg.len());
         assert!(fig.svg.contains("min-max of"));
         // Short runs still draw every episode.
-        let short = convergence(&raw[..5000], 100, &[], "short").unwrap();
+        let short = convergence(&raw[..5000], 100, &[], "short", Style::Screen).unwrap();
         assert!(short.svg.contains("per episode") && !short.svg.contains("min-max of"), "{}", &short.svg[..200]);
     }
 }
@@ -778,7 +955,7 @@ impl Draw for Lines<'_> {
         );
         let log_x = self.log_x;
         let fmt = move |v: &f64| if log_x { two_significant(10f64.powf(*v)) } else { format!("{v:.0}") };
-        let mut chart = line_chart(root, self.title, x0..x1, lo..hi, self.x_desc, self.y_desc, &fmt)?;
+        let mut chart = line_chart(root, self.title, x0..x1, lo..hi, self.x_desc, self.y_desc, &fmt, Style::Screen)?;
         for (i, s) in self.series.iter().enumerate() {
             let c = colour(i);
             let pts: Vec<(f64, f64)> = s.points.iter().map(|p| (tx(p.0), p.1)).collect();
@@ -800,7 +977,7 @@ impl Draw for Lines<'_> {
                 .map_err(err)?;
         }
         draw_references(&mut chart, self.refs, x0..x1, self.series.len())?;
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight, Style::Screen)
     }
 }
 
@@ -897,8 +1074,10 @@ impl Profile {
 struct Profiles<'a> {
     panels: &'a [Profile],
     steps: usize,
+    step_s: f64,
     heights: (f64, f64),
     battery_kj: Option<f64>,
+    st: Style,
 }
 
 impl Draw for Profiles<'_> {
@@ -907,8 +1086,11 @@ impl Draw for Profiles<'_> {
         let n = self.panels.len().max(1);
         let cols = (n as f64).sqrt().ceil() as usize;
         let areas = root.split_evenly((n.div_ceil(cols), cols));
-        let x = -0.5..self.steps as f64 + 0.5;
+        // Time from the start, s.
+        let dt = self.step_s;
+        let x = -0.5 * dt..(self.steps as f64 + 0.5) * dt;
         let fmt = |v: &f64| format!("{v:.0}");
+        let st = self.st;
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
             let (top, bottom) = match self.battery_kj {
                 Some(_) => {
@@ -919,20 +1101,22 @@ impl Draw for Profiles<'_> {
             };
             let span = (self.heights.1 - self.heights.0).max(1.0);
             let y = self.heights.0 - 0.1 * span..self.heights.1 + 0.1 * span;
-            let mut chart = line_chart(&top, &panel.title, x.clone(), y, "step", "height (m)", &fmt)?;
+            let title = if n > 1 { panel.title.as_str() } else { st.title(&panel.title) };
+            let mut chart = line_chart(&top, title, x.clone(), y, "time (s)", "height (m)", &fmt, st)?;
             for (j, h) in panel.heights_m.iter().enumerate() {
-                let pts = h.iter().enumerate().map(|(t, &v)| (t as f64, v));
+                let pts = h.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
                 chart
                     .draw_series(LineSeries::new(pts, colour(j).stroke_width(2)))
                     .map_err(err)?
                     .label(format!("ABS {j}"))
                     .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour(j).stroke_width(4)));
             }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, st)?;
             if let (Some(b), Some(bottom)) = (self.battery_kj, bottom) {
-                let mut chart = line_chart(&bottom, "", x.clone(), 0.0..b * 1.05, "step", "battery left (kJ)", &fmt)?;
+                let mut chart =
+                    line_chart(&bottom, "", x.clone(), 0.0..b * 1.05, "time (s)", "battery left (kJ)", &fmt, st)?;
                 for (j, e) in panel.battery_kj.iter().enumerate() {
-                    let pts = e.iter().enumerate().map(|(t, &v)| (t as f64, v));
+                    let pts = e.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
                     chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
                 }
             }
@@ -949,13 +1133,18 @@ pub fn has_profiles(sc: &Scenario) -> bool {
 
 /// Each method's flight over time (one panel each): every ABS's height and,
 /// with a battery, the energy it has left (docs/energy.md).
-pub fn flight_profiles(sc: &Scenario, panels: &[Profile]) -> Result<Figure, String> {
+pub fn flight_profiles(sc: &Scenario, panels: &[Profile], st: Style) -> Result<Figure, String> {
     let steps = panels.iter().flat_map(|p| p.heights_m.iter().map(|h| h.len().saturating_sub(1))).max().unwrap_or(1);
     let heights = sc.grid.heights_m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
     let battery_kj = sc.energy.battery_j.map(|b| b * 1e-3);
     let n = panels.len().max(1);
     let cols = (n as f64).sqrt().ceil() as u32;
     let rows = n.div_ceil(cols as usize) as u32;
-    let per_row = if battery_kj.is_some() { 560 } else { 320 };
-    render((560 * cols, per_row * rows), &Profiles { panels, steps: steps.max(1), heights, battery_kj })
+    let (w, per_row) = match (st, battery_kj.is_some()) {
+        (Style::Screen, b) => (560, if b { 560 } else { 320 }),
+        (Style::Paper, b) => (if n == 1 { 504 } else { 1008 / cols }, if b { 480 } else { 280 }),
+    };
+    let (steps, step_s) = (steps.max(1), sc.step_s);
+    let fig = render((w * cols, per_row * rows), &Profiles { panels, steps, step_s, heights, battery_kj, st })?;
+    Ok(Figure { style: st, ..fig })
 }
