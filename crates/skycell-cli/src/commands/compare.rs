@@ -220,7 +220,8 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
             },
         })
         .collect();
-    let bound = ref_row.and(reference(cmp)).and_then(|(_, o)| o.upper_bound);
+    // The bound is on the sum-rate: drawn only where the bars are the objective.
+    let bound = ref_row.and(reference(cmp)).and_then(|(_, o)| o.upper_bound).filter(|_| by_rate);
     let what = if by_rate { "sum-rate" } else { "energy efficiency" };
     let desc = match reference(cmp) {
         Some((n, _)) => format!("gap to {} in {what} (%)", figure_label(cmp, &sc.config.learning, n)),
