@@ -537,9 +537,10 @@ fn draw_paths<'a, DB: DrawingBackend + 'a>(
     }
     if arrows {
         let k = arrow_every(sc);
-        // A twentieth of the area's shorter side.
+        // 20 px long, whatever the panel's size.
         let a = &sc.config.area;
-        let size = (a.x_max - a.x_min).min(a.y_max - a.y_min) / 20.0;
+        let px = (chart.backend_coord(&(a.x_max, a.y_min)).0 - chart.backend_coord(&(a.x_min, a.y_min)).0).max(1);
+        let size = 20.0 * (a.x_max - a.x_min) / px as f64;
         for (j, path) in panel.paths.iter().enumerate() {
             let heads = path
                 .windows(2)
