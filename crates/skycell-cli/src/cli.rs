@@ -100,6 +100,10 @@ pub enum Command {
     /// Write the users' paths of a config as a trace CSV
     /// (flight,step,t_s,user,x_m,y_m), the format `[users] trace` reads.
     Trace(TraceArgs),
+    /// Score an outside method's moves (actions.csv or .npy) on compare's
+    /// evaluation flights, beside the reference (the optimum, or the
+    /// clairvoyant flight with users who move), with the paired gap.
+    Score(ScoreArgs),
     /// Write one evaluation flight of a train or compare output for an
     /// autopilot (QGroundControl .plan, QGC WPL), a map (KML, GeoJSON), a
     /// network simulator (ns-2 trace for ns-3) or a table (CSV).
@@ -115,6 +119,40 @@ pub enum Command {
 /// registration ([`skycell::export::FORMATS`]).
 fn formats() -> PossibleValuesParser {
     PossibleValuesParser::new(skycell::export::FORMATS.iter().map(|f| PossibleValue::new(f.name()).help(f.about())))
+}
+
+/// `skycell score`.
+#[derive(Debug, Args)]
+pub struct ScoreArgs {
+    #[command(flatten)]
+    pub config: ConfigArgs,
+    /// The moves: a CSV `flight,step,abs,action` (and optionally `method`,
+    /// as compare's actions.csv), or a `.npy` of shape (flights, steps, J),
+    /// -1 once an ABS landed.
+    #[arg(long, value_name = "FILE")]
+    pub actions: PathBuf,
+    /// With a CSV of several methods: score this one's rows.
+    #[arg(long, value_name = "NAME")]
+    pub method: Option<String>,
+    /// The row's name (default: `--method`, else the file's stem).
+    #[arg(long, value_name = "NAME")]
+    pub name: Option<String>,
+    /// Monte-Carlo fading samples per expected rate of the reference.
+    #[arg(long, default_value_t = 64, allow_negative_numbers = true, value_parser = positive::<usize>)]
+    pub samples: usize,
+    /// No reference row (and no gap).
+    #[arg(long)]
+    pub no_reference: bool,
+    /// Compute the reference even if the optimum cache has it.
+    #[arg(long)]
+    pub no_cache: bool,
+    /// Output folder: compare's files (compare.json, .md, .csv,
+    /// per_flight.csv, actions.csv, paths.csv, config.toml, figures).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// No table on stdout.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// `skycell export`.
@@ -351,6 +389,11 @@ pub struct CompareArgs {
     /// a column wide, with a PDF).
     #[arg(long, value_enum, default_value_t = FigureStyle::Screen)]
     pub style: FigureStyle,
+    /// An outside method's moves, scored on the same flights and put in
+    /// the table, CSVs, JSON and figures: `NAME=FILE` (as `skycell score`
+    /// reads them). Repeatable.
+    #[arg(long = "add", value_name = "NAME=FILE")]
+    pub add: Vec<String>,
 }
 
 /// Where the config comes from.

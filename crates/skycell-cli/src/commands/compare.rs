@@ -54,6 +54,19 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     if let (Some(seeds), Some(first)) = (&a.seeds, first_row) {
         cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0, first)?);
     }
+    // Outside methods, scored on the same flights.
+    for add in &a.add {
+        let (name, file) = add
+            .split_once('=')
+            .filter(|(n, f)| !n.trim().is_empty() && !f.trim().is_empty())
+            .ok_or_else(|| input(anyhow!("`--add {add}`: expected NAME=FILE")))?;
+        if cmp.methods.iter().any(|r| r.name == name.trim()) {
+            return Err(input(anyhow!("`--add {add}`: a method `{}` is in the table already", name.trim())));
+        }
+        let row = super::score::scored(&sc, name.trim(), Path::new(file.trim()), None)?;
+        cmp.methods.push(row);
+    }
+    skycell::experiments::compare::set_gaps(&mut cmp);
     write_outputs(&sc, &cmp, &out, a.style.into())?;
     if !a.no_replay {
         let r = super::replay::of_comparison(&sc, &cmp, 0)?;
@@ -164,13 +177,18 @@ fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64], first: MeanCi) -> Resul
 }
 
 /// compare.json, .csv, .md, paths.csv, config.toml and the figures.
-fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
+pub fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("compare.json"), &json_bytes(cmp))?;
     write_atomic(&out.join("compare.csv"), &skycell::experiments::compare::csv(cmp))?;
     write_atomic(&out.join("compare.md"), skycell::experiments::compare::markdown(cmp).as_bytes())?;
     let paths = cmp.methods.iter().map(|r| (r.name.as_str(), r.flight_paths.as_slice()));
     write_atomic(&out.join("paths.csv"), &skycell::report::paths::csv(sc, paths))?;
+    use skycell::experiments::flights;
+    let values = cmp.methods.iter().map(|r| (r.name.as_str(), r.per_flight.as_slice()));
+    write_atomic(&out.join("per_flight.csv"), &flights::per_flight_csv(values))?;
+    let moves = cmp.methods.iter().map(|r| (r.name.as_str(), r.flight_paths.as_slice()));
+    write_atomic(&out.join("actions.csv"), &flights::actions_csv(sc, moves))?;
     write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, out).as_bytes())?;
     write_figures(sc, cmp, out, st)
 }

@@ -10,6 +10,7 @@ mod docs;
 mod eval;
 mod export;
 mod replay;
+mod score;
 mod study;
 mod suite;
 mod sweep;
@@ -39,6 +40,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Aggregate(a) => aggregate::aggregate(a),
         Command::Replay(a) => replay::replay(a),
         Command::Trace(a) => trace::trace(a),
+        Command::Score(a) => score::score(a),
         Command::Export(a) => export::export(a),
         Command::Docs(a) => docs::docs(a),
     }

@@ -47,6 +47,11 @@ pub struct MethodRow {
     /// energy efficiency under that objective), percent (null when the
     /// optimum was not run).
     pub gap_to_optimum_pct: Option<f64>,
+    /// Half-width of the gap's paired 95% CI, percent of the reference's
+    /// mean: the CI of the per-flight differences of the sum-rates to the
+    /// reference row, on the same draws (sum-rate objective only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gap_ci95_pct: Option<f64>,
     /// Per ABS, the first evaluation flight as `[x_m, y_m]` cell centres.
     pub trajectories: Vec<Vec<[f64; 2]>>,
     /// With several altitude levels: per ABS, the height of each point of
@@ -59,6 +64,10 @@ pub struct MethodRow {
     /// compare.json).
     #[serde(skip)]
     pub flight_paths: Vec<Vec<Vec<usize>>>,
+    /// Every evaluation flight's values (`per_flight.csv`; not in
+    /// compare.json).
+    #[serde(skip)]
+    pub per_flight: Vec<super::flights::FlightValues>,
 }
 
 /// `compare.json`.
@@ -135,7 +144,8 @@ impl SeedSpread {
     }
 }
 
-fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
+/// `policy` flown over `flights` evaluation flights: its row.
+pub(crate) fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
     let (e, all): (Evaluation, _) = training::evaluate(sc, policy, flights);
     MethodRow {
         name: name.into(),
@@ -152,6 +162,8 @@ fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan
             )
         }),
         gap_to_optimum_pct: None,
+        gap_ci95_pct: None,
+        per_flight: all.iter().map(super::flights::FlightValues::of).collect(),
         trajectories: all[0].path.iter().map(|p| path_m(sc, p)).collect(),
         heights_m: crate::report::path_heights(sc, &all[0].path),
         plan_wall_s,
@@ -169,7 +181,7 @@ pub fn compare(
     samples: usize,
     learned: Option<(&[QTable], f64)>,
 ) -> Comparison {
-    let (mut rows, mut roles) = (Vec::new(), Vec::new());
+    let mut rows = Vec::new();
     let (mut optimum, mut clairvoyant) = (None, None);
     let mut oracle = Oracle::new(sc, samples);
     for planner in planners {
@@ -180,24 +192,13 @@ pub fn compare(
         let planned = planner.plan(&mut ctx);
         let wall = planned.wall_s.unwrap_or_else(|| start.elapsed().as_secs_f64());
         rows.push(row(sc, planner.name(), planned.policy.as_ref(), flights, wall));
-        roles.push(planner.role());
         match planner.role() {
             Role::Reference => optimum = planned.optimum,
             Role::MovingReference => clairvoyant = planned.optimum,
             _ => {}
         }
     }
-    // The gap to the optimum, or with users who move to the clairvoyant plan.
-    let with_role = |role: Role| rows.iter().zip(&roles).find(|(_, r)| **r == role).map(|(row, _)| row);
-    let best = with_role(Role::Reference).or_else(|| with_role(Role::MovingReference));
-    // The measure the gaps take: the sum-rate or the energy efficiency.
-    let measure = |r: &MethodRow| r.energy_efficiency.unwrap_or(r.avg_sum_rate.mean);
-    if let Some(opt) = best.map(measure) {
-        for r in &mut rows {
-            r.gap_to_optimum_pct = Some(100.0 * (opt - measure(r)) / opt);
-        }
-    }
-    Comparison {
+    let mut c = Comparison {
         version: crate::VERSION.into(),
         flights,
         samples: oracle.samples,
@@ -207,6 +208,25 @@ pub fn compare(
         learner_seeds: None,
         channel: channel_label(&sc.config.channel),
         objective: sc.config.eval.objective,
+    };
+    set_gaps(&mut c);
+    c
+}
+
+/// Every row's gap to the reference row (the optimum, or with users who
+/// move the clairvoyant flight), in the measure of the objective (the
+/// sum-rate or the energy efficiency), with its paired 95% interval under
+/// the sum-rate (the per-flight differences).
+pub fn set_gaps(c: &mut Comparison) {
+    let Some((name, _)) = reference(c) else { return };
+    let Some(best) = c.methods.iter().find(|r| r.name == name).cloned() else { return };
+    let measure = |r: &MethodRow| r.energy_efficiency.unwrap_or(r.avg_sum_rate.mean);
+    let opt = measure(&best);
+    let paired = c.objective == Objective::SumRate;
+    for r in &mut c.methods {
+        r.gap_to_optimum_pct = Some(100.0 * (opt - measure(r)) / opt);
+        r.gap_ci95_pct =
+            if paired { super::flights::paired_gap_ci95_pct(&r.per_flight, &best.per_flight) } else { None };
     }
 }
 
@@ -321,7 +341,11 @@ pub fn markdown(c: &Comparison) -> String {
         if efficient { "---:|" } else { "" }
     );
     for r in &c.methods {
-        let gap = r.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%"));
+        let gap = match (r.gap_to_optimum_pct, r.gap_ci95_pct) {
+            (Some(g), Some(ci)) => format!("{g:.2}% ± {ci:.2}"),
+            (Some(g), None) => format!("{g:.2}%"),
+            (None, _) => "n/a".to_string(),
+        };
         let mut energy = r.energy_kj.map_or("n/a".to_string(), |e| format!("{:.1} ± {:.1}", e.mean, e.ci95));
         if efficient {
             energy += &r.energy_efficiency.map_or(" | n/a".to_string(), |e| format!(" | {e:.3}"));
@@ -433,6 +457,8 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         avg_sum_rate_ci95: f64,
         #[serde(serialize_with = "shortest_opt")]
         gap_to_optimum_pct: Option<f64>,
+        #[serde(serialize_with = "shortest_opt")]
+        gap_ci95_pct: Option<f64>,
         #[serde(serialize_with = "shortest")]
         arrival_rate: f64,
         collisions: u64,
@@ -458,6 +484,7 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         avg_sum_rate_mean: r.avg_sum_rate.mean,
         avg_sum_rate_ci95: r.avg_sum_rate.ci95,
         gap_to_optimum_pct: r.gap_to_optimum_pct,
+        gap_ci95_pct: r.gap_ci95_pct,
         arrival_rate: r.arrival_rate,
         collisions: r.collisions,
         reward_mean: r.reward.mean,

@@ -4,5 +4,7 @@
 //! suite of layouts, each against its own optimum and baselines).
 
 pub mod compare;
+pub mod flights;
+pub mod score;
 pub mod study;
 pub mod suite;

@@ -44,6 +44,17 @@ pub fn write_f64<'a>(mut w: impl Write, shape: &[usize], rows: impl Iterator<Ite
 
 /// Reads a C-order `<f8` array: its shape and values.
 pub fn read_f64(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
+    read_as_f64(bytes, &["<f8"])
+}
+
+/// Reads a C-order array of float64, int64 or int32 (little-endian), its
+/// values as `f64`: its shape and values.
+pub fn read_numbers(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
+    read_as_f64(bytes, &["<f8", "<i8", "<i4"])
+}
+
+/// Reads a C-order array of one of the `dtypes` (`<f8`, `<i8`, `<i4`).
+fn read_as_f64(bytes: &[u8], dtypes: &[&str]) -> Result<(Vec<usize>, Vec<f64>), String> {
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err("not a .npy file".into());
     }
@@ -54,12 +65,15 @@ pub fn read_f64(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
     };
     let dict = bytes.get(start..start + len).ok_or("truncated .npy header")?;
     let dict = std::str::from_utf8(dict).map_err(|_| "a .npy header that is not text")?;
-    if !dict.contains("'descr': '<f8'") || !dict.contains("'fortran_order': False") {
+    let dtype = dtypes.iter().copied().find(|d| dict.contains(&format!("'descr': '{d}'")));
+    let Some(dtype) = dtype.filter(|_| dict.contains("'fortran_order': False")) else {
         return Err(format!(
-            "a .npy array of another type or order ({}); need little-endian float64, C order",
-            dict.trim()
+            "a .npy array of another type or order ({}); need little-endian {}, C order",
+            dict.trim(),
+            dtypes.join(" or ")
         ));
-    }
+    };
+    let width = if dtype == "<i4" { 4 } else { 8 };
     let shape_text = dict
         .split("'shape':")
         .nth(1)
@@ -74,10 +88,21 @@ pub fn read_f64(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
         .collect::<Result<Vec<_>, _>>()?;
     let data = &bytes[start + len..];
     let n: usize = shape.iter().product();
-    if data.len() != n * 8 {
-        return Err(format!("the .npy data holds {} bytes for the shape {shape:?} ({} expected)", data.len(), n * 8));
+    if data.len() != n * width {
+        return Err(format!(
+            "the .npy data holds {} bytes for the shape {shape:?} ({} expected)",
+            data.len(),
+            n * width
+        ));
     }
-    let values = data.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    let values = data
+        .chunks_exact(width)
+        .map(|c| match dtype {
+            "<f8" => f64::from_le_bytes(c.try_into().expect("8 bytes")),
+            "<i8" => i64::from_le_bytes(c.try_into().expect("8 bytes")) as f64,
+            _ => i32::from_le_bytes(c.try_into().expect("4 bytes")) as f64,
+        })
+        .collect();
     Ok((shape, values))
 }
 
