@@ -8,7 +8,8 @@ and read back by the tool each format is for:
 - geojson: the geojson package's validation;
 - ns2: ns-3's Ns2MobilityHelper (Debian's libns3-dev), every ABS's
   position at every step within 1 cm of skycell's;
-- csv: the places and times against paths.csv, and the latitudes and
+- csv: the places and times against those of compare's moves
+  (actions.csv) walked here from the starts, and the latitudes and
   longitudes against an independent local-plane formula (within 1 cm).
 
 Usage: python scripts/export/check.py path/to/skycell WORKDIR
@@ -86,7 +87,7 @@ def main() -> None:
             "--format", fmt, "--takeoff-utc", TAKEOFF, "--out", str(out / f"flight.{fmt}"))
     cfg = tomllib.loads((cmp / "config.toml").read_text())
     step_s = (cfg["area"]["x_max"] - cfg["area"]["x_min"]) / cfg["area"]["grid"] / cfg["abs"]["speed_mps"]
-    tracks = read_csv(out / "flight.csv", cmp / "paths.csv", step_s)
+    tracks = read_csv(out / "flight.csv", flown(cmp / "actions.csv", cfg), step_s)
     check_wpl_and_plan(out, tracks, step_s)
     check_kml(out / "flight.kml", tracks)
     check_geojson(out / "flight.geojson", tracks)
@@ -94,23 +95,43 @@ def main() -> None:
     print("export check: the paper's optimum flight, every format read back by its tool")
 
 
-def read_csv(exported: Path, paths: Path, step_s: float) -> dict[int, list[dict[str, float]]]:
-    """The exported CSV: the places of paths.csv's flight 1, at their times,
+def flown(actions: Path, cfg: dict) -> list[dict[str, float]]:
+    """Flight 1 of the optimum: each ABS's places, walked from its start
+    (snapped to its cell centre) by its moves (docs/model.md 2)."""
+    a = cfg["area"]
+    cell = (a["x_max"] - a["x_min"]) / a["grid"]
+    delta = {0: (1, 0), 1: (-1, 0), 2: (0, 1), 3: (0, -1)}
+    height = cfg["abs"]["altitudes_m"][0]
+    rows = [r for r in csv.DictReader(actions.open()) if r["method"] == "optimum" and r["flight"] == "1"]
+    out = []
+    for j, start in enumerate(cfg["abs"]["start"]):
+        ix, iy = int((start[0] - a["x_min"]) // cell), int((start[1] - a["y_min"]) // cell)
+        moves = [int(r["action"]) for r in rows if int(r["abs"]) == j]
+        for step in range(len(moves) + 1):
+            x, y = a["x_min"] + (ix + 0.5) * cell, a["y_min"] + (iy + 0.5) * cell
+            out.append({"step": step, "abs": j, "x_m": x, "y_m": y, "h_m": height})
+            if step < len(moves):
+                ix, iy = ix + delta[moves[step]][0], iy + delta[moves[step]][1]
+    return out
+
+
+def read_csv(exported: Path, flown: list[dict[str, float]], step_s: float) -> dict[int, list[dict[str, float]]]:
+    """The exported CSV: the places of the flown flight, at their times,
     with latitudes and longitudes where the local-plane formula puts them."""
     rows = list(csv.DictReader(exported.open()))
-    flown = [r for r in csv.DictReader(paths.open()) if r["method"] == "optimum" and r["flight"] == "1"]
     assert len(rows) == len(flown) > 0, (len(rows), len(flown))
     tracks: dict[int, list[dict[str, float]]] = {}
     worst = 0.0
     for r, p in zip(rows, flown, strict=True):
-        for k in ("step", "abs", "x_m", "y_m", "h_m", "t_s"):
+        for k in ("step", "abs", "x_m", "y_m", "h_m"):
             assert float(r[k]) == float(p[k]), (k, r, p)
         assert float(r["t_s"]) == float(r["step"]) * step_s
         lat, lon = expected_geo(float(r["x_m"]), float(r["y_m"]))
         worst = max(worst, metres(lat, lon, float(r["lat_deg"]), float(r["lon_deg"])))
         tracks.setdefault(int(r["abs"]), []).append({k: float(v) for k, v in r.items()})
     assert worst < 0.01, f"latitude/longitude {worst} m from the local-plane formula"
-    print(f"csv: {len(rows)} rows equal to paths.csv; geo-reference within {worst * 1000:.2f} mm of the local-plane formula")
+    print(f"csv: {len(rows)} places, those of compare's moves walked from the starts; "
+          f"geo-reference within {worst * 1000:.2f} mm of the local-plane formula")
     return tracks
 
 

@@ -147,7 +147,7 @@ pub struct ScoreArgs {
     #[arg(long)]
     pub no_cache: bool,
     /// Output folder: compare's files (compare.json, .md, .csv,
-    /// per_flight.csv, actions.csv, paths.csv, config.toml, figures).
+    /// per_flight.csv, actions.csv, config.toml, figures).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// No table on stdout.
@@ -158,8 +158,8 @@ pub struct ScoreArgs {
 /// `skycell export`.
 #[derive(Debug, Args)]
 pub struct ExportArgs {
-    /// A `skycell train` or `skycell compare` output folder (its paths.csv
-    /// and config.toml).
+    /// A `skycell train` or `skycell compare` output folder (its
+    /// actions.csv and config.toml).
     #[arg(long, value_name = "DIR")]
     pub from: PathBuf,
     /// The method whose flight to write (default: the folder's only method;

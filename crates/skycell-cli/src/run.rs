@@ -292,7 +292,8 @@ fn write_run(
         let _ = std::fs::remove_file(out.join("policy.npy"));
     }
     write_atomic_with(&out.join("policy.json"), |w| policy.write_json(w))?;
-    write_atomic(&out.join("paths.csv"), &skycell::report::paths::csv(sc, [("qlearning", s.flight_paths.as_slice())]))?;
+    let moves = skycell::experiments::flights::actions_csv(sc, [("qlearning", s.flight_paths.as_slice())]);
+    write_atomic(&out.join("actions.csv"), &moves)?;
     let title = format!(
         "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",
         s.train.episodes, s.eval.avg_sum_rate.mean

@@ -34,11 +34,10 @@ fn export(from: &Path, args: &[&str], out: &Path) -> assert_cmd::assert::Assert 
 #[test]
 fn every_format_is_written_from_a_compare_and_a_train_output() {
     let cmp = compared("export-all");
-    let paths = std::fs::read_to_string(cmp.join("paths.csv")).unwrap();
-    assert!(paths.starts_with("method,flight,step,t_s,abs,x_m,y_m,h_m\n"));
-    // 8 flights of each method; direct flies each ABS from step 0 to its
-    // landing at step 10.
-    assert_eq!(paths.lines().filter(|l| l.starts_with("direct,")).count(), 8 * 2 * 11);
+    let paths = std::fs::read_to_string(cmp.join("actions.csv")).unwrap();
+    assert!(paths.starts_with("method,flight,step,abs,action\n"));
+    // 8 flights of each method; direct flies each ABS in 10 moves.
+    assert_eq!(paths.lines().filter(|l| l.starts_with("direct,")).count(), 8 * 2 * 10);
     let starts = |m: &str| paths.lines().filter(|l| l.starts_with(m) && l.split(',').nth(2) == Some("0")).count();
     assert_eq!((starts("direct,"), starts("optimum,")), (8 * 2, 8 * 2));
     let out = cmp.join("../out");
@@ -55,9 +54,9 @@ fn every_format_is_written_from_a_compare_and_a_train_output() {
         assert_eq!(plan["fileType"], "Plan");
         assert_eq!(plan["mission"]["items"].as_array().unwrap().len(), wpl.lines().count() - 2);
     }
-    // The CSV: flight 7's places as paths.csv has them, in Munich.
+    // The CSV: flight 7's places, a move after each but the first, in Munich.
     let csv = std::fs::read_to_string(out.join("f.csv")).unwrap();
-    assert_eq!(csv.lines().count() - 1, paths.lines().filter(|l| l.starts_with("optimum,7,")).count());
+    assert_eq!(csv.lines().count() - 1, paths.lines().filter(|l| l.starts_with("optimum,7,")).count() + 2);
     let first: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(first[..7], ["7", "0", "0", "0", "50", "50", "100"]);
     let (lat, lon): (f64, f64) = (first[7].parse().unwrap(), first[8].parse().unwrap());

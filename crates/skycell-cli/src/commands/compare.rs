@@ -176,14 +176,13 @@ fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64], first: MeanCi) -> Resul
     Ok(SeedSpread::of(seeds.to_vec(), std::iter::once(first).chain(rest).collect()))
 }
 
-/// compare.json, .csv, .md, paths.csv, config.toml and the figures.
+/// compare.json, .csv, .md, per_flight.csv, actions.csv, config.toml and
+/// the figures.
 pub fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("compare.json"), &json_bytes(cmp))?;
     write_atomic(&out.join("compare.csv"), &skycell::experiments::compare::csv(cmp))?;
     write_atomic(&out.join("compare.md"), skycell::experiments::compare::markdown(cmp).as_bytes())?;
-    let paths = cmp.methods.iter().map(|r| (r.name.as_str(), r.flight_paths.as_slice()));
-    write_atomic(&out.join("paths.csv"), &skycell::report::paths::csv(sc, paths))?;
     use skycell::experiments::flights;
     let values = cmp.methods.iter().map(|r| (r.name.as_str(), r.per_flight.as_slice()));
     write_atomic(&out.join("per_flight.csv"), &flights::per_flight_csv(values))?;

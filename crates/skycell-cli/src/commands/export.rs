@@ -1,4 +1,4 @@
-//! `skycell export`: one evaluation flight of a run's paths.csv in a format
+//! `skycell export`: one evaluation flight of a run's actions.csv in a format
 //! another tool reads.
 
 use std::path::{Path, PathBuf};
@@ -14,7 +14,7 @@ use crate::{Failure, input};
 pub fn export(a: ExportArgs) -> Result<(), Failure> {
     let format = skycell::export::format(&a.format).ok_or_else(|| input(anyhow!("unknown format `{}`", a.format)))?;
     let takeoff = parse_utc(&a.takeoff_utc).map_err(|e| input(anyhow!("`--takeoff-utc`: {e}")))?;
-    let (config, paths) = (a.from.join("config.toml"), a.from.join("paths.csv"));
+    let (config, paths) = (a.from.join("config.toml"), a.from.join("actions.csv"));
     for f in [&config, &paths] {
         if !f.is_file() {
             return Err(input(anyhow!(
@@ -26,8 +26,7 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
     }
     let cfg = skycell::config::Config::from_file_with_overrides(&config, &[]).map_err(input)?;
     let sc = cfg.validate().map_err(input)?;
-    let rows = skycell::report::paths::read(read_text(&paths)?.as_bytes())
-        .map_err(|e| input(anyhow!("{}: {e}", paths.display())))?;
+    let rows = places(&sc, read_text(&paths)?.as_bytes()).map_err(|e| input(anyhow!("{}: {e}", paths.display())))?;
     let method = match &a.method {
         Some(m) => m.clone(),
         None => only_method(&rows, &paths)?,
@@ -51,7 +50,25 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The one method of a paths.csv, else bad input naming them.
+/// Every method's flights of an actions.csv, as places.
+fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Vec<skycell::report::paths::PathRow>, String> {
+    let mut methods: Vec<String> = Vec::new();
+    for row in ::csv::Reader::from_reader(bytes).deserialize::<skycell::experiments::flights::ActionRow>() {
+        let m = row.map_err(|e| e.to_string())?.method;
+        if !methods.contains(&m) {
+            methods.push(m);
+        }
+    }
+    let flights = sc.config.eval.flights;
+    let mut rows = Vec::new();
+    for m in &methods {
+        let paths = skycell::experiments::score::read_csv(bytes, sc, flights, Some(m)).map_err(|e| e.to_string())?;
+        rows.extend(skycell::report::paths::rows(sc, m, &paths));
+    }
+    Ok(rows)
+}
+
+/// The one method of an actions.csv, else bad input naming them.
 fn only_method(rows: &[skycell::report::paths::PathRow], paths: &Path) -> Result<String, Failure> {
     let mut names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
     names.dedup();

@@ -60,7 +60,7 @@ pub struct MethodRow {
     pub heights_m: Vec<Vec<f64>>,
     /// Time to plan or train the method, seconds (not reproducible).
     pub plan_wall_s: f64,
-    /// Every evaluation flight's cells, per ABS (`paths.csv`; not in
+    /// Every evaluation flight's cells, per ABS (`actions.csv`; not in
     /// compare.json).
     #[serde(skip)]
     pub flight_paths: Vec<Vec<Vec<usize>>>,

@@ -1,4 +1,4 @@
-//! Flights out of skycell: one evaluation flight of `paths.csv` as the
+//! Flights out of skycell: one evaluation flight of `actions.csv` as the
 //! files that autopilots (QGroundControl, MAVLink), maps (KML, GeoJSON) and
 //! network simulators (ns-3) read (docs/export.md).
 //!
@@ -114,7 +114,7 @@ pub struct Flight {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("export: `{what}` = {value}: {rule}")]
 pub struct ExportError {
-    /// What was asked (`--method`, `--flight`, `--abs`, `paths.csv`).
+    /// What was asked (`--method`, `--flight`, `--abs`, the flight's rows).
     pub what: String,
     /// The value asked for.
     pub value: String,
@@ -150,7 +150,7 @@ impl GeoRef {
 }
 
 impl Flight {
-    /// Flight `flight` of `method` from the rows of `paths.csv`, on the
+    /// Flight `flight` of `method` from its places ([`PathRow`]), on the
     /// scenario that flew it.
     pub fn from_rows(
         sc: &Scenario,
@@ -169,7 +169,7 @@ impl Flight {
             return Err(err(
                 "--method",
                 method.into(),
-                format!("not in paths.csv{near} (it has: {})", methods.join(", ")),
+                format!("not in actions.csv{near} (it has: {})", methods.join(", ")),
             ));
         }
         let of_method: Vec<&PathRow> = rows.iter().filter(|r| r.method == method).collect();
@@ -187,14 +187,14 @@ impl Flight {
         for r in of_method.iter().filter(|r| r.flight == flight) {
             let Some(t) = tracks.get_mut(r.abs) else {
                 return Err(err(
-                    "paths.csv",
+                    "the flight",
                     format!("abs {}", r.abs),
                     format!("the scenario has {} ABSs", sc.num_abs),
                 ));
             };
             if r.step != t.points.len() {
                 return Err(err(
-                    "paths.csv",
+                    "the flight",
                     format!("step {} of ABS {}", r.step, r.abs),
                     "steps must run 0, 1, 2, ...".into(),
                 ));
@@ -204,7 +204,7 @@ impl Flight {
         }
         for t in &mut tracks {
             let Some(last) = t.points.last() else {
-                return Err(err("paths.csv", format!("ABS {}", t.abs), format!("no rows in flight {flight}")));
+                return Err(err("the flight", format!("ABS {}", t.abs), format!("no rows in flight {flight}")));
             };
             let end = sc.grid.centre(sc.end[t.abs]);
             t.landed = last.x_m == end[0] && last.y_m == end[1];

@@ -42,7 +42,7 @@ pub struct Summary {
     /// `trajectories`, m (empty with one level).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub heights_m: Vec<Vec<f64>>,
-    /// Every evaluation flight's cells, per ABS (`paths.csv`; not in
+    /// Every evaluation flight's cells, per ABS (`actions.csv`; not in
     /// summary.json).
     #[serde(skip)]
     pub flight_paths: Vec<Vec<Vec<usize>>>,

@@ -1,13 +1,14 @@
-//! `paths.csv`: every evaluation flight's places, one row per method,
-//! flight, step and ABS (`method,flight,step,t_s,abs,x_m,y_m,h_m`), what
-//! `skycell train` and `skycell compare` flew; `skycell export` reads it.
+//! Flights as places: one row per method, flight, step and ABS
+//! (`method,flight,step,t_s,abs,x_m,y_m,h_m`), from the moves `skycell
+//! train` and `skycell compare` write (`actions.csv`); what `skycell
+//! export` turns into other formats.
 //!
 //! An ABS's rows run from its start (step 0) to its landing (or step T):
 //! a landed ABS has no further rows.
 
 use serde::{Deserialize, Serialize};
 
-use super::csv::{records, shortest};
+use super::csv::shortest;
 use crate::scenario::Scenario;
 
 /// One ABS's place at one step of one flight.
@@ -59,49 +60,21 @@ pub fn rows<'a>(sc: &'a Scenario, method: &'a str, paths: &'a [Vec<Vec<usize>>])
     })
 }
 
-/// `paths.csv` of several methods, in the order given.
-pub fn csv<'a>(sc: &'a Scenario, methods: impl IntoIterator<Item = (&'a str, &'a [Vec<Vec<usize>>])>) -> Vec<u8> {
-    records(methods.into_iter().flat_map(|(m, p)| rows(sc, m, p)))
-}
-
-/// Reads `paths.csv`; an error names the row (1-based, the header being
-/// row 1) and what is wrong with it.
-pub fn read(bytes: &[u8]) -> Result<Vec<PathRow>, String> {
-    let mut r = ::csv::Reader::from_reader(bytes);
-    let mut out = Vec::new();
-    for (i, row) in r.deserialize::<PathRow>().enumerate() {
-        let row = row.map_err(|e| format!("row {}: {e}", i + 2))?;
-        for (k, v) in [("t_s", row.t_s), ("x_m", row.x_m), ("y_m", row.y_m), ("h_m", row.h_m)] {
-            if !v.is_finite() {
-                return Err(format!("row {}: `{k}` = {v}: must be finite", i + 2));
-            }
-        }
-        out.push(row);
-    }
-    Ok(out)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn rows_are_cell_centres_at_their_times_and_read_back_equal() {
+    fn rows_are_cell_centres_at_their_times() {
         let sc = crate::config::tiny().validate().unwrap();
         // Two flights of two ABSs; the second ABS of flight 1 lands early.
         let paths = vec![vec![vec![0, 1, 2], vec![5, 4, 3]], vec![vec![0, 6, 12], vec![5, 11]]];
-        let bytes = csv(&sc, [("direct", paths.as_slice())]);
-        let text = String::from_utf8(bytes.clone()).unwrap();
-        assert!(text.starts_with("method,flight,step,t_s,abs,x_m,y_m,h_m\ndirect,0,0,0,0,50,50,100\n"), "{text}");
-        let back = read(&bytes).unwrap();
+        let back: Vec<PathRow> = rows(&sc, "direct", &paths).collect();
         assert_eq!(back.len(), 3 + 3 + 3 + 2);
+        assert_eq!((back[0].x_m, back[0].y_m, back[0].h_m), (50.0, 50.0, 100.0));
         // Cell 6 of the 6 x 6 grid of 100 m cells is the second row's first.
         let r = &back[7];
         assert_eq!((r.flight, r.step, r.abs, r.x_m, r.y_m), (1, 1, 0, 50.0, 150.0));
         assert_eq!(r.t_s, sc.step_s);
-        let bad = text.replace("direct,0,1,", "direct,0,x,");
-        assert!(read(bad.as_bytes()).unwrap_err().starts_with("row 3: "));
-        let nan = text.replacen(",50,50,100", ",NaN,50,100", 1);
-        assert!(read(nan.as_bytes()).unwrap_err().contains("`x_m` = NaN"));
     }
 }
