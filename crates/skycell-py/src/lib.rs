@@ -125,6 +125,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::config_file_toml, m)?)?;
     m.add_function(wrap_pyfunction!(runs::train, m)?)?;
     m.add_function(wrap_pyfunction!(runs::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::score, m)?)?;
     m.add_function(wrap_pyfunction!(runs::methods, m)?)?;
     m.add_function(wrap_pyfunction!(runs::rollout, m)?)?;
     m.add("VERSION", skycell::VERSION)?;

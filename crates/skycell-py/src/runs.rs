@@ -43,6 +43,41 @@ pub(crate) fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, n
     })
 }
 
+/// `skycell score`: the moves of `actions_csv` (`flight,step,abs,action`,
+/// every evaluation flight) flown by compare's evaluator, beside the
+/// reference (with `reference`); returns compare.json as text, the scored
+/// row first.
+#[pyfunction]
+#[pyo3(signature = (config_text, overrides, actions_csv, name, samples = 64, reference = true))]
+pub(crate) fn score(
+    py: Python<'_>,
+    config_text: &str,
+    overrides: Vec<String>,
+    actions_csv: &str,
+    name: String,
+    samples: usize,
+    reference: bool,
+) -> PyResult<String> {
+    use skycell::experiments::{compare, score};
+    use skycell::planning::{PLANNERS, Planner, Role};
+    let sc = scenario_of(config_text, &overrides)?;
+    if samples == 0 || samples > 100_000 {
+        return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
+    }
+    let flights = sc.config.eval.flights;
+    let paths = score::read_csv(actions_csv.as_bytes(), &sc, flights, None).map_err(value_error)?;
+    py.detach(move || {
+        let row = score::score(&sc, &name, paths).map_err(value_error)?;
+        let role = if sc.motion.moves() { Role::MovingReference } else { Role::Reference };
+        let planners: Vec<&dyn Planner> =
+            if reference { PLANNERS.iter().copied().filter(|p| p.role() == role).collect() } else { Vec::new() };
+        let mut cmp = compare::compare(&sc, &planners, flights, samples, None);
+        cmp.methods.insert(0, row);
+        compare::set_gaps(&mut cmp);
+        serde_json::to_string(&cmp).map_err(value_error)
+    })
+}
+
 /// The methods of `skycell compare`, `(name, about)` in table order, from
 /// the library's planner registry.
 #[pyfunction]

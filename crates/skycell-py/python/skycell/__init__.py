@@ -17,6 +17,7 @@ from typing import Any
 from . import _core
 from ._config import SECTIONS, resolve, toml_value, with_python_words
 from .envs import ACTIONS, ACTIONS_3D, BatchEnv, GymEnv, ParallelEnv, StepResult
+from .evaluate import Evaluation, evaluate
 
 __version__ = _core.VERSION
 
@@ -66,6 +67,7 @@ __all__ = [
     "ACTIONS",
     "ACTIONS_3D",
     "BatchEnv",
+    "Evaluation",
     "GymEnv",
     "METHODS",
     "ParallelEnv",
@@ -73,6 +75,7 @@ __all__ = [
     "StepResult",
     "compare",
     "default_config",
+    "evaluate",
     "parallel_env",
     "resolve",
     "toml_value",
