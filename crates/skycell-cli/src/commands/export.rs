@@ -32,6 +32,7 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
         None => only_method(&rows, &paths)?,
     };
     let flight = Flight::from_rows(&sc, &rows, &method, a.flight, takeoff).map_err(input)?;
+    format.check(&flight).map_err(|e| input(anyhow!("`--format {}`: {e}", format.name())))?;
     let files = targets(format, &a.out, a.abs, sc.num_abs)?;
     if !a.quiet && cfg.area.origin_lat_deg == 0.0 && cfg.area.origin_lon_deg == 0.0 && format.name() != "ns2" {
         eprintln!(

@@ -37,6 +37,11 @@ pub trait Format: Sync {
     fn per_abs(&self) -> bool {
         false
     }
+    /// Whether the format can hold `flight` (else why not).
+    fn check(&self, flight: &Flight) -> Result<(), String> {
+        let _ = flight;
+        Ok(())
+    }
     /// The file's bytes: `abs` names the one ABS of a per-ABS format.
     fn write(&self, flight: &Flight, abs: usize) -> Vec<u8>;
 }

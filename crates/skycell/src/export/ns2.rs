@@ -1,8 +1,10 @@
 //! The ns-2 movement trace that ns-3's `Ns2MobilityHelper` reads: node j is
 //! ABS j, placed at its start (`set X_`, `Y_`, `Z_`) and sent at each step
 //! to its next place with the speed that reaches it one step later
-//! (`setdest`); a change of height is set at the step it is reached (ns-2's
-//! `setdest` moves in the plane). Local metres of the area, times in s.
+//! (`setdest`). Local metres of the area, times in s. ns-2's `setdest`
+//! moves in the plane, and ns-3's helper (3.37) moves a node back to its
+//! first place on a timed `set Z_`: a flight that changes height is
+//! refused (its CSV or KML keeps the heights).
 
 use super::{Flight, Format, num};
 
@@ -18,6 +20,18 @@ impl Format for Ns2 {
     }
     fn extension(&self) -> &'static str {
         "ns_movements"
+    }
+    fn check(&self, flight: &Flight) -> Result<(), String> {
+        for t in &flight.tracks {
+            if let Some(p) = t.points.iter().find(|p| p.h_m != t.points[0].h_m) {
+                return Err(format!(
+                    "ABS {} changes height at step {} ({} m to {} m): an ns-2 trace moves in the plane; \
+                     export `csv` or `kml` for a flight over several levels",
+                    t.abs, p.step, t.points[0].h_m, p.h_m
+                ));
+            }
+        }
+        Ok(())
     }
     fn write(&self, flight: &Flight, _abs: usize) -> Vec<u8> {
         let mut out = String::new();
@@ -44,9 +58,6 @@ impl Format for Ns2 {
                         num(b.y_m),
                         num(speed)
                     ));
-                }
-                if b.h_m != a.h_m {
-                    out.push_str(&format!("$ns_ at {} \"$node_({j}) set Z_ {}\"\n", num(b.t_s), num(b.h_m)));
                 }
             }
         }

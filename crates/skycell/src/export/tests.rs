@@ -124,3 +124,17 @@ fn the_mission_takes_off_flies_each_step_and_lands_at_the_end() {
     assert!(wpl.starts_with("QGC WPL 110\n0\t1\t0\t16\t"));
     assert_eq!(wpl.lines().count(), 2 + items.len());
 }
+
+#[test]
+fn an_ns2_trace_refuses_a_flight_that_changes_height() {
+    let (sc, rows) = tiny_rows();
+    let mut f = Flight::from_rows(&sc, &rows, "direct", 0, 0).unwrap();
+    assert!(ns2::Ns2.check(&f).is_ok());
+    f.tracks[1].points[3].h_m = 150.0;
+    let e = ns2::Ns2.check(&f).unwrap_err();
+    assert!(e.contains("ABS 1 changes height at step 3 (100 m to 150 m)"), "{e}");
+    // The formats that keep heights take it.
+    for format in FORMATS.iter().filter(|x| x.name() != "ns2") {
+        assert!(format.check(&f).is_ok(), "{}", format.name());
+    }
+}
