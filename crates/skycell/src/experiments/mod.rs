@@ -5,6 +5,7 @@
 
 pub mod compare;
 pub mod flights;
+pub mod leaderboard;
 pub mod score;
 pub mod study;
 pub mod suite;

@@ -142,7 +142,7 @@ fn step_ratio_block(artefact: &str) -> Result<String, String> {
 }
 
 /// The block of `kind` from an artefact's text.
-pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
+pub fn render(kind: &str, path: &str, artefact: &str) -> Result<String, String> {
     match kind {
         "compare" => {
             let c: Comparison = parse(artefact)?;
@@ -173,10 +173,25 @@ pub fn render(kind: &str, artefact: &str) -> Result<String, String> {
             }
             compare::channels_markdown(&cs)
         }
+        "leaderboard" => {
+            let studies: Vec<SuiteStudy> = if path.contains(',') { parse(artefact)? } else { vec![parse(artefact)?] };
+            let named = path
+                .split(',')
+                .map(|p| {
+                    std::path::Path::new(p)
+                        .parent()
+                        .and_then(|d| d.file_name())
+                        .map_or(p.to_string(), |n| n.to_string_lossy().into_owned())
+                })
+                .zip(studies)
+                .map(|(n, s)| fresh(if s.version.is_empty() { "unrecorded" } else { &s.version }).map(|_| (n, s)))
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(crate::experiments::leaderboard::markdown(&named))
+        }
         "toml" => Ok(format!("```toml\n{artefact}```\n")),
         "file" => Ok(artefact.to_string()),
         other => Err(format!(
-            "unknown kind `{other}` (compare, channels, suite-summary, paper, bench, step-ratio, toml, file)"
+            "unknown kind `{other}` (compare, channels, suite-summary, leaderboard, paper, bench, step-ratio, toml, file)"
         )),
     }
 }
@@ -270,7 +285,7 @@ pub fn refresh(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Res
     for b in blocks(page)? {
         let art = |why: String| DocsError::Artefact { line: b.line, path: b.path.clone(), why };
         let text = read_all(&b.path, read).map_err(art)?;
-        let body = render(&b.kind, &text).map_err(art)?;
+        let body = render(&b.kind, &b.path, &text).map_err(art)?;
         out.push_str(&page[last..b.body.start]);
         out.push_str(&body);
         if !body.is_empty() && !body.ends_with('\n') {
@@ -419,7 +434,7 @@ mod tests {
     #[test]
     fn the_compare_block_names_the_reference_and_its_certified_range() {
         let json = tiny_comparison();
-        let line = render("compare", &json).unwrap();
+        let line = render("compare", "docs/x/compare.json", &json).unwrap();
         let c: Comparison = serde_json::from_str(&json).unwrap();
         let o = c.optimum.unwrap();
         assert!(line.contains("proven optimum"), "{line}");
