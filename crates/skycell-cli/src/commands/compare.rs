@@ -219,7 +219,8 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
         let fig = figures::flight_profiles(sc, &profiles, st).map_err(|e| anyhow!("figure: {e}"))?;
         write_figure(out, "profiles", &fig)?;
     }
-    // The gaps' half-widths: each method's own 95% CI over the flights,
+    // The gaps' half-widths: their paired 95% CI where the comparison has
+    // per-flight values, else each method's own 95% CI over the flights
     // relative to the reference's mean (sum-rate gaps only).
     let ref_row = reference(cmp).and_then(|(n, _)| cmp.methods.iter().find(|r| r.name == n));
     let by_rate = cmp.objective == skycell::config::Objective::SumRate;
@@ -231,8 +232,9 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
             mean: r.avg_sum_rate.mean,
             ci95: r.avg_sum_rate.ci95,
             gap_pct: r.gap_to_optimum_pct,
-            gap_ci_pct: match ref_row {
-                Some(o) if by_rate => 100.0 * r.avg_sum_rate.ci95 / o.avg_sum_rate.mean,
+            gap_ci_pct: match (r.gap_ci95_pct, ref_row) {
+                (Some(ci), _) => ci,
+                (None, Some(o)) if by_rate => 100.0 * r.avg_sum_rate.ci95 / o.avg_sum_rate.mean,
                 _ => 0.0,
             },
         })
