@@ -26,10 +26,11 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
     }
     let cfg = skycell::config::Config::from_file_with_overrides(&config, &[]).map_err(input)?;
     let sc = cfg.validate().map_err(input)?;
-    let rows = places(&sc, read_text(&paths)?.as_bytes()).map_err(|e| input(anyhow!("{}: {e}", paths.display())))?;
+    let (methods, rows) =
+        places(&sc, read_text(&paths)?.as_bytes()).map_err(|e| input(anyhow!("{}: {e}", paths.display())))?;
     let method = match &a.method {
         Some(m) => m.clone(),
-        None => only_method(&rows, &paths)?,
+        None => only_method(&methods, &paths)?,
     };
     let flight = Flight::from_rows(&sc, &rows, &method, a.flight, takeoff).map_err(input)?;
     format.check(&flight).map_err(|e| input(anyhow!("`--format {}`: {e}", format.name())))?;
@@ -51,8 +52,10 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Every method's flights of an actions.csv, as places.
-fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Vec<skycell::report::paths::PathRow>, String> {
+/// The methods of an actions.csv, in its order, and their flights as places.
+type Places = (Vec<String>, Vec<skycell::report::paths::PathRow>);
+
+fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Places, String> {
     let mut methods: Vec<String> = Vec::new();
     for row in ::csv::Reader::from_reader(bytes).deserialize::<skycell::experiments::flights::ActionRow>() {
         let m = row.map_err(|e| e.to_string())?.method;
@@ -66,20 +69,18 @@ fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Vec<skycell:
         let paths = skycell::experiments::score::read_csv(bytes, sc, flights, Some(m)).map_err(|e| e.to_string())?;
         rows.extend(skycell::report::paths::rows(sc, m, &paths));
     }
-    Ok(rows)
+    Ok((methods, rows))
 }
 
 /// The one method of an actions.csv, else bad input naming them.
-fn only_method(rows: &[skycell::report::paths::PathRow], paths: &Path) -> Result<String, Failure> {
-    let mut names: Vec<&str> = rows.iter().map(|r| r.method.as_str()).collect();
-    names.dedup();
-    names.sort_unstable();
-    names.dedup();
-    match names[..] {
-        [one] => Ok(one.to_string()),
-        _ => {
-            Err(input(anyhow!("{} holds the methods {}: name one with `--method`", paths.display(), names.join(", "))))
-        }
+fn only_method(methods: &[String], paths: &Path) -> Result<String, Failure> {
+    match methods {
+        [one] => Ok(one.clone()),
+        _ => Err(input(anyhow!(
+            "{} holds the methods {}: name one with `--method`",
+            paths.display(),
+            methods.join(", ")
+        ))),
     }
 }
 

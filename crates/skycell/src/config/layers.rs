@@ -45,18 +45,6 @@ impl Config {
         }
         c
     }
-
-    /// The file keys made absolute-or-relative to `dir` where they are
-    /// relative (how a written `config.toml` is read back from elsewhere).
-    pub fn with_paths_from(&self, dir: &Path) -> Self {
-        let mut c = self.clone();
-        for path in [&mut c.users.trace, &mut c.channel.map] {
-            if !path.is_empty() && Path::new(path.as_str()).is_relative() {
-                *path = lexically_normal(&dir.join(path.as_str())).to_string_lossy().into_owned();
-            }
-        }
-        c
-    }
 }
 
 /// The merged table of `path` and the files it extends.
@@ -282,7 +270,8 @@ mod tests {
         let w = c.with_paths_relative_to(Path::new("docs/compare-city"));
         assert_eq!(w.channel.map, "../../data/city/map.json");
         assert_eq!(w.users.trace, "/abs/trace.csv");
-        let back = w.with_paths_from(Path::new("docs/compare-city"));
-        assert_eq!(back.channel.map, "data/city/map.json");
+        // Read back from the written file's folder, it is the same file.
+        let back = lexically_normal(&Path::new("docs/compare-city").join(&w.channel.map));
+        assert_eq!(back, Path::new("data/city/map.json"));
     }
 }
