@@ -219,14 +219,13 @@ pub fn compare(
 /// the sum-rate (the per-flight differences).
 pub fn set_gaps(c: &mut Comparison) {
     let Some((name, _)) = reference(c) else { return };
-    let Some(best) = c.methods.iter().find(|r| r.name == name).cloned() else { return };
     let measure = |r: &MethodRow| r.energy_efficiency.unwrap_or(r.avg_sum_rate.mean);
-    let opt = measure(&best);
+    let reference = c.methods.iter().find(|r| r.name == name).map(|r| (measure(r), r.per_flight.clone()));
+    let Some((opt, best)) = reference else { return };
     let paired = c.objective == Objective::SumRate;
     for r in &mut c.methods {
         r.gap_to_optimum_pct = Some(100.0 * (opt - measure(r)) / opt);
-        r.gap_ci95_pct =
-            if paired { super::flights::paired_gap_ci95_pct(&r.per_flight, &best.per_flight) } else { None };
+        r.gap_ci95_pct = if paired { super::flights::paired_gap_ci95_pct(&r.per_flight, &best) } else { None };
     }
 }
 
