@@ -11,20 +11,8 @@ use common::*;
 
 /// A tiny compare output (direct and optimum) placed in Munich.
 fn compared(name: &str) -> PathBuf {
-    let dir = tmp(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    let cfg = dir.join("tiny.toml");
-    std::fs::write(&cfg, TINY.replace("grid = 6", "grid = 6\norigin_lat_deg = 48.137\norigin_lon_deg = 11.575"))
-        .unwrap();
-    let out = dir.join("cmp");
-    skycell()
-        .args(["compare", "--quiet", "--no-replay", "--samples", "2", "--methods", "direct,optimum", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out)
-        .assert()
-        .success();
-    out
+    let placed = TINY.replace("grid = 6", "grid = 6\norigin_lat_deg = 48.137\norigin_lon_deg = 11.575");
+    compare_tiny(name, &placed, "2", "direct,optimum").1
 }
 
 fn export(from: &Path, args: &[&str], out: &Path) -> assert_cmd::assert::Assert {

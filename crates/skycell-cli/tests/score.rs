@@ -11,19 +11,7 @@ use serde_json::Value;
 use common::*;
 
 fn compared(name: &str) -> (PathBuf, PathBuf) {
-    let dir = tmp(name);
-    std::fs::create_dir_all(&dir).unwrap();
-    let cfg = dir.join("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let out = dir.join("cmp");
-    skycell()
-        .args(["compare", "--quiet", "--no-replay", "--samples", "4", "--methods", "direct,greedy,optimum", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(&out)
-        .assert()
-        .success();
-    (cfg, out)
+    compare_tiny(name, TINY, "4", "direct,greedy,optimum")
 }
 
 fn row<'a>(c: &'a Value, name: &str) -> &'a Value {

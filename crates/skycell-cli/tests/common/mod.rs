@@ -61,6 +61,30 @@ position = [300.0, 300.0]
 flights = 8
 "#;
 
+/// A compare of `config` (written to `<tmp name>/tiny.toml`) with
+/// `samples` and `methods` into `<tmp name>/cmp`, without the replay:
+/// (the config file, the output folder).
+pub fn compare_tiny(
+    name: &str,
+    config: &str,
+    samples: &str,
+    methods: &str,
+) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = tmp(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, config).unwrap();
+    let out = dir.join("cmp");
+    skycell()
+        .args(["compare", "--quiet", "--no-replay", "--samples", samples, "--methods", methods, "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success();
+    (cfg, out)
+}
+
 /// TINY with pedestrians fast enough to cross cells during the flight.
 pub fn tiny_moving(dir: &Path) -> std::path::PathBuf {
     std::fs::create_dir_all(dir).unwrap();
