@@ -86,7 +86,7 @@ pub fn read_csv(
 }
 
 /// The moves of a `.npy` array of shape (flights, steps, J) (float64,
-/// int64 or int32): entry [f][t][j] is ABS j's action at step t of flight
+/// int64 or int32): entry `[f][t][j]` is ABS j's action at step t of flight
 /// f, and -1 once it has landed (every later entry too), as each flight's
 /// paths.
 pub fn read_npy(bytes: &[u8], sc: &Scenario, flights: usize) -> Result<Vec<Vec<Vec<usize>>>, ScoreError> {
