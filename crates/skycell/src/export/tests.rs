@@ -81,7 +81,7 @@ fn utc_times_round_trip_and_impossible_dates_are_refused() {
     }
 }
 
-/// The tiny scenario's direct flight, as `paths.csv` rows.
+/// The tiny scenario's direct flight, as place rows.
 fn tiny_rows() -> (std::sync::Arc<crate::scenario::Scenario>, Vec<paths::PathRow>) {
     let sc = crate::config::tiny().validate().unwrap();
     let direct = crate::policy::Direct { grid: &sc.grid, end: &sc.end };
