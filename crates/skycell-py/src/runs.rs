@@ -59,7 +59,6 @@ pub(crate) fn score(
     reference: bool,
 ) -> PyResult<String> {
     use skycell::experiments::{compare, score};
-    use skycell::planning::{PLANNERS, Planner, Role};
     let sc = scenario_of(config_text, &overrides)?;
     if samples == 0 || samples > 100_000 {
         return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
@@ -68,9 +67,7 @@ pub(crate) fn score(
     let paths = score::read_csv(actions_csv.as_bytes(), &sc, flights, None).map_err(value_error)?;
     py.detach(move || {
         let row = score::score(&sc, &name, paths).map_err(value_error)?;
-        let role = if sc.motion.moves() { Role::MovingReference } else { Role::Reference };
-        let planners: Vec<&dyn Planner> =
-            if reference { PLANNERS.iter().copied().filter(|p| p.role() == role).collect() } else { Vec::new() };
+        let planners = if reference { skycell::planning::reference_planners(&sc) } else { Vec::new() };
         let mut cmp = compare::compare(&sc, &planners, flights, samples, None);
         cmp.methods.insert(0, row);
         compare::set_gaps(&mut cmp);

@@ -41,6 +41,9 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     }
     let sc = cfg.validate().map_err(input)?;
     check_samples(a.samples)?;
+    // Outside methods, scored on the same flights before anything trains
+    // or plans (a bad file stops the run at once).
+    let added = added(&a, &sc)?;
     // The registry's order, whatever the order given (clap checked the names).
     let planners: Vec<&dyn Planner> =
         planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
@@ -54,18 +57,7 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     if let (Some(seeds), Some(first)) = (&a.seeds, first_row) {
         cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0, first)?);
     }
-    // Outside methods, scored on the same flights.
-    for add in &a.add {
-        let (name, file) = add
-            .split_once('=')
-            .filter(|(n, f)| !n.trim().is_empty() && !f.trim().is_empty())
-            .ok_or_else(|| input(anyhow!("`--add {add}`: expected NAME=FILE")))?;
-        if cmp.methods.iter().any(|r| r.name == name.trim()) {
-            return Err(input(anyhow!("`--add {add}`: a method `{}` is in the table already", name.trim())));
-        }
-        let row = super::score::scored(&sc, name.trim(), Path::new(file.trim()), None)?;
-        cmp.methods.push(row);
-    }
+    cmp.methods.extend(added);
     skycell::experiments::compare::set_gaps(&mut cmp);
     write_outputs(&sc, &cmp, &out, a.style.into())?;
     if !a.no_replay {
@@ -121,6 +113,25 @@ pub fn compare_cached(
         }
     }
     cmp
+}
+
+/// The rows of `--add NAME=FILE`: each method's moves scored on `sc`'s
+/// evaluation flights; a name of the table's methods or given twice is
+/// refused.
+fn added(a: &CompareArgs, sc: &Arc<Scenario>) -> Result<Vec<skycell::experiments::compare::MethodRow>, Failure> {
+    let mut rows: Vec<skycell::experiments::compare::MethodRow> = Vec::new();
+    for add in &a.add {
+        let (name, file) = add
+            .split_once('=')
+            .map(|(n, f)| (n.trim(), f.trim()))
+            .filter(|(n, f)| !n.is_empty() && !f.is_empty())
+            .ok_or_else(|| input(anyhow!("`--add {add}`: expected NAME=FILE")))?;
+        if a.methods.iter().any(|m| m == name) || rows.iter().any(|r| r.name == name) {
+            return Err(input(anyhow!("`--add {add}`: a method `{name}` is in the table already")));
+        }
+        rows.push(super::score::scored(sc, name, Path::new(file), None)?);
+    }
+    Ok(rows)
 }
 
 /// `--samples` within its range.
@@ -240,14 +251,14 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
         })
         .collect();
     // The bound is on the sum-rate: drawn only where the bars are the objective.
-    let bound = ref_row.and(reference(cmp)).and_then(|(_, o)| o.upper_bound).filter(|_| by_rate);
+    let bound =
+        reference(cmp).and_then(|(_, o)| o.upper_bound).filter(|b| by_rate && ref_row.is_some() && b.is_finite());
     let what = if by_rate { "sum-rate" } else { "energy efficiency" };
     let desc = match reference(cmp) {
         Some((n, _)) => format!("gap to {} in {what} (%)", figure_label(cmp, &sc.config.learning, n)),
         None => String::new(),
     };
-    let fig = figures::comparison(&bars, bound.filter(|b| b.is_finite()), cmp.flights, &desc, st)
-        .map_err(|e| anyhow!("figure: {e}"))?;
+    let fig = figures::comparison(&bars, bound, cmp.flights, &desc, st).map_err(|e| anyhow!("figure: {e}"))?;
     write_figure(out, "compare", &fig)?;
     Ok(())
 }

@@ -56,20 +56,10 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
 type Places = (Vec<String>, Vec<skycell::report::paths::PathRow>);
 
 fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Places, String> {
-    let mut methods: Vec<String> = Vec::new();
-    for row in ::csv::Reader::from_reader(bytes).deserialize::<skycell::experiments::flights::ActionRow>() {
-        let m = row.map_err(|e| e.to_string())?.method;
-        if !methods.contains(&m) {
-            methods.push(m);
-        }
-    }
     let flights = sc.config.eval.flights;
-    let mut rows = Vec::new();
-    for m in &methods {
-        let paths = skycell::experiments::score::read_csv(bytes, sc, flights, Some(m)).map_err(|e| e.to_string())?;
-        rows.extend(skycell::report::paths::rows(sc, m, &paths));
-    }
-    Ok((methods, rows))
+    let by_method = skycell::experiments::score::read_csv_methods(bytes, sc, flights).map_err(|e| e.to_string())?;
+    let rows = by_method.iter().flat_map(|(m, paths)| skycell::report::paths::rows(sc, m, paths)).collect();
+    Ok((by_method.into_iter().map(|(m, _)| m).collect(), rows))
 }
 
 /// The one method of an actions.csv, else bad input naming them.

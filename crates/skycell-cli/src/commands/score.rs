@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use anyhow::anyhow;
 use skycell::experiments::compare::MethodRow;
-use skycell::planning::{self, Planner, Role};
+use skycell::planning;
 use skycell::scenario::Scenario;
 
 use super::compare::{check_samples, compare_cached, write_outputs};
@@ -23,13 +23,7 @@ pub fn score(a: ScoreArgs) -> Result<(), Failure> {
     let row = scored(&sc, &name, &a.actions, a.method.as_deref())?;
     // The reference of the scenario (none with --no-reference), on the same
     // flights, from the optimum cache where it has it.
-    let moving = sc.motion.moves();
-    let role = if moving { Role::MovingReference } else { Role::Reference };
-    let planners: Vec<&dyn Planner> = if a.no_reference {
-        Vec::new()
-    } else {
-        planning::PLANNERS.iter().copied().filter(|p| p.role() == role).collect()
-    };
+    let planners = if a.no_reference { Vec::new() } else { planning::reference_planners(&sc) };
     let mut cmp = compare_cached(&OptimumCache::new(a.no_cache), &sc, &planners, a.samples, None);
     cmp.methods.insert(0, row);
     skycell::experiments::compare::set_gaps(&mut cmp);

@@ -34,6 +34,10 @@ fn refuse(place: impl Into<String>, rule: impl Into<String>) -> ScoreError {
     ScoreError { place: place.into(), rule: rule.into() }
 }
 
+/// Each evaluation flight's paths: per ABS its places from the start to
+/// its landing.
+pub type FlightPaths = Vec<Vec<Vec<usize>>>;
+
 /// The moves of a CSV with columns `flight,step,abs,action` (and
 /// optionally `method`: with `method` given, its rows only), as each
 /// flight's paths (per ABS its places from the start to its landing),
@@ -44,6 +48,28 @@ pub fn read_csv(
     flights: usize,
     method: Option<&str>,
 ) -> Result<Vec<Vec<Vec<usize>>>, ScoreError> {
+    let rows = csv_rows(bytes)?;
+    moves_of(rows.iter().filter(|(_, r)| method.is_none_or(|m| m == r.method)), sc, flights)
+}
+
+/// Every method of such a CSV (in the order they first appear) with its
+/// flights' paths, the file read once.
+pub fn read_csv_methods(bytes: &[u8], sc: &Scenario, flights: usize) -> Result<Vec<(String, FlightPaths)>, ScoreError> {
+    let rows = csv_rows(bytes)?;
+    let mut methods: Vec<&str> = Vec::new();
+    for (_, r) in &rows {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    methods
+        .iter()
+        .map(|&m| Ok((m.to_string(), moves_of(rows.iter().filter(|(_, r)| r.method == m), sc, flights)?)))
+        .collect()
+}
+
+/// The rows of such a CSV with their line numbers (the header is line 1).
+fn csv_rows(bytes: &[u8]) -> Result<Vec<(usize, ActionRow)>, ScoreError> {
     let mut r = ::csv::Reader::from_reader(bytes);
     let header = r.headers().map_err(|e| refuse("the header", e.to_string()))?.clone();
     let missing: Vec<&str> =
@@ -54,13 +80,21 @@ pub fn read_csv(
             format!("has no column {} (it has: {})", missing.join(", "), header.iter().collect::<Vec<_>>().join(", ")),
         ));
     }
+    r.deserialize::<ActionRow>()
+        .enumerate()
+        .map(|(i, row)| row.map(|row| (i + 2, row)).map_err(|e| refuse(format!("row {}", i + 2), e.to_string())))
+        .collect()
+}
+
+/// The paths of `rows` (one method's), each checked against `sc`.
+fn moves_of<'a>(
+    rows: impl Iterator<Item = &'a (usize, ActionRow)>,
+    sc: &Scenario,
+    flights: usize,
+) -> Result<Vec<Vec<Vec<usize>>>, ScoreError> {
     let mut moves: Vec<Vec<Vec<usize>>> = vec![vec![Vec::new(); sc.num_abs]; flights];
-    for (i, row) in r.deserialize::<ActionRow>().enumerate() {
-        let row = row.map_err(|e| refuse(format!("row {}", i + 2), e.to_string()))?;
-        if method.is_some_and(|m| m != row.method) {
-            continue;
-        }
-        let at = || format!("row {} (flight {}, step {}, ABS {})", i + 2, row.flight, row.step, row.abs);
+    for (line, row) in rows {
+        let at = || format!("row {line} (flight {}, step {}, ABS {})", row.flight, row.step, row.abs);
         if row.flight >= flights {
             return Err(refuse(
                 at(),

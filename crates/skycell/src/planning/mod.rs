@@ -73,6 +73,14 @@ pub fn default_names(c: &crate::config::Config) -> Vec<&'static str> {
     PLANNERS.iter().filter(|p| p.role().by_default(moving)).map(|p| p.name()).collect()
 }
 
+/// The planners of the reference row: with users who move the clairvoyant
+/// flight's, else the optimum's (what `skycell score` puts beside a
+/// scored method).
+pub fn reference_planners(sc: &crate::scenario::Scenario) -> Vec<&'static dyn Planner> {
+    let role = if sc.motion.moves() { Role::MovingReference } else { Role::Reference };
+    PLANNERS.iter().copied().filter(|p| p.role() == role).collect()
+}
+
 /// The names of the planners of `role`, in table order.
 pub fn names_of(role: Role) -> impl Iterator<Item = &'static str> {
     PLANNERS.iter().filter(move |p| p.role() == role).map(|p| p.name())
