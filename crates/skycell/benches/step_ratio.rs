@@ -27,10 +27,10 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 /// The paper scenario under another `[channel] model`.
-fn paper_under(model: skycell::config::PathLossModel) -> common::PaperStep {
+fn paper_under(model: &str) -> common::PaperStep {
     let mut c = skycell::config::Config::default();
-    c.channel.model = model;
-    if model == skycell::config::PathLossModel::Map {
+    c.channel.model = model.into();
+    if model == skycell::channel::map::MODEL_NAME {
         c.channel.map = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/maps/open.npy").into();
         c.channel.map_pixel_m = 100.0;
     }
@@ -39,8 +39,8 @@ fn paper_under(model: skycell::config::PathLossModel) -> common::PaperStep {
 
 fn main() {
     let mut paper_step = common::PaperStep::new();
-    let mut uma_step = paper_under(skycell::config::PathLossModel::Aerial(skycell::channel::Environment::Uma));
-    let mut map_step = paper_under(skycell::config::PathLossModel::Map);
+    let mut uma_step = paper_under("3gpp-uma-av");
+    let mut map_step = paper_under(skycell::channel::map::MODEL_NAME);
     let mut paper_draws = common::PaperDraws::new();
     let mut step = || paper_step.run();
     let mut draws = || paper_draws.run();

@@ -48,6 +48,7 @@ pub mod memory;
 pub mod mobility;
 pub mod planning;
 pub mod policy;
+pub mod registry;
 pub mod report;
 pub mod rng;
 pub mod scenario;

@@ -2,11 +2,11 @@
 //! loss with eta_LoS or eta_NLoS as the buildings decide.
 
 use skycell::channel::{AlHourani, horizontal_m};
-use skycell::config::{ChannelConfig, Config, PathLossModel};
+use skycell::config::{ChannelConfig, Config};
 
 fn map_config(file: &str) -> Config {
     let mut c = Config::default();
-    c.channel.model = PathLossModel::Map;
+    c.channel.model = "map".into();
     c.channel.map = format!("tests/data/maps/{file}");
     c.channel.map_pixel_m = 100.0;
     c

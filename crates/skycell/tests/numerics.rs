@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use skycell::allocation::{DualStop, NO_USER, Problem, Scratch, dual, exact};
-use skycell::channel::{AlHourani, Channel};
+use skycell::channel::{AlHourani, PathLoss};
 use skycell::config::{Config, Interference, Method};
 use skycell::training::{self, Silent};
 

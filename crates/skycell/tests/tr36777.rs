@@ -3,8 +3,8 @@
 //! Tables B-1 to B-3, and its output tr36777_values.csv), plus the
 //! models' limits and branch switches.
 
-use skycell::channel::{Aerial, Channel, ChannelModel, Environment, to_db};
-use skycell::config::{ChannelConfig, PathLossModel};
+use skycell::channel::{Aerial, AlHourani, Environment, PathLoss, to_db};
+use skycell::config::{ChannelConfig, Config};
 
 fn model(name: &str) -> Aerial {
     let env = match name {
@@ -96,33 +96,35 @@ fn the_free_space_term_is_forty_pi_over_three() {
     assert!((rma.los_db(300.0, 500.0) - free).abs() < 1e-9);
 }
 
+/// Each `[channel] model` name builds the model the report means: the
+/// scenario's gain table is that model's mean gain, computed here apart.
 #[test]
 fn the_config_chooses_the_model() {
-    for m in PathLossModel::ALL {
-        let c = ChannelConfig { model: m, ..ChannelConfig::default() };
-        let Some(got) = ChannelModel::statistical(&c) else {
-            assert_eq!(m, PathLossModel::Map, "only the map is built from its file");
-            continue;
-        };
-        match (m, got) {
-            (PathLossModel::AlHourani, ChannelModel::AlHourani(_)) => {}
-            (PathLossModel::Aerial(e), ChannelModel::Aerial(a)) => assert_eq!(a.environment, e),
-            (m, got) => panic!("{m:?} built {got:?}"),
-        }
-    }
-    // The names a file uses, each the model the report means.
+    let uma = |e| Box::new(Aerial::new(e, 2e9)) as Box<dyn PathLoss>;
     for (name, want) in [
-        ("al-hourani", PathLossModel::AlHourani),
-        ("3gpp-uma-av", PathLossModel::Aerial(Environment::Uma)),
-        ("3gpp-umi-av", PathLossModel::Aerial(Environment::Umi)),
-        ("3gpp-rma-av", PathLossModel::Aerial(Environment::Rma)),
-        ("map", PathLossModel::Map),
+        ("al-hourani", Box::new(AlHourani::from(&ChannelConfig::default())) as Box<dyn PathLoss>),
+        ("3gpp-uma-av", uma(Environment::Uma)),
+        ("3gpp-umi-av", uma(Environment::Umi)),
+        ("3gpp-rma-av", uma(Environment::Rma)),
     ] {
-        let c = skycell::config::Config::from_toml_str(&format!("[channel]\nmodel = \"{name}\"\n")).unwrap();
-        assert_eq!((c.channel.model, c.channel.model.name()), (want, name));
+        let mut c = Config::from_toml_str(&format!("[channel]\nmodel = \"{name}\"\n")).unwrap();
+        c.abs.altitudes_m = vec![35.0];
+        c.gbs.height_m = 25.0;
+        let sc = c.validate().unwrap();
+        assert_eq!(c.channel.model, name);
+        let k = sc.users.len();
+        for place in [0, 17, sc.grid.places() - 1] {
+            let (at, h) = (sc.grid.centre(place), sc.grid.height_m(place));
+            for (u, &p) in sc.users.iter().enumerate() {
+                let d = (at[0] - p[0]).hypot(at[1] - p[1]);
+                assert_eq!(sc.abs_gain[place * k + u], 1.0 / want.path_loss(h, d), "{name} place {place} user {u}");
+            }
+        }
+        let heights = sc.channel.heights_m();
+        assert_eq!(heights, want.heights_m(), "{name}");
     }
-    let e = skycell::config::Config::from_toml_str("[channel]\nmodel = \"3gpp-uma\"\n").unwrap_err().to_string();
-    assert!(e.contains("line 2") && e.contains("`3gpp-uma`") && e.contains("`3gpp-uma-av`"), "{e}");
+    let e = Config::from_toml_str("[channel]\nmodel = \"3gpp-uma\"\n").unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[channel] model") && e.contains("\"3gpp-uma\"") && e.contains("\"3gpp-uma-av\""), "{e}");
 }
 
 /// With shadowing, the scenario's gains are one draw per (place, user):
@@ -130,10 +132,9 @@ fn the_config_chooses_the_model() {
 /// path loss is the link's LoS or NLoS loss shifted by a finite number of dB.
 #[test]
 fn a_shadowed_scenario_is_one_repeatable_draw() {
-    use skycell::config::Config;
     let cfg = |seed: u64| {
         let mut c = Config::default();
-        c.channel.model = PathLossModel::Aerial(Environment::Uma);
+        c.channel.model = "3gpp-uma-av".into();
         c.channel.shadowing = true;
         c.channel.shadow_seed = seed;
         c.validate().unwrap()
@@ -144,7 +145,7 @@ fn a_shadowed_scenario_is_one_repeatable_draw() {
     assert_ne!(a.abs_gain, other.abs_gain);
     let mean = {
         let mut c = Config::default();
-        c.channel.model = PathLossModel::Aerial(Environment::Uma);
+        c.channel.model = "3gpp-uma-av".into();
         c.validate().unwrap()
     };
     let k = a.users.len();

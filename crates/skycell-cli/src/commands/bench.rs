@@ -33,7 +33,7 @@ struct Bench {
 /// LoS queries a second over every (place, user) link of a map scenario,
 /// repeated for at least half a second, the places split over the pool.
 fn map_speed(sc: &skycell::scenario::Scenario, pool: &rayon::ThreadPool) -> Option<f64> {
-    let skycell::channel::ChannelModel::Map(m) = &sc.channel else { return None };
+    let m = sc.channel.map()?;
     let links = (sc.grid.places() * sc.users.len()) as f64;
     let start = Instant::now();
     let mut rounds = 0u64;

@@ -4,7 +4,7 @@
 
 use anyhow::anyhow;
 use skycell::channel::fit::{binned, fit_al_hourani};
-use skycell::channel::{ChannelModel, HeightMap, elevation_deg, horizontal_m};
+use skycell::channel::{HeightMap, budget, elevation_deg, horizontal_m};
 use skycell::scenario::Scenario;
 
 use crate::cli::ChannelArgs;
@@ -19,14 +19,10 @@ pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
     if !(h.is_finite() && h > 0.0) {
         return Err(input(anyhow!("`--altitude-m` is {h}; must be finite and > 0")));
     }
-    if let ChannelModel::Aerial(m) = &sc.channel
-        && !m.environment.holds_at(h)
+    if let Some((lo, hi)) = sc.channel.heights_m()
+        && !(h > lo && h <= hi)
     {
-        let (lo, hi) = m.environment.heights_m();
-        return Err(input(anyhow!(
-            "`--altitude-m` is {h}; {} holds for heights in ({lo}, {hi}] m",
-            cfg.channel.model.name()
-        )));
+        return Err(input(anyhow!("`--altitude-m` is {h}; {} holds for heights in ({lo}, {hi}] m", cfg.channel.model)));
     }
     if !(a.max_distance_m.is_finite() && a.max_distance_m >= 0.0 && a.max_distance_m <= 1e7) {
         return Err(input(anyhow!("`--max-distance-m` is {}; must be in 0..=1e7", a.max_distance_m)));
@@ -49,13 +45,14 @@ pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
         return fit(&sc, &heights, rows, a.step_m);
     }
     let mut w = csv::Writer::from_writer(std::io::stdout().lock());
+    let Some(model) = sc.channel.statistical() else {
+        return Err(input(anyhow!(
+            "model \"{}\": a link's loss depends on where it is, not on its distance alone; use `--fit` (its LoS share over elevation) or `--coverage FILE.png`",
+            cfg.channel.model
+        )));
+    };
     for i in 0..=rows {
-        let Some(row) = sc.channel.budget(h, i as f64 * a.step_m) else {
-            return Err(input(anyhow!(
-                "model \"map\": a link's loss depends on where it is, not on its distance alone; use `--fit` (its LoS share over elevation) or `--coverage FILE.png`"
-            )));
-        };
-        w.serialize(row)?;
+        w.serialize(budget(model, h, i as f64 * a.step_m))?;
     }
     w.flush()?;
     Ok(())
@@ -88,21 +85,26 @@ fn coverage(sc: &Scenario, at: Option<&str>, h: f64, png: &std::path::Path) -> R
 /// `heights` over `rows + 1` distances `step_m` apart, or to a map's LoS
 /// shares over elevation.
 fn fit(sc: &Scenario, heights: &[f64], rows: usize, step_m: f64) -> Result<(), Failure> {
-    let samples = match (&sc.channel, sc.channel.as_channel()) {
+    let samples = match (sc.channel.map(), sc.channel.statistical()) {
         // A map: every (cell centre at each height, user) link, LoS or not.
-        (ChannelModel::Map(m), _) => binned(&map_decisions(sc, &m.map, heights)),
-        (_, Some(m)) => heights
+        (Some(m), _) => binned(&map_decisions(sc, &m.map, heights)),
+        (None, Some(m)) => heights
             .iter()
             .flat_map(|&h| (0..=rows).map(move |i| (h, i as f64 * step_m)))
             .map(|(h, d)| (elevation_deg(h, d), m.p_los(h, d), 1.0))
             .collect(),
-        (_, None) => unreachable!("a model that is not a map is statistical"),
+        (None, None) => {
+            return Err(input(anyhow!(
+                "model \"{}\" has neither a LoS probability over distance nor a map: nothing to fit",
+                sc.config.channel.model
+            )));
+        }
     };
     let f = fit_al_hourani(&samples).expect("at least one distance");
     let mut w = csv::Writer::from_writer(std::io::stdout().lock());
     w.write_record(["model", "los_a", "los_b", "rmse", "max_error", "samples"])?;
     w.write_record([
-        sc.config.channel.model.name().to_string(),
+        sc.config.channel.model.clone(),
         f.a.to_string(),
         f.b.to_string(),
         f.rmse.to_string(),
@@ -130,7 +132,7 @@ fn map_decisions(sc: &Scenario, map: &HeightMap, heights: &[f64]) -> Vec<(f64, b
 
 /// `--los-pairs`: each row's link decided by the map.
 fn los_pairs(sc: &Scenario, file: &std::path::Path) -> Result<(), Failure> {
-    let ChannelModel::Map(m) = &sc.channel else {
+    let Some(m) = sc.channel.map() else {
         return Err(input(anyhow!("`--los-pairs` needs [channel] model = \"map\"")));
     };
     let mut r = csv::Reader::from_path(file).map_err(|e| input(anyhow!("{}: {e}", file.display())))?;

@@ -20,7 +20,6 @@ use super::rules::{self, RuleEntry};
 use super::schedule::Schedule;
 use super::visits::Visits;
 use super::{QTable, StateSpace, Transition};
-use crate::config::Section;
 use crate::error::ConfigError;
 use crate::geometry::ActionMask;
 use crate::rng::SimRng;
@@ -39,32 +38,12 @@ pub trait World {
     fn allowed(&self, cell: usize, t: usize) -> ActionMask;
 }
 
-/// The `[learning]` keys an update rule reads beyond the common ones: a
-/// struct whose fields are the keys (serde names), whose `Default` is their
-/// defaults and whose [`Section::KEYS`] documents each (the `section!`
-/// declaration of the config gives all three). Keys of every registered
-/// rule are accepted in `[learning]` and checked, whichever rule runs.
-pub trait RuleParams:
-    Section + Default + Clone + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static
-{
-    /// Checks the values; an error names the key (`[learning] KEY`) and
-    /// the value.
-    fn check(&self) -> Result<(), ConfigError> {
-        Ok(())
-    }
-}
-
-/// The parameters of a rule that has none.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NoParams {}
-
-impl Section for NoParams {
-    const DOC: &'static str = "No keys of its own.";
-    const KEYS: &'static [(&'static str, &'static str)] = &[];
-}
-
-impl RuleParams for NoParams {}
+/// The `[learning]` keys an update rule reads beyond the common ones (the
+/// registry's [`crate::registry::Params`]): a struct whose fields are the
+/// keys, whose `Default` is their defaults and whose `Section::KEYS`
+/// documents each. Keys of every registered rule are accepted in
+/// `[learning]` and checked, whichever rule runs.
+pub use crate::registry::{NoParams, Params as RuleParams};
 
 /// An update rule: how one ABS learns from its own moves. Its value is the
 /// rule's state for one ABS (saved in checkpoints, so it serialises).

@@ -77,7 +77,7 @@ crate::config::section! {
 
 impl RuleParams for ModelParams {
     fn check(&self) -> Result<(), ConfigError> {
-        use crate::scenario::validate::{in_unit, non_negative};
+        use crate::config::check::{in_unit, non_negative};
         if !(self.bonus.is_finite() && self.bonus >= 0.0) {
             return Err(ConfigError::invalid("[learning] bonus", self.bonus, "must be finite and >= 0"));
         }

@@ -10,8 +10,56 @@
 //! - mean path loss PL = FSPL (P_LoS eta_LoS + (1 - P_LoS) eta_NLoS), linear
 //!   (eqs. 6-8, with the excess losses as linear factors as in the paper).
 
-use super::{Channel, SPEED_OF_LIGHT_MPS, elevation_deg};
-use crate::config::ChannelConfig;
+use std::sync::{Arc, OnceLock};
+
+use super::models::{ChannelEntry, fields};
+use super::{Channel, PathLoss, SPEED_OF_LIGHT_MPS, elevation_deg};
+use crate::config::check::{finite, positive};
+use crate::config::{ChannelConfig, Config, KeyDocs};
+use crate::error::ConfigError;
+use crate::registry::Component;
+
+/// `[channel] model = "al-hourani"`, registered in [`super::MODELS`].
+pub(super) static MODEL: AlHouraniModel = AlHouraniModel;
+
+/// The registry's entry of the paper's model.
+pub(super) struct AlHouraniModel;
+
+impl Component for AlHouraniModel {
+    fn name(&self) -> &'static str {
+        "al-hourani"
+    }
+    fn about(&self) -> &'static str {
+        "the paper's, eqs. 5-8"
+    }
+    fn keys(&self) -> KeyDocs {
+        static KEYS: OnceLock<Vec<(&str, &str)>> = OnceLock::new();
+        fields(&KEYS, &["los_a", "los_b", "eta_los", "eta_nlos"])
+    }
+    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
+        None
+    }
+}
+
+impl ChannelEntry for AlHouraniModel {
+    fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
+        let ch = &c.channel;
+        finite("[channel] los_a", ch.los_a)?;
+        finite("[channel] los_b", ch.los_b)?;
+        if ch.los_a < 0.0 {
+            return Err(ConfigError::invalid("[channel] los_a", ch.los_a, "must be >= 0"));
+        }
+        excess_losses(ch)?;
+        Ok(Arc::new(AlHourani::from(ch)))
+    }
+}
+
+/// `eta_los` and `eta_nlos`: linear factors > 0.
+pub(super) fn excess_losses(ch: &ChannelConfig) -> Result<(), ConfigError> {
+    positive("[channel] eta_los", ch.eta_los)?;
+    positive("[channel] eta_nlos", ch.eta_nlos)?;
+    Ok(())
+}
 
 /// The parameters of the paper's mean path loss.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,7 +97,7 @@ impl AlHourani {
     }
 }
 
-impl Channel for AlHourani {
+impl PathLoss for AlHourani {
     #[inline]
     fn p_los(&self, height_m: f64, horizontal_m: f64) -> f64 {
         self.p_los_at(elevation_deg(height_m, horizontal_m))
@@ -79,7 +127,7 @@ impl Channel for AlHourani {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::channel::{ChannelModel, dbm_to_w, to_db};
+    use crate::channel::{budget, dbm_to_w, to_db};
     use approx::assert_relative_eq;
 
     fn model() -> AlHourani {
@@ -113,7 +161,7 @@ mod tests {
     #[test]
     fn far_links_are_nlos_and_lose_13_db_more() {
         let m = model();
-        let b = ChannelModel::AlHourani(m).budget(100.0, 5000.0).unwrap();
+        let b = budget(&m, 100.0, 5000.0);
         assert!(b.p_los < 0.05);
         let free = to_db(m.fspl(5000f64.hypot(100.0)));
         let excess = b.path_loss_db - free;

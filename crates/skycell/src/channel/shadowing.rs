@@ -14,7 +14,7 @@
 //! users and the LoS states are independent; the GBS's link to each user is
 //! one more independent draw. Everything comes from `[channel] shadow_seed`.
 
-use super::{Channel, horizontal_m};
+use super::{Aerial, Channel, PathLoss, horizontal_m};
 use crate::geometry::Grid;
 use crate::rng::{SimRng, Stream, normal_pair, stream_rng, unit_f64};
 
@@ -51,9 +51,41 @@ pub fn field(rng: &mut SimRng, m: usize, rho_x: f64, rho_y: f64, out: &mut [f64]
     }
 }
 
+/// A TR 36.777 model with `[channel] shadowing = true`: the scenario's
+/// gains are one draw of each (place, user) link's LoS state and
+/// shadowing, from `seed`, the shadowing correlated over the grid with
+/// `decorrelation_m` ([`draw_gains`]). A link outside that table (none in
+/// a scenario: its users stand still) takes the model's mean.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shadowed {
+    /// The statistical model drawn from.
+    pub model: Aerial,
+    /// `[channel] shadow_seed`.
+    pub seed: u64,
+    /// The decorrelation distance over ABS positions, m.
+    pub decorrelation_m: f64,
+}
+
+impl Channel for Shadowed {
+    fn mean_gain(&self, from: [f64; 3], to: [f64; 2]) -> f64 {
+        self.model.mean_gain(from, to)
+    }
+    fn statistical(&self) -> Option<&dyn PathLoss> {
+        Some(&self.model)
+    }
+    fn frozen_gains(
+        &self,
+        grid: &Grid,
+        users: &[[f64; 2]],
+        gbs: Option<([f64; 2], f64)>,
+    ) -> Option<(Vec<f64>, Vec<f64>)> {
+        Some(draw_gains(&self.model, grid, users, gbs, self.decorrelation_m, self.seed))
+    }
+}
+
 /// The path loss (linear) of one drawn link: its LoS state from `u`
 /// (uniform 0..1) and its shadowing from `z`.
-fn drawn_path_loss(model: &dyn Channel, height_m: f64, horizontal: f64, u: f64, z: f64) -> f64 {
+fn drawn_path_loss(model: &dyn PathLoss, height_m: f64, horizontal: f64, u: f64, z: f64) -> f64 {
     let los = u < model.p_los(height_m, horizontal);
     let pl = if los { model.path_loss_los(height_m, horizontal) } else { model.path_loss_nlos(height_m, horizontal) };
     pl * 10f64.powf(model.shadow_sigma_db(height_m, los) * z / 10.0)
@@ -62,7 +94,7 @@ fn drawn_path_loss(model: &dyn Channel, height_m: f64, horizontal: f64, u: f64, 
 /// The drawn mean gains 1/PL of every (place, user) pair, `[place * K + k]`,
 /// and of a ground transmitter at (`gbs`, height) to every user.
 pub fn draw_gains(
-    model: &dyn Channel,
+    model: &dyn PathLoss,
     grid: &Grid,
     users: &[[f64; 2]],
     gbs: Option<([f64; 2], f64)>,

@@ -30,7 +30,15 @@
 //! report's (4 km urban, 10 km rural, [`Environment::max_distance_m`]) are
 //! extrapolated with the same formulas.
 
-use super::Channel;
+use std::sync::{Arc, OnceLock};
+
+use super::models::{ChannelEntry, fields};
+use super::shadowing::Shadowed;
+use super::{Channel, PathLoss};
+use crate::config::check::non_negative;
+use crate::config::{Config, KeyDocs, Mobility};
+use crate::error::ConfigError;
+use crate::registry::Component;
 
 /// Which of the report's three environments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -154,7 +162,7 @@ impl Aerial {
     }
 }
 
-impl Channel for Aerial {
+impl PathLoss for Aerial {
     fn p_los(&self, height_m: f64, horizontal_m: f64) -> f64 {
         match self.environment.los_parameters(height_m) {
             None => 1.0,
@@ -186,4 +194,80 @@ impl Channel for Aerial {
             (Environment::Umi, false) => 8.0,
         }
     }
+
+    fn heights_m(&self) -> Option<(f64, f64)> {
+        Some(self.environment.heights_m())
+    }
+}
+
+/// `[channel] model = "3gpp-uma-av"`, registered in [`super::MODELS`].
+pub(super) static UMA: AerialModel = AerialModel(Environment::Uma);
+/// `[channel] model = "3gpp-umi-av"`.
+pub(super) static UMI: AerialModel = AerialModel(Environment::Umi);
+/// `[channel] model = "3gpp-rma-av"`.
+pub(super) static RMA: AerialModel = AerialModel(Environment::Rma);
+
+/// The registry's entry of one TR 36.777 environment.
+pub(super) struct AerialModel(Environment);
+
+impl Component for AerialModel {
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+    fn about(&self) -> &'static str {
+        match self.0 {
+            Environment::Uma => "TR 36.777 Annex B, urban macro with aerial vehicles",
+            Environment::Umi => "TR 36.777 Annex B, urban micro with aerial vehicles",
+            Environment::Rma => "TR 36.777 Annex B, rural macro with aerial vehicles",
+        }
+    }
+    fn keys(&self) -> KeyDocs {
+        static KEYS: OnceLock<Vec<(&str, &str)>> = OnceLock::new();
+        fields(&KEYS, &["shadowing", "shadow_seed", "shadow_decorrelation_m"])
+    }
+    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
+        None
+    }
+}
+
+impl ChannelEntry for AerialModel {
+    fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
+        let ch = &c.channel;
+        non_negative("[channel] shadow_decorrelation_m", ch.shadow_decorrelation_m)?;
+        heights_hold(c, self.0, self.0.name())?;
+        let model = Aerial::new(self.0, ch.carrier_hz);
+        if !ch.shadowing {
+            return Ok(Arc::new(model));
+        }
+        if c.users.mobility != Mobility::Static {
+            return Err(ConfigError::invalid(
+                "[channel] shadowing",
+                true,
+                format!(
+                    "is one draw per (place, user) of users who stand still; [users] mobility is {}",
+                    serde_json::to_string(&c.users.mobility).expect("an enum serialises")
+                ),
+            ));
+        }
+        let decorrelation_m = match ch.shadow_decorrelation_m {
+            0.0 => self.0.decorrelation_m(),
+            d => d,
+        };
+        Ok(Arc::new(Shadowed { model, seed: ch.shadow_seed, decorrelation_m }))
+    }
+}
+
+/// Every ABS level and the GBS inside the heights `env` holds for
+/// (`model`: how the config chose it).
+pub(super) fn heights_hold(c: &Config, env: Environment, model: &str) -> Result<(), ConfigError> {
+    let (lo, hi) = env.heights_m();
+    let rule = || format!("{model} holds for heights in ({lo}, {hi}] m");
+    if let Some(&h) = c.abs.altitudes_m.iter().find(|&&h| !env.holds_at(h)) {
+        return Err(ConfigError::invalid("[abs] altitudes_m", h, rule()));
+    }
+    let g = &c.gbs;
+    if g.enabled && !env.holds_at(g.height_m) {
+        return Err(ConfigError::invalid("[gbs] height_m", g.height_m, rule()));
+    }
+    Ok(())
 }

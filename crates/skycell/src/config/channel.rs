@@ -1,5 +1,6 @@
-//! `[channel]`: the air-to-ground channel, eqs. 4-8 (model 4) or the
-//! aerial-vehicle models of 3GPP TR 36.777 Annex B (model 13).
+//! `[channel]`: the air-to-ground channel, eqs. 4-8 (model 4), the
+//! aerial-vehicle models of 3GPP TR 36.777 Annex B (model 13) or a building
+//! map (model 14); `model` chooses one of [`crate::channel::MODELS`].
 
 use serde::{Deserialize, Serialize};
 
@@ -13,22 +14,6 @@ pub enum Fading {
     Rayleigh,
     /// |rho|^2 = 1: the mean path loss only.
     None,
-}
-
-/// The large-scale (path-loss) model of every link (`[channel] model`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(try_from = "String", into = "String")]
-pub enum PathLossModel {
-    /// The paper's: Al-Hourani's LoS probability over elevation with two
-    /// excess losses on free space (eqs. 5-8); keys `los_a`, `los_b`,
-    /// `eta_los`, `eta_nlos`.
-    AlHourani,
-    /// TR 36.777 Annex B with aerial vehicles, in one of its environments
-    /// (its name, heights and ranges are the [`Environment`]'s).
-    Aerial(Environment),
-    /// A building map (`map`): line of sight decided by the buildings, the
-    /// link's loss from `map_losses`.
-    Map,
 }
 
 /// `[channel] map_losses`: the path loss a building map gives its LoS and
@@ -64,36 +49,7 @@ macro_rules! by_name {
     )+};
 }
 
-by_name!(PathLossModel, MapLosses);
-
-impl PathLossModel {
-    /// Every model, in documentation order.
-    pub const ALL: [PathLossModel; 5] = [
-        Self::AlHourani,
-        Self::Aerial(Environment::Uma),
-        Self::Aerial(Environment::Umi),
-        Self::Aerial(Environment::Rma),
-        Self::Map,
-    ];
-
-    /// The name a config file uses.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::AlHourani => "al-hourani",
-            Self::Aerial(e) => e.name(),
-            Self::Map => "map",
-        }
-    }
-
-    /// The `[channel]` keys that only this model reads.
-    pub fn own_keys(self) -> &'static [&'static str] {
-        match self {
-            Self::AlHourani => &["los_a", "los_b", "eta_los", "eta_nlos"],
-            Self::Aerial(_) => &["shadowing", "shadow_seed", "shadow_decorrelation_m"],
-            Self::Map => &["map", "map_origin_m", "map_pixel_m", "map_losses", "eta_los", "eta_nlos"],
-        }
-    }
-}
+by_name!(MapLosses);
 
 impl MapLosses {
     /// Every choice, in documentation order.
@@ -122,7 +78,7 @@ section! {
     /// Air-to-ground channel: eqs. 4-8 (docs/model.md 4) or TR 36.777 (docs/model.md 13).
     ChannelConfig {
         /// "al-hourani" (the paper's, eqs. 5-8), "3gpp-uma-av", "3gpp-umi-av" or "3gpp-rma-av" (TR 36.777 Annex B), or "map" (line of sight from a building map).
-        model: PathLossModel = PathLossModel::AlHourani,
+        model: String = "al-hourani".to_string(),
         /// LoS probability parameter a (eq. 5; al-hourani).
         los_a: f64 = 5.0,
         /// LoS probability parameter b (eq. 5; al-hourani).
@@ -153,5 +109,25 @@ section! {
         subchannels: usize = 8,
         /// Noise power per sub-channel, dBm (-174 dBm/Hz over 1 MHz, 4 dB noise figure).
         noise_dbm: f64 = -110.0,
+    }
+    rest
+    /// The own keys of the channel models registered from outside the library.
+    models: ModelKeys
+}
+
+/// The own `[channel]` keys of the channel models registered from outside
+/// the library, as given (each model reads its own, with its defaults).
+pub type ModelKeys = crate::registry::OwnKeys<crate::channel::models::Models>;
+
+impl ChannelConfig {
+    /// Sets a registered model's key `key`, as `[channel] key = value`
+    /// would.
+    pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) {
+        self.models.0.insert(key.to_string(), value.into());
+    }
+
+    /// The registered model `model` names (`None`: no such model).
+    pub fn entry(&self) -> Option<&'static dyn crate::channel::ChannelEntry> {
+        crate::channel::MODELS.find(&self.model)
     }
 }

@@ -50,53 +50,8 @@ section! {
 /// The update rules' own `[learning]` keys as given. Each registered rule
 /// reads its own ([`crate::agent::learner::RuleParams`]), with its defaults
 /// for the keys not given; a key no rule declares is refused when the
-/// config is read. Two of them are equal when every rule reads the same
-/// values from them.
-#[derive(Debug, Clone, Default)]
-pub struct RuleKeys(pub toml::Table);
-
-impl RuleKeys {
-    /// Every registered rule's keys with their values (defaults where not
-    /// given), in registration order; a key whose value does not parse as
-    /// given.
-    fn values(&self) -> Vec<(&'static str, toml::Value)> {
-        let mut out = Vec::new();
-        for rule in rules::all() {
-            match rule.values(&self.0) {
-                Ok(v) => out.extend(v),
-                Err(_) => out.extend(rule.keys().iter().filter_map(|(k, _)| self.0.get(*k).map(|v| (*k, v.clone())))),
-            }
-        }
-        out
-    }
-}
-
-impl PartialEq for RuleKeys {
-    fn eq(&self, other: &Self) -> bool {
-        self.values() == other.values()
-    }
-}
-
-impl Serialize for RuleKeys {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let values = self.values();
-        let mut m = s.serialize_map(Some(values.len()))?;
-        for (k, v) in &values {
-            m.serialize_entry(k, v)?;
-        }
-        m.end()
-    }
-}
-
-impl super::RestKeys for RuleKeys {
-    fn keys() -> Vec<&'static str> {
-        rules::keys().into_iter().map(|(k, _)| k).collect()
-    }
-    fn insert(&mut self, key: String, value: toml::Value) {
-        self.0.insert(key, value);
-    }
-}
+/// config is read.
+pub type RuleKeys = crate::registry::OwnKeys<rules::Rules>;
 
 impl LearningConfig {
     /// Sets the update rules' key `key` (e.g. `n_step`), as `[learning] key =

@@ -93,6 +93,7 @@ mod abs;
 mod allocation;
 mod area;
 mod channel;
+pub mod check;
 mod energy;
 mod eval;
 mod flight;
@@ -105,7 +106,7 @@ mod users;
 pub use abs::AbsConfig;
 pub use allocation::{AllocationConfig, Interference, Method};
 pub use area::AreaConfig;
-pub use channel::{ChannelConfig, Fading, MapLosses, PathLossModel};
+pub use channel::{ChannelConfig, Fading, MapLosses, ModelKeys};
 pub use energy::EnergyConfig;
 pub use eval::{EvalConfig, Objective};
 pub use flight::{Arrival, FlightConfig};
@@ -254,24 +255,42 @@ const SECTIONS: &[(&str, &str, KeyDocs)] = &[
 pub type SectionDocs = (&'static str, &'static str, Vec<(&'static str, String)>);
 
 /// Every section with its keys and their documentation, in file order:
-/// `[learning]` adds every registered update rule's own keys, and its
-/// `update` key lists the rules.
+/// `[learning]` and `[channel]` add the own keys of every registered update
+/// rule and channel model; `update` lists the rules, `model` the models
+/// registered from outside the library (its doc names the built-in ones).
 pub fn sections() -> Vec<SectionDocs> {
     SECTIONS
         .iter()
         .map(|&(name, doc, keys)| {
             let mut keys: Vec<(&'static str, String)> = keys.iter().map(|&(k, d)| (k, d.to_string())).collect();
-            if name == "learning" {
-                let rules = crate::agent::rules::all();
-                if let Some((_, d)) = keys.iter_mut().find(|(k, _)| *k == "update") {
-                    let each: Vec<String> = rules.iter().map(|r| format!("\"{}\" ({})", r.name(), r.about())).collect();
-                    *d = format!("{}: {}.", d.trim_end_matches('.'), each.join("; "));
+            use crate::registry::{Component, Kind};
+            let chooser = match name {
+                "learning" => Some(("update", crate::agent::rules::Rules::components(), crate::agent::rules::keys())),
+                "channel" => {
+                    let added = crate::channel::MODELS.added().into_iter().map(|m| m as &dyn Component).collect();
+                    Some(("model", added, crate::channel::MODELS.keys()))
                 }
-                keys.extend(rules.iter().flat_map(|r| r.keys()).map(|&(k, d)| (k, d.to_string())));
+                _ => None,
+            };
+            if let Some((key, entries, own)) = chooser {
+                list_choices(&mut keys, key, &entries);
+                keys.extend(own.into_iter().map(|(k, d)| (k, d.to_string())));
             }
             (name, doc, keys)
         })
         .collect()
+}
+
+/// The doc of the key that chooses a component (`update`, `model`) lists
+/// every registered one with its line.
+fn list_choices(keys: &mut [(&'static str, String)], key: &str, entries: &[&dyn crate::registry::Component]) {
+    if entries.is_empty() {
+        return;
+    }
+    if let Some((_, d)) = keys.iter_mut().find(|(k, _)| *k == key) {
+        let each: Vec<String> = entries.iter().map(|e| format!("\"{}\" ({})", e.name(), e.about())).collect();
+        *d = format!("{}: {}.", d.trim_end_matches('.'), each.join("; "));
+    }
 }
 
 /// The documentation of the top-level keys.
@@ -608,7 +627,7 @@ mod tests {
         let sections = sections();
         let (_, _, keys) = sections.iter().find(|(s, _, _)| *s == "learning").unwrap();
         let doc = &keys.iter().find(|(k, _)| *k == "update").unwrap().1;
-        for rule in crate::agent::rules::RULES {
+        for rule in crate::agent::rules::RULES.builtin() {
             let c = Config::from_toml_with_overrides("", &[format!("learning.update=\"{}\"", rule.name())]).unwrap();
             assert_eq!(c.learning.update, rule.name());
             assert!(doc.contains(&format!("\"{}\" ({})", rule.name(), rule.about())), "{doc}");

@@ -58,7 +58,7 @@ pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: 
 #[inline]
 fn row(sc: &Scenario, from: [f64; 2], h: f64, positions: &[[f64; 2]], out: &mut [f64]) {
     for (o, &p) in out.iter_mut().zip(positions) {
-        *o = sc.channel.mean_gain_at(from, h, p);
+        *o = sc.channel.mean_gain([from[0], from[1], h], p);
     }
 }
 

@@ -293,7 +293,7 @@ fn no_fading_means_mean_gains() {
     let mut rng = FadingRng::for_stream(1, Stream::EvalFading, &[0]);
     let out = env.step(&[Action::Right as usize], &mut rng);
     // Straight above the only user: N equal channels, each P/N.
-    let g = sc.channel.mean_gain_at([0.0, 0.0], 100.0, [0.0, 0.0]);
+    let g = sc.channel.mean_gain([0.0, 0.0, 100.0], [0.0, 0.0]);
     let n = sc.subchannels as f64;
     let expect = n * (1.0 + sc.p_max_w / n * g / sc.noise_w).log2();
     assert!((out.rate[0] - expect).abs() < 1e-9 * expect, "{} vs {expect}", out.rate[0]);

@@ -232,15 +232,13 @@ pub fn set_gaps(c: &mut Comparison) {
 /// `[channel] model`, with its shadowing draw if there is one, or a map's
 /// 3GPP losses.
 pub fn channel_label(c: &crate::config::ChannelConfig) -> String {
-    use crate::config::{MapLosses, PathLossModel};
+    use crate::config::MapLosses;
     if c.shadowing {
-        format!("{}, one shadowing draw (shadow_seed {})", c.model.name(), c.shadow_seed)
+        format!("{}, one shadowing draw (shadow_seed {})", c.model, c.shadow_seed)
+    } else if c.model == crate::channel::map::MODEL_NAME && c.map_losses != MapLosses::Excess {
+        format!("{}, {} losses", c.model, c.map_losses.name())
     } else {
-        match (c.model, c.map_losses) {
-            (PathLossModel::Map, MapLosses::Excess) => c.model.name().to_string(),
-            (PathLossModel::Map, losses) => format!("{}, {} losses", c.model.name(), losses.name()),
-            (model, _) => model.name().to_string(),
-        }
+        c.model.clone()
     }
 }
 

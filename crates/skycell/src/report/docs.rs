@@ -354,9 +354,9 @@ mod tests {
 
     #[test]
     fn a_channels_block_reads_every_listed_comparison_into_one_row_each() {
-        let run = |model: crate::config::PathLossModel| {
+        let run = |model: &str| {
             let mut c = crate::config::tiny();
-            c.channel.model = model;
+            c.channel.model = model.into();
             c.abs.altitudes_m = vec![60.0];
             c.gbs.height_m = 30.0;
             let sc = c.validate().unwrap();
@@ -364,10 +364,7 @@ mod tests {
                 ["greedy", "qlearning", "optimum"].iter().map(|n| crate::planning::find(n).unwrap()).collect();
             compare::compare(&sc, &planners, 4, 4, None)
         };
-        let (a, b) = (
-            run(crate::config::PathLossModel::AlHourani),
-            run(crate::config::PathLossModel::Aerial(crate::channel::Environment::Umi)),
-        );
+        let (a, b) = (run("al-hourani"), run("3gpp-umi-av"));
         let files = BTreeMap::from([
             ("docs/a/compare.json", serde_json::to_string(&a).unwrap()),
             ("docs/b/compare.json", serde_json::to_string(&b).unwrap()),

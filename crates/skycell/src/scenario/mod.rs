@@ -14,7 +14,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::allocation::Solver;
-use crate::channel::ChannelModel;
+use crate::channel::Channel;
 use crate::config::{Arrival, Config, DistanceUnit, Fading, Interference};
 use crate::geometry::Grid;
 
@@ -89,7 +89,7 @@ pub struct Scenario {
     /// Fading model.
     pub fading: Fading,
     /// The path-loss model.
-    pub channel: ChannelModel,
+    pub channel: Arc<dyn Channel>,
     /// The propulsion power model (`[energy]`).
     pub propulsion: crate::energy::Propulsion,
     /// The energy of every move, and the battery.

@@ -7,51 +7,14 @@ use std::sync::Arc;
 use super::layout::draw_users;
 use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
-use crate::channel::shadowing::draw_gains;
-use crate::channel::{Aerial, AlHourani, ChannelModel, Environment, HeightMap, LinkLosses, MapChannel, dbm_to_w};
-use crate::config::{
-    Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, PathLossModel, Schedule,
-};
+use crate::channel::{Channel, ChannelEntry, MODELS, dbm_to_w};
+use crate::config::check::{finite, fmt_pos, in_range, in_unit, non_negative, positive};
+use crate::config::{Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, Schedule};
 use crate::energy::{FlightEnergy, Propulsion};
 use crate::error::ConfigError;
 use crate::geometry::Grid;
 use crate::mobility::trace::Trace;
 use crate::mobility::{Area, Motion, nearest_flying};
-
-fn finite(key: &str, v: f64) -> Result<f64, ConfigError> {
-    if v.is_finite() { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be a finite number")) }
-}
-
-fn positive(key: &str, v: f64) -> Result<f64, ConfigError> {
-    finite(key, v)?;
-    if v > 0.0 { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be > 0")) }
-}
-
-pub(crate) fn non_negative(key: &str, v: f64) -> Result<f64, ConfigError> {
-    finite(key, v)?;
-    if v >= 0.0 { Ok(v) } else { Err(ConfigError::invalid(key, v, "must be >= 0")) }
-}
-
-pub(crate) fn in_unit(key: &str, v: f64, open_low: bool) -> Result<f64, ConfigError> {
-    finite(key, v)?;
-    let ok = if open_low { v > 0.0 && v <= 1.0 } else { (0.0..=1.0).contains(&v) };
-    let rule = if open_low { "must be in (0, 1]" } else { "must be in [0, 1]" };
-    if ok { Ok(v) } else { Err(ConfigError::invalid(key, v, rule)) }
-}
-
-/// A finite value in [lo, hi] (keeps every SINR inside f64's range).
-fn in_range(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, ConfigError> {
-    finite(key, v)?;
-    if (lo..=hi).contains(&v) {
-        Ok(v)
-    } else {
-        Err(ConfigError::invalid(key, v, format!("must be in [{lo}, {hi}] {unit}")))
-    }
-}
-
-fn fmt_pos(p: [f64; 2]) -> String {
-    format!("[{}, {}]", p[0], p[1])
-}
 
 /// Whether `p` lies inside the area (edges included).
 fn inside(c: &Config, p: [f64; 2]) -> bool {
@@ -479,19 +442,19 @@ fn mobility(c: &Config) -> Result<Option<Arc<Trace>>, ConfigError> {
     Ok(None)
 }
 
-/// `[channel]`: the path-loss model and the noise power, W.
-fn channel(c: &Config) -> Result<(ChannelModel, f64), ConfigError> {
+/// `[channel]`: the channel model (its own keys checked by its entry) and
+/// the noise power, W.
+fn channel(c: &Config) -> Result<(Arc<dyn Channel>, f64), ConfigError> {
     let ch = &c.channel;
-    model_keys(ch)?;
-    finite("[channel] los_a", ch.los_a)?;
-    finite("[channel] los_b", ch.los_b)?;
-    if ch.los_a < 0.0 {
-        return Err(ConfigError::invalid("[channel] los_a", ch.los_a, "must be >= 0"));
-    }
+    let Some(entry) = ch.entry() else {
+        return Err(ConfigError::invalid(
+            "[channel] model",
+            format!("\"{}\"", ch.model),
+            format!("is not a channel model; choose one of {}", MODELS.quoted_names()),
+        ));
+    };
+    model_keys(ch, entry)?;
     positive("[channel] carrier_hz", ch.carrier_hz)?;
-    positive("[channel] eta_los", ch.eta_los)?;
-    positive("[channel] eta_nlos", ch.eta_nlos)?;
-    non_negative("[channel] shadow_decorrelation_m", ch.shadow_decorrelation_m)?;
     if ch.subchannels == 0 || ch.subchannels > MAX_SUBCHANNELS {
         return Err(ConfigError::invalid(
             "[channel] subchannels",
@@ -503,75 +466,13 @@ fn channel(c: &Config) -> Result<(ChannelModel, f64), ConfigError> {
     if !(-300.0..=100.0).contains(&ch.noise_dbm) {
         return Err(ConfigError::invalid("[channel] noise_dbm", ch.noise_dbm, "must be in -300..=100 dBm"));
     }
-    let model = match ChannelModel::statistical(ch) {
-        Some(m) => m,
-        None => ChannelModel::Map(MapChannel { map: Arc::new(building_map(c)?), losses: map_losses(c)? }),
-    };
-    if let ChannelModel::Aerial(a) = &model {
-        aerial_heights(c, a.environment)?;
-    }
-    Ok((model, dbm_to_w(ch.noise_dbm)))
-}
-
-/// `[channel] map`: the file read and checked, covering the area (what
-/// stands under the ABSs, the users and the GBS: [`map_clearances`]).
-fn building_map(c: &Config) -> Result<HeightMap, ConfigError> {
-    let ch = &c.channel;
-    let key = "[channel] map";
-    if ch.map.is_empty() {
-        return Err(ConfigError::invalid(key, "\"\"", "model = \"map\" needs a map file (.npy of building heights)"));
-    }
-    if !(ch.map_origin_m[0].is_finite() && ch.map_origin_m[1].is_finite()) {
-        return Err(ConfigError::invalid("[channel] map_origin_m", fmt_pos(ch.map_origin_m), "must be finite"));
-    }
-    positive("[channel] map_pixel_m", ch.map_pixel_m)?;
-    let bytes = std::fs::read(&ch.map)
-        .map_err(|e| ConfigError::invalid(key, format!("{:?}", ch.map), format!("cannot be read: {e}")))?;
-    let map = HeightMap::from_npy(&bytes, ch.map_origin_m, ch.map_pixel_m)
-        .map_err(|e| ConfigError::invalid(key, format!("{:?}", ch.map), e.to_string()))?;
-    let a = &c.area;
-    if !map.covers(a.x_min, a.y_min, a.x_max, a.y_max) {
-        let far = map.far_corner_m();
-        return Err(ConfigError::invalid(
-            key,
-            format!("{:?}", ch.map),
-            format!(
-                "covers [{}, {}] x [{}, {}] m, not the area [{}, {}] x [{}, {}] m",
-                map.origin_m[0], far[0], map.origin_m[1], far[1], a.x_min, a.x_max, a.y_min, a.y_max
-            ),
-        ));
-    }
-    Ok(map)
-}
-
-/// `[channel] map_losses`: the excess losses (with `eta_los`, `eta_nlos`)
-/// or a TR 36.777 model's pair, whose heights must hold for every ABS level
-/// and the GBS (and whose links take no eta: those keys keep their defaults).
-fn map_losses(c: &Config) -> Result<LinkLosses, ConfigError> {
-    let ch = &c.channel;
-    let Some(env) = ch.map_losses.environment() else { return Ok(LinkLosses::Excess(AlHourani::from(ch))) };
-    let default = ChannelConfig::default();
-    for (key, value, default) in [("eta_los", ch.eta_los, default.eta_los), ("eta_nlos", ch.eta_nlos, default.eta_nlos)]
-    {
-        if value != default {
-            return Err(ConfigError::invalid(
-                format!("[channel] {key}"),
-                value,
-                format!(
-                    "is a loss of map_losses = \"excess\", not of the chosen \"{}\" (remove it or keep its default)",
-                    ch.map_losses.name()
-                ),
-            ));
-        }
-    }
-    aerial_heights(c, env)?;
-    Ok(LinkLosses::Aerial(Aerial::new(env, ch.carrier_hz)))
+    Ok((entry.build(c)?, dbm_to_w(ch.noise_dbm)))
 }
 
 /// With a map: no user inside a building, every ABS level above the
 /// buildings under every cell centre, the GBS on or above its roof.
-fn map_clearances(c: &Config, grid: &Grid, users: &[[f64; 2]], channel: &ChannelModel) -> Result<(), ConfigError> {
-    let ChannelModel::Map(m) = channel else { return Ok(()) };
+fn map_clearances(c: &Config, grid: &Grid, users: &[[f64; 2]], channel: &dyn Channel) -> Result<(), ConfigError> {
+    let Some(m) = channel.map() else { return Ok(()) };
     let map = &m.map;
     if let Some((k, &p)) = users.iter().enumerate().find(|(_, p)| map.height_at(**p) > 0.0) {
         return Err(ConfigError::invalid(
@@ -605,56 +506,30 @@ fn map_clearances(c: &Config, grid: &Grid, users: &[[f64; 2]], channel: &Channel
     Ok(())
 }
 
-/// A key that only another path-loss model reads must keep its default: it
-/// would be silently ignored otherwise. The keys are the models'
-/// `own_keys`, compared as the config serialises them.
-fn model_keys(ch: &ChannelConfig) -> Result<(), ConfigError> {
+/// A key that only another channel model reads must keep its default: it
+/// would be silently ignored otherwise. The keys are the models' own
+/// ([`crate::registry::Component::keys`]), compared as the config
+/// serialises them.
+fn model_keys(ch: &ChannelConfig, chosen: &dyn ChannelEntry) -> Result<(), ConfigError> {
     let table = |c: &ChannelConfig| serde_json::to_value(c).expect("a config serialises");
     let (now, default) = (table(ch), table(&ChannelConfig::default()));
-    let own = ch.model.own_keys();
-    for key in PathLossModel::ALL.iter().flat_map(|m| m.own_keys()) {
-        if !own.contains(key) && now[key] != default[key] {
-            let owners: Vec<&str> =
-                PathLossModel::ALL.iter().filter(|m| m.own_keys().contains(key)).map(|m| m.name()).collect();
+    let own = chosen.keys();
+    let models = MODELS.all();
+    for (key, _) in models.iter().flat_map(|m| m.keys()) {
+        if !own.iter().any(|(k, _)| k == key) && now[key] != default[key] {
+            let mut owners: Vec<&str> =
+                models.iter().filter(|m| m.keys().iter().any(|(k, _)| k == key)).map(|m| m.name()).collect();
+            owners.dedup();
             return Err(ConfigError::invalid(
                 format!("[channel] {key}"),
                 &now[key],
                 format!(
                     "belongs to model {}, not to the chosen model \"{}\" (remove it or keep its default)",
                     owners.join(" / "),
-                    ch.model.name()
+                    ch.model
                 ),
             ));
         }
-    }
-    Ok(())
-}
-
-/// Every ABS level and the GBS inside the heights a TR 36.777 model holds
-/// for; a frozen shadowing draw needs users who stand still.
-fn aerial_heights(c: &Config, env: Environment) -> Result<(), ConfigError> {
-    let (lo, hi) = env.heights_m();
-    let model = match c.channel.model {
-        PathLossModel::Map => format!("map_losses = \"{}\"", c.channel.map_losses.name()),
-        m => m.name().to_string(),
-    };
-    let rule = || format!("{model} holds for heights in ({lo}, {hi}] m");
-    if let Some(&h) = c.abs.altitudes_m.iter().find(|&&h| !env.holds_at(h)) {
-        return Err(ConfigError::invalid("[abs] altitudes_m", h, rule()));
-    }
-    let g = &c.gbs;
-    if g.enabled && !env.holds_at(g.height_m) {
-        return Err(ConfigError::invalid("[gbs] height_m", g.height_m, rule()));
-    }
-    if c.channel.shadowing && c.users.mobility != Mobility::Static {
-        return Err(ConfigError::invalid(
-            "[channel] shadowing",
-            true,
-            format!(
-                "is one draw per (place, user) of users who stand still; [users] mobility is {}",
-                serde_json::to_string(&c.users.mobility).expect("an enum serialises")
-            ),
-        ));
     }
     Ok(())
 }
@@ -771,7 +646,7 @@ fn mean_gains(
     c: &Config,
     grid: &Grid,
     users: &[[f64; 2]],
-    channel: &ChannelModel,
+    channel: &dyn Channel,
     gbs: Option<&Gbs>,
 ) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
     let entries = grid.places().saturating_mul(users.len());
@@ -786,24 +661,18 @@ fn mean_gains(
             ),
         ));
     }
-    if c.channel.shadowing {
-        let decorrelation = match (channel, c.channel.shadow_decorrelation_m) {
-            (ChannelModel::Aerial(a), 0.0) => a.environment.decorrelation_m(),
-            (_, d) => d,
-        };
-        let at = gbs.map(|g| (g.position, g.height_m));
-        let model = channel.as_channel().expect("shadowing is a key of the statistical 3GPP models");
-        return Ok(draw_gains(model, grid, users, at, decorrelation, c.channel.shadow_seed));
+    if let Some(frozen) = channel.frozen_gains(grid, users, gbs.map(|g| (g.position, g.height_m))) {
+        return Ok(frozen);
     }
     let mut abs_gain = Vec::with_capacity(entries);
     for place in 0..grid.places() {
         let (centre, h) = (grid.centre(place), grid.height_m(place));
         for &p in users {
-            abs_gain.push(channel.mean_gain_at(centre, h, p));
+            abs_gain.push(channel.mean_gain([centre[0], centre[1], h], p));
         }
     }
     let gbs_gain = match gbs {
-        Some(g) => users.iter().map(|&p| channel.mean_gain_at(g.position, g.height_m, p)).collect(),
+        Some(g) => users.iter().map(|&p| channel.mean_gain([g.position[0], g.position[1], g.height_m], p)).collect(),
         None => Vec::new(),
     };
     Ok((abs_gain, gbs_gain))
@@ -832,8 +701,8 @@ impl Config {
         let gbs = gbs(c)?;
         allocation(c)?;
         reward_learning_eval(c)?;
-        map_clearances(c, &grid, &users, &channel)?;
-        let (abs_gain, gbs_gain) = mean_gains(c, &grid, &users, &channel, gbs.as_ref())?;
+        map_clearances(c, &grid, &users, channel.as_ref())?;
+        let (abs_gain, gbs_gain) = mean_gains(c, &grid, &users, channel.as_ref(), gbs.as_ref())?;
         let (b, al) = (&c.abs, &c.allocation);
         Ok(Arc::new(Scenario {
             config: c.clone(),

@@ -23,6 +23,10 @@
 
 use std::sync::Arc;
 
+mod model;
+pub(crate) use model::MODEL;
+pub use model::MODEL_NAME;
+
 /// A height raster over the area.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeightMap {
@@ -293,7 +297,7 @@ pub enum LinkLosses {
 
 impl LinkLosses {
     /// The model whose LoS and NLoS path losses the links take.
-    fn channel(&self) -> &dyn super::Channel {
+    fn channel(&self) -> &dyn super::PathLoss {
         match self {
             Self::Excess(m) => m,
             Self::Aerial(m) => m,

@@ -257,7 +257,7 @@ fn map_legend(sc: &Scenario, panels: &[PathSet]) -> Vec<Entry> {
         Mark::Arrow(RGBColor(90, 90, 90)),
         format!("direction, every {k} steps ({:.0} s)", k as f64 * sc.step_s),
     ));
-    if let crate::channel::ChannelModel::Map(m) = &sc.channel {
+    if let Some(m) = sc.channel.map() {
         e.extend(building_scale(&m.map));
     }
     e
@@ -291,7 +291,7 @@ fn draw_map<DB: DrawingBackend>(
         .bold_line_style(RGBColor(215, 215, 215))
         .draw()
         .map_err(err)?;
-    if let crate::channel::ChannelModel::Map(m) = &sc.channel {
+    if let Some(m) = sc.channel.map() {
         draw_buildings(&mut chart, &m.map, None)?;
     }
     draw_grid(&mut chart, sc)?;
@@ -439,7 +439,7 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
 /// blocks it; buildings grey by height (their scale in the legend); the
 /// users and the ABS marked.
 pub fn coverage(sc: &Scenario, at: [f64; 2], height_m: f64) -> Result<Figure, String> {
-    let crate::channel::ChannelModel::Map(m) = &sc.channel else {
+    let Some(m) = sc.channel.map() else {
         return Err("a coverage map needs [channel] model = \"map\"".into());
     };
     let strip = legend::height(&coverage_legend(&m.map), LEGEND_PX, 820);

@@ -1,0 +1,285 @@
+//! One registry for every kind of component that plugs in by name: update
+//! rules ([`crate::agent::rules`]) and channel models
+//! ([`crate::channel::models`]).
+//!
+//! A component is a type with its name (the config value that chooses it),
+//! a line about it, its own keys in its section (with their defaults, docs
+//! and checks: [`Params`]) and how it is built. The built-in ones are one
+//! line each in a `static` [`Registry`]; one written outside the library is
+//! added by one call of [`Registry::add`] (through the kind's `register`)
+//! before its config is read. Its keys are then keys of its section: the
+//! config reads them, `skycell config` documents them and the component
+//! checks them.
+
+use std::fmt::Debug;
+use std::sync::RwLock;
+
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{KeyDocs, Section};
+use crate::error::ConfigError;
+
+/// What every registered component tells of itself.
+pub trait Component: Sync + Send {
+    /// The config value that chooses it.
+    fn name(&self) -> &'static str;
+    /// What it is, in a few words.
+    fn about(&self) -> &'static str;
+    /// Its own keys in its section, with their documentation.
+    fn keys(&self) -> KeyDocs;
+    /// Its keys' values in `given` (the defaults for those not given), in
+    /// the order of [`Component::keys`]; `None` for a built-in component
+    /// whose keys are declared fields of the section.
+    fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>>;
+}
+
+/// A component's own keys: a struct whose fields are the keys (serde
+/// names), whose `Default` is their defaults and whose [`Section::KEYS`]
+/// documents each (the config's `section!` declaration gives all three).
+pub trait Params:
+    Section + Default + Clone + Debug + PartialEq + Serialize + DeserializeOwned + Send + Sync + 'static
+{
+    /// Checks the values; an error names the key (`[section] KEY`) and
+    /// the value.
+    fn check(&self) -> Result<(), ConfigError> {
+        Ok(())
+    }
+}
+
+/// The parameters of a component that has none.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoParams {}
+
+impl Section for NoParams {
+    const DOC: &'static str = "No keys of its own.";
+    const KEYS: &'static [(&'static str, &'static str)] = &[];
+}
+
+impl Params for NoParams {}
+
+/// The parameters `P` from the keys `given` of `[section]` (defaults for
+/// the keys not given; keys that are not `P`'s are ignored). An error names
+/// the key and its value.
+pub fn params<P: Params>(section: &str, given: &toml::Table) -> Result<P, ConfigError> {
+    let own = |keep: &dyn Fn(&str) -> bool| -> toml::Table {
+        given.iter().filter(|(k, _)| keep(k)).map(|(k, v)| (k.clone(), v.clone())).collect()
+    };
+    let mine = own(&|k| P::KEYS.iter().any(|(key, _)| *key == k));
+    match toml::Value::Table(mine.clone()).try_into::<P>() {
+        Ok(p) => Ok(p),
+        Err(e) => {
+            // Name the key whose value alone does not parse.
+            let culprit =
+                mine.iter().find(|(k, _)| toml::Value::Table(own(&|x| x == k.as_str())).try_into::<P>().is_err());
+            let (key, value) = culprit.map_or(("?".to_string(), String::new()), |(k, v)| (k.clone(), v.to_string()));
+            Err(ConfigError::invalid(format!("[{section}] {key}"), value, e.message().trim().to_string()))
+        }
+    }
+}
+
+/// The values of `P`'s keys in `given`, defaults for those not given, in
+/// the order of its keys (what [`Component::values`] gives for a
+/// component with [`Params`]).
+pub fn values_of<P: Params>(
+    section: &str,
+    given: &toml::Table,
+) -> Result<Vec<(&'static str, toml::Value)>, ConfigError> {
+    let table = toml::Table::try_from(params::<P>(section, given)?).expect("a component's keys serialise");
+    Ok(P::KEYS.iter().filter_map(|(k, _)| table.get(*k).map(|v| (*k, v.clone()))).collect())
+}
+
+/// Why a component was not registered.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum RegisterError {
+    /// Another component of the kind answers to the name.
+    #[error("{kind} `{name}` is already registered")]
+    Name {
+        /// The kind ("an update rule", "a channel model").
+        kind: &'static str,
+        /// The name.
+        name: &'static str,
+    },
+    /// Another component, or the section itself, reads the key.
+    #[error("the `[{section}]` key `{key}` of `{component}` is already a key of {owner}")]
+    Key {
+        /// The section.
+        section: &'static str,
+        /// The component being registered.
+        component: &'static str,
+        /// The key.
+        key: &'static str,
+        /// Who has it: the section itself or another component.
+        owner: String,
+    },
+}
+
+/// The components of one kind: the built-in ones, then those added.
+pub struct Registry<E: ?Sized + 'static> {
+    kind: &'static str,
+    section: &'static str,
+    builtin: &'static [&'static E],
+    added: RwLock<Vec<&'static E>>,
+}
+
+impl<E: ?Sized + Component> Registry<E> {
+    /// A registry of `kind` ("an update rule") whose keys are keys of
+    /// `[section]`, holding `builtin`.
+    pub const fn new(kind: &'static str, section: &'static str, builtin: &'static [&'static E]) -> Self {
+        Registry { kind, section, builtin, added: RwLock::new(Vec::new()) }
+    }
+
+    /// Every component: the built-in ones, then those added.
+    pub fn all(&self) -> Vec<&'static E> {
+        let added = self.added.read().unwrap_or_else(|e| e.into_inner());
+        self.builtin.iter().copied().chain(added.iter().copied()).collect()
+    }
+
+    /// The built-in components, in the order of the docs.
+    pub fn builtin(&self) -> &'static [&'static E] {
+        self.builtin
+    }
+
+    /// The component called `name`.
+    pub fn find(&self, name: &str) -> Option<&'static E> {
+        self.all().into_iter().find(|e| e.name() == name)
+    }
+
+    /// Every component's name.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.all().iter().map(|e| e.name()).collect()
+    }
+
+    /// Every name, quoted, for an error's "choose one of".
+    pub fn quoted_names(&self) -> String {
+        self.names().iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+    }
+
+    /// The components added from outside the library.
+    pub fn added(&self) -> Vec<&'static E> {
+        self.added.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Adds `entry`, whose section's own keys are `common`. Refuses a name
+    /// or a key another component (or the section) already has; adding the
+    /// same component again is a no-op.
+    pub fn add(&self, entry: &'static E, common: KeyDocs) -> Result<(), RegisterError> {
+        let mut added = self.added.write().unwrap_or_else(|e| e.into_inner());
+        let existing = self.builtin.iter().chain(added.iter()).find(|e| e.name() == entry.name());
+        if let Some(e) = existing {
+            return if e.keys() == entry.keys() && e.about() == entry.about() {
+                Ok(())
+            } else {
+                Err(RegisterError::Name { kind: self.kind, name: entry.name() })
+            };
+        }
+        for (key, _) in entry.keys() {
+            let own = common.iter().any(|(k, _)| k == key);
+            let other = self.builtin.iter().chain(added.iter()).find(|e| e.keys().iter().any(|(k, _)| k == key));
+            let owner = match (own, other) {
+                (true, _) => format!("[{}] itself", self.section),
+                (false, Some(e)) => format!("`{}`", e.name()),
+                (false, None) => continue,
+            };
+            return Err(RegisterError::Key { section: self.section, component: entry.name(), key, owner });
+        }
+        added.push(entry);
+        Ok(())
+    }
+
+    /// The section's keys that components bring beyond its declared
+    /// fields (those of every component with [`Params`]), documented, in
+    /// registration order.
+    pub fn keys(&self) -> Vec<(&'static str, &'static str)> {
+        self.all().into_iter().filter(|e| brings_keys(*e)).flat_map(|e| e.keys().iter().copied()).collect()
+    }
+}
+
+/// Whether a component's keys are its own [`Params`] (not declared fields
+/// of its section).
+fn brings_keys<E: ?Sized + Component>(e: &E) -> bool {
+    e.values(&toml::Table::new()).is_some()
+}
+
+/// The keys of a section that its components bring (`rest` in its
+/// `section!`), as given. Each component reads its own, with its defaults
+/// for the keys not given; a key no component declares is refused when the
+/// config is read. Two are equal when every component reads the same
+/// values from them; they serialise as every component's values.
+pub struct OwnKeys<K: Kind>(pub toml::Table, std::marker::PhantomData<fn() -> K>);
+
+impl<K: Kind> Clone for OwnKeys<K> {
+    fn clone(&self) -> Self {
+        OwnKeys::of(self.0.clone())
+    }
+}
+
+impl<K: Kind> Default for OwnKeys<K> {
+    fn default() -> Self {
+        OwnKeys::of(toml::Table::new())
+    }
+}
+
+/// A kind of component whose keys live in a section ([`OwnKeys`]).
+pub trait Kind: 'static {
+    /// The kind's entries, seen as components.
+    fn components() -> Vec<&'static dyn Component>;
+}
+
+impl<K: Kind> OwnKeys<K> {
+    /// The keys `table` as given.
+    pub fn of(table: toml::Table) -> Self {
+        OwnKeys(table, std::marker::PhantomData)
+    }
+
+    /// Every component's keys with their values (defaults where not
+    /// given), in registration order; a key whose value does not parse as
+    /// given.
+    fn values(&self) -> Vec<(&'static str, toml::Value)> {
+        let mut out = Vec::new();
+        for e in K::components() {
+            match e.values(&self.0) {
+                None => {}
+                Some(Ok(v)) => out.extend(v),
+                Some(Err(_)) => {
+                    out.extend(e.keys().iter().filter_map(|(k, _)| self.0.get(*k).map(|v| (*k, v.clone()))))
+                }
+            }
+        }
+        out
+    }
+}
+
+impl<K: Kind> Debug for OwnKeys<K> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl<K: Kind> PartialEq for OwnKeys<K> {
+    fn eq(&self, other: &Self) -> bool {
+        self.values() == other.values()
+    }
+}
+
+impl<K: Kind> Serialize for OwnKeys<K> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let values = self.values();
+        let mut m = s.serialize_map(Some(values.len()))?;
+        for (k, v) in &values {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl<K: Kind> crate::config::RestKeys for OwnKeys<K> {
+    fn keys() -> Vec<&'static str> {
+        K::components().into_iter().filter(|e| brings_keys(*e)).flat_map(|e| e.keys().iter().map(|(k, _)| *k)).collect()
+    }
+    fn insert(&mut self, key: String, value: toml::Value) {
+        self.0.insert(key, value);
+    }
+}
