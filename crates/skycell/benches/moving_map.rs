@@ -18,7 +18,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use skycell::channel::fading::FadingRng;
-use skycell::config::{ChannelConfig, Config, Mobility};
+use skycell::config::{ChannelConfig, Config};
 use skycell::environment::Environment;
 use skycell::rng::Stream;
 use skycell::scenario::Scenario;
@@ -64,7 +64,7 @@ fn main() {
     let mut munich = Config::from_toml_str(include_str!("../../../configs/munich.toml")).expect("the preset parses");
     munich.channel.map = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/munich/munich.npy").into();
     let mut moving = munich.clone();
-    moving.users.mobility = Mobility::RandomWaypoint;
+    moving.users.mobility = "random-waypoint".into();
     let mut statistical = moving.clone();
     statistical.channel = ChannelConfig::default();
     let build = |c: &Config| Steps::of(&c.validate().expect("the Munich scenario validates"));

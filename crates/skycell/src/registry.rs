@@ -12,7 +12,7 @@
 //! checks them.
 
 use std::fmt::Debug;
-use std::sync::RwLock;
+use std::sync::{OnceLock, RwLock};
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -27,7 +27,7 @@ pub trait Component: Sync + Send {
     /// What it is, in a few words.
     fn about(&self) -> &'static str;
     /// Its own keys in its section, with their documentation.
-    fn keys(&self) -> KeyDocs;
+    fn keys(&self) -> &[(&'static str, &'static str)];
     /// Its keys' values in `given` (the defaults for those not given), in
     /// the order of [`Component::keys`]; `None` for a built-in component
     /// whose keys are declared fields of the section.
@@ -88,6 +88,48 @@ pub fn values_of<P: Params>(
 ) -> Result<Vec<(&'static str, toml::Value)>, ConfigError> {
     let table = toml::Table::try_from(params::<P>(section, given)?).expect("a component's keys serialise");
     Ok(P::KEYS.iter().filter_map(|(k, _)| table.get(*k).map(|v| (*k, v.clone()))).collect())
+}
+
+/// A built-in component whose keys are declared fields of its section:
+/// its name, its line, the fields it reads and what builds it (`B`: a
+/// function, or a table of them, that the kind's entry trait calls).
+pub struct Builtin<B: 'static> {
+    name: &'static str,
+    about: &'static str,
+    section: KeyDocs,
+    own: &'static [&'static str],
+    docs: OnceLock<Vec<(&'static str, &'static str)>>,
+    /// What builds it.
+    pub build: B,
+}
+
+impl<B> Builtin<B> {
+    /// The component `name` (`about` it) reading the fields `own` of the
+    /// section whose keys are `section`, built by `build`.
+    pub const fn new(
+        name: &'static str,
+        about: &'static str,
+        section: KeyDocs,
+        own: &'static [&'static str],
+        build: B,
+    ) -> Self {
+        Builtin { name, about, section, own, docs: OnceLock::new(), build }
+    }
+}
+
+impl<B: Sync + Send> Component for Builtin<B> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn about(&self) -> &'static str {
+        self.about
+    }
+    fn keys(&self) -> &[(&'static str, &'static str)] {
+        self.docs.get_or_init(|| self.section.iter().copied().filter(|(k, _)| self.own.contains(k)).collect())
+    }
+    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
+        None
+    }
 }
 
 /// Why a component was not registered.

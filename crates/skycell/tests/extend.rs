@@ -1,6 +1,7 @@
 //! Extending skycell from outside the library, as docs/extending.md shows:
-//! a planner, a mobility model and an update rule with a parameter written
-//! here, flown through the library's own comparison, environment and
+//! a planner, an update rule, a channel model and a mobility model (each of
+//! the last three with a parameter) written here, registered by one line
+//! each and flown through the library's own comparison, environment and
 //! trainer.
 
 use std::sync::Arc;
@@ -9,14 +10,16 @@ use serde::{Deserialize, Serialize};
 use skycell::agent::learner::{LearnerSpec, RuleParams, StepSize, UpdateRule};
 use skycell::agent::rules::{self, RegisterError};
 use skycell::agent::{QTable, Seen, Transition};
-use skycell::config::{Config, Section};
+use skycell::channel::{self, Channel, ChannelModel};
+use skycell::config::{Config, Section, check};
 use skycell::environment::Environment;
 use skycell::error::ConfigError;
 use skycell::experiments::compare::compare;
 use skycell::geometry::ActionMask;
-use skycell::mobility::{Area, UserMotion, UserPaths};
+use skycell::mobility::{Area, MobilityModel, UserMotion, UserPaths};
 use skycell::planning::{self, Context, Planned, Planner, Role};
 use skycell::policy::Policy;
+use skycell::registry::Params;
 use skycell::rng::SimRng;
 use skycell::scenario::Scenario;
 use skycell::training::{self, Silent, Trainer};
@@ -82,10 +85,102 @@ impl UpdateRule for ClippedQ {
     }
 }
 
+/// `[users] east_mps`: the one key of the mobility model below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct EastParams {
+    east_mps: f64,
+}
+
+impl Default for EastParams {
+    fn default() -> Self {
+        EastParams { east_mps: 1.0 }
+    }
+}
+
+impl Section for EastParams {
+    const DOC: &'static str = "The eastward walk's key.";
+    const KEYS: &'static [(&'static str, &'static str)] =
+        &[("east_mps", "mobility = \"east\": every user's speed towards the east edge, m/s.")];
+}
+
+impl Params for EastParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        check::positive("[users] east_mps", self.east_mps).map(|_| ())
+    }
+}
+
 /// Every user walks east at `speed_mps`, stopping at the area's edge.
 #[derive(Debug)]
 struct East {
     speed_mps: f64,
+}
+
+impl MobilityModel for East {
+    const NAME: &'static str = "east";
+    const ABOUT: &'static str = "every user walks east, stopping at the edge";
+    type Params = EastParams;
+    fn new(p: &EastParams, _c: &Config) -> Result<Self, ConfigError> {
+        Ok(East { speed_mps: p.east_mps })
+    }
+}
+
+/// `[channel] wall_loss_db`: the one key of the channel model below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct WallParams {
+    wall_loss_db: f64,
+}
+
+impl Default for WallParams {
+    fn default() -> Self {
+        WallParams { wall_loss_db: 20.0 }
+    }
+}
+
+impl Section for WallParams {
+    const DOC: &'static str = "The walled channel's key.";
+    const KEYS: &'static [(&'static str, &'static str)] = &[(
+        "wall_loss_db",
+        "model = \"west-wall\": what a link to a user west of x = 300 m loses beyond free space, dB.",
+    )];
+}
+
+impl Params for WallParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        check::non_negative("[channel] wall_loss_db", self.wall_loss_db).map(|_| ())
+    }
+}
+
+/// Free space, and a wall along x = 300 m: a link to a user west of it
+/// loses `wall_loss_db` more. Where the user is decides, not the distance
+/// alone: a channel that answers for positions.
+#[derive(Debug)]
+struct WestWall {
+    carrier_hz: f64,
+    wall_loss: f64,
+}
+
+/// Free-space loss over `d` m at `carrier_hz`, linear.
+fn free_space(carrier_hz: f64, d: f64) -> f64 {
+    (4.0 * std::f64::consts::PI * carrier_hz * d / 299_792_458.0).powi(2)
+}
+
+impl Channel for WestWall {
+    fn mean_gain(&self, from: [f64; 3], to: [f64; 2]) -> f64 {
+        let d = (from[0] - to[0]).hypot(from[1] - to[1]).hypot(from[2]);
+        let wall = if to[0] < 300.0 { self.wall_loss } else { 1.0 };
+        1.0 / (free_space(self.carrier_hz, d) * wall)
+    }
+}
+
+impl ChannelModel for WestWall {
+    const NAME: &'static str = "west-wall";
+    const ABOUT: &'static str = "free space, and a wall along x = 300 m";
+    type Params = WallParams;
+    fn new(p: &WallParams, c: &Config) -> Result<Self, ConfigError> {
+        Ok(WestWall { carrier_hz: c.channel.carrier_hz, wall_loss: 10f64.powf(p.wall_loss_db / 10.0) })
+    }
 }
 
 impl UserMotion for East {
@@ -140,10 +235,17 @@ fn tiny() -> Arc<Scenario> {
     c.validate().unwrap()
 }
 
+/// The tiny scenario as a TOML file with `edits` (`section.key=value`).
+fn tiny_set(edits: &[&str]) -> Result<Config, ConfigError> {
+    let edits: Vec<String> = edits.iter().map(|e| e.to_string()).collect();
+    Config::from_toml_with_overrides(&tiny().config.to_toml_string(), &edits)
+}
+
 #[test]
 fn a_mobility_model_written_outside_moves_the_users_of_the_environment() {
+    skycell::mobility::register::<East>().unwrap();
     let still = tiny();
-    let sc = still.with_motion(Arc::new(East { speed_mps: 2.0 }));
+    let sc = tiny_set(&["users.mobility=\"east\"", "users.east_mps=2.0"]).unwrap().validate().unwrap();
     assert!(sc.motion.moves());
     let mut env = Environment::new(&sc);
     env.reset();
@@ -162,6 +264,136 @@ fn a_mobility_model_written_outside_moves_the_users_of_the_environment() {
     };
     let (moving, standing) = (fly(&sc), fly(&still));
     assert!(moving.is_finite() && (moving - standing).abs() > 1e-6, "{moving} vs {standing}");
+    // `Scenario::with_motion` with the same model is the same scenario.
+    let by_hand = still.with_motion(Arc::new(East { speed_mps: 2.0 }));
+    assert_eq!(fly(&by_hand), moving);
+}
+
+#[test]
+fn a_mobility_model_written_outside_trains_is_compared_checked_and_documented() {
+    skycell::mobility::register::<East>().unwrap();
+    let mut c = tiny_set(&["users.mobility=\"east\"", "users.east_mps=3.0"]).unwrap();
+    c.learning.episodes = 40;
+    let sc = c.validate().unwrap();
+    let run = training::train(&sc, &mut Silent);
+    assert!(run.records.iter().all(|r| r.abs.iter().all(|x| x.arrived)));
+    // compare's default methods for users who move, the learner among them.
+    let names = planning::default_names(&sc.config);
+    assert!(names.contains(&"clairvoyant") && names.contains(&"qlearning"), "{names:?}");
+    let planners: Vec<&dyn Planner> = names.iter().map(|n| planning::find(n).unwrap()).collect();
+    let cmp = compare(&sc, &planners, 4, 4, None);
+    assert!(cmp.methods.iter().all(|r| r.avg_sum_rate.mean.is_finite() && r.arrival_rate == 1.0));
+    // Its key is checked by its model, whichever model runs.
+    let e = tiny_set(&["users.east_mps=-1"]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[users] east_mps") && e.contains("-1") && e.contains("> 0"), "{e}");
+    let e = tiny_set(&["users.mobility=\"west\""]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[users] mobility") && e.contains("\"east\"") && e.contains("\"gauss-markov\""), "{e}");
+    // `skycell config` documents the model and its key.
+    let doc = documented("users", "mobility");
+    assert!(doc.ends_with("; registered: \"east\" (every user walks east, stopping at the edge)."), "{doc}");
+    assert!(documented("users", "east_mps").contains("towards the east edge"));
+    assert!(Config::default().to_annotated_toml().contains("\neast_mps = 1.0\n"));
+}
+
+#[test]
+fn a_channel_model_written_outside_gives_the_gains_trains_and_is_compared() {
+    channel::register::<WestWall>().unwrap();
+    let mut c = tiny_set(&["channel.model=\"west-wall\"", "channel.wall_loss_db=30.0"]).unwrap();
+    c.learning.episodes = 40;
+    let sc = c.validate().unwrap();
+    // Every (place, user) gain is the model's, computed here apart.
+    let k = sc.users.len();
+    for place in 0..sc.grid.places() {
+        let (at, h) = (sc.grid.centre(place), sc.grid.height_m(place));
+        for (u, p) in sc.users.iter().enumerate() {
+            let d = ((at[0] - p[0]).powi(2) + (at[1] - p[1]).powi(2) + h * h).sqrt();
+            let want = 1.0 / (free_space(2e9, d) * if p[0] < 300.0 { 1e3 } else { 1.0 });
+            let got = sc.abs_gain[place * k + u];
+            assert!((got - want).abs() <= 1e-12 * want, "place {place} user {u}: {got} vs {want}");
+        }
+    }
+    let g = sc.config.gbs.position;
+    // The GBS's links too (user 1 is east of the wall, user 3 west of it).
+    for (u, wall) in [(1, 1.0), (3, 1e3)] {
+        let d = ((g[0] - sc.users[u][0]).powi(2) + (g[1] - sc.users[u][1]).powi(2) + 30f64.powi(2)).sqrt();
+        let want = 1.0 / (free_space(2e9, d) * wall);
+        assert!((sc.gbs_gain[u] - want).abs() <= 1e-12 * want, "GBS to user {u}");
+    }
+    // It trains and is compared with the optimum.
+    let run = training::train(&sc, &mut Silent);
+    assert!(run.records.iter().all(|r| r.abs.iter().all(|x| x.arrived)));
+    let planners: Vec<&dyn Planner> =
+        ["greedy", "qlearning", "optimum"].iter().map(|n| planning::find(n).unwrap()).collect();
+    let cmp = compare(&sc, &planners, 4, 4, None);
+    let rate = |name: &str| cmp.methods.iter().find(|r| r.name == name).unwrap().avg_sum_rate.mean;
+    assert!(cmp.optimum.as_ref().unwrap().proven);
+    assert!(rate("optimum") >= rate("greedy") - 1e-9 && rate("greedy") > 0.0);
+    // The wall acts: the users behind it earn less than without it.
+    let open = tiny_set(&["channel.model=\"west-wall\"", "channel.wall_loss_db=0.0"]).unwrap().validate().unwrap();
+    let optimum = |sc: &Arc<Scenario>| {
+        compare(sc, &[planning::find("optimum").unwrap()], 4, 4, None).methods[0].avg_sum_rate.mean
+    };
+    assert!(optimum(&open) > optimum(&sc));
+}
+
+#[test]
+fn a_channel_model_written_outside_is_checked_and_documented() {
+    channel::register::<WestWall>().unwrap();
+    let e = tiny_set(&["channel.model=\"west-wall\"", "channel.wall_loss_db=-3"]).unwrap().validate().unwrap_err();
+    assert!(e.to_string().contains("[channel] wall_loss_db") && e.to_string().contains("-3"), "{e}");
+    // Its key read under another model would be silently ignored: refused.
+    let e = tiny_set(&["channel.wall_loss_db=10"]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[channel] wall_loss_db") && e.contains("belongs to model west-wall"), "{e}");
+    // And a built-in model's key under it.
+    let e = tiny_set(&["channel.model=\"west-wall\"", "channel.los_a=4"]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[channel] los_a") && e.contains("al-hourani"), "{e}");
+    let doc = documented("channel", "model");
+    assert!(
+        doc.contains("registered: ") && doc.contains("\"west-wall\" (free space, and a wall along x = 300 m)"),
+        "{doc}"
+    );
+    assert!(documented("channel", "wall_loss_db").contains("beyond free space, dB."));
+    assert!(Config::default().to_annotated_toml().contains("\nwall_loss_db = 20.0\n"));
+    // No second model may take its name with other keys, nor a key of `[channel]`.
+    assert!(matches!(channel::register::<Thief2>(), Err(RegisterError::Key { key: "los_a", .. })));
+}
+
+/// What `skycell config` says of `[section] key`.
+fn documented(section: &str, key: &str) -> String {
+    let sections = skycell::config::sections();
+    let (_, _, keys) = sections.iter().find(|(s, _, _)| *s == section).unwrap();
+    keys.iter().find(|(k, _)| *k == key).unwrap_or_else(|| panic!("[{section}] {key} undocumented")).1.clone()
+}
+
+/// A channel model that would read the paper's `los_a`.
+#[derive(Debug)]
+struct Thief2;
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+struct LosA {
+    los_a: f64,
+}
+
+impl Section for LosA {
+    const DOC: &'static str = "";
+    const KEYS: &'static [(&'static str, &'static str)] = &[("los_a", "taken")];
+}
+
+impl Params for LosA {}
+
+impl Channel for Thief2 {
+    fn mean_gain(&self, _from: [f64; 3], _to: [f64; 2]) -> f64 {
+        1.0
+    }
+}
+
+impl ChannelModel for Thief2 {
+    const NAME: &'static str = "thief";
+    const ABOUT: &'static str = "reads the paper's key";
+    type Params = LosA;
+    fn new(_: &LosA, _c: &Config) -> Result<Self, ConfigError> {
+        Ok(Thief2)
+    }
 }
 
 #[test]

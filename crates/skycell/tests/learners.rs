@@ -67,7 +67,7 @@ fn variants() -> Vec<(&'static str, Config)> {
     let mut c = base();
     c.learning.state = StateKind::Sight;
     c.learning.sight_radius_m = 800.0;
-    c.users.mobility = skycell::config::Mobility::RandomWaypoint;
+    c.users.mobility = "random-waypoint".into();
     c.users.speed_min_mps = 5.0;
     c.users.speed_max_mps = 15.0;
     c.users.redraw = skycell::config::Redraw::Episode;

@@ -5,7 +5,7 @@
 use std::sync::{Arc, Mutex};
 
 use skycell::agent::{Seen, Sight};
-use skycell::config::{Config, Mobility, Redraw, StateKind};
+use skycell::config::{Config, Redraw, StateKind};
 use skycell::environment::Environment;
 use skycell::geometry::ActionMask;
 use skycell::mobility::FlightOf;
@@ -18,7 +18,7 @@ fn moving() -> Arc<Scenario> {
     let mut c = Config::default();
     c.area.grid = 10;
     c.flight.steps = 30;
-    c.users.mobility = Mobility::RandomWaypoint;
+    c.users.mobility = "random-waypoint".into();
     c.users.speed_min_mps = 5.0;
     c.users.speed_max_mps = 15.0;
     c.users.redraw = Redraw::Episode;

@@ -12,7 +12,7 @@ use super::learner::{DynRule, LearnerSpec, RuleParams, UpdateRule};
 use super::model::ModelBased;
 use super::nstep::NStep;
 use super::one_step::OneStep;
-use crate::config::{KeyDocs, Section};
+use crate::config::Section;
 use crate::error::ConfigError;
 pub use crate::registry::RegisterError;
 use crate::registry::{self, Component, Registry};
@@ -74,7 +74,7 @@ impl<R: UpdateRule> Component for Register<R> {
     fn about(&self) -> &'static str {
         R::ABOUT
     }
-    fn keys(&self) -> KeyDocs {
+    fn keys(&self) -> &[(&'static str, &'static str)] {
         <R::Params as Section>::KEYS
     }
     fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {

@@ -10,48 +10,28 @@
 //! - mean path loss PL = FSPL (P_LoS eta_LoS + (1 - P_LoS) eta_NLoS), linear
 //!   (eqs. 6-8, with the excess losses as linear factors as in the paper).
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
-use super::models::{ChannelEntry, fields};
+use super::models::{BuiltinModel, builtin};
 use super::{Channel, PathLoss, SPEED_OF_LIGHT_MPS, elevation_deg};
 use crate::config::check::{finite, positive};
-use crate::config::{ChannelConfig, Config, KeyDocs};
+use crate::config::{ChannelConfig, Config};
 use crate::error::ConfigError;
-use crate::registry::Component;
 
 /// `[channel] model = "al-hourani"`, registered in [`super::MODELS`].
-pub(super) static MODEL: AlHouraniModel = AlHouraniModel;
+pub(super) static MODEL: BuiltinModel =
+    builtin("al-hourani", "the paper's, eqs. 5-8", &["los_a", "los_b", "eta_los", "eta_nlos"], build);
 
-/// The registry's entry of the paper's model.
-pub(super) struct AlHouraniModel;
-
-impl Component for AlHouraniModel {
-    fn name(&self) -> &'static str {
-        "al-hourani"
+/// The paper's model of `[channel]`, its keys checked.
+fn build(c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
+    let ch = &c.channel;
+    finite("[channel] los_a", ch.los_a)?;
+    finite("[channel] los_b", ch.los_b)?;
+    if ch.los_a < 0.0 {
+        return Err(ConfigError::invalid("[channel] los_a", ch.los_a, "must be >= 0"));
     }
-    fn about(&self) -> &'static str {
-        "the paper's, eqs. 5-8"
-    }
-    fn keys(&self) -> KeyDocs {
-        static KEYS: OnceLock<Vec<(&str, &str)>> = OnceLock::new();
-        fields(&KEYS, &["los_a", "los_b", "eta_los", "eta_nlos"])
-    }
-    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        None
-    }
-}
-
-impl ChannelEntry for AlHouraniModel {
-    fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
-        let ch = &c.channel;
-        finite("[channel] los_a", ch.los_a)?;
-        finite("[channel] los_b", ch.los_b)?;
-        if ch.los_a < 0.0 {
-            return Err(ConfigError::invalid("[channel] los_a", ch.los_a, "must be >= 0"));
-        }
-        excess_losses(ch)?;
-        Ok(Arc::new(AlHourani::from(ch)))
-    }
+    excess_losses(ch)?;
+    Ok(Arc::new(AlHourani::from(ch)))
 }
 
 /// `eta_los` and `eta_nlos`: linear factors > 0.

@@ -12,10 +12,10 @@
 //! reads must keep its default.
 
 use std::marker::PhantomData;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 use super::Channel;
-use crate::config::{ChannelConfig, Config, KeyDocs, Section};
+use crate::config::{ChannelConfig, Config, Section};
 use crate::error::ConfigError;
 use crate::registry::{self, Component, Params, RegisterError, Registry};
 
@@ -71,7 +71,7 @@ impl<M: ChannelModel> Component for Register<M> {
     fn about(&self) -> &'static str {
         M::ABOUT
     }
-    fn keys(&self) -> KeyDocs {
+    fn keys(&self) -> &[(&'static str, &'static str)] {
         <M::Params as Section>::KEYS
     }
     fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
@@ -97,10 +97,27 @@ pub fn register<M: ChannelModel>() -> Result<(), RegisterError> {
     MODELS.add(Box::leak(Box::new(Register::<M>::NEW)), ChannelConfig::KEYS)
 }
 
-/// A built-in model's keys: the `[channel]` fields called `names`, with
-/// their documentation (kept in `cell`).
-pub(super) fn fields(cell: &'static OnceLock<Vec<(&'static str, &'static str)>>, names: &[&str]) -> KeyDocs {
-    cell.get_or_init(|| ChannelConfig::KEYS.iter().copied().filter(|(k, _)| names.contains(k)).collect())
+/// What builds a built-in model.
+pub type Build = fn(&Config) -> Result<Arc<dyn Channel>, ConfigError>;
+
+/// A built-in model: its name, its line, the `[channel]` fields it reads
+/// and the function that checks them and builds it.
+pub type BuiltinModel = registry::Builtin<Build>;
+
+/// The built-in model `name` reading the `[channel]` fields `own`.
+pub(super) const fn builtin(
+    name: &'static str,
+    about: &'static str,
+    own: &'static [&'static str],
+    build: Build,
+) -> BuiltinModel {
+    registry::Builtin::new(name, about, ChannelConfig::KEYS, own, build)
+}
+
+impl ChannelEntry for BuiltinModel {
+    fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
+        (self.build)(c)
+    }
 }
 
 /// The models as components, for their keys in `[channel]`.

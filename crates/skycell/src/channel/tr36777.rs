@@ -30,15 +30,14 @@
 //! report's (4 km urban, 10 km rural, [`Environment::max_distance_m`]) are
 //! extrapolated with the same formulas.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
-use super::models::{ChannelEntry, fields};
+use super::models::{BuiltinModel, builtin};
 use super::shadowing::Shadowed;
 use super::{Channel, PathLoss};
+use crate::config::Config;
 use crate::config::check::non_negative;
-use crate::config::{Config, KeyDocs, Mobility};
 use crate::error::ConfigError;
-use crate::registry::Component;
 
 /// Which of the report's three environments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -200,61 +199,44 @@ impl PathLoss for Aerial {
     }
 }
 
+/// The `[channel]` fields the TR 36.777 models read.
+const KEYS: &[&str] = &["shadowing", "shadow_seed", "shadow_decorrelation_m"];
+
 /// `[channel] model = "3gpp-uma-av"`, registered in [`super::MODELS`].
-pub(super) static UMA: AerialModel = AerialModel(Environment::Uma);
+pub(super) static UMA: BuiltinModel =
+    builtin("3gpp-uma-av", "TR 36.777 Annex B, urban macro with aerial vehicles", KEYS, |c| build(c, Environment::Uma));
 /// `[channel] model = "3gpp-umi-av"`.
-pub(super) static UMI: AerialModel = AerialModel(Environment::Umi);
+pub(super) static UMI: BuiltinModel =
+    builtin("3gpp-umi-av", "TR 36.777 Annex B, urban micro with aerial vehicles", KEYS, |c| build(c, Environment::Umi));
 /// `[channel] model = "3gpp-rma-av"`.
-pub(super) static RMA: AerialModel = AerialModel(Environment::Rma);
+pub(super) static RMA: BuiltinModel =
+    builtin("3gpp-rma-av", "TR 36.777 Annex B, rural macro with aerial vehicles", KEYS, |c| build(c, Environment::Rma));
 
-/// The registry's entry of one TR 36.777 environment.
-pub(super) struct AerialModel(Environment);
-
-impl Component for AerialModel {
-    fn name(&self) -> &'static str {
-        self.0.name()
+/// The model of `env` from `[channel]`, with its frozen shadowing draw if
+/// asked; its keys and heights checked.
+fn build(c: &Config, env: Environment) -> Result<Arc<dyn Channel>, ConfigError> {
+    let ch = &c.channel;
+    non_negative("[channel] shadow_decorrelation_m", ch.shadow_decorrelation_m)?;
+    heights_hold(c, env, env.name())?;
+    let model = Aerial::new(env, ch.carrier_hz);
+    if !ch.shadowing {
+        return Ok(Arc::new(model));
     }
-    fn about(&self) -> &'static str {
-        match self.0 {
-            Environment::Uma => "TR 36.777 Annex B, urban macro with aerial vehicles",
-            Environment::Umi => "TR 36.777 Annex B, urban micro with aerial vehicles",
-            Environment::Rma => "TR 36.777 Annex B, rural macro with aerial vehicles",
-        }
+    if !c.users.stand_still() {
+        return Err(ConfigError::invalid(
+            "[channel] shadowing",
+            true,
+            format!(
+                "is one draw per (place, user) of users who stand still; [users] mobility is {:?}",
+                c.users.mobility
+            ),
+        ));
     }
-    fn keys(&self) -> KeyDocs {
-        static KEYS: OnceLock<Vec<(&str, &str)>> = OnceLock::new();
-        fields(&KEYS, &["shadowing", "shadow_seed", "shadow_decorrelation_m"])
-    }
-    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        None
-    }
-}
-
-impl ChannelEntry for AerialModel {
-    fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
-        let ch = &c.channel;
-        non_negative("[channel] shadow_decorrelation_m", ch.shadow_decorrelation_m)?;
-        heights_hold(c, self.0, self.0.name())?;
-        let model = Aerial::new(self.0, ch.carrier_hz);
-        if !ch.shadowing {
-            return Ok(Arc::new(model));
-        }
-        if c.users.mobility != Mobility::Static {
-            return Err(ConfigError::invalid(
-                "[channel] shadowing",
-                true,
-                format!(
-                    "is one draw per (place, user) of users who stand still; [users] mobility is {}",
-                    serde_json::to_string(&c.users.mobility).expect("an enum serialises")
-                ),
-            ));
-        }
-        let decorrelation_m = match ch.shadow_decorrelation_m {
-            0.0 => self.0.decorrelation_m(),
-            d => d,
-        };
-        Ok(Arc::new(Shadowed { model, seed: ch.shadow_seed, decorrelation_m }))
-    }
+    let decorrelation_m = match ch.shadow_decorrelation_m {
+        0.0 => env.decorrelation_m(),
+        d => d,
+    };
+    Ok(Arc::new(Shadowed { model, seed: ch.shadow_seed, decorrelation_m }))
 }
 
 /// Every ABS level and the GBS inside the heights `env` holds for

@@ -114,7 +114,7 @@ pub use gbs::GbsConfig;
 pub use layers::{EXTENDS, FILE_KEYS, lexically_normal};
 pub use learning::{LearningConfig, ModelMap, RuleKeys, Schedule, StateKind};
 pub use reward::{DistanceUnit, RateOf, RewardConfig};
-pub use users::{Association, AssociationRule, Layout, Mobility, PAPER_USERS, Redraw, UsersConfig};
+pub use users::{Association, AssociationRule, Layout, MobilityKeys, PAPER_USERS, Redraw, UsersConfig};
 
 use serde::{Deserialize, Serialize};
 
@@ -255,9 +255,10 @@ const SECTIONS: &[(&str, &str, KeyDocs)] = &[
 pub type SectionDocs = (&'static str, &'static str, Vec<(&'static str, String)>);
 
 /// Every section with its keys and their documentation, in file order:
-/// `[learning]` and `[channel]` add the own keys of every registered update
-/// rule and channel model; `update` lists the rules, `model` the models
-/// registered from outside the library (its doc names the built-in ones).
+/// `[learning]`, `[channel]` and `[users]` add the own keys of every
+/// registered update rule, channel model and mobility model; `update` lists
+/// the rules, `model` and `mobility` the models registered from outside the
+/// library (their docs name the built-in ones).
 pub fn sections() -> Vec<SectionDocs> {
     SECTIONS
         .iter()
@@ -270,10 +271,15 @@ pub fn sections() -> Vec<SectionDocs> {
                     let added = crate::channel::MODELS.added().into_iter().map(|m| m as &dyn Component).collect();
                     Some(("model", added, crate::channel::MODELS.keys()))
                 }
+                "users" => {
+                    let added = crate::mobility::MODELS.added().into_iter().map(|m| m as &dyn Component).collect();
+                    Some(("mobility", added, crate::mobility::MODELS.keys()))
+                }
                 _ => None,
             };
             if let Some((key, entries, own)) = chooser {
-                list_choices(&mut keys, key, &entries);
+                let lead = if name == "learning" { ": " } else { "; registered: " };
+                list_choices(&mut keys, key, &entries, lead);
                 keys.extend(own.into_iter().map(|(k, d)| (k, d.to_string())));
             }
             (name, doc, keys)
@@ -283,13 +289,18 @@ pub fn sections() -> Vec<SectionDocs> {
 
 /// The doc of the key that chooses a component (`update`, `model`) lists
 /// every registered one with its line.
-fn list_choices(keys: &mut [(&'static str, String)], key: &str, entries: &[&dyn crate::registry::Component]) {
+fn list_choices(
+    keys: &mut [(&'static str, String)],
+    key: &str,
+    entries: &[&dyn crate::registry::Component],
+    lead: &str,
+) {
     if entries.is_empty() {
         return;
     }
     if let Some((_, d)) = keys.iter_mut().find(|(k, _)| *k == key) {
         let each: Vec<String> = entries.iter().map(|e| format!("\"{}\" ({})", e.name(), e.about())).collect();
-        *d = format!("{}: {}.", d.trim_end_matches('.'), each.join("; "));
+        *d = format!("{}{lead}{}.", d.trim_end_matches('.'), each.join("; "));
     }
 }
 

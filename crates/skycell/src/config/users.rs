@@ -15,24 +15,6 @@ pub enum Layout {
     Clustered,
 }
 
-/// How the users move during a flight (docs/model.md, "Mobility").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Mobility {
-    /// They stand still (the paper).
-    Static,
-    /// Random waypoint: to a uniform point at a uniform speed, pause, again.
-    RandomWaypoint,
-    /// Random walk: a uniform direction and speed for `walk_interval_s`,
-    /// reflected at the area's edges.
-    RandomWalk,
-    /// Gauss-Markov: speed and direction drift around their means with
-    /// memory `gm_alpha`, reflected at the edges.
-    GaussMarkov,
-    /// Recorded positions, `[users] trace`.
-    Trace,
-}
-
 /// Whether the users' paths repeat from flight to flight.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -127,7 +109,7 @@ section! {
         /// Serving ABS: "mod" (user k to ABS k mod J), "nearest" (the nearest flying ABS at each step), "nearest-start" (nearest start cell at t = 0), or a list of one ABS per user (0-based).
         association: Association = Association::Rule(AssociationRule::Mod),
         /// How users move: "static", "random-waypoint", "random-walk", "gauss-markov" or "trace"; they advance by the step's duration, cell size / `[abs] speed_mps`.
-        mobility: Mobility = Mobility::Static,
+        mobility: String = crate::mobility::STATIC.to_string(),
         /// "never": the same user paths in every flight; "episode": new paths each flight (their own stream from `[users] seed`).
         redraw: Redraw = Redraw::Never,
         /// Random waypoint and random walk: lowest speed, m/s (> 0: random waypoint's speed decay).
@@ -148,5 +130,24 @@ section! {
         gm_direction_std_rad: f64 = 0.4,
         /// mobility = "trace": CSV `flight,step,t_s,user,x_m,y_m` (positions in between interpolated; `skycell trace` writes one).
         trace: String = String::new(),
+    }
+    rest
+    /// The own keys of the mobility models registered from outside the library.
+    models: MobilityKeys
+}
+
+/// The own `[users]` keys of the mobility models registered from outside
+/// the library, as given (each model reads its own, with its defaults).
+pub type MobilityKeys = crate::registry::OwnKeys<crate::mobility::models::Models>;
+
+impl UsersConfig {
+    /// Whether the users stand still (`mobility = "static"`).
+    pub fn stand_still(&self) -> bool {
+        self.mobility == crate::mobility::STATIC
+    }
+
+    /// Sets a registered model's key `key`, as `[users] key = value` would.
+    pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) {
+        self.models.0.insert(key.to_string(), value.into());
     }
 }

@@ -4,10 +4,32 @@
 
 use std::f64::consts::PI;
 
+use std::sync::Arc;
+
+use super::models::{Build, BuiltinModel, Moving, builtin};
 use super::{Area, UserMotion, UserPaths};
 use crate::config::UsersConfig;
+use crate::config::check::{in_unit, non_negative};
+use crate::error::ConfigError;
 use crate::rng::normal_pair;
 use crate::rng::{SimRng, unit_f64};
+
+/// `[users] mobility = "gauss-markov"`, registered in [`super::MODELS`].
+pub(super) static MODEL: BuiltinModel = builtin(
+    "gauss-markov",
+    "speed and direction drift around their means with memory gm_alpha, reflected at the edges",
+    &["gm_alpha", "gm_mean_speed_mps", "gm_speed_std_mps", "gm_direction_std_rad"],
+    Build { check, build: |c| Ok(Moving::Model(Arc::new(GaussMarkov::of(&c.users)))) },
+);
+
+/// Its keys: a memory in [0, 1], speeds and deviations >= 0.
+fn check(u: &UsersConfig) -> Result<(), ConfigError> {
+    in_unit("[users] gm_alpha", u.gm_alpha, false)?;
+    non_negative("[users] gm_mean_speed_mps", u.gm_mean_speed_mps)?;
+    non_negative("[users] gm_speed_std_mps", u.gm_speed_std_mps)?;
+    non_negative("[users] gm_direction_std_rad", u.gm_direction_std_rad)?;
+    Ok(())
+}
 
 /// Gauss-Markov's parameters, from `[users]`.
 #[derive(Debug, Clone, PartialEq)]

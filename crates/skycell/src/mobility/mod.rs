@@ -32,14 +32,18 @@
 //! - **trace**: recorded positions ([`trace`]), linear in time between rows.
 
 pub mod gauss_markov;
+pub mod models;
 pub mod random_walk;
 pub mod random_waypoint;
 pub mod sumo;
 pub mod trace;
 
+pub use models::{MODELS, MobilityEntry, MobilityModel, Moving, STATIC, register};
+
 use std::sync::Arc;
 
-use crate::config::{Config, Mobility, Redraw};
+use crate::config::{Config, Redraw, UsersConfig};
+use crate::error::ConfigError;
 use crate::rng::{SimRng, Stream, stream_rng, unit_f64};
 
 /// Which flight the paths are for (their random stream).
@@ -124,7 +128,7 @@ impl Area {
 }
 
 /// A model of how the users move: one file under `mobility/` each and one
-/// line in [`model_of`]. It writes the positions after steps 1..=T of a
+/// line in [`MODELS`]. It writes the positions after steps 1..=T of a
 /// flight into `out`, the positions at t = 0 being in `out.at(0)`, drawing
 /// from `rng` (the flight's own stream), each step lasting `dt` seconds,
 /// every position inside `area`.
@@ -133,17 +137,25 @@ pub trait UserMotion: Send + Sync + std::fmt::Debug {
     fn fill(&self, rng: &mut SimRng, dt: f64, area: &Area, out: &mut UserPaths);
 }
 
-/// The generated model `[users] mobility` names, with its keys; `None` for
-/// static users and traces. The registration of the built-in models, one
-/// line each.
-pub fn model_of(c: &Config) -> Option<Arc<dyn UserMotion>> {
-    let u = &c.users;
-    match u.mobility {
-        Mobility::Static | Mobility::Trace => None,
-        Mobility::RandomWaypoint => Some(Arc::new(random_waypoint::RandomWaypoint::of(u))),
-        Mobility::RandomWalk => Some(Arc::new(random_walk::RandomWalk::of(u))),
-        Mobility::GaussMarkov => Some(Arc::new(gauss_markov::GaussMarkov::of(u))),
+/// `speed_min_mps` > 0 and `speed_max_mps` >= it (random waypoint and
+/// random walk).
+fn speeds(u: &UsersConfig) -> Result<(), ConfigError> {
+    if !(u.speed_min_mps.is_finite() && u.speed_min_mps > 0.0) {
+        return Err(ConfigError::invalid(
+            "[users] speed_min_mps",
+            u.speed_min_mps,
+            "must be a finite number > 0 (with 0 the average speed of random waypoint decays towards 0)",
+        ));
     }
+    crate::config::check::finite("[users] speed_max_mps", u.speed_max_mps)?;
+    if u.speed_max_mps < u.speed_min_mps {
+        return Err(ConfigError::invalid(
+            "[users] speed_max_mps",
+            u.speed_max_mps,
+            format!("must be >= `[users] speed_min_mps` ({})", u.speed_min_mps),
+        ));
+    }
+    Ok(())
 }
 
 /// How the users move in a scenario: the model (or the trace) and the
@@ -165,9 +177,15 @@ pub struct Motion {
 }
 
 impl Motion {
-    /// The motion of a config whose step lasts `dt` seconds.
-    pub fn of(c: &Config, dt: f64, trace: Option<Arc<trace::Trace>>) -> Self {
-        Self { model: model_of(c), redraw: c.users.redraw, dt, area: Area::of(c), seed: c.users.seed, trace }
+    /// The motion of a config whose step lasts `dt` seconds, its users
+    /// moved as `moving`.
+    pub fn of(c: &Config, dt: f64, moving: Moving) -> Self {
+        let (model, trace) = match moving {
+            Moving::Still => (None, None),
+            Moving::Model(m) => (Some(m), None),
+            Moving::Trace(t) => (None, Some(t)),
+        };
+        Self { model, redraw: c.users.redraw, dt, area: Area::of(c), seed: c.users.seed, trace }
     }
 
     /// Whether the users move at all.

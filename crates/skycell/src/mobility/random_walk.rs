@@ -4,9 +4,27 @@
 
 use std::f64::consts::PI;
 
-use super::{Area, UserMotion, UserPaths, speed_between};
+use std::sync::Arc;
+
+use super::models::{Build, BuiltinModel, Moving, builtin};
+use super::{Area, UserMotion, UserPaths, speed_between, speeds};
 use crate::config::UsersConfig;
+use crate::config::check::positive;
 use crate::rng::{SimRng, unit_f64};
+
+/// `[users] mobility = "random-walk"`, registered in [`super::MODELS`].
+pub(super) static MODEL: BuiltinModel = builtin(
+    "random-walk",
+    "a uniform direction and speed for walk_interval_s, reflected at the edges",
+    &["speed_min_mps", "speed_max_mps", "walk_interval_s"],
+    Build {
+        check: |u| {
+            speeds(u)?;
+            positive("[users] walk_interval_s", u.walk_interval_s).map(|_| ())
+        },
+        build: |c| Ok(Moving::Model(Arc::new(RandomWalk::of(&c.users)))),
+    },
+);
 
 /// Random walk's parameters, from `[users]`.
 #[derive(Debug, Clone, PartialEq)]

@@ -2,9 +2,27 @@
 //! [`speed_min_mps`, `speed_max_mps`], straight there, a pause of
 //! `pause_s`, again (module docs of [`super`]).
 
-use super::{Area, UserMotion, UserPaths, speed_between};
+use std::sync::Arc;
+
+use super::models::{Build, BuiltinModel, Moving, builtin};
+use super::{Area, UserMotion, UserPaths, speed_between, speeds};
 use crate::config::UsersConfig;
+use crate::config::check::non_negative;
 use crate::rng::SimRng;
+
+/// `[users] mobility = "random-waypoint"`, registered in [`super::MODELS`].
+pub(super) static MODEL: BuiltinModel = builtin(
+    "random-waypoint",
+    "to a uniform point at a uniform speed, pause, again",
+    &["speed_min_mps", "speed_max_mps", "pause_s"],
+    Build {
+        check: |u| {
+            speeds(u)?;
+            non_negative("[users] pause_s", u.pause_s).map(|_| ())
+        },
+        build: |c| Ok(Moving::Model(Arc::new(RandomWaypoint::of(&c.users)))),
+    },
+);
 
 /// Random waypoint's parameters, from `[users]`.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,17 +3,18 @@ use crate::config::Config;
 
 /// A motion over a square of `side` metres with dt = 10 s, the `[users]`
 /// keys as `edit` sets them.
-fn motion_with(model: Mobility, side: f64, edit: impl Fn(&mut crate::config::UsersConfig)) -> Motion {
+fn motion_with(model: &str, side: f64, edit: impl Fn(&mut crate::config::UsersConfig)) -> Motion {
     let mut c = Config::default();
-    c.users.mobility = model;
+    c.users.mobility = model.into();
     c.area.x_max = side;
     c.area.y_max = side;
     edit(&mut c.users);
-    Motion::of(&c, 10.0, None)
+    let moving = MODELS.find(model).unwrap().build(&c).unwrap();
+    Motion::of(&c, 10.0, moving)
 }
 
 /// [`motion_with`] with the default keys.
-fn motion(model: Mobility, side: f64) -> Motion {
+fn motion(model: &str, side: f64) -> Motion {
     motion_with(model, side, |_| {})
 }
 
@@ -51,7 +52,7 @@ fn inside(p: &UserPaths, area: Area) -> bool {
 
 #[test]
 fn users_stay_inside_the_area_in_every_model() {
-    for model in [Mobility::RandomWaypoint, Mobility::RandomWalk, Mobility::GaussMarkov] {
+    for model in ["random-waypoint", "random-walk", "gauss-markov"] {
         // A small area and fast users: the edges are hit often.
         let m = motion_with(model, 300.0, |u| {
             speeds(u, 10.0, 20.0);
@@ -68,7 +69,7 @@ fn users_stay_inside_the_area_in_every_model() {
 #[test]
 fn random_waypoint_s_time_average_speed_is_the_harmonic_one() {
     // No pause: (v_max - v_min) / ln(v_max / v_min), not the draw's mean.
-    let m = motion_with(Mobility::RandomWaypoint, 3000.0, |u| speeds(u, 0.5, 1.5));
+    let m = motion_with("random-waypoint", 3000.0, |u| speeds(u, 0.5, 1.5));
     let p = paths(&m, 50, 4000, FlightOf::Train(0));
     let expected = (1.5 - 0.5) / (1.5f64 / 0.5).ln();
     let got = mean_speed(&p, m.dt);
@@ -78,7 +79,7 @@ fn random_waypoint_s_time_average_speed_is_the_harmonic_one() {
 
 #[test]
 fn a_pause_lowers_random_waypoint_s_speed_by_the_time_it_takes() {
-    let m = motion_with(Mobility::RandomWaypoint, 3000.0, |u| {
+    let m = motion_with("random-waypoint", 3000.0, |u| {
         speeds(u, 1.0, 1.0);
         u.pause_s = 500.0;
     });
@@ -92,7 +93,7 @@ fn a_pause_lowers_random_waypoint_s_speed_by_the_time_it_takes() {
 
 #[test]
 fn random_walk_s_mean_speed_is_the_draw_s_mean() {
-    let m = motion_with(Mobility::RandomWalk, 100_000.0, |u| speeds(u, 0.5, 1.5));
+    let m = motion_with("random-walk", 100_000.0, |u| speeds(u, 0.5, 1.5));
     let p = paths(&m, 50, 2000, FlightOf::Train(3));
     let got = mean_speed(&p, m.dt);
     assert!((got - 1.0).abs() < 0.05, "{got}");
@@ -100,7 +101,7 @@ fn random_walk_s_mean_speed_is_the_draw_s_mean() {
 
 #[test]
 fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
-    let m = motion_with(Mobility::GaussMarkov, 1e7, |u| gm(u, [1.0, 2.0, 0.5, 0.3]));
+    let m = motion_with("gauss-markov", 1e7, |u| gm(u, [1.0, 2.0, 0.5, 0.3]));
     let p = paths(&m, 5, 200, FlightOf::Train(0));
     for k in 0..5 {
         let (a, b, c) = (p.at(0)[k], p.at(100)[k], p.at(200)[k]);
@@ -109,7 +110,7 @@ fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
         assert!(((b[0] - a[0]).hypot(b[1] - a[1]) - 2.0 * 10.0 * 100.0).abs() < 1e-6);
     }
     // alpha = 0: speeds i.i.d. around the mean with the given spread.
-    let m = motion_with(Mobility::GaussMarkov, 1e7, |u| gm(u, [0.0, 2.0, 0.5, 0.3]));
+    let m = motion_with("gauss-markov", 1e7, |u| gm(u, [0.0, 2.0, 0.5, 0.3]));
     let p = paths(&m, 20, 5000, FlightOf::Train(0));
     let speeds: Vec<f64> = (1..=p.steps)
         .flat_map(|t| {
@@ -123,7 +124,7 @@ fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
     let lag: f64 = speeds.windows(2).map(|w| (w[0] - mean) * (w[1] - mean)).sum::<f64>() / (speeds.len() - 1) as f64;
     assert!(lag.abs() / (sd * sd) < 0.05, "{}", lag / (sd * sd));
     // alpha = 0.75: the mean speed still holds.
-    let m = motion_with(Mobility::GaussMarkov, 1e7, |u| gm(u, [0.75, 2.0, 0.5, 0.3]));
+    let m = motion_with("gauss-markov", 1e7, |u| gm(u, [0.75, 2.0, 0.5, 0.3]));
     let p = paths(&m, 20, 5000, FlightOf::Train(1));
     let got = mean_speed(&p, m.dt);
     assert!((got - 2.0).abs() / 2.0 < 0.05, "{got}");
@@ -131,7 +132,7 @@ fn gauss_markov_at_alpha_1_flies_straight_and_at_0_forgets() {
 
 #[test]
 fn paths_repeat_by_seed_and_redraw_says_when_they_change() {
-    let mut m = motion(Mobility::RandomWaypoint, 3000.0);
+    let mut m = motion("random-waypoint", 3000.0);
     let a = paths(&m, 10, 100, FlightOf::Train(4));
     assert_eq!(a, paths(&m, 10, 100, FlightOf::Train(4)));
     // redraw = "never": every flight the same.
@@ -149,7 +150,7 @@ fn paths_repeat_by_seed_and_redraw_says_when_they_change() {
 
 #[test]
 fn a_trace_round_trips_and_interpolates() {
-    let m = motion(Mobility::GaussMarkov, 3000.0);
+    let m = motion("gauss-markov", 3000.0);
     let a = paths(&m, 4, 30, FlightOf::Train(0));
     let b = paths(&m, 4, 30, FlightOf::Eval(1));
     let mut bytes = Vec::new();

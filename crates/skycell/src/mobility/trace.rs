@@ -11,8 +11,47 @@
 //! a recorded trace and a generated one are interchangeable.
 
 use std::io::{Read, Write};
+use std::sync::Arc;
 
+use super::models::{Build, BuiltinModel, Moving, builtin};
 use super::{Area, UserPaths};
+use crate::config::{Config, UsersConfig};
+use crate::error::ConfigError;
+
+/// The `[users] mobility` value of a trace.
+pub const NAME: &str = "trace";
+
+/// `[users] mobility = "trace"`, registered in [`super::MODELS`].
+pub(super) static MODEL: BuiltinModel = builtin(
+    NAME,
+    "recorded positions, [users] trace",
+    &["trace"],
+    Build { check, build: |c| Ok(Moving::Trace(Arc::new(read(c)?))) },
+);
+
+/// `[users] trace` is read only with `mobility = "trace"`.
+fn check(u: &UsersConfig) -> Result<(), ConfigError> {
+    if u.mobility != NAME && !u.trace.is_empty() {
+        return Err(ConfigError::invalid(
+            "[users] trace",
+            format!("{:?}", u.trace),
+            "is read only with mobility = \"trace\"; set mobility = \"trace\" or remove it",
+        ));
+    }
+    Ok(())
+}
+
+/// The trace `[users] trace` names, read and checked against the area.
+fn read(c: &Config) -> Result<Trace, ConfigError> {
+    let u = &c.users;
+    if u.trace.is_empty() {
+        return Err(ConfigError::invalid("[users] trace", "\"\"", "needs a CSV file with mobility = \"trace\""));
+    }
+    let file = std::fs::File::open(&u.trace)
+        .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), format!("cannot be read: {e}")))?;
+    Trace::read(std::io::BufReader::new(file), Area::of(c))
+        .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), e))
+}
 
 /// The header of a trace.
 pub const HEADER: [&str; 6] = ["flight", "step", "t_s", "user", "x_m", "y_m"];

@@ -88,12 +88,11 @@ impl Planner for ClairvoyantPlanner {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Mobility;
 
     #[test]
     fn with_new_paths_every_flight_each_flight_flies_its_own_plan() {
         let mut c = crate::config::tiny();
-        c.users.mobility = Mobility::RandomWaypoint;
+        c.users.mobility = "random-waypoint".into();
         c.users.speed_min_mps = 4.0;
         c.users.speed_max_mps = 8.0;
         c.users.redraw = Redraw::Episode;

@@ -69,7 +69,7 @@ pub static PLANNERS: &[&dyn Planner] = &[
 /// users the optimum, with users who move `stale` and `clairvoyant` (whose
 /// report holds the upper bound).
 pub fn default_names(c: &crate::config::Config) -> Vec<&'static str> {
-    let moving = c.users.mobility != crate::config::Mobility::Static;
+    let moving = !c.users.stand_still();
     PLANNERS.iter().filter(|p| p.role().by_default(moving)).map(|p| p.name()).collect()
 }
 
@@ -339,7 +339,7 @@ mod tests {
         // The defaults follow from the roles.
         let mut c = crate::config::Config::default();
         assert_eq!(default_names(&c), ["direct", "hover", "greedy", "random", "qlearning", "optimum"]);
-        c.users.mobility = crate::config::Mobility::RandomWaypoint;
+        c.users.mobility = "random-waypoint".into();
         assert_eq!(
             default_names(&c),
             [

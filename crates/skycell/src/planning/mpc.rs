@@ -412,14 +412,13 @@ impl Replan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Mobility;
     use crate::planning::clairvoyant::ClairvoyantPlanner;
 
     fn moving(j: usize, flights: usize) -> std::sync::Arc<Scenario> {
         let mut c = crate::config::tiny();
         c.abs.start.truncate(j);
         c.abs.end.truncate(j);
-        c.users.mobility = Mobility::RandomWaypoint;
+        c.users.mobility = "random-waypoint".into();
         c.users.speed_min_mps = 4.0;
         c.users.speed_max_mps = 8.0;
         c.users.pause_s = 0.0;

@@ -486,7 +486,7 @@ mod tests {
     #[test]
     fn a_replay_of_moving_users_carries_their_positions_and_association() {
         let mut c = Config::default();
-        c.users.mobility = crate::config::Mobility::RandomWaypoint;
+        c.users.mobility = "random-waypoint".into();
         c.users.association = crate::config::Association::Rule(crate::config::AssociationRule::Nearest);
         let sc = c.validate().unwrap();
         let policy = Direct { grid: &sc.grid, end: &sc.end };

@@ -9,12 +9,11 @@ use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS,
 use crate::allocation::Solver;
 use crate::channel::{Channel, ChannelEntry, MODELS, dbm_to_w};
 use crate::config::check::{finite, fmt_pos, in_range, in_unit, non_negative, positive};
-use crate::config::{Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Mobility, Schedule};
+use crate::config::{Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Schedule};
 use crate::energy::{FlightEnergy, Propulsion};
 use crate::error::ConfigError;
 use crate::geometry::Grid;
-use crate::mobility::trace::Trace;
-use crate::mobility::{Area, Motion, nearest_flying};
+use crate::mobility::{MODELS as MOBILITY, Motion, Moving, nearest_flying};
 
 /// Whether `p` lies inside the area (edges included).
 fn inside(c: &Config, p: [f64; 2]) -> bool {
@@ -388,58 +387,19 @@ fn users_of(
     Ok((users_of, nearest_each_step))
 }
 
-/// `[users]` mobility keys, and the trace it reads.
-fn mobility(c: &Config) -> Result<Option<Arc<Trace>>, ConfigError> {
+/// `[users] mobility`: the model it names (every model's keys checked),
+/// built.
+fn mobility(c: &Config) -> Result<Moving, ConfigError> {
     let u = &c.users;
-    if u.mobility != Mobility::Trace && !u.trace.is_empty() {
+    let Some(entry) = MOBILITY.find(&u.mobility) else {
         return Err(ConfigError::invalid(
-            "[users] trace",
-            format!("{:?}", u.trace),
-            "is read only with mobility = \"trace\"; set mobility = \"trace\" or remove it",
+            "[users] mobility",
+            format!("\"{}\"", u.mobility),
+            format!("is not a mobility model; choose one of {}", MOBILITY.quoted_names()),
         ));
-    }
-    // Every model's keys are checked whatever model is selected: a value the
-    // docs refuse is refused even where it is not read.
-    if !(u.speed_min_mps.is_finite() && u.speed_min_mps > 0.0) {
-        return Err(ConfigError::invalid(
-            "[users] speed_min_mps",
-            u.speed_min_mps,
-            "must be a finite number > 0 (with 0 the average speed of random waypoint decays towards 0)",
-        ));
-    }
-    finite("[users] speed_max_mps", u.speed_max_mps)?;
-    if u.speed_max_mps < u.speed_min_mps {
-        return Err(ConfigError::invalid(
-            "[users] speed_max_mps",
-            u.speed_max_mps,
-            format!("must be >= `[users] speed_min_mps` ({})", u.speed_min_mps),
-        ));
-    }
-    non_negative("[users] pause_s", u.pause_s)?;
-    positive("[users] walk_interval_s", u.walk_interval_s)?;
-    in_unit("[users] gm_alpha", u.gm_alpha, false)?;
-    non_negative("[users] gm_mean_speed_mps", u.gm_mean_speed_mps)?;
-    non_negative("[users] gm_speed_std_mps", u.gm_speed_std_mps)?;
-    non_negative("[users] gm_direction_std_rad", u.gm_direction_std_rad)?;
-    match u.mobility {
-        Mobility::Static | Mobility::RandomWaypoint | Mobility::RandomWalk | Mobility::GaussMarkov => {}
-        Mobility::Trace => {
-            if u.trace.is_empty() {
-                return Err(ConfigError::invalid(
-                    "[users] trace",
-                    "\"\"",
-                    "needs a CSV file with mobility = \"trace\"",
-                ));
-            }
-            let file = std::fs::File::open(&u.trace).map_err(|e| {
-                ConfigError::invalid("[users] trace", format!("{:?}", u.trace), format!("cannot be read: {e}"))
-            })?;
-            let tr = Trace::read(std::io::BufReader::new(file), Area::of(c))
-                .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), e))?;
-            return Ok(Some(Arc::new(tr)));
-        }
-    }
-    Ok(None)
+    };
+    MOBILITY.all().iter().try_for_each(|m| m.check(c))?;
+    entry.build(c)
 }
 
 /// `[channel]`: the channel model (its own keys checked by its entry) and
@@ -631,7 +591,7 @@ fn objective(c: &Config) -> Result<(), ConfigError> {
     if c.abs.start.len() > 2 {
         return refuse("needs at most 2 ABSs (its optimum is the exact DP's)");
     }
-    if c.users.mobility != crate::config::Mobility::Static {
+    if !c.users.stand_still() {
         return refuse("needs users who stand still (the optimum's rates are those of fixed positions)");
     }
     if c.abs.altitudes_m.len() > 1 && c.abs.battery_j > 0.0 {
@@ -689,12 +649,12 @@ impl Config {
         let propulsion = energy(c)?;
         let step_s = grid.dx / c.abs.speed_mps;
         let flight_energy = flight_energy(c, &grid, &cells, step_s, &propulsion)?;
-        let trace = mobility(c)?;
+        let moving = mobility(c)?;
         // A trace brings its own users: their positions at t = 0 of its
         // first flight.
-        let users = match &trace {
-            Some(tr) => (0..tr.users()).map(|k| tr.position(0, k, 0.0)).collect(),
-            None => user_positions(c)?,
+        let users = match &moving {
+            Moving::Trace(tr) => (0..tr.users()).map(|k| tr.position(0, k, 0.0)).collect(),
+            _ => user_positions(c)?,
         };
         let (users_of, nearest_each_step) = users_of(c, &users, &grid, &cells.start)?;
         let (channel, noise_w) = channel(c)?;
@@ -707,7 +667,7 @@ impl Config {
         Ok(Arc::new(Scenario {
             config: c.clone(),
             step_s,
-            motion: Motion::of(c, step_s, trace),
+            motion: Motion::of(c, step_s, moving),
             propulsion,
             energy: flight_energy,
             nearest_each_step,

@@ -1,48 +1,27 @@
 //! `[channel] model = "map"`: the registry's entry of the building map
 //! (docs/model.md 14), built from its file and checked against the area.
 
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 use super::{HeightMap, LinkLosses, MapChannel};
 use crate::channel::al_hourani::excess_losses;
-use crate::channel::models::{ChannelEntry, fields};
+use crate::channel::models::{BuiltinModel, builtin};
 use crate::channel::tr36777::heights_hold;
 use crate::channel::{Aerial, AlHourani, Channel};
 use crate::config::check::{fmt_pos, positive};
-use crate::config::{ChannelConfig, Config, KeyDocs};
+use crate::config::{ChannelConfig, Config};
 use crate::error::ConfigError;
-use crate::registry::Component;
 
 /// The `[channel] model` value of a building map.
 pub const MODEL_NAME: &str = "map";
 
 /// `[channel] model = "map"`, registered in [`crate::channel::MODELS`].
-pub(crate) static MODEL: MapModel = MapModel;
-
-/// The registry's entry of the building map.
-pub(crate) struct MapModel;
-
-impl Component for MapModel {
-    fn name(&self) -> &'static str {
-        MODEL_NAME
-    }
-    fn about(&self) -> &'static str {
-        "line of sight from a building map"
-    }
-    fn keys(&self) -> KeyDocs {
-        static KEYS: OnceLock<Vec<(&str, &str)>> = OnceLock::new();
-        fields(&KEYS, &["map", "map_origin_m", "map_pixel_m", "map_losses", "eta_los", "eta_nlos"])
-    }
-    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        None
-    }
-}
-
-impl ChannelEntry for MapModel {
-    fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
-        Ok(Arc::new(MapChannel { map: Arc::new(building_map(c)?), losses: map_losses(c)? }))
-    }
-}
+pub(crate) static MODEL: BuiltinModel = builtin(
+    MODEL_NAME,
+    "line of sight from a building map",
+    &["map", "map_origin_m", "map_pixel_m", "map_losses", "eta_los", "eta_nlos"],
+    |c| Ok(Arc::new(MapChannel { map: Arc::new(building_map(c)?), losses: map_losses(c)? })),
+);
 
 impl Channel for MapChannel {
     #[inline]
