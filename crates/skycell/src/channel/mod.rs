@@ -87,6 +87,15 @@ pub trait Channel: std::fmt::Debug + Send + Sync {
     /// The mean gain 1/PL (linear) of the link from a transmitter at
     /// `from` = [x, y, height] (m) to a ground user at `to` = [x, y].
     fn mean_gain(&self, from: [f64; 3], to: [f64; 2]) -> f64;
+    /// The mean gains from a transmitter at `from` to the users at `to`,
+    /// into `out` (one call for a row of links: the loop is the model's
+    /// own, compiled with it).
+    #[inline]
+    fn mean_gains(&self, from: [f64; 3], to: &[[f64; 2]], out: &mut [f64]) {
+        for (o, &p) in out.iter_mut().zip(to) {
+            *o = self.mean_gain(from, p);
+        }
+    }
     /// The model as a function of height and distance (link budgets, fits,
     /// the shadowing draw); `None` where a link depends on where it is.
     fn statistical(&self) -> Option<&dyn PathLoss> {

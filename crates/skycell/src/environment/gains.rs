@@ -57,9 +57,7 @@ pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: 
 /// `positions`.
 #[inline]
 fn row(sc: &Scenario, from: [f64; 2], h: f64, positions: &[[f64; 2]], out: &mut [f64]) {
-    for (o, &p) in out.iter_mut().zip(positions) {
-        *o = sc.channel.mean_gain([from[0], from[1], h], p);
-    }
+    sc.channel.mean_gains([from[0], from[1], h], positions, out);
 }
 
 /// [`fill_moving`] with each place's gains to the users kept for the step
