@@ -28,6 +28,8 @@
 //! - `bench`: the speed `skycell bench` wrote (JSON), with its CPU;
 //! - `step-ratio`: the step against its fading draws, interleaved
 //!   (`SKYCELL_BENCH_JSON=FILE cargo bench -p skycell --bench step_ratio`);
+//! - `capabilities`: what skycell does beyond the paper, a number from an
+//!   artefact each ([`super::capabilities`], PATH the TOML list of rows);
 //! - `toml`: a config file in a fenced block;
 //! - `file`: a text artefact verbatim.
 //!
@@ -284,8 +286,13 @@ pub fn refresh(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Res
     let mut last = 0;
     for b in blocks(page)? {
         let art = |why: String| DocsError::Artefact { line: b.line, path: b.path.clone(), why };
-        let text = read_all(&b.path, read).map_err(art)?;
-        let body = render(&b.kind, &b.path, &text).map_err(art)?;
+        let body = if b.kind == "capabilities" {
+            let spec = read(&b.path).map_err(art)?;
+            super::capabilities::table(&spec, read).map_err(art)?
+        } else {
+            let text = read_all(&b.path, read).map_err(art)?;
+            render(&b.kind, &b.path, &text).map_err(art)?
+        };
         out.push_str(&page[last..b.body.start]);
         out.push_str(&body);
         if !body.is_empty() && !body.ends_with('\n') {

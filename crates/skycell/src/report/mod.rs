@@ -3,6 +3,7 @@
 //! the files. Everything written out uses ordered containers, so the same
 //! run gives the same bytes.
 
+pub mod capabilities;
 pub mod csv;
 pub mod docs;
 pub mod figures;
