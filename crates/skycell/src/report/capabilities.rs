@@ -95,7 +95,9 @@ fn walk<'a>(json: &'a serde_json::Value, at: &str) -> Result<&'a serde_json::Val
                 .find(|item| {
                     seg.split(',').all(|kv| {
                         let (k, v) = kv.split_once('=').unwrap_or((kv, ""));
-                        item.get(k).is_some_and(|x| x.as_str().map_or(x.to_string() == v, |s| s == v))
+                        item.get(k).is_some_and(|x| {
+                            x.as_str().map_or(x.as_f64().is_some() && x.as_f64() == v.parse().ok(), |s| s == v)
+                        })
                     })
                 })
                 .ok_or_else(|| format!("no element `{seg}` in `{at}`"))?,
