@@ -19,21 +19,56 @@ use skycell::scenario::Scenario;
 
 use crate::{policy_actions, push_mask, sanitize, scenario_of, value_error};
 
-/// What one step of [`Core::step`] returns (a tuple on the Python side).
-type StepTuple = (
-    Vec<f64>,
-    Vec<f64>,
-    Vec<bool>,
-    Vec<bool>,
-    Vec<usize>,
-    bool,
-    Vec<bool>,
-    Vec<f64>,
-    Vec<u32>,
-    Vec<u32>,
-    Vec<f64>,
-    Vec<f64>,
-);
+/// What one step of [`Core::step`] gives: per ABS but `done`.
+#[pyclass(module = "skycell._core", name = "StepOutcome", frozen, get_all)]
+#[derive(Debug, Clone)]
+pub(crate) struct StepOutcome {
+    /// Each ABS's users' achieved sum-rate in the step, bit/s/Hz.
+    rate: Vec<f64>,
+    /// The RL reward (docs/model.md 7).
+    reward: Vec<f64>,
+    /// Another flying ABS closer than `[abs] d_min_m` after the move.
+    collided: Vec<bool>,
+    /// Landed (terminal).
+    landed: Vec<bool>,
+    /// The place after the step (`level * M^2 + iy * M + ix`).
+    cells: Vec<usize>,
+    /// Every ABS landed, or T reached.
+    done: bool,
+    /// The action was outside the mask and was replaced.
+    replaced: Vec<bool>,
+    /// Transmit power, W.
+    power_w: Vec<f64>,
+    /// Users served.
+    users_served: Vec<u32>,
+    /// Sub-channels used.
+    subchannels_used: Vec<u32>,
+    /// Propulsion energy of the step's move, J (0 once landed).
+    energy_j: Vec<f64>,
+    /// Propulsion energy spent in the flight so far, J.
+    spent_j: Vec<f64>,
+}
+
+#[pymethods]
+impl StepOutcome {
+    fn __repr__(&self) -> String {
+        format!(
+            "StepOutcome(rate={:?}, reward={:?}, collided={:?}, landed={:?}, cells={:?}, done={}, replaced={:?}, power_w={:?}, users_served={:?}, subchannels_used={:?}, energy_j={:?}, spent_j={:?})",
+            self.rate,
+            self.reward,
+            self.collided,
+            self.landed,
+            self.cells,
+            if self.done { "True" } else { "False" },
+            self.replaced,
+            self.power_w,
+            self.users_served,
+            self.subchannels_used,
+            self.energy_j,
+            self.spent_j
+        )
+    }
+}
 
 /// One simulator: the scenario of a config, its environment and the fading
 /// stream of the current flight.
@@ -252,12 +287,9 @@ impl Core {
         self.paths.clone()
     }
 
-    /// One step with `actions[j]` for ABS j (ignored for landed ABSs).
-    /// Returns (rate, reward, collided, landed, cell, done, replaced,
-    /// power_w, users_served, subchannels_used, energy_j, spent_j), per ABS
-    /// but `done`: `energy_j` this step's propulsion energy, `spent_j` the
-    /// flight's so far.
-    fn step(&mut self, actions: Vec<i64>) -> PyResult<StepTuple> {
+    /// One step with `actions[j]` for ABS j (ignored for landed ABSs):
+    /// its [`StepOutcome`].
+    fn step(&mut self, actions: Vec<i64>) -> PyResult<StepOutcome> {
         let j_abs = self.sc().num_abs;
         if actions.len() != j_abs {
             return Err(value_error(format!("got {} actions; need one per ABS ({j_abs})", actions.len())));
@@ -268,7 +300,7 @@ impl Core {
         let strict = self.strict;
         let Core { env, fading, actions: acts, replaced, paths, last_sum_rate, .. } = self;
         let n = env.scenario().subchannels;
-        (|| -> PyResult<StepTuple> {
+        (|| -> PyResult<StepOutcome> {
             sanitize(env, |j| actions[j], strict, acts, replaced).map_err(value_error)?;
             let out = env.step(acts, fading).clone();
             *last_sum_rate = out.rate.iter().sum();
@@ -289,20 +321,20 @@ impl Core {
                 row.dedup();
                 served.push(row.len() as u32);
             }
-            Ok((
-                out.rate,
-                out.reward,
-                out.collided,
-                out.landed,
-                out.cell,
-                out.done,
-                replaced.to_vec(),
+            Ok(StepOutcome {
+                rate: out.rate,
+                reward: out.reward,
+                collided: out.collided,
+                landed: out.landed,
+                cells: out.cell,
+                done: out.done,
+                replaced: replaced.to_vec(),
                 power_w,
-                served,
-                used,
-                out.energy_j,
-                out.spent_j,
-            ))
+                users_served: served,
+                subchannels_used: used,
+                energy_j: out.energy_j,
+                spent_j: out.spent_j,
+            })
         })()
     }
 

@@ -41,11 +41,45 @@ pub(crate) fn value_error<E: std::fmt::Display>(e: E) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+pyo3::create_exception!(
+    _core,
+    ConfigError,
+    PyValueError,
+    "A config skycell refuses: `key` (`[section] key`, or the `--set` item or file at fault; None where the TOML does not parse), `value` (as written; None where there is none) and `rule` (what it breaks). A `ValueError`."
+);
+
+/// A config error as [`ConfigError`], its key, value and rule as attributes
+/// (and, for an unknown name in an override, the nearest known one).
+pub(crate) fn config_error(py: Python<'_>, e: &skycell::error::ConfigError) -> PyErr {
+    use skycell::error::ConfigError as E;
+    let mut suggestion = None;
+    let (key, value, rule): (Option<String>, Option<String>, String) = match e {
+        E::Invalid { key, value, rule } => (Some(key.clone()), Some(value.clone()), rule.clone()),
+        E::File { file, rule } => (Some(file.clone()), None, rule.clone()),
+        E::Override { item, rule, suggestion: near } => {
+            suggestion = near.clone();
+            let split = item.as_deref().and_then(|i| i.split_once('='));
+            (split.map(|(k, _)| k.trim().to_string()), split.map(|(_, v)| v.trim().to_string()), rule.clone())
+        }
+        E::Parse(why) => (None, None, why.clone()),
+    };
+    let err = ConfigError::new_err(e.to_string());
+    let exc = err.value(py);
+    // Setting an attribute on a fresh exception cannot fail.
+    let _ = exc.setattr("key", key);
+    let _ = exc.setattr("value", value);
+    let _ = exc.setattr("rule", rule);
+    let _ = exc.setattr("suggestion", suggestion);
+    err
+}
+
 /// Parses and validates a config: TOML text plus `section.key=value`
-/// overrides (the CLI's `--set`).
+/// overrides (the CLI's `--set`); a refusal is a [`ConfigError`].
 pub(crate) fn scenario_of(config_text: &str, overrides: &[String]) -> PyResult<Arc<Scenario>> {
-    let cfg = Config::from_toml_with_overrides(config_text, overrides).map_err(value_error)?;
-    cfg.validate().map_err(value_error)
+    Python::attach(|py| {
+        let cfg = Config::from_toml_with_overrides(config_text, overrides).map_err(|e| config_error(py, &e))?;
+        cfg.validate().map_err(|e| config_error(py, &e))
+    })
 }
 
 /// The legal action that brings ABS `j` closest to its final cell (lowest
@@ -112,7 +146,13 @@ pub(crate) fn push_mask(env: &Environment, j: usize, out: &mut Vec<i8>) {
 /// The action of `policy` for every ABS of `env` (0 for landed ones).
 pub(crate) fn policy_actions(env: &Environment, policy: &dyn Policy, tie: &mut [SimRng]) -> Vec<usize> {
     (0..env.cells().len())
-        .map(|j| if env.landed()[j] { 0 } else { policy.act(j, env.cells()[j], env.t() + 1, &env.seen(j), env.mask(j), &mut tie[j]) })
+        .map(|j| {
+            if env.landed()[j] {
+                0
+            } else {
+                policy.act(j, env.cells()[j], env.t() + 1, &env.seen(j), env.mask(j), &mut tie[j])
+            }
+        })
         .collect()
 }
 
@@ -121,6 +161,8 @@ pub(crate) fn policy_actions(env: &Environment, policy: &dyn Policy, tie: &mut [
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<core::Core>()?;
     m.add_class::<batch::BatchCore>()?;
+    m.add_class::<core::StepOutcome>()?;
+    m.add("ConfigError", m.py().get_type::<ConfigError>())?;
     m.add_function(wrap_pyfunction!(runs::default_config_toml, m)?)?;
     m.add_function(wrap_pyfunction!(runs::config_file_toml, m)?)?;
     m.add_function(wrap_pyfunction!(runs::train, m)?)?;

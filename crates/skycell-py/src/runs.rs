@@ -22,7 +22,9 @@ pub(crate) fn default_config_toml() -> String {
 /// files it names resolved against the file that names them).
 #[pyfunction]
 pub(crate) fn config_file_toml(path: std::path::PathBuf) -> PyResult<String> {
-    Ok(Config::from_file_with_overrides(&path, &[]).map_err(crate::value_error)?.to_toml_string())
+    let cfg =
+        Python::attach(|py| Config::from_file_with_overrides(&path, &[]).map_err(|e| crate::config_error(py, &e)))?;
+    Ok(cfg.to_toml_string())
 }
 
 /// Trains with the Rust trainer; returns JSON text `{"summary": ...,

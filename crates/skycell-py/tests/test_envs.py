@@ -318,15 +318,39 @@ def test_parallel_env_is_the_pettingzoo_factory():
     parallel_api_test(env, num_cycles=20)
 
 
-def test_the_step_result_names_the_cores_tuple():
+def test_a_step_outcome_has_named_fields_from_the_core():
     env = skycell.ParallelEnv()
     env.reset(seed=3)
-    raw = env.core.step([0, 1])
-    out = skycell.StepResult(*raw)
-    assert out.rate == raw[0] and out.reward == raw[1] and out.landed == raw[3] and out.cells == raw[4]
-    assert out.done is raw[5] and out.subchannels_used == raw[9]
-    assert out.energy_j == raw[10] and out.spent_j == raw[11] and out.energy_j == out.spent_j
-    assert len(skycell.StepResult._fields) == len(raw) == 12
+    out = env.core.step([0, 1])
+    assert isinstance(out, skycell.StepResult) and type(out).__name__ == "StepOutcome"
+    assert len(out.rate) == len(out.reward) == len(out.cells) == 2 and out.done is False
+    assert out.energy_j == out.spent_j and all(e > 0 for e in out.energy_j)
+    assert all(1 <= u <= 10 for u in out.users_served)  # 20 users, 10 per ABS (k mod J)
+    assert all(0 < s <= 8 for s in out.subchannels_used)
+    # The infos are its fields by agent; `sum_rate` is the team's.
+    env.reset(seed=3)
+    _, _, _, _, infos = env.step({"abs_0": 0, "abs_1": 1})
+    assert infos["abs_0"]["rate"] == out.rate[0] and infos["abs_1"]["rate"] == out.rate[1]
+    assert infos["abs_0"]["sum_rate"] == pytest.approx(sum(out.rate), rel=1e-15)
+    assert "rate=" in repr(out) and "done=False" in repr(out)
+    with pytest.raises(AttributeError):
+        out.rate = [0.0, 0.0]
+
+
+def test_a_config_error_carries_its_key_value_and_rule():
+    with pytest.raises(skycell.ConfigError) as e:
+        skycell.ParallelEnv(abs_p_max_w=-1.0)
+    assert isinstance(e.value, ValueError)
+    assert (e.value.key, e.value.value, e.value.rule) == ("[abs] p_max_w", "-1", "must be > 0"), str(e.value)
+    assert e.value.suggestion is None
+    with pytest.raises(skycell.ConfigError) as e:
+        skycell.ParallelEnv(users_cuont=3)
+    assert (e.value.key, e.value.value) == ("users_cuont", "3")
+    assert e.value.suggestion == ("count", "users.count")
+    assert e.value.rule.startswith("unknown key `cuont` in `[users]`: did you mean `users_count`?"), e.value.rule
+    with pytest.raises(skycell.ConfigError) as e:
+        skycell.train(channel_model="3gpp-uma")
+    assert e.value.key == "[channel] model" and e.value.value == '"3gpp-uma"' and "3gpp-uma-av" in e.value.rule
 
 
 THREE_D = dict(

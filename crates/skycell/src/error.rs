@@ -19,9 +19,18 @@ pub enum ConfigError {
         /// What is wrong, with the key and value where one is to blame.
         rule: String,
     },
-    /// A `--set` override is malformed or names an unknown key.
-    #[error("config override: {0}")]
-    Override(String),
+    /// A `--set` override is malformed, names an unknown key or gives a
+    /// value the key does not take.
+    #[error("config override: {}{rule}", item.as_ref().map_or(String::new(), |i| format!("`--set {i}`: ")))]
+    Override {
+        /// The override at fault (`section.key=value`), when one is.
+        item: Option<String>,
+        /// What is wrong.
+        rule: String,
+        /// For an unknown name, the nearest known one: as `rule` shows it
+        /// (`count`) and as a whole key (`users.count`).
+        suggestion: Option<(String, String)>,
+    },
     /// A value is out of range or inconsistent with another.
     #[error("config: `{key}` = {value}: {rule}")]
     Invalid {

@@ -5,7 +5,9 @@ on a Rust simulator.
 - :class:`GymEnv`: Gymnasium ``Env`` for one ABS (the others follow a policy);
 - :class:`BatchEnv`: many environments per call, NumPy arrays in and out;
 - :func:`train`, :func:`compare`: the Rust trainer and comparison, returning
-  the records the CLI writes (plain dicts and lists).
+  the records the CLI writes (plain dicts and lists);
+- :class:`ConfigError`: a refused config (a ``ValueError``) with ``key``,
+  ``value`` and ``rule``.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from . import _core
-from ._config import SECTIONS, resolve, toml_value, with_python_words
+from ._config import SECTIONS, ConfigError, resolve, toml_value, with_python_words
 from .envs import ACTIONS, ACTIONS_3D, BatchEnv, GymEnv, ParallelEnv, StepResult
 from .evaluate import Evaluation, evaluate
 
@@ -73,6 +75,7 @@ __all__ = [
     "ParallelEnv",
     "SECTIONS",
     "StepResult",
+    "ConfigError",
     "compare",
     "default_config",
     "evaluate",

@@ -10,7 +10,6 @@ import difflib
 import json
 import math
 import os
-import re
 import tomllib
 from collections.abc import Callable, Mapping
 from typing import Any, TypeVar
@@ -81,30 +80,39 @@ _KEYWORDS = list(TOP_LEVEL) + [f"{s}_{k}" for s in SECTIONS for k in _DEFAULTS[s
 T = TypeVar("T")
 
 
-def python_words(message: str, overrides: Mapping[str, Any]) -> str:
-    """The Rust side's message about a bad override, in the words of the
+#: A config skycell refuses (a ``ValueError``), with ``key``, ``value``,
+#: ``rule`` and, for an unknown name, ``suggestion``.
+ConfigError = _core.ConfigError
+
+
+def python_words(e: ConfigError, overrides: Mapping[str, Any]) -> ConfigError:
+    """The Rust side's error about a bad override in the words of the
     keyword that made it: ``keyword `users_cuont=3``` for ``--set
-    users.cuont=3``, and a suggested key as a keyword too."""
+    users.cuont=3``, its key that keyword and a suggested key a keyword too
+    (from the error's fields, not its text). Other errors as they are."""
     for name, value in overrides.items():
         try:
             key = _keyword(name)
         except TypeError:
             continue
-        item = f"`--set {key}={toml_value(value)}`"
-        if item in message:
-            message = message.replace(item, f"keyword `{name}={value!r}`")
-            if "." in key:
-                prefix = key.split(".")[0] + "_"
-                message = re.sub(r"did you mean `([A-Za-z0-9_]+)`\?", rf"did you mean `{prefix}\1`?", message)
-    return message
+        if e.key != key or e.value != toml_value(value):
+            continue
+        rule = e.rule
+        if e.suggestion is not None:
+            shown, whole = e.suggestion
+            rule = rule.replace(f"did you mean `{shown}`?", f"did you mean `{whole.replace('.', '_', 1)}`?")
+        out = ConfigError(f"config override: keyword `{name}={value!r}`: {rule}")
+        out.key, out.value, out.rule, out.suggestion = name, e.value, rule, e.suggestion
+        return out
+    return e
 
 
 def with_python_words(overrides: Mapping[str, Any] | None, call: Callable[..., T], *args: Any) -> T:
-    """``call(*args)``, its ``ValueError`` worded by :func:`python_words`."""
+    """``call(*args)``, its :class:`ConfigError` worded by :func:`python_words`."""
     try:
         return call(*args)
-    except ValueError as e:
-        raise ValueError(python_words(str(e), overrides or {})) from None
+    except ConfigError as e:
+        raise python_words(e, overrides or {}) from None
 
 
 def resolve(config: Any = None, overrides: Mapping[str, Any] | None = None) -> tuple[str, list[str]]:

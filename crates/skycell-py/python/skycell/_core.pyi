@@ -7,20 +7,59 @@ import numpy.typing as npt
 
 VERSION: str
 
-StepTuple = tuple[
-    list[float],  # rate: each ABS's users' achieved sum-rate, bit/s/Hz
-    list[float],  # reward
-    list[bool],  # collided
-    list[bool],  # landed
-    list[int],  # place after the step (level * M^2 + cell)
-    bool,  # done
-    list[bool],  # action replaced by the legal one closest to the end cell
-    list[float],  # power_w: each ABS's transmit power, W
-    list[int],  # users served
-    list[int],  # sub-channels used
-    list[float],  # energy_j: the step's propulsion energy, J
-    list[float],  # spent_j: the flight's propulsion energy so far, J
-]
+class ConfigError(ValueError):
+    """A config skycell refuses, with what is at fault."""
+
+    #: ``[section] key`` (an index for list entries), the ``--set`` key or
+    #: keyword, or the file at fault; None where the TOML does not parse.
+    key: str | None
+    #: The offending value as written; None where there is none.
+    value: str | None
+    #: The rule it breaks.
+    rule: str
+    #: For an unknown name: the nearest known one, as ``rule`` shows it and
+    #: as a whole key (``("count", "users.count")``); else None.
+    suggestion: tuple[str, str] | None
+
+class StepOutcome:
+    """One step of ``Core.step``: per ABS but ``done``."""
+
+    #: Each ABS's users' achieved sum-rate in the step, bit/s/Hz.
+    @property
+    def rate(self) -> list[float]: ...
+    #: The RL reward (docs/model.md 7).
+    @property
+    def reward(self) -> list[float]: ...
+    #: Another flying ABS closer than ``[abs] d_min_m`` after the move.
+    @property
+    def collided(self) -> list[bool]: ...
+    #: Landed (terminal).
+    @property
+    def landed(self) -> list[bool]: ...
+    #: The place after the step (``level * M^2 + iy * M + ix``).
+    @property
+    def cells(self) -> list[int]: ...
+    #: Every ABS landed, or T reached.
+    @property
+    def done(self) -> bool: ...
+    #: The action was outside the mask and was replaced.
+    @property
+    def replaced(self) -> list[bool]: ...
+    #: Transmit power, W.
+    @property
+    def power_w(self) -> list[float]: ...
+    #: Users served.
+    @property
+    def users_served(self) -> list[int]: ...
+    #: Sub-channels used.
+    @property
+    def subchannels_used(self) -> list[int]: ...
+    #: Propulsion energy of the step's move, J (0 once landed).
+    @property
+    def energy_j(self) -> list[float]: ...
+    #: Propulsion energy spent in the flight so far, J.
+    @property
+    def spent_j(self) -> list[float]: ...
 
 BatchObs = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int8]]
 
@@ -65,7 +104,7 @@ class Core:
     def done(self) -> bool: ...
     def masks(self) -> list[list[int]]: ...
     def paths(self) -> list[list[int]]: ...
-    def step(self, actions: list[int]) -> StepTuple: ...
+    def step(self, actions: list[int]) -> StepOutcome: ...
     def load_policy(self, json_text: str, npy: bytes | None = None) -> None: ...
     def greedy_actions(self) -> list[int]: ...
     def direct_actions(self) -> list[int]: ...

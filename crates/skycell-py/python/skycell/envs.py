@@ -40,7 +40,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import Any
 
 import gymnasium
 import numpy as np
@@ -170,41 +170,22 @@ class _Sim:
         return np.frombuffer(rgb, dtype=np.uint8).reshape(side, side, 3).copy()
 
 
-class StepResult(NamedTuple):
-    """One step of the Rust core (``Core.step``), by name: per ABS but
-    ``done``."""
-
-    #: Each ABS's users' achieved sum-rate in the step, bit/s/Hz.
-    rate: list[float]
-    #: The RL reward (docs/model.md 7).
-    reward: list[float]
-    #: Another flying ABS closer than ``[abs] d_min_m`` after the move.
-    collided: list[bool]
-    #: Landed (terminal).
-    landed: list[bool]
-    #: The cell after the step (``iy * M + ix``).
-    cells: list[int]
-    #: Every ABS landed, or T reached.
-    done: bool
-    #: The action was outside the mask and was replaced.
-    replaced: list[bool]
-    #: Transmit power, W.
-    power_w: list[float]
-    #: Users served.
-    users_served: list[int]
-    #: Sub-channels used.
-    subchannels_used: list[int]
-    #: Propulsion energy of the step's move, J (0 once landed).
-    energy_j: list[float]
-    #: Propulsion energy spent in the flight so far, J.
-    spent_j: list[float]
+#: One step of the Rust core (``Core.step``), by name: per ABS but ``done``
+#: (the class is the core's own, ``skycell._core.StepOutcome``).
+StepResult = _core.StepOutcome
 
 
 def _step(core: _core.Core, actions: list[int]) -> StepResult:
-    return StepResult(*core.step(actions))
+    return core.step(actions)
 
 
-def _info(out: StepResult, j: int) -> dict:
+def _info(out: StepResult, j: int) -> dict[str, Any]:
+    """An agent's info after a step: ``rate`` its own users' achieved
+    sum-rate in the step (bit/s/Hz), ``sum_rate`` every ABS's users' (the
+    team's, what the optimum maximises), ``collided``, ``action_replaced``
+    (its action was outside the mask), ``power_w``, ``users_served``,
+    ``subchannels_used``, ``energy_j`` (the step's propulsion energy, J) and
+    ``spent_j`` (the flight's so far)."""
     return {
         "rate": float(out.rate[j]),
         "sum_rate": float(sum(out.rate)),

@@ -339,10 +339,7 @@ impl Config {
                 let mut single = base.clone();
                 apply_override(&mut single, item).is_ok() && parse(&single).is_err()
             });
-            match culprit {
-                Some(item) => ConfigError::Override(format!("`--set {item}`: {}", describe_toml_error(&e))),
-                None => ConfigError::Override(describe_toml_error(&e)),
-            }
+            ConfigError::Override { item: culprit.cloned(), rule: describe_toml_error(&e), suggestion: None }
         })
     }
 
@@ -374,7 +371,8 @@ fn describe_toml_error(e: &toml::de::Error) -> String {
 
 /// Applies one `section.key=value` (or `key=value` for top-level keys).
 fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError> {
-    let bad = |why: &str| ConfigError::Override(format!("`--set {item}`: {why}"));
+    let bad =
+        |why: &str| ConfigError::Override { item: Some(item.to_string()), rule: why.to_string(), suggestion: None };
     let (path, raw) = item.split_once('=').ok_or_else(|| bad("expected `section.key=value`"))?;
     let path = path.trim();
     let raw = raw.trim();
@@ -389,7 +387,11 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError
     {
         keys[1] = new;
     }
-    check_known_key(&keys).map_err(|why| bad(&why))?;
+    check_known_key(&keys).map_err(|(why, suggestion)| ConfigError::Override {
+        item: Some(item.to_string()),
+        rule: why,
+        suggestion,
+    })?;
     let value = parse_value(raw);
     let mut node = table;
     for section in &keys[..keys.len() - 1] {
@@ -411,44 +413,58 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<(), ConfigError
 const ALIASES: &[(&str, &str, &str)] = &[("abs", "altitudes_m", "altitude_m")];
 
 /// Checks a `--set` key against the default configuration's keys, so a typo
-/// is named before anything else.
-fn check_known_key(keys: &[&str]) -> Result<(), String> {
+/// is named before anything else: what is wrong, and the nearest known name
+/// (as the message shows it, and as a whole key).
+fn check_known_key(keys: &[&str]) -> Result<(), (String, Option<(String, String)>)> {
     let defaults: toml::Table = toml::from_str(&Config::default().to_toml_string()).expect("the default config parses");
+    let offer = |shown: &str, whole: String| Some((shown.to_string(), whole));
     match keys {
         [key] => match defaults.get(*key) {
-            Some(toml::Value::Table(_)) => Err(format!("`{key}` is a section; name one of its keys")),
+            Some(toml::Value::Table(_)) => Err((format!("`{key}` is a section; name one of its keys"), None)),
             Some(_) => Ok(()),
             None => {
                 // A key of some section given without it?
                 let home = sections().into_iter().find(|(_, _, keys)| keys.iter().any(|(k, _)| k == key));
                 match home {
                     Some((section, _, _)) => {
-                        Err(format!("unknown top-level key `{key}`: did you mean `{section}.{key}`?"))
+                        let whole = format!("{section}.{key}");
+                        Err((
+                            format!("unknown top-level key `{key}`: did you mean `{whole}`?"),
+                            offer(&whole, whole.clone()),
+                        ))
                     }
-                    None => Err(format!("unknown key `{key}`{}", did_you_mean(key, top_level_names()))),
+                    None => {
+                        let near = nearest(key, top_level_names());
+                        Err((format!("unknown key `{key}`{}", mean(near)), near.and_then(|n| offer(n, n.to_string()))))
+                    }
                 }
             }
         },
         [section, key] => match defaults.get(*section) {
             Some(toml::Value::Table(t)) => {
                 if t.contains_key(*key) {
-                    Ok(())
-                } else {
-                    let known: Vec<&str> = t.keys().map(String::as_str).collect();
-                    Err(format!(
-                        "unknown key `{key}` in `[{section}]`{} (known: {})",
-                        did_you_mean(key, known.iter().copied()),
-                        known.join(", ")
-                    ))
+                    return Ok(());
                 }
+                let known: Vec<&str> = t.keys().map(String::as_str).collect();
+                let near = nearest(key, known.iter().copied());
+                Err((
+                    format!("unknown key `{key}` in `[{section}]`{} (known: {})", mean(near), known.join(", ")),
+                    near.and_then(|n| offer(n, format!("{section}.{n}"))),
+                ))
             }
-            _ => Err(format!(
-                "unknown section `[{section}]`{} (sections: {})",
-                did_you_mean(section, SECTIONS.iter().map(|s| s.0)),
-                SECTIONS.iter().map(|s| s.0).collect::<Vec<_>>().join(", ")
-            )),
+            _ => {
+                let near = nearest(section, SECTIONS.iter().map(|s| s.0));
+                Err((
+                    format!(
+                        "unknown section `[{section}]`{} (sections: {})",
+                        mean(near),
+                        SECTIONS.iter().map(|s| s.0).collect::<Vec<_>>().join(", ")
+                    ),
+                    near.and_then(|n| offer(n, format!("{n}.{key}"))),
+                ))
+            }
         },
-        _ => Err("bad key".into()),
+        _ => Err(("bad key".into(), None)),
     }
 }
 
@@ -460,12 +476,19 @@ fn top_level_names() -> impl Iterator<Item = &'static str> {
 /// `: did you mean `NAME`?` for the candidate nearest to `word` (edit
 /// distance at most a third of its length, and at least 1), else nothing.
 pub(crate) fn did_you_mean<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> String {
+    mean(nearest(word, candidates))
+}
+
+/// The candidate nearest to `word`, edit distance at most a third of its
+/// length (and at least 1).
+fn nearest<'a>(word: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
     let limit = (word.chars().count() / 3).max(1);
-    candidates
-        .map(|c| (edit_distance(word, c), c))
-        .filter(|&(d, _)| d <= limit)
-        .min_by_key(|&(d, _)| d)
-        .map_or(String::new(), |(_, c)| format!(": did you mean `{c}`?"))
+    candidates.map(|c| (edit_distance(word, c), c)).filter(|&(d, _)| d <= limit).min_by_key(|&(d, _)| d).map(|(_, c)| c)
+}
+
+/// `: did you mean `NAME`?`, or nothing.
+fn mean(near: Option<&str>) -> String {
+    near.map_or(String::new(), |c| format!(": did you mean `{c}`?"))
 }
 
 /// Levenshtein distance (insertions, deletions, substitutions), with a
