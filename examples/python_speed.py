@@ -55,7 +55,7 @@ def gym(steps: int, rng) -> float:
 
 def batch(steps: int, rng, n: int) -> float:
     env = skycell.BatchEnv(n, seed=0)
-    obs = env.reset()
+    obs, _ = env.reset()
     calls = max(1, steps // n)
     t0 = time.perf_counter()
     for _ in range(calls):

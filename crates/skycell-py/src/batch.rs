@@ -23,7 +23,8 @@ struct Slot {
 }
 
 /// What one step of one slot writes: per ABS reward, rate, terminated,
-/// truncated, replaced; and whether its flight ended.
+/// truncated, replaced; whether its flight ended, and if so the flight's
+/// last observation (places, steps done, masks) before the reset.
 struct SlotOut<'o> {
     reward: &'o mut [f64],
     rate: &'o mut [f64],
@@ -31,6 +32,31 @@ struct SlotOut<'o> {
     trunc: &'o mut [bool],
     repl: &'o mut [bool],
     done: &'o mut bool,
+    last: Last<'o>,
+}
+
+/// A finished flight's last observation, for the autoreset's `final_obs`.
+struct Last<'o> {
+    cells: &'o mut [i64],
+    t: &'o mut i64,
+    masks: &'o mut [i8],
+}
+
+impl Last<'_> {
+    /// The observation of `env` as it is.
+    fn take(&mut self, env: &Environment) {
+        let a = env.scenario().grid.actions();
+        for (o, &c) in self.cells.iter_mut().zip(env.cells()) {
+            *o = c as i64;
+        }
+        *self.t = env.t() as i64;
+        for (j, row) in self.masks.chunks_mut(a).enumerate() {
+            let m = env.mask(j);
+            for (i, o) in row.iter_mut().enumerate() {
+                *o = i8::from(m.contains(i));
+            }
+        }
+    }
 }
 
 impl Slot {
@@ -69,6 +95,8 @@ impl Slot {
         };
         *o.done = finished;
         if finished {
+            let mut last = o.last;
+            last.take(&self.env);
             let next = self.flight + 1;
             self.restart(seed, i, next);
         }
@@ -81,8 +109,8 @@ impl Slot {
 /// (`RAYON_NUM_THREADS`); each has its own streams, so the numbers do not
 /// depend on the thread count. An environment whose flight ends is reset at
 /// once (its next flight's observation is returned, with the flags of the
-/// one that ended); flight e of environment i has the fading stream of
-/// (seed, i, e).
+/// one that ended and that flight's last observation); flight e of
+/// environment i has the fading stream of (seed, i, e).
 #[pyclass(module = "skycell._core")]
 pub(crate) struct BatchCore {
     slots: Vec<Slot>,
@@ -156,7 +184,9 @@ impl BatchCore {
 
     /// One step of every environment. Returns (cells, t, masks, reward (n, J),
     /// rate (n, J), terminated (n, J), truncated (n, J), done (n), replaced
-    /// (n, J)), flat arrays the Python side reshapes.
+    /// (n, J), and the last observation of the flights that ended: cells,
+    /// t, masks, zero where none ended), flat arrays the Python side
+    /// reshapes.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -170,6 +200,7 @@ impl BatchCore {
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
+        BatchObs<'py>,
     )> {
         let n_envs = self.slots.len();
         let j = self.j;
@@ -184,6 +215,9 @@ impl BatchCore {
         let mut trunc = vec![false; n_envs * j];
         let mut repl = vec![false; n_envs * j];
         let mut done = vec![false; n_envs];
+        let a = self.actions;
+        let (mut last_cells, mut last_t, mut last_masks) =
+            (vec![0i64; n_envs * j], vec![0i64; n_envs], vec![0i8; n_envs * j * a]);
         let (seed, strict) = (self.seed, self.strict);
         let slots = &mut self.slots;
         // Every action is checked before any environment moves.
@@ -198,13 +232,15 @@ impl BatchCore {
                 .zip(trunc.chunks_mut(j))
                 .zip(repl.chunks_mut(j))
                 .zip(done.iter_mut())
-                .map(|(((((reward, rate), term), trunc), repl), done)| SlotOut {
+                .zip(last_cells.chunks_mut(j).zip(last_t.iter_mut()).zip(last_masks.chunks_mut(j * a)))
+                .map(|((((((reward, rate), term), trunc), repl), done), ((cells, t), masks))| SlotOut {
                     reward,
                     rate,
                     term,
                     trunc,
                     repl,
                     done,
+                    last: Last { cells, t, masks },
                 });
             // Waking rayon's workers costs tens of microseconds: small batches
             // (or one thread) run on the calling thread.
@@ -224,6 +260,7 @@ impl BatchCore {
             PyArray1::from_vec(py, trunc),
             PyArray1::from_vec(py, done),
             PyArray1::from_vec(py, repl),
+            (PyArray1::from_vec(py, last_cells), PyArray1::from_vec(py, last_t), PyArray1::from_vec(py, last_masks)),
         ))
     }
 
@@ -243,5 +280,17 @@ impl BatchCore {
     #[getter]
     fn num_actions(&self) -> usize {
         self.actions
+    }
+
+    /// Places an ABS can be at (cells x levels).
+    #[getter]
+    fn places(&self) -> usize {
+        self.slots[0].env.scenario().grid.places()
+    }
+
+    /// The flight window T, in steps.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.slots[0].env.scenario().steps
     }
 }

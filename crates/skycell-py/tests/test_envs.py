@@ -1,6 +1,7 @@
 """The Python environments: their libraries' own checkers, equality with
 the Rust environment, seeding, configs and actions."""
 
+import gymnasium
 import numpy as np
 import pytest
 import skycell
@@ -218,29 +219,63 @@ def test_render_draws_the_trajectory_map():
 def test_batch_env_steps_many_envs_and_auto_resets():
     n = 8
     b = skycell.BatchEnv(n, seed=1, **SMALL)
-    obs = b.reset()
+    obs, _ = b.reset()
     assert obs["cell"].shape == (n, 2) and obs["action_mask"].shape == (n, 2, 4)
+    assert b.observation_space.contains(obs)
     rng = np.random.default_rng(0)
-    flights, rewards = 0, []
+    flights = 0
     for _ in range(3 * 14):
         a = b.sample_actions(obs["action_mask"], rng)
+        assert b.action_space.contains(a)
         obs, rew, term, trunc, info = b.step(a)
-        rewards.append(rew)
+        assert rew.shape == (n,) and info["rewards"].shape == (n, 2)
+        assert np.array_equal(rew, info["rewards"].sum(axis=1))
         assert not info["action_replaced"].any()
-        flights += int(info["done"].sum())
+        flights += int((term | trunc).sum())
     assert flights == 3 * n  # deadline: every flight ends at T = 14
     # Same seed and actions: same numbers; other envs of the batch differ.
     b2 = skycell.BatchEnv(n, seed=1, **SMALL)
-    o2 = b2.reset()
+    o2, _ = b2.reset()
     a = np.zeros((n, 2), dtype=np.int64)
     a[:] = np.argmax(o2["action_mask"], axis=-1)
-    r1 = b2.step(a)[1]
+    r1 = b2.step(a)[4]["rewards"]
     b3 = skycell.BatchEnv(n, seed=1, **SMALL)
     b3.reset()
-    assert (b3.step(a)[1] == r1).all()
+    assert (b3.step(a)[4]["rewards"] == r1).all()
     assert len({tuple(r) for r in r1}) > 1
     with pytest.raises(ValueError, match="shape"):
         b3.step(np.zeros((n, 3), dtype=np.int64))
+
+
+def test_batch_env_autoresets_keeping_the_final_observation():
+    n = 4
+    b = skycell.BatchEnv(n, seed=2, **SMALL)
+    obs, _ = b.reset()
+    rng = np.random.default_rng(1)
+    for t in range(1, 15):
+        obs, rew, term, trunc, info = b.step(b.sample_actions(obs["action_mask"], rng))
+        if t < 14:
+            assert "final_obs" not in info and (obs["step"] == t).all()
+    # T = 14 under the deadline: every ABS landed on its final cell.
+    assert term.all() and not trunc.any() and info["_final_obs"].all()
+    final = info["final_obs"]
+    assert (final["step"] == 14).all() and (obs["step"] == 0).all()
+    pe = skycell.ParallelEnv(**SMALL)
+    first, _ = pe.reset(seed=0)
+    for i in range(n):
+        for j in range(2):
+            assert np.allclose(pe.core.centre(int(final["cell"][i, j])), first[f"abs_{j}"]["target"])
+    # The next flight starts from the starts again; the final cells are not them.
+    assert (obs["cell"] == obs["cell"][0]).all() and not (final["cell"] == obs["cell"]).all()
+    assert (info["final_info"]["rewards"] == info["rewards"]).all()
+    # Gymnasium's vector wrappers apply: the episode return is the team's.
+    w = gymnasium.wrappers.vector.RecordEpisodeStatistics(skycell.BatchEnv(n, seed=2, **SMALL))
+    obs, _ = w.reset()
+    rng, total = np.random.default_rng(1), np.zeros(n)
+    for _ in range(14):
+        obs, rew, term, trunc, info = w.step(w.env.sample_actions(obs["action_mask"], rng))
+        total += rew
+    assert np.allclose(info["episode"]["r"], total) and (info["episode"]["l"] == 14).all()
 
 
 def test_methods_come_from_the_rust_registry():
@@ -266,12 +301,12 @@ def test_compare_returns_the_cli_records():
 BATCH_SCRIPT = """
 import numpy as np, skycell
 b = skycell.BatchEnv(64, seed=3, area_grid=6, flight_steps=14, users_count=8, channel_subchannels=4)
-obs = b.reset()
+obs, _ = b.reset()
 rng = np.random.default_rng(0)
 acc = []
 for _ in range(30):
     obs, rew, term, trunc, info = b.step(b.sample_actions(obs["action_mask"], rng))
-    acc.append(rew.copy())
+    acc.append(info["rewards"].copy())
 print(np.concatenate(acc).tobytes().hex())
 """
 
@@ -290,7 +325,7 @@ def test_batch_env_numbers_do_not_depend_on_the_thread_count():
 
 def test_batch_env_checks_every_action_before_moving():
     b = skycell.BatchEnv(4, seed=0, strict_actions=True, **SMALL)
-    obs = b.reset()
+    obs, _ = b.reset()
     a = np.argmax(obs["action_mask"], axis=-1)
     a[3, 1] = int(np.flatnonzero(obs["action_mask"][3, 1] == 0)[0])
     with pytest.raises(ValueError, match="env 3"):
@@ -398,7 +433,7 @@ def test_3d_flights_have_six_actions_heights_and_a_battery_that_never_runs_dry()
 def test_the_batch_env_takes_the_vertical_moves():
     env = skycell.BatchEnv(8, seed=1, **THREE_D)
     assert env.num_actions == 6
-    obs = env.reset()
+    obs, _ = env.reset()
     assert obs["action_mask"].shape == (8, 2, 6)
     rng = np.random.default_rng(0)
     for _ in range(150):

@@ -356,20 +356,29 @@ class GymEnv(gymnasium.Env):
         return self._sim.state()
 
 
-class BatchEnv:
-    """Many environments of one config stepped in one call (NumPy in and
-    out), for throughput. Not a PettingZoo / Gymnasium class: a thin batched
-    API for your own learners.
+class BatchEnv(gymnasium.vector.VectorEnv):
+    """Many environments of one config stepped in one call, NumPy in and
+    out, without the GIL and on several cores: a Gymnasium ``VectorEnv``
+    whose single environment is the whole team of J ABSs (its action one
+    move per ABS), so Gymnasium's vector wrappers apply.
 
     ``BatchEnv(num_envs, config=None, seed=0, strict_actions=False,
     **overrides)``. ``reset()`` and ``step(actions)`` (an ``(n, J)`` integer
-    array) return observation arrays ``{"cell": (n, J), "step": (n,),
+    array) give observations ``{"cell": (n, J), "step": (n,),
     "action_mask": (n, J, A)}`` (A = ``num_actions``: 4, or 6 with several
-    levels, where ``cell`` is the place ``level * M^2 + cell``); ``step`` also returns rewards, terminated
-    and truncated ``(n, J)`` and info (``rate`` (n, J), ``done`` (n,),
-    ``action_replaced`` (n, J)). A finished environment starts its next
-    flight at once; the observation returned is that of the new flight.
+    levels, where ``cell`` is the place ``level * M^2 + cell``). ``step``
+    returns the team's reward (n,) (the sum over its ABSs), terminated (n,)
+    (every ABS landed) and truncated (n,) (T reached with an ABS flying),
+    and infos with each ABS's own: ``rewards``, ``terminated``,
+    ``truncated``, ``rate`` (its users' achieved sum-rate, bit/s/Hz) and
+    ``action_replaced``, all (n, J). Autoreset is Gymnasium's ``SAME_STEP``:
+    a finished environment starts its next flight at once and returns that
+    flight's first observation; the finished flight's last one is in
+    ``info["final_obs"]`` (arrays over all n, meaningful where
+    ``info["_final_obs"]``), its infos in ``info["final_info"]``.
     """
+
+    metadata = {"autoreset_mode": gymnasium.vector.AutoresetMode.SAME_STEP}
 
     def __init__(self, num_envs: int, config: Any = None, *, seed: int = 0, strict_actions: bool = False, **overrides):
         text, sets = resolve(config, overrides)
@@ -377,20 +386,49 @@ class BatchEnv:
         self.num_envs = self.core.num_envs
         self.num_abs = self.core.num_abs
         self.num_actions = self.core.num_actions
+        j, a = self.num_abs, self.num_actions
+        self.single_observation_space = spaces.Dict(
+            {
+                "cell": spaces.MultiDiscrete([self.core.places] * j),
+                "step": spaces.Discrete(self.core.steps + 1),
+                "action_mask": spaces.MultiBinary([j, a]),
+            }
+        )
+        self.single_action_space = spaces.MultiDiscrete([a] * j)
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
 
     def _obs(self, cells, t, masks) -> dict:
         n, j = self.num_envs, self.num_abs
         return {"cell": cells.reshape(n, j), "step": t, "action_mask": masks.reshape(n, j, self.num_actions)}
 
-    def reset(self, seed: int | None = None) -> dict:
-        return self._obs(*self.core.reset(seed))
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        """Restarts every environment (with the streams of ``seed`` if
+        given): the observations and an empty info."""
+        return self._obs(*self.core.reset(seed)), {}
 
-    def step(self, actions):
+    def step(self, actions) -> tuple[dict, np.ndarray, np.ndarray, np.ndarray, dict]:
         n, j = self.num_envs, self.num_abs
         a = np.ascontiguousarray(actions, dtype=np.int64).reshape(n, j)
-        obs, reward, rate, term, trunc, done, repl = self.core.step(a)
-        info = {"rate": rate.reshape(n, j), "done": done, "action_replaced": repl.reshape(n, j)}
-        return self._obs(*obs), reward.reshape(n, j), term.reshape(n, j), trunc.reshape(n, j), info
+        obs, reward, rate, term, trunc, done, repl, last = self.core.step(a)
+        reward, term, trunc = reward.reshape(n, j), term.reshape(n, j), trunc.reshape(n, j)
+        # An env's flight ends when every ABS has landed (terminated) or T
+        # is reached with one still flying (truncated).
+        truncated = done & trunc.any(axis=1)
+        terminated = done & ~truncated
+        info: dict[str, Any] = {
+            "rewards": reward,
+            "terminated": term,
+            "truncated": trunc,
+            "rate": rate.reshape(n, j),
+            "action_replaced": repl.reshape(n, j),
+        }
+        if done.any():
+            info["final_obs"] = self._obs(*last)
+            info["_final_obs"] = done.copy()
+            info["final_info"] = {k: v for k, v in info.items() if not k.startswith("final") and not k.startswith("_")}
+            info["_final_info"] = done.copy()
+        return self._obs(*obs), reward.sum(axis=1), terminated, truncated, info
 
     @staticmethod
     def sample_actions(action_mask: np.ndarray, rng: np.random.Generator) -> np.ndarray:
