@@ -63,6 +63,17 @@ impl Estimate {
         self
     }
 
+    /// Adds the items of another estimate that this one does not hold yet
+    /// (the same tables built by two planners count once).
+    pub fn union(mut self, other: Estimate) -> Self {
+        for i in other.items {
+            if !self.items.contains(&i) {
+                self.items.push(i);
+            }
+        }
+        self
+    }
+
     /// A table: total, then each item.
     pub fn describe(&self) -> String {
         let mut s = format!("estimated peak memory {}\n", human(self.total()));

@@ -8,7 +8,7 @@ use anyhow::{Context, anyhow};
 use skycell::agent::QTable;
 use skycell::experiments::compare::{Comparison, SeedSpread};
 use skycell::planning::optimum::{KnownOptimum, OptimumPlanner};
-use skycell::planning::{self, Planner};
+use skycell::planning::{self, Planner, Role};
 use skycell::report::figures::{self, PathSet};
 use skycell::scenario::Scenario;
 use skycell::stats::MeanCi;
@@ -27,15 +27,15 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     if a.methods.is_empty() {
         a.methods = planning::default_names(&cfg).into_iter().map(String::from).collect();
     }
-    let mut est = skycell::memory::Estimate::default();
-    if a.methods.iter().any(|m| m == "qlearning") && a.policy.is_none() {
-        est = est.with(skycell::memory::training(&cfg));
-    }
-    // `stale` runs the same DP as `optimum` (on the positions at t = 0);
-    // `clairvoyant`'s tables are smaller than the joint DP's.
-    if a.methods.iter().any(|m| m == "optimum" || m == "stale" || m == "clairvoyant") {
-        est = est.with(skycell::memory::optimum(&cfg));
-    }
+    // The registry's order, whatever the order given (clap checked the names).
+    let planners: Vec<&dyn Planner> =
+        planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
+    let learner = planners.iter().find(|p| p.role() == Role::Learner).map(|p| p.name());
+    // What each planner declares; a learner given its `--policy` trains nothing.
+    let est = planners
+        .iter()
+        .filter(|p| !(p.role() == Role::Learner && a.policy.is_some()))
+        .fold(skycell::memory::Estimate::default(), |e, p| e.union(p.memory(&cfg)));
     if memory_gate(est, &a.memory)? {
         return Ok(());
     }
@@ -44,16 +44,13 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     // Outside methods, scored on the same flights before anything trains
     // or plans (a bad file stops the run at once).
     let added = added(&a, &sc)?;
-    // The registry's order, whatever the order given (clap checked the names).
-    let planners: Vec<&dyn Planner> =
-        planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name).join("compare"));
     let first_seed = a.seeds.as_ref().map(|s| s.0[0]);
-    let learned = if a.methods.iter().any(|m| m == "qlearning") { Some(learned(&a, &sc, first_seed)?) } else { None };
+    let learned = if learner.is_some() { Some(learned(&a, &sc, first_seed)?) } else { None };
     let cache = OptimumCache::new(a.no_cache);
     let learned = learned.as_ref().map(|(t, wall)| (t.as_slice(), *wall));
     let mut cmp = compare_cached(&cache, &sc, &planners, a.samples, learned);
-    let first_row = cmp.methods.iter().find(|r| r.name == "qlearning").map(|r| r.avg_sum_rate);
+    let first_row = cmp.methods.iter().find(|r| Some(r.name.as_str()) == learner).map(|r| r.avg_sum_rate);
     if let (Some(seeds), Some(first)) = (&a.seeds, first_row) {
         cmp.learner_seeds = Some(learner_over_seeds(&sc, &seeds.0, first)?);
     }

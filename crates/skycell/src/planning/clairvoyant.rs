@@ -36,6 +36,11 @@ impl Planner for ClairvoyantPlanner {
         Role::MovingReference
     }
 
+    /// Its tables are smaller than the joint DP's: that estimate bounds them.
+    fn memory(&self, c: &crate::config::Config) -> crate::memory::Estimate {
+        crate::memory::optimum(c)
+    }
+
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let sc = ctx.sc;
         let start = std::time::Instant::now();

@@ -138,6 +138,14 @@ pub trait Planner: Sync {
     fn about(&self) -> &'static str;
     /// What it is in a comparison ([`Role`]).
     fn role(&self) -> Role;
+    /// What it needs in memory at its peak, known from the config alone
+    /// (what `skycell compare` checks before anything runs); nothing by
+    /// default. Planners that build the same tables give the same items,
+    /// counted once ([`crate::memory::Estimate::union`]).
+    fn memory(&self, c: &crate::config::Config) -> crate::memory::Estimate {
+        let _ = c;
+        crate::memory::Estimate::default()
+    }
     /// Plans for `ctx.sc`. The returned policy may borrow the scenario and
     /// the context's learned tables.
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a>;
@@ -307,6 +315,17 @@ pub fn feasible_cell(sc: &Scenario, j: usize, place: usize) -> bool {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn planners_declare_their_memory_and_the_same_tables_count_once() {
+        use crate::memory::{self, Estimate};
+        let c = crate::config::Config::default();
+        let est = PLANNERS.iter().fold(Estimate::default(), |e, p| e.union(p.memory(&c)));
+        assert_eq!(est, memory::training(&c).union(memory::optimum(&c)));
+        assert_eq!(find("optimum").unwrap().memory(&c), memory::optimum(&c));
+        assert_eq!(find("stale").unwrap().memory(&c), find("clairvoyant").unwrap().memory(&c));
+        assert_eq!(find("greedy").unwrap().memory(&c), Estimate::default());
+    }
+
     use super::*;
 
     #[test]

@@ -38,6 +38,11 @@ impl Planner for QLearningPlanner {
         Role::Learner
     }
 
+    /// The training's tables (a learner that trains itself).
+    fn memory(&self, c: &crate::config::Config) -> crate::memory::Estimate {
+        crate::memory::training(c)
+    }
+
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let states = ctx.sc.states();
         match ctx.learned {

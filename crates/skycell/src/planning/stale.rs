@@ -23,6 +23,11 @@ impl Planner for StalePlanner {
         Role::MovingBaseline
     }
 
+    /// The optimum's DP, on the positions at t = 0.
+    fn memory(&self, c: &crate::config::Config) -> crate::memory::Estimate {
+        crate::memory::optimum(c)
+    }
+
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let start = std::time::Instant::now();
         // The planners' oracle is frozen at t = 0, whatever the mobility.

@@ -332,6 +332,10 @@ impl Planner for OptimumPlanner {
         Role::Reference
     }
 
+    fn memory(&self, c: &crate::config::Config) -> crate::memory::Estimate {
+        crate::memory::optimum(c)
+    }
+
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let start = std::time::Instant::now();
         let opt = optimum(ctx.sc, ctx.samples);
