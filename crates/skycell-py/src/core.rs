@@ -378,7 +378,8 @@ impl Core {
             paths: self.paths.iter().map(|p| path_m(sc, p)).collect(),
         };
         let now: Vec<[f64; 2]> = self.env.cells().iter().map(|&c| sc.grid.centre(c)).collect();
-        let rgb = flight_frame_rgb(sc, &panel, &now, side.clamp(64, 4096)).map_err(PyRuntimeError::new_err)?;
+        let rgb = flight_frame_rgb(sc, &panel, &now, side.clamp(64, 4096))
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         Ok(PyBytes::new(py, &rgb))
     }
 }

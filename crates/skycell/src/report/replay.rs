@@ -21,6 +21,7 @@
 //! 0), and with `[users] association = "nearest"` `user_abs` (each user's
 //! ABS in the step).
 
+use crate::report::figures::FigureError;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -326,8 +327,8 @@ fn index_of(px: &[u8], exact: &[[u8; 3]; EXACT]) -> u8 {
 /// hundredths of a second per frame (the last held 2 s). Frames after the
 /// first store only the rectangle that changed, unchanged pixels
 /// transparent, so the file stays small.
-pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, String> {
-    let e = |e: gif::EncodingError| e.to_string();
+pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, FigureError> {
+    let e = |e: gif::EncodingError| FigureError::Encode(e.to_string());
     let mut out = Vec::new();
     {
         let pal = palette();

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::{Draw, Figure, Style, colour, err, render};
+use super::{Draw, Figure, FigureError, Style, colour, err, render};
 
 /// One method's row.
 #[derive(Debug, Clone)]
@@ -37,7 +37,7 @@ struct Comparison<'a> {
 const ZOOM_PCT: f64 = 20.0;
 
 impl Draw for Comparison<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let root = if self.st.titled() {
             root.titled(&self.title, (self.st.family(), 22)).map_err(err)?
@@ -61,7 +61,7 @@ impl Comparison<'_> {
         self.bars.len() - 1 - i
     }
 
-    fn rates<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn rates<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (n, f) = (self.bars.len(), self.st.family());
         let top = self.bars.iter().map(|b| b.mean + b.ci95).chain(self.bound).fold(0.0f64, f64::max) * 1.08 + 1e-9;
         let names = self.bars.iter().map(|b| b.label.chars().count()).max().unwrap_or(4);
@@ -109,7 +109,7 @@ impl Comparison<'_> {
         Ok(())
     }
 
-    fn gaps<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn gaps<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         let (n, f) = (self.bars.len(), self.st.family());
         let shown =
             self.bars.iter().filter_map(|b| b.gap_pct.map(|g| (g, b.gap_ci_pct))).filter(|&(g, _)| g <= ZOOM_PCT);
@@ -166,7 +166,7 @@ pub fn comparison(
     flights: usize,
     gap_desc: &str,
     st: Style,
-) -> Result<Figure, String> {
+) -> Result<Figure, FigureError> {
     let title = format!("Average sum-rate over {flights} flights (95% CI)");
     let rows = bars.len().max(1) as u32;
     let size = match st {

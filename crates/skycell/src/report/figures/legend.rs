@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::err;
+use super::{FigureError, err};
 
 /// The mark of a legend entry.
 #[derive(Debug, Clone, Copy)]
@@ -74,7 +74,7 @@ pub(super) fn draw<DB: DrawingBackend>(
     entries: &[Entry],
     family: &str,
     font_px: u32,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     let font: TextStyle = (family, font_px).into_font().into();
     let width = area.dim_in_pixel().0 as i32;
     let line = font_px as i32 + 10;

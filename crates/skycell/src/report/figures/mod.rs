@@ -65,28 +65,28 @@ pub struct Figure {
 
 /// Something that can draw itself on any plotters backend.
 trait Draw {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError>;
 }
 
 /// Draws `what` into an RGB buffer (row-major, 3 bytes a pixel).
-fn render_rgb(size: (u32, u32), what: &impl Draw) -> Result<Vec<u8>, String> {
+fn render_rgb(size: (u32, u32), what: &impl Draw) -> Result<Vec<u8>, FigureError> {
     register_fonts();
     let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         what.draw(&root)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(err)?;
     }
     Ok(rgb)
 }
 
-fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, String> {
+fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, FigureError> {
     register_fonts();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         what.draw(&root)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(err)?;
     }
     let rgb = render_rgb(size, what)?;
     let mut png_bytes = Vec::new();
@@ -94,14 +94,28 @@ fn render(size: (u32, u32), what: &impl Draw) -> Result<Figure, String> {
         let mut enc = png::Encoder::new(&mut png_bytes, size.0, size.1);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header().map_err(|e| e.to_string())?;
-        w.write_image_data(&rgb).map_err(|e| e.to_string())?;
+        let mut w = enc.write_header().map_err(|e| FigureError::Encode(e.to_string()))?;
+        w.write_image_data(&rgb).map_err(|e| FigureError::Encode(e.to_string()))?;
     }
     Ok(Figure { svg, png: png_bytes, style: Style::Screen })
 }
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
+fn err<E: std::fmt::Debug>(e: E) -> FigureError {
+    FigureError::Draw(format!("{e:?}"))
+}
+
+/// Why a figure could not be made.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum FigureError {
+    /// The plotting backend failed (its message).
+    #[error("drawing: {0}")]
+    Draw(String),
+    /// The image could not be encoded.
+    #[error("encoding: {0}")]
+    Encode(String),
+    /// The figure does not apply to the scenario (what it needs).
+    #[error("{0}")]
+    NotApplicable(&'static str),
 }
 
 /// The legend box, the same on every chart.
@@ -109,7 +123,7 @@ fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     position: SeriesLabelPosition,
     st: Style,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     chart
         .configure_series_labels()
         .position(position)
@@ -132,7 +146,7 @@ fn line_chart<'a, DB: DrawingBackend>(
     y_desc: &str,
     x_fmt: &dyn Fn(&f64) -> String,
     st: Style,
-) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, FigureError> {
     let mut b = ChartBuilder::on(root);
     if !title.is_empty() {
         b.caption(title, (st.family(), 22));
@@ -164,7 +178,7 @@ fn draw_references<'a, DB: DrawingBackend + 'a>(
     refs: &[Reference],
     x: std::ops::Range<f64>,
     first_colour: usize,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     for (i, r) in refs.iter().enumerate() {
         let c = colour(first_colour + i);
         chart
@@ -212,7 +226,7 @@ struct Map<'a> {
 const LEGEND_PX: u32 = 15;
 
 impl Draw for Map<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let entries = map_legend(self.sc, self.panels);
         let (w, h) = root.dim_in_pixel();
@@ -270,7 +284,7 @@ fn draw_map<DB: DrawingBackend>(
     now: &[[f64; 2]],
     users: Option<UsersAt<'_>>,
     st: Style,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     // An animation frame (small) takes a smaller caption.
     let caption_px = if now.is_empty() { 22 } else { 16 };
     // (A still map of users who move shows them where they start; its
@@ -308,7 +322,7 @@ fn draw_map<DB: DrawingBackend>(
 }
 
 /// The grid's cells (up to 60 x 60 of them).
-fn draw_grid<'a, DB: DrawingBackend + 'a>(chart: &mut MapChart<'a, DB>, sc: &Scenario) -> Result<(), String> {
+fn draw_grid<'a, DB: DrawingBackend + 'a>(chart: &mut MapChart<'a, DB>, sc: &Scenario) -> Result<(), FigureError> {
     let (a, g) = (&sc.config.area, &sc.grid);
     let grid_style = RGBColor(232, 232, 232).stroke_width(1);
     if g.m <= 60 {
@@ -333,7 +347,7 @@ fn area_chart<'a, DB: DrawingBackend>(
     caption: &str,
     caption_px: u32,
     st: Style,
-) -> Result<MapChart<'a, DB>, String> {
+) -> Result<MapChart<'a, DB>, FigureError> {
     let a = &sc.config.area;
     let mut b = ChartBuilder::on(area);
     if !caption.is_empty() {
@@ -384,7 +398,7 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
     chart: &mut MapChart<'a, DB>,
     map: &crate::channel::HeightMap,
     los: Option<&dyn Fn([f64; 2]) -> bool>,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     let k = map.rows.max(map.cols).div_ceil(200).max(1);
     let (rows, cols) = (map.rows.div_ceil(k), map.cols.div_ceil(k));
     let top = tallest(map);
@@ -438,9 +452,9 @@ fn draw_buildings<'a, DB: DrawingBackend + 'a>(
 /// each open pixel green where it sees the ABS, red where a building
 /// blocks it; buildings grey by height (their scale in the legend); the
 /// users and the ABS marked.
-pub fn coverage(sc: &Scenario, at: [f64; 2], height_m: f64) -> Result<Figure, String> {
+pub fn coverage(sc: &Scenario, at: [f64; 2], height_m: f64) -> Result<Figure, FigureError> {
     let Some(m) = sc.channel.map() else {
-        return Err("a coverage map needs [channel] model = \"map\"".into());
+        return Err(FigureError::NotApplicable("a coverage map needs [channel] model = \"map\""));
     };
     let strip = legend::height(&coverage_legend(&m.map), LEGEND_PX, 820);
     render((820, 820 + strip), &Coverage { sc, map: &m.map, at, height_m })
@@ -465,7 +479,7 @@ struct Coverage<'a> {
 }
 
 impl Draw for Coverage<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let st = Style::Screen;
         let entries = coverage_legend(self.map);
@@ -501,7 +515,7 @@ fn draw_users<'a, DB: DrawingBackend + 'a>(
     chart: &mut MapChart<'a, DB>,
     sc: &Scenario,
     users: Option<UsersAt<'_>>,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     let pos = users.map_or(&sc.users[..], |u| u.pos);
     let owner = users.and_then(|u| u.owner);
     // Users, coloured by their ABS.
@@ -529,7 +543,7 @@ fn draw_paths<'a, DB: DrawingBackend + 'a>(
     sc: &Scenario,
     panel: &PathSet,
     arrows: bool,
-) -> Result<(), String> {
+) -> Result<(), FigureError> {
     for (j, path) in panel.paths.iter().enumerate() {
         let c = colour(j);
         let pts: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
@@ -592,7 +606,7 @@ fn arrowhead(a: [f64; 2], b: [f64; 2], size: f64) -> Option<[(f64, f64); 3]> {
 /// legend below the panels. Starts are squares, final cells crosses, the
 /// GBS a triangle, an arrowhead every tenth of the window shows the
 /// direction of flight.
-pub fn trajectory_map(sc: &Scenario, panels: &[PathSet], st: Style) -> Result<Figure, String> {
+pub fn trajectory_map(sc: &Scenario, panels: &[PathSet], st: Style) -> Result<Figure, FigureError> {
     let n = panels.len().max(1);
     let (side, cols) = st.map_panel(n);
     let rows = n.div_ceil(cols) as u32;
@@ -622,7 +636,7 @@ pub struct UsersAt<'a> {
 }
 
 impl Draw for FlightFrame<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         draw_map(self.sc, self.panel, root, self.now, self.users, Style::Screen)
     }
@@ -631,7 +645,7 @@ impl Draw for FlightFrame<'_> {
 /// A flight's animation frame as an RGB image of `side` x `side` pixels:
 /// the trails `panel` (caption: its title), each ABS at `now`. What
 /// `flight.gif` and the Python environments' `render()` show.
-pub fn flight_frame_rgb(sc: &Scenario, panel: &PathSet, now: &[[f64; 2]], side: u32) -> Result<Vec<u8>, String> {
+pub fn flight_frame_rgb(sc: &Scenario, panel: &PathSet, now: &[[f64; 2]], side: u32) -> Result<Vec<u8>, FigureError> {
     flight_frame_rgb_with(sc, panel, now, None, side)
 }
 
@@ -642,7 +656,7 @@ pub fn flight_frame_rgb_with(
     now: &[[f64; 2]],
     users: Option<UsersAt<'_>>,
     side: u32,
-) -> Result<Vec<u8>, String> {
+) -> Result<Vec<u8>, FigureError> {
     render_rgb((side, side), &FlightFrame { sc, panel, now, users })
 }
 
@@ -676,7 +690,7 @@ fn y_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 impl Draw for Convergence<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let t = self.trace;
         let n = t.len().max(2);
@@ -733,13 +747,24 @@ impl Draw for Convergence<'_> {
 
 /// Fig. 2: the average sum-rate per episode, raw and smoothed over
 /// `window` episodes, with horizontal reference lines.
-pub fn convergence(raw: &[f64], window: usize, refs: &[Reference], title: &str, st: Style) -> Result<Figure, String> {
+pub fn convergence(
+    raw: &[f64],
+    window: usize,
+    refs: &[Reference],
+    title: &str,
+    st: Style,
+) -> Result<Figure, FigureError> {
     convergence_of(&ConvergenceTrace::of(raw, window), refs, title, st)
 }
 
 /// Fig. 2 from a trace fed while the run trained (decimated beyond
 /// [`super::tally::MAX_RAW_POINTS`] episodes).
-pub fn convergence_of(trace: &ConvergenceTrace, refs: &[Reference], title: &str, st: Style) -> Result<Figure, String> {
+pub fn convergence_of(
+    trace: &ConvergenceTrace,
+    refs: &[Reference],
+    title: &str,
+    st: Style,
+) -> Result<Figure, FigureError> {
     Ok(Figure { style: st, ..render(st.chart(), &Convergence { trace, refs, title, st })? })
 }
 
@@ -752,7 +777,7 @@ struct Band<'a> {
 }
 
 impl Draw for Band<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let n = self.mean.len().max(2);
         let (lo, hi) = y_range(self.mean.iter().zip(self.half).flat_map(|(m, h)| [m - h, m + h]));
@@ -781,7 +806,7 @@ impl Draw for Band<'_> {
 }
 
 /// A mean curve with its 95% band (half-widths `half`).
-pub fn band(mean: &[f64], half: &[f64], title: &str, x_desc: &str, y_desc: &str) -> Result<Figure, String> {
+pub fn band(mean: &[f64], half: &[f64], title: &str, x_desc: &str, y_desc: &str) -> Result<Figure, FigureError> {
     render((960, 540), &Band { mean, half, title, y_desc, x_desc })
 }
 
@@ -794,7 +819,7 @@ struct Bars<'a> {
 }
 
 impl Draw for Bars<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let n = self.labels.len();
         let hi = self.mean.iter().zip(self.half).map(|(m, h)| m + h).fold(0.0f64, f64::max) * 1.1 + 1e-9;
@@ -838,7 +863,7 @@ impl Draw for Bars<'_> {
 }
 
 /// A bar chart with 95% confidence intervals as whiskers.
-pub fn bars(labels: &[String], mean: &[f64], half: &[f64], title: &str, y_desc: &str) -> Result<Figure, String> {
+pub fn bars(labels: &[String], mean: &[f64], half: &[f64], title: &str, y_desc: &str) -> Result<Figure, FigureError> {
     render((960, 540), &Bars { labels, mean, half, title, y_desc })
 }
 
@@ -942,7 +967,7 @@ struct Lines<'a> {
 }
 
 impl Draw for Lines<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let tx = |x: f64| if self.log_x { x.log10() } else { x };
         let xs: Vec<f64> = self.series.iter().flat_map(|s| s.points.iter().map(|p| tx(p.0))).collect();
@@ -1000,7 +1025,7 @@ pub fn lines(
     x_desc: &str,
     y_desc: &str,
     log_x: bool,
-) -> Result<Figure, String> {
+) -> Result<Figure, FigureError> {
     render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x, join: true })
 }
 
@@ -1012,7 +1037,7 @@ pub fn points(
     title: &str,
     x_desc: &str,
     y_desc: &str,
-) -> Result<Figure, String> {
+) -> Result<Figure, FigureError> {
     render((960, 540), &Lines { series, refs, title, x_desc, y_desc, log_x: false, join: false })
 }
 
@@ -1082,7 +1107,7 @@ struct Profiles<'a> {
 }
 
 impl Draw for Profiles<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), FigureError> {
         root.fill(&WHITE).map_err(err)?;
         let n = self.panels.len().max(1);
         let cols = (n as f64).sqrt().ceil() as usize;
@@ -1134,7 +1159,7 @@ pub fn has_profiles(sc: &Scenario) -> bool {
 
 /// Each method's flight over time (one panel each): every ABS's height and,
 /// with a battery, the energy it has left (docs/energy.md).
-pub fn flight_profiles(sc: &Scenario, panels: &[Profile], st: Style) -> Result<Figure, String> {
+pub fn flight_profiles(sc: &Scenario, panels: &[Profile], st: Style) -> Result<Figure, FigureError> {
     let steps = panels.iter().flat_map(|p| p.heights_m.iter().map(|h| h.len().saturating_sub(1))).max().unwrap_or(1);
     let heights = sc.grid.heights_m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
     let battery_kj = sc.energy.battery_j.map(|b| b * 1e-3);
