@@ -66,7 +66,7 @@ fn uma_db(h: f64, d3d: f64, los: bool) -> f64 {
 fn with_3gpp_losses_the_map_picks_the_models_los_or_nlos_path_loss() {
     let mut c = map_config("gbs-roof.npy");
     c.gbs.position = [500.0, 500.0];
-    c.channel.map_losses = skycell::config::MapLosses::Aerial(skycell::channel::Environment::Uma);
+    c.channel.map_losses = skycell::config::MapLosses::Aerial(skycell::channel::Deployment::Uma);
     let sc = c.validate().unwrap();
     let k = sc.users.len();
     let user = sc.users.iter().position(|&p| p == [1562.0, 1953.0]).unwrap();

@@ -3,14 +3,14 @@
 //! Tables B-1 to B-3, and its output tr36777_values.csv), plus the
 //! models' limits and branch switches.
 
-use skycell::channel::{Aerial, AlHourani, Environment, PathLoss, to_db};
+use skycell::channel::{Aerial, AlHourani, Deployment, PathLoss, to_db};
 use skycell::config::{ChannelConfig, Config};
 
 fn model(name: &str) -> Aerial {
     let env = match name {
-        "3gpp-uma-av" => Environment::Uma,
-        "3gpp-umi-av" => Environment::Umi,
-        "3gpp-rma-av" => Environment::Rma,
+        "3gpp-uma-av" => Deployment::Uma,
+        "3gpp-umi-av" => Deployment::Umi,
+        "3gpp-rma-av" => Deployment::Rma,
         other => panic!("unknown model {other}"),
     };
     Aerial::new(env, 2e9)
@@ -63,11 +63,11 @@ fn the_los_probability_is_continuous_at_d1_and_falls_with_distance() {
     for (m, h) in [(model("3gpp-uma-av"), 50.0), (model("3gpp-umi-av"), 120.0), (model("3gpp-rma-av"), 30.0)] {
         let d1 = (2..40_000).map(|i| i as f64 * 0.5).find(|&d| m.p_los(h, d) < 1.0).unwrap() - 0.5;
         let jump = 1.0 - m.p_los(h, d1 + 1e-9);
-        assert!(jump < 1e-9, "{:?} at {h} m: jump {jump} at d1 = {d1}", m.environment);
+        assert!(jump < 1e-9, "{:?} at {h} m: jump {jump} at d1 = {d1}", m.deployment);
         let mut last = 1.0;
         for i in 0..400 {
             let p = m.p_los(h, d1 + 10.0 * i as f64);
-            assert!(p <= last && p > 0.0, "{:?}: P_LoS must fall", m.environment);
+            assert!(p <= last && p > 0.0, "{:?}: P_LoS must fall", m.deployment);
             last = p;
         }
     }
@@ -103,9 +103,9 @@ fn the_config_chooses_the_model() {
     let uma = |e| Box::new(Aerial::new(e, 2e9)) as Box<dyn PathLoss>;
     for (name, want) in [
         ("al-hourani", Box::new(AlHourani::from(&ChannelConfig::default())) as Box<dyn PathLoss>),
-        ("3gpp-uma-av", uma(Environment::Uma)),
-        ("3gpp-umi-av", uma(Environment::Umi)),
-        ("3gpp-rma-av", uma(Environment::Rma)),
+        ("3gpp-uma-av", uma(Deployment::Uma)),
+        ("3gpp-umi-av", uma(Deployment::Umi)),
+        ("3gpp-rma-av", uma(Deployment::Rma)),
     ] {
         let mut c = Config::from_toml_str(&format!("[channel]\nmodel = \"{name}\"\n")).unwrap();
         c.abs.altitudes_m = vec![35.0];

@@ -30,7 +30,7 @@ mod tr36777;
 pub use al_hourani::AlHourani;
 pub use map::{HeightMap, LinkLosses, MapChannel, MapError};
 pub use models::{ChannelEntry, ChannelModel, MODELS, register};
-pub use tr36777::{Aerial, Environment};
+pub use tr36777::{Aerial, Deployment};
 
 use serde::Serialize;
 

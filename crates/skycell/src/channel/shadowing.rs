@@ -137,7 +137,7 @@ pub fn draw_gains(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::channel::{Aerial, Environment};
+    use crate::channel::{Aerial, Deployment};
     use rand::SeedableRng;
 
     #[test]
@@ -168,7 +168,7 @@ mod tests {
     fn drawn_links_average_to_the_models_los_share_and_log_normal_spread() {
         // One link drawn many times (fresh uniforms and normals): the share
         // of LoS draws is P_LoS, and the dB spread of the LoS draws is sigma_LoS.
-        let model = Aerial::new(Environment::Uma, 2e9);
+        let model = Aerial::new(Deployment::Uma, 2e9);
         let (h, l) = (60.0, 900.0);
         let p = model.p_los(h, l);
         assert!(p > 0.2 && p < 0.9, "a mixed link, P_LoS {p}");

@@ -26,8 +26,8 @@
 //!   UMi-AV LoS max(5 exp(-0.01 h), 2), NLoS 8; RMa-AV LoS 4.2 exp(-0.0046 h), NLoS 6.
 //!
 //! Heights outside the model's range are refused when the scenario is
-//! validated ([`Environment::heights_m`]); horizontal distances beyond the
-//! report's (4 km urban, 10 km rural, [`Environment::max_distance_m`]) are
+//! validated ([`Deployment::heights_m`]); horizontal distances beyond the
+//! report's (4 km urban, 10 km rural, [`Deployment::max_distance_m`]) are
 //! extrapolated with the same formulas.
 
 use std::sync::Arc;
@@ -39,9 +39,9 @@ use crate::config::Config;
 use crate::config::check::non_negative;
 use crate::error::ConfigError;
 
-/// Which of the report's three environments.
+/// Which of the report's three deployment scenarios (its "environments").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Environment {
+pub enum Deployment {
     /// Urban macro (UMa-AV).
     Uma,
     /// Urban micro (UMi-AV).
@@ -50,9 +50,9 @@ pub enum Environment {
     Rma,
 }
 
-impl Environment {
+impl Deployment {
     /// The three, in the report's order.
-    pub const ALL: [Environment; 3] = [Self::Uma, Self::Umi, Self::Rma];
+    pub const ALL: [Deployment; 3] = [Self::Uma, Self::Umi, Self::Rma];
 
     /// The name a config file uses (`[channel] model`, `map_losses`).
     pub fn name(self) -> &'static str {
@@ -118,7 +118,7 @@ impl Environment {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Aerial {
     /// The environment.
-    pub environment: Environment,
+    pub deployment: Deployment,
     /// Carrier frequency, GHz.
     pub carrier_ghz: f64,
 }
@@ -131,21 +131,21 @@ fn from_db(db: f64) -> f64 {
 
 impl Aerial {
     /// The model of `environment` at `carrier_hz`.
-    pub fn new(environment: Environment, carrier_hz: f64) -> Self {
-        Self { environment, carrier_ghz: carrier_hz / 1e9 }
+    pub fn new(deployment: Deployment, carrier_hz: f64) -> Self {
+        Self { deployment, carrier_ghz: carrier_hz / 1e9 }
     }
 
     /// LoS path loss, dB (Table B-2).
     pub fn los_db(&self, h: f64, horizontal_m: f64) -> f64 {
         let (lh, ld, fc) = (h.log10(), horizontal_m.hypot(h).log10(), self.carrier_ghz);
         let free_constant = 20.0 * (40.0 * std::f64::consts::PI * fc / 3.0).log10();
-        match self.environment {
-            Environment::Uma => 28.0 + 22.0 * ld + 20.0 * fc.log10(),
-            Environment::Umi => {
+        match self.deployment {
+            Deployment::Uma => 28.0 + 22.0 * ld + 20.0 * fc.log10(),
+            Deployment::Umi => {
                 let free = 20.0 * ld + free_constant;
                 free.max(30.9 + (22.25 - 0.5 * lh) * ld + 20.0 * fc.log10())
             }
-            Environment::Rma => (23.9 - 1.8 * lh).max(20.0) * ld + free_constant,
+            Deployment::Rma => (23.9 - 1.8 * lh).max(20.0) * ld + free_constant,
         }
     }
 
@@ -153,17 +153,17 @@ impl Aerial {
     pub fn nlos_db(&self, h: f64, horizontal_m: f64) -> f64 {
         let (lh, ld, fc) = (h.log10(), horizontal_m.hypot(h).log10(), self.carrier_ghz);
         let free_constant = 20.0 * (40.0 * std::f64::consts::PI * fc / 3.0).log10();
-        match self.environment {
-            Environment::Uma => -17.5 + (46.0 - 7.0 * lh) * ld + free_constant,
-            Environment::Umi => self.los_db(h, horizontal_m).max(32.4 + (43.2 - 7.6 * lh) * ld + 20.0 * fc.log10()),
-            Environment::Rma => self.los_db(h, horizontal_m).max(-12.0 + (35.0 - 5.3 * lh) * ld + free_constant),
+        match self.deployment {
+            Deployment::Uma => -17.5 + (46.0 - 7.0 * lh) * ld + free_constant,
+            Deployment::Umi => self.los_db(h, horizontal_m).max(32.4 + (43.2 - 7.6 * lh) * ld + 20.0 * fc.log10()),
+            Deployment::Rma => self.los_db(h, horizontal_m).max(-12.0 + (35.0 - 5.3 * lh) * ld + free_constant),
         }
     }
 }
 
 impl PathLoss for Aerial {
     fn p_los(&self, height_m: f64, horizontal_m: f64) -> f64 {
-        match self.environment.los_parameters(height_m) {
+        match self.deployment.los_parameters(height_m) {
             None => 1.0,
             Some((_, d1)) if horizontal_m <= d1 => 1.0,
             Some((p1, d1)) => d1 / horizontal_m + (-horizontal_m / p1).exp() * (1.0 - d1 / horizontal_m),
@@ -185,17 +185,17 @@ impl PathLoss for Aerial {
     }
 
     fn shadow_sigma_db(&self, h: f64, los: bool) -> f64 {
-        match (self.environment, los) {
-            (Environment::Uma, true) => 4.64 * (-0.0066 * h).exp(),
-            (Environment::Umi, true) => (5.0 * (-0.01 * h).exp()).max(2.0),
-            (Environment::Rma, true) => 4.2 * (-0.0046 * h).exp(),
-            (Environment::Uma | Environment::Rma, false) => 6.0,
-            (Environment::Umi, false) => 8.0,
+        match (self.deployment, los) {
+            (Deployment::Uma, true) => 4.64 * (-0.0066 * h).exp(),
+            (Deployment::Umi, true) => (5.0 * (-0.01 * h).exp()).max(2.0),
+            (Deployment::Rma, true) => 4.2 * (-0.0046 * h).exp(),
+            (Deployment::Uma | Deployment::Rma, false) => 6.0,
+            (Deployment::Umi, false) => 8.0,
         }
     }
 
     fn heights_m(&self) -> Option<(f64, f64)> {
-        Some(self.environment.heights_m())
+        Some(self.deployment.heights_m())
     }
 }
 
@@ -204,17 +204,17 @@ const KEYS: &[&str] = &["shadowing", "shadow_seed", "shadow_decorrelation_m"];
 
 /// `[channel] model = "3gpp-uma-av"`, registered in [`super::MODELS`].
 pub(super) static UMA: BuiltinModel =
-    builtin("3gpp-uma-av", "TR 36.777 Annex B, urban macro with aerial vehicles", KEYS, |c| build(c, Environment::Uma));
+    builtin("3gpp-uma-av", "TR 36.777 Annex B, urban macro with aerial vehicles", KEYS, |c| build(c, Deployment::Uma));
 /// `[channel] model = "3gpp-umi-av"`.
 pub(super) static UMI: BuiltinModel =
-    builtin("3gpp-umi-av", "TR 36.777 Annex B, urban micro with aerial vehicles", KEYS, |c| build(c, Environment::Umi));
+    builtin("3gpp-umi-av", "TR 36.777 Annex B, urban micro with aerial vehicles", KEYS, |c| build(c, Deployment::Umi));
 /// `[channel] model = "3gpp-rma-av"`.
 pub(super) static RMA: BuiltinModel =
-    builtin("3gpp-rma-av", "TR 36.777 Annex B, rural macro with aerial vehicles", KEYS, |c| build(c, Environment::Rma));
+    builtin("3gpp-rma-av", "TR 36.777 Annex B, rural macro with aerial vehicles", KEYS, |c| build(c, Deployment::Rma));
 
 /// The model of `env` from `[channel]`, with its frozen shadowing draw if
 /// asked; its keys and heights checked.
-fn build(c: &Config, env: Environment) -> Result<Arc<dyn Channel>, ConfigError> {
+fn build(c: &Config, env: Deployment) -> Result<Arc<dyn Channel>, ConfigError> {
     let ch = &c.channel;
     non_negative("[channel] shadow_decorrelation_m", ch.shadow_decorrelation_m)?;
     heights_hold(c, env, env.name())?;
@@ -241,7 +241,7 @@ fn build(c: &Config, env: Environment) -> Result<Arc<dyn Channel>, ConfigError> 
 
 /// Every ABS level and the GBS inside the heights `env` holds for
 /// (`model`: how the config chose it).
-pub(super) fn heights_hold(c: &Config, env: Environment, model: &str) -> Result<(), ConfigError> {
+pub(super) fn heights_hold(c: &Config, env: Deployment, model: &str) -> Result<(), ConfigError> {
     let (lo, hi) = env.heights_m();
     let rule = || format!("{model} holds for heights in ({lo}, {hi}] m");
     if let Some(&h) = c.abs.altitudes_m.iter().find(|&&h| !env.holds_at(h)) {

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::channel::Environment;
+pub use crate::channel::Deployment;
 
 /// Small-scale fading model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -24,7 +24,7 @@ pub enum MapLosses {
     /// The paper's free-space loss times `eta_los` or `eta_nlos`.
     Excess,
     /// A TR 36.777 environment's LoS or NLoS path loss.
-    Aerial(Environment),
+    Aerial(Deployment),
 }
 
 /// Reads and writes each enum as the name of its value (`ALL`, `name`),
@@ -54,11 +54,11 @@ by_name!(MapLosses);
 impl MapLosses {
     /// Every choice, in documentation order.
     pub const ALL: [MapLosses; 4] =
-        [Self::Excess, Self::Aerial(Environment::Uma), Self::Aerial(Environment::Umi), Self::Aerial(Environment::Rma)];
+        [Self::Excess, Self::Aerial(Deployment::Uma), Self::Aerial(Deployment::Umi), Self::Aerial(Deployment::Rma)];
 
     /// The TR 36.777 environment whose LoS / NLoS losses a map's links
     /// take; `None` for the excess losses.
-    pub fn environment(self) -> Option<Environment> {
+    pub fn deployment(self) -> Option<Deployment> {
         match self {
             Self::Excess => None,
             Self::Aerial(e) => Some(e),

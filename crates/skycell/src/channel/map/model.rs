@@ -69,7 +69,7 @@ fn building_map(c: &Config) -> Result<HeightMap, ConfigError> {
 /// and the GBS (and whose links take no eta: those keys keep their defaults).
 fn map_losses(c: &Config) -> Result<LinkLosses, ConfigError> {
     let ch = &c.channel;
-    let Some(env) = ch.map_losses.environment() else {
+    let Some(env) = ch.map_losses.deployment() else {
         excess_losses(ch)?;
         return Ok(LinkLosses::Excess(AlHourani::from(ch)));
     };

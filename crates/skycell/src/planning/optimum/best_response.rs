@@ -3,7 +3,7 @@
 //! ABS improves or [`MAX_BEST_RESPONSE_ROUNDS`] rounds. Not a proven optimum.
 //!
 //! The same rounds with each ABS maximising its own users' sum-rate
-//! ([`Objective::Own`]) find the ABSs' *selfish equilibrium*: flights none of
+//! ([`Maximand::Own`]) find the ABSs' *selfish equilibrium*: flights none of
 //! which its ABS can improve for its own users alone, where independent
 //! learners of their own rewards may settle ([`selfish_equilibrium`]).
 
@@ -22,14 +22,14 @@ pub(super) type Positions = Vec<Vec<(usize, bool)>>;
 
 /// What an ABS's best response maximises.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Objective {
+pub enum Maximand {
     /// The total sum-rate of all users (the team's, the optimum's).
     Total,
     /// The sum-rate of the ABS's own users (its reward's F1).
     Own,
 }
 
-/// The expected total sum-rate (`Objective::Total`) or ABS j's own users'
+/// The expected total sum-rate (`Maximand::Total`) or ABS j's own users'
 /// rate (`Own`) with ABS j at cell c after move t and the others on their
 /// paths, `table[t * C + c]` (0 where j cannot be).
 pub(super) fn with_j_at(
@@ -37,7 +37,7 @@ pub(super) fn with_j_at(
     j: usize,
     others: &Positions,
     make: &MakeOracle<'_>,
-    objective: Objective,
+    objective: Maximand,
 ) -> Vec<f64> {
     let c_n = sc.grid.places();
     (0..(sc.steps + 1) * c_n)
@@ -55,8 +55,8 @@ pub(super) fn with_j_at(
                 cells[j] = c;
                 landed[j] = false;
                 match objective {
-                    Objective::Total => o.sum_rate_at(cells, landed, t),
-                    Objective::Own => o.rates_at(cells, landed, t)[j],
+                    Maximand::Total => o.sum_rate_at(cells, landed, t),
+                    Maximand::Own => o.rates_at(cells, landed, t)[j],
                 }
             },
         )
@@ -91,7 +91,7 @@ fn best_path(
     plan: &Plan,
     oracle: &mut Oracle,
     make: &MakeOracle<'_>,
-    objective: Objective,
+    objective: Maximand,
 ) -> (Vec<usize>, usize, usize) {
     let c_n = sc.grid.places();
     let others: Positions = (0..sc.num_abs).map(|o| (0..=sc.steps).map(|t| at(&plan.paths[o], t)).collect()).collect();
@@ -99,7 +99,7 @@ fn best_path(
     let evaluated = table.iter().filter(|&&x| x != 0.0).count();
     // A landed ABS's own users earn nothing.
     let landed_total =
-        if objective == Objective::Own { vec![0.0; sc.steps + 1] } else { without_j(sc, j, &others, oracle) };
+        if objective == Maximand::Own { vec![0.0; sc.steps + 1] } else { without_j(sc, j, &others, oracle) };
     // Reward relative to j landed: sum_rate(j at c) - sum_rate(j landed);
     // the constant sum of landed_total is added back by plan_value.
     let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
@@ -127,7 +127,7 @@ pub(super) fn best_response_dp(sc: &Arc<Scenario>, samples: usize) -> Optimum {
 pub(crate) fn best_response_dp_with(sc: &Arc<Scenario>, make: &MakeOracle<'_>) -> Optimum {
     let mut oracle = make();
     let (plan, _) = hover_plan(sc, &mut oracle);
-    rounds_from(sc, plan, oracle, make, Objective::Total)
+    rounds_from(sc, plan, oracle, make, Maximand::Total)
 }
 
 /// Best-response rounds from `plan`: each ABS in turn takes its best path
@@ -139,9 +139,9 @@ fn rounds_from(
     mut plan: Plan,
     mut oracle: Oracle,
     make: &MakeOracle<'_>,
-    objective: Objective,
+    objective: Maximand,
 ) -> Optimum {
-    let who = |j: usize| if objective == Objective::Own { Some(j) } else { None };
+    let who = |j: usize| if objective == Maximand::Own { Some(j) } else { None };
     let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
     loop {
         rounds += 1;
@@ -184,5 +184,5 @@ fn rounds_from(
 /// not an optimum of anything but each ABS's own flight.
 pub fn selfish_equilibrium(sc: &Arc<Scenario>, samples: usize, from: Plan) -> Optimum {
     let make = || Oracle::new(sc, samples);
-    rounds_from(sc, from, make(), &make, Objective::Own)
+    rounds_from(sc, from, make(), &make, Maximand::Own)
 }

@@ -438,7 +438,7 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
     let nobody: Vec<Vec<(usize, bool)>> = sc.end.iter().map(|&e| vec![(e, false); sc.steps + 1]).collect();
     let values: Vec<Vec<f64>> = (0..sc.num_abs)
         .map(|j| {
-            let table = best_response::with_j_at(sc, j, &nobody, make, best_response::Objective::Total);
+            let table = best_response::with_j_at(sc, j, &nobody, make, best_response::Maximand::Total);
             let r = |t: usize, c: usize| table[t * c_n + c];
             let no = |_t: usize, _c: usize| false;
             SingleDp { sc, j, r: &r, forbidden: &no, price: 0.0 }.values()
