@@ -90,6 +90,41 @@ pub fn values_of<P: Params>(
     Ok(P::KEYS.iter().filter_map(|(k, _)| table.get(*k).map(|v| (*k, v.clone()))).collect())
 }
 
+/// Declares `Register<M>`, the registration of a component type `M` of the
+/// kind `$kind` (a trait with `NAME`, `ABOUT` and `type Params`), whose own
+/// keys are keys of `[$section]`: its [`Component`] reads them from `M`.
+#[macro_export]
+#[doc(hidden)]
+macro_rules! register_type {
+    ($kind:ident, $section:literal) => {
+        /// The registration of the component type `M`.
+        pub struct Register<M>(std::marker::PhantomData<fn() -> M>);
+
+        impl<M> Register<M> {
+            /// The registration (a constant, for a registry's built-in list).
+            pub const NEW: Self = Register(std::marker::PhantomData);
+        }
+
+        impl<M: $kind> $crate::registry::Component for Register<M> {
+            fn name(&self) -> &'static str {
+                M::NAME
+            }
+            fn about(&self) -> &'static str {
+                M::ABOUT
+            }
+            fn keys(&self) -> &[(&'static str, &'static str)] {
+                <M::Params as $crate::config::Section>::KEYS
+            }
+            fn values(
+                &self,
+                given: &toml::Table,
+            ) -> Option<Result<Vec<(&'static str, toml::Value)>, $crate::error::ConfigError>> {
+                Some($crate::registry::values_of::<M::Params>($section, given))
+            }
+        }
+    };
+}
+
 /// A built-in component whose keys are declared fields of its section:
 /// its name, its line, the fields it reads and what builds it (`B`: a
 /// function, or a table of them, that the kind's entry trait calls).
@@ -201,6 +236,17 @@ impl<E: ?Sized + Component> Registry<E> {
     /// The components added from outside the library.
     pub fn added(&self) -> Vec<&'static E> {
         self.added.read().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// Adds the entry `make` gives (a component written outside the
+    /// library), whose section's own keys are `common`: as [`Registry::add`],
+    /// the entry leaked only when it is new.
+    pub fn register(&self, make: impl FnOnce() -> Box<E>, common: KeyDocs) -> Result<(), RegisterError> {
+        let entry = make();
+        if self.find(entry.name()).is_some_and(|e| e.keys() == entry.keys() && e.about() == entry.about()) {
+            return Ok(());
+        }
+        self.add(Box::leak(entry), common)
     }
 
     /// Adds `entry`, whose section's own keys are `common`. Refuses a name

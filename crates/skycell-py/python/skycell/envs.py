@@ -170,6 +170,13 @@ class _Sim:
         return np.frombuffer(rgb, dtype=np.uint8).reshape(side, side, 3).copy()
 
 
+#: An agent's observation: a dict of NumPy arrays (``cell``, ``step``,
+#: ``position``, ``target``, ``action_mask``, and with levels ``level`` and
+#: ``height_m``, with a battery ``battery_j``).
+Observation = dict[str, Any]
+#: An agent's info after a step (see ``_info``).
+Info = dict[str, Any]
+
 #: One step of the Rust core (``Core.step``), by name: per ABS but ``done``
 #: (the class is the core's own, ``skycell._core.StepOutcome``).
 StepResult = _core.StepOutcome
@@ -224,7 +231,7 @@ class ParallelEnv(_PZParallelEnv):
         self._np_random: np.random.Generator | None = None
 
     @property
-    def core(self):
+    def core(self) -> _core.Core:
         """The Rust simulator (``skycell._core.Core``)."""
         return self._sim.core
 
@@ -234,7 +241,12 @@ class ParallelEnv(_PZParallelEnv):
     def action_space(self, agent: str) -> spaces.Discrete:
         return self._act_spaces[agent]
 
-    def reset(self, seed: int | None = None, options: dict | None = None):
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Observation], dict[str, Info]]:
+        """A new flight: each agent's observation and info. ``options``:
+        ``{"fading_seed": u}`` sets the Rust fading seed, ``{"eval_flight":
+        f}`` replays evaluation flight f of the config's seed."""
         if seed is not None or self._np_random is None:
             self._np_random, _ = seeding.np_random(seed)
         info = self._sim.reset_core(self._np_random, options)
@@ -243,7 +255,14 @@ class ParallelEnv(_PZParallelEnv):
         obs = {a: self._sim.observe(j, cells, masks, 0) for j, a in enumerate(self.agents)}
         return obs, {a: dict(info) for a in self.agents}
 
-    def step(self, actions: dict):
+    def step(
+        self, actions: dict[str, int]
+    ) -> tuple[
+        dict[str, Observation], dict[str, float], dict[str, bool], dict[str, bool], dict[str, Info]
+    ]:
+        """One step of every live agent: observations, rewards,
+        terminations (landed), truncations (T reached before landing) and
+        infos (see ``_info``), for the agents live before the step."""
         if not self.agents:
             raise RuntimeError("every agent is done: call reset()")
         live = self.agents
@@ -271,10 +290,10 @@ class ParallelEnv(_PZParallelEnv):
         and landed, then t / T."""
         return self._sim.state()
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         return self._sim.render()
 
-    def close(self):
+    def close(self) -> None:
         pass
 
 
@@ -328,19 +347,19 @@ class GymEnv(gymnasium.Env):
         self.action_space = spaces.Discrete(self._sim.num_actions)
 
     @property
-    def core(self):
+    def core(self) -> _core.Core:
         """The Rust simulator (``skycell._core.Core``)."""
         return self._sim.core
 
-    def _obs(self) -> dict:
+    def _obs(self) -> Observation:
         return self._sim.observe(self.agent, self.core.cells(), self.core.masks(), self.core.t())
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Observation, Info]:
         super().reset(seed=seed)
         info = self._sim.reset_core(self.np_random, options)
         return self._obs(), info
 
-    def step(self, action):
+    def step(self, action: int) -> tuple[Observation, float, bool, bool, Info]:
         acts = self._follow() if self._follow is not None else [0] * self._sim.num_abs
         acts[self.agent] = int(action)
         out = _step(self.core, acts)

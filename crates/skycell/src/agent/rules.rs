@@ -4,8 +4,6 @@
 //! [`UpdateRule`]: the `[learning] update` value, the rule's own keys, their
 //! checks, the memory estimate and the saved state all come from that type.
 
-use std::marker::PhantomData;
-
 use super::QTable;
 use super::double_q::DoubleQ;
 use super::learner::{DynRule, LearnerSpec, RuleParams, UpdateRule};
@@ -52,34 +50,13 @@ impl std::fmt::Debug for dyn RuleEntry {
     }
 }
 
-/// The registration of the update rule `R`.
-pub struct Register<R>(PhantomData<fn() -> R>);
-
-impl<R> Register<R> {
-    /// The registration (a constant, for [`RULES`]).
-    pub const NEW: Self = Register(PhantomData);
-}
+crate::register_type!(UpdateRule, "learning");
 
 /// The parameters `P` from the `[learning]` keys `given` (defaults for the
 /// keys not given; keys that are not `P`'s are ignored). An error names the
 /// key and its value.
 pub fn params<P: RuleParams>(given: &toml::Table) -> Result<P, ConfigError> {
     registry::params("learning", given)
-}
-
-impl<R: UpdateRule> Component for Register<R> {
-    fn name(&self) -> &'static str {
-        R::NAME
-    }
-    fn about(&self) -> &'static str {
-        R::ABOUT
-    }
-    fn keys(&self) -> &[(&'static str, &'static str)] {
-        <R::Params as Section>::KEYS
-    }
-    fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        Some(registry::values_of::<R::Params>("learning", given))
-    }
 }
 
 impl<R: UpdateRule> RuleEntry for Register<R> {
@@ -104,10 +81,7 @@ impl<R: UpdateRule> RuleEntry for Register<R> {
 /// `[learning] update = R::NAME` trains with it and its keys are `[learning]`
 /// keys. Registering the same rule again is a no-op.
 pub fn register<R: UpdateRule>() -> Result<(), RegisterError> {
-    if RULES.find(R::NAME).is_some_and(|e| e.keys() == <R::Params as Section>::KEYS && e.about() == R::ABOUT) {
-        return Ok(());
-    }
-    RULES.add(Box::leak(Box::new(Register::<R>::NEW)), crate::config::LearningConfig::KEYS)
+    RULES.register(|| Box::new(Register::<R>::NEW), crate::config::LearningConfig::KEYS)
 }
 
 /// Every registered rule: the built-in ones, then those added.

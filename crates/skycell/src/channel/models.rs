@@ -11,7 +11,6 @@
 //! each entry names the ones it reads, and a key that only another model
 //! reads must keep its default.
 
-use std::marker::PhantomData;
 use std::sync::Arc;
 
 use super::Channel;
@@ -56,28 +55,7 @@ pub trait ChannelModel: Channel + Sized + 'static {
     fn new(params: &Self::Params, c: &Config) -> Result<Self, ConfigError>;
 }
 
-/// The registration of the channel model `M`.
-pub struct Register<M>(PhantomData<fn() -> M>);
-
-impl<M> Register<M> {
-    /// The registration.
-    pub const NEW: Self = Register(PhantomData);
-}
-
-impl<M: ChannelModel> Component for Register<M> {
-    fn name(&self) -> &'static str {
-        M::NAME
-    }
-    fn about(&self) -> &'static str {
-        M::ABOUT
-    }
-    fn keys(&self) -> &[(&'static str, &'static str)] {
-        <M::Params as Section>::KEYS
-    }
-    fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        Some(registry::values_of::<M::Params>("channel", given))
-    }
-}
+crate::register_type!(ChannelModel, "channel");
 
 impl<M: ChannelModel> ChannelEntry for Register<M> {
     fn build(&self, c: &Config) -> Result<Arc<dyn Channel>, ConfigError> {
@@ -91,10 +69,7 @@ impl<M: ChannelModel> ChannelEntry for Register<M> {
 /// on `[channel] model = M::NAME` builds it and its keys are `[channel]`
 /// keys. Registering the same model again is a no-op.
 pub fn register<M: ChannelModel>() -> Result<(), RegisterError> {
-    if MODELS.find(M::NAME).is_some_and(|e| e.keys() == <M::Params as Section>::KEYS && e.about() == M::ABOUT) {
-        return Ok(());
-    }
-    MODELS.add(Box::leak(Box::new(Register::<M>::NEW)), ChannelConfig::KEYS)
+    MODELS.register(|| Box::new(Register::<M>::NEW), ChannelConfig::KEYS)
 }
 
 /// What builds a built-in model.

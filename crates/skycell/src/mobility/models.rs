@@ -11,7 +11,6 @@
 //! Every model's keys are checked whatever model is selected: a value the
 //! docs refuse is refused even where it is not read.
 
-use std::marker::PhantomData;
 use std::sync::Arc;
 
 use super::UserMotion;
@@ -77,28 +76,7 @@ pub trait MobilityModel: UserMotion + Sized + 'static {
     fn new(params: &Self::Params, c: &Config) -> Result<Self, ConfigError>;
 }
 
-/// The registration of the mobility model `M`.
-pub struct Register<M>(PhantomData<fn() -> M>);
-
-impl<M> Register<M> {
-    /// The registration.
-    pub const NEW: Self = Register(PhantomData);
-}
-
-impl<M: MobilityModel> Component for Register<M> {
-    fn name(&self) -> &'static str {
-        M::NAME
-    }
-    fn about(&self) -> &'static str {
-        M::ABOUT
-    }
-    fn keys(&self) -> &[(&'static str, &'static str)] {
-        <M::Params as Section>::KEYS
-    }
-    fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        Some(registry::values_of::<M::Params>("users", given))
-    }
-}
+crate::register_type!(MobilityModel, "users");
 
 impl<M: MobilityModel> MobilityEntry for Register<M> {
     fn check(&self, c: &Config) -> Result<(), ConfigError> {
@@ -114,10 +92,7 @@ impl<M: MobilityModel> MobilityEntry for Register<M> {
 /// then on `[users] mobility = M::NAME` moves the users by it and its keys
 /// are `[users]` keys. Registering the same model again is a no-op.
 pub fn register<M: MobilityModel>() -> Result<(), RegisterError> {
-    if MODELS.find(M::NAME).is_some_and(|e| e.keys() == <M::Params as Section>::KEYS && e.about() == M::ABOUT) {
-        return Ok(());
-    }
-    MODELS.add(Box::leak(Box::new(Register::<M>::NEW)), UsersConfig::KEYS)
+    MODELS.register(|| Box::new(Register::<M>::NEW), UsersConfig::KEYS)
 }
 
 /// What checks and builds a built-in model.
