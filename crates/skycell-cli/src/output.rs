@@ -66,7 +66,7 @@ pub(crate) fn write_replay(
     write_atomic(&out.join("replay.html"), skycell::report::replay::html(r).as_bytes())?;
     let main = r.runs.iter().position(|x| x.method == "qlearning").unwrap_or(0);
     for (i, run) in r.runs.iter().enumerate() {
-        let bytes = skycell::report::replay::gif(sc, run, side, 8).map_err(|e| anyhow::anyhow!("gif: {e}"))?;
+        let bytes = skycell::report::figures::gif(sc, run, side, 8).map_err(|e| anyhow::anyhow!("gif: {e}"))?;
         let name = if i == main { "flight.gif".to_string() } else { format!("flight-{}.gif", run.method) };
         write_atomic(&out.join(name), &bytes)?;
     }

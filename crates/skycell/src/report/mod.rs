@@ -6,6 +6,7 @@
 pub mod capabilities;
 pub mod csv;
 pub mod docs;
+#[cfg(feature = "figures")]
 pub mod figures;
 pub mod npy;
 pub mod paths;

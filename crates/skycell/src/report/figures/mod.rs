@@ -26,10 +26,12 @@ use plotters::style::FontStyle;
 use super::tally::ConvergenceTrace;
 use crate::scenario::Scenario;
 
+mod animation;
 mod comparison;
 mod legend;
 mod style;
 
+pub use animation::gif;
 pub use comparison::{Bar, comparison};
 use legend::{Entry, Mark};
 pub use style::{PAPER_DPI, Style};
