@@ -93,13 +93,7 @@ pub fn gif(sc: &Scenario, r: &Run, side: u32, delay_cs: u16) -> Result<Vec<u8>, 
                 (None, None) => None,
                 (pos, owner) => Some(super::UsersAt { pos: pos.unwrap_or(&sc.users), owner }),
             };
-            let rgb = super::flight_frame_rgb_with(
-                sc,
-                &super::PathSet { title: panel, paths },
-                &f.pos,
-                users,
-                side,
-            )?;
+            let rgb = super::flight_frame_rgb_with(sc, &super::PathSet { title: panel, paths }, &f.pos, users, side)?;
             let idx: Vec<u8> = rgb.chunks_exact(3).map(|px| index_of(px, &exact)).collect();
             let mut frame = match &prev {
                 None => gif::Frame {
