@@ -64,7 +64,8 @@ pub(crate) fn write_replay(
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("replay.json"), &json_bytes(r))?;
     write_atomic(&out.join("replay.html"), skycell::report::replay::html(r).as_bytes())?;
-    let main = r.runs.iter().position(|x| x.method == "qlearning").unwrap_or(0);
+    let learner = skycell::planning::name_of(skycell::planning::Role::Learner);
+    let main = r.runs.iter().position(|x| x.method == learner).unwrap_or(0);
     for (i, run) in r.runs.iter().enumerate() {
         let bytes = skycell::report::figures::gif(sc, run, side, 8).map_err(|e| anyhow::anyhow!("gif: {e}"))?;
         let name = if i == main { "flight.gif".to_string() } else { format!("flight-{}.gif", run.method) };

@@ -242,7 +242,12 @@ pub fn run_single(
     if opts.replay {
         let mut r = skycell::report::replay::Replay::new(sc, 0);
         let greedy = skycell::policy::Greedy { tables: &run.agents, states: sc.states() };
-        r.runs.push(skycell::report::replay::record(sc, "qlearning", &greedy, 0));
+        r.runs.push(skycell::report::replay::record(
+            sc,
+            skycell::planning::name_of(skycell::planning::Role::Learner),
+            &greedy,
+            0,
+        ));
         crate::output::write_replay(sc, &r, out, 400)?;
     }
     // Last, with the peak memory of everything above.
@@ -292,7 +297,10 @@ fn write_run(
         let _ = std::fs::remove_file(out.join("policy.npy"));
     }
     write_atomic_with(&out.join("policy.json"), |w| policy.write_json(w))?;
-    let moves = skycell::experiments::flights::actions_csv(sc, [("qlearning", s.flight_paths.as_slice())]);
+    let moves = skycell::experiments::flights::actions_csv(
+        sc,
+        [(skycell::planning::name_of(skycell::planning::Role::Learner), s.flight_paths.as_slice())],
+    );
     write_atomic(&out.join("actions.csv"), &moves)?;
     let title = format!(
         "Greedy trajectories after {} episodes (avg sum-rate {:.2} bit/s/Hz)",

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use anyhow::anyhow;
 use skycell::config::Config;
 use skycell::experiments::compare::Comparison;
-use skycell::planning::Plan;
+use skycell::planning::{self, Plan, Role};
 use skycell::policy::Greedy;
 use skycell::report::replay::{self, Replay};
 use skycell::scenario::Scenario;
@@ -31,7 +31,12 @@ pub fn replay(a: ReplayArgs) -> Result<(), Failure> {
         let sc = config(&a, Some(file.config.to_toml_string()))?.validate().map_err(input)?;
         let tables = file.tables_for(&sc).map_err(|e| input(anyhow!("{}: {e}", p.display())))?;
         let mut r = Replay::new(&sc, a.flight);
-        r.runs.push(replay::record(&sc, "qlearning", &Greedy { tables: &tables, states: sc.states() }, a.flight));
+        r.runs.push(replay::record(
+            &sc,
+            planning::name_of(Role::Learner),
+            &Greedy { tables: &tables, states: sc.states() },
+            a.flight,
+        ));
         (sc, r)
     } else {
         let dir = a.compare.as_ref().expect("clap requires --policy or --compare");

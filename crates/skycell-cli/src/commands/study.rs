@@ -4,9 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
-use skycell::planning::Planner;
 use skycell::planning::greedy::GreedyPlanner;
 use skycell::planning::optimum::OptimumPlanner;
+use skycell::planning::{self, Planner, Role};
 use skycell::report::figures::{self, Reference};
 
 use super::compare::{check_samples, compare_cached};
@@ -100,7 +100,7 @@ fn references_from(p: &Path) -> Result<(f64, f64, bool), Failure> {
         serde_json::from_slice(&bytes).map_err(|e| input(anyhow!("{}: not a compare.json: {e}", p.display())))?;
     let get = |m: &str| c.methods.iter().find(|r| r.name == m).map(|r| r.avg_sum_rate.mean);
     let proven = c.optimum.as_ref().is_some_and(|o| o.proven);
-    match (get("optimum"), get("greedy")) {
+    match (get(planning::name_of(Role::Reference)), get(GreedyPlanner.name())) {
         (Some(o), Some(g)) => Ok((o, g, proven)),
         _ => Err(input(anyhow!("{}: needs the methods `optimum` and `greedy`", p.display()))),
     }

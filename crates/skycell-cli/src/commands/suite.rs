@@ -166,7 +166,7 @@ fn write_outputs(s: &SuiteStudy, out: &Path) -> Result<(), Failure> {
         })
         .collect();
     let held = s.layouts.iter().position(|l| l.split == suite::Split::HeldOut).map_or(0, |i| i + 1);
-    let r = s.layouts.first().map_or("optimum", |l| l.reference.as_str());
+    let r = s.layouts.first().map_or(planning::name_of(Role::Reference), |l| l.reference.as_str());
     let title = if held > 0 {
         format!("% of each layout's {r} ({} seeds; layouts {held}.. held out)", s.seeds.len())
     } else {

@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::agent::QTable;
 use crate::config::Objective;
 pub use crate::planning::OptimumInfo;
-use crate::planning::{Context, Oracle, Plan, Planner, Role};
+use crate::planning::greedy::GreedyPlanner;
+use crate::planning::hover::HoverPlanner;
+use crate::planning::{Context, Oracle, Plan, Planner, Role, name_of};
 use crate::policy::Policy;
 use crate::report::csv::{records, shortest, shortest_opt};
 use crate::report::path_m;
@@ -257,7 +259,7 @@ pub fn channels_markdown(cs: &[Comparison]) -> Result<String, String> {
                 .find(|r| r.name == name)
                 .ok_or_else(|| format!("the comparison under {} has no {name} row", c.channel))
         };
-        let (opt, learner) = (row("optimum")?, row("qlearning")?);
+        let (opt, learner) = (row(name_of(Role::Reference))?, row(name_of(Role::Learner))?);
         let cell = |name: &str| row(name).map_or("n/a".to_string(), |r| format!("{:.3}", r.avg_sum_rate.mean));
         s.push_str(&format!(
             "| {} | {:.3} | {} | {:.3} ± {:.3} | {:.3} ± {:.3} | {} | {} | {} |\n",
@@ -269,8 +271,8 @@ pub fn channels_markdown(cs: &[Comparison]) -> Result<String, String> {
             learner.avg_sum_rate.mean,
             learner.avg_sum_rate.ci95,
             learner.gap_to_optimum_pct.map_or("n/a".to_string(), |g| format!("{g:.2}%")),
-            cell("greedy"),
-            cell("hover"),
+            cell(GreedyPlanner.name()),
+            cell(HoverPlanner.name()),
         ));
     }
     Ok(s)
@@ -279,7 +281,11 @@ pub fn channels_markdown(cs: &[Comparison]) -> Result<String, String> {
 /// The method the gaps are taken against (`optimum`, else `clairvoyant`)
 /// and its report, if the comparison has one.
 pub fn reference(c: &Comparison) -> Option<(&'static str, &OptimumInfo)> {
-    c.optimum.as_ref().map(|o| ("optimum", o)).or_else(|| c.clairvoyant.as_ref().map(|o| ("clairvoyant", o)))
+    let of = |role| name_of(role);
+    c.optimum
+        .as_ref()
+        .map(|o| (of(Role::Reference), o))
+        .or_else(|| c.clairvoyant.as_ref().map(|o| (of(Role::MovingReference), o)))
 }
 
 /// The configured learner's name in the figures (its row is `qlearning`
@@ -305,7 +311,7 @@ pub fn learner_name(l: &crate::config::LearningConfig) -> String {
 /// the reference's saying whether it is the best flight found rather than
 /// a proven optimum.
 pub fn figure_label(c: &Comparison, learning: &crate::config::LearningConfig, method: &str) -> String {
-    if method == "qlearning" { learner_name(learning) } else { label(c, method) }
+    if method == name_of(Role::Learner) { learner_name(learning) } else { label(c, method) }
 }
 
 /// A method's name as the figures label it: the reference's says whether

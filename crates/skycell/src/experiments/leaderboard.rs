@@ -87,7 +87,10 @@ pub fn markdown(suites: &[(String, SuiteStudy)]) -> String {
                 e.benchmark, e.part, e.method, e.kind, e.layouts, e.mean_pct, e.min_pct
             ));
         }
-        let reference = suite.layouts.first().map_or("optimum", |l| l.reference.as_str());
+        let reference = suite
+            .layouts
+            .first()
+            .map_or(crate::planning::name_of(crate::planning::Role::Reference), |l| l.reference.as_str());
         let cpu = if suite.cpu.is_empty() { "an unrecorded CPU" } else { suite.cpu.as_str() };
         notes.push(format!(
             "`{name}`: {} seeds per learner and layout, against each layout's `{reference}`; runs timed {} at once on {cpu}",

@@ -81,6 +81,20 @@ pub fn reference_planners(sc: &crate::scenario::Scenario) -> Vec<&'static dyn Pl
     PLANNERS.iter().copied().filter(|p| p.role() == role).collect()
 }
 
+/// The name of the one planner of `role`: the configured learner
+/// ([`Role::Learner`]), the reference of static users ([`Role::Reference`])
+/// or of users who move ([`Role::MovingReference`]).
+///
+/// # Panics
+/// For a role several planners share (a baseline, an analysis).
+pub fn name_of(role: Role) -> &'static str {
+    let mut of = names_of(role);
+    match (of.next(), of.next()) {
+        (Some(name), None) => name,
+        _ => panic!("no single planner has the role {role:?}"),
+    }
+}
+
 /// The names of the planners of `role`, in table order.
 pub fn names_of(role: Role) -> impl Iterator<Item = &'static str> {
     PLANNERS.iter().filter(move |p| p.role() == role).map(|p| p.name())
@@ -315,6 +329,14 @@ pub fn feasible_cell(sc: &Scenario, j: usize, place: usize) -> bool {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_single_planner_of_a_role_is_named_by_it() {
+        assert_eq!(name_of(Role::Learner), qlearning::QLearningPlanner.name());
+        assert_eq!(name_of(Role::Reference), optimum::OptimumPlanner.name());
+        assert_eq!(name_of(Role::MovingReference), clairvoyant::ClairvoyantPlanner.name());
+        assert!(std::panic::catch_unwind(|| name_of(Role::Baseline)).is_err());
+    }
+
     #[test]
     fn planners_declare_their_memory_and_the_same_tables_count_once() {
         use crate::memory::{self, Estimate};
