@@ -177,7 +177,9 @@ fn a_bad_trace_is_refused_with_its_row_and_rule() {
     let read = |body: &str| trace::Trace::read(format!("flight,step,t_s,user,x_m,y_m\n{body}").as_bytes(), area);
     assert!(read("0,0,0,0,1,1\n0,1,10,0,2,2\n0,0,0,1,3,3\n").is_ok());
     let e = read("0,0,0,0,1,1\n0,1,10,0,2,2\n0,2,5,0,3,3\n").unwrap_err();
-    assert!(e.contains("row 3") && e.contains("backwards in time"), "{e}");
+    assert_eq!(e.row, Some(3));
+    assert!(e.rule.starts_with("user 0 of flight 0 goes backwards in time"), "{e}");
+    let read = |body: &str| read(body).map_err(|e| e.to_string());
     let e = read("0,0,0,0,1,1\n0,0,0,1,300,3\n").unwrap_err();
     assert!(e.contains("row 2") && e.contains("leaves the area"), "{e}");
     let e = read("0,0,0,0,1,1\n0,0,0,1,3,3\n1,0,0,0,1,1\n").unwrap_err();
@@ -187,7 +189,7 @@ fn a_bad_trace_is_refused_with_its_row_and_rule() {
     let e = read("0,0,zero,0,1,1\n").unwrap_err();
     assert!(e.contains("row 1") && e.contains("t_s"), "{e}");
     let e = trace::Trace::read("user,x\n0,1\n".as_bytes(), area).unwrap_err();
-    assert!(e.contains("header"), "{e}");
+    assert!(e.row.is_none() && e.rule.contains("header"), "{e}");
 }
 
 #[test]

@@ -50,11 +50,31 @@ fn read(c: &Config) -> Result<Trace, ConfigError> {
     let file = std::fs::File::open(&u.trace)
         .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), format!("cannot be read: {e}")))?;
     Trace::read(std::io::BufReader::new(file), Area::of(c))
-        .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), e))
+        .map_err(|e| ConfigError::invalid("[users] trace", format!("{:?}", u.trace), e.to_string()))
 }
 
 /// The header of a trace.
 pub const HEADER: [&str; 6] = ["flight", "step", "t_s", "user", "x_m", "y_m"];
+
+/// Why a trace was refused: the row (1 = the first after the header) where
+/// one is to blame, and the rule.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}{rule}", row.map_or(String::new(), |n| format!("row {n}: ")))]
+pub struct TraceError {
+    /// The row, if one is to blame.
+    pub row: Option<usize>,
+    /// The rule it breaks.
+    pub rule: String,
+}
+
+impl TraceError {
+    fn row(n: usize, rule: String) -> Self {
+        TraceError { row: Some(n), rule }
+    }
+    fn file(rule: String) -> Self {
+        TraceError { row: None, rule }
+    }
+}
 
 /// One user's samples in one flight: `(t_s, [x, y])`, forward in time.
 type Samples = Vec<(f64, [f64; 2])>;
@@ -94,52 +114,61 @@ impl Trace {
     /// Reads and checks a trace (see the module docs) for users inside
     /// `area`. The error names the row (1 = the first after the header) and
     /// the rule.
-    pub fn read(r: impl Read, area: Area) -> Result<Self, String> {
+    pub fn read(r: impl Read, area: Area) -> Result<Self, TraceError> {
         let mut csv = ::csv::Reader::from_reader(r);
-        let header = csv.headers().map_err(|e| format!("header: {e}"))?.clone();
+        let header = csv.headers().map_err(|e| TraceError::file(format!("header: {e}")))?.clone();
         if header.iter().collect::<Vec<_>>() != HEADER {
-            return Err(format!(
+            return Err(TraceError::file(format!(
                 "header is `{}`, expected `{}`",
                 header.iter().collect::<Vec<_>>().join(","),
                 HEADER.join(",")
-            ));
+            )));
         }
         let mut flights: Vec<Vec<Samples>> = Vec::new();
         for (i, row) in csv.records().enumerate() {
             let n = i + 1;
-            let row = row.map_err(|e| format!("row {n}: {e}"))?;
+            let row = row.map_err(|e| TraceError::row(n, format!("{e}")))?;
             if row.len() != 6 {
-                return Err(format!("row {n}: {} columns, expected 6", row.len()));
+                return Err(TraceError::row(n, format!("{} columns, expected 6", row.len())));
             }
-            let num = |c: usize| -> Result<f64, String> {
-                let v: f64 =
-                    row[c].trim().parse().map_err(|e| format!("row {n}: {} = {:?}: {e}", HEADER[c], &row[c]))?;
-                if v.is_finite() { Ok(v) } else { Err(format!("row {n}: {} = {v} must be finite", HEADER[c])) }
+            let num = |c: usize| -> Result<f64, TraceError> {
+                let v: f64 = row[c]
+                    .trim()
+                    .parse()
+                    .map_err(|e| TraceError::row(n, format!("{} = {:?}: {e}", HEADER[c], &row[c])))?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(TraceError::row(n, format!("{} = {v} must be finite", HEADER[c])))
+                }
             };
-            let index = |c: usize| -> Result<usize, String> {
+            let index = |c: usize| -> Result<usize, TraceError> {
                 let v = num(c)?;
                 if v < 0.0 || v.fract() != 0.0 || v > 1e9 {
-                    return Err(format!("row {n}: {} = {v} must be an index 0, 1, 2, ...", HEADER[c]));
+                    return Err(TraceError::row(n, format!("{} = {v} must be an index 0, 1, 2, ...", HEADER[c])));
                 }
                 Ok(v as usize)
             };
             let (f, _step, t, k, x, y) = (index(0)?, index(1)?, num(2)?, index(3)?, num(4)?, num(5)?);
             if x < area.min[0] || x > area.max[0] || y < area.min[1] || y > area.max[1] {
-                return Err(format!(
-                    "row {n}: user {k} of flight {f} at ({x}, {y}) leaves the area [{}, {}] x [{}, {}]",
-                    area.min[0], area.max[0], area.min[1], area.max[1]
+                return Err(TraceError::row(
+                    n,
+                    format!(
+                        "user {k} of flight {f} at ({x}, {y}) leaves the area [{}, {}] x [{}, {}]",
+                        area.min[0], area.max[0], area.min[1], area.max[1]
+                    ),
                 ));
             }
             if f >= flights.len() {
                 if f > flights.len() + 1_000_000 {
-                    return Err(format!("row {n}: flight {f} is far beyond the flights before it"));
+                    return Err(TraceError::row(n, format!("flight {f} is far beyond the flights before it")));
                 }
                 flights.resize_with(f + 1, Vec::new);
             }
             let users = &mut flights[f];
             if k >= users.len() {
                 if k > 1_000_000 {
-                    return Err(format!("row {n}: user {k} exceeds 1000000 users"));
+                    return Err(TraceError::row(n, format!("user {k} exceeds 1000000 users")));
                 }
                 users.resize_with(k + 1, Vec::new);
             }
@@ -147,22 +176,31 @@ impl Trace {
             if let Some(&(prev, _)) = samples.last()
                 && t <= prev
             {
-                return Err(format!(
-                    "row {n}: user {k} of flight {f} goes backwards in time (t_s = {t} after {prev}); each user's rows must have increasing t_s"
+                return Err(TraceError::row(
+                    n,
+                    format!(
+                        "user {k} of flight {f} goes backwards in time (t_s = {t} after {prev}); each user's rows must have increasing t_s"
+                    ),
                 ));
             }
             samples.push((t, [x, y]));
         }
         if flights.is_empty() {
-            return Err("no rows".into());
+            return Err(TraceError::file("no rows".into()));
         }
         let k = flights.iter().map(Vec::len).max().unwrap_or(0);
         for (f, users) in flights.iter().enumerate() {
             if users.is_empty() {
-                return Err(format!("flight {f} has no rows (flights must be 0..{})", flights.len() - 1));
+                return Err(TraceError::file(format!(
+                    "flight {f} has no rows (flights must be 0..{})",
+                    flights.len() - 1
+                )));
             }
             if let Some(u) = (0..k).find(|&u| users.get(u).is_none_or(Vec::is_empty)) {
-                return Err(format!("flight {f} misses user {u} (every flight must list users 0..{})", k - 1));
+                return Err(TraceError::file(format!(
+                    "flight {f} misses user {u} (every flight must list users 0..{})",
+                    k - 1
+                )));
             }
         }
         Ok(Self { flights })
