@@ -128,37 +128,7 @@ impl Trace {
         for (i, row) in csv.records().enumerate() {
             let n = i + 1;
             let row = row.map_err(|e| TraceError::row(n, format!("{e}")))?;
-            if row.len() != 6 {
-                return Err(TraceError::row(n, format!("{} columns, expected 6", row.len())));
-            }
-            let num = |c: usize| -> Result<f64, TraceError> {
-                let v: f64 = row[c]
-                    .trim()
-                    .parse()
-                    .map_err(|e| TraceError::row(n, format!("{} = {:?}: {e}", HEADER[c], &row[c])))?;
-                if v.is_finite() {
-                    Ok(v)
-                } else {
-                    Err(TraceError::row(n, format!("{} = {v} must be finite", HEADER[c])))
-                }
-            };
-            let index = |c: usize| -> Result<usize, TraceError> {
-                let v = num(c)?;
-                if v < 0.0 || v.fract() != 0.0 || v > 1e9 {
-                    return Err(TraceError::row(n, format!("{} = {v} must be an index 0, 1, 2, ...", HEADER[c])));
-                }
-                Ok(v as usize)
-            };
-            let (f, _step, t, k, x, y) = (index(0)?, index(1)?, num(2)?, index(3)?, num(4)?, num(5)?);
-            if x < area.min[0] || x > area.max[0] || y < area.min[1] || y > area.max[1] {
-                return Err(TraceError::row(
-                    n,
-                    format!(
-                        "user {k} of flight {f} at ({x}, {y}) leaves the area [{}, {}] x [{}, {}]",
-                        area.min[0], area.max[0], area.min[1], area.max[1]
-                    ),
-                ));
-            }
+            let (f, t, k, x, y) = row_values(&row, n, &area)?;
             if f >= flights.len() {
                 if f > flights.len() + 1_000_000 {
                     return Err(TraceError::row(n, format!("flight {f} is far beyond the flights before it")));
@@ -205,6 +175,37 @@ impl Trace {
         }
         Ok(Self { flights })
     }
+}
+
+/// One row's (flight, t_s, user, x, y), each number checked, the position
+/// inside `area`; `n` the row's number.
+fn row_values(row: &::csv::StringRecord, n: usize, area: &Area) -> Result<(usize, f64, usize, f64, f64), TraceError> {
+    if row.len() != 6 {
+        return Err(TraceError::row(n, format!("{} columns, expected 6", row.len())));
+    }
+    let num = |c: usize| -> Result<f64, TraceError> {
+        let v: f64 =
+            row[c].trim().parse().map_err(|e| TraceError::row(n, format!("{} = {:?}: {e}", HEADER[c], &row[c])))?;
+        if v.is_finite() { Ok(v) } else { Err(TraceError::row(n, format!("{} = {v} must be finite", HEADER[c]))) }
+    };
+    let index = |c: usize| -> Result<usize, TraceError> {
+        let v = num(c)?;
+        if v < 0.0 || v.fract() != 0.0 || v > 1e9 {
+            return Err(TraceError::row(n, format!("{} = {v} must be an index 0, 1, 2, ...", HEADER[c])));
+        }
+        Ok(v as usize)
+    };
+    let (f, _step, t, k, x, y) = (index(0)?, index(1)?, num(2)?, index(3)?, num(4)?, num(5)?);
+    if x < area.min[0] || x > area.max[0] || y < area.min[1] || y > area.max[1] {
+        return Err(TraceError::row(
+            n,
+            format!(
+                "user {k} of flight {f} at ({x}, {y}) leaves the area [{}, {}] x [{}, {}]",
+                area.min[0], area.max[0], area.min[1], area.max[1]
+            ),
+        ));
+    }
+    Ok((f, t, k, x, y))
 }
 
 /// The position at `time_s` of samples in time order (non-empty): linear
