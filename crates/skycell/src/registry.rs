@@ -1,12 +1,13 @@
 //! One registry for every kind of component that plugs in by name: update
-//! rules ([`crate::agent::rules`]) and channel models
-//! ([`crate::channel::models`]).
+//! rules ([`crate::agent::rules`]), channel models
+//! ([`crate::channel::models`]) and mobility models
+//! ([`crate::mobility::models`]).
 //!
 //! A component is a type with its name (the config value that chooses it),
 //! a line about it, its own keys in its section (with their defaults, docs
 //! and checks: [`Params`]) and how it is built. The built-in ones are one
 //! line each in a `static` [`Registry`]; one written outside the library is
-//! added by one call of [`Registry::add`] (through the kind's `register`)
+//! added by one call of the kind's `register` ([`Registry::register`])
 //! before its config is read. Its keys are then keys of its section: the
 //! config reads them, `skycell config` documents them and the component
 //! checks them.
