@@ -29,10 +29,15 @@ pub trait Component: Sync + Send {
     fn about(&self) -> &'static str;
     /// Its own keys in its section, with their documentation.
     fn keys(&self) -> &[(&'static str, &'static str)];
-    /// Its keys' values in `given` (the defaults for those not given), in
-    /// the order of [`Component::keys`]; `None` for a built-in component
-    /// whose keys are declared fields of the section.
-    fn values(&self, given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>>;
+    /// Whether its keys are declared fields of its section (a built-in's
+    /// [`Builtin`]), not keys it brings to the section.
+    fn keys_are_fields(&self) -> bool {
+        false
+    }
+    /// The values of the keys it brings, read from `given` (the defaults
+    /// for those not given), in the order of [`Component::keys`]; none for
+    /// a component whose keys are fields.
+    fn values(&self, given: &toml::Table) -> Result<Vec<(&'static str, toml::Value)>, ConfigError>;
 }
 
 /// A component's own keys: a struct whose fields are the keys (serde
@@ -119,8 +124,8 @@ macro_rules! register_type {
             fn values(
                 &self,
                 given: &toml::Table,
-            ) -> Option<Result<Vec<(&'static str, toml::Value)>, $crate::error::ConfigError>> {
-                Some($crate::registry::values_of::<M::Params>($section, given))
+            ) -> Result<Vec<(&'static str, toml::Value)>, $crate::error::ConfigError> {
+                $crate::registry::values_of::<M::Params>($section, given)
             }
         }
     };
@@ -163,8 +168,11 @@ impl<B: Sync + Send> Component for Builtin<B> {
     fn keys(&self) -> &[(&'static str, &'static str)] {
         self.docs.get_or_init(|| self.section.iter().copied().filter(|(k, _)| self.own.contains(k)).collect())
     }
-    fn values(&self, _given: &toml::Table) -> Option<Result<Vec<(&'static str, toml::Value)>, ConfigError>> {
-        None
+    fn keys_are_fields(&self) -> bool {
+        true
+    }
+    fn values(&self, _given: &toml::Table) -> Result<Vec<(&'static str, toml::Value)>, ConfigError> {
+        Ok(Vec::new())
     }
 }
 
@@ -240,20 +248,11 @@ impl<E: ?Sized + Component> Registry<E> {
     }
 
     /// Adds the entry `make` gives (a component written outside the
-    /// library), whose section's own keys are `common`: as [`Registry::add`],
-    /// the entry leaked only when it is new.
+    /// library), whose section's own keys are `common`. Refuses a name or a
+    /// key another component (or the section) already has; registering the
+    /// same component again is a no-op (and leaks nothing).
     pub fn register(&self, make: impl FnOnce() -> Box<E>, common: KeyDocs) -> Result<(), RegisterError> {
         let entry = make();
-        if self.find(entry.name()).is_some_and(|e| e.keys() == entry.keys() && e.about() == entry.about()) {
-            return Ok(());
-        }
-        self.add(Box::leak(entry), common)
-    }
-
-    /// Adds `entry`, whose section's own keys are `common`. Refuses a name
-    /// or a key another component (or the section) already has; adding the
-    /// same component again is a no-op.
-    pub fn add(&self, entry: &'static E, common: KeyDocs) -> Result<(), RegisterError> {
         let mut added = self.added.write().unwrap_or_else(|e| e.into_inner());
         let existing = self.builtin.iter().chain(added.iter()).find(|e| e.name() == entry.name());
         if let Some(e) = existing {
@@ -273,7 +272,7 @@ impl<E: ?Sized + Component> Registry<E> {
             };
             return Err(RegisterError::Key { section: self.section, component: entry.name(), key, owner });
         }
-        added.push(entry);
+        added.push(Box::leak(entry));
         Ok(())
     }
 
@@ -285,10 +284,9 @@ impl<E: ?Sized + Component> Registry<E> {
     }
 }
 
-/// Whether a component's keys are its own [`Params`] (not declared fields
-/// of its section).
+/// Whether a component brings its own keys ([`Params`]) to its section.
 fn brings_keys<E: ?Sized + Component>(e: &E) -> bool {
-    e.values(&toml::Table::new()).is_some()
+    !e.keys_are_fields()
 }
 
 /// The keys of a section that its components bring (`rest` in its
@@ -329,11 +327,8 @@ impl<K: Kind> OwnKeys<K> {
         let mut out = Vec::new();
         for e in K::components() {
             match e.values(&self.0) {
-                None => {}
-                Some(Ok(v)) => out.extend(v),
-                Some(Err(_)) => {
-                    out.extend(e.keys().iter().filter_map(|(k, _)| self.0.get(*k).map(|v| (*k, v.clone()))))
-                }
+                Ok(v) => out.extend(v),
+                Err(_) => out.extend(e.keys().iter().filter_map(|(k, _)| self.0.get(*k).map(|v| (*k, v.clone())))),
             }
         }
         out

@@ -477,9 +477,8 @@ fn model_keys(ch: &ChannelConfig, chosen: &dyn ChannelEntry) -> Result<(), Confi
     let models = MODELS.all();
     for (key, _) in models.iter().flat_map(|m| m.keys()) {
         if !own.iter().any(|(k, _)| k == key) && now[key] != default[key] {
-            let mut owners: Vec<&str> =
+            let owners: Vec<&str> =
                 models.iter().filter(|m| m.keys().iter().any(|(k, _)| k == key)).map(|m| m.name()).collect();
-            owners.dedup();
             return Err(ConfigError::invalid(
                 format!("[channel] {key}"),
                 &now[key],
