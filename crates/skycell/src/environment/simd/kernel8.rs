@@ -33,6 +33,7 @@
 
 use std::arch::x86_64::*;
 
+use super::pair::{Lanes, Rows, Visit, search_both};
 use crate::allocation::NO_USER;
 use crate::environment::signals::Signals;
 
@@ -208,6 +209,44 @@ impl Search {
         }
     }
 
+    /// [`best_users8`]'s certificate; when it holds, the winners' exact
+    /// quotients into `best`, their indices into `who` and their rows into
+    /// `rows`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F and AVX2.
+    #[inline(always)]
+    unsafe fn finish(&self, best: &mut [f64; 8], who: &mut [u32; 8], rows: &mut WinnerRows) -> bool {
+        // SAFETY: the caller's features; 8 values in every buffer.
+        unsafe {
+            let certain = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.b2, _mm512_mul_pd(self.b1, _mm512_set1_pd(MARGIN)))
+                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.b1, _mm512_set1_pd(SAFE_LO))
+                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.b1, _mm512_set1_pd(SAFE_HI))
+                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.hi, _mm512_set1_pd(SAFE_HI));
+            if certain != 0xff {
+                return false;
+            }
+            _mm512_storeu_pd(best.as_mut_ptr(), _mm512_div_pd(self.own, self.den));
+            _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(self.who));
+            _mm512_storeu_pd(rows.own.as_mut_ptr(), self.own);
+            _mm512_storeu_pd(rows.other.as_mut_ptr(), self.other);
+            _mm512_storeu_pd(rows.gbs.as_mut_ptr(), self.gbs);
+            true
+        }
+    }
+}
+
+impl Lanes for __m512d {
+    #[inline(always)]
+    unsafe fn load(p: *const f64) -> Self {
+        // SAFETY: the caller's features and pointer.
+        unsafe { _mm512_loadu_pd(p) }
+    }
+}
+
+impl Visit for Search {
+    type R = __m512d;
+
     /// User `u` (local index) with its three rows: [`best_users8`]'s loop
     /// body for one interfering ABS of power `p_other`, and the GBS's
     /// power `p_gbs` when `GBS`.
@@ -215,7 +254,6 @@ impl Search {
     /// # Safety
     /// The CPU must support AVX-512F.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     unsafe fn visit<const GBS: bool>(
         &mut self,
         u: usize,
@@ -244,32 +282,6 @@ impl Search {
             if GBS {
                 self.gbs = _mm512_mask_blend_pd(better, self.gbs, gbs);
             }
-        }
-    }
-
-    /// [`best_users8`]'s certificate; when it holds, the winners' exact
-    /// quotients into `best`, their indices into `who` and their rows into
-    /// `rows`.
-    ///
-    /// # Safety
-    /// The CPU must support AVX-512F and AVX2.
-    #[inline(always)]
-    unsafe fn finish(&self, best: &mut [f64; 8], who: &mut [u32; 8], rows: &mut WinnerRows) -> bool {
-        // SAFETY: the caller's features; 8 values in every buffer.
-        unsafe {
-            let certain = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.b2, _mm512_mul_pd(self.b1, _mm512_set1_pd(MARGIN)))
-                & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.b1, _mm512_set1_pd(SAFE_LO))
-                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.b1, _mm512_set1_pd(SAFE_HI))
-                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.hi, _mm512_set1_pd(SAFE_HI));
-            if certain != 0xff {
-                return false;
-            }
-            _mm512_storeu_pd(best.as_mut_ptr(), _mm512_div_pd(self.own, self.den));
-            _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm512_cvtepi64_epi32(self.who));
-            _mm512_storeu_pd(rows.own.as_mut_ptr(), self.own);
-            _mm512_storeu_pd(rows.other.as_mut_ptr(), self.other);
-            _mm512_storeu_pd(rows.gbs.as_mut_ptr(), self.gbs);
-            true
         }
     }
 }
@@ -331,26 +343,17 @@ unsafe fn pair_pass<const GBS: bool>(gain: &[f64], st: &PairStep<'_>, out: &mut 
     // the 2 + GBS transmitter blocks inside `gain` (asserted).
     unsafe {
         let g = gain.as_ptr();
-        let (g0, g1, g2) = (g, g.add(k * 8), g.add(2 * k * 8));
-        let row = |base: *const f64, u: usize| _mm512_loadu_pd(base.add(u * 8));
-        let noise = _mm512_set1_pd(st.noise_w);
-        let p_gbs = _mm512_set1_pd(st.gbs_power_w.unwrap_or(0.0));
-        let (p0, p1) = (_mm512_loadu_pd(st.power.as_ptr()), _mm512_loadu_pd(st.power.as_ptr().add(8)));
-        let zero = _mm512_setzero_pd();
-        let gbs_row = |u: usize| if GBS { row(g2, u) } else { zero };
-        let (mut s0, mut s1) = (Search::new(), Search::new());
-        let both = mine[0].len().min(mine[1].len());
-        for u in 0..both {
-            let (a, b) = (mine[0][u], mine[1][u]);
-            s0.visit::<GBS>(u, row(g0, a), row(g1, a), gbs_row(a), noise, p1, p_gbs);
-            s1.visit::<GBS>(u, row(g1, b), row(g0, b), gbs_row(b), noise, p0, p_gbs);
-        }
-        for (u, &a) in mine[0].iter().enumerate().skip(both) {
-            s0.visit::<GBS>(u, row(g0, a), row(g1, a), gbs_row(a), noise, p1, p_gbs);
-        }
-        for (u, &b) in mine[1].iter().enumerate().skip(both) {
-            s1.visit::<GBS>(u, row(g1, b), row(g0, b), gbs_row(b), noise, p0, p_gbs);
-        }
+        let rows = Rows {
+            blocks: [g, g.add(k * 8), g.add(2 * k * 8)],
+            mine,
+            noise: _mm512_set1_pd(st.noise_w),
+            power: [_mm512_loadu_pd(st.power.as_ptr()), _mm512_loadu_pd(st.power.as_ptr().add(8))],
+            p_gbs: _mm512_set1_pd(st.gbs_power_w.unwrap_or(0.0)),
+            zero: _mm512_setzero_pd(),
+        };
+        let mut s = [Search::new(), Search::new()];
+        search_both::<Search, GBS>(&rows, &mut s);
+        let [s0, s1] = s;
         let PairWinners { best: [best0, best1], who: [who0, who1], rows: [rows0, rows1] } = out;
         s0.finish(best0, who0, rows0) & s1.finish(best1, who1, rows1)
     }

@@ -17,6 +17,7 @@
 use std::arch::x86_64::*;
 
 use super::kernel8::{PairStep, PairWinners};
+use super::pair::{Lanes, Rows, Visit, search_both};
 use crate::allocation::NO_USER;
 use crate::environment::signals::Signals;
 
@@ -49,6 +50,40 @@ impl Half {
         }
     }
 
+    /// Writes lanes `4h..4h + 4` of ABS j's results in `out`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; h is 0 or 1, j is 0 or 1.
+    #[inline(always)]
+    unsafe fn store(&self, out: &mut PairWinners, j: usize, h: usize) {
+        let at = 4 * h;
+        // SAFETY: the caller's features; lanes 4h..4h + 4 of arrays of 8.
+        unsafe {
+            _mm256_storeu_pd(out.best[j][at..].as_mut_ptr(), self.best);
+            let r = &mut out.rows[j];
+            _mm256_storeu_pd(r.own[at..].as_mut_ptr(), self.own);
+            _mm256_storeu_pd(r.other[at..].as_mut_ptr(), self.other);
+            _mm256_storeu_pd(r.gbs[at..].as_mut_ptr(), self.gbs);
+            let mut who = [0i64; 4];
+            _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm256_castpd_si256(self.who));
+            for (w, &x) in out.who[j][at..at + 4].iter_mut().zip(&who) {
+                *w = x as u32;
+            }
+        }
+    }
+}
+
+impl Lanes for __m256d {
+    #[inline(always)]
+    unsafe fn load(p: *const f64) -> Self {
+        // SAFETY: the caller's features and pointer.
+        unsafe { _mm256_loadu_pd(p) }
+    }
+}
+
+impl Visit for Half {
+    type R = __m256d;
+
     /// User `u` (local index) with its rows' half: interference noise +
     /// p_other other (+ p_gbs gbs), the exact quotient, kept when strictly
     /// larger than the best so far.
@@ -56,7 +91,6 @@ impl Half {
     /// # Safety
     /// The CPU must support AVX2.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     unsafe fn visit<const GBS: bool>(
         &mut self,
         u: usize,
@@ -81,28 +115,6 @@ impl Half {
             self.other = _mm256_blendv_pd(self.other, other, better);
             if GBS {
                 self.gbs = _mm256_blendv_pd(self.gbs, gbs, better);
-            }
-        }
-    }
-
-    /// Writes lanes `4h..4h + 4` of ABS j's results in `out`.
-    ///
-    /// # Safety
-    /// The CPU must support AVX2; h is 0 or 1, j is 0 or 1.
-    #[inline(always)]
-    unsafe fn store(&self, out: &mut PairWinners, j: usize, h: usize) {
-        let at = 4 * h;
-        // SAFETY: the caller's features; lanes 4h..4h + 4 of arrays of 8.
-        unsafe {
-            _mm256_storeu_pd(out.best[j][at..].as_mut_ptr(), self.best);
-            let r = &mut out.rows[j];
-            _mm256_storeu_pd(r.own[at..].as_mut_ptr(), self.own);
-            _mm256_storeu_pd(r.other[at..].as_mut_ptr(), self.other);
-            _mm256_storeu_pd(r.gbs[at..].as_mut_ptr(), self.gbs);
-            let mut who = [0i64; 4];
-            _mm256_storeu_si256(who.as_mut_ptr().cast(), _mm256_castpd_si256(self.who));
-            for (w, &x) in out.who[j][at..at + 4].iter_mut().zip(&who) {
-                *w = x as u32;
             }
         }
     }
@@ -142,30 +154,22 @@ unsafe fn pair_pass<const GBS: bool>(gain: &[f64], st: &PairStep<'_>, out: &mut 
     // of one of the 2 + GBS transmitter blocks inside `gain` (asserted).
     unsafe {
         let g = gain.as_ptr();
-        let noise = _mm256_set1_pd(st.noise_w);
-        let p_gbs = _mm256_set1_pd(st.gbs_power_w.unwrap_or(0.0));
-        let zero = _mm256_setzero_pd();
-        let both = mine[0].len().min(mine[1].len());
         for h in 0..2 {
-            let (g0, g1, g2) = (g.add(4 * h), g.add(k * 8 + 4 * h), g.add(2 * k * 8 + 4 * h));
-            let row = |base: *const f64, u: usize| _mm256_loadu_pd(base.add(u * 8));
-            let gbs_row = |u: usize| if GBS { row(g2, u) } else { zero };
-            let p0 = _mm256_loadu_pd(st.power.as_ptr().add(4 * h));
-            let p1 = _mm256_loadu_pd(st.power.as_ptr().add(8 + 4 * h));
-            let (mut s0, mut s1) = (Half::new(), Half::new());
-            for u in 0..both {
-                let (a, b) = (mine[0][u], mine[1][u]);
-                s0.visit::<GBS>(u, row(g0, a), row(g1, a), gbs_row(a), noise, p1, p_gbs);
-                s1.visit::<GBS>(u, row(g1, b), row(g0, b), gbs_row(b), noise, p0, p_gbs);
-            }
-            for (u, &a) in mine[0].iter().enumerate().skip(both) {
-                s0.visit::<GBS>(u, row(g0, a), row(g1, a), gbs_row(a), noise, p1, p_gbs);
-            }
-            for (u, &b) in mine[1].iter().enumerate().skip(both) {
-                s1.visit::<GBS>(u, row(g1, b), row(g0, b), gbs_row(b), noise, p0, p_gbs);
-            }
-            s0.store(out, 0, h);
-            s1.store(out, 1, h);
+            let rows = Rows {
+                blocks: [g.add(4 * h), g.add(k * 8 + 4 * h), g.add(2 * k * 8 + 4 * h)],
+                mine,
+                noise: _mm256_set1_pd(st.noise_w),
+                power: [
+                    _mm256_loadu_pd(st.power.as_ptr().add(4 * h)),
+                    _mm256_loadu_pd(st.power.as_ptr().add(8 + 4 * h)),
+                ],
+                p_gbs: _mm256_set1_pd(st.gbs_power_w.unwrap_or(0.0)),
+                zero: _mm256_setzero_pd(),
+            };
+            let mut s = [Half::new(), Half::new()];
+            search_both::<Half, GBS>(&rows, &mut s);
+            s[0].store(out, 0, h);
+            s[1].store(out, 1, h);
         }
     }
 }

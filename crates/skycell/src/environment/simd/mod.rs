@@ -4,6 +4,8 @@
 //! - `kernel8`: N = 8 (one AVX-512 register of f64) allocation and rate
 //!   kernels, with the two-ABS pair search;
 //! - `kernel8_avx2`: the pair search and rates on AVX2 registers;
+//! - `pair`: the pair search's loop over both ABSs' users, written once for
+//!   both register widths;
 //! - `batch8`: eight fading samples at once, one per AVX-512 lane (the
 //!   planners' expected rates).
 //!
@@ -15,6 +17,8 @@ pub(super) mod batch8;
 pub(super) mod kernel8;
 #[cfg(target_arch = "x86_64")]
 pub(super) mod kernel8_avx2;
+#[cfg(target_arch = "x86_64")]
+mod pair;
 
 use super::FIXED_WIDTH;
 use crate::scenario::Scenario;
