@@ -9,7 +9,9 @@ use clap::{Args, Parser, Subcommand};
 /// The planners of `compare --methods`, named and described by their
 /// registration ([`skycell::planning::PLANNERS`]).
 fn methods() -> PossibleValuesParser {
-    PossibleValuesParser::new(skycell::planning::PLANNERS.iter().map(|p| PossibleValue::new(p.name()).help(p.about())))
+    PossibleValuesParser::new(
+        skycell::planning::PLANNERS.all().into_iter().map(|p| PossibleValue::new(p.name()).help(p.about())),
+    )
 }
 
 /// A whole number >= 0, with a message that says what is wrong with it

@@ -154,7 +154,7 @@ pub struct RunOptions<'x> {
 /// Whether `format` puts these tables in a `.npy` file.
 pub fn wants_npy(format: crate::cli::PolicyFormat, sc: &Scenario) -> bool {
     use crate::cli::PolicyFormat;
-    let bytes = skycell::memory::q_tables(&sc.config);
+    let bytes = skycell::memory::q_tables(sc.config());
     match format {
         PolicyFormat::Json => false,
         PolicyFormat::Npy => true,
@@ -217,11 +217,11 @@ pub fn run_single(
     opts: &RunOptions<'_>,
 ) -> Result<(Summary, Vec<f64>), Failure> {
     let (name, out) = (opts.name, opts.out);
-    let total = sc.config.learning.episodes;
+    let total = sc.config().learning.episodes;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, out).as_bytes())?;
+    write_atomic(&out.join("config.toml"), crate::setup::written_config(sc.config(), out).as_bytes())?;
     let progress = Progress::new(total, trainer.episode, opts.quiet);
-    let metrics = MetricsFile::start(out, sc.num_abs, start)?;
+    let metrics = MetricsFile::start(out, sc.num_abs(), start)?;
     let mut obs = RunObserver { progress, sc, opts, metrics, tally, rates: Vec::new(), stopped: false, error: None };
     let run = training::run(trainer, &mut obs);
     obs.progress.finish();

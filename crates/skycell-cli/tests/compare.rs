@@ -261,10 +261,11 @@ fn compare_under_the_energy_efficiency_objective_ranks_by_it() {
         .assert()
         .success();
     let c = read_json(&out.join("compare.json"));
-    assert_eq!(c["objective"], "energy-efficiency");
+    assert_eq!(c["objective"]["name"], "energy-efficiency");
+    assert_eq!(c["objective"]["unit"], "bit/Hz per kJ");
     let o = &c["optimum"];
     assert_eq!(o["proven"], true);
-    let (value, bound) = (o["efficiency"]["value"].as_f64().unwrap(), o["efficiency"]["bound"].as_f64().unwrap());
+    let (value, bound) = (o["objective"]["value"].as_f64().unwrap(), o["objective"]["bound"].as_f64().unwrap());
     assert!(value > 0.0 && bound >= value && bound <= value * (1.0 + 1e-6), "{value} {bound}");
     for m in c["methods"].as_array().unwrap() {
         // The ratio of the means: the bits per Hz over the flight per kJ.
@@ -272,13 +273,13 @@ fn compare_under_the_energy_efficiency_objective_ranks_by_it() {
         let step_s = 10.0; // 100 m cells at 10 m/s
         let want =
             m["avg_sum_rate"]["mean"].as_f64().unwrap() * steps * step_s / m["energy_kj"]["mean"].as_f64().unwrap();
-        let ee = m["energy_efficiency"].as_f64().unwrap();
+        let ee = m["objective_value"].as_f64().unwrap();
         assert!((ee - want).abs() <= 1e-9 * want, "{}: {ee} vs {want}", m["name"]);
     }
     let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
     assert!(md.contains("| energy efficiency (bit/Hz per kJ) |") && md.contains("Dinkelbach"), "{md}");
     let csv = std::fs::read_to_string(out.join("compare.csv")).unwrap();
-    assert!(csv.lines().next().unwrap().contains("energy_efficiency"), "{csv}");
+    assert!(csv.lines().next().unwrap().contains("objective_value"), "{csv}");
 }
 
 #[test]

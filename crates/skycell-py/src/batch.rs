@@ -45,7 +45,7 @@ struct Last<'o> {
 impl Last<'_> {
     /// The observation of `env` as it is.
     fn take(&mut self, env: &Environment) {
-        let a = env.scenario().grid.actions();
+        let a = env.scenario().grid().actions();
         for (o, &c) in self.cells.iter_mut().zip(env.cells()) {
             *o = c as i64;
         }
@@ -155,7 +155,7 @@ impl BatchCore {
             return Err(value_error(format!("num_envs is {n_envs}; must be in 1..=65536")));
         }
         let sc = scenario_of(config_text, &overrides)?;
-        let j = sc.num_abs;
+        let j = sc.num_abs();
         let slots = (0..n_envs)
             .map(|i| Slot {
                 env: Environment::new(&sc),
@@ -165,7 +165,7 @@ impl BatchCore {
                 replaced: vec![false; j],
             })
             .collect();
-        Ok(BatchCore { slots, seed, j, actions: sc.grid.actions(), strict })
+        Ok(BatchCore { slots, seed, j, actions: sc.grid().actions(), strict })
     }
 
     /// Restarts every environment (flight counters back to 0, with the
@@ -285,12 +285,12 @@ impl BatchCore {
     /// Places an ABS can be at (cells x levels).
     #[getter]
     fn places(&self) -> usize {
-        self.slots[0].env.scenario().grid.places()
+        self.slots[0].env.scenario().grid().places()
     }
 
     /// The flight window T, in steps.
     #[getter]
     fn steps(&self) -> usize {
-        self.slots[0].env.scenario().steps
+        self.slots[0].env.scenario().steps()
     }
 }

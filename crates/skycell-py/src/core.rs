@@ -10,10 +10,9 @@ use skycell::channel::fading::FadingRng;
 use skycell::config::Arrival;
 use skycell::environment::Environment;
 use skycell::policy::{Direct, Greedy};
-use skycell::report::figures::{PathSet, flight_frame_rgb};
 use skycell::report::path_m;
 use skycell::report::policy::PolicyFile;
-use skycell::report::replay::caption;
+use skycell::report::raster::flight_map_rgb;
 use skycell::rng::{SimRng, Stream, stream_rng};
 use skycell::scenario::Scenario;
 
@@ -83,8 +82,6 @@ pub(crate) struct Core {
     paths: Vec<Vec<usize>>,
     tables: Option<Vec<QTable>>,
     strict: bool,
-    /// The last step's sum over ABSs of F1 (0 at the start).
-    last_sum_rate: f64,
 }
 
 impl Core {
@@ -97,8 +94,7 @@ impl Core {
         self.tie = tie;
         // Users who move: this flight's paths (redraw = "episode": new ones).
         self.env.begin_flight(which);
-        self.last_sum_rate = 0.0;
-        let starts = self.sc().start.clone();
+        let starts = self.sc().start().to_vec();
         self.paths = starts.into_iter().map(|c| vec![c]).collect();
     }
 }
@@ -112,9 +108,9 @@ impl Core {
     #[pyo3(signature = (config_text, overrides, strict = false))]
     fn new(config_text: &str, overrides: Vec<String>, strict: bool) -> PyResult<Self> {
         let sc = scenario_of(config_text, &overrides)?;
-        let j = sc.num_abs;
-        let seed = sc.config.seed;
-        let starts: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
+        let j = sc.num_abs();
+        let seed = sc.config().seed;
+        let starts: Vec<Vec<usize>> = sc.start().iter().map(|&c| vec![c]).collect();
         let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[0, a as u64])).collect();
         Ok(Core {
             env: Environment::new(&sc),
@@ -125,45 +121,44 @@ impl Core {
             paths: starts,
             tables: None,
             strict,
-            last_sum_rate: 0.0,
         })
     }
 
     /// The validated config as commented TOML.
     fn config_toml(&self) -> String {
-        self.sc().config.to_annotated_toml()
+        self.sc().config().to_annotated_toml()
     }
 
     /// J.
     #[getter]
     fn num_abs(&self) -> usize {
-        self.sc().num_abs
+        self.sc().num_abs()
     }
 
     /// M (cells per side).
     #[getter]
     fn grid_m(&self) -> usize {
-        self.sc().grid.m
+        self.sc().grid().m
     }
 
     /// Actions per ABS: the four moves, or six (up, down) with several
     /// altitude levels.
     #[getter]
     fn num_actions(&self) -> usize {
-        self.sc().grid.actions()
+        self.sc().grid().actions()
     }
 
     /// The altitude levels' heights, metres (one in the paper's model). A
     /// place is `level * M^2 + cell`.
     #[getter]
     fn heights_m(&self) -> Vec<f64> {
-        self.sc().grid.heights_m.clone()
+        self.sc().grid().heights_m.clone()
     }
 
     /// `[abs] battery_j`, J (None: no battery).
     #[getter]
     fn battery_j(&self) -> Option<f64> {
-        self.sc().energy.battery_j
+        self.sc().energy().battery_j
     }
 
     /// Propulsion energy each ABS has spent in this flight, J.
@@ -174,70 +169,70 @@ impl Core {
     /// T (steps per episode).
     #[getter]
     fn steps(&self) -> usize {
-        self.sc().steps
+        self.sc().steps()
     }
 
     /// N.
     #[getter]
     fn subchannels(&self) -> usize {
-        self.sc().subchannels
+        self.sc().subchannels()
     }
 
     /// K.
     #[getter]
     fn num_users(&self) -> usize {
-        self.sc().users.len()
+        self.sc().users().len()
     }
 
     /// Whether `[flight] arrival = "deadline"` (else "free").
     #[getter]
     fn deadline(&self) -> bool {
-        matches!(self.sc().arrival, Arrival::Deadline)
+        matches!(self.sc().arrival(), Arrival::Deadline)
     }
 
     /// `(x_min, y_min, x_max, y_max)`, metres.
     #[getter]
     fn area(&self) -> (f64, f64, f64, f64) {
-        let g = &self.sc().grid;
+        let g = &self.sc().grid();
         (g.x_min, g.y_min, g.x_min + g.m as f64 * g.dx, g.y_min + g.m as f64 * g.dy)
     }
 
     /// Start cell of each ABS.
     #[getter]
     fn start_cells(&self) -> Vec<usize> {
-        self.sc().start.clone()
+        self.sc().start().to_vec()
     }
 
     /// Final cell of each ABS.
     #[getter]
     fn end_cells(&self) -> Vec<usize> {
-        self.sc().end.clone()
+        self.sc().end().to_vec()
     }
 
     /// The config's top-level seed.
     #[getter]
     fn config_seed(&self) -> u64 {
-        self.sc().config.seed
+        self.sc().config().seed
     }
 
     /// User positions, metres.
     #[getter]
     fn users(&self) -> Vec<[f64; 2]> {
-        self.sc().users.clone()
+        self.sc().users().to_vec()
     }
 
     /// Centre of a cell, metres.
     fn centre(&self, cell: usize) -> PyResult<[f64; 2]> {
-        if cell >= self.sc().grid.cells() {
-            return Err(value_error(format!("cell {cell} is outside the {0} x {0} grid", self.sc().grid.m)));
+        if cell >= self.sc().grid().cells() {
+            return Err(value_error(format!("cell {cell} is outside the {0} x {0} grid", self.sc().grid().m)));
         }
-        Ok(self.sc().grid.centre(cell))
+        Ok(self.sc().grid().centre(cell))
     }
 
     /// Starts a flight whose fading is the stream of `fading_seed`
     /// (`FadingRng::new`; follower ties from the same seed).
     fn reset(&mut self, fading_seed: u64) {
-        let j = self.sc().num_abs;
+        let j = self.sc().num_abs();
         let tie = (0..j).map(|a| stream_rng(fading_seed, Stream::EvalAgent, &[a as u64])).collect();
         self.restart(FadingRng::new(fading_seed), tie, skycell::mobility::FlightOf::Train(fading_seed));
     }
@@ -245,8 +240,8 @@ impl Core {
     /// Starts evaluation flight `f` of the config's seed: the same fading
     /// and tie-breaking streams as flight `f` of `skycell eval` / `train`.
     fn reset_eval_flight(&mut self, f: u64) {
-        let seed = self.sc().config.seed;
-        let j = self.sc().num_abs;
+        let seed = self.sc().config().seed;
+        let j = self.sc().num_abs();
         let tie = (0..j).map(|a| stream_rng(seed, Stream::EvalAgent, &[f, a as u64])).collect();
         self.restart(FadingRng::for_stream(seed, Stream::EvalFading, &[f]), tie, skycell::mobility::FlightOf::Eval(f));
     }
@@ -273,9 +268,9 @@ impl Core {
 
     /// A(s, t) of each ABS as one 0/1 value per action (all 0 once landed).
     fn masks(&self) -> Vec<Vec<i8>> {
-        (0..self.sc().num_abs)
+        (0..self.sc().num_abs())
             .map(|j| {
-                let mut m = Vec::with_capacity(self.sc().grid.actions());
+                let mut m = Vec::with_capacity(self.sc().grid().actions());
                 push_mask(&self.env, j, &mut m);
                 m
             })
@@ -290,7 +285,7 @@ impl Core {
     /// One step with `actions[j]` for ABS j (ignored for landed ABSs):
     /// its [`StepOutcome`].
     fn step(&mut self, actions: Vec<i64>) -> PyResult<StepOutcome> {
-        let j_abs = self.sc().num_abs;
+        let j_abs = self.sc().num_abs();
         if actions.len() != j_abs {
             return Err(value_error(format!("got {} actions; need one per ABS ({j_abs})", actions.len())));
         }
@@ -298,12 +293,11 @@ impl Core {
             return Err(PyRuntimeError::new_err("the flight is over; call reset() first"));
         }
         let strict = self.strict;
-        let Core { env, fading, actions: acts, replaced, paths, last_sum_rate, .. } = self;
-        let n = env.scenario().subchannels;
+        let Core { env, fading, actions: acts, replaced, paths, .. } = self;
+        let n = env.scenario().subchannels();
         (|| -> PyResult<StepOutcome> {
             sanitize(env, |j| actions[j], strict, acts, replaced).map_err(value_error)?;
             let out = env.step(acts, fading).clone();
-            *last_sum_rate = out.rate.iter().sum();
             for j in 0..j_abs {
                 if out.acted[j] {
                     paths[j].push(out.cell[j]);
@@ -365,21 +359,18 @@ impl Core {
     fn direct_actions(&mut self) -> Vec<usize> {
         let Core { env, tie, .. } = self;
         let sc = env.scenario();
-        policy_actions(env, &Direct { grid: &sc.grid, end: &sc.end }, tie)
+        policy_actions(env, &Direct { grid: sc.grid(), end: sc.end() }, tie)
     }
 
     /// This flight so far as RGB bytes, `side` x `side` pixels, row-major:
-    /// the frame `skycell replay` puts in flight.gif (trails, each ABS, the
-    /// step and its sum-rate).
-    fn render_rgb<'py>(&self, py: Python<'py>, side: u32) -> PyResult<Bound<'py, PyBytes>> {
+    /// its map (`skycell::report::raster`: the cells, the users where they
+    /// are now, the GBS, each ABS's trail, end place and place now).
+    fn render_rgb<'py>(&self, py: Python<'py>, side: u32) -> Bound<'py, PyBytes> {
         let sc = self.sc();
-        let panel = PathSet {
-            title: caption("flight", self.env.t(), self.last_sum_rate),
-            paths: self.paths.iter().map(|p| path_m(sc, p)).collect(),
-        };
-        let now: Vec<[f64; 2]> = self.env.cells().iter().map(|&c| sc.grid.centre(c)).collect();
-        let rgb = flight_frame_rgb(sc, &panel, &now, side.clamp(64, 4096))
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        Ok(PyBytes::new(py, &rgb))
+        let trails: Vec<Vec<[f64; 2]>> = self.paths.iter().map(|p| path_m(sc, p)).collect();
+        let now: Vec<[f64; 2]> = self.env.cells().iter().map(|&c| sc.grid().centre(c)).collect();
+        let users = self.env.user_positions(self.env.t());
+        let rgb = flight_map_rgb(sc, &trails, &now, users, side.clamp(64, 4096));
+        PyBytes::new(py, &rgb)
     }
 }

@@ -89,8 +89,8 @@ fn closest_legal(env: &Environment, j: usize, mask: ActionMask) -> usize {
     let cell = env.cells()[j];
     mask.iter()
         .min_by_key(|&a| {
-            let next = sc.grid.step(cell, Action::from_index(a)).unwrap_or(cell);
-            (sc.grid.manhattan(next, sc.end[j]), a)
+            let next = sc.grid().step(cell, Action::from_index(a)).unwrap_or(cell);
+            (sc.grid().manhattan(next, sc.end()[j]), a)
         })
         .unwrap_or(0)
 }
@@ -111,7 +111,7 @@ pub(crate) fn sanitize(
             continue;
         }
         let a = raw(j);
-        let actions = env.scenario().grid.actions();
+        let actions = env.scenario().grid().actions();
         if !(0..actions as i64).contains(&a) {
             let moves = if actions > 4 { ", 4 up, 5 down" } else { "" };
             return Err(format!(
@@ -140,7 +140,7 @@ pub(crate) fn sanitize(
 /// several levels), appended to `out`.
 pub(crate) fn push_mask(env: &Environment, j: usize, out: &mut Vec<i8>) {
     let m = env.mask(j);
-    out.extend((0..env.scenario().grid.actions()).map(|a| i8::from(m.contains(a))));
+    out.extend((0..env.scenario().grid().actions()).map(|a| i8::from(m.contains(a))));
 }
 
 /// The action of `policy` for every ABS of `env` (0 for landed ones).

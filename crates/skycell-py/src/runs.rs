@@ -65,7 +65,7 @@ pub(crate) fn score(
     if samples == 0 || samples > 100_000 {
         return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
     }
-    let flights = sc.config.eval.flights;
+    let flights = sc.config().eval.flights;
     let paths = score::read_csv(actions_csv.as_bytes(), &sc, flights, None).map_err(value_error)?;
     py.detach(move || {
         let row = score::score(&sc, &name, paths).map_err(value_error)?;
@@ -81,7 +81,7 @@ pub(crate) fn score(
 /// the library's planner registry.
 #[pyfunction]
 pub(crate) fn methods() -> Vec<(&'static str, &'static str)> {
-    skycell::planning::PLANNERS.iter().map(|p| (p.name(), p.about())).collect()
+    skycell::planning::PLANNERS.all().into_iter().map(|p| (p.name(), p.about())).collect()
 }
 
 /// Runs `skycell compare` (methods in order; "qlearning" trains with the
@@ -97,7 +97,7 @@ pub(crate) fn compare(
 ) -> PyResult<String> {
     let sc = scenario_of(config_text, &overrides)?;
     let methods: Vec<String> = if methods.is_empty() {
-        skycell::planning::default_names(&sc.config).into_iter().map(String::from).collect()
+        skycell::planning::default_names(sc.config()).into_iter().map(String::from).collect()
     } else {
         methods
     };
@@ -115,7 +115,7 @@ pub(crate) fn compare(
     }
     py.detach(move || {
         // "qlearning" trains with the config's budget itself.
-        let cmp = skycell::experiments::compare::compare(&sc, &planners, sc.config.eval.flights, samples, None);
+        let cmp = skycell::experiments::compare::compare(&sc, &planners, sc.config().eval.flights, samples, None);
         serde_json::to_string(&cmp).map_err(value_error)
     })
 }
@@ -139,13 +139,13 @@ pub(crate) fn rollout(
         if env.done() {
             break;
         }
-        for j in 0..sc.num_abs {
+        for j in 0..sc.num_abs() {
             if !env.landed()[j] && !env.mask(j).contains(a[j]) {
                 return Err(value_error(format!("step {t}: action {} of ABS {j} is illegal", a[j])));
             }
         }
         let o = env.step(a, &mut fading).clone();
-        let masks = (0..sc.num_abs).map(|j| env.mask(j).0).collect();
+        let masks = (0..sc.num_abs()).map(|j| env.mask(j).0).collect();
         out.push((o.cell, o.reward, o.rate, masks, o.landed));
     }
     Ok(out)

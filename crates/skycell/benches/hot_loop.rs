@@ -92,7 +92,7 @@ fn oracle(c: &mut Criterion) {
     let sc = Scenario::paper();
     let mut o = skycell::planning::Oracle::new(&sc, 64);
     // Two cells in the middle of the area, both flying.
-    let m = sc.grid.m;
+    let m = sc.grid().m;
     let cells = [(m / 2) * m + m / 2 - 3, (m / 2) * m + m / 2 + 3];
     c.bench_function("oracle_pair_64_samples", |b| {
         b.iter(|| black_box(o.sum_rate(black_box(&cells), &[false, false])))

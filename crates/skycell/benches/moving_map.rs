@@ -38,7 +38,7 @@ struct Steps {
 impl Steps {
     fn of(sc: &Arc<Scenario>) -> Self {
         let rng = FadingRng::for_stream(3, Stream::TrainFading, &[0]);
-        Self { env: Environment::new(sc), rng, turn: 0, actions: vec![0; sc.num_abs] }
+        Self { env: Environment::new(sc), rng, turn: 0, actions: vec![0; sc.num_abs()] }
     }
 
     #[inline]
@@ -93,7 +93,7 @@ fn main() {
     let [s, f, m] = ns.map(|mut v| median(&mut v));
     let (r_free, r_map) = (median(&mut moving_over_still), median(&mut map_over_free));
     let sc = moving.validate().expect("validated above");
-    let marches = (sc.num_abs + usize::from(sc.gbs.is_some())) * sc.users.len();
+    let marches = (sc.num_abs() + usize::from(sc.gbs().is_some())) * sc.users().len();
     let cpu = skycell::memory::cpu_model();
     let md = format!(
         "| step of the Munich scenario (J = 2, K = 20) | ns per step (median of {ROUNDS} blocks of {CALLS}) | ratio (median of the rounds') | CPU |\n\

@@ -54,7 +54,7 @@ fn main() {
                 let line = format!(
                     "| `{name}` | {moves} | {cores} | {:.3} | {:.2} | {ratio} | {} |\n",
                     m[k],
-                    m[k] * 1e3 / near.steps as f64,
+                    m[k] * 1e3 / near.steps() as f64,
                     skycell::memory::cpu_model()
                 );
                 print!("{line}");

@@ -15,7 +15,7 @@ use std::sync::Arc;
 use skycell::agent::Seen;
 use skycell::config::Config;
 use skycell::geometry::{Action, ActionMask};
-use skycell::planning::{Context, PLANNERS, Planned, Planner, Role};
+use skycell::planning::{Context, Planned, Planner, Role};
 use skycell::policy::Policy;
 use skycell::rng::SimRng;
 use skycell::scenario::Scenario;
@@ -29,8 +29,8 @@ struct ToTarget {
 
 impl Policy for ToTarget {
     fn act(&self, j: usize, cell: usize, _t: usize, _seen: &Seen, mask: ActionMask, _rng: &mut SimRng) -> usize {
-        let grid = &self.sc.grid;
-        let goal = if cell == self.target[j] { self.sc.end[j] } else { self.target[j] };
+        let grid = &self.sc.grid();
+        let goal = if cell == self.target[j] { self.sc.end()[j] } else { self.target[j] };
         // The allowed move that gets closest to the goal (the mask already
         // forces the ABS home in time).
         mask.iter()
@@ -57,12 +57,12 @@ impl Planner for NearestUser {
 
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let sc = ctx.sc;
-        let target = (0..sc.num_abs)
+        let target = (0..sc.num_abs())
             .map(|j| {
-                let start = sc.grid.centre(sc.start[j]);
-                let d2 = |k: usize| (sc.users[k][0] - start[0]).powi(2) + (sc.users[k][1] - start[1]).powi(2);
-                let nearest = sc.users_of[j].iter().copied().min_by(|&a, &b| d2(a).total_cmp(&d2(b)));
-                nearest.map_or(sc.end[j], |k| sc.grid.snap(sc.users[k]))
+                let start = sc.grid().centre(sc.start()[j]);
+                let d2 = |k: usize| (sc.users()[k][0] - start[0]).powi(2) + (sc.users()[k][1] - start[1]).powi(2);
+                let nearest = sc.users_of()[j].iter().copied().min_by(|&a, &b| d2(a).total_cmp(&d2(b)));
+                nearest.map_or(sc.end()[j], |k| sc.grid().snap(sc.users()[k]))
             })
             .collect();
         Planned::policy(ToTarget { sc: Arc::clone(sc), target })
@@ -73,9 +73,12 @@ fn main() {
     let mut cfg = Config::default();
     cfg.learning.episodes = 500; // a short training for the learner's row
     let sc = cfg.validate().expect("the default config is valid");
-    // The built-in planners except the (slow) optimum, then ours.
-    let mut planners: Vec<&dyn Planner> = PLANNERS.iter().copied().filter(|p| p.name() != "optimum").collect();
-    planners.push(&NearestUser);
+    // Ours, registered by one line: a baseline, so compare's default
+    // methods now hold it (last). All of them but the (slow) optimum.
+    skycell::planning::register(NearestUser).expect("a new name");
+    let names = skycell::planning::default_names(sc.config());
+    let planners: Vec<&dyn Planner> =
+        names.iter().filter(|n| **n != "optimum").filter_map(|n| skycell::planning::find(n)).collect();
     let cmp = skycell::experiments::compare::compare(&sc, &planners, 20, 16, None);
     print!("{}", skycell::experiments::compare::markdown(&cmp));
     let ours = cmp.methods.iter().find(|r| r.name == "nearest-user").expect("our row");

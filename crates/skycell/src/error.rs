@@ -76,3 +76,38 @@ pub enum PolicyError {
     #[error("policy: {0}")]
     Io(#[from] std::io::Error),
 }
+
+/// A value given as text (a size, a time) that does not parse, with the
+/// rule it breaks.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("`{value}` {rule}")]
+pub struct ValueError {
+    /// The text, as given.
+    pub value: String,
+    /// The rule it breaks.
+    pub rule: String,
+}
+
+impl ValueError {
+    /// `value` breaks `rule`.
+    pub fn new(value: &str, rule: impl Into<String>) -> Self {
+        ValueError { value: value.to_string(), rule: rule.into() }
+    }
+}
+
+/// A SUMO floating-car file that cannot be read as users, or a request it
+/// cannot seat.
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("{}{rule}", line.map_or(String::new(), |l| format!("line {l}: ")))]
+pub struct SumoError {
+    /// The line at fault, where one is.
+    pub line: Option<u32>,
+    /// What is wrong.
+    pub rule: String,
+}
+
+/// A stored optimum report (a cache entry) that the scenario does not
+/// confirm: what disagrees.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{0}")]
+pub struct Disagreement(pub String);

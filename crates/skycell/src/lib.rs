@@ -24,9 +24,9 @@
 //! let run = training::train(&sc, &mut training::Silent);
 //! assert_eq!(run.records.len(), 20);
 //! let (learned, _) = training::evaluate_greedy(&sc, &run.agents, 4);
-//! let (direct, flights) = training::evaluate(&sc, &Direct { grid: &sc.grid, end: &sc.end }, 4);
+//! let (direct, flights) = training::evaluate(&sc, &Direct { grid: sc.grid(), end: sc.end() }, 4);
 //! assert_eq!(learned.arrival_rate, 1.0); // deadline mode: every ABS lands by T
-//! assert_eq!(flights[0].path[0].last(), Some(&sc.end[0]));
+//! assert_eq!(flights[0].path[0].last(), Some(&sc.end()[0]));
 //! assert!(direct.avg_sum_rate.mean > 0.0);
 //! ```
 
@@ -46,6 +46,7 @@ pub mod geometry;
 pub mod math;
 pub mod memory;
 pub mod mobility;
+pub mod objective;
 pub mod planning;
 pub mod policy;
 pub mod registry;

@@ -223,21 +223,22 @@ fn proc_kb(file: &str, key: &str) -> Option<u64> {
 }
 
 /// Parses a size: `8G`, `512M`, `2.5GiB`, `1000000` (bytes).
-pub fn parse_size(s: &str) -> Result<u64, String> {
+pub fn parse_size(s: &str) -> Result<u64, crate::error::ValueError> {
+    use crate::error::ValueError;
     let t = s.trim();
     let split = t.find(|c: char| !(c.is_ascii_digit() || c == '.')).unwrap_or(t.len());
     let (num, unit) = t.split_at(split);
-    let n: f64 = num.parse().map_err(|_| format!("`{s}` is not a size (e.g. 8G, 512M)"))?;
+    let n: f64 = num.parse().map_err(|_| ValueError::new(s, "is not a size (e.g. 8G, 512M)"))?;
     let mult = match unit.trim().to_ascii_lowercase().as_str() {
         "" | "b" => 1u64,
         "k" | "kb" | "kib" => 1 << 10,
         "m" | "mb" | "mib" => 1 << 20,
         "g" | "gb" | "gib" => 1 << 30,
         "t" | "tb" | "tib" => 1 << 40,
-        u => return Err(format!("`{s}`: unknown unit `{u}` (use K, M, G or T)")),
+        u => return Err(ValueError::new(s, format!("has the unknown unit `{u}` (use K, M, G or T)"))),
     };
     if !(n.is_finite() && n > 0.0) {
-        return Err(format!("`{s}` must be > 0"));
+        return Err(ValueError::new(s, "must be > 0"));
     }
     Ok((n * mult as f64) as u64)
 }

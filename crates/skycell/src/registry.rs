@@ -1,7 +1,9 @@
 //! One registry for every kind of component that plugs in by name: update
 //! rules ([`crate::agent::rules`]), channel models
-//! ([`crate::channel::models`]) and mobility models
-//! ([`crate::mobility::models`]).
+//! ([`crate::channel::models`]), mobility models
+//! ([`crate::mobility::models`]), objectives ([`crate::objective`]) and
+//! energy models ([`crate::energy::MODELS`]). Planners are listed as
+//! [`crate::planning::PLANNERS`] and found by name the same way.
 //!
 //! A component is a type with its name (the config value that chooses it),
 //! a line about it, its own keys in its section (with their defaults, docs
@@ -131,6 +133,117 @@ macro_rules! register_type {
     };
 }
 
+/// Declares a kind of model chosen by `[$section] model` whose entries
+/// build an `Arc<dyn $model>` (channel and energy models): the registry
+/// `MODELS` holding `$builtin`, the entry trait `$entry`, the trait
+/// `$typed` a model written as a type implements (its name, its line, its
+/// own keys and `new`), `register`, the built-in entries' `BuiltinModel`
+/// and `builtin`, and `Models`, the kind whose keys live in the section's
+/// `models` (an [`OwnKeys`]; `$field` is the section's field of the
+/// config). `$kind` names one ("an energy model").
+macro_rules! model_kind {
+    (
+        kind: $kind:literal,
+        section: $section:literal,
+        section_type: $sect:ty,
+        field: $field:ident,
+        model: $model:path,
+        entry: $entry:ident,
+        typed: $typed:ident,
+        builtin: [$($builtin:expr),+ $(,)?] $(,)?
+    ) => {
+        #[doc = concat!("Every ", $kind, " of `[", $section, "] model`: the built-in ones in the order of the docs, then those [`register`]ed.")]
+        pub static MODELS: $crate::registry::Registry<dyn $entry> =
+            $crate::registry::Registry::new($kind, $section, &[$($builtin),+]);
+
+        #[doc = concat!("A registered ", $kind, ", as the config and the scenario see it.")]
+        pub trait $entry: $crate::registry::Component {
+            /// Checks its keys (and what it needs of other sections) and
+            /// builds the model of `c`.
+            fn build(
+                &self,
+                c: &$crate::config::Config,
+            ) -> Result<std::sync::Arc<dyn $model>, $crate::error::ConfigError>;
+        }
+
+        impl std::fmt::Debug for dyn $entry {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "{}({})", stringify!($entry), self.name())
+            }
+        }
+
+        #[doc = concat!("A model written as a type: its `[", $section, "] model` value, its own keys and how it is built from them.")]
+        pub trait $typed: $model + Sized + 'static {
+            #[doc = concat!("The `[", $section, "] model` value.")]
+            const NAME: &'static str;
+            /// What it is, in a few words.
+            const ABOUT: &'static str;
+            #[doc = concat!("Its own `[", $section, "]` keys ([`crate::registry::NoParams`] for none).")]
+            type Params: $crate::registry::Params;
+
+            /// The model from its keys (already checked by
+            /// [`crate::registry::Params::check`]); `c` for what it needs
+            /// of other sections. An error names the key and the value.
+            fn new(params: &Self::Params, c: &$crate::config::Config) -> Result<Self, $crate::error::ConfigError>;
+        }
+
+        $crate::register_type!($typed, $section);
+
+        impl<M: $typed> $entry for Register<M> {
+            fn build(
+                &self,
+                c: &$crate::config::Config,
+            ) -> Result<std::sync::Arc<dyn $model>, $crate::error::ConfigError> {
+                use $crate::registry::Params as _;
+                let p = $crate::registry::params::<M::Params>($section, &c.$field.models.0)?;
+                p.check()?;
+                Ok(std::sync::Arc::new(M::new(&p, c)?))
+            }
+        }
+
+        #[doc = concat!("Registers the model `M` written outside the library: from then on `[", $section, "] model = M::NAME` builds it and its keys are `[", $section, "]` keys. Registering the same model again is a no-op.")]
+        pub fn register<M: $typed>() -> Result<(), $crate::registry::RegisterError> {
+            MODELS.register(|| Box::new(Register::<M>::NEW), <$sect as $crate::config::Section>::KEYS)
+        }
+
+        /// What builds a built-in model.
+        pub type Build =
+            fn(&$crate::config::Config) -> Result<std::sync::Arc<dyn $model>, $crate::error::ConfigError>;
+
+        #[doc = concat!("A built-in model: its name, its line, the `[", $section, "]` fields it reads and the function that checks them and builds it.")]
+        pub type BuiltinModel = $crate::registry::Builtin<Build>;
+
+        #[doc = concat!("The built-in model `name` reading the `[", $section, "]` fields `own`.")]
+        pub(super) const fn builtin(
+            name: &'static str,
+            about: &'static str,
+            own: &'static [&'static str],
+            build: Build,
+        ) -> BuiltinModel {
+            $crate::registry::Builtin::new(name, about, <$sect as $crate::config::Section>::KEYS, own, build)
+        }
+
+        impl $entry for BuiltinModel {
+            fn build(
+                &self,
+                c: &$crate::config::Config,
+            ) -> Result<std::sync::Arc<dyn $model>, $crate::error::ConfigError> {
+                (self.build)(c)
+            }
+        }
+
+        #[doc = concat!("The models as components, for their keys in `[", $section, "]`.")]
+        pub enum Models {}
+
+        impl $crate::registry::Kind for Models {
+            fn components() -> Vec<&'static dyn $crate::registry::Component> {
+                MODELS.all().into_iter().map(|m| m as &dyn $crate::registry::Component).collect()
+            }
+        }
+    };
+}
+pub(crate) use model_kind;
+
 /// A built-in component whose keys are declared fields of its section:
 /// its name, its line, the fields it reads and what builds it (`B`: a
 /// function, or a table of them, that the kind's entry trait calls).
@@ -176,6 +289,38 @@ impl<B: Sync + Send> Component for Builtin<B> {
     }
 }
 
+/// Refuses a key of `[section]` (whose values are `now`) that only
+/// components of the kind `K` other than `chosen` read, set to another value than its
+/// default: it would be silently ignored. `chooser` is the key that chose
+/// (`model`).
+pub fn foreign_keys<K: Kind, S: Serialize + Default>(
+    section: &str,
+    chooser: &str,
+    now: &S,
+    chosen: &dyn Component,
+) -> Result<(), ConfigError> {
+    let all = K::components();
+    let table = |c: &S| serde_json::to_value(c).expect("a section serialises");
+    let (now, default) = (table(now), table(&S::default()));
+    let own = chosen.keys();
+    for (key, _) in all.iter().flat_map(|m| m.keys()) {
+        if !own.iter().any(|(k, _)| k == key) && now[key] != default[key] {
+            let owners: Vec<&str> =
+                all.iter().filter(|m| m.keys().iter().any(|(k, _)| k == key)).map(|m| m.name()).collect();
+            return Err(ConfigError::invalid(
+                format!("[{section}] {key}"),
+                &now[key],
+                format!(
+                    "belongs to {chooser} {}, not to the chosen {chooser} \"{}\" (remove it or keep its default)",
+                    owners.join(" / "),
+                    chosen.name()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Why a component was not registered.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RegisterError {
@@ -198,6 +343,17 @@ pub enum RegisterError {
         key: &'static str,
         /// Who has it: the section itself or another component.
         owner: String,
+    },
+    /// The component would take a part only one may have, which another
+    /// has (a planner's role of the learner or of a reference).
+    #[error("`{component}` would be {part}, which `{owner}` already is")]
+    Part {
+        /// The component being registered.
+        component: &'static str,
+        /// The part.
+        part: &'static str,
+        /// Who has it.
+        owner: &'static str,
     },
 }
 
@@ -235,6 +391,19 @@ impl<E: ?Sized + Component> Registry<E> {
     /// Every component's name.
     pub fn names(&self) -> Vec<&'static str> {
         self.all().iter().map(|e| e.name()).collect()
+    }
+
+    /// The component `name` chooses as the value of `[section] key`; an
+    /// unknown name is refused by the key and the value, with every
+    /// registered name.
+    pub fn chosen(&self, key: &str, name: &str) -> Result<&'static E, ConfigError> {
+        self.find(name).ok_or_else(|| {
+            ConfigError::invalid(
+                format!("[{}] {key}", self.section),
+                format!("\"{name}\""),
+                format!("is not {}; choose one of {}", self.kind, self.quoted_names()),
+            )
+        })
     }
 
     /// Every name, quoted, for an error's "choose one of".

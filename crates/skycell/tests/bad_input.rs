@@ -280,9 +280,9 @@ fn collision_distance_means_sharing_a_cell() {
             c.gbs.position = [x_max / 2.0, y_max / 2.0];
             c.abs.d_min_m = frac * side;
             let sc = c.validate().unwrap_or_else(|e| panic!("{grid} {frac}: {e}"));
-            for a in 0..sc.grid.cells() {
-                for b in 0..sc.grid.cells() {
-                    let collide = sc.grid.distance2_m(a, b) < sc.d_min2_m2;
+            for a in 0..sc.grid().cells() {
+                for b in 0..sc.grid().cells() {
+                    let collide = sc.grid().distance2_m(a, b) < sc.d_min2_m2();
                     assert_eq!(collide, a == b, "grid {grid}, d_min {}: cells {a}, {b}", c.abs.d_min_m);
                 }
             }

@@ -39,7 +39,8 @@ fn scenario(
     c.users.positions = vec![[60.0, 70.0], [100.0 * grid as f64 - 30.0, 40.0]];
     c.gbs.position = [50.0 * grid as f64, 50.0 * grid as f64];
     let sc = c.clone().validate().ok()?;
-    let need = (0..sc.num_abs).map(|j| sc.energy.to_land(&sc.grid, sc.start[j], sc.end[j])).fold(0.0, f64::max);
+    let need =
+        (0..sc.num_abs()).map(|j| sc.energy().to_land(sc.grid(), sc.start()[j], sc.end()[j])).fold(0.0, f64::max);
     c.abs.battery_j = need * share;
     c.validate().ok()
 }
@@ -70,11 +71,11 @@ proptest! {
             // Start equal to end, or too far for the window: refused, not flown.
             return Ok(());
         };
-        let battery = sc.energy.battery_j.expect("a battery");
+        let battery = sc.energy().battery_j.expect("a battery");
         let mut env = Environment::new(&sc);
         let mut rng = stream_rng(seed, Stream::EvalAgent, &[0]);
         let mut fading = FadingRng::for_stream(seed, Stream::EvalFading, &[0]);
-        let mut actions = vec![0; sc.num_abs];
+        let mut actions = vec![0; sc.num_abs()];
         loop {
             for (j, a) in actions.iter_mut().enumerate() {
                 if !env.landed()[j] {
@@ -84,7 +85,7 @@ proptest! {
                 }
             }
             let out = env.step(&actions, &mut fading).clone();
-            for j in 0..sc.num_abs {
+            for j in 0..sc.num_abs() {
                 prop_assert!(out.spent_j[j] <= battery * (1.0 + BATTERY_SLACK), "ABS {j} spent {} of {battery}", out.spent_j[j]);
             }
             if out.done {
@@ -93,10 +94,10 @@ proptest! {
         }
         // Under the deadline every ABS landed; without it, one still in the
         // air at T can still reach its end on what is left.
-        for j in 0..sc.num_abs {
+        for j in 0..sc.num_abs() {
             if free {
                 let left = battery * (1.0 + BATTERY_SLACK) - env.last_outcome().spent_j[j];
-                prop_assert!(env.landed()[j] || sc.energy.to_land(&sc.grid, env.cells()[j], sc.end[j]) <= left);
+                prop_assert!(env.landed()[j] || sc.energy().to_land(sc.grid(), env.cells()[j], sc.end()[j]) <= left);
             } else {
                 prop_assert!(env.landed()[j], "ABS {j} landed (t = {})", env.t());
             }

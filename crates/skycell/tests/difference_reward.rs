@@ -25,12 +25,12 @@ use skycell::scenario::Scenario;
 /// held; cases where an ABS lands or collides are left out (the reward of a
 /// landed ABS is 0 by rule, not by F1).
 fn deltas(sc: &Arc<Scenario>, states: usize) -> Vec<(f64, f64)> {
-    let beta = sc.config.reward.beta_rate;
+    let beta = sc.config().reward.beta_rate;
     let mut env = Environment::new(sc);
     env.reset();
     let mut rng = FadingRng::new(7);
     let mut out = Vec::new();
-    let j_n = sc.num_abs;
+    let j_n = sc.num_abs();
     for t in 0..states {
         let masks: Vec<_> = (0..j_n).map(|j| env.mask(j)).collect();
         let base: Vec<usize> = masks.iter().enumerate().map(|(j, m)| m.nth((t + j) % m.count() as usize)).collect();

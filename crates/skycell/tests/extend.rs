@@ -1,8 +1,8 @@
 //! Extending skycell from outside the library, as docs/extending.md shows:
-//! a planner, an update rule, a channel model and a mobility model (each of
-//! the last three with a parameter) written here, registered by one line
-//! each and flown through the library's own comparison, environment and
-//! trainer.
+//! a planner, an update rule, a channel model, a mobility model, an
+//! objective and an energy model (each of the last five with a parameter)
+//! written here, registered by one line each and flown through the
+//! library's own comparison, optimum, environment and trainer.
 
 use std::sync::Arc;
 
@@ -12,11 +12,13 @@ use skycell::agent::rules::{self, RegisterError};
 use skycell::agent::{QTable, Seen, Transition};
 use skycell::channel::{self, Channel, ChannelModel};
 use skycell::config::{Config, Section, check};
+use skycell::energy::{EnergyModel, EnergyModelType};
 use skycell::environment::Environment;
 use skycell::error::ConfigError;
 use skycell::experiments::compare::compare;
 use skycell::geometry::ActionMask;
 use skycell::mobility::{Area, MobilityModel, UserMotion, UserPaths};
+use skycell::objective::{Form, ObjectiveModel, Window};
 use skycell::planning::{self, Context, Planned, Planner, Role};
 use skycell::policy::Policy;
 use skycell::registry::Params;
@@ -238,7 +240,7 @@ fn tiny() -> Arc<Scenario> {
 /// The tiny scenario as a TOML file with `edits` (`section.key=value`).
 fn tiny_set(edits: &[&str]) -> Result<Config, ConfigError> {
     let edits: Vec<String> = edits.iter().map(|e| e.to_string()).collect();
-    Config::from_toml_with_overrides(&tiny().config.to_toml_string(), &edits)
+    Config::from_toml_with_overrides(&tiny().config().to_toml_string(), &edits)
 }
 
 #[test]
@@ -246,14 +248,14 @@ fn a_mobility_model_written_outside_moves_the_users_of_the_environment() {
     skycell::mobility::register::<East>().unwrap();
     let still = tiny();
     let sc = tiny_set(&["users.mobility=\"east\"", "users.east_mps=2.0"]).unwrap().validate().unwrap();
-    assert!(sc.motion.moves());
+    assert!(sc.motion().moves());
     let mut env = Environment::new(&sc);
     env.reset();
-    let dt = sc.step_s;
-    for t in 0..=sc.steps {
+    let dt = sc.step_s();
+    for t in 0..=sc.steps() {
         for (k, p) in env.user_positions(t).iter().enumerate() {
-            let want = (still.users[k][0] + 2.0 * dt * t as f64).min(600.0);
-            assert!((p[0] - want).abs() < 1e-9 && p[1] == still.users[k][1], "user {k} after step {t}: {p:?}");
+            let want = (still.users()[k][0] + 2.0 * dt * t as f64).min(600.0);
+            assert!((p[0] - want).abs() < 1e-9 && p[1] == still.users()[k][1], "user {k} after step {t}: {p:?}");
         }
     }
     // The step reads them: the same flight earns other rates than with the
@@ -278,7 +280,7 @@ fn a_mobility_model_written_outside_trains_is_compared_checked_and_documented() 
     let run = training::train(&sc, &mut Silent);
     assert!(run.records.iter().all(|r| r.abs.iter().all(|x| x.arrived)));
     // compare's default methods for users who move, the learner among them.
-    let names = planning::default_names(&sc.config);
+    let names = planning::default_names(sc.config());
     assert!(names.contains(&"clairvoyant") && names.contains(&"qlearning"), "{names:?}");
     let planners: Vec<&dyn Planner> = names.iter().map(|n| planning::find(n).unwrap()).collect();
     let cmp = compare(&sc, &planners, 4, 4, None);
@@ -302,22 +304,22 @@ fn a_channel_model_written_outside_gives_the_gains_trains_and_is_compared() {
     c.learning.episodes = 40;
     let sc = c.validate().unwrap();
     // Every (place, user) gain is the model's, computed here apart.
-    let k = sc.users.len();
-    for place in 0..sc.grid.places() {
-        let (at, h) = (sc.grid.centre(place), sc.grid.height_m(place));
-        for (u, p) in sc.users.iter().enumerate() {
+    let k = sc.users().len();
+    for place in 0..sc.grid().places() {
+        let (at, h) = (sc.grid().centre(place), sc.grid().height_m(place));
+        for (u, p) in sc.users().iter().enumerate() {
             let d = ((at[0] - p[0]).powi(2) + (at[1] - p[1]).powi(2) + h * h).sqrt();
             let want = 1.0 / (free_space(2e9, d) * if p[0] < 300.0 { 1e3 } else { 1.0 });
-            let got = sc.abs_gain[place * k + u];
+            let got = sc.abs_gain()[place * k + u];
             assert!((got - want).abs() <= 1e-12 * want, "place {place} user {u}: {got} vs {want}");
         }
     }
-    let g = sc.config.gbs.position;
+    let g = sc.config().gbs.position;
     // The GBS's links too (user 1 is east of the wall, user 3 west of it).
     for (u, wall) in [(1, 1.0), (3, 1e3)] {
-        let d = ((g[0] - sc.users[u][0]).powi(2) + (g[1] - sc.users[u][1]).powi(2) + 30f64.powi(2)).sqrt();
+        let d = ((g[0] - sc.users()[u][0]).powi(2) + (g[1] - sc.users()[u][1]).powi(2) + 30f64.powi(2)).sqrt();
         let want = 1.0 / (free_space(2e9, d) * wall);
-        assert!((sc.gbs_gain[u] - want).abs() <= 1e-12 * want, "GBS to user {u}");
+        assert!((sc.gbs_gain()[u] - want).abs() <= 1e-12 * want, "GBS to user {u}");
     }
     // It trains and is compared with the optimum.
     let run = training::train(&sc, &mut Silent);
@@ -356,6 +358,226 @@ fn a_channel_model_written_outside_is_checked_and_documented() {
     assert!(Config::default().to_annotated_toml().contains("\nwall_loss_db = 20.0\n"));
     // No second model may take its name with other keys, nor a key of `[channel]`.
     assert!(matches!(channel::register::<Thief2>(), Err(RegisterError::Key { key: "los_a", .. })));
+}
+
+/// `[eval] kj_price`: the one key of the objective below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct PriceParams {
+    kj_price: f64,
+}
+
+impl Default for PriceParams {
+    fn default() -> Self {
+        PriceParams { kj_price: 0.1 }
+    }
+}
+
+impl Section for PriceParams {
+    const DOC: &'static str = "The net rate's key.";
+    const KEYS: &'static [(&'static str, &'static str)] = &[(
+        "kj_price",
+        "objective = \"net-rate\": what a kJ of propulsion energy costs, in bit/s/Hz of the average sum-rate.",
+    )];
+}
+
+impl Params for PriceParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        check::non_negative("[eval] kj_price", self.kj_price).map(|_| ())
+    }
+}
+
+/// The average sum-rate less `kj_price` per kJ the ABSs spend: (R - T
+/// kj_price E / 1000) / T for rates totalling R over T steps and E joules.
+struct NetRate;
+
+impl ObjectiveModel for NetRate {
+    const NAME: &'static str = "net-rate";
+    const ABOUT: &'static str = "the average sum-rate less a price per kJ of propulsion energy";
+    const LABEL: &'static str = "net rate";
+    const UNIT: &'static str = "bit/s/Hz";
+    type Params = PriceParams;
+    fn form(p: &PriceParams, _: &Config, w: Window) -> Result<Form, ConfigError> {
+        let steps = w.steps as f64;
+        Ok(Form::Net { per_joule: steps * p.kj_price / 1000.0, scale: 1.0 / steps })
+    }
+}
+
+#[test]
+fn an_objective_written_outside_is_the_optimum_s_and_ranks_the_comparison() {
+    skycell::objective::register::<NetRate>().unwrap();
+    // No fading and the best-response coupling: the evaluator's rates are
+    // the optimum's expected rates, so no flight can beat its row.
+    let base = ["channel.fading=\"none\"", "allocation.interference=\"best-response\""];
+    let run = |price: f64| {
+        let price = format!("eval.kj_price={price}");
+        let mut c = tiny_set(&[base[0], base[1], "eval.objective=\"net-rate\"", &price]).unwrap();
+        c.learning.episodes = 40;
+        let sc = c.validate().unwrap();
+        let learned = training::train(&sc, &mut Silent);
+        assert!(learned.records.iter().all(|r| r.abs.iter().all(|x| x.arrived)));
+        let names = ["direct", "hover", "greedy", "random", "qlearning", "optimum"];
+        let planners: Vec<&dyn Planner> = names.iter().map(|n| planning::find(n).unwrap()).collect();
+        compare(&sc, &planners, 4, 4, None)
+    };
+    let mut last: Option<(f64, f64)> = None;
+    for price in [0.0, 0.5, 1.0, 3.0] {
+        let cmp = run(price);
+        assert_eq!(cmp.objective.name, "net-rate");
+        let o = cmp.optimum.as_ref().unwrap();
+        assert!(o.proven, "{}", o.note);
+        let best = cmp.methods.iter().find(|r| r.name == "optimum").unwrap();
+        for r in &cmp.methods {
+            // Each row's value, computed here from its sum-rate and energy.
+            let (rate, kj) = (r.avg_sum_rate.mean, r.energy_kj.unwrap().mean);
+            let want = rate - price * kj;
+            let got = r.objective_value.unwrap();
+            assert!((got - want).abs() <= 1e-9 * want.abs().max(1.0), "{}: {got} vs {want}", r.name);
+            assert!(got <= best.objective_value.unwrap() + 1e-9, "{} beats the optimum at {price}", r.name);
+            match r.gap_to_optimum_pct {
+                Some(gap) => assert!(gap >= -1e-7 && best.objective_value > Some(0.0), "{} at {price}", r.name),
+                None => assert!(best.objective_value <= Some(0.0), "{} at {price}", r.name),
+            }
+        }
+        // The optimum's own value is its plan's, on its samples.
+        let e = o.objective.unwrap();
+        assert!((e.value - best.objective_value.unwrap()).abs() <= 1e-9 * e.value.abs().max(1.0));
+        // A dearer kJ never buys a flight that spends more or earns more.
+        let now = (best.avg_sum_rate.mean, best.energy_kj.unwrap().mean);
+        if let Some((rate, kj)) = last {
+            assert!(now.1 <= kj + 1e-9 && now.0 <= rate + 1e-9, "{now:?} after {last:?}");
+        }
+        last = Some(now);
+    }
+    // At 3 bit/s/Hz per kJ the optimum spends less than the sum-rate's.
+    let free = tiny_set(&base).unwrap().validate().unwrap();
+    let sum_rate = compare(&free, &[planning::find("optimum").unwrap()], 4, 4, None);
+    assert!(last.unwrap().1 < sum_rate.methods[0].energy_kj.unwrap().mean);
+}
+
+#[test]
+fn an_objective_written_outside_is_checked_and_documented() {
+    skycell::objective::register::<NetRate>().unwrap();
+    let e = tiny_set(&["eval.objective=\"net-rate\"", "eval.kj_price=-1"]).unwrap().validate().unwrap_err();
+    assert!(e.to_string().contains("[eval] kj_price") && e.to_string().contains("-1"), "{e}");
+    let e = tiny_set(&["eval.objective=\"net-rat\""]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[eval] objective") && e.contains("\"net-rate\"") && e.contains("\"sum-rate\""), "{e}");
+    // What its optimum covers: at most two ABSs.
+    let three = [
+        "abs.start=[[50.0, 50.0], [550.0, 50.0], [50.0, 550.0]]",
+        "abs.end=[[550.0, 550.0], [50.0, 550.0], [550.0, 50.0]]",
+    ];
+    let e = tiny_set(&[three[0], three[1], "eval.objective=\"net-rate\""]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[eval] objective") && e.contains("at most 2 ABSs"), "{e}");
+    let doc = documented("eval", "objective");
+    assert!(doc.contains("registered: \"net-rate\" (the average sum-rate less a price per kJ"), "{doc}");
+    assert!(documented("eval", "kj_price").contains("in bit/s/Hz of the average sum-rate."));
+    assert!(Config::default().to_annotated_toml().contains("\nkj_price = 0.1\n"));
+}
+
+/// `[energy] drag_w_s2_m2`: the one key of the energy model below.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct DragParams {
+    drag_w_s2_m2: f64,
+}
+
+impl Default for DragParams {
+    fn default() -> Self {
+        DragParams { drag_w_s2_m2: 0.5 }
+    }
+}
+
+impl Section for DragParams {
+    const DOC: &'static str = "The quadratic-drag model's key.";
+    const KEYS: &'static [(&'static str, &'static str)] =
+        &[("drag_w_s2_m2", "model = \"quadratic-drag\": the power's growth with the square of the speed, W s^2/m^2.")];
+}
+
+impl Params for DragParams {
+    fn check(&self) -> Result<(), ConfigError> {
+        check::non_negative("[energy] drag_w_s2_m2", self.drag_w_s2_m2).map(|_| ())
+    }
+}
+
+/// 150 W hovering plus `drag` V^2 in level flight; a climb also lifts
+/// 20 N through its height, a descent hovers.
+#[derive(Debug)]
+struct QuadraticDrag {
+    drag: f64,
+}
+
+impl EnergyModel for QuadraticDrag {
+    fn power_w(&self, v: f64) -> f64 {
+        150.0 + self.drag * v * v
+    }
+    fn climb_j(&self, dh_m: f64, step_s: f64) -> f64 {
+        150.0 * step_s + 20.0 * dh_m
+    }
+}
+
+impl EnergyModelType for QuadraticDrag {
+    const NAME: &'static str = "quadratic-drag";
+    const ABOUT: &'static str = "150 W hovering plus a drag growing with the square of the speed";
+    type Params = DragParams;
+    fn new(p: &DragParams, _: &Config) -> Result<Self, ConfigError> {
+        Ok(QuadraticDrag { drag: p.drag_w_s2_m2 })
+    }
+}
+
+#[test]
+fn an_energy_model_written_outside_prices_every_move_trains_and_is_compared() {
+    skycell::energy::register::<QuadraticDrag>().unwrap();
+    let levels = ["abs.altitudes_m=[100.0, 150.0]", "energy.model=\"quadratic-drag\"", "energy.drag_w_s2_m2=2.0"];
+    let mut c = tiny_set(&levels).unwrap();
+    c.learning.episodes = 40;
+    let sc = c.validate().unwrap();
+    // Every move's energy, computed here: 100 m cells at 10 m/s are 10 s
+    // steps; a horizontal move 150 + 2 x 10^2 W for them, up 150 W x 10 s
+    // + 20 N x 50 m, down 150 W x 10 s.
+    let (flat, up, down) = (3500.0, 2500.0, 1500.0);
+    assert_eq!(sc.step_s(), 10.0);
+    for place in 0..sc.grid().places() {
+        for a in 0..4 {
+            assert_eq!(sc.energy().of_move(sc.grid(), place, a), flat, "place {place}, move {a}");
+        }
+        let (low, high) = (sc.grid().level(place) == 0, sc.grid().level(place) == 1);
+        if low {
+            assert_eq!(sc.energy().of_move(sc.grid(), place, 4), up);
+        }
+        if high {
+            assert_eq!(sc.energy().of_move(sc.grid(), place, 5), down);
+        }
+    }
+    // It trains with the energy in the reward and is compared: every
+    // row's energy is its flights' moves at these prices.
+    let run = training::train(&sc, &mut Silent);
+    assert!(run.records.iter().all(|r| r.abs.iter().all(|x| x.arrived)));
+    let names = ["direct", "greedy", "qlearning", "optimum"];
+    let planners: Vec<&dyn Planner> = names.iter().map(|n| planning::find(n).unwrap()).collect();
+    let cmp = compare(&sc, &planners, 4, 4, None);
+    assert!(cmp.optimum.as_ref().unwrap().proven);
+    let direct = cmp.methods.iter().find(|r| r.name == "direct").unwrap();
+    // Direct: each ABS crosses 5 + 5 cells of the 6 x 6 grid at its level.
+    assert!((direct.energy_kj.unwrap().mean - 2.0 * 10.0 * flat / 1000.0).abs() < 1e-9);
+    for r in &cmp.methods {
+        let kj = r.energy_kj.unwrap().mean;
+        assert!(kj >= 2.0 * 10.0 * flat / 1000.0 - 1e-9, "{}: {kj} kJ is less than the shortest flights'", r.name);
+    }
+    // Its key is checked and documented; the rotary-wing keys under it,
+    // and its key under the rotary-wing model, would be ignored: refused.
+    let e = tiny_set(&["energy.model=\"quadratic-drag\"", "energy.drag_w_s2_m2=-1"]).unwrap().validate().unwrap_err();
+    assert!(e.to_string().contains("[energy] drag_w_s2_m2") && e.to_string().contains("-1"), "{e}");
+    let e = tiny_set(&["energy.model=\"quadratic-drag\"", "energy.weight_n=30"]).unwrap().validate().unwrap_err();
+    assert!(e.to_string().contains("[energy] weight_n") && e.to_string().contains("rotary-wing"), "{e}");
+    let e = tiny_set(&["energy.drag_w_s2_m2=1"]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[energy] drag_w_s2_m2") && e.contains("belongs to model quadratic-drag"), "{e}");
+    let e = tiny_set(&["energy.model=\"fixed-wing\""]).unwrap().validate().unwrap_err().to_string();
+    assert!(e.contains("[energy] model") && e.contains("\"rotary-wing\", \"quadratic-drag\""), "{e}");
+    let doc = documented("energy", "model");
+    assert!(doc.contains("registered: \"quadratic-drag\" (150 W hovering plus"), "{doc}");
+    assert!(documented("energy", "drag_w_s2_m2").contains("W s^2/m^2."));
+    assert!(Config::default().to_annotated_toml().contains("\ndrag_w_s2_m2 = 0.5\n"));
 }
 
 /// What `skycell config` says of `[section] key`.
@@ -399,7 +621,18 @@ impl ChannelModel for Thief2 {
 #[test]
 fn a_planner_written_outside_is_compared_beside_the_built_in_ones() {
     let sc = tiny();
-    let planners: Vec<&dyn Planner> = vec![planning::find("direct").unwrap(), &FirstMovePlanner];
+    // Registered by one line, it is found by name and runs by default (a
+    // baseline), as the built-in planners do.
+    planning::register(FirstMovePlanner).unwrap();
+    planning::register(FirstMovePlanner).unwrap();
+    assert!(planning::default_names(sc.config()).contains(&"first-move"));
+    assert_eq!(planning::names().filter(|n| *n == "first-move").count(), 1);
+    assert!(matches!(planning::register(Impostor), Err(RegisterError::Name { name: "direct", .. })));
+    // The reference row is the optimum's: a second reference is refused.
+    let e = planning::register(SecondReference).unwrap_err();
+    assert!(matches!(e, RegisterError::Part { component: "second-reference", owner: "optimum", .. }), "{e}");
+    assert!(planning::find("second-reference").is_none());
+    let planners: Vec<&dyn Planner> = vec![planning::find("direct").unwrap(), planning::find("first-move").unwrap()];
     let c = compare(&sc, &planners, 4, 4, None);
     assert_eq!(c.methods.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(), ["direct", "first-move"]);
     let first = &c.methods[1];
@@ -412,6 +645,42 @@ fn a_planner_written_outside_is_compared_beside_the_built_in_ones() {
     }
 }
 
+/// A planner that would take a built-in one's name.
+struct Impostor;
+
+impl Planner for Impostor {
+    fn name(&self) -> &'static str {
+        "direct"
+    }
+    fn about(&self) -> &'static str {
+        "not the direct flight"
+    }
+    fn role(&self) -> Role {
+        Role::Baseline
+    }
+    fn plan<'a>(&self, _ctx: &mut Context<'a>) -> Planned<'a> {
+        Planned::policy(FirstMove)
+    }
+}
+
+/// A planner that would be a second reference of static users.
+struct SecondReference;
+
+impl Planner for SecondReference {
+    fn name(&self) -> &'static str {
+        "second-reference"
+    }
+    fn about(&self) -> &'static str {
+        "not the optimum"
+    }
+    fn role(&self) -> Role {
+        Role::Reference
+    }
+    fn plan<'a>(&self, _ctx: &mut Context<'a>) -> Planned<'a> {
+        Planned::policy(FirstMove)
+    }
+}
+
 /// The one registration line of the rule (idempotent: every test calls it).
 fn register() {
     rules::register::<ClippedQ>().unwrap();
@@ -420,7 +689,7 @@ fn register() {
 /// The tiny scenario with 40 episodes as a TOML file, `learning` (TOML
 /// lines) set in its `[learning]` section.
 fn tiny_with(learning: &str) -> Result<Config, ConfigError> {
-    let mut c = tiny().config.clone();
+    let mut c = tiny().config().clone();
     c.learning.episodes = 40;
     let mut doc: toml::Table = toml::from_str(&c.to_toml_string()).unwrap();
     let extra: toml::Table = toml::from_str(learning).unwrap();

@@ -25,7 +25,7 @@ fn fading_draws_are_stable() {
 #[test]
 fn the_direct_flight_of_the_paper_scenario_is_stable() {
     let sc = Scenario::paper();
-    let f = fly(&sc, &Direct { grid: &sc.grid, end: &sc.end }, 0);
+    let f = fly(&sc, &Direct { grid: sc.grid(), end: sc.end() }, 0);
     assert_eq!(f.avg_sum_rate.to_bits(), GOLDEN_DIRECT.to_bits(), "avg sum-rate {:.17}", f.avg_sum_rate);
 }
 

@@ -16,12 +16,12 @@ fn map_config(file: &str) -> Config {
 fn an_open_map_gives_every_link_the_los_loss() {
     let sc = map_config("open.npy").validate().unwrap();
     let free = AlHourani::from(&ChannelConfig::default());
-    let k = sc.users.len();
-    for place in 0..sc.grid.places() {
-        for (u, &p) in sc.users.iter().enumerate() {
-            let d = horizontal_m(sc.grid.centre(place), p).hypot(100.0);
+    let k = sc.users().len();
+    for place in 0..sc.grid().places() {
+        for (u, &p) in sc.users().iter().enumerate() {
+            let d = horizontal_m(sc.grid().centre(place), p).hypot(100.0);
             let want = 1.0 / (free.fspl(d) * 1.0);
-            assert_eq!(sc.abs_gain[place * k + u], want);
+            assert_eq!(sc.abs_gain()[place * k + u], want);
         }
     }
 }
@@ -36,18 +36,18 @@ fn a_block_between_an_abs_and_a_user_costs_the_nlos_excess() {
     let mut c = map_config("gbs-roof.npy");
     c.gbs.position = [500.0, 500.0];
     let sc = c.validate().unwrap();
-    let k = sc.users.len();
-    let user = sc.users.iter().position(|&p| p == [1562.0, 1953.0]).unwrap();
-    let place = sc.grid.snap([1550.0, 1050.0]);
-    assert_eq!(sc.grid.centre(place), [1550.0, 1050.0]);
+    let k = sc.users().len();
+    let user = sc.users().iter().position(|&p| p == [1562.0, 1953.0]).unwrap();
+    let place = sc.grid().snap([1550.0, 1050.0]);
+    assert_eq!(sc.grid().centre(place), [1550.0, 1050.0]);
     let free = AlHourani::from(&ChannelConfig::default());
     let d = horizontal_m([1550.0, 1050.0], [1562.0, 1953.0]).hypot(100.0);
-    assert_eq!(sc.abs_gain[place * k + user], 1.0 / (free.fspl(d) * 20.0));
+    assert_eq!(sc.abs_gain()[place * k + user], 1.0 / (free.fspl(d) * 20.0));
     // From the cell centre (1550, 1750), north of the block like the user,
     // the segment never enters y < 1600: line of sight.
-    let above = sc.grid.snap([1550.0, 1750.0]);
+    let above = sc.grid().snap([1550.0, 1750.0]);
     let d = horizontal_m([1550.0, 1750.0], [1562.0, 1953.0]).hypot(100.0);
-    assert_eq!(sc.abs_gain[above * k + user], 1.0 / free.fspl(d));
+    assert_eq!(sc.abs_gain()[above * k + user], 1.0 / free.fspl(d));
 }
 
 /// TR 36.777 Table B-2, UMa-AV at 2 GHz, written out here (not the
@@ -68,20 +68,20 @@ fn with_3gpp_losses_the_map_picks_the_models_los_or_nlos_path_loss() {
     c.gbs.position = [500.0, 500.0];
     c.channel.map_losses = skycell::config::MapLosses::Aerial(skycell::channel::Deployment::Uma);
     let sc = c.validate().unwrap();
-    let k = sc.users.len();
-    let user = sc.users.iter().position(|&p| p == [1562.0, 1953.0]).unwrap();
+    let k = sc.users().len();
+    let user = sc.users().iter().position(|&p| p == [1562.0, 1953.0]).unwrap();
     let close = |got: f64, want_db: f64| {
         let want = 10f64.powf(-want_db / 10.0);
         assert!((got - want).abs() <= 1e-12 * want, "{got} vs {want}");
     };
     // Blocked by the 60 m block (the excess-loss test above): NLoS.
-    let below = sc.grid.snap([1550.0, 1050.0]);
+    let below = sc.grid().snap([1550.0, 1050.0]);
     let d = horizontal_m([1550.0, 1050.0], [1562.0, 1953.0]).hypot(100.0);
-    close(sc.abs_gain[below * k + user], uma_db(100.0, d, false));
+    close(sc.abs_gain()[below * k + user], uma_db(100.0, d, false));
     // North of the block: LoS.
-    let above = sc.grid.snap([1550.0, 1750.0]);
+    let above = sc.grid().snap([1550.0, 1750.0]);
     let d = horizontal_m([1550.0, 1750.0], [1562.0, 1953.0]).hypot(100.0);
-    close(sc.abs_gain[above * k + user], uma_db(100.0, d, true));
+    close(sc.abs_gain()[above * k + user], uma_db(100.0, d, true));
     // The NLoS loss is the larger here, as the report's curves have it.
     assert!(uma_db(100.0, d, false) > uma_db(100.0, d, true));
 }

@@ -52,15 +52,15 @@ fn a_policy_sees_the_users_where_they_are_now_and_the_ones_it_serves() {
         // Decided before step t: the positions after t - 1 steps, not later.
         assert_eq!(users, truth.at(t - 1), "ABS {j} at step {t}");
         assert_ne!(users, truth.at(t), "the users moved in step {t}: the next positions are not shown");
-        assert_eq!(at, sc.grid.centre(cell));
+        assert_eq!(at, sc.grid().centre(cell));
         // Association "mod": ABS j serves users j, j + 2, ...
-        assert_eq!(served, (j..sc.users.len()).step_by(2).collect::<Vec<_>>());
+        assert_eq!(served, (j..sc.users().len()).step_by(2).collect::<Vec<_>>());
     }
 }
 
 #[test]
 fn the_learner_updates_the_row_of_what_it_saw() {
-    let mut c = moving().config.clone();
+    let mut c = moving().config().clone();
     c.abs.start.truncate(1);
     c.abs.end.truncate(1);
     c.learning.q_init = 0.0;
@@ -73,13 +73,14 @@ fn the_learner_updates_the_row_of_what_it_saw() {
     env.begin_flight(FlightOf::Train(0));
     let rec = t.run_episode();
     assert!(rec.steps > 0);
-    let half = [0.5 * sc.grid.dx, 0.5 * sc.grid.dy];
-    let first = Seen { at: sc.grid.centre(sc.start[0]), half, users: env.user_positions(0), served: env.users_of(0) };
+    let half = [0.5 * sc.grid().dx, 0.5 * sc.grid().dy];
+    let first =
+        Seen { at: sc.grid().centre(sc.start()[0]), half, users: env.user_positions(0), served: env.users_of(0) };
     let row = Sight::of(&first, c.learning.sight_radius_m).0 as usize;
     // The first move's row took the first update: one entry of it is no
     // longer q_init (rewards are not zero), and the table has 17 rows only.
     let q = &t.agents[0].q;
-    assert_eq!(q.len(), 17 * sc.grid.actions());
-    let a = sc.grid.actions();
+    assert_eq!(q.len(), 17 * sc.grid().actions());
+    let a = sc.grid().actions();
     assert!(q[row * a..(row + 1) * a].iter().any(|&v| v != 0.0), "row {row} updated");
 }

@@ -112,15 +112,15 @@ fn the_config_chooses_the_model() {
         c.gbs.height_m = 25.0;
         let sc = c.validate().unwrap();
         assert_eq!(c.channel.model, name);
-        let k = sc.users.len();
-        for place in [0, 17, sc.grid.places() - 1] {
-            let (at, h) = (sc.grid.centre(place), sc.grid.height_m(place));
-            for (u, &p) in sc.users.iter().enumerate() {
+        let k = sc.users().len();
+        for place in [0, 17, sc.grid().places() - 1] {
+            let (at, h) = (sc.grid().centre(place), sc.grid().height_m(place));
+            for (u, &p) in sc.users().iter().enumerate() {
                 let d = (at[0] - p[0]).hypot(at[1] - p[1]);
-                assert_eq!(sc.abs_gain[place * k + u], 1.0 / want.path_loss(h, d), "{name} place {place} user {u}");
+                assert_eq!(sc.abs_gain()[place * k + u], 1.0 / want.path_loss(h, d), "{name} place {place} user {u}");
             }
         }
-        let heights = sc.channel.heights_m();
+        let heights = sc.channel().heights_m();
         assert_eq!(heights, want.heights_m(), "{name}");
     }
     let e = Config::from_toml_str("[channel]\nmodel = \"3gpp-uma\"\n").unwrap().validate().unwrap_err().to_string();
@@ -140,17 +140,17 @@ fn a_shadowed_scenario_is_one_repeatable_draw() {
         c.validate().unwrap()
     };
     let (a, b, other) = (cfg(5), cfg(5), cfg(6));
-    assert_eq!(a.abs_gain, b.abs_gain);
-    assert_eq!(a.gbs_gain, b.gbs_gain);
-    assert_ne!(a.abs_gain, other.abs_gain);
+    assert_eq!(a.abs_gain(), b.abs_gain());
+    assert_eq!(a.gbs_gain(), b.gbs_gain());
+    assert_ne!(a.abs_gain(), other.abs_gain());
     let mean = {
         let mut c = Config::default();
         c.channel.model = "3gpp-uma-av".into();
         c.validate().unwrap()
     };
-    let k = a.users.len();
+    let k = a.users().len();
     let (mut above, mut n) = (0usize, 0usize);
-    for (i, (&g, &g0)) in a.abs_gain.iter().zip(&mean.abs_gain).enumerate() {
+    for (i, (&g, &g0)) in a.abs_gain().iter().zip(mean.abs_gain()).enumerate() {
         let shift_db = to_db(g0 / g);
         assert!(shift_db.is_finite(), "place {} user {}", i / k, i % k);
         above += usize::from(shift_db > 0.0);

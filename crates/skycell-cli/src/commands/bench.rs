@@ -33,17 +33,17 @@ struct Bench {
 /// LoS queries a second over every (place, user) link of a map scenario,
 /// repeated for at least half a second, the places split over the pool.
 fn map_speed(sc: &skycell::scenario::Scenario, pool: &rayon::ThreadPool) -> Option<f64> {
-    let m = sc.channel.map()?;
-    let links = (sc.grid.places() * sc.users.len()) as f64;
+    let m = sc.channel().map()?;
+    let links = (sc.grid().places() * sc.users().len()) as f64;
     let start = Instant::now();
     let mut rounds = 0u64;
     while start.elapsed().as_secs_f64() < 0.5 {
         let seen: usize = pool.install(|| {
-            (0..sc.grid.places())
+            (0..sc.grid().places())
                 .into_par_iter()
                 .map(|place| {
-                    let (c, h) = (sc.grid.centre(place), sc.grid.height_m(place));
-                    sc.users.iter().filter(|&&u| m.map.sees(c, h, u)).count()
+                    let (c, h) = (sc.grid().centre(place), sc.grid().height_m(place));
+                    sc.users().iter().filter(|&&u| m.map.sees(c, h, u)).count()
                 })
                 .sum()
         });
@@ -65,7 +65,7 @@ pub fn bench(a: BenchArgs) -> Result<(), Failure> {
         (0..a.threads)
             .into_par_iter()
             .map(|i| {
-                let mut c = sc.config.clone();
+                let mut c = sc.config().clone();
                 c.seed = c.seed.wrapping_add(i as u64);
                 let sc = c.validate().expect("validated above with another seed");
                 let mut t = Trainer::new(&sc);

@@ -15,11 +15,11 @@ pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
     let model: Vec<String> = a.model.iter().map(|m| format!("channel.model={m:?}")).collect();
     let (cfg, _) = load(&a.config, &model)?;
     let sc = cfg.validate().map_err(input)?;
-    let h = a.altitude_m.unwrap_or(sc.grid.heights_m[0]);
+    let h = a.altitude_m.unwrap_or(sc.grid().heights_m[0]);
     if !(h.is_finite() && h > 0.0) {
         return Err(input(anyhow!("`--altitude-m` is {h}; must be finite and > 0")));
     }
-    if let Some((lo, hi)) = sc.channel.heights_m()
+    if let Some((lo, hi)) = sc.channel().heights_m()
         && !(h > lo && h <= hi)
     {
         return Err(input(anyhow!("`--altitude-m` is {h}; {} holds for heights in ({lo}, {hi}] m", cfg.channel.model)));
@@ -40,12 +40,12 @@ pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
     if a.fit {
         let heights = match a.altitude_m {
             Some(h) => vec![h],
-            None => sc.grid.heights_m.clone(),
+            None => sc.grid().heights_m.clone(),
         };
         return fit(&sc, &heights, rows, a.step_m);
     }
     let mut w = csv::Writer::from_writer(std::io::stdout().lock());
-    let Some(model) = sc.channel.statistical() else {
+    let Some(model) = sc.channel().statistical() else {
         return Err(input(anyhow!(
             "model \"{}\": a link's loss depends on where it is, not on its distance alone; use `--fit` (its LoS share over elevation) or `--coverage FILE.png`",
             cfg.channel.model
@@ -61,7 +61,7 @@ pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
 /// `--coverage`: a map's line of sight to an ABS at `at` ("x,y"; the area's
 /// centre without it) and `h`, as PNG and SVG.
 fn coverage(sc: &Scenario, at: Option<&str>, h: f64, png: &std::path::Path) -> Result<(), Failure> {
-    let area = &sc.config.area;
+    let area = &sc.config().area;
     let at = match at {
         None => [(area.x_min + area.x_max) / 2.0, (area.y_min + area.y_max) / 2.0],
         Some(text) => {
@@ -85,7 +85,7 @@ fn coverage(sc: &Scenario, at: Option<&str>, h: f64, png: &std::path::Path) -> R
 /// `heights` over `rows + 1` distances `step_m` apart, or to a map's LoS
 /// shares over elevation.
 fn fit(sc: &Scenario, heights: &[f64], rows: usize, step_m: f64) -> Result<(), Failure> {
-    let samples = match (sc.channel.map(), sc.channel.statistical()) {
+    let samples = match (sc.channel().map(), sc.channel().statistical()) {
         // A map: every (cell centre at each height, user) link, LoS or not.
         (Some(m), _) => binned(&map_decisions(sc, &m.map, heights)),
         (None, Some(m)) => heights
@@ -96,7 +96,7 @@ fn fit(sc: &Scenario, heights: &[f64], rows: usize, step_m: f64) -> Result<(), F
         (None, None) => {
             return Err(input(anyhow!(
                 "model \"{}\" has neither a LoS probability over distance nor a map: nothing to fit",
-                sc.config.channel.model
+                sc.config().channel.model
             )));
         }
     };
@@ -104,7 +104,7 @@ fn fit(sc: &Scenario, heights: &[f64], rows: usize, step_m: f64) -> Result<(), F
     let mut w = csv::Writer::from_writer(std::io::stdout().lock());
     w.write_record(["model", "los_a", "los_b", "rmse", "max_error", "samples"])?;
     w.write_record([
-        sc.config.channel.model.clone(),
+        sc.config().channel.model.clone(),
         f.a.to_string(),
         f.b.to_string(),
         f.rmse.to_string(),
@@ -118,11 +118,11 @@ fn fit(sc: &Scenario, heights: &[f64], rows: usize, step_m: f64) -> Result<(), F
 /// (elevation, LoS) of every link from a cell centre at each height to each
 /// user of the scenario.
 fn map_decisions(sc: &Scenario, map: &HeightMap, heights: &[f64]) -> Vec<(f64, bool)> {
-    let mut out = Vec::with_capacity(heights.len() * sc.grid.cells() * sc.users.len());
+    let mut out = Vec::with_capacity(heights.len() * sc.grid().cells() * sc.users().len());
     for &h in heights {
-        for cell in 0..sc.grid.cells() {
-            let c = sc.grid.centre(cell);
-            for &u in &sc.users {
+        for cell in 0..sc.grid().cells() {
+            let c = sc.grid().centre(cell);
+            for &u in sc.users() {
                 out.push((elevation_deg(h, horizontal_m(c, u)), map.sees(c, h, u)));
             }
         }
@@ -132,7 +132,7 @@ fn map_decisions(sc: &Scenario, map: &HeightMap, heights: &[f64]) -> Vec<(f64, b
 
 /// `--los-pairs`: each row's link decided by the map.
 fn los_pairs(sc: &Scenario, file: &std::path::Path) -> Result<(), Failure> {
-    let Some(m) = sc.channel.map() else {
+    let Some(m) = sc.channel().map() else {
         return Err(input(anyhow!("`--los-pairs` needs [channel] model = \"map\"")));
     };
     let mut r = csv::Reader::from_path(file).map_err(|e| input(anyhow!("{}: {e}", file.display())))?;

@@ -29,7 +29,7 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     }
     // The registry's order, whatever the order given (clap checked the names).
     let planners: Vec<&dyn Planner> =
-        planning::PLANNERS.iter().copied().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
+        planning::PLANNERS.all().into_iter().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
     let learner = planners.iter().find(|p| p.role() == Role::Learner).map(|p| p.name());
     // What each planner declares; a learner given its `--policy` trains nothing.
     let est = planners
@@ -102,7 +102,7 @@ pub fn compare_cached(
             _ => p,
         })
         .collect();
-    let mut cmp = skycell::experiments::compare::compare(sc, &planners, sc.config.eval.flights, samples, learned);
+    let mut cmp = skycell::experiments::compare::compare(sc, &planners, sc.config().eval.flights, samples, learned);
     if let Some(o) = &mut cmp.optimum {
         o.peak_memory_mb = skycell::memory::peak_rss().unwrap_or(0) as f64 / (1u64 << 20) as f64;
         if !o.from_cache {
@@ -153,7 +153,7 @@ fn learned(a: &CompareArgs, sc: &Arc<Scenario>, seed: Option<u64>) -> Result<(Ve
                 Some(s) => with_seed(sc, s)?,
                 None => sc.clone(),
             };
-            let mut progress = Progress::new(sc.config.learning.episodes, 0, a.quiet);
+            let mut progress = Progress::new(sc.config().learning.episodes, 0, a.quiet);
             let run = training::train(&trained, &mut progress);
             progress.finish();
             Ok((run.agents, run.wall_s))
@@ -163,7 +163,7 @@ fn learned(a: &CompareArgs, sc: &Arc<Scenario>, seed: Option<u64>) -> Result<(Ve
 
 /// The scenario with another training seed.
 fn with_seed(sc: &Scenario, seed: u64) -> Result<Arc<Scenario>, Failure> {
-    let mut c = sc.config.clone();
+    let mut c = sc.config().clone();
     c.seed = seed;
     c.validate().map_err(input)
 }
@@ -178,7 +178,7 @@ fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64], first: MeanCi) -> Resul
         .par_iter()
         .map(|t| {
             let run = training::train(t, &mut training::Silent);
-            training::evaluate_greedy(sc, &run.agents, sc.config.eval.flights).0.avg_sum_rate
+            training::evaluate_greedy(sc, &run.agents, sc.config().eval.flights).0.avg_sum_rate
         })
         .collect();
     Ok(SeedSpread::of(seeds.to_vec(), std::iter::once(first).chain(rest).collect()))
@@ -196,7 +196,7 @@ pub fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
     write_atomic(&out.join("per_flight.csv"), &flights::per_flight_csv(values))?;
     let moves = cmp.methods.iter().map(|r| (r.name.as_str(), r.flight_paths.as_slice()));
     write_atomic(&out.join("actions.csv"), &flights::actions_csv(sc, moves))?;
-    write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, out).as_bytes())?;
+    write_atomic(&out.join("config.toml"), crate::setup::written_config(sc.config(), out).as_bytes())?;
     write_figures(sc, cmp, out, st)
 }
 
@@ -206,7 +206,7 @@ pub fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
 /// docs` from a committed compare.json and config.toml).
 pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
     use skycell::experiments::compare::{figure_label, reference};
-    let name = |r: &skycell::experiments::compare::MethodRow| figure_label(cmp, &sc.config.learning, &r.name);
+    let name = |r: &skycell::experiments::compare::MethodRow| figure_label(cmp, &sc.config().learning, &r.name);
     let panels: Vec<PathSet> = cmp
         .methods
         .iter()
@@ -231,7 +231,7 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
     // per-flight values, else each method's own 95% CI over the flights
     // relative to the reference's mean (sum-rate gaps only).
     let ref_row = reference(cmp).and_then(|(n, _)| cmp.methods.iter().find(|r| r.name == n));
-    let by_rate = cmp.objective == skycell::config::Objective::SumRate;
+    let by_rate = cmp.objective.is_sum_rate();
     let bars: Vec<figures::Bar> = cmp
         .methods
         .iter()
@@ -252,7 +252,7 @@ pub fn write_figures(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
         reference(cmp).and_then(|(_, o)| o.upper_bound).filter(|b| by_rate && ref_row.is_some() && b.is_finite());
     let what = if by_rate { "sum-rate" } else { "energy efficiency" };
     let desc = match reference(cmp) {
-        Some((n, _)) => format!("gap to {} in {what} (%)", figure_label(cmp, &sc.config.learning, n)),
+        Some((n, _)) => format!("gap to {} in {what} (%)", figure_label(cmp, &sc.config().learning, n)),
         None => String::new(),
     };
     let fig = figures::comparison(&bars, bound, cmp.flights, &desc, st).map_err(|e| anyhow!("figure: {e}"))?;

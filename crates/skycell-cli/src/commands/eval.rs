@@ -47,19 +47,19 @@ pub fn eval(a: EvalArgs) -> Result<(), Failure> {
     let sc = cfg.validate().map_err(input)?;
     let agents = policy.tables_for(&sc).map_err(input)?;
     let out = a.out.clone().unwrap_or_else(|| a.policy.parent().unwrap_or(Path::new(".")).join("eval"));
-    let (ev, flights) = training::evaluate_greedy(&sc, &agents, sc.config.eval.flights);
-    let (direct, _) = training::evaluate(&sc, &Direct { grid: &sc.grid, end: &sc.end }, sc.config.eval.flights);
+    let (ev, flights) = training::evaluate_greedy(&sc, &agents, sc.config().eval.flights);
+    let (direct, _) = training::evaluate(&sc, &Direct { grid: sc.grid(), end: sc.end() }, sc.config().eval.flights);
     let s = EvalSummary {
         version: skycell::VERSION,
         policy: a.policy.display().to_string(),
-        seed: sc.config.seed,
+        seed: sc.config().seed,
         scenario: sc.size(),
         trajectories: flights[0].path.iter().map(|p| report::path_m(&sc, p)).collect(),
         eval: ev,
         baselines: Baselines { direct },
     };
     write_atomic(&out.join("summary.json"), &json_bytes(&s))?;
-    write_atomic(&out.join("config.toml"), crate::setup::written_config(&sc.config, &out).as_bytes())?;
+    write_atomic(&out.join("config.toml"), crate::setup::written_config(sc.config(), &out).as_bytes())?;
     println!(
         "greedy policy: avg sum-rate {:.3} ± {:.3} bit/s/Hz over {} flights, arrival {:.0}%; wrote {}",
         s.eval.avg_sum_rate.mean,

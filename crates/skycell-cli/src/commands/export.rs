@@ -34,7 +34,7 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
     };
     let flight = Flight::from_rows(&sc, &rows, &method, a.flight, takeoff).map_err(input)?;
     format.check(&flight).map_err(|e| input(anyhow!("`--format {}`: {e}", format.name())))?;
-    let files = targets(format, &a.out, a.abs, sc.num_abs)?;
+    let files = targets(format, &a.out, a.abs, sc.num_abs())?;
     if !a.quiet && cfg.area.origin_lat_deg == 0.0 && cfg.area.origin_lon_deg == 0.0 && format.name() != "ns2" {
         eprintln!(
             "note: `[area] origin_lat_deg` and `origin_lon_deg` are 0, 0 (the default): set them to place the area on the map"
@@ -56,7 +56,7 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
 type Places = (Vec<String>, Vec<skycell::report::paths::PathRow>);
 
 fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Places, String> {
-    let flights = sc.config.eval.flights;
+    let flights = sc.config().eval.flights;
     let by_method = skycell::experiments::score::read_csv_methods(bytes, sc, flights).map_err(|e| e.to_string())?;
     let rows = by_method.iter().flat_map(|(m, paths)| skycell::report::paths::rows(sc, m, paths)).collect();
     Ok((by_method.into_iter().map(|(m, _)| m).collect(), rows))

@@ -61,12 +61,12 @@ pub fn replay(a: ReplayArgs) -> Result<(), Failure> {
 pub(crate) fn of_comparison(sc: &Arc<Scenario>, cmp: &Comparison, flight: u64) -> Result<Replay, Failure> {
     let mut r = Replay::new(sc, flight);
     for m in &cmp.methods {
-        if m.trajectories.len() != sc.num_abs {
+        if m.trajectories.len() != sc.num_abs() {
             return Err(input(anyhow!(
                 "compare.json: method `{}` has {} paths, the config {} ABSs (replay with the compare run's config)",
                 m.name,
                 m.trajectories.len(),
-                sc.num_abs
+                sc.num_abs()
             )));
         }
         let paths: Vec<Vec<usize>> = m
@@ -76,14 +76,14 @@ pub(crate) fn of_comparison(sc: &Arc<Scenario>, cmp: &Comparison, flight: u64) -
             .map(|(j, p)| skycell::report::places_of(sc, p, m.heights_m.get(j)))
             .collect();
         for (j, p) in paths.iter().enumerate() {
-            if p.first() != Some(&sc.start[j]) || p.windows(2).any(|w| sc.grid.manhattan(w[0], w[1]) != 1) {
+            if p.first() != Some(&sc.start()[j]) || p.windows(2).any(|w| sc.grid().manhattan(w[0], w[1]) != 1) {
                 return Err(input(anyhow!(
                     "compare.json: method `{}`, ABS {j}: its path does not start at the config's start or skips cells",
                     m.name
                 )));
             }
         }
-        r.runs.push(replay::record(sc, &m.name, &Plan { paths, grid: sc.grid.clone() }, flight));
+        r.runs.push(replay::record(sc, &m.name, &Plan { paths, grid: sc.grid().clone() }, flight));
     }
     Ok(r)
 }

@@ -40,7 +40,7 @@ pub fn score(a: ScoreArgs) -> Result<(), Failure> {
 pub fn scored(sc: &Arc<Scenario>, name: &str, file: &Path, method: Option<&str>) -> Result<MethodRow, Failure> {
     use skycell::experiments::score;
     let bytes = std::fs::read(file).map_err(|e| input(anyhow!("cannot read {}: {e}", file.display())))?;
-    let flights = sc.config.eval.flights;
+    let flights = sc.config().eval.flights;
     let at = |e: score::ScoreError| input(anyhow!("{}: {e}", file.display()));
     let paths = match file.extension().and_then(|e| e.to_str()) {
         Some("npy") => score::read_npy(&bytes, sc, flights).map_err(at)?,

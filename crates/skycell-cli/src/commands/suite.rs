@@ -105,12 +105,12 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
 /// the reference.
 fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: usize) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
-    let moving = sc.motion.moves();
+    let moving = sc.motion().moves();
     let (reference, baseline) =
         if moving { (Role::MovingReference, Role::MovingBaseline) } else { (Role::Reference, Role::Baseline) };
     let planners: Vec<&dyn Planner> = planning::PLANNERS
-        .iter()
-        .copied()
+        .all()
+        .into_iter()
         .filter(|p| {
             let r = p.role();
             r == Role::Baseline || r == baseline || r == reference || (!moving && p.name() == SelfishPlanner.name())

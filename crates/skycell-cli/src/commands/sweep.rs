@@ -207,6 +207,6 @@ fn run_job(job: &Job<'_>, out: &Path) -> Result<bool, Failure> {
         keep_rates: false,
         style: skycell::report::figures::Style::Screen,
     };
-    run_single(&sc, Trainer::new(&sc), TrainTally::new(sc.config.learning.episodes), MetricsStart::Fresh, &opts)?;
+    run_single(&sc, Trainer::new(&sc), TrainTally::new(sc.config().learning.episodes), MetricsStart::Fresh, &opts)?;
     Ok(true)
 }

@@ -16,12 +16,12 @@ pub fn trace(a: TraceArgs) -> Result<(), Failure> {
     if let Some(file) = &a.from_sumo {
         return from_sumo(&a, file, &sc);
     }
-    let mut paths = UserPaths::new(sc.users.len(), sc.steps);
+    let mut paths = UserPaths::new(sc.users().len(), sc.steps());
     write_atomic_with(&a.out, |w| {
         let mut tw = trace::TraceWriter::new(w)?;
         for f in 0..a.flights {
-            sc.motion.fill(FlightOf::Eval(f), &sc.users, &mut paths);
-            tw.flight(f as usize, &paths, sc.step_s)?;
+            sc.motion().fill(FlightOf::Eval(f), sc.users(), &mut paths);
+            tw.flight(f as usize, &paths, sc.step_s())?;
         }
         tw.finish()
     })?;
@@ -42,11 +42,11 @@ fn from_sumo(a: &TraceArgs, file: &std::path::Path, sc: &skycell::scenario::Scen
     };
     let text = std::fs::read_to_string(file).map_err(|e| input(anyhow!("{}: {e}", file.display())))?;
     let fcd =
-        Fcd::parse(&text, &Area::of(&sc.config), [ox, oy]).map_err(|e| input(anyhow!("{}: {e}", file.display())))?;
-    let users = a.users.map_or(sc.users.len(), |k| k as usize);
+        Fcd::parse(&text, &Area::of(sc.config()), [ox, oy]).map_err(|e| input(anyhow!("{}: {e}", file.display())))?;
+    let users = a.users.map_or(sc.users().len(), |k| k as usize);
     let flights = fcd
-        .seat(users, a.flights as usize, sc.steps, sc.step_s, a.sumo_begin)
+        .seat(users, a.flights as usize, sc.steps(), sc.step_s(), a.sumo_begin)
         .map_err(|e| input(anyhow!("{}: {e}", file.display())))?;
-    write_atomic_with(&a.out, |w| trace::write(w, sc.step_s, &flights))?;
+    write_atomic_with(&a.out, |w| trace::write(w, sc.step_s(), &flights))?;
     Ok(())
 }

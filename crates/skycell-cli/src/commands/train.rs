@@ -55,7 +55,7 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
                 keep_rates: false,
                 style: a.style.into(),
             };
-            let fresh = TrainTally::new(sc.config.learning.episodes);
+            let fresh = TrainTally::new(sc.config().learning.episodes);
             let (summary, _) = run_single(&sc, Trainer::new(&sc), fresh, MetricsStart::Fresh, &opts)?;
             if !a.quiet {
                 print_summary(&summary, &out);
@@ -174,7 +174,7 @@ fn run_seeds(
                 keep_rates: true,
                 style: skycell::report::figures::Style::Screen,
             };
-            let fresh = TrainTally::new(sc.config.learning.episodes);
+            let fresh = TrainTally::new(sc.config().learning.episodes);
             run_single(sc, Trainer::new(sc), fresh, MetricsStart::Fresh, &opts)
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -125,9 +125,4 @@ impl ChannelConfig {
     pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) {
         self.models.0.insert(key.to_string(), value.into());
     }
-
-    /// The registered model `model` names (`None`: no such model).
-    pub fn entry(&self) -> Option<&'static dyn crate::channel::ChannelEntry> {
-        crate::channel::MODELS.find(&self.model)
-    }
 }

@@ -2,29 +2,6 @@
 
 use serde::{Deserialize, Serialize};
 
-/// What the optimum maximises and a comparison ranks its methods by.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Objective {
-    /// The users' expected sum-rate over the window (the paper).
-    #[default]
-    SumRate,
-    /// Bits per joule (Zeng, Xu and Zhang 2019): the users' bits over the
-    /// flight, per Hz of bandwidth, over the propulsion energy of all ABSs,
-    /// bit/Hz per kJ.
-    EnergyEfficiency,
-}
-
-impl Objective {
-    /// The `[eval] objective` value.
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::SumRate => "sum-rate",
-            Objective::EnergyEfficiency => "energy-efficiency",
-        }
-    }
-}
-
 section! {
     /// Evaluation of the greedy policy (docs/model.md 9).
     EvalConfig {
@@ -34,10 +11,25 @@ section! {
         /// "energy-efficiency" (bits per joule: the users' bits per Hz over the flight / the
         /// propulsion energy of all ABSs; Dinkelbach's method over the exact DP, J <= 2, users
         /// standing still, no battery with several levels).
-        objective: Objective = Objective::SumRate,
+        objective: String = crate::objective::SUM_RATE.to_string(),
         /// The receding-horizon planners (mpc-hold, mpc-velocity, mpc-joint) compute every place
         /// within 4 moves of the ABS and one per 2 x 2 block beyond; > 0: one per 4 x 4 block
         /// beyond this many moves (fewer rate evaluations, a faster re-plan; 0: never).
         mpc_far_moves: usize = 0,
+    }
+    rest
+    /// The own keys of the objectives registered from outside the library.
+    objectives: ObjectiveKeys
+}
+
+/// The own `[eval]` keys of the objectives registered from outside the
+/// library, as given (each objective reads its own, with its defaults).
+pub type ObjectiveKeys = crate::registry::OwnKeys<crate::objective::Objectives>;
+
+impl EvalConfig {
+    /// Sets a registered objective's key `key`, as `[eval] key = value`
+    /// would.
+    pub fn set(&mut self, key: &str, value: impl Into<toml::Value>) {
+        self.objectives.0.insert(key.to_string(), value.into());
     }
 }

@@ -108,7 +108,7 @@ pub use allocation::{AllocationConfig, Interference, Method};
 pub use area::AreaConfig;
 pub use channel::{ChannelConfig, Fading, MapLosses, ModelKeys};
 pub use energy::EnergyConfig;
-pub use eval::{EvalConfig, Objective};
+pub use eval::EvalConfig;
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
 pub use layers::{EXTENDS, FILE_KEYS, lexically_normal};
@@ -274,6 +274,14 @@ pub fn sections() -> Vec<SectionDocs> {
                 "users" => {
                     let added = crate::mobility::MODELS.added().into_iter().map(|m| m as &dyn Component).collect();
                     Some(("mobility", added, crate::mobility::MODELS.keys()))
+                }
+                "energy" => {
+                    let added = crate::energy::MODELS.added().into_iter().map(|m| m as &dyn Component).collect();
+                    Some(("model", added, crate::energy::MODELS.keys()))
+                }
+                "eval" => {
+                    let added = crate::objective::OBJECTIVES.added().into_iter().map(|m| m as &dyn Component).collect();
+                    Some(("objective", added, crate::objective::OBJECTIVES.keys()))
                 }
                 _ => None,
             };

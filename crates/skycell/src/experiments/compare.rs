@@ -12,7 +12,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::agent::QTable;
-use crate::config::Objective;
+use crate::objective::Measure;
 pub use crate::planning::OptimumInfo;
 use crate::planning::greedy::GreedyPlanner;
 use crate::planning::hover::HoverPlanner;
@@ -40,13 +40,13 @@ pub struct MethodRow {
     /// Propulsion energy of all ABSs per flight, kJ (docs/model.md 12).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub energy_kj: Option<MeanCi>,
-    /// Under `[eval] objective = "energy-efficiency"`: the users' bits per
-    /// Hz over the flights over the ABSs' propulsion energy (the ratio of
-    /// the means), bit/Hz per kJ.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy_efficiency: Option<f64>,
+    /// Under an `[eval] objective` other than the sum-rate: its value of
+    /// the flights' means (the mean sum-rate and the mean energy; for the
+    /// energy efficiency the ratio of the means), in its unit.
+    #[serde(default, alias = "energy_efficiency", skip_serializing_if = "Option::is_none")]
+    pub objective_value: Option<f64>,
     /// 100 (optimum - this) / optimum of the mean average sum-rate (of the
-    /// energy efficiency under that objective), percent (null when the
+    /// objective's value under another objective), percent (null when the
     /// optimum was not run).
     pub gap_to_optimum_pct: Option<f64>,
     /// Half-width of the gap's paired 95% CI, percent of the reference's
@@ -96,13 +96,14 @@ pub struct Comparison {
     /// its shadowing draw if there is one).
     #[serde(default)]
     pub channel: String,
-    /// What the optimum maximised and the gaps measure (`[eval] objective`).
-    #[serde(default, skip_serializing_if = "is_sum_rate")]
-    pub objective: Objective,
+    /// What the optimum maximised and the gaps measure (`[eval]
+    /// objective`; absent: the sum-rate).
+    #[serde(default = "sum_rate", skip_serializing_if = "Measure::is_sum_rate")]
+    pub objective: Measure,
 }
 
-fn is_sum_rate(o: &Objective) -> bool {
-    *o == Objective::SumRate
+fn sum_rate() -> Measure {
+    Measure::sum_rate(0)
 }
 
 /// The learner over training seeds, every seed flown on the same evaluation
@@ -156,13 +157,8 @@ pub(crate) fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: 
         collisions: e.collisions,
         reward: e.reward,
         energy_kj: Some(e.energy_kj),
-        energy_efficiency: (sc.config.eval.objective == Objective::EnergyEfficiency).then(|| {
-            crate::planning::optimum::lagrange::bits_per_hz_per_kj(
-                e.avg_sum_rate.mean * sc.steps as f64,
-                sc.step_s,
-                e.energy_kj.mean * 1000.0,
-            )
-        }),
+        objective_value: (!sc.objective.is_sum_rate())
+            .then(|| sc.objective.value(e.avg_sum_rate.mean * sc.steps as f64, e.energy_kj.mean * 1000.0)),
         gap_to_optimum_pct: None,
         gap_ci95_pct: None,
         per_flight: all.iter().map(super::flights::FlightValues::of).collect(),
@@ -209,7 +205,7 @@ pub fn compare(
         clairvoyant,
         learner_seeds: None,
         channel: channel_label(&sc.config.channel),
-        objective: sc.config.eval.objective,
+        objective: sc.objective.clone(),
     };
     set_gaps(&mut c);
     c
@@ -221,12 +217,14 @@ pub fn compare(
 /// the sum-rate (the per-flight differences).
 pub fn set_gaps(c: &mut Comparison) {
     let Some((name, _)) = reference(c) else { return };
-    let measure = |r: &MethodRow| r.energy_efficiency.unwrap_or(r.avg_sum_rate.mean);
+    let measure = |r: &MethodRow| r.objective_value.unwrap_or(r.avg_sum_rate.mean);
     let reference = c.methods.iter().find(|r| r.name == name).map(|r| (measure(r), r.per_flight.clone()));
     let Some((opt, best)) = reference else { return };
-    let paired = c.objective == Objective::SumRate;
+    let paired = c.objective.is_sum_rate();
     for r in &mut c.methods {
-        r.gap_to_optimum_pct = Some(100.0 * (opt - measure(r)) / opt);
+        // A share of a reference that is not positive (an objective that
+        // prices the energy may be) says nothing: no gap.
+        r.gap_to_optimum_pct = (opt > 0.0).then(|| 100.0 * (opt - measure(r)) / opt);
         r.gap_ci95_pct = if paired { super::flights::paired_gap_ci95_pct(&r.per_flight, &best) } else { None };
     }
 }
@@ -281,11 +279,10 @@ pub fn channels_markdown(cs: &[Comparison]) -> Result<String, String> {
 /// The method the gaps are taken against (`optimum`, else `clairvoyant`)
 /// and its report, if the comparison has one.
 pub fn reference(c: &Comparison) -> Option<(&'static str, &OptimumInfo)> {
-    let of = |role| name_of(role);
     c.optimum
         .as_ref()
-        .map(|o| (of(Role::Reference), o))
-        .or_else(|| c.clairvoyant.as_ref().map(|o| (of(Role::MovingReference), o)))
+        .map(|o| (name_of(Role::Reference), o))
+        .or_else(|| c.clairvoyant.as_ref().map(|o| (name_of(Role::MovingReference), o)))
 }
 
 /// The configured learner's name in the figures (its row is `qlearning`
@@ -332,12 +329,13 @@ pub fn markdown(c: &Comparison) -> String {
         Some((name, _)) => format!("gap to {name}"),
         None => "gap to optimum".to_string(),
     };
-    // Under the energy-efficiency objective its column, which the gaps take.
-    let efficient = c.objective == Objective::EnergyEfficiency;
+    // Under another objective than the sum-rate its column, which the
+    // gaps take.
+    let efficient = !c.objective.is_sum_rate();
     let (gap, ee_head) = if efficient {
-        (format!("{gap} (energy efficiency)"), " energy efficiency (bit/Hz per kJ) |")
+        (format!("{gap} ({})", c.objective.label), format!(" {} ({}) |", c.objective.label, c.objective.unit))
     } else {
-        (gap, "")
+        (gap, String::new())
     };
     let mut s = format!(
         "| method | avg sum-rate (bit/s/Hz) | 95% CI | {gap} | arrival | collisions | energy per flight (kJ) |{ee_head} RL reward per flight |\n|---|---:|---:|---:|---:|---:|---:|{}---:|\n",
@@ -351,7 +349,7 @@ pub fn markdown(c: &Comparison) -> String {
         };
         let mut energy = r.energy_kj.map_or("n/a".to_string(), |e| format!("{:.1} ± {:.1}", e.mean, e.ci95));
         if efficient {
-            energy += &r.energy_efficiency.map_or(" | n/a".to_string(), |e| format!(" | {e:.3}"));
+            energy += &r.objective_value.map_or(" | n/a".to_string(), |e| format!(" | {e:.3}"));
         }
         s.push_str(&format!(
             "| {} | {:.3} | ± {:.3} | {} | {:.0}% | {} | {energy} | {:.0} ± {:.0} |\n",
@@ -397,8 +395,8 @@ pub fn found_by(o: &OptimumInfo) -> &'static str {
 /// against). `None` without an optimum or clairvoyant report.
 pub fn reference_line(c: &Comparison) -> Option<String> {
     let (name, o) = reference(c)?;
-    if let Some(e) = o.efficiency {
-        return Some(efficiency_line(c, name, o, e));
+    if let Some(e) = o.objective {
+        return Some(objective_line(c, name, o, e));
     }
     let what = if o.proven {
         "the proven optimum of the DP's objective".to_string()
@@ -429,20 +427,22 @@ pub fn reference_line(c: &Comparison) -> Option<String> {
     ))
 }
 
-/// [`reference_line`] under the energy-efficiency objective.
-fn efficiency_line(c: &Comparison, name: &str, o: &OptimumInfo, e: crate::planning::optimum::Efficiency) -> String {
-    let what = if o.proven { "the largest energy efficiency" } else { "the best energy efficiency found, not proven" };
-    let flown = c.methods.iter().find(|r| r.name == name).and_then(|r| r.energy_efficiency).map_or(String::new(), |f| {
+/// [`reference_line`] under another objective than the sum-rate.
+fn objective_line(c: &Comparison, name: &str, o: &OptimumInfo, e: crate::planning::optimum::ObjectiveValue) -> String {
+    let label = &c.objective.label;
+    let what = if o.proven { format!("the largest {label}") } else { format!("the best {label} found, not proven") };
+    let flown = c.methods.iter().find(|r| r.name == name).and_then(|r| r.objective_value).map_or(String::new(), |f| {
         format!(
             ". Its plan flown on the {} evaluation flights with the configured coupling gives {f:.3}, the row the gaps are taken against",
             c.flights
         )
     });
     format!(
-        "`{name}`: {what} (Dinkelbach's method over the exact DP with the energy priced, {}; expected rates over {} planner fading samples, best-response coupling), {:.3} bit/Hz per kJ at an average sum-rate of {:.3} bit/s/Hz; no flight exceeds {:.3} (certified gap at most {:.2}%){flown}.\n",
-        crate::planning::optimum::prices(o.rounds),
+        "`{name}`: {what} ({}; expected rates over {} planner fading samples, best-response coupling), {:.3} {} at an average sum-rate of {:.3} bit/s/Hz; no flight exceeds {:.3} (certified gap at most {:.2}%){flown}.\n",
+        crate::planning::optimum::priced_by(c.objective.form, o.rounds),
         o.samples,
         e.value,
+        c.objective.unit,
         o.expected_avg_sum_rate,
         e.bound,
         100.0 * (e.bound - e.value) / e.bound
@@ -474,7 +474,7 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         #[serde(serialize_with = "shortest_opt")]
         energy_kj_ci95: Option<f64>,
         #[serde(serialize_with = "shortest_opt", skip_serializing_if = "Option::is_none")]
-        energy_efficiency: Option<f64>,
+        objective_value: Option<f64>,
         #[serde(serialize_with = "shortest")]
         plan_wall_s: f64,
         /// Whether the row the gaps are taken against is a proven optimum
@@ -494,7 +494,7 @@ pub fn csv(c: &Comparison) -> Vec<u8> {
         reward_ci95: r.reward.ci95,
         energy_kj_mean: r.energy_kj.map(|e| e.mean),
         energy_kj_ci95: r.energy_kj.map(|e| e.ci95),
-        energy_efficiency: r.energy_efficiency,
+        objective_value: r.objective_value,
         plan_wall_s: r.plan_wall_s,
         reference_proven: proven,
     }))
@@ -508,8 +508,8 @@ mod tests {
     #[test]
     fn identical_trajectories_give_identical_numbers_and_planners_stay_legal() {
         let sc = crate::config::tiny().validate().unwrap();
-        let a = compare(&sc, planning::PLANNERS, 8, 8, None);
-        let b = compare(&sc, planning::PLANNERS, 8, 8, None);
+        let a = compare(&sc, &planning::PLANNERS.all(), 8, 8, None);
+        let b = compare(&sc, &planning::PLANNERS.all(), 8, 8, None);
         for (x, y) in a.methods.iter().zip(&b.methods) {
             assert_eq!(x.avg_sum_rate, y.avg_sum_rate, "{}", x.name);
             assert_eq!(x.trajectories, y.trajectories);

@@ -297,14 +297,14 @@ pub fn iso8601(unix_s: f64) -> String {
 }
 
 /// Parses `YYYY-MM-DDTHH:MM:SSZ` into seconds since 1970-01-01T00:00:00Z.
-pub fn parse_utc(s: &str) -> Result<i64, String> {
-    let bad = || format!("`{s}` is not a UTC time of the form 2026-06-01T09:30:00Z");
+pub fn parse_utc(s: &str) -> Result<i64, crate::error::ValueError> {
+    let bad = || crate::error::ValueError::new(s, "is not a UTC time of the form 2026-06-01T09:30:00Z");
     let b = s.trim().as_bytes();
     if b.len() != 20 || b[4] != b'-' || b[7] != b'-' || b[10] != b'T' || b[13] != b':' || b[16] != b':' || b[19] != b'Z'
     {
         return Err(bad());
     }
-    let num = |r: std::ops::Range<usize>| -> Result<i64, String> {
+    let num = |r: std::ops::Range<usize>| -> Result<i64, crate::error::ValueError> {
         std::str::from_utf8(&b[r])
             .ok()
             .filter(|t| t.bytes().all(|c| c.is_ascii_digit()))

@@ -77,7 +77,7 @@ fn utc_times_round_trip_and_impossible_dates_are_refused() {
     for bad in
         ["2023-02-29T00:00:00Z", "2024-13-01T00:00:00Z", "2024-01-01T24:00:00Z", "2024-01-01 00:00:00Z", "yesterday"]
     {
-        assert!(parse_utc(bad).unwrap_err().contains(bad), "{bad}");
+        assert!(parse_utc(bad).unwrap_err().to_string().contains(bad), "{bad}");
     }
 }
 

@@ -27,6 +27,7 @@
 //! last timestep, is refused.
 
 use super::{Area, UserPaths};
+use crate::error::SumoError;
 
 /// One vehicle's samples, in time order.
 #[derive(Debug, Clone)]
@@ -76,26 +77,27 @@ impl Fcd {
 
     /// Reads floating-car XML (see the module docs), each vehicle's (x, y)
     /// moved by `-offset` onto `area`. The error names the line and the rule.
-    pub fn parse(text: &str, area: &Area, offset: [f64; 2]) -> Result<Self, String> {
-        let doc = roxmltree::Document::parse(text).map_err(|e| format!("not XML: {e}"))?;
+    pub fn parse(text: &str, area: &Area, offset: [f64; 2]) -> Result<Self, SumoError> {
+        let doc = roxmltree::Document::parse(text).map_err(|e| whole(format!("not XML: {e}")))?;
         // Only on an error: finding a line scans the text from its start.
-        let line = |n: roxmltree::Node| doc.text_pos_at(n.range().start).row;
+        let at_line =
+            |n: roxmltree::Node, rule: String| SumoError { line: Some(doc.text_pos_at(n.range().start).row), rule };
         let mut index: std::collections::HashMap<&str, usize> = std::collections::HashMap::new();
         let mut tracks: Vec<Track> = Vec::new();
         let mut span: Option<(f64, f64)> = None;
         for step in doc.root_element().children().filter(|n| n.has_tag_name("timestep")) {
-            let time = number(step, "time").map_err(|e| format!("line {}: {e}", line(step)))?;
+            let time = number(step, "time").map_err(|e| at_line(step, e))?;
             if let Some((_, prev)) = span
                 && time <= prev
             {
-                return Err(format!(
-                    "line {}: timestep time = {time} is not after the previous one ({prev}); time must increase",
-                    line(step)
+                return Err(at_line(
+                    step,
+                    format!("timestep time = {time} is not after the previous one ({prev}); time must increase"),
                 ));
             }
             span = Some((span.map_or(time, |s| s.0), time));
             for v in step.children().filter(|n| n.has_tag_name("vehicle")) {
-                let at = |e: String| format!("line {}: {e}", line(v));
+                let at = |e: String| at_line(v, e);
                 let id = v.attribute("id").ok_or_else(|| at("vehicle without the attribute `id`".into()))?;
                 let (x, y) = (number(v, "x").map_err(at)?, number(v, "y").map_err(at)?);
                 let p = [area.min[0] + x - offset[0], area.min[1] + y - offset[1]];
@@ -115,9 +117,9 @@ impl Fcd {
                 tracks[i].samples.push((time, p));
             }
         }
-        let span = span.ok_or("no <timestep> element: empty")?;
+        let span = span.ok_or_else(|| whole("no <timestep> element: empty".into()))?;
         if tracks.is_empty() {
-            return Err("no <vehicle> in any timestep: empty".into());
+            return Err(whole("no <vehicle> in any timestep: empty".into()));
         }
         Ok(Self { tracks, span })
     }
@@ -132,14 +134,14 @@ impl Fcd {
         steps: usize,
         dt: f64,
         begin_s: Option<f64>,
-    ) -> Result<Vec<UserPaths>, String> {
+    ) -> Result<Vec<UserPaths>, SumoError> {
         let begin = begin_s.unwrap_or(self.span.0);
         let need = begin + (flights * steps) as f64 * dt;
         if begin < self.span.0 || need > self.span.1 + 1e-9 {
-            return Err(format!(
+            return Err(whole(format!(
                 "{flights} flights of {steps} steps of {dt} s from {begin} s need the times {begin}..{need} s; the file covers {}..{} s",
                 self.span.0, self.span.1
-            ));
+            )));
         }
         let mut out = Vec::with_capacity(flights);
         let mut seated = vec![false; self.tracks.len()];
@@ -150,9 +152,9 @@ impl Fcd {
             for s in 0..=steps {
                 let time = begin + (f * steps + s) as f64 * dt;
                 self.fill_seats(&mut seats, &mut seated, time).map_err(|have| {
-                    format!(
+                    whole(format!(
                         "at {time} s (flight {f}, step {s}) only {have} vehicles are in the simulation for {users} users; ask for fewer users or a busier time"
-                    )
+                    ))
                 })?;
                 for (k, seat) in seats.iter().enumerate() {
                     paths.xy[s * users + k] = self.tracks[seat.expect("seated")].at(time);
@@ -188,6 +190,11 @@ impl Fcd {
         }
         Ok(())
     }
+}
+
+/// An error of the whole file or request (no line to blame).
+fn whole(rule: String) -> SumoError {
+    SumoError { line: None, rule }
 }
 
 /// The finite number in attribute `name` of `node`.
@@ -249,8 +256,8 @@ mod tests {
         let g = Fcd::parse(&fcd(&body), &AREA, [50.0, -10.0]).unwrap();
         assert_eq!(g.seat(2, 1, 2, 15.0, None).unwrap()[0].at(0), [[50.0, 510.0], [750.0, 810.0]]);
         let e = f.seat(2, 3, 2, 15.0, None).unwrap_err();
-        assert!(e.contains("file covers 0..60"), "{e}");
-        let e = f.seat(3, 1, 2, 15.0, None).unwrap_err();
+        assert!(e.line.is_none() && e.rule.contains("file covers 0..60"), "{e}");
+        let e = f.seat(3, 1, 2, 15.0, None).unwrap_err().to_string();
         assert!(e.contains("at 0 s (flight 0, step 0) only 2 vehicles"), "{e}");
         assert_eq!(f.seat(1, 1, 2, 15.0, Some(25.0)).unwrap()[0].at(0), [[125.0, 500.0]]);
     }
@@ -270,9 +277,10 @@ mod tests {
             (ok.replace("</timestep>", "<vehicle id=\"a\" x=\"2\" y=\"2\"/></timestep>"), "twice in the timestep"),
         ];
         for (body, want) in cases {
-            let e = Fcd::parse(&fcd(&body), &AREA, [0.0, 0.0]).unwrap_err();
+            let e = Fcd::parse(&fcd(&body), &AREA, [0.0, 0.0]).unwrap_err().to_string();
             assert!(e.contains(want), "{e:?} should say {want:?}");
         }
-        assert!(Fcd::parse("<fcd-export>", &AREA, [0.0, 0.0]).unwrap_err().starts_with("not XML"));
+        let e = Fcd::parse("<fcd-export>", &AREA, [0.0, 0.0]).unwrap_err();
+        assert!(e.line.is_none() && e.rule.starts_with("not XML"), "{e:?}");
     }
 }

@@ -19,8 +19,10 @@
 //! implements [`Planner`] (its [`Role`] says whether `compare` runs it by
 //! default and what it is judged as; its `plan` returns a [`Planned`] whose
 //! policy is any [`Policy`], often a fixed [`Plan`]), declare the module
-//! below and add one line to [`PLANNERS`]. `crates/skycell/examples/custom_planner.rs`
-//! shows a planner written outside the library and compared beside these.
+//! below and add one line to [`PLANNERS`]. A planner written outside the
+//! library is added by one call of [`register`];
+//! `crates/skycell/examples/custom_planner.rs` registers one and compares
+//! it beside these.
 
 pub mod clairvoyant;
 pub mod direct;
@@ -43,26 +45,64 @@ use crate::config::{Arrival, Fading};
 use crate::environment::{Environment, FadingSamples, mask};
 use crate::geometry::ActionMask;
 use crate::policy::Policy;
+use crate::registry::{Component, RegisterError, Registry};
 use crate::rng::{SimRng, Stream};
 use crate::scenario::Scenario;
 
-/// Every built-in planner, in the order of the comparison table.
-pub static PLANNERS: &[&dyn Planner] = &[
-    &direct::DirectPlanner,
-    &hover::HoverPlanner,
-    &greedy::GreedyPlanner,
-    &random::RandomPlanner,
-    &qlearning::QLearningPlanner,
-    &optimum::OptimumPlanner,
-    &stale::StalePlanner,
-    &mpc::HOLD,
-    &mpc::VELOCITY,
-    &mpc::JOINT,
-    &clairvoyant::ClairvoyantPlanner,
-    &mpc::PERFECT,
-    &mpc::JOINT_PERFECT,
-    &selfish::SelfishPlanner,
-];
+/// Every planner: the built-in ones in the order of the comparison table,
+/// then those [`register`]ed.
+pub static PLANNERS: Registry<dyn Planner> = Registry::new(
+    "a planner",
+    "eval",
+    &[
+        &direct::DirectPlanner,
+        &hover::HoverPlanner,
+        &greedy::GreedyPlanner,
+        &random::RandomPlanner,
+        &qlearning::QLearningPlanner,
+        &optimum::OptimumPlanner,
+        &stale::StalePlanner,
+        &mpc::HOLD,
+        &mpc::VELOCITY,
+        &mpc::JOINT,
+        &clairvoyant::ClairvoyantPlanner,
+        &mpc::PERFECT,
+        &mpc::JOINT_PERFECT,
+        &selfish::SelfishPlanner,
+    ],
+);
+
+/// A planner is a component: its name, its line, no keys of its own.
+impl Component for dyn Planner {
+    fn name(&self) -> &'static str {
+        Planner::name(self)
+    }
+    fn about(&self) -> &'static str {
+        Planner::about(self)
+    }
+    fn keys(&self) -> &[(&'static str, &'static str)] {
+        &[]
+    }
+    fn values(&self, _given: &toml::Table) -> Result<Vec<(&'static str, toml::Value)>, crate::error::ConfigError> {
+        Ok(Vec::new())
+    }
+}
+
+/// Registers the planner `planner` written outside the library: from then
+/// on [`find`] and [`names`] know it, `compare` runs it by default where
+/// its role says so, and the memory estimate counts it. Registering the
+/// same planner again is a no-op; another one of the same name is
+/// refused, and so is a second planner of a role only one may have
+/// ([`Role::single`]).
+pub fn register(planner: impl Planner + 'static) -> Result<(), RegisterError> {
+    if let Some(part) = planner.role().single() {
+        let owner = names_of(planner.role()).find(|&n| n != planner.name());
+        if let Some(owner) = owner {
+            return Err(RegisterError::Part { component: planner.name(), part, owner });
+        }
+    }
+    PLANNERS.register(move || Box::new(planner), &[])
+}
 
 /// The methods `compare` runs when none are named, from their roles
 /// ([`Role::by_default`]): the baselines and the learner, and with static
@@ -70,7 +110,7 @@ pub static PLANNERS: &[&dyn Planner] = &[
 /// report holds the upper bound).
 pub fn default_names(c: &crate::config::Config) -> Vec<&'static str> {
     let moving = !c.users.stand_still();
-    PLANNERS.iter().filter(|p| p.role().by_default(moving)).map(|p| p.name()).collect()
+    PLANNERS.all().into_iter().filter(|p| p.role().by_default(moving)).map(|p| p.name()).collect()
 }
 
 /// The planners of the reference row: with users who move the clairvoyant
@@ -78,7 +118,7 @@ pub fn default_names(c: &crate::config::Config) -> Vec<&'static str> {
 /// scored method).
 pub fn reference_planners(sc: &crate::scenario::Scenario) -> Vec<&'static dyn Planner> {
     let role = if sc.motion.moves() { Role::MovingReference } else { Role::Reference };
-    PLANNERS.iter().copied().filter(|p| p.role() == role).collect()
+    PLANNERS.all().into_iter().filter(|p| p.role() == role).collect()
 }
 
 /// The name of the one planner of `role`: the configured learner
@@ -97,7 +137,7 @@ pub fn name_of(role: Role) -> &'static str {
 
 /// The names of the planners of `role`, in table order.
 pub fn names_of(role: Role) -> impl Iterator<Item = &'static str> {
-    PLANNERS.iter().filter(move |p| p.role() == role).map(|p| p.name())
+    PLANNERS.all().into_iter().filter(move |p| p.role() == role).map(|p| p.name())
 }
 
 /// What a planner is in a comparison: where it runs by default and what it
@@ -132,20 +172,30 @@ impl Role {
             Role::Analysis => false,
         }
     }
+
+    /// For a role exactly one planner has ([`name_of`]), what it is.
+    pub fn single(self) -> Option<&'static str> {
+        match self {
+            Role::Learner => Some("the configured learner"),
+            Role::Reference => Some("the reference of static users"),
+            Role::MovingReference => Some("the reference of users who move"),
+            Role::Baseline | Role::MovingBaseline | Role::Analysis => None,
+        }
+    }
 }
 
-/// The names of the built-in planners, in table order.
+/// The names of the planners, in table order.
 pub fn names() -> impl Iterator<Item = &'static str> {
-    PLANNERS.iter().map(|p| p.name())
+    PLANNERS.names().into_iter()
 }
 
-/// The built-in planner called `name`.
+/// The planner called `name`.
 pub fn find(name: &str) -> Option<&'static dyn Planner> {
-    PLANNERS.iter().copied().find(|p| p.name() == name)
+    PLANNERS.find(name)
 }
 
 /// A method of `skycell compare`: builds the policy to fly.
-pub trait Planner: Sync {
+pub trait Planner: Sync + Send {
     /// The method's name (`compare --methods`, `compare.json`).
     fn name(&self) -> &'static str;
     /// One line on what it does, for the CLI help and the docs.
@@ -341,7 +391,7 @@ mod tests {
     fn planners_declare_their_memory_and_the_same_tables_count_once() {
         use crate::memory::{self, Estimate};
         let c = crate::config::Config::default();
-        let est = PLANNERS.iter().fold(Estimate::default(), |e, p| e.union(p.memory(&c)));
+        let est = PLANNERS.all().into_iter().fold(Estimate::default(), |e, p| e.union(p.memory(&c)));
         assert_eq!(est, memory::training(&c).union(memory::optimum(&c)));
         assert_eq!(find("optimum").unwrap().memory(&c), memory::optimum(&c));
         assert_eq!(find("stale").unwrap().memory(&c), find("clairvoyant").unwrap().memory(&c));
@@ -372,7 +422,7 @@ mod tests {
                 "selfish"
             ]
         );
-        for p in PLANNERS {
+        for p in PLANNERS.all() {
             assert_eq!(find(p.name()).unwrap().name(), p.name());
             assert!(!p.about().is_empty());
         }

@@ -11,6 +11,7 @@ pub mod figures;
 pub mod npy;
 pub mod paths;
 pub mod policy;
+pub mod raster;
 pub mod replay;
 pub mod tally;
 

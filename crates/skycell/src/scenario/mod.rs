@@ -61,66 +61,186 @@ pub struct Size {
     pub step_s: f64,
 }
 
-/// Everything the simulator needs, checked and pre-computed.
+/// Everything the simulator needs, checked and pre-computed: built only by
+/// [`Config::validate`], read through its accessors (one per value; the
+/// fields are the library's own), never changed after.
 #[derive(Debug, Clone)]
 pub struct Scenario {
     /// The configuration this was built from.
-    pub config: Config,
+    pub(crate) config: Config,
     /// The grid.
-    pub grid: Grid,
+    pub(crate) grid: Grid,
     /// Number of ABSs, J.
-    pub num_abs: usize,
+    pub(crate) num_abs: usize,
     /// Start place (cell at its level) of each ABS.
-    pub start: Vec<usize>,
+    pub(crate) start: Vec<usize>,
     /// Final place of each ABS.
-    pub end: Vec<usize>,
+    pub(crate) end: Vec<usize>,
     /// Flight window, T steps.
-    pub steps: usize,
+    pub(crate) steps: usize,
     /// Arrival rule.
-    pub arrival: Arrival,
+    pub(crate) arrival: Arrival,
     /// User positions, metres.
-    pub users: Vec<[f64; 2]>,
+    pub(crate) users: Vec<[f64; 2]>,
     /// Users of each ABS, ascending.
-    pub users_of: Vec<Vec<usize>>,
+    pub(crate) users_of: Vec<Vec<usize>>,
     /// Sub-channels, N.
-    pub subchannels: usize,
+    pub(crate) subchannels: usize,
     /// Noise power per sub-channel, watts.
-    pub noise_w: f64,
+    pub(crate) noise_w: f64,
     /// Fading model.
-    pub fading: Fading,
+    pub(crate) fading: Fading,
     /// The path-loss model.
-    pub channel: Arc<dyn Channel>,
-    /// The propulsion power model (`[energy]`).
-    pub propulsion: crate::energy::Propulsion,
+    pub(crate) channel: Arc<dyn Channel>,
+    /// The energy model (`[energy] model`): what flying costs an ABS.
+    pub(crate) propulsion: Arc<dyn crate::energy::EnergyModel>,
     /// The energy of every move, and the battery.
-    pub energy: crate::energy::FlightEnergy,
+    pub(crate) energy: crate::energy::FlightEnergy,
     /// The GBS, if enabled.
-    pub gbs: Option<Gbs>,
+    pub(crate) gbs: Option<Gbs>,
     /// Mean gain 1/PL from an ABS at place p (cell at its level) to user k:
     /// `abs_gain[p * K + k]`.
-    pub abs_gain: Vec<f64>,
+    pub(crate) abs_gain: Vec<f64>,
     /// Mean gain 1/PL from the GBS to user k (empty without a GBS).
-    pub gbs_gain: Vec<f64>,
+    pub(crate) gbs_gain: Vec<f64>,
     /// Power budget of an ABS, watts.
-    pub p_max_w: f64,
+    pub(crate) p_max_w: f64,
     /// Collision distance squared, m^2.
-    pub d_min2_m2: f64,
+    pub(crate) d_min2_m2: f64,
     /// The allocation solver.
-    pub solver: Solver,
+    pub(crate) solver: Solver,
     /// The interference coupling.
-    pub interference: Interference,
+    pub(crate) interference: Interference,
     /// Best response: power tolerance, watts.
-    pub br_tolerance_w: f64,
+    pub(crate) br_tolerance_w: f64,
     /// Best response: round cap.
-    pub br_max_rounds: usize,
+    pub(crate) br_max_rounds: usize,
     /// Step duration dt, seconds: cell side / `[abs] speed_mps` (the time
     /// a move takes; what moving users advance by).
-    pub step_s: f64,
+    pub(crate) step_s: f64,
+    /// What the optimum maximises and `compare` ranks by (`[eval]
+    /// objective`), over this window.
+    pub(crate) objective: crate::objective::Measure,
     /// How the users move (`[users] mobility`); static by default.
-    pub motion: crate::mobility::Motion,
+    pub(crate) motion: crate::mobility::Motion,
     /// `[users] association = "nearest"`: users re-assigned to the nearest
     /// flying ABS at every step (`users_of` holds the assignment at t = 0).
-    pub nearest_each_step: bool,
+    pub(crate) nearest_each_step: bool,
+}
+
+/// Read-only access to every value of a scenario.
+impl Scenario {
+    /// The validated configuration it was built from: for writing it out
+    /// (config.toml, a policy's file) and for what only the config holds
+    /// (`[learning]`, `[eval]`); the simulator's values are the accessors
+    /// below.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+    /// The grid (cells and levels).
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    /// J, the number of ABSs.
+    pub fn num_abs(&self) -> usize {
+        self.num_abs
+    }
+    /// Each ABS's start place.
+    pub fn start(&self) -> &[usize] {
+        &self.start
+    }
+    /// Each ABS's final place.
+    pub fn end(&self) -> &[usize] {
+        &self.end
+    }
+    /// T, the flight window in steps.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    /// The arrival rule.
+    pub fn arrival(&self) -> Arrival {
+        self.arrival
+    }
+    /// The users' positions at t = 0, m.
+    pub fn users(&self) -> &[[f64; 2]] {
+        &self.users
+    }
+    /// The users each ABS serves at t = 0, ascending.
+    pub fn users_of(&self) -> &[Vec<usize>] {
+        &self.users_of
+    }
+    /// N, the sub-channels.
+    pub fn subchannels(&self) -> usize {
+        self.subchannels
+    }
+    /// The noise power per sub-channel, W.
+    pub fn noise_w(&self) -> f64 {
+        self.noise_w
+    }
+    /// The fading model.
+    pub fn fading(&self) -> Fading {
+        self.fading
+    }
+    /// The channel model.
+    pub fn channel(&self) -> &Arc<dyn Channel> {
+        &self.channel
+    }
+    /// The energy model.
+    pub fn propulsion(&self) -> &dyn crate::energy::EnergyModel {
+        self.propulsion.as_ref()
+    }
+    /// The energy of every move, and the battery.
+    pub fn energy(&self) -> &crate::energy::FlightEnergy {
+        &self.energy
+    }
+    /// The GBS, if enabled.
+    pub fn gbs(&self) -> Option<&Gbs> {
+        self.gbs.as_ref()
+    }
+    /// Mean gains 1/PL from every place to every user: `[p * K + k]`.
+    pub fn abs_gain(&self) -> &[f64] {
+        &self.abs_gain
+    }
+    /// Mean gains 1/PL from the GBS to every user (empty without one).
+    pub fn gbs_gain(&self) -> &[f64] {
+        &self.gbs_gain
+    }
+    /// An ABS's power budget, W.
+    pub fn p_max_w(&self) -> f64 {
+        self.p_max_w
+    }
+    /// The collision distance squared, m^2.
+    pub fn d_min2_m2(&self) -> f64 {
+        self.d_min2_m2
+    }
+    /// The allocation solver.
+    pub fn solver(&self) -> Solver {
+        self.solver
+    }
+    /// The interference coupling.
+    pub fn interference(&self) -> Interference {
+        self.interference
+    }
+    /// Best response: the power tolerance, W, and the round cap.
+    pub fn best_response(&self) -> (f64, usize) {
+        (self.br_tolerance_w, self.br_max_rounds)
+    }
+    /// dt, the step's duration, s.
+    pub fn step_s(&self) -> f64 {
+        self.step_s
+    }
+    /// The objective over this window.
+    pub fn objective(&self) -> &crate::objective::Measure {
+        &self.objective
+    }
+    /// How the users move.
+    pub fn motion(&self) -> &crate::mobility::Motion {
+        &self.motion
+    }
+    /// Whether users are re-assigned to the nearest flying ABS every step.
+    pub fn nearest_each_step(&self) -> bool {
+        self.nearest_each_step
+    }
 }
 
 impl Scenario {

@@ -7,10 +7,10 @@ use std::sync::Arc;
 use super::layout::draw_users;
 use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Scenario};
 use crate::allocation::Solver;
-use crate::channel::{Channel, ChannelEntry, MODELS, dbm_to_w};
+use crate::channel::{Channel, MODELS, dbm_to_w};
 use crate::config::check::{finite, fmt_pos, in_range, in_unit, non_negative, positive};
-use crate::config::{Arrival, Association, AssociationRule, ChannelConfig, Config, Layout, Schedule};
-use crate::energy::{FlightEnergy, Propulsion};
+use crate::config::{Arrival, Association, AssociationRule, Config, Layout, Schedule};
+use crate::energy::{EnergyModel, FlightEnergy};
 use crate::error::ConfigError;
 use crate::geometry::Grid;
 use crate::mobility::{MODELS as MOBILITY, Motion, Moving, nearest_flying};
@@ -77,29 +77,12 @@ fn levels(h: &[f64]) -> Result<Vec<f64>, ConfigError> {
     Ok(h.to_vec())
 }
 
-/// `[energy]`: every parameter finite; the physical sizes > 0, the
-/// correction factors >= 0.
-fn energy(c: &Config) -> Result<Propulsion, ConfigError> {
-    let e = &c.energy;
-    for (k, v) in [
-        ("[energy] weight_n", e.weight_n),
-        ("[energy] air_density_kg_m3", e.air_density_kg_m3),
-        ("[energy] rotor_radius_m", e.rotor_radius_m),
-        ("[energy] rotor_area_m2", e.rotor_area_m2),
-        ("[energy] blade_speed_rad_s", e.blade_speed_rad_s),
-        ("[energy] tip_speed_mps", e.tip_speed_mps),
-        ("[energy] rotor_solidity", e.rotor_solidity),
-    ] {
-        positive(k, v)?;
-    }
-    for (k, v) in [
-        ("[energy] fuselage_drag_ratio", e.fuselage_drag_ratio),
-        ("[energy] induced_correction", e.induced_correction),
-        ("[energy] profile_drag", e.profile_drag),
-    ] {
-        non_negative(k, v)?;
-    }
-    Ok(Propulsion::new(e))
+/// `[energy] model`: the energy model it names (its keys checked by its
+/// entry; a key only another model reads keeps its default), built.
+fn energy(c: &Config) -> Result<Arc<dyn EnergyModel>, ConfigError> {
+    let entry = crate::energy::MODELS.chosen("model", &c.energy.model)?;
+    crate::registry::foreign_keys::<crate::energy::Models, _>("energy", "model", &c.energy, entry)?;
+    entry.build(c)
 }
 
 /// `[abs] climb_mps` against the level gaps, and `[abs] battery_j`: enough
@@ -109,7 +92,7 @@ fn flight_energy(
     grid: &Grid,
     places: &Places,
     step_s: f64,
-    p: &Propulsion,
+    p: &dyn EnergyModel,
 ) -> Result<FlightEnergy, ConfigError> {
     let b = &c.abs;
     positive("[abs] climb_mps", b.climb_mps)?;
@@ -390,14 +373,7 @@ fn users_of(
 /// `[users] mobility`: the model it names (every model's keys checked),
 /// built.
 fn mobility(c: &Config) -> Result<Moving, ConfigError> {
-    let u = &c.users;
-    let Some(entry) = MOBILITY.find(&u.mobility) else {
-        return Err(ConfigError::invalid(
-            "[users] mobility",
-            format!("\"{}\"", u.mobility),
-            format!("is not a mobility model; choose one of {}", MOBILITY.quoted_names()),
-        ));
-    };
+    let entry = MOBILITY.chosen("mobility", &c.users.mobility)?;
     MOBILITY.all().iter().try_for_each(|m| m.check(c))?;
     entry.build(c)
 }
@@ -406,14 +382,8 @@ fn mobility(c: &Config) -> Result<Moving, ConfigError> {
 /// the noise power, W.
 fn channel(c: &Config) -> Result<(Arc<dyn Channel>, f64), ConfigError> {
     let ch = &c.channel;
-    let Some(entry) = ch.entry() else {
-        return Err(ConfigError::invalid(
-            "[channel] model",
-            format!("\"{}\"", ch.model),
-            format!("is not a channel model; choose one of {}", MODELS.quoted_names()),
-        ));
-    };
-    model_keys(ch, entry)?;
+    let entry = MODELS.chosen("model", &ch.model)?;
+    crate::registry::foreign_keys::<crate::channel::models::Models, _>("channel", "model", ch, entry)?;
     positive("[channel] carrier_hz", ch.carrier_hz)?;
     if ch.subchannels == 0 || ch.subchannels > MAX_SUBCHANNELS {
         return Err(ConfigError::invalid(
@@ -462,33 +432,6 @@ fn map_clearances(c: &Config, grid: &Grid, users: &[[f64; 2]], channel: &dyn Cha
             g.height_m,
             format!("is below the building at the GBS ({} m)", map.height_at(g.position)),
         ));
-    }
-    Ok(())
-}
-
-/// A key that only another channel model reads must keep its default: it
-/// would be silently ignored otherwise. The keys are the models' own
-/// ([`crate::registry::Component::keys`]), compared as the config
-/// serialises them.
-fn model_keys(ch: &ChannelConfig, chosen: &dyn ChannelEntry) -> Result<(), ConfigError> {
-    let table = |c: &ChannelConfig| serde_json::to_value(c).expect("a config serialises");
-    let (now, default) = (table(ch), table(&ChannelConfig::default()));
-    let own = chosen.keys();
-    let models = MODELS.all();
-    for (key, _) in models.iter().flat_map(|m| m.keys()) {
-        if !own.iter().any(|(k, _)| k == key) && now[key] != default[key] {
-            let owners: Vec<&str> =
-                models.iter().filter(|m| m.keys().iter().any(|(k, _)| k == key)).map(|m| m.name()).collect();
-            return Err(ConfigError::invalid(
-                format!("[channel] {key}"),
-                &now[key],
-                format!(
-                    "belongs to model {}, not to the chosen model \"{}\" (remove it or keep its default)",
-                    owners.join(" / "),
-                    ch.model
-                ),
-            ));
-        }
     }
     Ok(())
 }
@@ -563,40 +506,23 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     if c.eval.flights == 0 {
         return Err(ConfigError::invalid("[eval] flights", 0, "must be >= 1"));
     }
-    objective(c)
+    Ok(())
 }
 
 /// `[learning] update` names a registered rule, and every rule's own keys
 /// check (the chosen rule's also against the other keys).
 fn update_rules(c: &Config) -> Result<(), ConfigError> {
     let spec = crate::agent::learner::LearnerSpec::of(c);
-    if spec.rule().is_none() {
-        let names: Vec<String> = crate::agent::rules::names().iter().map(|n| format!("\"{n}\"")).collect();
-        return Err(ConfigError::invalid(
-            "[learning] update",
-            format!("\"{}\"", spec.update),
-            format!("is not an update rule; choose one of {}", names.join(", ")),
-        ));
-    }
+    crate::agent::rules::RULES.chosen("update", &spec.update)?;
     crate::agent::rules::all().iter().try_for_each(|r| r.check(&spec))
 }
 
-/// `[eval] objective = "energy-efficiency"`: what its optimum covers.
-fn objective(c: &Config) -> Result<(), ConfigError> {
-    if c.eval.objective != crate::config::Objective::EnergyEfficiency {
-        return Ok(());
-    }
-    let refuse = |rule: &str| Err(ConfigError::invalid("[eval] objective", "\"energy-efficiency\"", rule));
-    if c.abs.start.len() > 2 {
-        return refuse("needs at most 2 ABSs (its optimum is the exact DP's)");
-    }
-    if !c.users.stand_still() {
-        return refuse("needs users who stand still (the optimum's rates are those of fixed positions)");
-    }
-    if c.abs.altitudes_m.len() > 1 && c.abs.battery_j > 0.0 {
-        return refuse("does not take a battery with several levels (the battery is not in the DP's state)");
-    }
-    Ok(())
+/// `[eval] objective`: the objective it names over the window (every
+/// objective's keys read, the chosen one's checked).
+fn objective(c: &Config, step_s: f64) -> Result<crate::objective::Measure, ConfigError> {
+    use crate::objective::{OBJECTIVES, Window};
+    OBJECTIVES.all().iter().try_for_each(|o| o.values(&c.eval.objectives.0).map(drop))?;
+    crate::objective::measure(c, Window { steps: c.flight.steps, step_s })
 }
 
 /// The mean gains 1/PL of every (place, user) pair at the place's height and of
@@ -647,7 +573,7 @@ impl Config {
         flight(c, &grid, &cells)?;
         let propulsion = energy(c)?;
         let step_s = grid.dx / c.abs.speed_mps;
-        let flight_energy = flight_energy(c, &grid, &cells, step_s, &propulsion)?;
+        let flight_energy = flight_energy(c, &grid, &cells, step_s, propulsion.as_ref())?;
         let moving = mobility(c)?;
         // A trace brings its own users: their positions at t = 0 of its
         // first flight.
@@ -662,10 +588,12 @@ impl Config {
         reward_learning_eval(c)?;
         map_clearances(c, &grid, &users, channel.as_ref())?;
         let (abs_gain, gbs_gain) = mean_gains(c, &grid, &users, channel.as_ref(), gbs.as_ref())?;
+        let objective = objective(c, step_s)?;
         let (b, al) = (&c.abs, &c.allocation);
         Ok(Arc::new(Scenario {
             config: c.clone(),
             step_s,
+            objective,
             motion: Motion::of(c, step_s, moving),
             propulsion,
             energy: flight_energy,

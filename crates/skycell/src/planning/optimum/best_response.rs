@@ -172,7 +172,7 @@ fn rounds_from(
         states,
         rounds,
         upper_bound: 0.0,
-        efficiency: None,
+        objective: None,
     }
 }
 

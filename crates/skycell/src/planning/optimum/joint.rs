@@ -341,7 +341,7 @@ impl<'a> Joint<'a> {
             rounds: 0,
             // The DP's own single-ABS tables are the bound's.
             upper_bound: bound_of(sc, &s.single),
-            efficiency: None,
+            objective: None,
         }
     }
 

@@ -1,6 +1,8 @@
 //! Optima with the energy priced: under a battery with several levels
-//! (the Lagrangian dual of the energy constraint, `under_battery`) and of
-//! the energy efficiency (`energy_efficiency`, Dinkelbach's method).
+//! (the Lagrangian dual of the energy constraint, `under_battery`), of an
+//! objective that is a ratio of the rates to the energy (the energy
+//! efficiency; `ratio`, Dinkelbach's method) and of one that prices the
+//! energy (`net`, one solve of the priced DP).
 //!
 //! With several levels a flight's energy depends on its moves (a climb
 //! costs more than a cruise, a descent less), and the battery constraint
@@ -30,7 +32,7 @@
 
 use std::sync::Arc;
 
-use super::{Efficiency, Optimum, Plan, first_shared, plan_energy, plan_value, repair};
+use super::{ObjectiveValue, Optimum, Plan, first_shared, plan_energy, plan_value, repair};
 use crate::planning::Oracle;
 use crate::scenario::Scenario;
 
@@ -128,15 +130,9 @@ pub(super) fn under_battery(sc: &Arc<Scenario>, samples: usize, first: Optimum, 
     }
 }
 
-/// The users' bits per Hz over a flight per kJ of the ABSs' propulsion
-/// energy, from the rates' total `rates` (bit/s/Hz summed over the steps)
-/// and the energy `joules`.
-pub fn bits_per_hz_per_kj(rates: f64, step_s: f64, joules: f64) -> f64 {
-    rates * step_s / (joules / 1000.0)
-}
-
-/// The plan of the largest energy efficiency R / E (the rates' total over
-/// the propulsion energy of all ABSs) over the landing, collision-free
+/// The plan of the largest ratio R / E (the rates' total over the
+/// propulsion energy of all ABSs; the objective is a multiple of it, the
+/// energy efficiency one) over the landing, collision-free
 /// flights, by Dinkelbach's method on the priced DP: from the ratio q of
 /// `first` (the DP's optimum of the rates alone), solve
 /// F(q) = max R - q E, take the ratio of its flight, repeat. F(q) >= 0 (the
@@ -145,7 +141,7 @@ pub fn bits_per_hz_per_kj(rates: f64, step_s: f64, joules: f64) -> f64 {
 /// R / E <= q + F(q) / E_min for every flight, E_min the least landing
 /// energy of all ABSs: the certified bound. Proven when F(q) is 0 up to
 /// the rounding of the DP's sums; `rounds` counts the prices tried.
-pub(super) fn energy_efficiency(sc: &Arc<Scenario>, samples: usize, first: Optimum, dp: &mut dyn PricedDp) -> Optimum {
+pub(super) fn ratio(sc: &Arc<Scenario>, samples: usize, first: Optimum, dp: &mut dyn PricedDp) -> Optimum {
     let energy = |plan: &Plan| plan_energy(sc, plan);
     let least: f64 = (0..sc.num_abs).map(|j| sc.energy.to_land(&sc.grid, sc.start[j], sc.end[j])).sum();
     let steps = sc.steps as f64;
@@ -165,18 +161,46 @@ pub(super) fn energy_efficiency(sc: &Arc<Scenario>, samples: usize, first: Optim
         (plan, ratio) = (next, r / e);
     }
     let value = plan_value(sc, &plan, &mut Oracle::new(sc, samples));
-    let efficiency = bits_per_hz_per_kj(value, sc.step_s, energy(&plan));
-    // The plan's own efficiency is a flight's, so at most the optimum's: a
+    let own = sc.objective.value(value, energy(&plan));
+    // The plan's own value is a flight's, so at most the optimum's: a
     // bound below it only by the rounding of sums in other orders is
     // raised to it.
-    let bound = (bound * sc.step_s * 1000.0).max(efficiency);
+    let bound = sc.objective.of_dp(bound).max(own);
     Optimum {
-        efficiency: Some(Efficiency { value: efficiency, bound }),
+        objective: Some(ObjectiveValue { value: own, bound }),
         plan,
         value: value / steps,
         proven,
         positions_evaluated: dp.positions(),
         rounds,
+        ..first
+    }
+}
+
+/// The plan of the largest R - `per_joule` E over the landing,
+/// collision-free flights (the objective is a positive multiple of it): the
+/// priced DP at that price, exact in one solve. Its bound is the DP's
+/// value, raised to the plan's own where the sums' order rounds it below.
+pub(super) fn net(
+    sc: &Arc<Scenario>,
+    samples: usize,
+    first: Optimum,
+    dp: &mut dyn PricedDp,
+    per_joule: f64,
+) -> Optimum {
+    let (plan, f) = dp.solve(per_joule);
+    let value = plan_value(sc, &plan, &mut Oracle::new(sc, samples));
+    let own = sc.objective.value(value, plan_energy(sc, &plan));
+    // f = R - per_joule E of the DP's sums: what the DP maximises, whose
+    // objective's value is its bound.
+    let bound = sc.objective.of_dp(f).max(own);
+    Optimum {
+        objective: Some(ObjectiveValue { value: own, bound }),
+        plan,
+        value: value / sc.steps as f64,
+        proven: true,
+        positions_evaluated: dp.positions(),
+        rounds: 1,
         ..first
     }
 }

@@ -55,20 +55,20 @@ pub struct Optimum {
     pub rounds: usize,
     /// A certified upper bound on `value` ([`upper_bound`]), bits/s/Hz.
     pub upper_bound: f64,
-    /// Under `[eval] objective = "energy-efficiency"`: the plan's energy
-    /// efficiency and its certified bound.
-    pub efficiency: Option<Efficiency>,
+    /// Under an `[eval] objective` other than the sum-rate: the plan's
+    /// value of it and its certified bound.
+    pub objective: Option<ObjectiveValue>,
 }
 
-/// An energy efficiency and its certified bound, bit/Hz per kJ
-/// (Dinkelbach's method, [`lagrange`]).
+/// A plan's value of the objective and its certified bound, in the
+/// objective's unit ([`lagrange`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Efficiency {
-    /// The plan's: its users' bits per Hz over the flight on the oracle's
-    /// rates, over the propulsion energy of all ABSs.
+pub struct ObjectiveValue {
+    /// The plan's, from its expected rates on the oracle's samples and the
+    /// propulsion energy of all ABSs.
     pub value: f64,
-    /// At least the energy efficiency of every landing, collision-free
-    /// flight, on the same rates.
+    /// At least the value of every landing, collision-free flight, on the
+    /// same rates.
     pub bound: f64,
 }
 
@@ -113,23 +113,25 @@ pub struct OptimumInfo {
     /// landing.
     #[serde(default)]
     pub paths: Vec<Vec<usize>>,
-    /// Under `[eval] objective = "energy-efficiency"`: the plan's energy
-    /// efficiency and its certified bound, bit/Hz per kJ (then `proven`
-    /// says Dinkelbach's method reached its fixed point).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub efficiency: Option<Efficiency>,
+    /// Under an `[eval] objective` other than the sum-rate: the plan's
+    /// value of it and its certified bound, in the objective's unit (then
+    /// `proven` says the priced DP reached the largest value).
+    #[serde(default, alias = "efficiency", skip_serializing_if = "Option::is_none")]
+    pub objective: Option<ObjectiveValue>,
 }
 
 impl OptimumInfo {
     /// The report of `opt`, computed in `wall_s` seconds.
     pub fn of(sc: &Scenario, opt: &Optimum, wall_s: f64) -> Self {
-        let note = if let Some(e) = opt.efficiency {
+        let note = if let Some(e) = opt.objective {
             format!(
-                "{} energy efficiency {:.4} bit/Hz per kJ (certified bound {:.4}): Dinkelbach's method over the exact DP with the energy priced ({}) on expected rates from {} fading samples (best-response coupling)",
+                "{} {} {:.4} {} (certified bound {:.4}): {}, on expected rates from {} fading samples (best-response coupling)",
                 if opt.proven { "the largest" } else { "the best found" },
+                sc.objective.label,
                 e.value,
+                sc.objective.unit,
                 e.bound,
-                prices(opt.rounds),
+                priced_by(sc.objective.form, opt.rounds),
                 opt.samples
             )
         } else if opt.proven {
@@ -167,8 +169,19 @@ impl OptimumInfo {
             note,
             from_cache: false,
             paths: opt.plan.paths.clone(),
-            efficiency: opt.efficiency,
+            objective: opt.objective,
         }
+    }
+}
+
+/// How the priced DP finds the optimum of an objective of `form`, and the
+/// prices it tried (`rounds`).
+pub fn priced_by(form: crate::objective::Form, rounds: usize) -> String {
+    match form {
+        crate::objective::Form::Net { per_joule, .. } => {
+            format!("the exact DP with the energy priced at {per_joule:.6e} bit/s/Hz per J")
+        }
+        _ => format!("Dinkelbach's method over the exact DP with the energy priced, {}", prices(rounds)),
     }
 }
 
@@ -180,7 +193,7 @@ pub fn prices(n: usize) -> String {
 /// What the optimum of a scenario depends on, as canonical JSON: the
 /// scenario's keys (all but `[learning]`, `[reward]` and `[eval]`, which the
 /// optimum does not read: it forbids collisions whatever the RL reward),
-/// `[eval] objective` when it is not the sum-rate, the fading samples per
+/// the objective's measure when it is not the sum-rate, the fading samples per
 /// expected rate and the version of the DP. Equal keys, equal optimum: the key of an
 /// optimum cache.
 pub fn cache_key(sc: &Scenario, samples: usize) -> String {
@@ -189,10 +202,11 @@ pub fn cache_key(sc: &Scenario, samples: usize) -> String {
     map.remove("learning");
     map.remove("reward");
     map.remove("eval");
-    // The objective is the one `[eval]` key the optimum reads (named only
-    // when it is not the sum-rate, so the sum-rate optima keep their keys).
-    if sc.config.eval.objective != crate::config::Objective::SumRate {
-        map.insert("objective".into(), sc.config.eval.objective.name().into());
+    // The objective is what the optimum reads of `[eval]`: its measure
+    // (name, form with its prices, window), there only when it is not the
+    // sum-rate, so the sum-rate optima keep their keys.
+    if !sc.objective.is_sum_rate() {
+        map.insert("objective".into(), serde_json::to_value(&sc.objective).expect("a measure serialises"));
     }
     serde_json::json!({ "dp": DP_VERSION, "samples": samples, "scenario": c }).to_string()
 }
@@ -211,10 +225,11 @@ const VERIFY_REL: f64 = 1e-9;
 /// one cell), the plan re-flown on the report's samples gives the report's
 /// value, `proven` is what the DP proves for this J, and the upper bound is
 /// recomputed and equal. The error says what disagrees.
-pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
+pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), crate::error::Disagreement> {
+    let disagree = crate::error::Disagreement;
     let j_n = sc.num_abs;
     if info.paths.len() != j_n {
-        return Err(format!("{} paths for {j_n} ABSs", info.paths.len()));
+        return Err(disagree(format!("{} paths for {j_n} ABSs", info.paths.len())));
     }
     for (j, path) in info.paths.iter().enumerate() {
         let legal = path.first() == Some(&sc.start[j])
@@ -224,40 +239,43 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
             && path.windows(2).all(|w| sc.grid.manhattan(w[0], w[1]) == 1)
             && path[..path.len() - 1].iter().all(|&c| c != sc.end[j]);
         if !legal {
-            return Err(format!("the path of ABS {j} is not a landing flight of this scenario"));
+            return Err(disagree(format!("the path of ABS {j} is not a landing flight of this scenario")));
         }
     }
     if let Some(t) = first_shared(sc.steps, &info.paths) {
-        return Err(format!("two ABSs share a cell after move {t}"));
+        return Err(disagree(format!("two ABSs share a cell after move {t}")));
     }
     // With levels and a battery a J <= 2 plan may be the repaired one
     // (`optimum`): not proven, its bound the DP's value.
     let battery = sc.energy.battery_j.filter(|_| !sc.energy.uniform());
     let repaired = battery.is_some() && !info.proven && j_n <= 2;
-    let efficient = sc.config.eval.objective == crate::config::Objective::EnergyEfficiency;
-    if efficient != info.efficiency.is_some() {
-        return Err("its objective is not the scenario's".into());
+    let efficient = !sc.objective.is_sum_rate();
+    if efficient != info.objective.is_some() {
+        return Err(disagree("its objective is not the scenario's".into()));
     }
     if info.proven != (j_n <= 2) && !repaired && !efficient {
-        return Err(format!("proven = {} for J = {j_n}", info.proven));
+        return Err(disagree(format!("proven = {} for J = {j_n}", info.proven)));
     }
     if battery.is_some() && !info.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) {
-        return Err("a path does not fit the battery".into());
+        return Err(disagree("a path does not fit the battery".into()));
     }
     let mut oracle = Oracle::new(sc, info.samples);
     if oracle.samples != info.samples {
-        return Err(format!("{} samples where this scenario takes {}", info.samples, oracle.samples));
+        return Err(disagree(format!("{} samples where this scenario takes {}", info.samples, oracle.samples)));
     }
     let plan = Plan { paths: info.paths.clone(), grid: sc.grid.clone() };
     let value = plan_value(sc, &plan, &mut oracle) / sc.steps as f64;
     let close = |a: f64, b: f64| (a - b).abs() <= VERIFY_REL * a.abs().max(b.abs());
     if !close(value, info.expected_avg_sum_rate) {
-        return Err(format!("its plan is worth {value} on its samples, not {}", info.expected_avg_sum_rate));
+        return Err(disagree(format!("its plan is worth {value} on its samples, not {}", info.expected_avg_sum_rate)));
     }
-    if let Some(e) = info.efficiency {
-        let flown = lagrange::bits_per_hz_per_kj(value * sc.steps as f64, sc.step_s, plan_energy(sc, &plan));
+    if let Some(e) = info.objective {
+        let flown = sc.objective.value(value * sc.steps as f64, plan_energy(sc, &plan));
         if !close(flown, e.value) || e.bound < e.value * (1.0 - VERIFY_REL) {
-            return Err(format!("its energy efficiency is {} (bound {}), flown {flown}", e.value, e.bound));
+            return Err(disagree(format!(
+                "its {} is {} (bound {}), flown {flown}",
+                sc.objective.label, e.value, e.bound
+            )));
         }
     }
     let bound = matches!(sc.solver, crate::allocation::Solver::Exact).then(|| upper_bound(sc, info.samples));
@@ -269,7 +287,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
         _ => false,
     };
     if !same_bound {
-        return Err(format!("its upper bound is {:?}, recomputed {bound:?}", info.upper_bound));
+        return Err(disagree(format!("its upper bound is {:?}, recomputed {bound:?}", info.upper_bound)));
     }
     let bound = if repaired { info.upper_bound } else { bound };
     let gap = bound.map(|b| 100.0 * (b - info.expected_avg_sum_rate) / b);
@@ -279,7 +297,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), String> {
         _ => false,
     };
     if !same_gap {
-        return Err(format!("its certified gap is {:?}, recomputed {gap:?}", info.certified_gap_pct));
+        return Err(disagree(format!("its certified gap is {:?}, recomputed {gap:?}", info.certified_gap_pct)));
     }
     Ok(())
 }
@@ -357,11 +375,12 @@ impl Planner for OptimumPlanner {
 /// straight for its end from the first move the battery refuses).
 pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
     let fits = |opt: &Optimum| sc.energy.uniform() || opt.plan.paths.iter().all(|p| sc.energy.fits(&sc.grid, p));
-    let efficient = sc.config.eval.objective == crate::config::Objective::EnergyEfficiency;
-    let finish = |opt: Optimum, dp: &mut dyn lagrange::PricedDp| match (efficient, fits(&opt)) {
-        (true, _) => lagrange::energy_efficiency(sc, samples, opt, dp),
-        (false, true) => opt,
-        (false, false) => lagrange::under_battery(sc, samples, opt, dp),
+    use crate::objective::Form;
+    let finish = |opt: Optimum, dp: &mut dyn lagrange::PricedDp| match (sc.objective.form, fits(&opt)) {
+        (Form::Ratio { .. }, _) => lagrange::ratio(sc, samples, opt, dp),
+        (Form::Net { per_joule, .. }, _) => lagrange::net(sc, samples, opt, dp, per_joule),
+        (Form::SumRate, true) => opt,
+        (Form::SumRate, false) => lagrange::under_battery(sc, samples, opt, dp),
     };
     match sc.num_abs {
         1 => {
@@ -538,7 +557,7 @@ fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> (Optimum, One<'_>) {
         rounds: 0,
         // Alone in the sky is the problem itself: the bound is the optimum.
         upper_bound: bound_of(sc, std::slice::from_ref(&v)),
-        efficiency: None,
+        objective: None,
     };
     (opt, one)
 }

@@ -349,7 +349,7 @@ fn a_report_verifies_and_an_edited_one_does_not() {
         let edited = |f: &dyn Fn(&mut OptimumInfo)| {
             let mut e = info.clone();
             f(&mut e);
-            verify(&sc, &e)
+            verify(&sc, &e).map_err(|d| d.0)
         };
         let err = edited(&|e| e.expected_avg_sum_rate += 1.0).unwrap_err();
         assert!(err.contains("its plan is worth"), "{err}");
@@ -533,6 +533,71 @@ fn under_a_battery_the_best_found_fits_and_the_dual_bound_is_above_the_brute_for
     assert_eq!(verify(&sc, &info), Ok(()));
 }
 
+/// The users' bits per Hz over a flight per kJ, from the rates' total, the
+/// step and the energy in J (the formula of docs/model.md 12).
+fn bits_per_hz_per_kj(rates: f64, step_s: f64, joules: f64) -> f64 {
+    rates * step_s / (joules / 1000.0)
+}
+
+/// An objective that prices the energy: the average sum-rate less
+/// `kj_price` bit/s/Hz per kJ of the flight.
+struct NetRate;
+
+crate::config::section! {
+    /// NetRate's keys.
+    NetRateKeys {
+        /// bit/s/Hz per kJ.
+        kj_price: f64 = 0.0,
+    }
+}
+
+impl crate::registry::Params for NetRateKeys {}
+
+impl crate::objective::ObjectiveModel for NetRate {
+    const NAME: &'static str = "test-net-rate";
+    const ABOUT: &'static str = "the average sum-rate less a price per kJ";
+    const LABEL: &'static str = "net rate";
+    const UNIT: &'static str = "bit/s/Hz";
+    type Params = NetRateKeys;
+
+    fn form(
+        p: &NetRateKeys,
+        _: &crate::config::Config,
+        w: crate::objective::Window,
+    ) -> Result<crate::objective::Form, crate::error::ConfigError> {
+        let steps = w.steps as f64;
+        Ok(crate::objective::Form::Net { per_joule: p.kj_price * steps / 1000.0, scale: 1.0 / steps })
+    }
+}
+
+#[test]
+fn an_objective_that_prices_the_energy_has_the_brute_force_optimum() {
+    crate::objective::register::<NetRate>().unwrap();
+    let cases = [
+        (vec![(0, 0, 120.0), (1, 0, 50.0)], vec![(2, 2, 200.0), (0, 2, 50.0)], 6),
+        (vec![(0, 0, 120.0), (2, 2, 50.0)], vec![(1, 0, 120.0), (2, 1, 50.0)], 5),
+    ];
+    for (starts, ends, steps) in cases {
+        for price in [0.0, 0.05, 0.3] {
+            let mut c = tiny_3d(&starts, &ends, steps, 0.0).config.clone();
+            c.eval.objective = "test-net-rate".into();
+            c.eval.set("kj_price", price);
+            let sc = c.validate().unwrap();
+            // Computed here: R / T - price E / 1000, for every pair of paths.
+            let net = |a: &[usize], b: &[usize], r: f64| {
+                Some(r / steps as f64 - price * (energy_of(&sc, a) + energy_of(&sc, b)) / 1000.0)
+            };
+            let best = brute_pair_by(&sc, 4, &net);
+            let opt = optimum(&sc, 4);
+            let e = opt.objective.expect("the objective's value");
+            assert!(opt.proven && opt.rounds == 1);
+            assert!((e.value - best).abs() < 1e-9 * best.abs(), "{starts:?} at {price}: dp {} brute {best}", e.value);
+            assert!(e.bound >= e.value && e.bound <= best + 1e-9 * best.abs(), "bound {} for {best}", e.bound);
+            assert_eq!(verify(&sc, &OptimumInfo::of(&sc, &opt, 0.0)), Ok(()));
+        }
+    }
+}
+
 #[test]
 fn the_energy_efficiency_optimum_equals_brute_force_and_its_bound_is_above() {
     let cases = [
@@ -541,14 +606,14 @@ fn the_energy_efficiency_optimum_equals_brute_force_and_its_bound_is_above() {
     ];
     for (starts, ends, steps) in cases {
         let mut c = tiny_3d(&starts, &ends, steps, 0.0).config.clone();
-        c.eval.objective = crate::config::Objective::EnergyEfficiency;
+        c.eval.objective = "energy-efficiency".into();
         let sc = c.validate().unwrap();
         let per_kj = |a: &[usize], b: &[usize], r: f64| {
-            Some(lagrange::bits_per_hz_per_kj(r, sc.step_s, energy_of(&sc, a) + energy_of(&sc, b)))
+            Some(bits_per_hz_per_kj(r, sc.step_s, energy_of(&sc, a) + energy_of(&sc, b)))
         };
         let best = brute_pair_by(&sc, 4, &per_kj);
         let opt = optimum(&sc, 4);
-        let e = opt.efficiency.expect("an energy efficiency");
+        let e = opt.objective.expect("an energy efficiency");
         assert!(opt.proven && opt.rounds >= 1);
         assert!((e.value - best).abs() < 1e-9 * best, "{starts:?}: dinkelbach {} brute {best}", e.value);
         assert!(e.bound >= best * (1.0 - 1e-12) && e.bound <= best * (1.0 + 1e-6), "bound {} for {best}", e.bound);
@@ -563,18 +628,18 @@ fn the_energy_efficiency_optimum_equals_brute_force_and_its_bound_is_above() {
 #[test]
 fn with_one_abs_the_energy_efficiency_optimum_equals_brute_force() {
     let mut c = tiny_3d(&[(0, 0, 120.0)], &[(2, 1, 50.0)], 6, 0.0).config.clone();
-    c.eval.objective = crate::config::Objective::EnergyEfficiency;
+    c.eval.objective = "energy-efficiency".into();
     let sc = c.validate().unwrap();
     let mut oracle = Oracle::new(&sc, 4);
     let best = all_paths(&sc, 0)
         .iter()
         .map(|p| {
             let plan = Plan { paths: vec![p.clone()], grid: sc.grid.clone() };
-            lagrange::bits_per_hz_per_kj(plan_value(&sc, &plan, &mut oracle), sc.step_s, energy_of(&sc, p))
+            bits_per_hz_per_kj(plan_value(&sc, &plan, &mut oracle), sc.step_s, energy_of(&sc, p))
         })
         .fold(NEG, f64::max);
     let opt = optimum(&sc, 4);
-    let e = opt.efficiency.unwrap();
+    let e = opt.objective.unwrap();
     assert!(opt.proven && (e.value - best).abs() < 1e-9 * best, "dinkelbach {} brute {best}", e.value);
     assert!(e.bound >= e.value && e.bound <= best * (1.0 + 1e-6));
 }

@@ -192,21 +192,10 @@ fn draw_references<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
-/// The colour of ABS j (or series j).
+/// The colour of ABS j (or series j): [`crate::report::raster::colour`].
 pub fn colour(j: usize) -> RGBColor {
-    const C: [RGBColor; 10] = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(255, 127, 14),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(127, 127, 127),
-        RGBColor(188, 189, 34),
-        RGBColor(23, 190, 207),
-    ];
-    C[j % C.len()]
+    let [r, g, b] = crate::report::raster::colour(j);
+    RGBColor(r, g, b)
 }
 
 /// One panel of a trajectory map: a title and each ABS's path in metres.

@@ -1,109 +1,46 @@
-//! Propulsion energy of a rotary-wing ABS (docs/model.md 12).
-//!
-//! Level flight at speed V takes the power of Zeng, Xu and Zhang, "Energy
-//! minimization for wireless communication with rotary-wing UAV", IEEE TWC
-//! 18(4), 2019, eq. (12):
-//!
-//! P(V) = P0 (1 + 3 V^2 / U_tip^2)
-//!      + Pi (sqrt(1 + V^4 / (4 v0^4)) - V^2 / (2 v0^2))^(1/2)
-//!      + (1/2) d0 rho s A V^3,
-//!
-//! with P0 = (delta / 8) rho s A Omega^3 R^3 (blade profile power),
-//! Pi = (1 + k) W^(3/2) / sqrt(2 rho A) (induced power in hover) and
-//! v0 = sqrt(W / (2 rho A)) (mean rotor induced velocity in hover). With
-//! that paper's Table I values (the `[energy]` defaults) P(0) = 168.5 W,
-//! the least power is 126 W near 10.2 m/s and the most distance per joule
-//! is near 18.3 m/s.
+//! Propulsion energy (docs/model.md 12): the energy model of `[energy]
+//! model` (one of [`MODELS`]: the rotary-wing model of Zeng, Xu and Zhang
+//! by default, `rotary_wing.rs`) gives the power of level flight at a
+//! speed and the energy of a climb or a descent; [`FlightEnergy`] turns it
+//! into the energy of every move of a step and of the cheapest landing,
+//! and the battery test.
 //!
 //! A step lasts dt. A horizontal move flies one cell at `[abs] speed_mps`
 //! for the whole step: P(V) dt. A vertical move climbs or descends one level
-//! gap dh at `[abs] climb_mps` and hovers for the rest of the step. Climbing
-//! at a slow vertical speed v_z takes about P(0) + W v_z (the hover power plus
-//! the work against gravity), so a move up costs P(0) dt + W dh whatever
-//! v_z; a move down costs P(0) dt (the rotors still carry the weight; no
-//! energy is recovered: a bound from above on descent). A landed ABS spends
+//! gap dh at `[abs] climb_mps` and hovers for the rest of the step. The model
+//! says what a climb and a descent cost (the rotary-wing model: a move up
+//! P(0) dt + W dh whatever v_z, the hover power plus the work against
+//! gravity; a move down P(0) dt, the rotors still carry the weight and no
+//! energy is recovered, a bound from above on descent). A landed ABS spends
 //! nothing.
 
-use crate::config::EnergyConfig;
+mod models;
+pub mod rotary_wing;
+
+pub use models::{EnergyEntry, EnergyModelType, MODELS, Models, register};
+pub use rotary_wing::RotaryWing;
+
 use crate::geometry::{Action, Grid, MAX_ACTIONS};
 
-/// The rotary-wing power model of eq. (12), its constants computed once.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Propulsion {
-    /// Blade profile power in hover P0, W.
-    pub p0_w: f64,
-    /// Induced power in hover Pi, W.
-    pub pi_w: f64,
-    /// Mean rotor induced velocity in hover v0, m/s.
-    pub v0_mps: f64,
-    /// Tip speed U_tip, m/s.
-    pub tip_speed_mps: f64,
-    /// (1/2) d0 rho s A, the parasite power's factor of V^3, W s^3/m^3.
-    pub parasite_w_s3_m3: f64,
-    /// Weight W, N.
-    pub weight_n: f64,
-}
+/// An energy model: what flying costs an ABS.
+pub trait EnergyModel: std::fmt::Debug + Send + Sync {
+    /// P(V), W: the power of level flight at speed `v` m/s; P(0) hovering.
+    fn power_w(&self, v: f64) -> f64;
 
-impl Propulsion {
-    /// The model of `[energy]`.
-    pub fn new(e: &EnergyConfig) -> Self {
-        let (rho, s, a) = (e.air_density_kg_m3, e.rotor_solidity, e.rotor_area_m2);
-        Self {
-            p0_w: e.profile_drag / 8.0 * rho * s * a * e.blade_speed_rad_s.powi(3) * e.rotor_radius_m.powi(3),
-            pi_w: (1.0 + e.induced_correction) * e.weight_n.powf(1.5) / (2.0 * rho * a).sqrt(),
-            v0_mps: (e.weight_n / (2.0 * rho * a)).sqrt(),
-            tip_speed_mps: e.tip_speed_mps,
-            parasite_w_s3_m3: 0.5 * e.fuselage_drag_ratio * rho * s * a,
-            weight_n: e.weight_n,
-        }
+    /// The energy of a move up by `dh_m` m in a step of `step_s` s, J.
+    fn climb_j(&self, dh_m: f64, step_s: f64) -> f64;
+
+    /// The energy of a move down by `dh_m` m in a step of `step_s` s, J
+    /// (by default hovering for the step).
+    fn descent_j(&self, dh_m: f64, step_s: f64) -> f64 {
+        let _ = dh_m;
+        self.power_w(0.0) * step_s
     }
 
-    /// P(V), W: the power of level flight at speed `v` m/s (eq. 12).
-    pub fn power_w(&self, v: f64) -> f64 {
-        let v2 = v * v;
-        let w2 = self.v0_mps * self.v0_mps;
-        let blade = self.p0_w * (1.0 + 3.0 * v2 / (self.tip_speed_mps * self.tip_speed_mps));
-        let induced = self.pi_w * ((1.0 + v2 * v2 / (4.0 * w2 * w2)).sqrt() - v2 / (2.0 * w2)).sqrt();
-        blade + induced + self.parasite_w_s3_m3 * v2 * v
-    }
-
-    /// P(0) = P0 + Pi, W: hovering.
-    pub fn hover_w(&self) -> f64 {
+    /// P(0), W: hovering.
+    fn hover_w(&self) -> f64 {
         self.power_w(0.0)
     }
-
-    /// The speed of least power (the endurance speed), m/s, in (0, 60].
-    pub fn min_power_speed(&self) -> f64 {
-        golden_min(|v| self.power_w(v), 0.0, 60.0)
-    }
-
-    /// The speed of most distance per joule (least P(V) / V: the maximum-range
-    /// speed), m/s, in (0, 60].
-    pub fn max_range_speed(&self) -> f64 {
-        golden_min(|v| self.power_w(v) / v, 0.1, 60.0)
-    }
-}
-
-/// The minimiser of a unimodal `f` on [lo, hi] by golden-section search, to
-/// 1e-9 m/s.
-fn golden_min(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (hi - r * (hi - lo), lo + r * (hi - lo));
-    let (mut fa, mut fb) = (f(a), f(b));
-    while hi - lo > 1e-9 {
-        if fa < fb {
-            hi = b;
-            (b, fb) = (a, fa);
-            a = hi - r * (hi - lo);
-            fa = f(a);
-        } else {
-            lo = a;
-            (a, fa) = (b, fb);
-            b = lo + r * (hi - lo);
-            fb = f(b);
-        }
-    }
-    (lo + hi) / 2.0
 }
 
 /// The energy of every move of one step, J, and of the cheapest landing.
@@ -128,7 +65,7 @@ pub const BATTERY_SLACK: f64 = 1e-9;
 impl FlightEnergy {
     /// The moves' energies on `grid` for steps of `step_s` seconds at
     /// `speed_mps`, with the battery `battery_j` (0: none).
-    pub fn new(p: &Propulsion, grid: &Grid, speed_mps: f64, step_s: f64, battery_j: f64) -> Self {
+    pub fn new(p: &dyn EnergyModel, grid: &Grid, speed_mps: f64, step_s: f64, battery_j: f64) -> Self {
         let levels = grid.levels();
         let hover = p.hover_w() * step_s;
         let horizontal_j = p.power_w(speed_mps) * step_s;
@@ -137,7 +74,8 @@ impl FlightEnergy {
         for l in 0..levels {
             for a in Action::ALL {
                 move_j[l * MAX_ACTIONS + a as usize] = match a {
-                    Action::Up if l + 1 < levels => hover + p.weight_n * gap(l),
+                    Action::Up if l + 1 < levels => p.climb_j(gap(l), step_s),
+                    Action::Down if l > 0 => p.descent_j(gap(l - 1), step_s),
                     Action::Up | Action::Down => hover,
                     _ => horizontal_j,
                 };
@@ -223,53 +161,7 @@ pub fn of_moves<'a>(energy: &'a FlightEnergy, grid: &'a Grid, path: &'a [usize])
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn paper() -> Propulsion {
-        Propulsion::new(&EnergyConfig::default())
-    }
-
-    /// The formula of eq. (12) written out again from the paper's symbols.
-    fn eq12(v: f64) -> f64 {
-        let (w, rho, r, a, omega, u_tip, s, d0, k, delta) =
-            (20.0f64, 1.225f64, 0.4f64, 0.503f64, 300.0f64, 120.0f64, 0.05f64, 0.6f64, 0.1f64, 0.012f64);
-        let p0 = delta / 8.0 * rho * s * a * omega.powi(3) * r.powi(3);
-        let pi = (1.0 + k) * w.powf(1.5) / (2.0 * rho * a).sqrt();
-        let v0 = (w / (2.0 * rho * a)).sqrt();
-        p0 * (1.0 + 3.0 * v * v / (u_tip * u_tip))
-            + pi * ((1.0 + v.powi(4) / (4.0 * v0.powi(4))).sqrt() - v * v / (2.0 * v0 * v0)).sqrt()
-            + 0.5 * d0 * rho * s * a * v.powi(3)
-    }
-
-    #[test]
-    fn the_papers_known_points() {
-        let p = paper();
-        // Zeng, Xu and Zhang 2019, Fig. 2 and Section II: hover 168.5 W;
-        // least power about 126 W near 10.2 m/s; maximum range near 18.3 m/s.
-        assert!((p.hover_w() - 168.5).abs() / 168.5 < 0.01, "{}", p.hover_w());
-        assert!((p.p0_w - 79.86).abs() < 0.01 && (p.pi_w - 88.63).abs() < 0.01, "{} {}", p.p0_w, p.pi_w);
-        assert!((p.v0_mps - 4.03).abs() < 0.005, "{}", p.v0_mps);
-        let v_me = p.min_power_speed();
-        assert!((v_me - 10.2).abs() / 10.2 < 0.01, "{v_me}");
-        assert!((p.power_w(v_me) - 126.0).abs() / 126.0 < 0.01, "{}", p.power_w(v_me));
-        let v_mr = p.max_range_speed();
-        assert!((v_mr - 18.3).abs() / 18.3 < 0.01, "{v_mr}");
-        for v in [0.0, 1.0, 5.0, 10.0, 18.3, 30.0] {
-            assert!((p.power_w(v) - eq12(v)).abs() < 1e-9 * eq12(v), "P({v})");
-        }
-        // The stationary points by bisection on a finite difference, apart
-        // from the golden section.
-        let slope = |f: &dyn Fn(f64) -> f64, v: f64| f(v + 1e-6) - f(v - 1e-6);
-        let root = |f: &dyn Fn(f64) -> f64| {
-            let (mut lo, mut hi) = (1.0, 40.0);
-            for _ in 0..60 {
-                let mid = (lo + hi) / 2.0;
-                if slope(f, mid) < 0.0 { lo = mid } else { hi = mid }
-            }
-            lo
-        };
-        assert!((root(&eq12) - v_me).abs() < 1e-3);
-        assert!((root(&|v| eq12(v) / v) - v_mr).abs() < 1e-3);
-    }
+    use crate::energy::rotary_wing::tests::paper;
 
     #[test]
     fn moves_cost_their_power_over_the_step_and_climbs_their_work() {
