@@ -157,6 +157,22 @@ fn kind(c: &Config) -> &'static str {
     }
 }
 
+/// The grid of `c` and each ABS's start and end place: its cell at its
+/// height's level (the lowest where none is given).
+pub(crate) fn places(c: &Config) -> (crate::geometry::Grid, Vec<usize>, Vec<usize>) {
+    let a = &c.area;
+    let mut grid = crate::geometry::Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
+    if c.abs.altitudes_m.len() > 1 {
+        grid = grid.with_levels(c.abs.altitudes_m.clone());
+    }
+    let cell =
+        |p: &[f64; 2], h: Option<&f64>| grid.place(grid.snap(*p), h.and_then(|&h| grid.level_at(h)).unwrap_or(0));
+    let (hs, he) = (&c.abs.start_height_m, &c.abs.end_height_m);
+    let start = c.abs.start.iter().enumerate().map(|(j, p)| cell(p, hs.get(j))).collect();
+    let end = c.abs.end.iter().enumerate().map(|(j, p)| cell(p, he.get(j))).collect();
+    (grid, start, end)
+}
+
 /// The optimum's DP of `c` (compare, study), without the process base.
 pub fn optimum(c: &Config) -> Estimate {
     let mut e = Estimate::default();
@@ -166,20 +182,14 @@ pub fn optimum(c: &Config) -> Estimate {
     let j = c.abs.start.len();
     if j == 2 {
         let pairs = cells.saturating_mul(cells);
-        let a = &c.area;
-        let mut grid = crate::geometry::Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
-        if levels > 1 {
-            grid = grid.with_levels(c.abs.altitudes_m.clone());
-        }
-        // Each ABS's start and end place: its cell at its height's level
-        // (the lowest where none is given).
-        let cell = |p: &[[f64; 2]], h: &[f64], j: usize| {
-            grid.place(grid.snap(p[j]), h.get(j).and_then(|&h| grid.level_at(h)).unwrap_or(0))
-        };
-        let (hs, he) = (&c.abs.start_height_m, &c.abs.end_height_m);
-        let start = [cell(&c.abs.start, hs, 0), cell(&c.abs.start, hs, 1)];
-        let end = [cell(&c.abs.end, he, 0), cell(&c.abs.end, he, 1)];
-        let layers = crate::planning::optimum::prune::Layers::of(&grid, start, end, c.flight.steps, c.flight.steps);
+        let (grid, start, end) = places(c);
+        let layers = crate::planning::optimum::prune::Layers::of(
+            &grid,
+            [start[0], start[1]],
+            [end[0], end[1]],
+            c.flight.steps,
+            c.flight.steps,
+        );
         let (states, most) = (layers.len() as u64, layers.widest() as u64);
         e.add(
             format!("optimum: joint positions' rates, bounds, mixed rates and best through, 4 x {cells}^2 x 8 B"),
@@ -190,6 +200,25 @@ pub fn optimum(c: &Config) -> Estimate {
             states.saturating_mul(5),
         );
         e.add(format!("optimum: joint DP values of two steps, 2 x {most} x 8 B"), most.saturating_mul(16));
+    } else if let Some(size) = crate::planning::optimum::exact_size(c) {
+        e.add(
+            format!(
+                "optimum (exact DP, J = {j}): the {} states of every subset still flying, value and move, 10 B each",
+                size.states
+            ),
+            size.states.saturating_mul(10),
+        );
+        e.add(
+            format!("optimum (exact DP, J = {j}): every subset's positions' rates and marks, {} x 9 B", size.table),
+            size.table.saturating_mul(9),
+        );
+        e.add(
+            format!(
+                "optimum (exact DP, J = {j}): the list of at most {} positions to compute, 8 B each",
+                size.positions
+            ),
+            size.positions.saturating_mul(8),
+        );
     } else {
         e.add(
             format!("optimum: single-ABS DP tables, {j} x {t} steps x {cells} cells x 9 B"),

@@ -16,11 +16,21 @@ section! {
         /// within 4 moves of the ABS and one per 2 x 2 block beyond; > 0: one per 4 x 4 block
         /// beyond this many moves (fewer rate evaluations, a faster re-plan; 0: never).
         mpc_far_moves: usize = 0,
+        /// How the optimum of three or more ABSs is found: "auto" (the exact DP over every
+        /// subset of ABSs still flying where it computes at most 1,000,000 positions' rates
+        /// in at most 2 GiB, else best response), "exact" (the exact DP whatever its size;
+        /// refused before it runs when its memory estimate is above the limit) or
+        /// "best-response" (each ABS's best flight against the others' until none improves; not
+        /// proven). J <= 2 is always the exact DP.
+        optimum: String = AUTO.to_string(),
     }
     rest
     /// The own keys of the objectives registered from outside the library.
     objectives: ObjectiveKeys
 }
+
+/// `[eval] optimum`'s default.
+pub const AUTO: &str = "auto";
 
 /// The own `[eval]` keys of the objectives registered from outside the
 /// library, as given (each objective reads its own, with its defaults).

@@ -108,7 +108,7 @@ pub use allocation::{AllocationConfig, Interference, Method};
 pub use area::AreaConfig;
 pub use channel::{ChannelConfig, Fading, MapLosses, ModelKeys};
 pub use energy::EnergyConfig;
-pub use eval::EvalConfig;
+pub use eval::{AUTO as OPTIMUM_AUTO, EvalConfig};
 pub use flight::{Arrival, FlightConfig};
 pub use gbs::GbsConfig;
 pub use layers::{EXTENDS, FILE_KEYS, lexically_normal};

@@ -589,6 +589,7 @@ impl Config {
         map_clearances(c, &grid, &users, channel.as_ref())?;
         let (abs_gain, gbs_gain) = mean_gains(c, &grid, &users, channel.as_ref(), gbs.as_ref())?;
         let objective = objective(c, step_s)?;
+        crate::planning::optimum::check_method(c)?;
         let (b, al) = (&c.abs, &c.allocation);
         Ok(Arc::new(Scenario {
             config: c.clone(),

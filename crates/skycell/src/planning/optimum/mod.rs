@@ -11,11 +11,17 @@
 //! - J = 1: a DP over (t, cell), exact (`single.rs`);
 //! - J = 2: a DP over (t, cell_1, cell_2), exact for the oracle's rates
 //!   (`joint.rs`);
-//! - J > 2: the best-response DP, not a proven optimum (`best_response.rs`).
+//! - J = 3 and 4, where it fits (`[eval] optimum`): a DP over (t, the cells
+//!   of the ABSs still flying) for every subset of them, exact
+//!   (`exact.rs`);
+//! - else, J > 2: the best-response DP, not a proven optimum
+//!   (`best_response.rs`).
 
 pub(crate) mod best_response;
 pub use best_response::selfish_equilibrium;
 
+mod exact;
+pub use exact::{AUTO_BYTES, AUTO_POSITIONS, MAX_ABS, METHODS, Size};
 mod joint;
 pub mod lagrange;
 pub(crate) mod prune;
@@ -40,8 +46,8 @@ pub struct Optimum {
     /// Its expected average sum-rate (total / T), bits/s/Hz, under the
     /// oracle's rates.
     pub value: f64,
-    /// Whether this is the proven optimum (J <= 2) or a best-response fixed
-    /// point (J > 2).
+    /// Whether this is the proven optimum (J <= 2, or the exact DP of
+    /// J >= 3) or a best-response fixed point.
     pub proven: bool,
     /// Fading samples per expectation.
     pub samples: usize,
@@ -75,7 +81,8 @@ pub struct ObjectiveValue {
 /// What the optimum reports about itself in `compare.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct OptimumInfo {
-    /// Proven optimum (J <= 2) or best-response fixed point (J > 2).
+    /// Proven optimum (J <= 2, or the exact DP of J >= 3) or best-response
+    /// fixed point.
     pub proven: bool,
     /// Wall time of the DP, seconds (not reproducible).
     pub wall_s: f64,
@@ -190,6 +197,24 @@ pub fn prices(n: usize) -> String {
     if n == 1 { "1 price".into() } else { format!("{n} prices") }
 }
 
+/// The size of the exact DP of J >= 3 (over every subset of ABSs still
+/// flying) when `[eval] optimum` chooses it for the config; None when the
+/// optimum is best response or J <= 2.
+pub fn exact_size(c: &crate::config::Config) -> Option<Size> {
+    exact::chosen(c)
+}
+
+/// Checks `[eval] optimum` against the config (a known value that applies).
+pub(crate) fn check_method(c: &crate::config::Config) -> Result<(), crate::error::ConfigError> {
+    exact::check(c)
+}
+
+/// Whether the optimum of the scenario is proven: J <= 2, or the exact DP
+/// of J >= 3 ran.
+fn proves(sc: &Scenario) -> bool {
+    sc.num_abs <= 2 || exact::chosen(&sc.config).is_some()
+}
+
 /// What the optimum of a scenario depends on, as canonical JSON: the
 /// scenario's keys (all but `[learning]`, `[reward]` and `[eval]`, which the
 /// optimum does not read: it forbids collisions whatever the RL reward),
@@ -207,6 +232,10 @@ pub fn cache_key(sc: &Scenario, samples: usize) -> String {
     // sum-rate, so the sum-rate optima keep their keys.
     if !sc.objective.is_sum_rate() {
         map.insert("objective".into(), serde_json::to_value(&sc.objective).expect("a measure serialises"));
+    }
+    // J >= 3: whether the exact DP ran (best response's keys unchanged).
+    if sc.num_abs > 2 && proves(sc) {
+        map.insert("exact".into(), serde_json::Value::Bool(true));
     }
     serde_json::json!({ "dp": DP_VERSION, "samples": samples, "scenario": c }).to_string()
 }
@@ -253,7 +282,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), crate::error
     if efficient != info.objective.is_some() {
         return Err(disagree("its objective is not the scenario's".into()));
     }
-    if info.proven != (j_n <= 2) && !repaired && !efficient {
+    if info.proven != proves(sc) && !repaired && !efficient {
         return Err(disagree(format!("proven = {} for J = {j_n}", info.proven)));
     }
     if battery.is_some() && !info.paths.iter().all(|p| sc.energy.fits(&sc.grid, p)) {
@@ -343,7 +372,7 @@ impl Planner for OptimumPlanner {
     }
 
     fn about(&self) -> &'static str {
-        "dynamic programming over joint trajectories: exact for J <= 2, best response for J > 2"
+        "dynamic programming over joint trajectories: exact for J <= 2 and, where it fits, J = 3 and 4 ([eval] optimum); else best response"
     }
 
     fn role(&self) -> Role {
@@ -392,6 +421,7 @@ pub fn optimum(sc: &Arc<Scenario>, samples: usize) -> Optimum {
             let opt = dp.optimum();
             finish(opt, &mut dp)
         }
+        _ if proves(sc) => exact::optimum_exact(sc, samples),
         _ => {
             let mut opt = best_response::best_response_dp(sc, samples);
             if !fits(&opt) {

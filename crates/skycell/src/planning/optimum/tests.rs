@@ -131,7 +131,7 @@ fn two_abs_dp_equals_brute_force() {
 
 #[test]
 fn best_response_dp_is_no_worse_than_its_start_and_lands() {
-    let sc = tiny(&[(0, 0), (3, 3), (0, 3)], &[(3, 1), (0, 2), (2, 0)], 7);
+    let sc = with_method(&tiny(&[(0, 0), (3, 3), (0, 3)], &[(3, 1), (0, 2), (2, 0)], 7), "best-response");
     let opt = optimum(&sc, 4);
     assert!(!opt.proven);
     let mut oracle = Oracle::new(&sc, 4);
@@ -642,4 +642,200 @@ fn with_one_abs_the_energy_efficiency_optimum_equals_brute_force() {
     let e = opt.objective.unwrap();
     assert!(opt.proven && (e.value - best).abs() < 1e-9 * best, "dinkelbach {} brute {best}", e.value);
     assert!(e.bound >= e.value && e.bound <= best * (1.0 + 1e-6));
+}
+
+/// The best value of every landing, collision-free joint flight, by
+/// enumeration (any J), with the oracle's answers memoised.
+fn brute_joint(sc: &Arc<Scenario>, samples: usize) -> f64 {
+    let all: Vec<Vec<Vec<usize>>> = (0..sc.num_abs).map(|j| all_paths(sc, j)).collect();
+    let mut oracle = Oracle::new(sc, samples);
+    let mut memo = std::collections::BTreeMap::new();
+    let mut pick = vec![0usize; sc.num_abs];
+    let mut best = NEG;
+    loop {
+        let paths: Vec<&Vec<usize>> = (0..sc.num_abs).map(|j| &all[j][pick[j]]).collect();
+        let clash = (0..paths.len()).any(|a| (a + 1..paths.len()).any(|b| collides(paths[a], paths[b], sc.steps)));
+        if !clash {
+            best = best.max(memo_value(sc, &paths, &mut oracle, &mut memo));
+        }
+        let mut j = sc.num_abs;
+        loop {
+            if j == 0 {
+                return best;
+            }
+            j -= 1;
+            pick[j] += 1;
+            if pick[j] < all[j].len() {
+                break;
+            }
+            pick[j] = 0;
+        }
+    }
+}
+
+#[test]
+fn the_exact_dp_of_three_abss_equals_brute_force() {
+    let cases: [TinyPair; 6] = [
+        (vec![(0, 0), (3, 0), (0, 3)], vec![(2, 2), (0, 1), (3, 3)], 5),
+        (vec![(0, 0), (1, 0), (2, 0)], vec![(1, 2), (3, 2), (0, 2)], 5),
+        (vec![(1, 1), (2, 1), (1, 2)], vec![(2, 2), (1, 1), (2, 1)], 4),
+        (vec![(0, 3), (1, 3), (2, 3)], vec![(3, 0), (2, 1), (3, 2)], 6),
+        (vec![(0, 2), (1, 3), (3, 3)], vec![(1, 0), (0, 0), (3, 1)], 6),
+        (vec![(2, 2), (2, 3), (3, 2)], vec![(3, 0), (1, 1), (0, 3)], 5),
+    ];
+    for (starts, ends, steps) in cases {
+        let sc = tiny(&starts, &ends, steps);
+        let opt = exact::optimum_exact(&sc, 4);
+        let best = brute_joint(&sc, 4);
+        let total = opt.value * steps as f64;
+        assert!(opt.proven && (total - best).abs() < 1e-9 * best, "{starts:?}: dp {total} brute {best}");
+        // Its plan is a landing, collision-free flight worth the value.
+        let mut oracle = Oracle::new(&sc, 4);
+        let v = plan_value(&sc, &opt.plan, &mut oracle);
+        assert!((v - best).abs() < 1e-9 * best, "{starts:?}: plan {v} brute {best}");
+        assert_eq!(first_shared(steps, &opt.plan.paths), None);
+        for (j, p) in opt.plan.paths.iter().enumerate() {
+            assert_eq!(*p.last().unwrap(), sc.end[j]);
+            assert!(p.len() - 1 <= steps && p.windows(2).all(|w| sc.grid.manhattan(w[0], w[1]) == 1));
+        }
+        assert!(opt.upper_bound * (1.0 + 1e-12) >= opt.value, "the bound lies above");
+    }
+}
+
+#[test]
+fn the_exact_dp_gives_the_pair_dps_optimum_for_two_abss_and_the_single_dps_for_one() {
+    for (starts, ends, steps) in tiny_pairs() {
+        let sc = tiny(&starts, &ends, steps);
+        let (a, b) = (exact::optimum_exact(&sc, 6), optimum(&sc, 6));
+        assert!((a.value - b.value).abs() <= 1e-12 * b.value, "{starts:?}: {} vs {}", a.value, b.value);
+    }
+    let sc = tiny(&[(0, 0)], &[(3, 2)], 9);
+    let (a, b) = (exact::optimum_exact(&sc, 8), optimum(&sc, 8));
+    assert!((a.value - b.value).abs() <= 1e-12 * b.value && a.plan.paths == b.plan.paths);
+}
+
+#[test]
+fn the_exact_dp_over_levels_and_of_four_abss_equals_brute_force() {
+    let levels =
+        tiny_3d(&[(0, 0, 50.0), (2, 0, 120.0), (0, 2, 200.0)], &[(2, 2, 50.0), (0, 1, 50.0), (1, 0, 120.0)], 5, 0.0);
+    let four = tiny(&[(0, 0), (3, 0), (0, 3), (3, 3)], &[(1, 2), (2, 2), (2, 1), (1, 1)], 4);
+    for sc in [levels, four] {
+        let opt = exact::optimum_exact(&sc, 4);
+        let (total, best) = (opt.value * sc.steps as f64, brute_joint(&sc, 4));
+        assert!((total - best).abs() < 1e-9 * best, "J = {}: dp {total} brute {best}", sc.num_abs);
+        let v = plan_value(&sc, &opt.plan, &mut Oracle::new(&sc, 4));
+        assert!((v - best).abs() < 1e-9 * best && first_shared(sc.steps, &opt.plan.paths).is_none());
+    }
+}
+
+/// The scenario with `[eval] optimum = method`.
+fn with_method(sc: &Arc<Scenario>, method: &str) -> Arc<Scenario> {
+    let mut c = sc.config().clone();
+    c.eval.optimum = method.into();
+    c.validate().unwrap()
+}
+
+#[test]
+fn three_abss_are_proven_by_the_exact_dp_and_its_report_verifies() {
+    let sc = tiny(&[(0, 2), (1, 3), (3, 3)], &[(1, 0), (0, 0), (3, 1)], 6);
+    let (exact, br) = (optimum(&sc, 4), optimum(&with_method(&sc, "best-response"), 4));
+    assert!(exact.proven && !br.proven && exact.value >= br.value * (1.0 - 1e-12));
+    let info = OptimumInfo::of(&sc, &exact, 0.0);
+    assert_eq!(verify(&sc, &info), Ok(()));
+    // A best response's report is not the exact DP's, nor the other way.
+    assert!(verify(&with_method(&sc, "best-response"), &info).is_err());
+    assert!(verify(&sc, &OptimumInfo::of(&sc, &br, 0.0)).is_err());
+    // The two are cached apart; J = 2's key has no `exact`.
+    assert_ne!(cache_key(&sc, 4), cache_key(&with_method(&sc, "best-response"), 4));
+    let pair = tiny(&[(0, 0), (3, 3)], &[(3, 1), (0, 2)], 6);
+    assert!(!cache_key(&pair, 4).contains("\"exact\":true") && cache_key(&sc, 4).contains("\"exact\":true"));
+}
+
+#[test]
+fn the_exact_dps_size_is_counted_before_it_runs() {
+    // A 6 x 6 grid, three ABSs: the positions counted bound those computed,
+    // within 20% (the count includes two ABSs in one cell).
+    let mut c = tiny(&[(0, 0), (3, 0), (0, 3)], &[(2, 2), (0, 1), (3, 3)], 5).config().clone();
+    c.area.grid = 6;
+    c.area.x_max = 600.0;
+    c.area.y_max = 600.0;
+    c.abs.start = vec![[50.0, 50.0], [550.0, 50.0], [250.0, 50.0]];
+    c.abs.end = vec![[550.0, 550.0], [50.0, 550.0], [350.0, 550.0]];
+    c.flight.steps = 14;
+    let sc = c.validate().unwrap();
+    let size = exact_size(&c).expect("auto runs the exact DP at this size");
+    let opt = optimum(&sc, 2);
+    let computed = opt.positions_evaluated as u64;
+    assert!(size.positions >= computed && size.positions as f64 <= 1.2 * computed as f64, "{size:?} vs {computed}");
+    assert!(
+        size.states >= opt.states as u64 && size.states as f64 <= 1.2 * opt.states as f64,
+        "{size:?} vs {}",
+        opt.states
+    );
+    // The positions counted, by enumeration: for every subset, the
+    // positions its members all fly at one step t >= 1.
+    let geo = exact::geometry(&sc);
+    let mut count = 0u64;
+    for mask in 1usize..8 {
+        let members: Vec<usize> = (0..3).filter(|&j| mask & (1 << j) != 0).collect();
+        let first = (0..3)
+            .filter(|&k| mask & (1 << k) == 0)
+            .map(|k| sc.grid.manhattan(sc.start[k], sc.end[k]))
+            .max()
+            .unwrap_or(0);
+        let c_n = sc.grid.places();
+        let mut seen = std::collections::BTreeSet::new();
+        for t in first.max(1)..=sc.steps {
+            let fly: Vec<Vec<usize>> = members
+                .iter()
+                .map(|&j| (0..c_n).filter(|&c| can_fly(geo.grid, sc.start[j], sc.end[j], sc.steps, c, t)).collect())
+                .collect();
+            let mut idx = vec![0usize; members.len()];
+            if fly.iter().any(|f| f.is_empty()) {
+                continue;
+            }
+            loop {
+                seen.insert(idx.iter().zip(&fly).map(|(&i, f)| f[i]).collect::<Vec<_>>());
+                let mut k = members.len();
+                while k > 0 {
+                    k -= 1;
+                    idx[k] += 1;
+                    if idx[k] < fly[k].len() {
+                        break;
+                    }
+                    idx[k] = 0;
+                    if k == 0 {
+                        k = usize::MAX;
+                        break;
+                    }
+                }
+                if k == usize::MAX {
+                    break;
+                }
+            }
+        }
+        count += seen.len() as u64;
+    }
+    assert_eq!(size.positions, count);
+}
+
+#[test]
+fn an_optimum_method_that_does_not_apply_is_refused_by_key() {
+    let three = tiny(&[(0, 0), (3, 0), (0, 3)], &[(2, 2), (0, 1), (3, 3)], 5).config().clone();
+    let pair = tiny(&[(0, 0), (3, 3)], &[(3, 1), (0, 2)], 6).config().clone();
+    let refused = |c: &Config, method: &str, rule: &str| {
+        let mut c = c.clone();
+        c.eval.optimum = method.into();
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("[eval] optimum") && e.contains(&format!("\"{method}\"")) && e.contains(rule), "{e}");
+    };
+    refused(&three, "fastest", "one of auto, exact, best-response");
+    refused(&pair, "best-response", "three or more ABSs");
+    let mut moving = three.clone();
+    moving.users.mobility = "random-walk".into();
+    refused(&moving, "exact", "stand still");
+    let mut battery = three.clone();
+    battery.abs.altitudes_m = vec![50.0, 100.0];
+    battery.abs.battery_j = 1e6;
+    refused(&battery, "exact", "battery");
 }
