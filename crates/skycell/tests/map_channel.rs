@@ -85,3 +85,37 @@ fn with_3gpp_losses_the_map_picks_the_models_los_or_nlos_path_loss() {
     // The NLoS loss is the larger here, as the report's curves have it.
     assert!(uma_db(100.0, d, false) > uma_db(100.0, d, true));
 }
+
+#[test]
+fn on_munich_the_march_by_blocks_decides_every_link_as_the_pixel_march() {
+    // configs/munich.toml's map: every (place, user) link of the scenario,
+    // the GBS's, and 20,000 links from random places in the air to random
+    // ground points (users who move go anywhere).
+    let mut c = Config::from_toml_str(include_str!("../../../configs/munich.toml")).unwrap();
+    c.channel.map = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/munich/munich.npy").into();
+    let sc = c.validate().unwrap();
+    let channel = sc.channel().map().expect("a map scenario");
+    let (map, grid) = (&channel.map, sc.grid());
+    let mut links: Vec<([f64; 2], f64, [f64; 2])> = Vec::new();
+    for place in 0..grid.places() {
+        for &u in sc.users() {
+            links.push((grid.centre(place), grid.height_m(place), u));
+        }
+    }
+    let mut seed = 7u64;
+    let mut unit = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (x, y) = (c.area.x_max - c.area.x_min, c.area.y_max - c.area.y_min);
+    for _ in 0..20_000 {
+        let from = [c.area.x_min + unit() * x, c.area.y_min + unit() * y];
+        let to = [c.area.x_min + unit() * x, c.area.y_min + unit() * y];
+        links.push((from, 30.0 + unit() * 270.0, to));
+    }
+    let blocked = links.iter().filter(|&&(f, h, t)| !map.sees(f, h, t)).count();
+    for &(f, h, t) in &links {
+        assert_eq!(channel.sees(f, h, t), map.sees(f, h, t), "{f:?} at {h} m to {t:?}");
+    }
+    assert!(blocked > links.len() / 10 && blocked < links.len() * 9 / 10, "{blocked} of {} blocked", links.len());
+}

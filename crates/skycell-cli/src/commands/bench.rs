@@ -43,7 +43,7 @@ fn map_speed(sc: &skycell::scenario::Scenario, pool: &rayon::ThreadPool) -> Opti
                 .into_par_iter()
                 .map(|place| {
                     let (c, h) = (sc.grid().centre(place), sc.grid().height_m(place));
-                    sc.users().iter().filter(|&&u| m.map.sees(c, h, u)).count()
+                    sc.users().iter().filter(|&&u| m.sees(c, h, u)).count()
                 })
                 .sum()
         });

@@ -191,10 +191,15 @@ impl HeightMap {
     /// Whether the segment from `a` to `b` (x, y, height, metres) clears
     /// every building (see the module's rule).
     pub fn line_of_sight(&self, a: [f64; 3], b: [f64; 3]) -> bool {
+        self.line_of_sight_in(None, a, b)
+    }
+
+    /// [`Self::line_of_sight`], skipping with `blocks` (of this map) every
+    /// block of pixels the segment passes above: the same decision.
+    pub fn line_of_sight_in(&self, blocks: Option<&Blocks>, a: [f64; 3], b: [f64; 3]) -> bool {
         let to_px = |p: [f64; 3]| ((p[0] - self.origin_m[0]) / self.pixel_m, (p[1] - self.origin_m[1]) / self.pixel_m);
         let ((u0, v0), (u1, v1)) = (to_px(a), to_px(b));
         let (du, dv, dz) = (u1 - u0, v1 - v0, b[2] - a[2]);
-        let z = |t: f64| a[2] + t * dz;
         if du == 0.0 && dv == 0.0 {
             // Straight up: the lowest roof among the pixels whose closed
             // squares hold the point.
@@ -211,41 +216,10 @@ impl HeightMap {
         if du == 0.0 && u0.fract() == 0.0 || dv == 0.0 && v0.fract() == 0.0 {
             return self.along_boundary(u0, v0, du, dv, a[2], dz);
         }
-        let (mut c, mut r) = (u0.floor() as i64, v0.floor() as i64);
-        let (end_c, end_r) = (u1.floor() as i64, v1.floor() as i64);
-        let (step_c, step_r) = (if du > 0.0 { 1 } else { -1 }, if dv > 0.0 { 1 } else { -1 });
-        // Parameter of the next column and row boundary, and per pixel.
-        let next = |p0: f64, d: f64, cell: i64| {
-            if d > 0.0 {
-                ((cell + 1) as f64 - p0) / d
-            } else if d < 0.0 {
-                (cell as f64 - p0) / d
-            } else {
-                f64::INFINITY
-            }
-        };
-        let (mut t_c, mut t_r) = (next(u0, du, c), next(v0, dv, r));
-        let mut t_in = 0.0;
-        loop {
-            let t_out = t_c.min(t_r).min(1.0);
-            if t_out > t_in && z(t_in).min(z(t_out)) < self.pixel(c, r) {
-                return false;
-            }
-            if t_out >= 1.0 || (c == end_c && r == end_r) {
-                return true;
-            }
-            t_in = t_out;
-            if t_c == t_r {
-                (c, r) = (c + step_c, r + step_r);
-                t_c = next(u0, du, c);
-                t_r = next(v0, dv, r);
-            } else if t_c < t_r {
-                c += step_c;
-                t_c = next(u0, du, c);
-            } else {
-                r += step_r;
-                t_r = next(v0, dv, r);
-            }
+        let seg = Segment::new(u0, v0, u1, v1, a[2], dz);
+        match blocks {
+            None => seg.fine(self, 0.0, 1.0) != Fine::Blocked,
+            Some(b) => seg.by_blocks(self, b),
         }
     }
 
@@ -276,6 +250,187 @@ impl HeightMap {
     }
 }
 
+/// Side of a block of [`Blocks`], pixels.
+const BLOCK: i64 = 8;
+
+/// The highest roof of every [`BLOCK`] x [`BLOCK`] block of a map's pixels
+/// (block (0, 0) holds pixels 0..BLOCK of row and column): the march skips a
+/// block its segment passes above. A block's pixels lie inside it, so the
+/// segment's stretch over each of them lies inside its stretch over the
+/// block, and its height along a stretch is linear: where the lower of its
+/// heights at the block's entry and exit is at least the block's highest
+/// roof, no pixel of the block blocks it (the module's rule), and the
+/// decision is the pixel march's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blocks {
+    rows: i64,
+    cols: i64,
+    max: Vec<f64>,
+}
+
+impl Blocks {
+    /// The blocks of `map`.
+    pub fn of(map: &HeightMap) -> Self {
+        let (rows, cols) = ((map.rows as i64 + BLOCK - 1) / BLOCK, (map.cols as i64 + BLOCK - 1) / BLOCK);
+        let mut max = vec![0.0f64; (rows * cols) as usize];
+        for r in 0..map.rows {
+            for c in 0..map.cols {
+                let i = (r as i64 / BLOCK * cols + c as i64 / BLOCK) as usize;
+                max[i] = max[i].max(map.heights_m[r * map.cols + c]);
+            }
+        }
+        Self { rows, cols, max }
+    }
+
+    /// The highest roof of block (column `c`, row `r`); 0 outside the map.
+    #[inline]
+    fn at(&self, c: i64, r: i64) -> f64 {
+        if c < 0 || r < 0 || c >= self.cols || r >= self.rows { 0.0 } else { self.max[(r * self.cols + c) as usize] }
+    }
+}
+
+/// A segment in pixel units, not vertical and not on a boundary line: from
+/// (u0, v0) at height z0 to (u1, v1) at z0 + dz.
+struct Segment {
+    u0: f64,
+    v0: f64,
+    du: f64,
+    dv: f64,
+    z0: f64,
+    dz: f64,
+    step: [i64; 2],
+    end: [i64; 2],
+}
+
+/// How a stretch of a segment's march ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fine {
+    /// A pixel blocks it.
+    Blocked,
+    /// Clear to the stretch's end.
+    Clear,
+    /// Clear to the segment's end.
+    Done,
+}
+
+impl Segment {
+    fn new(u0: f64, v0: f64, u1: f64, v1: f64, z0: f64, dz: f64) -> Self {
+        let (du, dv) = (u1 - u0, v1 - v0);
+        let step = [if du > 0.0 { 1 } else { -1 }, if dv > 0.0 { 1 } else { -1 }];
+        Self { u0, v0, du, dv, z0, dz, step, end: [u1.floor() as i64, v1.floor() as i64] }
+    }
+
+    #[inline]
+    fn z(&self, t: f64) -> f64 {
+        self.z0 + t * self.dz
+    }
+
+    /// The parameter at which the segment leaves cell `cell` of axis `k`
+    /// (0: columns, 1: rows), in its direction (infinite if it does not
+    /// move along the axis).
+    #[inline]
+    fn exit(&self, k: usize, cell: i64) -> f64 {
+        let (p0, d) = if k == 0 { (self.u0, self.du) } else { (self.v0, self.dv) };
+        if d > 0.0 {
+            ((cell + 1) as f64 - p0) / d
+        } else if d < 0.0 {
+            (cell as f64 - p0) / d
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The cell of axis `k` the march is in from parameter `t` on: the one
+    /// it entered at or before t and leaves after it.
+    fn cell_at(&self, k: usize, t: f64) -> i64 {
+        let (p0, d) = if k == 0 { (self.u0, self.du) } else { (self.v0, self.dv) };
+        let start = p0.floor() as i64;
+        if d == 0.0 || t == 0.0 {
+            return start;
+        }
+        let mut c = (p0 + t * d).floor() as i64;
+        while self.exit(k, c) <= t {
+            c += self.step[k];
+        }
+        while c != start && self.exit(k, c - self.step[k]) > t {
+            c -= self.step[k];
+        }
+        c
+    }
+
+    /// The pixel march over the stretch [t0, t1] (t0 a crossing of the
+    /// march or 0): the pixels the segment crosses there, in order (a
+    /// digital differential analyser on exact crossing parameters, stepping
+    /// diagonally through a pixel corner).
+    fn fine(&self, map: &HeightMap, t0: f64, t1: f64) -> Fine {
+        let (mut c, mut r) = (self.cell_at(0, t0), self.cell_at(1, t0));
+        let (mut t_c, mut t_r) = (self.exit(0, c), self.exit(1, r));
+        let mut t_in = t0;
+        loop {
+            let t_out = t_c.min(t_r).min(1.0);
+            if t_out > t_in && self.z(t_in).min(self.z(t_out)) < map.pixel(c, r) {
+                return Fine::Blocked;
+            }
+            if t_out >= 1.0 || (c == self.end[0] && r == self.end[1]) {
+                return Fine::Done;
+            }
+            if t_out >= t1 {
+                return Fine::Clear;
+            }
+            t_in = t_out;
+            if t_c == t_r {
+                (c, r) = (c + self.step[0], r + self.step[1]);
+                (t_c, t_r) = (self.exit(0, c), self.exit(1, r));
+            } else if t_c < t_r {
+                c += self.step[0];
+                t_c = self.exit(0, c);
+            } else {
+                r += self.step[1];
+                t_r = self.exit(1, r);
+            }
+        }
+    }
+
+    /// The parameter at which the segment leaves block `b` of axis `k`.
+    #[inline]
+    fn block_exit(&self, k: usize, b: i64) -> f64 {
+        self.exit(k, if self.step[k] > 0 { b * BLOCK + BLOCK - 1 } else { b * BLOCK })
+    }
+
+    /// The march block by block: a block the segment passes above is
+    /// skipped, the pixels of the others marched ([`Blocks`]).
+    fn by_blocks(&self, map: &HeightMap, blocks: &Blocks) -> bool {
+        let (mut bc, mut br) = ((self.u0.floor() as i64).div_euclid(BLOCK), (self.v0.floor() as i64).div_euclid(BLOCK));
+        let end = [self.end[0].div_euclid(BLOCK), self.end[1].div_euclid(BLOCK)];
+        let (mut t_c, mut t_r) = (self.block_exit(0, bc), self.block_exit(1, br));
+        let mut t_in = 0.0;
+        loop {
+            let t_out = t_c.min(t_r).min(1.0);
+            if t_out > t_in && self.z(t_in).min(self.z(t_out)) < blocks.at(bc, br) {
+                match self.fine(map, t_in, t_out) {
+                    Fine::Blocked => return false,
+                    Fine::Done => return true,
+                    Fine::Clear => {}
+                }
+            }
+            if t_out >= 1.0 || (bc == end[0] && br == end[1]) {
+                return true;
+            }
+            t_in = t_out;
+            if t_c == t_r {
+                (bc, br) = (bc + self.step[0], br + self.step[1]);
+                (t_c, t_r) = (self.block_exit(0, bc), self.block_exit(1, br));
+            } else if t_c < t_r {
+                bc += self.step[0];
+                t_c = self.block_exit(0, bc);
+            } else {
+                br += self.step[1];
+                t_r = self.block_exit(1, br);
+            }
+        }
+    }
+}
+
 /// The map channel: line of sight from the map, then the LoS or NLoS path
 /// loss of `losses` (`[channel] map_losses`).
 #[derive(Debug, Clone, PartialEq)]
@@ -284,6 +439,8 @@ pub struct MapChannel {
     pub map: Arc<HeightMap>,
     /// The losses of LoS and NLoS links.
     pub losses: LinkLosses,
+    /// The map's blocks, for the march.
+    blocks: Arc<Blocks>,
 }
 
 /// What a map's LoS and NLoS links lose (`[channel] map_losses`).
@@ -306,13 +463,26 @@ impl LinkLosses {
 }
 
 impl MapChannel {
+    /// The channel of `map` with `losses`.
+    pub fn new(map: Arc<HeightMap>, losses: LinkLosses) -> Self {
+        let blocks = Arc::new(Blocks::of(&map));
+        Self { map, losses, blocks }
+    }
+
+    /// Whether a transmitter `height_m` above `from` sees a user on the
+    /// ground at `to` ([`HeightMap::sees`], by blocks).
+    #[inline]
+    pub fn sees(&self, from: [f64; 2], height_m: f64, to: [f64; 2]) -> bool {
+        self.map.line_of_sight_in(Some(&self.blocks), [from[0], from[1], height_m], [to[0], to[1], 0.0])
+    }
+
     /// Path loss (linear) of the link from (`from`, `height_m`) to a ground
     /// user at `to`: the LoS loss if the map gives line of sight, else the
     /// NLoS loss.
     pub fn path_loss(&self, from: [f64; 2], height_m: f64, to: [f64; 2]) -> f64 {
         let horizontal = super::horizontal_m(from, to);
         let losses = self.losses.channel();
-        if self.map.sees(from, height_m, to) {
+        if self.sees(from, height_m, to) {
             losses.path_loss_los(height_m, horizontal)
         } else {
             losses.path_loss_nlos(height_m, horizontal)

@@ -20,7 +20,7 @@ pub(crate) static MODEL: BuiltinModel = builtin(
     MODEL_NAME,
     "line of sight from a building map",
     &["map", "map_origin_m", "map_pixel_m", "map_losses", "eta_los", "eta_nlos"],
-    |c| Ok(Arc::new(MapChannel { map: Arc::new(building_map(c)?), losses: map_losses(c)? })),
+    |c| Ok(Arc::new(MapChannel::new(Arc::new(building_map(c)?), map_losses(c)?))),
 );
 
 impl Channel for MapChannel {

@@ -124,3 +124,44 @@ fn npy_round_trips_and_bad_files_are_named() {
     neg.heights_m[0] = -1.0;
     assert!(err(&neg.to_npy()).contains("-1"));
 }
+
+#[test]
+fn the_march_by_blocks_decides_as_the_pixel_march() {
+    let mut rng = SimRng::seed_from_u64(12);
+    let (mut blocked, mut clear) = (0, 0);
+    for case in 0..20_000 {
+        let (rows, cols) = (1 + (unit_f64(&mut rng) * 40.0) as usize, 1 + (unit_f64(&mut rng) * 40.0) as usize);
+        // Low streets and a few towers, so that blocks are skipped and not.
+        let heights_m = (0..rows * cols)
+            .map(|_| {
+                let u = unit_f64(&mut rng);
+                if u < 0.6 {
+                    0.0
+                } else if u < 0.97 {
+                    (unit_f64(&mut rng) * 20.0).round()
+                } else {
+                    60.0
+                }
+            })
+            .collect();
+        let m = HeightMap { origin_m: [0.0, 0.0], pixel_m: 1.0, rows, cols, heights_m };
+        let blocks = Blocks::of(&m);
+        // Whole and half coordinates often (corners, boundaries), some
+        // outside the map, the transmitter high and the receiver low.
+        let coord = |rng: &mut SimRng, n: usize| {
+            let x = -3.0 + unit_f64(rng) * (n as f64 + 6.0);
+            match case % 3 {
+                0 => x.round(),
+                1 => (2.0 * x).round() / 2.0,
+                _ => x,
+            }
+        };
+        let a = [coord(&mut rng, cols), coord(&mut rng, rows), 10.0 + unit_f64(&mut rng) * 90.0];
+        let b = [coord(&mut rng, cols), coord(&mut rng, rows), unit_f64(&mut rng) * 3.0];
+        let (c, d) = if case % 5 == 0 { (b, a) } else { (a, b) };
+        let want = m.line_of_sight(c, d);
+        assert_eq!(m.line_of_sight_in(Some(&blocks), c, d), want, "{m:?} from {c:?} to {d:?}");
+        if want { clear += 1 } else { blocked += 1 }
+    }
+    assert!(blocked > 2000 && clear > 2000, "{blocked} blocked, {clear} clear");
+}
