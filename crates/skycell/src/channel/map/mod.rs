@@ -250,10 +250,10 @@ impl HeightMap {
     }
 }
 
-/// Side of a block of [`Blocks`], pixels.
+/// Side of a block of [`Blocks`], pixels (8).
 const BLOCK: i64 = 8;
 
-/// The highest roof of every [`BLOCK`] x [`BLOCK`] block of a map's pixels
+/// The highest roof of every 8 x 8 block of a map's pixels
 /// (block (0, 0) holds pixels 0..BLOCK of row and column): the march skips a
 /// block its segment passes above. A block's pixels lie inside it, so the
 /// segment's stretch over each of them lies inside its stretch over the
