@@ -362,3 +362,24 @@ fn paper_style_figures_come_with_a_pdf_and_a_300_dpi_png() {
     let pdf = String::from_utf8_lossy(&std::fs::read(out.join("compare.pdf")).unwrap()).to_string();
     assert!(pdf.contains("/MediaBox [0 0 504 "), "{}", &pdf[..pdf.len().min(400)]);
 }
+
+#[test]
+fn an_exact_optimum_of_three_abss_above_the_memory_limit_is_refused_before_it_runs() {
+    // configs/three-abs.toml asks for the exact DP: its estimate names the
+    // subsets' states and positions; under --max-memory 100M it is
+    // refused, exit 2, nothing written.
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/three-abs.toml");
+    let dry = Command::cargo_bin("skycell").unwrap().args(["compare", "--dry-run", "--config", config]).assert().success();
+    let text = String::from_utf8_lossy(&dry.get_output().stdout).to_string();
+    assert!(text.contains("optimum (exact DP, J = 3): the 22697512 states of every subset still flying"), "{text}");
+    let out = tmp("three-abs-refused");
+    let r = Command::cargo_bin("skycell")
+        .unwrap()
+        .args(["compare", "--max-memory", "100M", "--config", config, "--out"])
+        .arg(&out)
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
+    assert!(err.contains("refused before running") && err.contains("optimum (exact DP, J = 3)"), "{err}");
+    assert!(!out.exists());
+}
