@@ -369,7 +369,8 @@ fn an_exact_optimum_of_three_abss_above_the_memory_limit_is_refused_before_it_ru
     // subsets' states and positions; under --max-memory 100M it is
     // refused, exit 2, nothing written.
     let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../../configs/three-abs.toml");
-    let dry = Command::cargo_bin("skycell").unwrap().args(["compare", "--dry-run", "--config", config]).assert().success();
+    let dry =
+        Command::cargo_bin("skycell").unwrap().args(["compare", "--dry-run", "--config", config]).assert().success();
     let text = String::from_utf8_lossy(&dry.get_output().stdout).to_string();
     assert!(text.contains("optimum (exact DP, J = 3): the 22697512 states of every subset still flying"), "{text}");
     let out = tmp("three-abs-refused");
