@@ -25,7 +25,7 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::{NEG, Optimum, can_fly, upper_bound};
+use super::{NEG, Optimum, flying_cells, upper_bound};
 use crate::config::Config;
 use crate::error::ConfigError;
 use crate::geometry::{Action, Grid, MAX_ACTIONS};
@@ -106,28 +106,39 @@ struct Flying {
     cells: Vec<Vec<Vec<usize>>>,
     /// `rank[j][t * C + c]`: the index of c in `cells[j][t]`, or `u32::MAX`.
     rank: Vec<Vec<u32>>,
+    /// C: the grid's places.
+    places: usize,
 }
 
 impl Flying {
     fn of(geo: &Geometry<'_>) -> Self {
-        let c_n = geo.grid.places();
-        let (mut cells, mut rank) = (Vec::new(), Vec::new());
-        for j in 0..geo.start.len() {
-            let mut r = vec![u32::MAX; (geo.steps + 1) * c_n];
-            let cs: Vec<Vec<usize>> = (0..=geo.steps)
-                .map(|t| {
-                    let cs: Vec<usize> = (0..c_n).filter(|&c| geo.can_fly(j, c, t)).collect();
-                    for (i, &c) in cs.iter().enumerate() {
-                        r[t * c_n + c] = i as u32;
-                    }
-                    cs
-                })
-                .collect();
-            cells.push(cs);
-            rank.push(r);
-        }
-        Self { cells, rank }
+        let (cells, rank) =
+            (0..geo.start.len()).map(|j| flying_cells(geo.grid, geo.start[j], geo.end[j], geo.steps, geo.last)).unzip();
+        Self { cells, rank, places: geo.grid.places() }
     }
+
+    /// The index within step t's block of a subset's states of its
+    /// `members` at `cells` (the first member's outermost), if each can fly
+    /// there then.
+    #[inline]
+    fn index(&self, members: &[usize], t: usize, cells: &[usize]) -> Option<usize> {
+        let c_n = self.places;
+        let mut i = 0;
+        for (&j, &c) in members.iter().zip(cells) {
+            let r = self.rank[j][t * c_n + c];
+            if r == u32::MAX {
+                return None;
+            }
+            i = i * self.cells[j][t].len() + r as usize;
+        }
+        Some(i)
+    }
+}
+
+/// The base-C index of a position (the first cell outermost).
+#[inline]
+fn position(c_n: usize, cells: &[usize]) -> usize {
+    cells.iter().fold(0, |p, &c| p * c_n + c)
 }
 
 /// What the DP's layers depend on: the grid, each ABS's start and end, the
@@ -141,10 +152,6 @@ pub(crate) struct Geometry<'a> {
 }
 
 impl Geometry<'_> {
-    fn can_fly(&self, j: usize, c: usize, t: usize) -> bool {
-        can_fly(self.grid, self.start[j], self.end[j], self.last, c, t)
-    }
-
     /// The first step at which every ABS outside `mask` can have landed.
     fn first(&self, mask: usize) -> usize {
         (0..self.start.len())
@@ -376,12 +383,6 @@ impl<'a> Dp<'a> {
         Self { sc, flying, subsets, states: 0, evaluated: 0 }
     }
 
-    /// The base-C index of a position.
-    fn position(&self, cells: &[usize]) -> usize {
-        let c_n = self.sc.grid.places();
-        cells.iter().fold(0, |p, &c| p * c_n + c)
-    }
-
     /// Computes the rate of every position a state of the subset `mask`
     /// takes at t >= 1 (its members distinct), in parallel.
     fn rates(&mut self, mask: usize, samples: usize) {
@@ -393,7 +394,7 @@ impl<'a> Dp<'a> {
             for i in 0..s.offset[t + 1] - s.offset[t] {
                 decode(&self.flying, &s.members, t, i, &mut cells);
                 if distinct(&cells) {
-                    wanted[self.position(&cells)] = true;
+                    wanted[position(self.sc.grid.places(), &cells)] = true;
                 }
             }
         }
@@ -460,16 +461,8 @@ impl Step<'_> {
         if !distinct(cells) {
             return NEG;
         }
-        let c_n = self.sc.grid.places();
-        let (mut i, mut p) = (0usize, 0usize);
-        for (&j, &c) in view.members.iter().zip(cells) {
-            let r = self.flying.rank[j][(self.t + 1) * c_n + c];
-            if r == u32::MAX {
-                return NEG;
-            }
-            i = i * self.flying.cells[j][self.t + 1].len() + r as usize;
-            p = p * c_n + c;
-        }
+        let Some(i) = self.flying.index(view.members, self.t + 1, cells) else { return NEG };
+        let p = position(self.sc.grid.places(), cells);
         let rest = view.values[i];
         if rest == NEG { NEG } else { view.rates[p] + rest }
     }
@@ -528,19 +521,11 @@ impl Subset {
 
     /// Its states' index at step t of its members at `cells`, if each can
     /// fly there then.
-    fn at(&self, flying: &Flying, c_n: usize, t: usize, cells: &[usize]) -> Option<usize> {
+    fn at(&self, flying: &Flying, t: usize, cells: &[usize]) -> Option<usize> {
         if self.offset[t] == self.offset[t + 1] {
             return None;
         }
-        let mut i = 0;
-        for (&j, &c) in self.members.iter().zip(cells) {
-            let r = flying.rank[j][t * c_n + c];
-            if r == u32::MAX {
-                return None;
-            }
-            i = i * flying.cells[j][t].len() + r as usize;
-        }
-        Some(self.offset[t] + i)
+        flying.index(&self.members, t, cells).map(|i| self.offset[t] + i)
     }
 }
 
@@ -609,14 +594,14 @@ impl Dp<'_> {
 
     /// Follows the best joint moves from the starts: every ABS's path.
     fn follow(&self) -> Vec<Vec<usize>> {
-        let (sc, c_n) = (self.sc, self.sc.grid.places());
+        let sc = self.sc;
         let mut paths: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
         let mut mask = (1usize << sc.num_abs) - 1;
         let mut t = 0;
         while mask != 0 && t < sc.steps {
             let s = &self.subsets[mask];
             let cells: Vec<usize> = s.members.iter().map(|&j| *paths[j].last().expect("a start")).collect();
-            let code = s.at(&self.flying, c_n, t, &cells).map_or(NONE, |i| s.acts[i]);
+            let code = s.at(&self.flying, t, &cells).map_or(NONE, |i| s.acts[i]);
             if code == NONE {
                 break; // infeasible (cannot happen for a validated scenario)
             }
@@ -652,8 +637,7 @@ pub(super) fn optimum_exact(sc: &Arc<Scenario>, samples: usize) -> Optimum {
         dp.backward(mask);
     }
     let s = &dp.subsets[full];
-    let c_n = sc.grid.places();
-    let total = s.at(&dp.flying, c_n, 0, &sc.start).map_or(NEG, |i| s.values[i]);
+    let total = s.at(&dp.flying, 0, &sc.start).map_or(NEG, |i| s.values[i]);
     let paths = dp.follow();
     Optimum {
         plan: Plan { paths, grid: sc.grid.clone() },

@@ -522,6 +522,30 @@ fn can_fly(grid: &crate::geometry::Grid, start: usize, end: usize, last: usize, 
     cell != end && d0 <= t && t <= last && (t - d0).is_multiple_of(2) && grid.manhattan(cell, end) <= last - t
 }
 
+/// One ABS's cells step by step where it can be flying ([`can_fly`]):
+/// `cells[t]` ascending, and `rank[t * C + c]` the index of c in
+/// `cells[t]` (`u32::MAX` where it cannot be there then).
+pub(crate) fn flying_cells(
+    grid: &crate::geometry::Grid,
+    start: usize,
+    end: usize,
+    steps: usize,
+    last: usize,
+) -> (Vec<Vec<usize>>, Vec<u32>) {
+    let c_n = grid.places();
+    let mut rank = vec![u32::MAX; (steps + 1) * c_n];
+    let cells = (0..=steps)
+        .map(|t| {
+            let cs: Vec<usize> = (0..c_n).filter(|&c| can_fly(grid, start, end, last, c, t)).collect();
+            for (i, &c) in cs.iter().enumerate() {
+                rank[t * c_n + c] = i as u32;
+            }
+            cs
+        })
+        .collect();
+    (cells, rank)
+}
+
 /// Expected rate of ABS j's users with j alone in the sky, per cell.
 fn alone_rates(sc: &Arc<Scenario>, j: usize, samples: usize) -> Vec<f64> {
     (0..sc.grid.places())

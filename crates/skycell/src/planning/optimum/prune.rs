@@ -40,7 +40,7 @@
 
 use rayon::prelude::*;
 
-use super::{NEG, can_fly, state_ok};
+use super::{NEG, flying_cells, state_ok};
 use crate::geometry::{Action, Grid, MAX_ACTIONS};
 use crate::scenario::Scenario;
 
@@ -80,20 +80,7 @@ impl Layers {
     /// The layers from the grid, the two ABSs' start and end places, T and
     /// the step by which they land (`last` <= T).
     pub(crate) fn of(grid: &Grid, start: [usize; 2], end: [usize; 2], steps: usize, last: usize) -> Self {
-        let c_n = grid.places();
-        let per = |j: usize| -> (Vec<Vec<usize>>, Vec<u32>) {
-            let mut rank = vec![u32::MAX; (steps + 1) * c_n];
-            let cells = (0..=steps)
-                .map(|t| {
-                    let cs: Vec<usize> = (0..c_n).filter(|&c| can_fly(grid, start[j], end[j], last, c, t)).collect();
-                    for (i, &c) in cs.iter().enumerate() {
-                        rank[t * c_n + c] = i as u32;
-                    }
-                    cs
-                })
-                .collect();
-            (cells, rank)
-        };
+        let per = |j: usize| flying_cells(grid, start[j], end[j], steps, last);
         let ((c0, r0), (c1, r1)) = (per(0), per(1));
         let mut offset = vec![0; steps + 2];
         for t in 0..=steps {
