@@ -72,6 +72,10 @@ crate::config::section! {
         /// cell's arrivals), and so is its bonus: 0 keeps the windows apart, large tends to a
         /// cell map.
         model_prior: f64 = 0.0,
+        /// update = "model", model_map = "cell-window": > 0 adds a mean per (cell, step), shrunk
+        /// toward its window's value, which counts as this many observations of the step (at
+        /// most the window's); 0 plans on the windows alone.
+        model_step_prior: f64 = 0.0,
     }
 }
 
@@ -83,6 +87,14 @@ impl RuleParams for ModelParams {
         }
         in_unit("[learning] model_forgetting", self.model_forgetting, false)?;
         non_negative("[learning] model_prior", self.model_prior)?;
+        non_negative("[learning] model_step_prior", self.model_step_prior)?;
+        if self.model_step_prior > 0.0 && self.model_map != ModelMap::CellWindow {
+            return Err(ConfigError::invalid(
+                "[learning] model_step_prior",
+                self.model_step_prior,
+                "step means refine the windows of model_map = \"cell-window\": set that map, or 0",
+            ));
+        }
         if self.model_window == 0 {
             return Err(ConfigError::invalid("[learning] model_window", 0, "must be >= 1"));
         }
@@ -138,6 +150,17 @@ pub struct ModelBased {
     /// most the cell's arrivals), with `map = "cell-window"`.
     #[serde(default)]
     prior: f64,
+    /// The weight of a window's value in its steps' means (pseudo-observations,
+    /// at most the window's), with `map = "cell-window"`; 0: no step means.
+    #[serde(default)]
+    step_prior: f64,
+    /// Mean reward per (step, cell), steps 1..=T: `step_means[(t - 1) * cells + c]`
+    /// (with `step_prior > 0`).
+    #[serde(default)]
+    step_means: Vec<f64>,
+    /// Arrivals per (step, cell).
+    #[serde(default)]
+    step_arrivals: Vec<u32>,
     /// The plan's scratch (rebuilt after a resume; boxed: the rule enum stays small).
     #[serde(skip)]
     scratch: Box<Scratch>,
@@ -215,6 +238,32 @@ impl ModelBased {
         let per_step = if map == ModelMap::CellStep { steps + 1 } else { 0 };
         let window = window.max(1);
         let per_window = if map == ModelMap::CellWindow { cells * steps.div_ceil(window) } else { 0 };
+        Self::with_windows(cells, steps, bonus, map, forgetting, window, prior, per_step, per_window)
+    }
+
+    /// [`ModelBased::new`] with step means under a window map, shrunk toward
+    /// their window's value with weight at most `step_prior` (0: none).
+    pub fn with_step_prior(mut self, step_prior: f64) -> Self {
+        if self.map == ModelMap::CellWindow && step_prior > 0.0 {
+            self.step_prior = step_prior;
+            self.step_means = vec![0.0; self.cells * self.steps];
+            self.step_arrivals = vec![0; self.cells * self.steps];
+        }
+        self
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn with_windows(
+        cells: usize,
+        steps: usize,
+        bonus: f64,
+        map: ModelMap,
+        forgetting: f64,
+        window: usize,
+        prior: f64,
+        per_step: usize,
+        per_window: usize,
+    ) -> Self {
         Self {
             cells,
             steps,
@@ -229,6 +278,9 @@ impl ModelBased {
             win_means: vec![0.0; per_window],
             win_count: vec![0; per_window],
             prior,
+            step_prior: 0.0,
+            step_means: Vec::new(),
+            step_arrivals: Vec::new(),
             scratch: Box::default(),
         }
     }
@@ -259,6 +311,12 @@ impl ModelBased {
             self.win_count[i] = self.win_count[i].saturating_add(1);
             let w = (1.0 / f64::from(self.win_count[i])).max(self.forgetting);
             self.win_means[i] += w * (reward - self.win_means[i]);
+            if self.step_prior > 0.0 {
+                let i = (done.max(1) - 1) * self.cells + cell;
+                self.step_arrivals[i] = self.step_arrivals[i].saturating_add(1);
+                let w = (1.0 / f64::from(self.step_arrivals[i])).max(self.forgetting);
+                self.step_means[i] += w * (reward - self.step_means[i]);
+            }
         }
     }
 
@@ -295,22 +353,24 @@ impl ModelBased {
     /// its mean plus kappa R / sqrt(visits) (never visited: the best mean plus
     /// kappa R), or with `map = "cell-window"` its window's mean plus the
     /// bonus (a window without data: the cell's mean, or the best, plus
-    /// kappa R). `(hi, range)`: [`ModelBased::best_and_range`].
+    /// kappa R); with step means, the step's mean shrunk toward that
+    /// window value. `(hi, range)`: [`ModelBased::best_and_range`].
     fn values_at(&self, done: usize, kappa: f64, (hi, range): (f64, f64), out: &mut Vec<f64>) {
         out.clear();
         let base = (done.max(1) - 1) / self.window * self.cells;
+        let step_base = (done.max(1) - 1) * self.cells;
         out.extend((0..self.cells).map(|c| {
             if self.map == ModelMap::CellWindow {
-                let n = f64::from(self.win_count[base + c]);
-                let p = self.prior.min(f64::from(self.count[c]));
-                // Without the prior the window's own mean (bit for bit the
-                // map before the prior existed).
-                if n > 0.0 && p == 0.0 {
-                    return self.win_means[base + c] + kappa * range / n.sqrt();
+                let (m, weight) = self.window_value(base + c, c);
+                if self.step_prior > 0.0 && weight > 0.0 {
+                    // The step's mean, shrunk toward its window's value.
+                    let n = f64::from(self.step_arrivals[step_base + c]);
+                    let q = self.step_prior.min(weight);
+                    let m = (n * self.step_means[step_base + c] + q * m) / (n + q);
+                    return m + kappa * range / (n + q).sqrt();
                 }
-                if n + p > 0.0 {
-                    let m = (n * self.win_means[base + c] + p * self.means[c]) / (n + p);
-                    return m + kappa * range / (n + p).sqrt();
+                if weight > 0.0 {
+                    return m + kappa * range / weight.sqrt();
                 }
                 return self.mean(c).unwrap_or(hi) + kappa * range;
             }
@@ -319,6 +379,23 @@ impl ModelBased {
                 None => hi + kappa * range,
             }
         }));
+    }
+
+    /// A window's value for cell c (`i` = its index in `win_means`) and the
+    /// observations it counts: its own mean, shrunk toward the cell's with
+    /// the prior (0 observations: no data in the window or the cell).
+    fn window_value(&self, i: usize, c: usize) -> (f64, f64) {
+        let n = f64::from(self.win_count[i]);
+        let p = self.prior.min(f64::from(self.count[c]));
+        // Without the prior the window's own mean (bit for bit the map
+        // before the prior existed).
+        if n > 0.0 && p == 0.0 {
+            return (self.win_means[i], n);
+        }
+        if n + p > 0.0 {
+            return ((n * self.win_means[i] + p * self.means[c]) / (n + p), n + p);
+        }
+        (0.0, 0.0)
     }
 
     /// Plans over (cell, step) and writes Q((c, t), a) into `q` (a
@@ -337,7 +414,8 @@ impl ModelBased {
         let mut values = Vec::with_capacity(cells);
         let end = world.end() as u32;
         for t in (1..=steps).rev() {
-            if values.is_empty() || (self.map == ModelMap::CellWindow && t % self.window == 0) {
+            let boundary = t % self.window == 0 || self.step_prior > 0.0;
+            if values.is_empty() || (self.map == ModelMap::CellWindow && boundary) {
                 self.values_at(t, kappa, spread, &mut values);
             }
             let corr = self.correction(t);
@@ -394,7 +472,9 @@ impl UpdateRule for ModelBased {
         // A mean (8 B) and a count (4 B) per cell (and window, and step),
         // V(c, t) and the reachable states with their moves (at most every
         // state).
-        let bytes = cells * 12 * (1 + windows) + per_step * 12 + states * 8 + states * 24;
+        // With step means: a mean and a count per (cell, step).
+        let step_means = if p.model_map == ModelMap::CellWindow && p.model_step_prior > 0.0 { steps } else { 0 };
+        let bytes = cells * 12 * (1 + windows + step_means) + per_step * 12 + states * 8 + states * 24;
         Some((format!("model: reward map, plan values and reachable states ({windows} windows)"), bytes))
     }
 
@@ -408,6 +488,7 @@ impl UpdateRule for ModelBased {
             p.model_window,
             p.model_prior,
         )
+        .with_step_prior(p.model_step_prior)
     }
 
     #[inline]
@@ -547,17 +628,26 @@ mod tests {
         assert_eq!(m.mean(1), Some(4.0));
     }
 
-    #[test]
-    fn a_window_prior_shrinks_toward_the_cell_mean_by_hand() {
-        // 4 cells, T = 4, windows of 2 steps, prior 2, kappa 1.
-        let mut m = ModelBased::new(4, 4, 1.0, ModelMap::CellWindow, 0.0, 2, 2.0);
+    /// 4 cells, T = 4, windows of 2 steps, prior 2, kappa 1, with step
+    /// means at `step_prior`: four arrivals, cell means 14/3 (n 3) and 0
+    /// (n 1), so hi = R = 14/3.
+    fn four_arrivals(step_prior: f64) -> ModelBased {
+        let mut m = ModelBased::new(4, 4, 1.0, ModelMap::CellWindow, 0.0, 2, 2.0).with_step_prior(step_prior);
         m.observe(1, 1, 4.0);
         m.observe(1, 2, 8.0);
         m.observe(1, 3, 2.0);
         m.observe(2, 1, 0.0);
-        // Cell means: 14/3 (n 3) and 0 (n 1): hi = R = 14/3.
+        m
+    }
+
+    fn close(a: f64, b: f64) {
+        assert!((a - b).abs() < 1e-12, "{a} vs {b}");
+    }
+
+    #[test]
+    fn a_window_prior_shrinks_toward_the_cell_mean_by_hand() {
+        let m = four_arrivals(0.0);
         let spread = m.best_and_range();
-        let close = |a: f64, b: f64| assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         let r = 14.0 / 3.0;
         let mut v = Vec::new();
         m.values_at(1, 1.0, spread, &mut v);
@@ -578,5 +668,31 @@ mod tests {
         plain.prior = 0.0;
         plain.values_at(3, 0.0, spread, &mut v);
         close(v[1], 2.0);
+    }
+
+    #[test]
+    fn step_means_shrink_toward_their_window_by_hand() {
+        // As above, with step means and a step prior of 1.
+        let m = four_arrivals(1.0);
+        let spread = m.best_and_range();
+        let r = 14.0 / 3.0;
+        let mut v = Vec::new();
+        // Step 1, cell 1: one arrival (4), its window's value 16/3 counting
+        // 4 observations, q = min(1, 4) = 1: (4 + 16/3) / 2 = 14/3, bonus R / sqrt(2).
+        m.values_at(1, 1.0, spread, &mut v);
+        close(v[1], 14.0 / 3.0 + r / 2f64.sqrt());
+        // Step 2, cell 1: (8 + 16/3) / 2 = 20/3; cell 2 never arrived at
+        // step 2: its window's value 0 with the step's bonus R / sqrt(1).
+        m.values_at(2, 1.0, spread, &mut v);
+        close(v[1], 20.0 / 3.0 + r / 2f64.sqrt());
+        close(v[2], r);
+        // Step 4, cell 1: no arrival, the window's value 34/9 alone.
+        m.values_at(4, 0.0, spread, &mut v);
+        close(v[1], 34.0 / 9.0);
+        // Cell 0 never visited: hi + R, as without step means.
+        close(v[0], 14.0 / 3.0);
+        // A step prior of 0 is the windows' map bit for bit.
+        let plain = ModelBased::new(4, 4, 1.0, ModelMap::CellWindow, 0.0, 2, 2.0).with_step_prior(0.0);
+        assert!(plain.step_means.is_empty());
     }
 }
