@@ -126,3 +126,45 @@ fn on_the_paper_scenario_the_alignment_is_close_but_not_exact() {
         assert!(same_sign >= 0.99, "{name}: same sign in {same_sign}");
     }
 }
+
+/// The committed preset `name` (configs/), as the learners train on it:
+/// the difference reward, no distance or collision term.
+fn preset(name: &str, extra: &[&str]) -> Arc<Scenario> {
+    let path = format!("{}/../../configs/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let set: Vec<String> = ["reward.rate_of=\"difference\"", "reward.beta_distance=0.0", "reward.beta_collision=0.0"]
+        .iter()
+        .chain(extra)
+        .map(|s| s.to_string())
+        .collect();
+    Config::from_toml_with_overrides(&text, &set).unwrap().validate().unwrap()
+}
+
+/// (misalignment, share of the same sign) of `sc`'s moves over 30 states.
+fn alignment(sc: &Arc<Scenario>) -> (f64, f64) {
+    let d = deltas(sc, 30);
+    let moving = d.iter().filter(|(_, t)| t.abs() > 1e-6).count();
+    assert!(d.len() > 100 && moving > d.len() / 2, "{} cases, {moving} move the team", d.len());
+    let same_sign = d.iter().filter(|(f, t)| t.abs() > 1e-6 && f * t > 0.0).count() as f64 / moving as f64;
+    (misalignment(&d), same_sign)
+}
+
+#[test]
+fn the_alignment_loosens_as_the_abss_come_closer_more_than_as_they_grow_in_number() {
+    for association in ["\"mod\"", "\"nearest\""] {
+        let set = format!("users.association={association}");
+        // Four ABSs over the paper's 3 km: as close as two (within 5%, the
+        // same sign in 96% of the cases).
+        let (m4, s4) = alignment(&preset("four-abs.toml", &[set.as_str()]));
+        eprintln!("four-abs {association}: misalignment {m4:.4}, same sign {s4:.4}");
+        assert!(m4 > 1e-6 && m4 < 0.05 && s4 >= 0.96, "four-abs {association}: {m4}, {s4}");
+        // Over 1 km (the J = 3 suite's base) the others' allocations react
+        // to a move much more: loose with two ABSs, looser with three.
+        let two = [set.as_str(), "abs.start=[[50.0, 50.0], [950.0, 50.0]]", "abs.end=[[950.0, 950.0], [50.0, 950.0]]"];
+        let (m2, s2) = alignment(&preset("three-abs-small.toml", &two));
+        let (m3, s3) = alignment(&preset("three-abs-small.toml", &[set.as_str()]));
+        eprintln!("1 km {association}: J = 2 {m2:.4} ({s2:.4}), J = 3 {m3:.4} ({s3:.4})");
+        assert!(m2 > 0.1 && m3 > m2 && m3 > 5.0 * m4, "1 km {association}: {m2}, {m3}");
+        assert!(s3 < s2 && s2 < 0.98 && s3 > 0.8, "1 km {association}: {s2}, {s3}");
+    }
+}
