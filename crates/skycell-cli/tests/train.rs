@@ -358,6 +358,12 @@ fn memory_is_known_before_the_run_and_a_run_above_the_limit_is_refused() {
     assert!(!out.exists());
     skycell().args(["compare", "--dry-run"]).args(big(40, 100)).assert().success();
     skycell().args(["train", "--max-memory", "lots"]).assert().code(2);
+    // A config the run would refuse is refused by --dry-run too, by key.
+    for command in ["train", "compare", "study"] {
+        let r = skycell().args([command, "--dry-run", "--set", "abs.end=[[2950.0, 2950.0]]"]).assert().code(2);
+        let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
+        assert!(err.contains("`[abs] end` = 1 entries"), "{command}: {err}");
+    }
 }
 
 #[test]

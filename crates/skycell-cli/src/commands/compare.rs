@@ -24,6 +24,8 @@ use crate::{Failure, input};
 pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     let extra: Vec<String> = a.flights.map(|f| format!("eval.flights={f}")).into_iter().collect();
     let (cfg, name) = load(&a.config, &extra)?;
+    // Checked before anything is estimated: a bad key is refused by name.
+    let sc = cfg.validate().map_err(input)?;
     if a.methods.is_empty() {
         a.methods = planning::default_names(&cfg).into_iter().map(String::from).collect();
     }
@@ -39,7 +41,6 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     if memory_gate(est, &a.memory)? {
         return Ok(());
     }
-    let sc = cfg.validate().map_err(input)?;
     check_samples(a.samples)?;
     // Outside methods, scored on the same flights before anything trains
     // or plans (a bad file stops the run at once).

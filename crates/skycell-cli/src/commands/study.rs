@@ -22,6 +22,8 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
         return super::suite::suite(&a, suite);
     }
     let (cfg, name) = load(&a.config, &[])?;
+    // Checked before anything is estimated: a bad key is refused by name.
+    let sc = cfg.validate().map_err(input)?;
     let budgets_max = a.budgets.iter().copied().max().unwrap_or(20000);
     let mut biggest = cfg.clone();
     biggest.learning.episodes = budgets_max as usize;
@@ -37,7 +39,6 @@ pub fn study(a: StudyArgs) -> Result<(), Failure> {
     if memory_gate(est, &a.memory)? {
         return Ok(());
     }
-    let sc = cfg.validate().map_err(input)?;
     let seeds = &a.seeds.0;
     let budgets: Vec<usize> =
         if a.budgets.is_empty() { vec![2000, 5000, 20000] } else { a.budgets.iter().map(|&b| b as usize).collect() };

@@ -133,6 +133,7 @@ fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: u
         reference: reference_name.to_string(),
         baselines,
         selfish,
+        proven: (!moving).then(|| c.optimum.as_ref().is_some_and(|o| o.proven)),
     })
 }
 

@@ -35,11 +35,12 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
         extra.push(format!("seed={s}"));
     }
     let (cfg, name) = load(&a.config, &extra)?;
+    // Checked before anything is estimated: a bad key is refused by name.
+    let sc = cfg.validate().map_err(input)?;
     let parallel = a.seeds.as_ref().map_or(1, |s| s.0.len().min(a.threads.unwrap_or_else(rayon::current_num_threads)));
     if memory_gate(skycell::memory::training(&cfg).times(parallel), &a.memory)? {
         return Ok(());
     }
-    let sc = cfg.validate().map_err(input)?;
     set_threads(a.threads)?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs").join(&name));
     match &a.seeds {
