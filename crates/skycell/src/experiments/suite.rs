@@ -163,6 +163,11 @@ pub struct SuiteLayout {
     /// `selfish`): where learners of their own reward can settle.
     #[serde(default)]
     pub selfish: Option<f64>,
+    /// Whether the `optimum` row is proven (the exact DP), or a best found
+    /// (best response, J > 2 past the exact DP's reach); `None` with users
+    /// who move (the reference is the clairvoyant planner).
+    #[serde(default)]
+    pub proven: Option<bool>,
 }
 
 impl SuiteLayout {
@@ -533,7 +538,16 @@ pub fn markdown(s: &SuiteStudy) -> String {
         Some(r) if s.layouts.iter().all(|l| l.reference == r) => r,
         _ => "reference",
     };
-    let what = if reference == reference_of(false) {
+    let found = s.layouts.iter().filter(|l| l.proven == Some(false)).count();
+    let best_found = format!(
+        "the exact DP's plan where it is proven and the best-response DP's best found on {found} of the {} layouts \
+         (best-response coupling, the planner's samples) flown by the evaluator on its draws; a best found is not \
+         proven, so a learner can come out above 100% where it finds a better flight (docs/optimum.md)",
+        s.layouts.len()
+    );
+    let what = if reference == reference_of(false) && found > 0 {
+        best_found.as_str()
+    } else if reference == reference_of(false) {
         "the exact DP's plan (best-response coupling, the planner's samples) flown by the evaluator on its draws, so a learner can come out above 100% by the row's sampling error (docs/optimum.md)"
     } else if reference == reference_of(true) {
         "the best-response DP that knows each evaluation flight's user paths (one plan per flight, the planner's samples) flown by the evaluator on its draws: the best flight found with the future known, not a proven optimum, so a method can come out above 100% (docs/moving-users.md)"
@@ -699,6 +713,7 @@ mod tests {
             reference: "optimum".into(),
             baselines: BTreeMap::new(),
             selfish: None,
+            proven: Some(true),
         };
         let row = |layout: &str, episodes: usize, pct: f64| LayoutRow {
             layout: layout.into(),
