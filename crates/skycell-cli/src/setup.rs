@@ -27,6 +27,17 @@ pub(crate) fn load(args: &ConfigArgs, extra: &[String]) -> Result<(Config, Strin
     Ok((config_file(args.config.as_deref(), &sets).map_err(input)?, name))
 }
 
+/// [`load`], then the config's own checks: a bad key is refused by name
+/// before anything is estimated or built from it.
+pub(crate) fn load_scenario(
+    args: &ConfigArgs,
+    extra: &[String],
+) -> Result<(Config, std::sync::Arc<skycell::scenario::Scenario>, String), Failure> {
+    let (cfg, name) = load(args, extra)?;
+    let sc = cfg.validate().map_err(input)?;
+    Ok((cfg, sc, name))
+}
+
 /// A config file with the files it `extends` (or the defaults), with
 /// `sets` applied.
 pub(crate) fn config_file(

@@ -8,7 +8,7 @@ use serde::Serialize;
 use skycell::training::Trainer;
 
 use crate::cli::BenchArgs;
-use crate::setup::load;
+use crate::setup::load_scenario;
 use crate::{Failure, input};
 
 /// `skycell bench` output.
@@ -54,8 +54,7 @@ fn map_speed(sc: &skycell::scenario::Scenario, pool: &rayon::ThreadPool) -> Opti
 }
 
 pub fn bench(a: BenchArgs) -> Result<(), Failure> {
-    let (cfg, _) = load(&a.config, &[])?;
-    let sc = cfg.validate().map_err(input)?;
+    let (_, sc, _) = load_scenario(&a.config, &[])?;
     if a.threads == 0 || a.steps == 0 {
         return Err(input(anyhow!("`--threads` and `--steps` must be >= 1")));
     }

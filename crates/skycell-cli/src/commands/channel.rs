@@ -8,13 +8,12 @@ use skycell::channel::{HeightMap, budget, elevation_deg, horizontal_m};
 use skycell::scenario::Scenario;
 
 use crate::cli::ChannelArgs;
-use crate::setup::load;
+use crate::setup::load_scenario;
 use crate::{Failure, input};
 
 pub fn channel(a: ChannelArgs) -> Result<(), Failure> {
     let model: Vec<String> = a.model.iter().map(|m| format!("channel.model={m:?}")).collect();
-    let (cfg, _) = load(&a.config, &model)?;
-    let sc = cfg.validate().map_err(input)?;
+    let (cfg, sc, _) = load_scenario(&a.config, &model)?;
     let h = a.altitude_m.unwrap_or(sc.grid().heights_m[0]);
     if !(h.is_finite() && h > 0.0) {
         return Err(input(anyhow!("`--altitude-m` is {h}; must be finite and > 0")));

@@ -18,14 +18,12 @@ use crate::cache::OptimumCache;
 use crate::cli::CompareArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::progress::Progress;
-use crate::setup::{load, memory_gate};
+use crate::setup::{load_scenario, memory_gate};
 use crate::{Failure, input};
 
 pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     let extra: Vec<String> = a.flights.map(|f| format!("eval.flights={f}")).into_iter().collect();
-    let (cfg, name) = load(&a.config, &extra)?;
-    // Checked before anything is estimated: a bad key is refused by name.
-    let sc = cfg.validate().map_err(input)?;
+    let (cfg, sc, name) = load_scenario(&a.config, &extra)?;
     if a.methods.is_empty() {
         a.methods = planning::default_names(&cfg).into_iter().map(String::from).collect();
     }

@@ -12,13 +12,12 @@ use skycell::scenario::Scenario;
 use super::compare::{check_samples, compare_cached, write_outputs};
 use crate::cache::OptimumCache;
 use crate::cli::ScoreArgs;
-use crate::setup::load;
+use crate::setup::load_scenario;
 use crate::{Failure, input};
 
 pub fn score(a: ScoreArgs) -> Result<(), Failure> {
     check_samples(a.samples)?;
-    let (cfg, _) = load(&a.config, &[])?;
-    let sc = cfg.validate().map_err(input)?;
+    let (_, sc, _) = load_scenario(&a.config, &[])?;
     let name = a.name.clone().or_else(|| a.method.clone()).unwrap_or_else(|| stem(&a.actions));
     let row = scored(&sc, &name, &a.actions, a.method.as_deref())?;
     // The reference of the scenario (none with --no-reference), on the same

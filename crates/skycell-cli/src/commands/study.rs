@@ -14,16 +14,14 @@ use crate::cache::OptimumCache;
 
 use crate::cli::StudyArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
-use crate::setup::{load, memory_gate};
+use crate::setup::{load_scenario, memory_gate};
 use crate::{Failure, input};
 
 pub fn study(a: StudyArgs) -> Result<(), Failure> {
     if let Some(suite) = &a.suite {
         return super::suite::suite(&a, suite);
     }
-    let (cfg, name) = load(&a.config, &[])?;
-    // Checked before anything is estimated: a bad key is refused by name.
-    let sc = cfg.validate().map_err(input)?;
+    let (cfg, sc, name) = load_scenario(&a.config, &[])?;
     let budgets_max = a.budgets.iter().copied().max().unwrap_or(20000);
     let mut biggest = cfg.clone();
     biggest.learning.episodes = budgets_max as usize;

@@ -7,12 +7,11 @@ use skycell::mobility::{Area, FlightOf, UserPaths, sumo::Fcd, trace};
 
 use crate::cli::TraceArgs;
 use crate::output::write_atomic_with;
-use crate::setup::load;
+use crate::setup::load_scenario;
 use crate::{Failure, input};
 
 pub fn trace(a: TraceArgs) -> Result<(), Failure> {
-    let (cfg, _) = load(&a.config, &[])?;
-    let sc = cfg.validate().map_err(input)?;
+    let (_, sc, _) = load_scenario(&a.config, &[])?;
     if let Some(file) = &a.from_sumo {
         return from_sumo(&a, file, &sc);
     }

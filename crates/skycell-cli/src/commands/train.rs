@@ -16,7 +16,7 @@ use skycell::training::Trainer;
 use crate::cli::TrainArgs;
 use crate::output::{json_bytes, write_atomic, write_figure};
 use crate::run::{MetricsStart, RunOptions, run_single, stop_flag};
-use crate::setup::{load, memory_gate, set_threads};
+use crate::setup::{load_scenario, memory_gate, set_threads};
 use crate::{Failure, input};
 use skycell::report::tally::{TrainTally, smoothing_window};
 
@@ -34,9 +34,7 @@ pub fn train(a: TrainArgs) -> Result<(), Failure> {
     if let Some(s) = a.seed {
         extra.push(format!("seed={s}"));
     }
-    let (cfg, name) = load(&a.config, &extra)?;
-    // Checked before anything is estimated: a bad key is refused by name.
-    let sc = cfg.validate().map_err(input)?;
+    let (cfg, sc, name) = load_scenario(&a.config, &extra)?;
     let parallel = a.seeds.as_ref().map_or(1, |s| s.0.len().min(a.threads.unwrap_or_else(rayon::current_num_threads)));
     if memory_gate(skycell::memory::training(&cfg).times(parallel), &a.memory)? {
         return Ok(());

@@ -238,32 +238,6 @@ impl ModelBased {
         let per_step = if map == ModelMap::CellStep { steps + 1 } else { 0 };
         let window = window.max(1);
         let per_window = if map == ModelMap::CellWindow { cells * steps.div_ceil(window) } else { 0 };
-        Self::with_windows(cells, steps, bonus, map, forgetting, window, prior, per_step, per_window)
-    }
-
-    /// [`ModelBased::new`] with step means under a window map, shrunk toward
-    /// their window's value with weight at most `step_prior` (0: none).
-    pub fn with_step_prior(mut self, step_prior: f64) -> Self {
-        if self.map == ModelMap::CellWindow && step_prior > 0.0 {
-            self.step_prior = step_prior;
-            self.step_means = vec![0.0; self.cells * self.steps];
-            self.step_arrivals = vec![0; self.cells * self.steps];
-        }
-        self
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn with_windows(
-        cells: usize,
-        steps: usize,
-        bonus: f64,
-        map: ModelMap,
-        forgetting: f64,
-        window: usize,
-        prior: f64,
-        per_step: usize,
-        per_window: usize,
-    ) -> Self {
         Self {
             cells,
             steps,
@@ -283,6 +257,17 @@ impl ModelBased {
             step_arrivals: Vec::new(),
             scratch: Box::default(),
         }
+    }
+
+    /// [`ModelBased::new`] with step means under a window map, shrunk toward
+    /// their window's value with weight at most `step_prior` (0: none).
+    pub fn with_step_prior(mut self, step_prior: f64) -> Self {
+        if self.map == ModelMap::CellWindow && step_prior > 0.0 {
+            self.step_prior = step_prior;
+            self.step_means = vec![0.0; self.cells * self.steps];
+            self.step_arrivals = vec![0; self.cells * self.steps];
+        }
+        self
     }
 
     /// Arrivals observed at `cell`.
