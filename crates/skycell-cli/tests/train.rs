@@ -364,6 +364,18 @@ fn memory_is_known_before_the_run_and_a_run_above_the_limit_is_refused() {
         let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
         assert!(err.contains("`[abs] end` = 1 entries"), "{command}: {err}");
     }
+    // And a suite's base config.
+    let bad = tmp("bad-base");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::write(bad.join("base.toml"), "[abs]\nend = [[2950.0, 2950.0]]\n").unwrap();
+    let suite = format!("{}/../../configs/suite-three.toml", env!("CARGO_MANIFEST_DIR"));
+    let r = skycell()
+        .args(["study", "--dry-run", "--suite", &suite, "--config"])
+        .arg(bad.join("base.toml"))
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
+    assert!(err.contains("`[abs] end` = 1 entries"), "suite: {err}");
 }
 
 #[test]

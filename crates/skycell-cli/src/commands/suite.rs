@@ -26,6 +26,8 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     let base = a.config.config.as_deref();
     let learners = learners(&file, dir, &a.config.set)?;
     let base_cfg = config_file(base, &a.config.set).map_err(input)?;
+    // Checked before its memory is estimated: a bad key is refused by name.
+    base_cfg.validate().map_err(input)?;
     // The largest learner, as many runs at once as there are threads, beside
     // the optimum's DP.
     let largest = learners
