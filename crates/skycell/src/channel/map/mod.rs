@@ -197,6 +197,12 @@ impl HeightMap {
     /// [`Self::line_of_sight`], skipping with `blocks` (of this map) every
     /// block of pixels the segment passes above: the same decision.
     pub fn line_of_sight_in(&self, blocks: Option<&Blocks>, a: [f64; 3], b: [f64; 3]) -> bool {
+        // The march starts at the lower end: the buildings that block a link
+        // stand mostly near its ground end, and the decision is the
+        // segment's, whichever end it starts from. From there on the
+        // segment does not descend, so its lowest point over a stretch is
+        // the stretch's start.
+        let (a, b) = if b[2] < a[2] { (b, a) } else { (a, b) };
         let to_px = |p: [f64; 3]| ((p[0] - self.origin_m[0]) / self.pixel_m, (p[1] - self.origin_m[1]) / self.pixel_m);
         let ((u0, v0), (u1, v1)) = (to_px(a), to_px(b));
         let (du, dv, dz) = (u1 - u0, v1 - v0, b[2] - a[2]);
@@ -215,6 +221,14 @@ impl HeightMap {
         // On a boundary line: the lower of the pixels on either side.
         if du == 0.0 && u0.fract() == 0.0 || dv == 0.0 && v0.fract() == 0.0 {
             return self.along_boundary(u0, v0, du, dv, a[2], dz);
+        }
+        // A start strictly inside a pixel, below its roof: the march's first
+        // stretch lies in that pixel, has a length and starts below the
+        // roof, so the link is blocked (a user inside a building's
+        // footprint), decided without the march.
+        let (c0, r0) = (floor_i64(u0), floor_i64(v0));
+        if c0 as f64 != u0 && r0 as f64 != v0 && a[2] < self.pixel(c0, r0) {
+            return false;
         }
         let seg = Segment::new(u0, v0, u1, v1, a[2], dz);
         match blocks {
@@ -290,16 +304,30 @@ impl Blocks {
 }
 
 /// A segment in pixel units, not vertical and not on a boundary line: from
-/// (u0, v0) at height z0 to (u1, v1) at z0 + dz.
+/// (u0, v0) at height z0 to (u1, v1) at z0 + dz, dz >= 0 (its height along
+/// a stretch is lowest at the stretch's start).
 struct Segment {
-    u0: f64,
-    v0: f64,
-    du: f64,
-    dv: f64,
+    /// Start (u0, v0).
+    p0: [f64; 2],
+    /// Change (du, dv).
+    d: [f64; 2],
     z0: f64,
     dz: f64,
+    /// The direction along each axis, +1 or -1.
     step: [i64; 2],
+    /// What a cell's index adds to give the boundary the segment leaves it
+    /// by, along each axis: 1 moving up, 0 down.
+    off: [i64; 2],
     end: [i64; 2],
+}
+
+/// `x.floor() as i64` without a call into libm (the baseline x86-64 target
+/// has no rounding instruction): the truncation, one less where it rounded
+/// up. Equal for every |x| < 2^63.
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let i = x as i64;
+    if (i as f64) > x { i - 1 } else { i }
 }
 
 /// How a stretch of a segment's march ended.
@@ -315,9 +343,11 @@ enum Fine {
 
 impl Segment {
     fn new(u0: f64, v0: f64, u1: f64, v1: f64, z0: f64, dz: f64) -> Self {
+        debug_assert!(dz >= 0.0, "the march starts at the lower end");
         let (du, dv) = (u1 - u0, v1 - v0);
         let step = [if du > 0.0 { 1 } else { -1 }, if dv > 0.0 { 1 } else { -1 }];
-        Self { u0, v0, du, dv, z0, dz, step, end: [u1.floor() as i64, v1.floor() as i64] }
+        let off = [i64::from(du > 0.0), i64::from(dv > 0.0)];
+        Self { p0: [u0, v0], d: [du, dv], z0, dz, step, off, end: [floor_i64(u1), floor_i64(v1)] }
     }
 
     #[inline]
@@ -330,32 +360,32 @@ impl Segment {
     /// move along the axis).
     #[inline]
     fn exit(&self, k: usize, cell: i64) -> f64 {
-        let (p0, d) = if k == 0 { (self.u0, self.du) } else { (self.v0, self.dv) };
-        if d > 0.0 {
-            ((cell + 1) as f64 - p0) / d
-        } else if d < 0.0 {
-            (cell as f64 - p0) / d
-        } else {
-            f64::INFINITY
-        }
+        if self.d[k] == 0.0 { f64::INFINITY } else { ((cell + self.off[k]) as f64 - self.p0[k]) / self.d[k] }
     }
 
-    /// The cell of axis `k` the march is in from parameter `t` on: the one
-    /// it entered at or before t and leaves after it.
-    fn cell_at(&self, k: usize, t: f64) -> i64 {
-        let (p0, d) = if k == 0 { (self.u0, self.du) } else { (self.v0, self.dv) };
-        let start = p0.floor() as i64;
+    /// The cell of axis `k` the march is in from parameter `t` on (the one
+    /// it entered at or before t and leaves after it), and the parameter at
+    /// which it leaves that cell.
+    fn cell_at(&self, k: usize, t: f64) -> (i64, f64) {
+        let (p0, d) = (self.p0[k], self.d[k]);
+        let start = floor_i64(p0);
         if d == 0.0 || t == 0.0 {
-            return start;
+            return (start, self.exit(k, start));
         }
-        let mut c = (p0 + t * d).floor() as i64;
-        while self.exit(k, c) <= t {
+        let mut c = floor_i64(p0 + t * d);
+        let mut out = self.exit(k, c);
+        while out <= t {
             c += self.step[k];
+            out = self.exit(k, c);
         }
-        while c != start && self.exit(k, c - self.step[k]) > t {
-            c -= self.step[k];
+        while c != start {
+            let before = self.exit(k, c - self.step[k]);
+            if before <= t {
+                break;
+            }
+            (c, out) = (c - self.step[k], before);
         }
-        c
+        (c, out)
     }
 
     /// The pixel march over the stretch [t0, t1] (t0 a crossing of the
@@ -363,12 +393,11 @@ impl Segment {
     /// digital differential analyser on exact crossing parameters, stepping
     /// diagonally through a pixel corner).
     fn fine(&self, map: &HeightMap, t0: f64, t1: f64) -> Fine {
-        let (mut c, mut r) = (self.cell_at(0, t0), self.cell_at(1, t0));
-        let (mut t_c, mut t_r) = (self.exit(0, c), self.exit(1, r));
+        let ((mut c, mut t_c), (mut r, mut t_r)) = (self.cell_at(0, t0), self.cell_at(1, t0));
         let mut t_in = t0;
         loop {
             let t_out = t_c.min(t_r).min(1.0);
-            if t_out > t_in && self.z(t_in).min(self.z(t_out)) < map.pixel(c, r) {
+            if t_out > t_in && self.z(t_in) < map.pixel(c, r) {
                 return Fine::Blocked;
             }
             if t_out >= 1.0 || (c == self.end[0] && r == self.end[1]) {
@@ -400,13 +429,13 @@ impl Segment {
     /// The march block by block: a block the segment passes above is
     /// skipped, the pixels of the others marched ([`Blocks`]).
     fn by_blocks(&self, map: &HeightMap, blocks: &Blocks) -> bool {
-        let (mut bc, mut br) = ((self.u0.floor() as i64).div_euclid(BLOCK), (self.v0.floor() as i64).div_euclid(BLOCK));
+        let (mut bc, mut br) = (floor_i64(self.p0[0]).div_euclid(BLOCK), floor_i64(self.p0[1]).div_euclid(BLOCK));
         let end = [self.end[0].div_euclid(BLOCK), self.end[1].div_euclid(BLOCK)];
         let (mut t_c, mut t_r) = (self.block_exit(0, bc), self.block_exit(1, br));
         let mut t_in = 0.0;
         loop {
             let t_out = t_c.min(t_r).min(1.0);
-            if t_out > t_in && self.z(t_in).min(self.z(t_out)) < blocks.at(bc, br) {
+            if t_out > t_in && self.z(t_in) < blocks.at(bc, br) {
                 match self.fine(map, t_in, t_out) {
                     Fine::Blocked => return false,
                     Fine::Done => return true,
