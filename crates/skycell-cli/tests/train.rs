@@ -376,6 +376,34 @@ fn memory_is_known_before_the_run_and_a_run_above_the_limit_is_refused() {
         .code(2);
     let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
     assert!(err.contains("`[abs] end` = 1 entries"), "suite: {err}");
+    // And each layout, before any layout's references are computed: the
+    // last layout's starts are of another J, its association of another
+    // user count.
+    for (key, bad_set, want) in [
+        ("starts", "\"abs.start\" = [[50.0, 50.0], [50.0, 450.0]]", "`[abs] end` = 3 entries"),
+        ("association", "\"users.association\" = [0, 1, 2]", "`[users] association` = 3 entries"),
+    ] {
+        let dir = tmp(&format!("bad-layout-{key}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = format!(
+            "[[layouts]]\nname = \"fine\"\nset = {{ \"users.seed\" = 1 }}\n\n\
+             [[layouts]]\nname = \"wrong\"\nset = {{ {bad_set} }}\n"
+        );
+        std::fs::write(dir.join("suite.toml"), text).unwrap();
+        let three = format!("{}/../../configs/three-abs-small.toml", env!("CARGO_MANIFEST_DIR"));
+        let out = dir.join("out");
+        let r = skycell()
+            .args(["study", "--suite"])
+            .arg(dir.join("suite.toml"))
+            .args(["--config", &three, "--seeds", "1", "--out"])
+            .arg(&out)
+            .assert()
+            .code(2);
+        let err = String::from_utf8_lossy(&r.get_output().stderr).to_string();
+        assert!(err.contains("layout `wrong`") && err.contains(want), "{key}: {err}");
+        assert!(!err.contains("layout 1/2"), "{key}: refused before the first layout's references: {err}");
+        assert!(!out.exists(), "{key}");
+    }
 }
 
 #[test]

@@ -28,28 +28,45 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     let base_cfg = config_file(base, &a.config.set).map_err(input)?;
     // Checked before its memory is estimated: a bad key is refused by name.
     base_cfg.validate().map_err(input)?;
-    // The largest learner, as many runs at once as there are threads, beside
-    // the optimum's DP.
-    let largest = learners
+    // Every layout, and every learner on it, checked before any work: a
+    // layout whose keys do not fit (starts and ends of another J, an
+    // association of another user count) is refused by key and value,
+    // nothing computed and nothing written.
+    let mut configs = Vec::with_capacity(file.layouts.len());
+    for entry in &file.layouts {
+        let at = |e: anyhow::Error| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name));
+        let mut sets = set_strings(&entry.set);
+        sets.extend_from_slice(&a.config.set);
+        let cfg = config_file(base, &sets).map_err(|e| at(e.into()))?;
+        cfg.validate().map_err(|e| at(e.into()))?;
+        for l in &learners {
+            let mut c = cfg.clone();
+            (c.learning, c.reward) = (l.learning.clone(), l.reward.clone());
+            c.validate().map_err(|e| at(anyhow!("learner `{}`: {e}", l.name)))?;
+        }
+        configs.push(cfg);
+    }
+    // The largest learner on the largest layout, as many runs at once as
+    // there are threads, beside the largest layout's optimum DP.
+    let largest = configs
         .iter()
-        .map(|l| {
-            let mut c = base_cfg.clone();
-            c.learning = l.learning.clone();
-            skycell::memory::training(&c)
+        .flat_map(|cfg| {
+            learners.iter().map(move |l| {
+                let mut c = cfg.clone();
+                c.learning = l.learning.clone();
+                skycell::memory::training(&c)
+            })
         })
         .max_by_key(|e| e.total())
         .unwrap_or_default();
-    let est = largest.times(rayon::current_num_threads()).with(skycell::memory::optimum(&base_cfg));
+    let optimum = configs.iter().map(skycell::memory::optimum).max_by_key(|e| e.total()).unwrap_or_default();
+    let est = largest.times(rayon::current_num_threads()).with(optimum);
     if crate::setup::memory_gate(est, &a.memory)? {
         return Ok(());
     }
     let cache = OptimumCache::new(a.no_cache);
     let mut layouts = Vec::new();
-    for (i, entry) in file.layouts.iter().enumerate() {
-        let mut sets = set_strings(&entry.set);
-        sets.extend_from_slice(&a.config.set);
-        let cfg =
-            config_file(base, &sets).map_err(|e| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name)))?;
+    for (i, (entry, cfg)) in file.layouts.iter().zip(configs).enumerate() {
         let lay = references(&cache, entry, cfg, a.samples).map_err(|e| match e {
             Failure::Input(e) => input(e.context(format!("{}: layout `{}`", path.display(), entry.name))),
             other => other,
