@@ -407,6 +407,38 @@ fn memory_is_known_before_the_run_and_a_run_above_the_limit_is_refused() {
 }
 
 #[test]
+fn every_shipped_suite_checks_on_the_base_its_header_names() {
+    // Each configs/suite-*.toml names its command line in its header; with
+    // --dry-run the study checks every layout and every learner on it.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut suites: Vec<_> = std::fs::read_dir(root.join("configs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().unwrap().to_str().unwrap().starts_with("suite-"))
+        .collect();
+    suites.sort();
+    assert!(suites.len() >= 16, "{suites:?}");
+    for suite in suites {
+        let text = std::fs::read_to_string(&suite).unwrap();
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("#   skycell study --suite"))
+            .unwrap_or_else(|| panic!("{}: no command line in the header", suite.display()));
+        let words: Vec<&str> = line.trim_start_matches('#').split_whitespace().collect();
+        let after = |flag: &str| words.iter().position(|w| *w == flag).map(|i| words[i + 1]);
+        assert_eq!(root.join(after("--suite").unwrap()), suite, "{line}");
+        let mut cmd = skycell();
+        cmd.current_dir(&root).args(["study", "--dry-run", "--suite", after("--suite").unwrap()]);
+        if let Some(base) = after("--config") {
+            cmd.args(["--config", base]);
+        }
+        let r = cmd.assert();
+        let out = r.get_output();
+        assert!(out.status.success(), "{line}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}
+
+#[test]
 fn the_memory_estimate_is_within_25_percent_of_the_measured_peak() {
     // Tables that the run touches in full (q_init != 0), with one and with
     // three tables per ABS, and a checkpoint every 4 of the 8 episodes (it
