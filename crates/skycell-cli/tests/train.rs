@@ -467,6 +467,7 @@ fn every_preset_validates_and_trains() {
         "dense-urban",
         "hotspots",
         "four-abs",
+        "six-abs-large",
         "3d",
         "battery",
         "3d-battery",
