@@ -25,9 +25,9 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let base = a.config.config.as_deref();
     let learners = learners(&file, dir, &a.config.set)?;
-    let base_cfg = config_file(base, &a.config.set).map_err(input)?;
-    // Checked before its memory is estimated: a bad key is refused by name.
-    base_cfg.validate().map_err(input)?;
+    // The base config alone first: a bad key of its own is named without a
+    // layout's.
+    config_file(base, &a.config.set).map_err(input)?.validate().map_err(input)?;
     // Every layout, and every learner on it, checked before any work: a
     // layout whose keys do not fit (starts and ends of another J, an
     // association of another user count) is refused by key and value,
