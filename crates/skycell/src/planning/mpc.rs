@@ -42,7 +42,7 @@
 
 use rayon::prelude::*;
 
-use super::optimum::single::SingleDp;
+use super::optimum::single::{Moves, SingleDp};
 use super::{Context, Oracle, PerFlight, Plan, Planned, Planner, Role};
 use crate::config::Redraw;
 use crate::environment::{Environment, mask};
@@ -267,12 +267,16 @@ struct Replan {
     todo: Vec<usize>,
     /// The places of a row that take another's value: (place, from).
     copied: Vec<(usize, usize)>,
+    /// The places of a row whose rates are computed, as flags.
+    want: Vec<bool>,
     values: Vec<f64>,
     /// Joint planning: each ABS's planned place after every step 0..=T
     /// (its final place from its landing on).
     plans: Option<Vec<Vec<usize>>>,
     /// A planned flight from the re-planning ABS's place.
     path: Vec<usize>,
+    /// Each ABS's moves.
+    moves: Vec<Moves>,
 }
 
 impl Replan {
@@ -287,9 +291,11 @@ impl Replan {
             parts: Vec::new(),
             todo: Vec::with_capacity(c_n),
             copied: Vec::with_capacity(c_n),
+            want: vec![false; c_n],
             values: vec![0.0; (sc.steps + 1) * c_n],
             plans: joint.then(|| sc.start.iter().map(|&p| vec![p; sc.steps + 1]).collect()),
             path: Vec::with_capacity(sc.steps),
+            moves: (0..sc.num_abs).map(|j| Moves::of(sc, j)).collect(),
         }
     }
 
@@ -340,14 +346,25 @@ impl Replan {
                 let d = sc.grid.manhattan(here, c);
                 c != end && d <= until - t && d + sc.grid.manhattan(c, end) <= left
             };
+            // The places whose rates the DP reads in this frame's steps
+            // s..=until: those where j can be flying then, within reach of
+            // here. Each takes its own rate or its anchor's, chosen among the
+            // places `reachable` keeps.
+            let read_to = until.min(sc.steps - 1);
+            let moves = &self.moves[j];
+            self.want.fill(false);
             self.todo.clear();
             self.copied.clear();
-            for c in (0..c_n).filter(|&c| reachable(c)) {
+            for c in (0..c_n).filter(|&c| reachable(c) && moves.flies_between(here, t, c, s, read_to)) {
                 match anchor(sc, here, c, coarse) {
-                    Some(a) if a != c && reachable(a) => self.copied.push((c, a)),
-                    _ => self.todo.push(c),
+                    Some(a) if a != c && reachable(a) => {
+                        self.copied.push((c, a));
+                        self.want[a] = true;
+                    }
+                    _ => self.want[c] = true,
                 }
             }
+            self.todo.extend((0..c_n).filter(|&c| self.want[c]));
             let mut cells = self.cells.clone();
             if let Some(plans) = &self.plans {
                 for k in (0..sc.num_abs).filter(|&k| k != j && !self.landed[k]) {
@@ -390,11 +407,11 @@ impl Replan {
         let r = |s: usize, c: usize| table[frame_of[s] * c_n + c];
         let avoid = |s: usize, c: usize| s == t + 1 && taken.contains(&c);
         let free = |_: usize, _: usize| false;
-        let here = self.cells[j];
-        let mut dp = SingleDp { sc, j, r: &r, forbidden: &avoid, price: 0.0 };
+        let (here, moves) = (self.cells[j], &self.moves[j]);
+        let mut dp = SingleDp { sc, j, moves, r: &r, forbidden: &avoid, price: 0.0 };
         dp.values_from(t, here, &mut self.values);
         if self.values[t * c_n + here] == f64::NEG_INFINITY {
-            dp = SingleDp { sc, j, r: &r, forbidden: &free, price: 0.0 };
+            dp = SingleDp { sc, j, moves, r: &r, forbidden: &free, price: 0.0 };
             dp.values_from(t, here, &mut self.values);
         }
         let Some(plans) = &mut self.plans else {

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use super::single::SingleDp;
+use super::single::{Moves, SingleDp};
 use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_rate, plan_value, state_ok, upper_bound};
 use crate::planning::hover::hover_plan;
 use crate::planning::{Oracle, Plan};
@@ -104,7 +104,7 @@ fn best_path(
     // the constant sum of landed_total is added back by plan_value.
     let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
     let forbidden = |t: usize, c: usize| (0..sc.num_abs).any(|k| k != j && others[k][t].1 && others[k][t].0 == c);
-    let dp = SingleDp { sc, j, r: &r, forbidden: &forbidden, price: 0.0 };
+    let dp = SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &forbidden, price: 0.0 };
     let v = dp.values();
     let mut path = vec![sc.start[j]];
     dp.follow(0, sc.start[j], &v, &mut path);

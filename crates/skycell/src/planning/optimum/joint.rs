@@ -11,7 +11,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::prune::{self, Layers};
-use super::single::SingleDp;
+use super::single::{Moves, SingleDp};
 use super::{NEG, Optimum, alone_rates, alone_values, bound_of};
 use crate::geometry::{Action, MAX_ACTIONS};
 use crate::planning::{Oracle, Plan, landing_mask};
@@ -378,7 +378,12 @@ impl<'a> Joint<'a> {
         for (j, c) in [(0, c0), (1, c1)] {
             if c != sc.end[j] {
                 let r = |_t: usize, c: usize| tb.alone[j][c];
-                SingleDp { sc, j, r: &r, forbidden: &no, price }.follow(t, c, &tb.single[j], &mut paths[j]);
+                SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &no, price }.follow(
+                    t,
+                    c,
+                    &tb.single[j],
+                    &mut paths[j],
+                );
             }
         }
         Solved { plan: Plan { paths, grid: sc.grid.clone() }, total: v0, states, single: tb.single }

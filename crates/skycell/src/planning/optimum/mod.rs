@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Context, Oracle, Plan, Planned, Planner, Role, feasible_cell};
 use crate::scenario::Scenario;
-use single::SingleDp;
+use single::{Moves, SingleDp};
 
 /// The result of [`optimum`].
 #[derive(Debug, Clone)]
@@ -490,7 +490,7 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
             let table = best_response::with_j_at(sc, j, &nobody, make, best_response::Maximand::Total);
             let r = |t: usize, c: usize| table[t * c_n + c];
             let no = |_t: usize, _c: usize| false;
-            SingleDp { sc, j, r: &r, forbidden: &no, price: 0.0 }.values()
+            SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &no, price: 0.0 }.values()
         })
         .collect();
     bound_of(sc, &values)
@@ -501,7 +501,7 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
 fn alone_values(sc: &Arc<Scenario>, j: usize, rates: &[f64], price: f64) -> Vec<f64> {
     let r = |_t: usize, c: usize| rates[c];
     let no = |_t: usize, _c: usize| false;
-    SingleDp { sc, j, r: &r, forbidden: &no, price }.values()
+    SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &no, price }.values()
 }
 
 /// The bound from each ABS's alone-in-the-sky DP values (t = 0 row at its
@@ -570,6 +570,7 @@ fn alone_rates(sc: &Arc<Scenario>, j: usize, samples: usize) -> Vec<f64> {
 struct One<'a> {
     sc: &'a Arc<Scenario>,
     rates: Vec<f64>,
+    moves: Moves,
 }
 
 impl One<'_> {
@@ -578,7 +579,7 @@ impl One<'_> {
         let (sc, rates) = (self.sc, &self.rates);
         let r = |_t: usize, c: usize| rates[c];
         let no = |_t: usize, _c: usize| false;
-        let dp = SingleDp { sc, j: 0, r: &r, forbidden: &no, price };
+        let dp = SingleDp { sc, j: 0, moves: &self.moves, r: &r, forbidden: &no, price };
         let v = dp.values();
         let mut path = vec![sc.start[0]];
         dp.follow(0, sc.start[0], &v, &mut path);
@@ -599,7 +600,7 @@ impl lagrange::PricedDp for One<'_> {
 }
 
 fn optimum_one(sc: &Arc<Scenario>, samples: usize) -> (Optimum, One<'_>) {
-    let one = One { sc, rates: alone_rates(sc, 0, samples) };
+    let one = One { sc, rates: alone_rates(sc, 0, samples), moves: Moves::of(sc, 0) };
     let (plan, total, v) = one.solve_with_values(0.0);
     let opt = Optimum {
         value: total / sc.steps as f64,

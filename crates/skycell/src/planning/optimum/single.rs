@@ -6,16 +6,121 @@
 use std::sync::Arc;
 
 use super::{NEG, state_ok};
+use crate::environment::mask;
 use crate::geometry::Action;
-use crate::planning::landing_mask;
 use crate::scenario::Scenario;
+
+/// ABS j's moves as flat tables, built once for the many DPs of a planner:
+/// for each place and action (`k = place * A + action`) the place reached
+/// ([`Moves::NONE`] where the move leaves the grid or, with a battery and
+/// several levels, a full battery cannot pay it and land), its moves to
+/// the end, and the energy of the move; for each step, the places where j
+/// can be flying ([`state_ok`]), ascending. The DP's moves from (t, c) are
+/// then exactly [`crate::planning::landing_mask`]'s at t + 1 with nothing
+/// spent (a test).
+#[derive(Debug, Clone)]
+pub(crate) struct Moves {
+    actions: usize,
+    last: usize,
+    next: Vec<u32>,
+    to_end: Vec<u32>,
+    joules: Vec<f64>,
+    /// (ix, iy, level) of each place.
+    coords: Vec<[u32; 3]>,
+    /// Each place's moves from the start and to the end.
+    from_start: Vec<u32>,
+    end_distance: Vec<u32>,
+    end: usize,
+    flying: Vec<u32>,
+    /// Step t's flying places: `flying[from[t]..from[t + 1]]`.
+    from: Vec<usize>,
+}
+
+impl Moves {
+    /// The place of a move that is not made.
+    pub const NONE: u32 = u32::MAX;
+
+    /// ABS j's tables.
+    pub fn of(sc: &Scenario, j: usize) -> Self {
+        let (grid, end) = (&sc.grid, sc.end[j]);
+        let (c_n, actions) = (grid.places(), grid.actions());
+        let pays = sc.energy.battery_j.is_some() && !sc.energy.uniform();
+        let mut next = vec![Self::NONE; c_n * actions];
+        let mut to_end = vec![0; c_n * actions];
+        let mut joules = vec![0.0; c_n * actions];
+        for c in 0..c_n {
+            for a in 0..actions {
+                let k = c * actions + a;
+                let Some(n) = grid.step(c, Action::from_index(a)) else { continue };
+                joules[k] = sc.energy.of_move(grid, c, a);
+                if pays && !sc.energy.affords(grid, 0.0, joules[k], n, end) {
+                    continue;
+                }
+                next[k] = n as u32;
+                to_end[k] = grid.manhattan(n, end) as u32;
+            }
+        }
+        let coords = (0..c_n)
+            .map(|c| {
+                let (x, y) = grid.coords(c);
+                [x as u32, y as u32, grid.level(c) as u32]
+            })
+            .collect();
+        let from_start = (0..c_n).map(|c| grid.manhattan(sc.start[j], c) as u32).collect();
+        let end_distance = (0..c_n).map(|c| grid.manhattan(c, end) as u32).collect();
+        let (mut flying, mut from) = (Vec::new(), vec![0]);
+        for t in 0..=sc.steps {
+            flying.extend((0..c_n).filter(|&c| state_ok(sc, j, c, t)).map(|c| c as u32));
+            from.push(flying.len());
+        }
+        let last = mask::deadline(sc);
+        Self { actions, last, next, to_end, joules, coords, from_start, end_distance, end, flying, from }
+    }
+
+    /// The DP's moves from `place` into step t (1..=T): those of
+    /// [`crate::planning::landing_mask`] with nothing spent, from the tables.
+    #[cfg(test)]
+    pub fn mask(&self, place: usize, t: usize) -> crate::geometry::ActionMask {
+        let mut m = crate::geometry::ActionMask::NONE;
+        for a in 0..self.actions {
+            let k = place * self.actions + a;
+            if self.next[k] != Self::NONE && self.to_end[k] as usize <= self.last.saturating_sub(t) {
+                m.insert(a);
+            }
+        }
+        m
+    }
+
+    /// Whether the ABS, at `here` after move t, can be flying at `c` after
+    /// some move t' in s..=until (at most t' - t moves from here).
+    pub(crate) fn flies_between(&self, here: usize, t: usize, c: usize, s: usize, until: usize) -> bool {
+        let (d0, to_end) = (self.from_start[c] as usize, self.end_distance[c] as usize);
+        let lo = s.max(t + self.manhattan(here, c)).max(d0);
+        // The first step of the right parity (the moves from the start).
+        let lo = lo + (lo - d0) % 2;
+        c != self.end && to_end <= self.last && lo <= until.min(self.last - to_end)
+    }
+
+    /// The places where the ABS can be flying after move t.
+    pub(crate) fn flying_at(&self, t: usize) -> &[u32] {
+        &self.flying[self.from[t]..self.from[t + 1]]
+    }
+
+    /// The moves between two places (the grid's Manhattan distance).
+    fn manhattan(&self, a: usize, b: usize) -> usize {
+        let (p, q) = (self.coords[a], self.coords[b]);
+        (p[0].abs_diff(q[0]) + p[1].abs_diff(q[1]) + p[2].abs_diff(q[2])) as usize
+    }
+}
 
 /// One ABS's DP: its reward `r(t, cell)` for flying at `cell` after move t,
 /// less `price` per joule of every move it makes (0: the rates alone), and
-/// `forbidden(t, cell)`: cells it may not be in after move t.
+/// `forbidden(t, cell)`: cells it may not be in after move t; its moves
+/// from `moves` (ABS j's).
 pub(crate) struct SingleDp<'a> {
     pub sc: &'a Arc<Scenario>,
     pub j: usize,
+    pub moves: &'a Moves,
     pub r: &'a dyn Fn(usize, usize) -> f64,
     pub forbidden: &'a dyn Fn(usize, usize) -> bool,
     pub price: f64,
@@ -38,8 +143,9 @@ impl SingleDp<'_> {
         let c_n = sc.grid.places();
         v.fill(NEG);
         for t in (t0..sc.steps).rev() {
-            for c in 0..c_n {
-                if sc.grid.manhattan(place, c) <= t - t0 && state_ok(sc, self.j, c, t) {
+            for &c in self.moves.flying_at(t) {
+                let c = c as usize;
+                if self.moves.manhattan(place, c) <= t - t0 {
                     v[t * c_n + c] = self.best_move(c, t, v).0;
                 }
             }
@@ -53,12 +159,16 @@ impl SingleDp<'_> {
 
     /// The best move from (t, c) given the values `v`: (value, next cell).
     fn best_move(&self, c: usize, t: usize, v: &[f64]) -> (f64, usize) {
-        let sc = self.sc;
+        let (sc, m) = (self.sc, self.moves);
         let c_n = sc.grid.places();
+        let left = m.last.saturating_sub(t + 1);
         let mut best = (NEG, c);
-        for a in landing_mask(sc, self.j, c, t + 1, 0.0).iter() {
-            let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
-            let cost = if self.price == 0.0 { 0.0 } else { self.price * sc.energy.of_move(&sc.grid, c, a) };
+        for k in c * m.actions..(c + 1) * m.actions {
+            if m.next[k] == Moves::NONE || m.to_end[k] as usize > left {
+                continue;
+            }
+            let n = m.next[k] as usize;
+            let cost = if self.price == 0.0 { 0.0 } else { self.price * m.joules[k] };
             let value = if n == sc.end[self.j] {
                 0.0 - cost
             } else if (self.forbidden)(t + 1, n) {

@@ -839,3 +839,51 @@ fn an_optimum_method_that_does_not_apply_is_refused_by_key() {
     battery.abs.battery_j = 1e6;
     refused(&battery, "exact", "battery");
 }
+
+#[test]
+fn the_dp_tables_hold_the_landing_masks_and_the_flying_places() {
+    // One level and several, each without a battery and with one that
+    // forbids moves.
+    let (s0, e0) = ([(0, 0, 50.0), (2, 2, 200.0)], [(2, 1, 50.0), (0, 1, 120.0)]);
+    let levels = tiny_3d(&s0, &e0, 7, 0.0);
+    let per_move = levels.energy.of_move(&levels.grid, 0, 0);
+    let flat = tiny(&[(0, 0), (3, 3)], &[(3, 1), (0, 2)], 8);
+    let mut paid = flat.config.clone();
+    paid.abs.battery_j = 6.5 * flat.energy.of_move(&flat.grid, 0, 0);
+    let pairs = [(flat, paid.validate().unwrap()), (levels, tiny_3d(&s0, &e0, 7, 4.5 * per_move))];
+    let mut differ = [false; 2];
+    for (i, pair) in pairs.iter().enumerate() {
+        for (b, sc) in [&pair.0, &pair.1].into_iter().enumerate() {
+            for j in 0..sc.num_abs {
+                let moves = Moves::of(sc, j);
+                for t in 0..=sc.steps {
+                    let flying: Vec<usize> = (0..sc.grid.places()).filter(|&c| state_ok(sc, j, c, t)).collect();
+                    let tabled: Vec<usize> = moves.flying_at(t).iter().map(|&c| c as usize).collect();
+                    assert_eq!(tabled, flying, "ABS {j} after move {t}");
+                    for c in 0..sc.grid.places() {
+                        // From a place j reaches at t, the places it can fly
+                        // at in a window of steps.
+                        if moves.flying_at(t).contains(&(c as u32)) {
+                            for (c2, s, until) in (0..sc.grid.places()).flat_map(|c2| {
+                                (t + 1..=sc.steps).flat_map(move |s| (s..=sc.steps).map(move |u| (c2, s, u)))
+                            }) {
+                                let brute = (s..=until).any(|u| {
+                                    sc.grid.manhattan(c, c2) <= u - t && moves.flying_at(u).contains(&(c2 as u32))
+                                });
+                                assert_eq!(
+                                    moves.flies_between(c, t, c2, s, until),
+                                    brute,
+                                    "{c} at {t}: {c2} in {s}..={until}"
+                                );
+                            }
+                        }
+                        let want = landing_mask(sc, j, c, t.max(1), 0.0);
+                        assert_eq!(moves.mask(c, t.max(1)), want, "ABS {j} from {c} into {}", t.max(1));
+                        differ[i] |= b == 1 && want != landing_mask(&pair.0, j, c, t.max(1), 0.0);
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(differ, [true; 2], "each battery forbids some moves");
+}
