@@ -67,6 +67,29 @@ fn a_layout_suite_reports_each_layout_and_the_held_out_part() {
     assert_eq!(parts, ["tune", "tune", "held-out", "held-out", "all", "all"]);
     let md = std::fs::read_to_string(out.join("suite.md")).unwrap();
     assert!(md.contains("moved-users") && md.contains("held-out"));
+    assert!(s["layouts"][0]["selfish"].as_f64().is_some_and(|v| v > 0.0), "the selfish equilibrium by default");
+    // `selfish = false`: no selfish equilibrium, the rest as before.
+    let lean = format!("selfish = false\n{SUITE}");
+    std::fs::write(dir.join("lean.toml"), lean).unwrap();
+    let lean_out = dir.join("lean");
+    skycell()
+        .args(["study", "--quiet", "--samples", "8", "--seeds", "1,2", "--config"])
+        .arg(dir.join("tiny.toml"))
+        .arg("--suite")
+        .arg(dir.join("lean.toml"))
+        .arg("--out")
+        .arg(&lean_out)
+        .assert()
+        .success();
+    let l = read_json(&lean_out.join("suite.json"));
+    for (a, b) in l["layouts"].as_array().unwrap().iter().zip(s["layouts"].as_array().unwrap()) {
+        assert!(a["selfish"].is_null(), "{}", a["name"]);
+        assert_eq!(a["optimum"], b["optimum"]);
+    }
+    for (a, b) in l["rows"].as_array().unwrap().iter().zip(rows) {
+        assert_eq!(a["avg_sum_rate"], b["avg_sum_rate"], "the learners' runs as before");
+        assert!(a["selfish_pct"].is_null());
+    }
     // A layout that does not validate is refused with its name.
     std::fs::write(dir.join("bad.toml"), "[[layouts]]\nname = \"oops\"\nset = { \"area.grid\" = 0 }\n").unwrap();
     let bad = skycell().args(["study", "--suite"]).arg(dir.join("bad.toml")).arg("--out").arg(&out).assert().code(2);

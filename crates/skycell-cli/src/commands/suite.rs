@@ -67,7 +67,7 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     let cache = OptimumCache::new(a.no_cache);
     let mut layouts = Vec::new();
     for (i, (entry, cfg)) in file.layouts.iter().zip(configs).enumerate() {
-        let lay = references(&cache, entry, cfg, a.samples).map_err(|e| match e {
+        let lay = references(&cache, entry, cfg, a.samples, file.selfish).map_err(|e| match e {
             Failure::Input(e) => input(e.context(format!("{}: layout `{}`", path.display(), entry.name))),
             other => other,
         })?;
@@ -121,8 +121,14 @@ fn learners(file: &SuiteFile, dir: &Path, cli_set: &[String]) -> Result<Vec<Suit
 /// with static users the baselines ([`Role::Baseline`]), the optimum and
 /// the selfish equilibrium; with users who move the baselines of both kinds
 /// (the receding-horizon planners among them) and the clairvoyant planner,
-/// the reference.
-fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: usize) -> Result<SuiteLayout, Failure> {
+/// the reference. The selfish equilibrium only with `selfish`.
+fn references(
+    cache: &OptimumCache,
+    entry: &LayoutEntry,
+    cfg: Config,
+    samples: usize,
+    selfish: bool,
+) -> Result<SuiteLayout, Failure> {
     let sc = cfg.validate().map_err(input)?;
     let moving = sc.motion().moves();
     let (reference, baseline) =
@@ -132,7 +138,10 @@ fn references(cache: &OptimumCache, entry: &LayoutEntry, cfg: Config, samples: u
         .into_iter()
         .filter(|p| {
             let r = p.role();
-            r == Role::Baseline || r == baseline || r == reference || (!moving && p.name() == SelfishPlanner.name())
+            r == Role::Baseline
+                || r == baseline
+                || r == reference
+                || (selfish && !moving && p.name() == SelfishPlanner.name())
         })
         .collect();
     let c = compare_cached(cache, &sc, &planners, samples, None);

@@ -94,6 +94,14 @@ pub struct SuiteFile {
     pub learners: Vec<LearnerEntry>,
     /// The layouts.
     pub layouts: Vec<LayoutEntry>,
+    /// Whether each layout's selfish equilibrium is computed (static users;
+    /// default true). Past five ABSs it takes longer than the optimum.
+    #[serde(default = "yes")]
+    pub selfish: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl SuiteFile {
