@@ -9,6 +9,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, anyhow};
+use skycell::error::PolicyError;
 use skycell::report::figures::{self, PathSet, Reference};
 use skycell::report::policy::{CheckpointView, PolicyView};
 use skycell::report::tally::TrainTally;
@@ -261,8 +262,11 @@ pub fn run_single(
 
 /// Reads a file that a policy or checkpoint JSON in `dir` names (its
 /// `.npy` values), for `from_json_with`.
-pub fn read_beside(dir: &Path) -> impl FnOnce(&str) -> Result<Vec<u8>, String> + '_ {
-    move |name| std::fs::read(dir.join(name)).map_err(|e| format!("cannot read {}: {e}", dir.join(name).display()))
+pub fn read_beside(dir: &Path) -> impl FnOnce(&str) -> Result<Vec<u8>, PolicyError> + '_ {
+    move |name| {
+        std::fs::read(dir.join(name))
+            .map_err(|e| PolicyError::Format(format!("cannot read {}: {e}", dir.join(name).display())))
+    }
 }
 
 /// A policy file (`policy.json`, or the `policy.npy` beside it), with its

@@ -9,6 +9,7 @@ use skycell::allocation::NO_USER;
 use skycell::channel::fading::FadingRng;
 use skycell::config::Arrival;
 use skycell::environment::Environment;
+use skycell::error::PolicyError;
 use skycell::policy::{Direct, Greedy};
 use skycell::report::path_m;
 use skycell::report::policy::PolicyFile;
@@ -338,7 +339,7 @@ impl Core {
     #[pyo3(signature = (json_text, npy=None))]
     fn load_policy(&mut self, json_text: &str, npy: Option<Vec<u8>>) -> PyResult<()> {
         let file = PolicyFile::from_json_with(json_text.as_bytes(), |name| {
-            npy.ok_or_else(|| format!("its Q values are in `{name}`: pass that file's bytes"))
+            npy.ok_or_else(|| PolicyError::Format(format!("its Q values are in `{name}`: pass that file's bytes")))
         })
         .map_err(value_error)?;
         self.tables = Some(file.tables_for(self.sc()).map_err(value_error)?);

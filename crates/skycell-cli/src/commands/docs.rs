@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow};
-use skycell::report::docs::{artefact_tables, check, refresh};
+use skycell::report::docs::{ArtefactError, artefact_tables, check, refresh};
 
 use crate::Failure;
 use crate::cli::DocsArgs;
@@ -57,7 +57,7 @@ pub fn docs(a: DocsArgs) -> Result<(), Failure> {
         }
     }
     // The pages.
-    let read = |p: &str| std::fs::read_to_string(root.join(p)).map_err(|e| format!("cannot be read: {e}"));
+    let read = |p: &str| std::fs::read_to_string(root.join(p)).map_err(|e| ArtefactError::Read(e.to_string()));
     let pages = std::iter::once(root.join("README.md"))
         .chain(all.iter().filter(|p| p.extension().is_some_and(|e| e == "md")).cloned());
     let mut quoted = 0;

@@ -27,17 +27,27 @@ pub enum MapLosses {
     Aerial(Deployment),
 }
 
+/// A name that is none of an enum's values, and the names it has.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown variant `{name}`, expected one of {}", expected.iter().map(|e| format!("`{e}`")).collect::<Vec<_>>().join(", "))]
+pub struct UnknownName {
+    /// The name given.
+    pub name: String,
+    /// The names of the values.
+    pub expected: Vec<&'static str>,
+}
+
 /// Reads and writes each enum as the name of its value (`ALL`, `name`),
 /// an unknown name refused as serde words it.
 macro_rules! by_name {
     ($($t:ty),+) => {$(
         impl TryFrom<String> for $t {
-            type Error = String;
-            fn try_from(name: String) -> Result<Self, String> {
-                Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
-                    let expected: Vec<String> = Self::ALL.iter().map(|m| format!("`{}`", m.name())).collect();
-                    format!("unknown variant `{name}`, expected one of {}", expected.join(", "))
-                })
+            type Error = UnknownName;
+            fn try_from(name: String) -> Result<Self, UnknownName> {
+                Self::ALL
+                    .into_iter()
+                    .find(|m| m.name() == name)
+                    .ok_or_else(|| UnknownName { name, expected: Self::ALL.iter().map(|m| m.name()).collect() })
             }
         }
 

@@ -245,18 +245,15 @@ pub fn channel_label(c: &crate::config::ChannelConfig) -> String {
 /// The optimum and the learner under each channel: one row per comparison
 /// (the README's table across path-loss models). Each comparison must have
 /// an `optimum` and a `qlearning` row.
-pub fn channels_markdown(cs: &[Comparison]) -> Result<String, String> {
+pub fn channels_markdown(cs: &[Comparison]) -> Result<String, crate::report::docs::ArtefactError> {
+    use crate::report::docs::ArtefactError;
     let mut s = String::from(
         "| channel | optimum (DP value) | its certified bound | optimum flown | recommended learner | learner's gap | greedy | hover |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for c in cs {
-        let o = c.optimum.as_ref().ok_or_else(|| format!("the comparison under {} has no optimum", c.channel))?;
-        let row = |name: &str| {
-            c.methods
-                .iter()
-                .find(|r| r.name == name)
-                .ok_or_else(|| format!("the comparison under {} has no {name} row", c.channel))
-        };
+        let under = |what: String| ArtefactError::Missing(what).at(format!("the comparison under {}", c.channel));
+        let o = c.optimum.as_ref().ok_or_else(|| under("optimum".into()))?;
+        let row = |name: &str| c.methods.iter().find(|r| r.name == name).ok_or_else(|| under(format!("{name} row")));
         let (opt, learner) = (row(name_of(Role::Reference))?, row(name_of(Role::Learner))?);
         let cell = |name: &str| row(name).map_or("n/a".to_string(), |r| format!("{:.3}", r.avg_sum_rate.mean));
         s.push_str(&format!(

@@ -124,7 +124,7 @@ fn moves_of<'a>(
 /// f, and -1 once it has landed (every later entry too), as each flight's
 /// paths.
 pub fn read_npy(bytes: &[u8], sc: &Scenario, flights: usize) -> Result<Vec<Vec<Vec<usize>>>, ScoreError> {
-    let (shape, values) = crate::report::npy::read_numbers(bytes).map_err(|e| refuse("the .npy file", e))?;
+    let (shape, values) = crate::report::npy::read_numbers(bytes).map_err(|e| refuse("the .npy file", e.rule))?;
     let [f_n, t_n, j_n] = shape[..] else {
         return Err(refuse("the .npy file", format!("shape {shape:?}: expected (flights, steps, ABSs)")));
     };

@@ -38,12 +38,34 @@ pub trait Format: Sync {
         false
     }
     /// Whether the format can hold `flight` (else why not).
-    fn check(&self, flight: &Flight) -> Result<(), String> {
+    fn check(&self, flight: &Flight) -> Result<(), FormatError> {
         let _ = flight;
         Ok(())
     }
     /// The file's bytes: `abs` names the one ABS of a per-ABS format.
     fn write(&self, flight: &Flight, abs: usize) -> Vec<u8>;
+}
+
+/// Why a format cannot hold a flight.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FormatError {
+    /// The format moves in the plane and an ABS changes height.
+    #[error(
+        "ABS {abs} changes height at step {step} ({from_m} m to {to_m} m): {format} moves in the plane; \
+         export `csv` or `kml` for a flight over several levels"
+    )]
+    ChangesHeight {
+        /// The format, in words ("an ns-2 trace").
+        format: &'static str,
+        /// The ABS.
+        abs: usize,
+        /// The first step at another height.
+        step: usize,
+        /// Its height at the start, m.
+        from_m: f64,
+        /// Its height at that step, m.
+        to_m: f64,
+    },
 }
 
 /// Every format, in the order of `--help`.

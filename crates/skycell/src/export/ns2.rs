@@ -6,7 +6,7 @@
 //! first place on a timed `set Z_`: a flight that changes height is
 //! refused (its CSV or KML keeps the heights).
 
-use super::{Flight, Format, num};
+use super::{Flight, Format, FormatError, num};
 
 /// ns-2 movement trace.
 pub struct Ns2;
@@ -21,14 +21,16 @@ impl Format for Ns2 {
     fn extension(&self) -> &'static str {
         "ns_movements"
     }
-    fn check(&self, flight: &Flight) -> Result<(), String> {
+    fn check(&self, flight: &Flight) -> Result<(), FormatError> {
         for t in &flight.tracks {
             if let Some(p) = t.points.iter().find(|p| p.h_m != t.points[0].h_m) {
-                return Err(format!(
-                    "ABS {} changes height at step {} ({} m to {} m): an ns-2 trace moves in the plane; \
-                     export `csv` or `kml` for a flight over several levels",
-                    t.abs, p.step, t.points[0].h_m, p.h_m
-                ));
+                return Err(FormatError::ChangesHeight {
+                    format: "an ns-2 trace",
+                    abs: t.abs,
+                    step: p.step,
+                    from_m: t.points[0].h_m,
+                    to_m: p.h_m,
+                });
             }
         }
         Ok(())

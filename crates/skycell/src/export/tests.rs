@@ -132,7 +132,8 @@ fn an_ns2_trace_refuses_a_flight_that_changes_height() {
     assert!(ns2::Ns2.check(&f).is_ok());
     f.tracks[1].points[3].h_m = 150.0;
     let e = ns2::Ns2.check(&f).unwrap_err();
-    assert!(e.contains("ABS 1 changes height at step 3 (100 m to 150 m)"), "{e}");
+    assert!(e.to_string().contains("ABS 1 changes height at step 3 (100 m to 150 m)"), "{e}");
+    assert_eq!(e, FormatError::ChangesHeight { format: "an ns-2 trace", abs: 1, step: 3, from_m: 100.0, to_m: 150.0 });
     // The formats that keep heights take it.
     for format in FORMATS.iter().filter(|x| x.name() != "ns2") {
         assert!(format.check(&f).is_ok(), "{}", format.name());

@@ -24,6 +24,8 @@
 
 use serde::Deserialize;
 
+use super::docs::{ArtefactError, Read, fresh};
+
 /// The rows of the block.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -55,11 +57,12 @@ fn one() -> f64 {
 }
 
 /// The table of the rows in `spec`; `read(path)` gives an artefact's text.
-pub fn table(spec: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Result<String, String> {
-    let rows: Rows = toml::from_str(spec).map_err(|e| format!("not a table of rows: {}", e.message().trim()))?;
+pub fn table(spec: &str, read: &Read<'_>) -> Result<String, ArtefactError> {
+    let rows: Rows = toml::from_str(spec)
+        .map_err(|e| ArtefactError::Parse { format: "table of rows", why: e.message().trim().to_string() })?;
     let mut out = String::from("| beyond the paper | measured | guide |\n|---|---|---|\n");
     for (i, r) in rows.row.iter().enumerate() {
-        let cell = number(r, read).map_err(|e| format!("row {} (`{}`): {e}", i + 1, r.what))?;
+        let cell = number(r, read).map_err(|e| e.at(format!("row {} (`{}`)", i + 1, r.what)))?;
         let name = r.link.rsplit('/').next().unwrap_or(&r.link);
         out.push_str(&format!("| {} | {cell} | [{name}]({}) |\n", r.what, r.link));
     }
@@ -67,26 +70,25 @@ pub fn table(spec: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Resul
 }
 
 /// The row's number in its words.
-fn number(r: &Row, read: &dyn Fn(&str) -> Result<String, String>) -> Result<String, String> {
-    let text = read(&r.artefact).map_err(|e| format!("`{}`: {e}", r.artefact))?;
-    let json: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("`{}`: not JSON: {e}", r.artefact))?;
-    if let Some(v) = json.get("version").and_then(|v| v.as_str())
-        && v != crate::VERSION
-    {
-        return Err(format!("`{}` was written by skycell {v}, this is {}: regenerate it", r.artefact, crate::VERSION));
+fn number(r: &Row, read: &Read<'_>) -> Result<String, ArtefactError> {
+    let in_artefact = |e: ArtefactError| e.at(format!("`{}`", r.artefact));
+    let text = read(&r.artefact).map_err(in_artefact)?;
+    let json: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| in_artefact(ArtefactError::Parse { format: "JSON", why: e.to_string() }))?;
+    if let Some(v) = json.get("version").and_then(|v| v.as_str()) {
+        fresh(v).map_err(in_artefact)?;
     }
-    let value = walk(&json, &r.at)?.as_f64().ok_or_else(|| format!("`{}` is not a number", r.at))?;
+    let value = walk(&json, &r.at)?.as_f64().ok_or_else(|| ArtefactError::NotNumber(r.at.clone()))?;
     let x = r.offset + r.scale * value;
     let shown = if r.thousands { thousands(x) } else { format!("{x:.*}", r.decimals) };
     if !r.number.contains("{}") {
-        return Err("`number` has no `{}` for the value".into());
+        return Err(ArtefactError::NoPlaceholder);
     }
     Ok(r.number.replacen("{}", &shown, 1))
 }
 
 /// The value at `at` (see the module docs).
-fn walk<'a>(json: &'a serde_json::Value, at: &str) -> Result<&'a serde_json::Value, String> {
+fn walk<'a>(json: &'a serde_json::Value, at: &str) -> Result<&'a serde_json::Value, ArtefactError> {
     let mut node = json;
     for seg in at.split('/') {
         node = match node {
@@ -100,13 +102,13 @@ fn walk<'a>(json: &'a serde_json::Value, at: &str) -> Result<&'a serde_json::Val
                         })
                     })
                 })
-                .ok_or_else(|| format!("no element `{seg}` in `{at}`"))?,
+                .ok_or_else(|| ArtefactError::Missing(format!("element `{seg}` in `{at}`")))?,
             serde_json::Value::Array(items) => seg
                 .parse::<usize>()
                 .ok()
                 .and_then(|i| items.get(i))
-                .ok_or_else(|| format!("no index `{seg}` in `{at}`"))?,
-            _ => node.get(seg).ok_or_else(|| format!("no key `{seg}` in `{at}`"))?,
+                .ok_or_else(|| ArtefactError::Missing(format!("index `{seg}` in `{at}`")))?,
+            _ => node.get(seg).ok_or_else(|| ArtefactError::Missing(format!("key `{seg}` in `{at}`")))?,
         };
     }
     Ok(node)
@@ -135,7 +137,8 @@ mod tests {
             r#"{{"version": "{}", "methods": [{{"name": "a", "x": 1.5}}, {{"name": "b", "x": 2.25, "part": 3}}], "n": 1234567}}"#,
             crate::VERSION
         );
-        let read = |p: &str| if p == "a.json" { Ok(art.clone()) } else { Err("no such file".to_string()) };
+        let read =
+            |p: &str| if p == "a.json" { Ok(art.clone()) } else { Err(ArtefactError::Read("no such file".into())) };
         let spec = r#"
 [[row]]
 what = "B"
@@ -168,9 +171,20 @@ link = "x.md"
         assert!(t.contains("| N | 1,234,567 steps/s | [n.md](docs/n.md) |"), "{t}");
         assert!(t.contains("| I | x = 1.50 | [x.md](x.md) |"), "{t}");
         let bad = spec.replace("name=b,part=3", "name=c");
-        assert!(table(&bad, &read).unwrap_err().contains("no element `name=c`"));
+        let err = table(&bad, &read).unwrap_err();
+        assert!(err.to_string().contains("row 1 (`B`): no element `name=c`"), "{err}");
+        assert!(matches!(&err, ArtefactError::In { why, .. } if matches!(**why, ArtefactError::Missing(_))), "{err:?}");
         let stale = art.replace(crate::VERSION, "0.0.0-old");
         let read_stale = |_: &str| Ok(stale.clone());
-        assert!(table(spec, &read_stale).unwrap_err().contains("regenerate"));
+        let err = table(spec, &read_stale).unwrap_err();
+        assert!(
+            err.to_string().contains("`a.json`: written by skycell 0.0.0-old")
+                && err.to_string().contains("regenerate"),
+            "{err}"
+        );
+        let no_value = spec.replace("{} steps/s", "steps/s");
+        assert!(
+            matches!(table(&no_value, &read), Err(ArtefactError::In { why, .. }) if *why == ArtefactError::NoPlaceholder)
+        );
     }
 }

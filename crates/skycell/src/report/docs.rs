@@ -63,7 +63,7 @@ pub enum DocsError {
         /// The artefact.
         path: String,
         /// What is wrong.
-        why: String,
+        why: ArtefactError,
     },
     /// A block differs from what its artefact gives.
     #[error("line {line}: the block from `{path}` ({kind}) differs from what the artefact gives; run `skycell docs`")]
@@ -77,26 +77,78 @@ pub enum DocsError {
     },
 }
 
-fn parse<T: DeserializeOwned>(text: &str) -> Result<T, String> {
-    serde_json::from_str(text).map_err(|e| format!("not the expected JSON: {e}"))
+/// What is wrong with an artefact a block is made from (or with a row of a
+/// capabilities table).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ArtefactError {
+    /// It cannot be read.
+    #[error("cannot be read: {0}")]
+    Read(String),
+    /// It is not the JSON or TOML the block expects.
+    #[error("not the expected {format}: {why}")]
+    Parse {
+        /// "JSON", or what the TOML should be.
+        format: &'static str,
+        /// The parser's words.
+        why: String,
+    },
+    /// It was written by another version of skycell: it may hold numbers
+    /// this one no longer gives.
+    #[error("written by skycell {written}, this is {}: regenerate it (scripts/reproduce)", crate::VERSION)]
+    Stale {
+        /// The version it records.
+        written: String,
+    },
+    /// A value the block needs is not in it.
+    #[error("no {0}")]
+    Missing(String),
+    /// The value at a path is not a number.
+    #[error("`{0}` is not a number")]
+    NotNumber(String),
+    /// The block's kind is not one skycell renders.
+    #[error(
+        "unknown kind `{0}` (compare, channels, suite-summary, leaderboard, paper, bench, step-ratio, toml, file, capabilities)"
+    )]
+    Kind(String),
+    /// A capabilities row's `number` has no `{}` for the value.
+    #[error("`number` has no `{{}}` for the value")]
+    NoPlaceholder,
+    /// What is wrong in one artefact of a list, or in one row of a table.
+    #[error("{at}: {why}")]
+    In {
+        /// The artefact or the row.
+        at: String,
+        /// What is wrong there.
+        why: Box<ArtefactError>,
+    },
+}
+
+impl ArtefactError {
+    /// This error, said of `at`.
+    pub fn at(self, at: impl Into<String>) -> Self {
+        ArtefactError::In { at: at.into(), why: Box::new(self) }
+    }
+}
+
+/// What gives an artefact's text from its path.
+pub type Read<'a> = dyn Fn(&str) -> Result<String, ArtefactError> + 'a;
+
+fn parse<T: DeserializeOwned>(text: &str) -> Result<T, ArtefactError> {
+    serde_json::from_str(text).map_err(|e| ArtefactError::Parse { format: "JSON", why: e.to_string() })
 }
 
 /// An artefact that records the version of skycell that wrote it must record
 /// this one: an older one may hold numbers the code no longer gives.
-fn fresh(version: &str) -> Result<(), String> {
-    if version == crate::VERSION {
-        Ok(())
-    } else {
-        Err(format!("written by skycell {version}, this is {}: regenerate it (scripts/reproduce)", crate::VERSION))
-    }
+pub(super) fn fresh(version: &str) -> Result<(), ArtefactError> {
+    if version == crate::VERSION { Ok(()) } else { Err(ArtefactError::Stale { written: version.to_string() }) }
 }
 
 /// The `bench` block: `skycell bench`'s JSON as a table (with a map's LoS
 /// queries when measured).
-fn bench_block(artefact: &str) -> Result<String, String> {
+fn bench_block(artefact: &str) -> Result<String, ArtefactError> {
     let v: serde_json::Value = parse(artefact)?;
     fresh(v["version"].as_str().unwrap_or("none"))?;
-    let rate = v["env_steps_per_s"].as_f64().ok_or("no env_steps_per_s")?;
+    let rate = v["env_steps_per_s"].as_f64().ok_or(ArtefactError::Missing("env_steps_per_s".into()))?;
     if let Some(los) = v["map_los_per_s"].as_f64() {
         return Ok(format!(
             "| `skycell bench` | threads | env-steps/s | map LoS queries/s | CPU |\n|---|---:|---:|---:|---|\n| building-map scenario, {} env-steps | {} | {} | {} | {} |\n",
@@ -118,10 +170,10 @@ fn bench_block(artefact: &str) -> Result<String, String> {
 
 /// The `step-ratio` block: the step against its fading draws, and under
 /// other channel models when measured.
-fn step_ratio_block(artefact: &str) -> Result<String, String> {
+fn step_ratio_block(artefact: &str) -> Result<String, ArtefactError> {
     let v: serde_json::Value = parse(artefact)?;
     fresh(v["version"].as_str().unwrap_or("none"))?;
-    let f = |k: &str| v[k].as_f64().ok_or(format!("no {k}"));
+    let f = |k: &str| v[k].as_f64().ok_or(ArtefactError::Missing(k.to_string()));
     // The same step under other channel models, when measured.
     let channels = match (v["uma_over_paper"].as_f64(), v["map_over_paper"].as_f64()) {
         (Some(u), Some(m)) => format!(
@@ -144,7 +196,7 @@ fn step_ratio_block(artefact: &str) -> Result<String, String> {
 }
 
 /// The block of `kind` from an artefact's text.
-pub fn render(kind: &str, path: &str, artefact: &str) -> Result<String, String> {
+pub fn render(kind: &str, path: &str, artefact: &str) -> Result<String, ArtefactError> {
     match kind {
         "compare" => {
             let c: Comparison = parse(artefact)?;
@@ -192,9 +244,7 @@ pub fn render(kind: &str, path: &str, artefact: &str) -> Result<String, String> 
         }
         "toml" => Ok(format!("```toml\n{artefact}```\n")),
         "file" => Ok(artefact.to_string()),
-        other => Err(format!(
-            "unknown kind `{other}` (compare, channels, suite-summary, leaderboard, paper, bench, step-ratio, toml, file)"
-        )),
+        other => Err(ArtefactError::Kind(other.to_string())),
     }
 }
 
@@ -271,21 +321,21 @@ fn blocks(page: &str) -> Result<Vec<Block>, DocsError> {
 
 /// An artefact's text, or for a comma-separated list of them the JSON
 /// array of their texts.
-fn read_all(path: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Result<String, String> {
+fn read_all(path: &str, read: &Read<'_>) -> Result<String, ArtefactError> {
     if !path.contains(',') {
         return read(path);
     }
-    let texts = path.split(',').map(|p| read(p).map_err(|e| format!("{p}: {e}"))).collect::<Result<Vec<_>, _>>()?;
+    let texts = path.split(',').map(|p| read(p).map_err(|e| e.at(p))).collect::<Result<Vec<_>, _>>()?;
     Ok(format!("[{}]", texts.join(",")))
 }
 
 /// The page with every generated block rewritten from its artefact;
 /// `read(path)` gives an artefact's text.
-pub fn refresh(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Result<String, DocsError> {
+pub fn refresh(page: &str, read: &Read<'_>) -> Result<String, DocsError> {
     let mut out = String::with_capacity(page.len());
     let mut last = 0;
     for b in blocks(page)? {
-        let art = |why: String| DocsError::Artefact { line: b.line, path: b.path.clone(), why };
+        let art = |why: ArtefactError| DocsError::Artefact { line: b.line, path: b.path.clone(), why };
         let body = if b.kind == "capabilities" {
             let spec = read(&b.path).map_err(art)?;
             super::capabilities::table(&spec, read).map_err(art)?
@@ -306,7 +356,7 @@ pub fn refresh(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Res
 
 /// Every block of the page equals what its artefact gives, and every
 /// artefact is fresh. The first disagreement, else the artefacts quoted.
-pub fn check(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Result<Vec<String>, DocsError> {
+pub fn check(page: &str, read: &Read<'_>) -> Result<Vec<String>, DocsError> {
     let fresh_page = refresh(page, read)?;
     let quoted = blocks(page)?;
     if fresh_page != page {
@@ -325,7 +375,7 @@ pub fn check(page: &str, read: &dyn Fn(&str) -> Result<String, String>) -> Resul
 /// gives `compare.md` and `compare.csv`, `suite.json` gives `suite.md`,
 /// `suite.csv` and `suite-summary.csv` (what `compare` and `study --suite`
 /// write beside it, from the same record); other files none.
-pub fn artefact_tables(file_name: &str, json: &str) -> Result<Vec<(&'static str, Vec<u8>)>, String> {
+pub fn artefact_tables(file_name: &str, json: &str) -> Result<Vec<(&'static str, Vec<u8>)>, ArtefactError> {
     match file_name {
         "compare.json" => {
             let c: Comparison = parse(json)?;
@@ -355,8 +405,8 @@ mod tests {
         serde_json::to_string(&compare::compare(&sc, &planners, 4, 4, None)).unwrap()
     }
 
-    fn reader<'a>(files: &'a BTreeMap<&'a str, String>) -> impl Fn(&str) -> Result<String, String> + 'a {
-        move |p: &str| files.get(p).cloned().ok_or_else(|| format!("no such artefact {p}"))
+    fn reader<'a>(files: &'a BTreeMap<&'a str, String>) -> impl Fn(&str) -> Result<String, ArtefactError> + 'a {
+        move |p: &str| files.get(p).cloned().ok_or_else(|| ArtefactError::Read(format!("no such artefact {p}")))
     }
 
     #[test]

@@ -236,8 +236,19 @@ pub fn metrics_csv(num_abs: usize, records: &[EpisodeRecord]) -> Vec<u8> {
     w.into_inner().expect("flush to memory")
 }
 
+/// A `metrics.csv` that cannot be read back: the row (1-based, after the
+/// header; none for the header) and what is wrong.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("metrics.csv {}: {rule}", row.map_or("header".to_string(), |r| format!("row {r}")))]
+pub struct MetricsError {
+    /// The row at fault.
+    pub row: Option<usize>,
+    /// What is wrong.
+    pub rule: String,
+}
+
 /// Parses `metrics.csv` back into records (for tools that read a run).
-pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, String> {
+pub fn parse_metrics_csv(num_abs: usize, bytes: &[u8]) -> Result<Vec<EpisodeRecord>, MetricsError> {
     let mut out = Vec::new();
     read_metrics_rows(num_abs, bytes, usize::MAX, |r| out.push(r))?;
     Ok(out)
@@ -252,26 +263,21 @@ pub fn read_metrics_rows(
     r: impl std::io::Read,
     rows: usize,
     mut each: impl FnMut(EpisodeRecord),
-) -> Result<(usize, u64), String> {
+) -> Result<(usize, u64), MetricsError> {
     let mut r = ::csv::Reader::from_reader(r);
-    r.headers().map_err(|e| format!("metrics.csv header: {e}"))?;
+    r.headers().map_err(|e| MetricsError { row: None, rule: e.to_string() })?;
     let mut row = ::csv::StringRecord::new();
     let mut count = 0;
     while count < rows {
-        let i = count;
-        if !r.read_record(&mut row).map_err(|e| format!("metrics.csv row {}: {e}", i + 1))? {
+        let at = |rule: String| MetricsError { row: Some(count + 1), rule };
+        if !r.read_record(&mut row).map_err(|e| at(e.to_string()))? {
             break;
         }
         if row.len() != 3 + PER_ABS * num_abs {
-            return Err(format!(
-                "metrics.csv row {}: {} columns, expected {}",
-                i + 1,
-                row.len(),
-                3 + PER_ABS * num_abs
-            ));
+            return Err(at(format!("{} columns, expected {}", row.len(), 3 + PER_ABS * num_abs)));
         }
-        let f = |k: usize| -> Result<f64, String> {
-            row[k].parse::<f64>().map_err(|e| format!("metrics.csv row {} column {k}: {e}", i + 1))
+        let f = |k: usize| -> Result<f64, MetricsError> {
+            row[k].parse::<f64>().map_err(|e| at(format!("column {k}: {e}")))
         };
         let abs = (0..num_abs)
             .map(|j| {
@@ -284,7 +290,7 @@ pub fn read_metrics_rows(
                     energy_j: f(b + 4)?,
                 })
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, MetricsError>>()?;
         each(EpisodeRecord {
             episode: f(0)? as usize,
             steps: f(1)? as usize,

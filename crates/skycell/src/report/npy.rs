@@ -42,36 +42,50 @@ pub fn write_f64<'a>(mut w: impl Write, shape: &[usize], rows: impl Iterator<Ite
     Ok(())
 }
 
+/// A `.npy` file that cannot be read as the array asked for.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{rule}")]
+pub struct NpyError {
+    /// What is wrong.
+    pub rule: String,
+}
+
+impl<S: Into<String>> From<S> for NpyError {
+    fn from(rule: S) -> Self {
+        NpyError { rule: rule.into() }
+    }
+}
+
 /// Reads a C-order `<f8` array: its shape and values.
-pub fn read_f64(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
+pub fn read_f64(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), NpyError> {
     read_as_f64(bytes, &["<f8"])
 }
 
 /// Reads a C-order array of float64, int64 or int32 (little-endian), its
 /// values as `f64`: its shape and values.
-pub fn read_numbers(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), String> {
+pub fn read_numbers(bytes: &[u8]) -> Result<(Vec<usize>, Vec<f64>), NpyError> {
     read_as_f64(bytes, &["<f8", "<i8", "<i4"])
 }
 
 /// Reads a C-order array of one of the `dtypes` (`<f8`, `<i8`, `<i4`).
-fn read_as_f64(bytes: &[u8], dtypes: &[&str]) -> Result<(Vec<usize>, Vec<f64>), String> {
+fn read_as_f64(bytes: &[u8], dtypes: &[&str]) -> Result<(Vec<usize>, Vec<f64>), NpyError> {
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
         return Err("not a .npy file".into());
     }
     let (len, start) = match bytes[6] {
         1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
         2 | 3 if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
-        v => return Err(format!(".npy version {v} is not supported")),
+        v => return Err(NpyError::from(format!(".npy version {v} is not supported"))),
     };
     let dict = bytes.get(start..start + len).ok_or("truncated .npy header")?;
     let dict = std::str::from_utf8(dict).map_err(|_| "a .npy header that is not text")?;
     let dtype = dtypes.iter().copied().find(|d| dict.contains(&format!("'descr': '{d}'")));
     let Some(dtype) = dtype.filter(|_| dict.contains("'fortran_order': False")) else {
-        return Err(format!(
+        return Err(NpyError::from(format!(
             "a .npy array of another type or order ({}); need little-endian {}, C order",
             dict.trim(),
             dtypes.join(" or ")
-        ));
+        )));
     };
     let width = if dtype == "<i4" { 4 } else { 8 };
     let shape_text = dict
@@ -89,11 +103,11 @@ fn read_as_f64(bytes: &[u8], dtypes: &[&str]) -> Result<(Vec<usize>, Vec<f64>), 
     let data = &bytes[start + len..];
     let n: usize = shape.iter().product();
     if data.len() != n * width {
-        return Err(format!(
+        return Err(NpyError::from(format!(
             "the .npy data holds {} bytes for the shape {shape:?} ({} expected)",
             data.len(),
             n * width
-        ));
+        )));
     }
     let values = data
         .chunks_exact(width)

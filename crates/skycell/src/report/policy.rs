@@ -181,7 +181,9 @@ impl PolicyFile {
     /// Reads and checks a policy file whose Q values are inline.
     pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
         Self::from_json_with(bytes, |name| {
-            Err(format!("its Q values are in `{name}`: load it with the file beside it (policy.npy)"))
+            Err(PolicyError::Format(format!(
+                "its Q values are in `{name}`: load it with the file beside it (policy.npy)"
+            )))
         })
     }
 
@@ -189,7 +191,7 @@ impl PolicyFile {
     /// `.npy` file it names when its Q values are not inline.
     pub fn from_json_with(
         bytes: &[u8],
-        npy: impl FnOnce(&str) -> Result<Vec<u8>, String>,
+        npy: impl FnOnce(&str) -> Result<Vec<u8>, PolicyError>,
     ) -> Result<Self, PolicyError> {
         let p: PolicyFile = serde_json::from_slice(bytes)
             .map_err(|e| PolicyError::Format(format!("not a skycell policy file: {e}")))?;
@@ -199,10 +201,10 @@ impl PolicyFile {
     /// A parsed policy with its Q values read from the `.npy` file it may
     /// name (`npy(name)` gives its bytes) and checked: format, shape,
     /// finite values, checksum.
-    fn checked_with(mut self, npy: impl FnOnce(&str) -> Result<Vec<u8>, String>) -> Result<Self, PolicyError> {
+    fn checked_with(mut self, npy: impl FnOnce(&str) -> Result<Vec<u8>, PolicyError>) -> Result<Self, PolicyError> {
         let p = &mut self;
         if let Some(name) = p.q_npy.clone() {
-            let raw = npy(&name).map_err(PolicyError::Format)?;
+            let raw = npy(&name)?;
             let (shape, values) =
                 super::npy::read_f64(&raw).map_err(|e| PolicyError::Format(format!("{name}: {e}")))?;
             if shape.len() != 3 || shape[2] != 4 || shape[0] != p.num_abs {
@@ -441,7 +443,7 @@ impl Checkpoint {
     /// Reads and checks a checkpoint whose Q values are inline.
     pub fn from_json(bytes: &[u8]) -> Result<Self, PolicyError> {
         Self::from_json_with(bytes, |name| {
-            Err(format!("its Q values are in `{name}`: load it with the file beside it"))
+            Err(PolicyError::Format(format!("its Q values are in `{name}`: load it with the file beside it")))
         })
     }
 
@@ -449,7 +451,7 @@ impl Checkpoint {
     /// `.npy` file it names when its Q values are not inline.
     pub fn from_json_with(
         bytes: &[u8],
-        npy: impl FnOnce(&str) -> Result<Vec<u8>, String>,
+        npy: impl FnOnce(&str) -> Result<Vec<u8>, PolicyError>,
     ) -> Result<Self, PolicyError> {
         let mut c: Checkpoint =
             serde_json::from_slice(bytes).map_err(|e| PolicyError::Format(format!("not a skycell checkpoint: {e}")))?;
@@ -511,7 +513,7 @@ impl Checkpoint {
         }
         let (rows, end) =
             crate::report::read_metrics_rows(self.policy.num_abs, metrics_csv, self.metrics_rows, |r| tally.push(&r))
-                .map_err(PolicyError::Format)?;
+                .map_err(|e| PolicyError::Format(e.to_string()))?;
         if rows != self.metrics_rows {
             return Err(PolicyError::Format(format!(
                 "metrics.csv holds {rows} rows, the checkpoint {}",
