@@ -340,30 +340,34 @@ impl ModelBased {
     /// bonus (a window without data: the cell's mean, or the best, plus
     /// kappa R); with step means, the step's mean shrunk toward that
     /// window value. `(hi, range)`: [`ModelBased::best_and_range`].
-    fn values_at(&self, done: usize, kappa: f64, (hi, range): (f64, f64), out: &mut Vec<f64>) {
+    fn values_at(&self, done: usize, kappa: f64, spread: (f64, f64), out: &mut Vec<f64>) {
         out.clear();
-        let base = (done.max(1) - 1) / self.window * self.cells;
-        let step_base = (done.max(1) - 1) * self.cells;
-        out.extend((0..self.cells).map(|c| {
-            if self.map == ModelMap::CellWindow {
-                let (m, weight) = self.window_value(base + c, c);
-                if self.step_prior > 0.0 && weight > 0.0 {
-                    // The step's mean, shrunk toward its window's value.
-                    let n = f64::from(self.step_arrivals[step_base + c]);
-                    let q = self.step_prior.min(weight);
-                    let m = (n * self.step_means[step_base + c] + q * m) / (n + q);
-                    return m + kappa * range / (n + q).sqrt();
-                }
-                if weight > 0.0 {
-                    return m + kappa * range / weight.sqrt();
-                }
-                return self.mean(c).unwrap_or(hi) + kappa * range;
+        out.extend((0..self.cells).map(|c| self.value_at(c, done, kappa, spread)));
+    }
+
+    /// Cell c's value of [`ModelBased::values_at`].
+    #[inline]
+    fn value_at(&self, c: usize, done: usize, kappa: f64, (hi, range): (f64, f64)) -> f64 {
+        if self.map == ModelMap::CellWindow {
+            let base = (done.max(1) - 1) / self.window * self.cells;
+            let (m, weight) = self.window_value(base + c, c);
+            if self.step_prior > 0.0 && weight > 0.0 {
+                // The step's mean, shrunk toward its window's value.
+                let i = (done.max(1) - 1) * self.cells + c;
+                let n = f64::from(self.step_arrivals[i]);
+                let q = self.step_prior.min(weight);
+                let m = (n * self.step_means[i] + q * m) / (n + q);
+                return m + kappa * range / (n + q).sqrt();
             }
-            match self.mean(c) {
-                Some(m) => m + kappa * range / f64::from(self.count[c]).sqrt(),
-                None => hi + kappa * range,
+            if weight > 0.0 {
+                return m + kappa * range / weight.sqrt();
             }
-        }));
+            return self.mean(c).unwrap_or(hi) + kappa * range;
+        }
+        match self.mean(c) {
+            Some(m) => m + kappa * range / f64::from(self.count[c]).sqrt(),
+            None => hi + kappa * range,
+        }
     }
 
     /// A window's value for cell c (`i` = its index in `win_means`) and the
@@ -398,9 +402,27 @@ impl ModelBased {
         let spread = self.best_and_range();
         let mut values = Vec::with_capacity(cells);
         let end = world.end() as u32;
+        // With step means every step has its own values: only those of the
+        // cells the moves into step t reach are computed (the states at t).
+        let per_step = self.map == ModelMap::CellWindow && self.step_prior > 0.0;
+        if per_step {
+            values.resize(cells, 0.0);
+        }
         for t in (1..=steps).rev() {
-            let boundary = t % self.window == 0 || self.step_prior > 0.0;
-            if values.is_empty() || (self.map == ModelMap::CellWindow && boundary) {
+            if per_step {
+                let Scratch { reach, first, .. } = &*self.scratch;
+                if t < steps {
+                    for r in &reach[first[t]..first[t + 1]] {
+                        values[r.cell as usize] = self.value_at(r.cell as usize, t, kappa, spread);
+                    }
+                } else {
+                    for r in &reach[first[t - 1]..first[t]] {
+                        for a in r.mask.iter().filter(|&a| r.next[a] != end) {
+                            values[r.next[a] as usize] = self.value_at(r.next[a] as usize, t, kappa, spread);
+                        }
+                    }
+                }
+            } else if values.is_empty() || (self.map == ModelMap::CellWindow && t % self.window == 0) {
                 self.values_at(t, kappa, spread, &mut values);
             }
             let corr = self.correction(t);
@@ -653,6 +675,53 @@ mod tests {
         plain.prior = 0.0;
         plain.values_at(3, 0.0, spread, &mut v);
         close(v[1], 2.0);
+    }
+
+    #[test]
+    fn a_plan_with_step_means_is_the_dp_on_every_cells_values() {
+        // A corridor of 6 cells over 8 steps, windows of 3, step means: the
+        // plan computes values only at the states it reaches; the DP below
+        // computes every cell's at every step, over every state.
+        let w = Corridor { n: 6, steps: 8 };
+        let mut m = ModelBased::new(6, 8, 0.7, ModelMap::CellWindow, 0.0, 3, 2.0).with_step_prior(1.5);
+        for (i, (c, t)) in [(1, 1), (2, 2), (1, 3), (2, 4), (3, 5), (4, 6), (2, 2), (3, 3)].into_iter().enumerate() {
+            m.observe(c, t, 1.0 + i as f64 * 0.37);
+        }
+        let mut q = QTable::new(6 * 9, -7.0);
+        m.plan(&mut q, &w, 0.7);
+        let spread = m.best_and_range();
+        let (mut v, mut vals) = (vec![0.0; 6 * 9], Vec::new());
+        let mut want = vec![[f64::NAN; ACTIONS]; 6 * 9];
+        for t in (1..=8).rev() {
+            m.values_at(t, 0.7, spread, &mut vals);
+            for c in 0..6 {
+                let mut best = f64::NEG_INFINITY;
+                for a in w.allowed(c, t).iter() {
+                    let n = w.next(c, a);
+                    let x = if n == w.end() { 0.0 } else { vals[n] + v[t * 6 + n] };
+                    want[(t - 1) * 6 + c][a] = x;
+                    best = best.max(x);
+                }
+                v[(t - 1) * 6 + c] = if best == f64::NEG_INFINITY { 0.0 } else { best };
+            }
+        }
+        // Every state the flight can reach from the start.
+        let mut at = vec![0];
+        for t in 0..8 {
+            let mut next = Vec::new();
+            for &c in &at {
+                for a in w.allowed(c, t + 1).iter() {
+                    assert_eq!(q.q[(t * 6 + c) * ACTIONS + a], want[t * 6 + c][a], "({c}, {t}) move {a}");
+                    let n = w.next(c, a);
+                    if n != w.end() && !next.contains(&n) {
+                        next.push(n);
+                    }
+                }
+                assert_eq!(m.planned_value(c, t), v[t * 6 + c], "V({c}, {t})");
+            }
+            at = next;
+        }
+        assert!(q.q[0] > 0.0);
     }
 
     #[test]
