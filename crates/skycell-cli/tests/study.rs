@@ -30,6 +30,20 @@ split = "held-out"
 set = { "users.positions" = [[500.0, 500.0], [100.0, 100.0], [300.0, 100.0], [100.0, 300.0]] }
 "#;
 
+/// `skycell study` of the suite file `suite` in `dir` on its tiny.toml, 2
+/// seeds, into `out`.
+fn study(dir: &std::path::Path, suite: &str, out: &std::path::Path) {
+    skycell()
+        .args(["study", "--quiet", "--samples", "8", "--seeds", "1,2", "--config"])
+        .arg(dir.join("tiny.toml"))
+        .arg("--suite")
+        .arg(dir.join(suite))
+        .arg("--out")
+        .arg(out)
+        .assert()
+        .success();
+}
+
 #[test]
 fn a_layout_suite_reports_each_layout_and_the_held_out_part() {
     let dir = tmp("suite");
@@ -38,15 +52,7 @@ fn a_layout_suite_reports_each_layout_and_the_held_out_part() {
     std::fs::write(dir.join("model.toml"), MODEL_LEARNER).unwrap();
     std::fs::write(dir.join("suite.toml"), SUITE).unwrap();
     let out = dir.join("out");
-    skycell()
-        .args(["study", "--quiet", "--samples", "8", "--seeds", "1,2", "--config"])
-        .arg(dir.join("tiny.toml"))
-        .arg("--suite")
-        .arg(dir.join("suite.toml"))
-        .arg("--out")
-        .arg(&out)
-        .assert()
-        .success();
+    study(&dir, "suite.toml", &out);
     for f in ["suite.csv", "suite-summary.csv", "suite.md", "suite.json", "suite.svg", "suite.png"] {
         assert!(out.join(f).is_file(), "{f}");
     }
@@ -72,15 +78,7 @@ fn a_layout_suite_reports_each_layout_and_the_held_out_part() {
     let lean = format!("selfish = false\n{SUITE}");
     std::fs::write(dir.join("lean.toml"), lean).unwrap();
     let lean_out = dir.join("lean");
-    skycell()
-        .args(["study", "--quiet", "--samples", "8", "--seeds", "1,2", "--config"])
-        .arg(dir.join("tiny.toml"))
-        .arg("--suite")
-        .arg(dir.join("lean.toml"))
-        .arg("--out")
-        .arg(&lean_out)
-        .assert()
-        .success();
+    study(&dir, "lean.toml", &lean_out);
     let l = read_json(&lean_out.join("suite.json"));
     for (a, b) in l["layouts"].as_array().unwrap().iter().zip(s["layouts"].as_array().unwrap()) {
         assert!(a["selfish"].is_null(), "{}", a["name"]);
