@@ -348,14 +348,14 @@ impl Replan {
             };
             // The places whose rates the DP reads in this frame's steps
             // s..=until: those where j can be flying then, within reach of
-            // here. Each takes its own rate or its anchor's, chosen among the
-            // places `reachable` keeps.
+            // here (all of them `reachable`). Each takes its own rate or its
+            // anchor's, chosen among the places `reachable` keeps.
             let read_to = until.min(sc.steps - 1);
             let moves = &self.moves[j];
             self.want.fill(false);
             self.todo.clear();
             self.copied.clear();
-            for c in (0..c_n).filter(|&c| reachable(c) && moves.flies_between(here, t, c, s, read_to)) {
+            for c in (0..c_n).filter(|&c| moves.flies_between(here, t, c, s, read_to)) {
                 match anchor(sc, here, c, coarse) {
                     Some(a) if a != c && reachable(a) => {
                         self.copied.push((c, a));

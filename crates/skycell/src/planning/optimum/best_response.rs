@@ -88,6 +88,7 @@ fn without_j(sc: &Scenario, j: usize, others: &Positions, oracle: &mut Oracle) -
 fn best_path(
     sc: &Arc<Scenario>,
     j: usize,
+    moves: &Moves,
     plan: &Plan,
     oracle: &mut Oracle,
     make: &MakeOracle<'_>,
@@ -104,7 +105,7 @@ fn best_path(
     // the constant sum of landed_total is added back by plan_value.
     let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
     let forbidden = |t: usize, c: usize| (0..sc.num_abs).any(|k| k != j && others[k][t].1 && others[k][t].0 == c);
-    let dp = SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &forbidden, price: 0.0 };
+    let dp = SingleDp { sc, j, moves, r: &r, forbidden: &forbidden, price: 0.0 };
     let v = dp.values();
     let mut path = vec![sc.start[j]];
     dp.follow(0, sc.start[j], &v, &mut path);
@@ -143,11 +144,12 @@ fn rounds_from(
 ) -> Optimum {
     let who = |j: usize| if objective == Maximand::Own { Some(j) } else { None };
     let (mut rounds, mut evaluated, mut states) = (0, 0, 0);
+    let moves: Vec<Moves> = (0..sc.num_abs).map(|j| Moves::of(sc, j)).collect();
     loop {
         rounds += 1;
         let mut changed = false;
         for j in 0..sc.num_abs {
-            let (path, e, s) = best_path(sc, j, &plan, &mut oracle, make, objective);
+            let (path, e, s) = best_path(sc, j, &moves[j], &plan, &mut oracle, make, objective);
             evaluated += e;
             states += s;
             let mut trial = plan.clone();

@@ -27,8 +27,8 @@ struct Singles {
 }
 
 impl Singles {
-    fn priced(sc: &Arc<Scenario>, alone: &[Vec<f64>; 2], price: f64) -> Self {
-        let single = [0, 1].map(|j| alone_values(sc, j, &alone[j], price));
+    fn priced(sc: &Arc<Scenario>, moves: &[Moves; 2], alone: &[Vec<f64>; 2], price: f64) -> Self {
+        let single = [0, 1].map(|j| alone_values(sc, j, &moves[j], &alone[j], price));
         Self { alone: alone.clone(), single, price }
     }
 
@@ -303,6 +303,8 @@ pub(super) struct Joint<'a> {
     samples: usize,
     prunes: bool,
     alone: [Vec<f64>; 2],
+    /// Each ABS's moves for its single-ABS DP.
+    moves: [Moves; 2],
     layers: Layers,
     /// Joint positions' expected sum-rates, NEG where not computed.
     both: Vec<f64>,
@@ -324,7 +326,8 @@ impl<'a> Joint<'a> {
     pub(super) fn new(sc: &'a Arc<Scenario>, samples: usize, prunes: bool) -> Self {
         let c_n = sc.grid.places();
         let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-        Self { sc, samples, prunes, alone, layers: Layers::new(sc), both: vec![NEG; c_n * c_n], evaluated: 0 }
+        let moves = [Moves::of(sc, 0), Moves::of(sc, 1)];
+        Self { sc, samples, prunes, alone, moves, layers: Layers::new(sc), both: vec![NEG; c_n * c_n], evaluated: 0 }
     }
 
     /// The optimum without a price: the rates alone.
@@ -354,7 +357,7 @@ impl<'a> Joint<'a> {
     fn solve_at(&mut self, price: f64) -> Solved {
         let sc = self.sc;
         let c_n = sc.grid.places();
-        let tb = Singles::priced(sc, &self.alone, price);
+        let tb = Singles::priced(sc, &self.moves, &self.alone, price);
         let (Backward { v0, act, states, .. }, evaluated) =
             solve(sc, self.samples, &tb, &self.layers, self.prunes, &mut self.both);
         self.evaluated += evaluated;
@@ -378,7 +381,7 @@ impl<'a> Joint<'a> {
         for (j, c) in [(0, c0), (1, c1)] {
             if c != sc.end[j] {
                 let r = |_t: usize, c: usize| tb.alone[j][c];
-                SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &no, price }.follow(
+                SingleDp { sc, j, moves: &self.moves[j], r: &r, forbidden: &no, price }.follow(
                     t,
                     c,
                     &tb.single[j],
@@ -408,7 +411,7 @@ impl super::lagrange::PricedDp for Joint<'_> {
 pub(super) fn bounds(sc: &Arc<Scenario>, samples: usize, exact: &(dyn Fn(usize) -> bool + Sync)) -> [Vec<f64>; 3] {
     let c_n = sc.grid.places();
     let alone = [alone_rates(sc, 0, samples), alone_rates(sc, 1, samples)];
-    let s = Singles::priced(sc, &alone, 0.0);
+    let s = Singles::priced(sc, &[Moves::of(sc, 0), Moves::of(sc, 1)], &alone, 0.0);
     let bound = prune::separable_through(sc, &s.alone, &s.single, s.price);
     let candidate = |p: usize| bound[p] > NEG;
     let mut both = vec![NEG; c_n * c_n];

@@ -474,7 +474,8 @@ fn repair(sc: &Scenario, plan: &Plan) -> Plan {
 /// larger alone), and dropping a constraint can only raise a maximum.
 pub fn upper_bound(sc: &Arc<Scenario>, samples: usize) -> f64 {
     let alone: Vec<Vec<f64>> = (0..sc.num_abs).map(|j| alone_rates(sc, j, samples)).collect();
-    let values: Vec<Vec<f64>> = alone.iter().enumerate().map(|(j, rates)| alone_values(sc, j, rates, 0.0)).collect();
+    let values: Vec<Vec<f64>> =
+        alone.iter().enumerate().map(|(j, rates)| alone_values(sc, j, &Moves::of(sc, j), rates, 0.0)).collect();
     bound_of(sc, &values)
 }
 
@@ -497,11 +498,11 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
 }
 
 /// ABS j's single-ABS DP values on its rates alone in the sky, `rates[c]`,
-/// less `price` per joule of its moves.
-fn alone_values(sc: &Arc<Scenario>, j: usize, rates: &[f64], price: f64) -> Vec<f64> {
+/// less `price` per joule of its moves (`moves`: j's).
+fn alone_values(sc: &Arc<Scenario>, j: usize, moves: &Moves, rates: &[f64], price: f64) -> Vec<f64> {
     let r = |_t: usize, c: usize| rates[c];
     let no = |_t: usize, _c: usize| false;
-    SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &no, price }.values()
+    SingleDp { sc, j, moves, r: &r, forbidden: &no, price }.values()
 }
 
 /// The bound from each ABS's alone-in-the-sky DP values (t = 0 row at its

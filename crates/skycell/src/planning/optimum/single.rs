@@ -13,8 +13,9 @@ use crate::scenario::Scenario;
 /// ABS j's moves as flat tables, built once for the many DPs of a planner:
 /// for each place and action (`k = place * A + action`) the place reached
 /// ([`Moves::NONE`] where the move leaves the grid or, with a battery and
-/// several levels, a full battery cannot pay it and land), its moves to
-/// the end, and the energy of the move; for each step, the places where j
+/// several levels, a full battery cannot pay it and land) and the energy
+/// of the move; each place's moves from the start and to the end; for each
+/// step, the places where j
 /// can be flying ([`state_ok`]), ascending. The DP's moves from (t, c) are
 /// then exactly [`crate::planning::landing_mask`]'s at t + 1 with nothing
 /// spent (a test).
@@ -23,7 +24,6 @@ pub(crate) struct Moves {
     actions: usize,
     last: usize,
     next: Vec<u32>,
-    to_end: Vec<u32>,
     joules: Vec<f64>,
     /// (ix, iy, level) of each place.
     coords: Vec<[u32; 3]>,
@@ -46,7 +46,6 @@ impl Moves {
         let (c_n, actions) = (grid.places(), grid.actions());
         let pays = sc.energy.battery_j.is_some() && !sc.energy.uniform();
         let mut next = vec![Self::NONE; c_n * actions];
-        let mut to_end = vec![0; c_n * actions];
         let mut joules = vec![0.0; c_n * actions];
         for c in 0..c_n {
             for a in 0..actions {
@@ -57,7 +56,6 @@ impl Moves {
                     continue;
                 }
                 next[k] = n as u32;
-                to_end[k] = grid.manhattan(n, end) as u32;
             }
         }
         let coords = (0..c_n)
@@ -74,7 +72,7 @@ impl Moves {
             from.push(flying.len());
         }
         let last = mask::deadline(sc);
-        Self { actions, last, next, to_end, joules, coords, from_start, end_distance, end, flying, from }
+        Self { actions, last, next, joules, coords, from_start, end_distance, end, flying, from }
     }
 
     /// The DP's moves from `place` into step t (1..=T): those of
@@ -83,12 +81,19 @@ impl Moves {
     pub fn mask(&self, place: usize, t: usize) -> crate::geometry::ActionMask {
         let mut m = crate::geometry::ActionMask::NONE;
         for a in 0..self.actions {
-            let k = place * self.actions + a;
-            if self.next[k] != Self::NONE && self.to_end[k] as usize <= self.last.saturating_sub(t) {
+            if self.allows(place * self.actions + a, self.last.saturating_sub(t)).is_some() {
                 m.insert(a);
             }
         }
         m
+    }
+
+    /// The place move `k` reaches, if it is made and leaves at most `left`
+    /// moves to the end.
+    #[inline]
+    fn allows(&self, k: usize, left: usize) -> Option<usize> {
+        let n = self.next[k];
+        (n != Self::NONE && self.end_distance[n as usize] as usize <= left).then_some(n as usize)
     }
 
     /// Whether the ABS, at `here` after move t, can be flying at `c` after
@@ -164,10 +169,7 @@ impl SingleDp<'_> {
         let left = m.last.saturating_sub(t + 1);
         let mut best = (NEG, c);
         for k in c * m.actions..(c + 1) * m.actions {
-            if m.next[k] == Moves::NONE || m.to_end[k] as usize > left {
-                continue;
-            }
-            let n = m.next[k] as usize;
+            let Some(n) = m.allows(k, left) else { continue };
             let cost = if self.price == 0.0 { 0.0 } else { self.price * m.joules[k] };
             let value = if n == sc.end[self.j] {
                 0.0 - cost
