@@ -31,8 +31,11 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
     // Every layout, and every learner on it, checked before any work: a
     // layout whose keys do not fit (starts and ends of another J, an
     // association of another user count) is refused by key and value,
-    // nothing computed and nothing written.
+    // nothing computed and nothing written. The memory estimate: the
+    // largest learner on the largest layout, as many runs at once as there
+    // are threads, beside the largest layout's optimum DP.
     let mut configs = Vec::with_capacity(file.layouts.len());
+    let mut largest = skycell::memory::Estimate::default();
     for entry in &file.layouts {
         let at = |e: anyhow::Error| input(anyhow!("{}: layout `{}`: {e}", path.display(), entry.name));
         let mut sets = set_strings(&entry.set);
@@ -43,22 +46,13 @@ pub fn suite(a: &StudyArgs, path: &Path) -> Result<(), Failure> {
             let mut c = cfg.clone();
             (c.learning, c.reward) = (l.learning.clone(), l.reward.clone());
             c.validate().map_err(|e| at(anyhow!("learner `{}`: {e}", l.name)))?;
+            let e = skycell::memory::training(&c);
+            if e.total() >= largest.total() {
+                largest = e;
+            }
         }
         configs.push(cfg);
     }
-    // The largest learner on the largest layout, as many runs at once as
-    // there are threads, beside the largest layout's optimum DP.
-    let largest = configs
-        .iter()
-        .flat_map(|cfg| {
-            learners.iter().map(move |l| {
-                let mut c = cfg.clone();
-                c.learning = l.learning.clone();
-                skycell::memory::training(&c)
-            })
-        })
-        .max_by_key(|e| e.total())
-        .unwrap_or_default();
     let optimum = configs.iter().map(skycell::memory::optimum).max_by_key(|e| e.total()).unwrap_or_default();
     let est = largest.times(rayon::current_num_threads()).with(optimum);
     if crate::setup::memory_gate(est, &a.memory)? {
