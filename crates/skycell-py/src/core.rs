@@ -143,10 +143,19 @@ impl Core {
     }
 
     /// Actions per ABS: the four moves, or six (up, down) with several
-    /// altitude levels.
+    /// altitude levels; four more per further speed and hover with
+    /// `[abs] speeds_mps`.
     #[getter]
     fn num_actions(&self) -> usize {
         self.sc().grid().actions()
+    }
+
+    /// The actions' names in index order (`right`, ..., `right x2`, `up`,
+    /// `down`, `hover`).
+    #[getter]
+    fn action_names(&self) -> Vec<String> {
+        let g = self.sc().grid();
+        (0..g.actions()).map(|a| g.action_name(a)).collect()
     }
 
     /// The altitude levels' heights, metres (one in the paper's model). A

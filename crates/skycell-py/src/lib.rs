@@ -32,7 +32,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use skycell::config::Config;
 use skycell::environment::Environment;
-use skycell::geometry::{Action, ActionMask};
+use skycell::geometry::ActionMask;
 use skycell::policy::Policy;
 use skycell::rng::SimRng;
 use skycell::scenario::Scenario;
@@ -89,7 +89,7 @@ fn closest_legal(env: &Environment, j: usize, mask: ActionMask) -> usize {
     let cell = env.cells()[j];
     mask.iter()
         .min_by_key(|&a| {
-            let next = sc.grid().step(cell, Action::from_index(a)).unwrap_or(cell);
+            let next = sc.grid().step(cell, a).unwrap_or(cell);
             (sc.grid().manhattan(next, sc.end()[j]), a)
         })
         .unwrap_or(0)

@@ -130,7 +130,7 @@ pub(crate) fn rollout(
     overrides: Vec<String>,
     fading_seed: u64,
     actions: Vec<Vec<usize>>,
-) -> PyResult<Vec<(Vec<usize>, Vec<f64>, Vec<f64>, Vec<u8>, Vec<bool>)>> {
+) -> PyResult<Vec<(Vec<usize>, Vec<f64>, Vec<f64>, Vec<u16>, Vec<bool>)>> {
     let sc = scenario_of(config_text, &overrides)?;
     let mut env = Environment::new(&sc);
     let mut fading = FadingRng::new(fading_seed);

@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use skycell::agent::Seen;
 use skycell::config::Config;
-use skycell::geometry::{Action, ActionMask};
+use skycell::geometry::ActionMask;
 use skycell::planning::{Context, Planned, Planner, Role};
 use skycell::policy::Policy;
 use skycell::rng::SimRng;
@@ -34,7 +34,7 @@ impl Policy for ToTarget {
         // The allowed move that gets closest to the goal (the mask already
         // forces the ABS home in time).
         mask.iter()
-            .min_by_key(|&a| grid.step(cell, Action::from_index(a)).map_or(usize::MAX, |n| grid.manhattan(n, goal)))
+            .min_by_key(|&a| grid.step(cell, a).map_or(usize::MAX, |n| grid.manhattan(n, goal)))
             .expect("a flying ABS always has a move")
     }
 }

@@ -10,6 +10,14 @@
 //! level, `p = level * M^2 + c`, and the moves are the four horizontal ones
 //! plus up and down. With one level (the paper) a place is its cell and there
 //! are four moves: every index below is the 2D one.
+//!
+//! With several speeds (`[abs] speeds_mps`, [`Grid::with_speeds`]) a move
+//! covers k cells in a step along one axis (k = 0: hover). The actions are
+//! then the four horizontal moves at each moving speed, ascending (the first
+//! speed keeps indices 0-3), up and down with several levels, and hover
+//! last. During a step of k cells the ABS holds, at sub-instant i of the
+//! step's K (K the largest k), the cell floor(i k / K) cells along its move
+//! ([`Grid::held`]): with one speed K = 1 and only the step's end counts.
 
 use serde::{Deserialize, Serialize};
 
@@ -63,12 +71,39 @@ impl Action {
     }
 }
 
-/// The most actions a place can have (four moves, up, down).
-pub const MAX_ACTIONS: usize = 6;
+/// The most actions a place can have: the four horizontal moves at each of
+/// at most three moving speeds, up, down and hover.
+pub const MAX_ACTIONS: usize = 15;
+
+/// The most moving speeds (`[abs] speeds_mps` without its 0).
+pub const MAX_MOVING_SPEEDS: usize = 3;
+
+/// One action's move: the change of (ix, iy, level), the cells it covers in
+/// a step along its axis (0: vertical or hover) and its speed, in cells per
+/// step (0: hover or vertical).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Move {
+    /// Change of ix.
+    pub dx: i32,
+    /// Change of iy.
+    pub dy: i32,
+    /// Change of level.
+    pub dl: i32,
+    /// Cells covered in the step (k; 0 for a vertical move or hover).
+    pub cells: u32,
+}
+
+impl Move {
+    /// Whether the ABS stays where it is (hover).
+    #[inline]
+    pub fn hovers(self) -> bool {
+        self.dx == 0 && self.dy == 0 && self.dl == 0
+    }
+}
 
 /// A set of allowed actions, one bit per action index.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ActionMask(pub u8);
+pub struct ActionMask(pub u16);
 
 impl ActionMask {
     /// No action allowed.
@@ -100,7 +135,14 @@ impl ActionMask {
 
     /// The allowed action indices, ascending.
     pub fn iter(self) -> impl Iterator<Item = usize> {
-        (0..MAX_ACTIONS).filter(move |&a| self.contains(a))
+        let mut bits = self.0;
+        std::iter::from_fn(move || {
+            (bits != 0).then(|| {
+                let a = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                a
+            })
+        })
     }
 
     /// The `i`-th allowed action index (0-based, ascending).
@@ -129,20 +171,110 @@ pub struct Grid {
     pub dy: f64,
     /// The altitude levels, metres, ascending (one: the paper's 2D flight).
     pub heights_m: Vec<f64>,
+    /// Cells per step of each speed, ascending (0: hover); `[1]` by default.
+    speeds: Vec<u32>,
+    /// The actions' moves, in index order.
+    moves: Vec<Move>,
 }
 
 impl Grid {
     /// The grid of M x M cells over `[x_min, x_max] x [y_min, y_max]`, at
     /// one level of height 0 (see [`Grid::with_levels`]).
     pub fn new(m: usize, x_min: f64, x_max: f64, y_min: f64, y_max: f64) -> Self {
-        Self { m, x_min, y_min, dx: (x_max - x_min) / m as f64, dy: (y_max - y_min) / m as f64, heights_m: vec![0.0] }
+        let (dx, dy) = ((x_max - x_min) / m as f64, (y_max - y_min) / m as f64);
+        let mut g = Self { m, x_min, y_min, dx, dy, heights_m: vec![0.0], speeds: vec![1], moves: Vec::new() };
+        g.moves = g.build_moves();
+        g
     }
 
     /// This grid at the altitude levels `heights_m` (ascending, at least one).
     pub fn with_levels(mut self, heights_m: Vec<f64>) -> Self {
         assert!(!heights_m.is_empty(), "a grid has at least one level");
         self.heights_m = heights_m;
+        self.moves = self.build_moves();
         self
+    }
+
+    /// This grid with the speeds `cells_per_step` (strictly ascending, 0 =
+    /// hover first if present, at most [`MAX_MOVING_SPEEDS`] moving ones,
+    /// each below M): see the module's text for the actions' order.
+    pub fn with_speeds(mut self, cells_per_step: Vec<u32>) -> Self {
+        assert!(cells_per_step.windows(2).all(|w| w[0] < w[1]), "speeds ascend");
+        assert!(cells_per_step.iter().any(|&k| k > 0), "an ABS has a moving speed");
+        assert!(cells_per_step.iter().filter(|&&k| k > 0).count() <= MAX_MOVING_SPEEDS);
+        self.speeds = cells_per_step;
+        self.moves = self.build_moves();
+        self
+    }
+
+    /// The actions' moves in index order.
+    fn build_moves(&self) -> Vec<Move> {
+        let mut moves = Vec::new();
+        for &k in self.speeds.iter().filter(|&&k| k > 0) {
+            let k_i = k as i32;
+            for (dx, dy) in [(k_i, 0), (-k_i, 0), (0, k_i), (0, -k_i)] {
+                moves.push(Move { dx, dy, dl: 0, cells: k });
+            }
+        }
+        if self.levels() > 1 {
+            moves.push(Move { dx: 0, dy: 0, dl: 1, cells: 0 });
+            moves.push(Move { dx: 0, dy: 0, dl: -1, cells: 0 });
+        }
+        if self.speeds[0] == 0 {
+            moves.push(Move { dx: 0, dy: 0, dl: 0, cells: 0 });
+        }
+        moves
+    }
+
+    /// The speeds in cells per step, ascending (0: hover); `[1]` by default.
+    pub fn speeds(&self) -> &[u32] {
+        &self.speeds
+    }
+
+    /// Whether the moves are the paper's (one speed of one cell per step, no
+    /// hover): every move then changes the place by one, and the moves
+    /// between places are their Manhattan distance.
+    #[inline]
+    pub fn unit_moves(&self) -> bool {
+        self.speeds.len() == 1 && self.speeds[0] == 1
+    }
+
+    /// The largest cells per step, K (the sub-instants of a step).
+    #[inline]
+    pub fn sub_instants(&self) -> u32 {
+        *self.speeds.last().expect("a speed")
+    }
+
+    /// The move of action `a`.
+    #[inline]
+    pub fn move_of(&self, a: usize) -> Move {
+        self.moves[a]
+    }
+
+    /// The action index of hover, if the speeds have one.
+    pub fn hover_action(&self) -> Option<usize> {
+        self.moves.iter().position(|m| m.hovers())
+    }
+
+    /// The name of action `a`: `right`, `left`, `forward`, `backward`, `up`,
+    /// `down`, `hover`; a horizontal move with several moving speeds names
+    /// its cells per step, as `right x2`.
+    pub fn action_name(&self, a: usize) -> String {
+        let m = self.moves[a];
+        let base = match (m.dx.signum(), m.dy.signum(), m.dl) {
+            (1, _, _) => "right",
+            (-1, _, _) => "left",
+            (_, 1, _) => "forward",
+            (_, -1, _) => "backward",
+            (_, _, 1) => "up",
+            (_, _, -1) => "down",
+            _ => "hover",
+        };
+        if m.cells > 0 && self.speeds.iter().filter(|&&k| k > 0).count() > 1 {
+            format!("{base} x{}", m.cells)
+        } else {
+            base.to_string()
+        }
     }
 
     /// Number of cells of one level, M^2.
@@ -163,10 +295,11 @@ impl Grid {
         self.cells() * self.levels()
     }
 
-    /// Number of actions: 4, or 6 with several levels.
+    /// Number of actions: 4, or 6 with several levels (and 4 more per
+    /// further moving speed, one more with hover).
     #[inline]
     pub fn actions(&self) -> usize {
-        if self.levels() > 1 { MAX_ACTIONS } else { 4 }
+        self.moves.len()
     }
 
     /// The cell index of (ix, iy) (a place at the lowest level).
@@ -234,15 +367,15 @@ impl Grid {
         ax.abs_diff(bx) + ay.abs_diff(by) + self.level(a).abs_diff(self.level(b))
     }
 
-    /// The place reached by `action`, or `None` if it leaves the grid (or
+    /// The place reached by action `a`, or `None` if it leaves the grid (or
     /// the levels).
     #[inline]
-    pub fn step(&self, place: usize, action: Action) -> Option<usize> {
+    pub fn step(&self, place: usize, a: usize) -> Option<usize> {
+        let mv = self.moves[a];
         let (ix, iy) = self.coords(place);
-        let (ddx, ddy) = action.delta();
-        let nx = ix as i64 + ddx;
-        let ny = iy as i64 + ddy;
-        let nl = self.level(place) as i64 + action.climb();
+        let nx = ix as i64 + mv.dx as i64;
+        let ny = iy as i64 + mv.dy as i64;
+        let nl = self.level(place) as i64 + mv.dl as i64;
         let m = self.m as i64;
         if nx < 0 || ny < 0 || nx >= m || ny >= m || nl < 0 || nl >= self.levels() as i64 {
             None
@@ -251,36 +384,47 @@ impl Grid {
         }
     }
 
-    /// The action index from `a` to the neighbouring place `b`, if one move
-    /// leads there.
+    /// The place held at sub-instant `i` (1..=K, [`Grid::sub_instants`]) of
+    /// action `a` made from `place` (inside the grid): floor(i k / K) cells
+    /// along the move; a vertical move changes level at i = K.
+    #[inline]
+    pub fn held(&self, place: usize, a: usize, i: u32) -> usize {
+        let mv = self.moves[a];
+        let big_k = self.sub_instants();
+        if mv.cells == 0 {
+            return if i >= big_k { self.step(place, a).expect("inside") } else { place };
+        }
+        let along = (i * mv.cells / big_k) as i64;
+        let (ix, iy) = self.coords(place);
+        let nx = ix as i64 + mv.dx.signum() as i64 * along;
+        let ny = iy as i64 + mv.dy.signum() as i64 * along;
+        self.place(self.cell(nx as usize, ny as usize), self.level(place))
+    }
+
+    /// Whether two ABSs making actions `a` from `p` and `b` from `q` in one
+    /// step hold the same place at a sub-instant before the step's end
+    /// (never with one speed: K = 1).
+    #[inline]
+    pub fn cross(&self, p: usize, a: usize, q: usize, b: usize) -> bool {
+        (1..self.sub_instants()).any(|i| self.held(p, a, i) == self.held(q, b, i))
+    }
+
+    /// The action index from `a` to the place `b`, if one move leads there.
     pub fn action_between(&self, a: usize, b: usize) -> Option<usize> {
-        Action::ALL.iter().find(|&&act| self.step(a, act) == Some(b)).map(|&act| act as usize)
+        (0..self.actions()).find(|&act| self.step(a, act) == Some(b))
     }
 
     /// The moves that stay inside the grid and the levels.
     #[inline]
     pub fn inside_mask(&self, place: usize) -> ActionMask {
         let (ix, iy) = self.coords(place);
+        let (x, y, l) = (ix as i64, iy as i64, self.level(place) as i64);
+        let (m, levels) = (self.m as i64, self.levels() as i64);
         let mut mask = ActionMask::NONE;
-        if ix + 1 < self.m {
-            mask.insert(Action::Right as usize);
-        }
-        if ix > 0 {
-            mask.insert(Action::Left as usize);
-        }
-        if iy + 1 < self.m {
-            mask.insert(Action::Forward as usize);
-        }
-        if iy > 0 {
-            mask.insert(Action::Backward as usize);
-        }
-        if self.levels() > 1 {
-            let l = self.level(place);
-            if l + 1 < self.levels() {
-                mask.insert(Action::Up as usize);
-            }
-            if l > 0 {
-                mask.insert(Action::Down as usize);
+        for (a, mv) in self.moves.iter().enumerate() {
+            let (nx, ny, nl) = (x + mv.dx as i64, y + mv.dy as i64, l + mv.dl as i64);
+            if (0..m).contains(&nx) && (0..m).contains(&ny) && (0..levels).contains(&nl) {
+                mask.insert(a);
             }
         }
         mask
@@ -331,10 +475,10 @@ mod tests {
     #[test]
     fn moves_stay_inside() {
         let g = paper();
-        assert_eq!(g.step(0, Action::Left), None);
-        assert_eq!(g.step(0, Action::Backward), None);
-        assert_eq!(g.step(0, Action::Right), Some(1));
-        assert_eq!(g.step(0, Action::Forward), Some(30));
+        assert_eq!(g.step(0, Action::Left as usize), None);
+        assert_eq!(g.step(0, Action::Backward as usize), None);
+        assert_eq!(g.step(0, Action::Right as usize), Some(1));
+        assert_eq!(g.step(0, Action::Forward as usize), Some(30));
         assert_eq!(g.inside_mask(0).count(), 2);
         assert_eq!(g.inside_mask(g.cell(5, 5)).count(), 4);
     }
@@ -345,10 +489,10 @@ mod tests {
         assert_eq!((g.places(), g.actions()), (2700, 6));
         let low = g.cell(5, 5);
         let mid = g.place(low, 1);
-        assert_eq!(g.step(low, Action::Down), None);
-        assert_eq!(g.step(low, Action::Up), Some(mid));
-        assert_eq!(g.step(mid, Action::Right), Some(g.place(g.cell(6, 5), 1)));
-        assert_eq!(g.step(g.place(low, 2), Action::Up), None);
+        assert_eq!(g.step(low, Action::Down as usize), None);
+        assert_eq!(g.step(low, Action::Up as usize), Some(mid));
+        assert_eq!(g.step(mid, Action::Right as usize), Some(g.place(g.cell(6, 5), 1)));
+        assert_eq!(g.step(g.place(low, 2), Action::Up as usize), None);
         assert_eq!(g.inside_mask(low).count(), 5);
         assert_eq!(g.inside_mask(mid).count(), 6);
         assert_eq!(g.manhattan(0, g.place(g.cell(29, 29), 2)), 60);

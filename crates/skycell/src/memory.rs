@@ -4,7 +4,6 @@
 //! and the process itself. The outputs are written from the live tables
 //! (streamed), so they add only their buffers.
 
-use crate::agent::ACTIONS;
 use crate::config::{Config, Schedule};
 
 /// One line of an estimate.
@@ -96,9 +95,10 @@ pub fn human(bytes: u64) -> String {
     }
 }
 
-/// Actions per state of `c`: four moves, or six with several levels.
+/// Actions per state of `c`: four moves, six with several levels, four
+/// more per further speed and one for hover.
 fn actions(c: &Config) -> u64 {
-    if c.abs.altitudes_m.len() > 1 { crate::geometry::MAX_ACTIONS as u64 } else { ACTIONS as u64 }
+    places(c).0.actions() as u64
 }
 
 /// The acting Q-tables of every ABS of `c`, bytes.
@@ -165,6 +165,9 @@ pub(crate) fn places(c: &Config) -> (crate::geometry::Grid, Vec<usize>, Vec<usiz
     if c.abs.altitudes_m.len() > 1 {
         grid = grid.with_levels(c.abs.altitudes_m.clone());
     }
+    if let Ok(Some(k)) = crate::scenario::validate::speeds(&c.abs.speeds_mps, c.abs.speed_mps, a.grid) {
+        grid = grid.with_speeds(k);
+    }
     let cell =
         |p: &[f64; 2], h: Option<&f64>| grid.place(grid.snap(*p), h.and_then(|&h| grid.level_at(h)).unwrap_or(0));
     let (hs, he) = (&c.abs.start_height_m, &c.abs.end_height_m);
@@ -183,12 +186,16 @@ pub fn optimum(c: &Config) -> Estimate {
     if j == 2 {
         let pairs = cells.saturating_mul(cells);
         let (grid, start, end) = places(c);
+        let reach = |j: usize| {
+            (!grid.unit_moves()).then(|| crate::scenario::Reach::new(&grid, (start[j], end[j]), c.flight.steps, None))
+        };
+        let reach = [reach(0), reach(1)];
         let layers = crate::planning::optimum::prune::Layers::of(
             &grid,
             [start[0], start[1]],
             [end[0], end[1]],
-            c.flight.steps,
-            c.flight.steps,
+            [reach[0].as_ref(), reach[1].as_ref()],
+            (c.flight.steps, c.flight.steps),
         );
         let (states, most) = (layers.len() as u64, layers.widest() as u64);
         e.add(

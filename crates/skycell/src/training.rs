@@ -20,7 +20,7 @@ use crate::agent::learner::{Learner, LearnerSpec, Rates, World};
 use crate::agent::{QTable, Transition};
 use crate::channel::fading::FadingRng;
 use crate::environment::{Environment, StepOutcome, mask};
-use crate::geometry::{Action, ActionMask};
+use crate::geometry::ActionMask;
 use crate::policy::{Greedy, Policy};
 use crate::rng::{SimRng, Stream, stream_rng};
 use crate::scenario::Scenario;
@@ -252,7 +252,7 @@ impl World for OwnWorld<'_> {
     }
 
     fn next(&self, cell: usize, action: usize) -> usize {
-        self.sc.grid.step(cell, Action::from_index(action)).unwrap_or(cell)
+        self.sc.grid.step(cell, action).unwrap_or(cell)
     }
 
     fn allowed(&self, cell: usize, t: usize) -> ActionMask {

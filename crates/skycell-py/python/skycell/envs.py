@@ -89,6 +89,9 @@ class _Sim:
         self.m = c.grid_m
         self.steps = c.steps
         self.num_actions = c.num_actions
+        #: The actions' names in index order (``ACTIONS`` or ``ACTIONS_3D``
+        #: with one speed; ``right x2`` ... and ``hover`` with several).
+        self.action_names = tuple(c.action_names)
         self.heights = list(c.heights_m)
         self.battery = c.battery_j
         x0, y0, x1, y1 = c.area

@@ -158,7 +158,7 @@ mod tests {
     use super::*;
     use crate::geometry::ActionMask;
 
-    fn tr(cell: usize, action: usize, reward: f64, next: usize, mask: u8, terminated: bool) -> Transition {
+    fn tr(cell: usize, action: usize, reward: f64, next: usize, mask: u16, terminated: bool) -> Transition {
         Transition { state: cell, action, reward, next_state: next, next_mask: ActionMask(mask), terminated }
     }
 

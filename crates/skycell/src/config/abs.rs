@@ -13,6 +13,10 @@ section! {
         altitudes_m: Vec<f64> = vec![100.0],
         /// Speed, m/s; one move = one cell, so a step lasts cell size / speed.
         speed_mps: f64 = 10.0,
+        /// The speeds an ABS may choose each step, m/s, ascending: each a whole multiple k of
+        /// `speed_mps` (a move of k cells along one axis in a step), 0 hovering in place, at most
+        /// three moving ones. Empty: `speed_mps` alone, no hover (the paper).
+        speeds_mps: Vec<f64> = vec![],
         /// Vertical speed, m/s: a move up or down climbs or descends one level gap at this
         /// speed and hovers for the rest of the step (the gap must be climbed within a step).
         climb_mps: f64 = 10.0,

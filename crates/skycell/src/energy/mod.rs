@@ -6,7 +6,8 @@
 //! and the battery test.
 //!
 //! A step lasts dt. A horizontal move flies one cell at `[abs] speed_mps`
-//! for the whole step: P(V) dt. A vertical move climbs or descends one level
+//! for the whole step: P(V) dt; with several speeds (`[abs] speeds_mps`) a
+//! move of k cells flies at k V, P(k V) dt, and hover costs P(0) dt. A vertical move climbs or descends one level
 //! gap dh at `[abs] climb_mps` and hovers for the rest of the step. The model
 //! says what a climb and a descent cost (the rotary-wing model: a move up
 //! P(0) dt + W dh whatever v_z, the hover power plus the work against
@@ -20,7 +21,7 @@ pub mod rotary_wing;
 pub use models::{EnergyEntry, EnergyModelType, MODELS, Models, register};
 pub use rotary_wing::RotaryWing;
 
-use crate::geometry::{Action, Grid, MAX_ACTIONS};
+use crate::geometry::Grid;
 
 /// An energy model: what flying costs an ABS.
 pub trait EnergyModel: std::fmt::Debug + Send + Sync {
@@ -46,8 +47,13 @@ pub trait EnergyModel: std::fmt::Debug + Send + Sync {
 /// The energy of every move of one step, J, and of the cheapest landing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlightEnergy {
-    /// Energy of action a made from level l: `move_j[l * MAX_ACTIONS + a]`.
+    /// Energy of action a made from level l: `move_j[l * A + a]` (A the
+    /// grid's actions).
     pub move_j: Vec<f64>,
+    /// The grid's actions, A.
+    actions: usize,
+    /// Whether every move costs the same (one level, one speed, no hover).
+    same_cost: bool,
     /// Energy of a horizontal move, J: P(V) dt.
     pub horizontal_j: f64,
     /// Least energy from level l to level e: `vertical_j[l * L + e]` (the
@@ -66,18 +72,22 @@ impl FlightEnergy {
     /// The moves' energies on `grid` for steps of `step_s` seconds at
     /// `speed_mps`, with the battery `battery_j` (0: none).
     pub fn new(p: &dyn EnergyModel, grid: &Grid, speed_mps: f64, step_s: f64, battery_j: f64) -> Self {
-        let levels = grid.levels();
+        let (levels, actions) = (grid.levels(), grid.actions());
         let hover = p.hover_w() * step_s;
         let horizontal_j = p.power_w(speed_mps) * step_s;
         let gap = |l: usize| grid.heights_m[l + 1] - grid.heights_m[l];
-        let mut move_j = vec![0.0; levels * MAX_ACTIONS];
+        let (up, down) =
+            ((0..actions).find(|&a| grid.move_of(a).dl > 0), (0..actions).find(|&a| grid.move_of(a).dl < 0));
+        let mut move_j = vec![0.0; levels * actions];
         for l in 0..levels {
-            for a in Action::ALL {
-                move_j[l * MAX_ACTIONS + a as usize] = match a {
-                    Action::Up if l + 1 < levels => p.climb_j(gap(l), step_s),
-                    Action::Down if l > 0 => p.descent_j(gap(l - 1), step_s),
-                    Action::Up | Action::Down => hover,
-                    _ => horizontal_j,
+            for a in 0..actions {
+                let mv = grid.move_of(a);
+                move_j[l * actions + a] = match (mv.dl, mv.cells) {
+                    (1, _) if l + 1 < levels => p.climb_j(gap(l), step_s),
+                    (-1, _) if l > 0 => p.descent_j(gap(l - 1), step_s),
+                    (_, 0) => hover,
+                    (_, 1) => horizontal_j,
+                    (_, k) => p.power_w(k as f64 * speed_mps) * step_s,
                 };
             }
         }
@@ -85,24 +95,35 @@ impl FlightEnergy {
         for from in 0..levels {
             for to in 0..levels {
                 vertical_j[from * levels + to] = if to > from {
-                    (from..to).map(|l| move_j[l * MAX_ACTIONS + Action::Up as usize]).sum()
+                    (from..to).map(|l| move_j[l * actions + up.expect("levels climb")]).sum()
                 } else {
-                    (to + 1..=from).map(|l| move_j[l * MAX_ACTIONS + Action::Down as usize]).sum()
+                    (to + 1..=from).map(|l| move_j[l * actions + down.expect("levels descend")]).sum()
                 };
             }
         }
-        Self { move_j, horizontal_j, vertical_j, levels, battery_j: (battery_j > 0.0).then_some(battery_j) }
+        let same_cost = levels == 1 && grid.unit_moves();
+        Self {
+            move_j,
+            actions,
+            same_cost,
+            horizontal_j,
+            vertical_j,
+            levels,
+            battery_j: (battery_j > 0.0).then_some(battery_j),
+        }
     }
 
     /// The energy of `action` made from `place`, J.
     #[inline]
     pub fn of_move(&self, grid: &Grid, place: usize, action: usize) -> f64 {
-        self.move_j[grid.level(place) * MAX_ACTIONS + action]
+        self.move_j[grid.level(place) * self.actions + action]
     }
 
-    /// The least energy that takes an ABS from `place` to `end`, J: the
-    /// horizontal moves and the direct climbs or descents (any other flight
-    /// adds moves, each of positive energy).
+    /// The least energy that takes an ABS from `place` to `end` with the
+    /// paper's moves (one speed of one cell a step), J: the horizontal moves
+    /// and the direct climbs or descents (any other flight adds moves, each
+    /// of positive energy). With several speeds the scenario's landing
+    /// tables give it ([`crate::scenario::Reach`]).
     #[inline]
     pub fn to_land(&self, grid: &Grid, place: usize, end: usize) -> f64 {
         let (x, y) = grid.coords(place);
@@ -130,11 +151,12 @@ impl FlightEnergy {
         self.battery_j.is_none() || self.holds(of_path(self, grid, path))
     }
 
-    /// Whether every move costs the same (one level): the energy spent is
-    /// then the moves made times [`FlightEnergy::horizontal_j`], and a
-    /// battery is a deadline (see [`FlightEnergy::battery_steps`]).
+    /// Whether every move costs the same (one level, one speed, no hover):
+    /// the energy spent is then the moves made times
+    /// [`FlightEnergy::horizontal_j`], and a battery is a deadline (see
+    /// [`FlightEnergy::battery_steps`]).
     pub fn uniform(&self) -> bool {
-        self.levels == 1
+        self.same_cost
     }
 
     /// With one level and a battery B: the most moves it pays for,
@@ -162,6 +184,7 @@ pub fn of_moves<'a>(energy: &'a FlightEnergy, grid: &'a Grid, path: &'a [usize])
 mod tests {
     use super::*;
     use crate::energy::rotary_wing::tests::paper;
+    use crate::geometry::Action;
 
     #[test]
     fn moves_cost_their_power_over_the_step_and_climbs_their_work() {

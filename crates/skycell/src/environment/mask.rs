@@ -13,7 +13,7 @@
 
 use crate::config::Arrival;
 use crate::geometry::{Action, ActionMask};
-use crate::scenario::Scenario;
+use crate::scenario::{Reach, Scenario};
 
 /// The last step by which an ABS must land under `arrival`: T in deadline
 /// mode, and with one level the moves the battery pays for; `None` when
@@ -46,6 +46,9 @@ fn battery_deadline(sc: &Scenario) -> Option<usize> {
 /// levels).
 #[inline]
 pub fn allowed(sc: &Scenario, j: usize, place: usize, t: usize, arrival: Arrival, spent_j: f64) -> ActionMask {
+    if let Some(reach) = sc.reach(j) {
+        return allowed_by(sc, reach, place, t, arrival, spent_j);
+    }
     let inside = sc.grid.inside_mask(place);
     let mut mask = match land_by(sc, arrival) {
         None => inside,
@@ -73,12 +76,34 @@ pub fn allowed(sc: &Scenario, j: usize, place: usize, t: usize, arrival: Arrival
     if sc.energy.battery_j.is_some() && !sc.energy.uniform() {
         let mut paid = ActionMask::NONE;
         for a in mask.iter() {
-            let next = sc.grid.step(place, Action::from_index(a)).expect("inside the grid");
+            let next = sc.grid.step(place, a).expect("inside the grid");
             if sc.energy.affords(&sc.grid, spent_j, sc.energy.of_move(&sc.grid, place, a), next, sc.end[j]) {
                 paid.insert(a);
             }
         }
         mask = paid;
+    }
+    mask
+}
+
+/// [`allowed`] with several speeds or hover, from ABS j's reach tables:
+/// the move must stay inside, leave at most the steps left moves to the
+/// end (deadline mode), and with a battery leave the energy of the cheapest
+/// landing within those steps.
+fn allowed_by(sc: &Scenario, reach: &Reach, place: usize, t: usize, arrival: Arrival, spent_j: f64) -> ActionMask {
+    let left = (arrival == Arrival::Deadline).then(|| sc.steps.saturating_sub(t));
+    let mut mask = ActionMask::NONE;
+    for a in sc.grid.inside_mask(place).iter() {
+        let next = sc.grid.step(place, a).expect("inside the grid");
+        if left.is_some_and(|s| reach.to_end(next) > s) {
+            continue;
+        }
+        if sc.energy.battery_j.is_some()
+            && !sc.energy.holds(spent_j + sc.energy.of_move(&sc.grid, place, a) + reach.land_j(next, left))
+        {
+            continue;
+        }
+        mask.insert(a);
     }
     mask
 }

@@ -6,7 +6,6 @@
 use crate::allocation::{NO_USER, Problem, Scratch, width};
 use crate::channel::fading::FadingRng;
 use crate::config::{Fading, RateOf};
-use crate::geometry::Action;
 use crate::mobility::UserPaths;
 use crate::scenario::Scenario;
 
@@ -34,6 +33,10 @@ pub(super) struct State {
     /// Steps done so far (0 after reset).
     pub(super) t: usize,
     pub(super) cell: Vec<usize>,
+    /// Each ABS's place before this step's move and the move (read only
+    /// with several speeds: collisions during a move).
+    came_from: Vec<usize>,
+    moved: Vec<usize>,
     pub(super) landed: Vec<bool>,
     /// Propulsion energy each ABS has spent in this flight, J.
     pub(super) spent_j: Vec<f64>,
@@ -106,6 +109,8 @@ impl State {
             weights: RewardWeights::from(&sc.config.reward),
             t: 0,
             cell: sc.start.clone(),
+            came_from: sc.start.clone(),
+            moved: vec![0; j],
             landed: vec![false; j],
             spent_j: vec![0.0; j],
             power: vec![0.0; j * n],
@@ -187,11 +192,13 @@ impl State {
                 continue;
             }
             self.abs_steps += 1;
-            let next = sc.grid.step(self.cell[j], Action::from_index(actions[j])).unwrap_or(self.cell[j]);
+            let next = sc.grid.step(self.cell[j], actions[j]).unwrap_or(self.cell[j]);
             let e = sc.energy.of_move(&sc.grid, self.cell[j], actions[j]);
             self.out.energy_j[j] = e;
             self.spent_j[j] += e;
             self.out.spent_j[j] = self.spent_j[j];
+            self.came_from[j] = self.cell[j];
+            self.moved[j] = actions[j];
             self.cell[j] = next;
             if next == sc.end[j] {
                 self.landed[j] = true;
@@ -590,11 +597,18 @@ impl State {
         crate::math::sum_ln1p(&mut sinr[..m], &mut self.ln_buf[..m]) * std::f64::consts::LOG2_E
     }
 
-    /// F3 of ABS j: another flying ABS closer than d_min.
+    /// F3 of ABS j: another flying ABS closer than d_min after the move,
+    /// or, with several speeds, another that moved this step holding the
+    /// same place at a sub-instant of the step ([`crate::geometry::Grid::cross`]).
     #[inline]
     pub(super) fn collides(&self, sc: &Scenario, j: usize) -> bool {
-        (0..sc.num_abs)
-            .any(|o| o != j && !self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
+        (0..sc.num_abs).any(|o| {
+            o != j
+                && ((!self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
+                    || (sc.grid.sub_instants() > 1
+                        && self.out.acted[o]
+                        && sc.grid.cross(self.came_from[j], self.moved[j], self.came_from[o], self.moved[o])))
+        })
     }
 }
 

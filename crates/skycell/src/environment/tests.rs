@@ -459,7 +459,7 @@ fn nearest_association_follows_the_abss_on_a_hand_case() {
     // ABS 0 flies right 14 cells (to x = 1450); ABS 1 goes up (stays at x = 2950).
     let up = Action::ALL
         .iter()
-        .position(|a| sc.grid.step(sc.start[1], *a).is_some_and(|n| sc.grid.centre(n)[1] > 50.0))
+        .position(|a| sc.grid.step(sc.start[1], *a as usize).is_some_and(|n| sc.grid.centre(n)[1] > 50.0))
         .unwrap();
     for _ in 0..14 {
         env.step(&[right, up], &mut fading);

@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 use super::compare::MethodRow;
 use super::flights::ActionRow;
 use crate::agent::Seen;
-use crate::geometry::{Action, ActionMask};
+use crate::geometry::ActionMask;
 use crate::planning::Plan;
 use crate::policy::Policy;
 use crate::rng::SimRng;
@@ -176,10 +176,8 @@ fn paths_of(sc: &Scenario, f: usize, moves: &[Vec<usize>]) -> Result<Vec<Vec<usi
                 if here == sc.end[j] {
                     return Err(refuse(at, format!("a move after the ABS landed at step {}", path.len() - 1)));
                 }
-                let next = sc
-                    .grid
-                    .step(here, Action::from_index(a))
-                    .ok_or_else(|| refuse(at.clone(), format!("action {a} leaves the grid")))?;
+                let next =
+                    sc.grid.step(here, a).ok_or_else(|| refuse(at.clone(), format!("action {a} leaves the grid")))?;
                 path.push(next);
             }
             let (last, steps) = (*path.last().expect("a start"), path.len() - 1);

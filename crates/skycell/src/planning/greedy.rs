@@ -5,7 +5,6 @@
 
 use super::{Context, Oracle, Plan, Planned, Planner, Role, landing_mask};
 use crate::environment::RewardWeights;
-use crate::geometry::Action;
 use crate::scenario::Scenario;
 
 /// The `greedy` method.
@@ -44,7 +43,7 @@ fn best_move(sc: &Scenario, w: &RewardWeights, oracle: &mut Oracle, sky: &Sky, j
     let (cells, landed) = (sky.cells, sky.landed);
     let mut best = (f64::NEG_INFINITY, cells[j], 0.0);
     for a in landing_mask(sc, j, cells[j], sky.t, sky.spent_j).iter() {
-        let n = sc.grid.step(cells[j], Action::from_index(a)).expect("inside");
+        let n = sc.grid.step(cells[j], a).expect("inside");
         let value = if n == sc.end[j] {
             0.0
         } else {

@@ -3,7 +3,7 @@
 //! neighbour, and leaves just in time to land at step T.
 
 use super::{Context, Oracle, Plan, Planned, Planner, Role, feasible_cell, landing_mask};
-use crate::geometry::{Action, ActionMask};
+use crate::geometry::ActionMask;
 use crate::scenario::Scenario;
 
 /// The `hover` method.
@@ -32,7 +32,10 @@ impl Planner for HoverPlanner {
 /// (ties: the lowest action index); `None` if none gets closer.
 fn towards(sc: &Scenario, cell: usize, target: usize, mask: ActionMask) -> Option<usize> {
     let now = sc.grid.manhattan(cell, target);
-    mask.iter().find(|&a| sc.grid.step(cell, Action::from_index(a)).is_some_and(|n| sc.grid.manhattan(n, target) < now))
+    // The closest (with the paper's moves every closer move is one closer:
+    // the lowest index).
+    let closer = mask.iter().filter_map(|a| Some((sc.grid.manhattan(sc.grid.step(cell, a)?, target), a)));
+    closer.filter(|&(d, _)| d < now).min_by_key(|&(d, _)| d).map(|(_, a)| a)
 }
 
 /// The feasible place (not the final one; any cell at any level) with the
@@ -63,8 +66,10 @@ fn path_via(sc: &Scenario, j: usize, target: usize) -> Vec<usize> {
     for t in 1..=sc.steps {
         let mask = landing_mask(sc, j, cell, t, spent);
         let a = if cell == target {
-            // Circle: step to the neighbour closest to the end.
-            towards(sc, cell, sc.end[j], mask).or_else(|| mask.iter().next())
+            // Hover where the speeds have it; else circle: step to the
+            // neighbour closest to the end.
+            let hover = sc.grid.hover_action().filter(|&h| mask.contains(h));
+            hover.or_else(|| towards(sc, cell, sc.end[j], mask)).or_else(|| mask.iter().next())
         } else {
             towards(sc, cell, target, mask)
                 .or_else(|| towards(sc, cell, sc.end[j], mask))
@@ -72,7 +77,7 @@ fn path_via(sc: &Scenario, j: usize, target: usize) -> Vec<usize> {
         };
         let Some(a) = a else { break };
         spent += sc.energy.of_move(&sc.grid, cell, a);
-        cell = sc.grid.step(cell, Action::from_index(a)).unwrap_or(cell);
+        cell = sc.grid.step(cell, a).unwrap_or(cell);
         path.push(cell);
         if cell == sc.end[j] {
             break;

@@ -374,6 +374,10 @@ pub(crate) fn landing_mask(sc: &Scenario, j: usize, place: usize, t: usize, spen
 /// Places a flight of ABS j can visit: reachable from its start and able to
 /// land by T (and, with one level, by the step its battery pays for).
 pub fn feasible_cell(sc: &Scenario, j: usize, place: usize) -> bool {
+    if let Some(r) = sc.reach(j) {
+        let last = mask::deadline(sc);
+        return (0..=last).any(|t| r.at(place, t) && r.to_end(place) <= last - t);
+    }
     sc.grid.manhattan(sc.start[j], place) + sc.grid.manhattan(place, sc.end[j]) <= mask::deadline(sc)
 }
 

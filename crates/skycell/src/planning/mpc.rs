@@ -342,9 +342,13 @@ impl Replan {
         for (f, &s) in self.frames.iter().enumerate() {
             let mut landed = self.landed.clone();
             let until = self.frames.get(f + 1).map_or(sc.steps, |&n| n - 1);
+            // Within the moves left of here, K cells a move at most (K = 1
+            // with the paper's moves: the Manhattan distances).
+            let k = sc.grid.sub_instants() as usize;
+            let to_end = |c: usize| sc.reach(j).map_or_else(|| sc.grid.manhattan(c, end), |r| r.to_end(c));
             let reachable = |c: usize| {
                 let d = sc.grid.manhattan(here, c);
-                c != end && d <= until - t && d + sc.grid.manhattan(c, end) <= left
+                c != end && d <= k * (until - t) && d.div_ceil(k).saturating_add(to_end(c)) <= left
             };
             // The places whose rates the DP reads in this frame's steps
             // s..=until: those where j can be flying then, within reach of

@@ -7,6 +7,8 @@
 //! once.
 
 mod layout;
+mod reach;
+pub use reach::Reach;
 pub(crate) mod validate;
 
 use std::sync::Arc;
@@ -96,6 +98,9 @@ pub struct Scenario {
     pub(crate) propulsion: Arc<dyn crate::energy::EnergyModel>,
     /// The energy of every move, and the battery.
     pub(crate) energy: crate::energy::FlightEnergy,
+    /// With several speeds or hover, each ABS's reach tables (empty with
+    /// the paper's moves).
+    pub(crate) reach: Vec<Reach>,
     /// The GBS, if enabled.
     pub(crate) gbs: Option<Gbs>,
     /// Mean gain 1/PL from an ABS at place p (cell at its level) to user k:
@@ -136,6 +141,12 @@ impl Scenario {
     /// below.
     pub fn config(&self) -> &Config {
         &self.config
+    }
+    /// ABS j's reach tables with several speeds or hover (`None` with the
+    /// paper's moves: Manhattan distances).
+    #[inline]
+    pub fn reach(&self, j: usize) -> Option<&Reach> {
+        self.reach.get(j)
     }
     /// The grid (cells and levels).
     pub fn grid(&self) -> &Grid {

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use super::layout::draw_users;
-use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Scenario};
+use super::{Gbs, MAX_ABS, MAX_GAIN_TABLE, MAX_GRID, MAX_LEVELS, MAX_SUBCHANNELS, Reach, Scenario};
 use crate::allocation::Solver;
 use crate::channel::{Channel, MODELS, dbm_to_w};
 use crate::config::check::{finite, fmt_pos, in_range, in_unit, non_negative, positive};
@@ -47,8 +47,66 @@ fn area(c: &Config) -> Result<Grid, ConfigError> {
             return Err(ConfigError::invalid(k, v, format!("must be in [-{limit}, {limit}]")));
         }
     }
-    let grid = Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max);
-    Ok(grid.with_levels(levels(&c.abs.altitudes_m)?))
+    let grid = Grid::new(a.grid, a.x_min, a.x_max, a.y_min, a.y_max).with_levels(levels(&c.abs.altitudes_m)?);
+    Ok(match speeds(&c.abs.speeds_mps, c.abs.speed_mps, a.grid)? {
+        Some(k) => grid.with_speeds(k),
+        None => grid,
+    })
+}
+
+/// The fastest speed `[abs] speeds_mps` takes, m/s: the rotary-wing model
+/// (Zeng, Xu and Zhang 2019, eq. (12)) describes forward flight at advance
+/// ratios V / U_tip well below one; 50 m/s is 0.42 at its 120 m/s tip speed,
+/// and above what the multirotors it models fly.
+pub const MAX_SPEED_MPS: f64 = 50.0;
+
+/// `[abs] speeds_mps` as cells per step (`None`: empty, the one speed):
+/// ascending, finite, in [0, MAX_SPEED_MPS], each a whole multiple k of
+/// `speed_mps` with k below the grid's side M (a move of M cells leaves the
+/// grid from every cell), at least one and at most
+/// [`crate::geometry::MAX_MOVING_SPEEDS`] moving.
+pub(crate) fn speeds(list: &[f64], speed_mps: f64, m: usize) -> Result<Option<Vec<u32>>, ConfigError> {
+    if list.is_empty() {
+        return Ok(None);
+    }
+    positive("[abs] speed_mps", speed_mps)?;
+    let mut cells = Vec::with_capacity(list.len());
+    for (i, &v) in list.iter().enumerate() {
+        let key = format!("[abs] speeds_mps[{i}]");
+        in_range(&key, v, 0.0, MAX_SPEED_MPS, "m/s")?;
+        if i > 0 && v <= list[i - 1] {
+            return Err(ConfigError::invalid(key, v, format!("must be > the speed before it ({})", list[i - 1])));
+        }
+        let k = (v / speed_mps).round();
+        if (v - k * speed_mps).abs() > 1e-9 * speed_mps.max(v) {
+            return Err(ConfigError::invalid(
+                key,
+                v,
+                format!(
+                    "must be a whole multiple of `[abs] speed_mps` = {speed_mps} m/s (a move covers whole cells in a step)"
+                ),
+            ));
+        }
+        if k as usize >= m {
+            return Err(ConfigError::invalid(
+                key,
+                v,
+                format!(
+                    "covers {k} cells a step; a move of `[area] grid` = {m} cells or more jumps over the grid's edge"
+                ),
+            ));
+        }
+        cells.push(k as u32);
+    }
+    let moving = cells.iter().filter(|&&k| k > 0).count();
+    if moving == 0 || moving > crate::geometry::MAX_MOVING_SPEEDS {
+        return Err(ConfigError::invalid(
+            "[abs] speeds_mps",
+            format!("{list:?}"),
+            format!("needs 1..={} moving speeds (above 0)", crate::geometry::MAX_MOVING_SPEEDS),
+        ));
+    }
+    Ok(Some(cells))
 }
 
 /// `[abs] altitudes_m`: at least one level, each in [1, 1e5] m, strictly
@@ -111,7 +169,7 @@ fn flight_energy(
     }
     non_negative("[abs] battery_j", b.battery_j)?;
     let energy = FlightEnergy::new(p, grid, b.speed_mps, step_s, b.battery_j);
-    if let Some(battery) = energy.battery_j {
+    if let Some(battery) = energy.battery_j.filter(|_| grid.unit_moves()) {
         for j in 0..places.start.len() {
             let need = energy.to_land(grid, places.start[j], places.end[j]);
             if !energy.holds(need) {
@@ -250,7 +308,7 @@ fn flight(c: &Config, grid: &Grid, cells: &Places) -> Result<(), ConfigError> {
     if f.steps == 0 || f.steps > 1_000_000 {
         return Err(ConfigError::invalid("[flight] steps", f.steps, "must be in 1..=1000000"));
     }
-    if f.arrival == Arrival::Deadline {
+    if f.arrival == Arrival::Deadline && grid.unit_moves() {
         for j in 0..cells.start.len() {
             let d = grid.manhattan(cells.start[j], cells.end[j]);
             if d > f.steps {
@@ -266,6 +324,44 @@ fn flight(c: &Config, grid: &Grid, cells: &Places) -> Result<(), ConfigError> {
         }
     }
     Ok(())
+}
+
+/// With several speeds or hover, each ABS's reach tables, and that each
+/// can land: by `[flight] steps` in deadline mode, within its battery.
+fn reach(c: &Config, grid: &Grid, cells: &Places, energy: &FlightEnergy) -> Result<Vec<Reach>, ConfigError> {
+    if grid.unit_moves() {
+        return Ok(Vec::new());
+    }
+    let deadline = c.flight.arrival == Arrival::Deadline;
+    (0..cells.start.len())
+        .map(|j| {
+            let r = Reach::new(grid, (cells.start[j], cells.end[j]), c.flight.steps, Some(energy));
+            let d = r.to_end(cells.start[j]);
+            if d == usize::MAX || (deadline && d > c.flight.steps) {
+                let moves = if d == usize::MAX {
+                    "no flight of `[abs] speeds_mps` reaches".into()
+                } else {
+                    format!("{d} moves from")
+                };
+                return Err(ConfigError::invalid(
+                    format!("[abs] start[{j}]"),
+                    fmt_pos(c.abs.start[j]),
+                    format!("is {moves} its end place; `[flight] steps` = {}", c.flight.steps),
+                ));
+            }
+            if let Some(battery) = energy.battery_j {
+                let need = r.land_j(cells.start[j], deadline.then_some(c.flight.steps));
+                if !energy.holds(need) {
+                    return Err(ConfigError::invalid(
+                        "[abs] battery_j",
+                        battery,
+                        format!("is less than the {need:.1} J the cheapest landing flight of ABS {j} takes"),
+                    ));
+                }
+            }
+            Ok(r)
+        })
+        .collect()
 }
 
 /// `[users]`: the positions of the layout.
@@ -574,6 +670,7 @@ impl Config {
         let propulsion = energy(c)?;
         let step_s = grid.dx / c.abs.speed_mps;
         let flight_energy = flight_energy(c, &grid, &cells, step_s, propulsion.as_ref())?;
+        let reach = reach(c, &grid, &cells, &flight_energy)?;
         let moving = mobility(c)?;
         // A trace brings its own users: their positions at t = 0 of its
         // first flight.
@@ -598,6 +695,7 @@ impl Config {
             motion: Motion::of(c, step_s, moving),
             propulsion,
             energy: flight_energy,
+            reach,
             nearest_each_step,
             num_abs: cells.start.len(),
             start: cells.start,

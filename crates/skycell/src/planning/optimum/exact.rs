@@ -28,7 +28,7 @@ use rayon::prelude::*;
 use super::{NEG, Optimum, flying_cells, upper_bound};
 use crate::config::Config;
 use crate::error::ConfigError;
-use crate::geometry::{Action, Grid, MAX_ACTIONS};
+use crate::geometry::{Grid, MAX_ACTIONS};
 use crate::planning::{Oracle, Plan, landing_mask};
 use crate::scenario::Scenario;
 
@@ -77,6 +77,8 @@ fn not_exact(c: &Config) -> Option<&'static str> {
         Some("the exact DP needs users who stand still")
     } else if c.abs.altitudes_m.len() > 1 && c.abs.battery_j > 0.0 {
         Some("the exact DP does not take a battery with several levels (the energy is not in its state)")
+    } else if !crate::memory::places(c).0.unit_moves() {
+        Some("the exact DP of three or more ABSs takes one speed (`[abs] speeds_mps` empty)")
     } else if c.eval.objective != crate::objective::SUM_RATE {
         Some("the exact DP of three or more ABSs maximises the sum-rate only")
     } else {
@@ -112,8 +114,9 @@ struct Flying {
 
 impl Flying {
     fn of(geo: &Geometry<'_>) -> Self {
-        let (cells, rank) =
-            (0..geo.start.len()).map(|j| flying_cells(geo.grid, geo.start[j], geo.end[j], geo.steps, geo.last)).unzip();
+        let (cells, rank) = (0..geo.start.len())
+            .map(|j| flying_cells(geo.grid, (geo.start[j], geo.end[j]), None, geo.steps, geo.last))
+            .unzip();
         Self { cells, rank, places: geo.grid.places() }
     }
 
@@ -343,7 +346,7 @@ fn moves(sc: &Scenario, j: usize, c: usize, t: usize) -> ([Move; MAX_ACTIONS], u
     let mut out = [Move { a: 0, n: 0, lands: false }; MAX_ACTIONS];
     let mut k = 0;
     for a in landing_mask(sc, j, c, t + 1, 0.0).iter() {
-        let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
+        let n = sc.grid.step(c, a).expect("inside");
         out[k] = Move { a: a as u8, n, lands: n == sc.end[j] };
         k += 1;
     }
@@ -610,7 +613,7 @@ impl Dp<'_> {
                 let a = code % MAX_ACTIONS;
                 code /= MAX_ACTIONS;
                 let c = *paths[j].last().expect("a start");
-                let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
+                let n = sc.grid.step(c, a).expect("inside");
                 paths[j].push(n);
                 if n == sc.end[j] {
                     mask &= !(1 << j);

@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use super::prune::{self, Layers};
 use super::single::{Moves, SingleDp};
 use super::{NEG, Optimum, alone_rates, alone_values, bound_of};
-use crate::geometry::{Action, MAX_ACTIONS};
+use crate::geometry::MAX_ACTIONS;
 use crate::planning::{Oracle, Plan, landing_mask};
 use crate::scenario::Scenario;
 
@@ -96,7 +96,7 @@ fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usi
     let mut out = [Move { a: 0, n: 0, lands: false, rank: u32::MAX, alone: NEG, cost: 0.0 }; MAX_ACTIONS];
     let mut k = 0;
     for a in landing_mask(sc, j, c, t + 1, 0.0).iter() {
-        let n = sc.grid.step(c, Action::from_index(a)).expect("inside");
+        let n = sc.grid.step(c, a).expect("inside");
         let rest = s.single[j][(t + 1) * c_n + n];
         out[k] = Move {
             a: a as u8,
@@ -118,11 +118,28 @@ fn moves(sc: &Scenario, s: &Singles, layers: &Layers, j: usize, c: usize, t: usi
 /// 0, a collision nothing, each less the price of both moves' energy;
 /// `next` holds the values of step t + 1's both-flying states,
 /// `width_next` of them per row.
+///
+/// With several speeds, `cross` holds the grid and the two ABSs' places:
+/// moves that hold one place at a sub-instant of the step
+/// ([`crate::geometry::Grid::cross`]) collide, unless both land.
 #[inline]
-fn best_joint(m0: &[Move], m1: &[Move], both: &[f64], c_n: usize, next: &[f64], width_next: usize) -> (f64, u8) {
+fn best_joint(
+    m0: &[Move],
+    m1: &[Move],
+    both: &[f64],
+    (c_n, width_next): (usize, usize),
+    next: &[f64],
+    cross: Option<(&crate::geometry::Grid, usize, usize)>,
+) -> (f64, u8) {
     let mut best = (NEG, u8::MAX);
     for e0 in m0 {
         for e1 in m1 {
+            if let Some((grid, c0, c1)) = cross
+                && !(e0.lands && e1.lands)
+                && grid.cross(c0, e0.a as usize, c1, e1.a as usize)
+            {
+                continue;
+            }
             let value = match (e0.lands, e1.lands) {
                 (true, true) => 0.0,
                 (true, false) => e1.alone,
@@ -212,7 +229,8 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
                         continue;
                     }
                     count += 1;
-                    let best = best_joint(&m0[..k0], &m1[..k1], both, c_n, next_ref, width_next);
+                    let cross = (sc.grid.sub_instants() > 1).then_some((&sc.grid, c1, c2));
+                    let best = best_joint(&m0[..k0], &m1[..k1], both, (c_n, width_next), next_ref, cross);
                     vrow[r1] = best.0;
                     if !arow.is_empty() {
                         arow[r1] = best.1;
@@ -371,8 +389,8 @@ impl<'a> Joint<'a> {
             if a == u8::MAX {
                 break; // infeasible (cannot happen for a validated scenario)
             }
-            c0 = sc.grid.step(c0, Action::from_index(a as usize / MAX_ACTIONS)).expect("inside");
-            c1 = sc.grid.step(c1, Action::from_index(a as usize % MAX_ACTIONS)).expect("inside");
+            c0 = sc.grid.step(c0, a as usize / MAX_ACTIONS).expect("inside");
+            c1 = sc.grid.step(c1, a as usize % MAX_ACTIONS).expect("inside");
             paths[0].push(c0);
             paths[1].push(c1);
             t += 1;

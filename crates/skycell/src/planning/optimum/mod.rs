@@ -28,6 +28,8 @@ pub(crate) mod prune;
 pub(crate) mod single;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_speeds;
 
 use std::sync::Arc;
 
@@ -265,7 +267,7 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), crate::error
             && path.last() == Some(&sc.end[j])
             && path.len() <= sc.steps + 1
             && path.iter().all(|&c| c < sc.grid.places())
-            && path.windows(2).all(|w| sc.grid.manhattan(w[0], w[1]) == 1)
+            && path.windows(2).all(|w| sc.grid.action_between(w[0], w[1]).is_some())
             && path[..path.len() - 1].iter().all(|&c| c != sc.end[j]);
         if !legal {
             return Err(disagree(format!("the path of ABS {j} is not a landing flight of this scenario")));
@@ -273,6 +275,9 @@ pub fn verify(sc: &Arc<Scenario>, info: &OptimumInfo) -> Result<(), crate::error
     }
     if let Some(t) = first_shared(sc.steps, &info.paths) {
         return Err(disagree(format!("two ABSs share a cell after move {t}")));
+    }
+    if let Some(t) = first_crossing(&sc.grid, &info.paths) {
+        return Err(disagree(format!("two ABSs hold one place during move {t}")));
     }
     // With levels and a battery a J <= 2 plan may be the repaired one
     // (`optimum`): not proven, its bound the DP's value.
@@ -452,7 +457,7 @@ fn repair(sc: &Scenario, plan: &Plan) -> Plan {
                     _ => crate::policy::Policy::act(&direct, j, c, t, &crate::agent::Seen::NOTHING, mask, &mut rng),
                 };
                 spent += sc.energy.of_move(&sc.grid, c, a);
-                c = sc.grid.step(c, crate::geometry::Action::from_index(a)).expect("allowed");
+                c = sc.grid.step(c, a).expect("allowed");
                 path.push(c);
                 if c == sc.end[j] {
                     break;
@@ -511,33 +516,64 @@ fn bound_of(sc: &Scenario, values: &[Vec<f64>]) -> f64 {
     values.iter().enumerate().map(|(j, v)| v[sc.start[j]]).sum::<f64>() / sc.steps as f64
 }
 
+/// The first move (1-based) during which two flights hold one place at a
+/// sub-instant before its end ([`crate::geometry::Grid::cross`]; never with
+/// one speed).
+pub(crate) fn first_crossing(grid: &crate::geometry::Grid, paths: &[Vec<usize>]) -> Option<usize> {
+    if grid.sub_instants() == 1 {
+        return None;
+    }
+    let steps = paths.iter().map(Vec::len).max().unwrap_or(1).saturating_sub(1);
+    let mv = |p: &[usize], t: usize| -> Option<(usize, usize)> {
+        let (a, b) = (*p.get(t - 1)?, *p.get(t)?);
+        Some((a, grid.action_between(a, b)?))
+    };
+    (1..=steps).find(|&t| {
+        paths.iter().enumerate().any(|(i, p)| {
+            paths[i + 1..].iter().any(|q| match (mv(p, t), mv(q, t)) {
+                (Some((a, x)), Some((b, y))) => grid.cross(a, x, b, y),
+                _ => false,
+            })
+        })
+    })
+}
+
 /// Whether ABS j can be flying at `cell` after t moves.
 fn state_ok(sc: &Scenario, j: usize, cell: usize, t: usize) -> bool {
-    can_fly(&sc.grid, sc.start[j], sc.end[j], crate::environment::mask::deadline(sc), cell, t)
+    let last = crate::environment::mask::deadline(sc);
+    match sc.reach(j) {
+        Some(r) => r.can_fly(cell, t, last),
+        None => can_fly(&sc.grid, sc.start[j], sc.end[j], last, cell, t),
+    }
 }
 
 /// [`state_ok`] from the grid, the ABS's start and end places and the step
-/// `last` by which it lands.
+/// `last` by which it lands, with the paper's moves.
 fn can_fly(grid: &crate::geometry::Grid, start: usize, end: usize, last: usize, cell: usize, t: usize) -> bool {
     let d0 = grid.manhattan(start, cell);
     cell != end && d0 <= t && t <= last && (t - d0).is_multiple_of(2) && grid.manhattan(cell, end) <= last - t
 }
 
-/// One ABS's cells step by step where it can be flying ([`can_fly`]):
-/// `cells[t]` ascending, and `rank[t * C + c]` the index of c in
-/// `cells[t]` (`u32::MAX` where it cannot be there then).
+/// One ABS's cells step by step where it can be flying ([`can_fly`], or
+/// with several speeds its reach tables `reach`): `cells[t]` ascending, and
+/// `rank[t * C + c]` the index of c in `cells[t]` (`u32::MAX` where it
+/// cannot be there then).
 pub(crate) fn flying_cells(
     grid: &crate::geometry::Grid,
-    start: usize,
-    end: usize,
+    (start, end): (usize, usize),
+    reach: Option<&crate::scenario::Reach>,
     steps: usize,
     last: usize,
 ) -> (Vec<Vec<usize>>, Vec<u32>) {
     let c_n = grid.places();
     let mut rank = vec![u32::MAX; (steps + 1) * c_n];
+    let ok = |c: usize, t: usize| match reach {
+        Some(r) => r.can_fly(c, t, last),
+        None => can_fly(grid, start, end, last, c, t),
+    };
     let cells = (0..=steps)
         .map(|t| {
-            let cs: Vec<usize> = (0..c_n).filter(|&c| can_fly(grid, start, end, last, c, t)).collect();
+            let cs: Vec<usize> = (0..c_n).filter(|&c| ok(c, t)).collect();
             for (i, &c) in cs.iter().enumerate() {
                 rank[t * c_n + c] = i as u32;
             }

@@ -41,7 +41,7 @@
 use rayon::prelude::*;
 
 use super::{NEG, flying_cells, state_ok};
-use crate::geometry::{Action, Grid, MAX_ACTIONS};
+use crate::geometry::{Grid, MAX_ACTIONS};
 use crate::scenario::Scenario;
 
 /// The share of the candidate positions whose exact rates one round of
@@ -68,19 +68,22 @@ pub(crate) struct Layers {
 
 impl Layers {
     pub(super) fn new(sc: &Scenario) -> Self {
-        Self::of(
-            &sc.grid,
-            [sc.start[0], sc.start[1]],
-            [sc.end[0], sc.end[1]],
-            sc.steps,
-            crate::environment::mask::deadline(sc),
-        )
+        let reach = [sc.reach(0), sc.reach(1)];
+        let last = crate::environment::mask::deadline(sc);
+        Self::of(&sc.grid, [sc.start[0], sc.start[1]], [sc.end[0], sc.end[1]], reach, (sc.steps, last))
     }
 
-    /// The layers from the grid, the two ABSs' start and end places, T and
-    /// the step by which they land (`last` <= T).
-    pub(crate) fn of(grid: &Grid, start: [usize; 2], end: [usize; 2], steps: usize, last: usize) -> Self {
-        let per = |j: usize| flying_cells(grid, start[j], end[j], steps, last);
+    /// The layers from the grid, the two ABSs' start and end places (and
+    /// reach tables with several speeds), T and the step by which they land
+    /// (`last` <= T).
+    pub(crate) fn of(
+        grid: &Grid,
+        start: [usize; 2],
+        end: [usize; 2],
+        reach: [Option<&crate::scenario::Reach>; 2],
+        (steps, last): (usize, usize),
+    ) -> Self {
+        let per = |j: usize| flying_cells(grid, (start[j], end[j]), reach[j], steps, last);
         let ((c0, r0), (c1, r1)) = (per(0), per(1));
         let mut offset = vec![0; steps + 2];
         for t in 0..=steps {
@@ -128,8 +131,8 @@ fn prefix(sc: &Scenario, j: usize, alone: &[f64], price: f64) -> Vec<f64> {
     g[sc.start[j]] = 0.0;
     for t in 1..=sc.steps {
         for c in (0..c_n).filter(|&c| state_ok(sc, j, c, t)) {
-            let best = (0..MAX_ACTIONS)
-                .filter_map(|a| sc.grid.step(c, Action::from_index(a)))
+            let best = (0..sc.grid.actions())
+                .filter_map(|a| sc.grid.step(c, a))
                 .map(|p| g[(t - 1) * c_n + p] - cost(sc, price, p, c))
                 .fold(NEG, f64::max);
             if best > NEG {
@@ -210,8 +213,8 @@ pub(super) fn forward(sc: &Scenario, layers: &Layers, mixed: &[f64], price: f64)
     let preds = |j: usize, t: usize, c: usize| -> ([(usize, f64); MAX_ACTIONS], usize) {
         let mut p = [(0, 0.0); MAX_ACTIONS];
         let mut n = 0;
-        for a in 0..MAX_ACTIONS {
-            if let Some(q) = sc.grid.step(c, Action::from_index(a)) {
+        for a in 0..sc.grid.actions() {
+            if let Some(q) = sc.grid.step(c, a) {
                 let r = layers.rank[j][(t - 1) * c_n + q];
                 if r != u32::MAX {
                     p[n] = (r as usize, cost(sc, price, q, c));

@@ -7,7 +7,6 @@ use std::sync::Arc;
 
 use super::{NEG, state_ok};
 use crate::environment::mask;
-use crate::geometry::Action;
 use crate::scenario::Scenario;
 
 /// ABS j's moves as flat tables, built once for the many DPs of a planner:
@@ -34,6 +33,10 @@ pub(crate) struct Moves {
     flying: Vec<u32>,
     /// Step t's flying places: `flying[from[t]..from[t + 1]]`.
     from: Vec<usize>,
+    /// The most cells a move covers (1 with the paper's moves).
+    reach_per_step: usize,
+    /// Whether the moves are the paper's (one cell a step, no hover).
+    unit: bool,
 }
 
 impl Moves {
@@ -50,9 +53,13 @@ impl Moves {
         for c in 0..c_n {
             for a in 0..actions {
                 let k = c * actions + a;
-                let Some(n) = grid.step(c, Action::from_index(a)) else { continue };
+                let Some(n) = grid.step(c, a) else { continue };
                 joules[k] = sc.energy.of_move(grid, c, a);
-                if pays && !sc.energy.affords(grid, 0.0, joules[k], n, end) {
+                let affords = || match sc.reach(j) {
+                    Some(r) => sc.energy.holds(joules[k] + r.land_j(n, None)),
+                    None => sc.energy.affords(grid, 0.0, joules[k], n, end),
+                };
+                if pays && !affords() {
                     continue;
                 }
                 next[k] = n as u32;
@@ -64,15 +71,35 @@ impl Moves {
                 [x as u32, y as u32, grid.level(c) as u32]
             })
             .collect();
+        // With several speeds the fewest moves to the end are the reach
+        // table's (`from_start`, read by the re-planners only, stays the
+        // Manhattan distance: they take the paper's moves).
         let from_start = (0..c_n).map(|c| grid.manhattan(sc.start[j], c) as u32).collect();
-        let end_distance = (0..c_n).map(|c| grid.manhattan(c, end) as u32).collect();
+        let end_distance = match sc.reach(j) {
+            Some(r) => (0..c_n).map(|c| r.to_end(c).min(u32::MAX as usize) as u32).collect(),
+            None => (0..c_n).map(|c| grid.manhattan(c, end) as u32).collect(),
+        };
+        let reach_per_step = grid.sub_instants() as usize;
         let (mut flying, mut from) = (Vec::new(), vec![0]);
         for t in 0..=sc.steps {
             flying.extend((0..c_n).filter(|&c| state_ok(sc, j, c, t)).map(|c| c as u32));
             from.push(flying.len());
         }
         let last = mask::deadline(sc);
-        Self { actions, last, next, joules, coords, from_start, end_distance, end, flying, from }
+        Self {
+            actions,
+            last,
+            next,
+            joules,
+            coords,
+            from_start,
+            end_distance,
+            end,
+            flying,
+            from,
+            reach_per_step,
+            unit: grid.unit_moves(),
+        }
     }
 
     /// The DP's moves from `place` into step t (1..=T): those of
@@ -100,6 +127,12 @@ impl Moves {
     /// some move t' in s..=until (at most t' - t moves from here).
     pub(crate) fn flies_between(&self, here: usize, t: usize, c: usize, s: usize, until: usize) -> bool {
         let (d0, to_end) = (self.from_start[c] as usize, self.end_distance[c] as usize);
+        if !self.unit {
+            // Several speeds or hover: a superset (K cells a move at most,
+            // no parity).
+            let lo = s.max(t + self.manhattan(here, c).div_ceil(self.reach_per_step));
+            return c != self.end && to_end <= self.last && lo <= until.min(self.last - to_end);
+        }
         let lo = s.max(t + self.manhattan(here, c)).max(d0);
         // The first step of the right parity (the moves from the start).
         let lo = lo + (lo - d0) % 2;
@@ -150,7 +183,7 @@ impl SingleDp<'_> {
         for t in (t0..sc.steps).rev() {
             for &c in self.moves.flying_at(t) {
                 let c = c as usize;
-                if self.moves.manhattan(place, c) <= t - t0 {
+                if self.moves.manhattan(place, c) <= self.moves.reach_per_step * (t - t0) {
                     v[t * c_n + c] = self.best_move(c, t, v).0;
                 }
             }

@@ -2,12 +2,21 @@
 
 use super::*;
 use crate::config::Config;
-use crate::geometry::Action;
 use crate::planning::hover::hover_plan;
 use crate::planning::landing_mask;
 
 /// A tiny scenario: 4 x 4 grid, T steps, the given starts and ends (cells).
-fn tiny(starts: &[(usize, usize)], ends: &[(usize, usize)], steps: usize) -> Arc<Scenario> {
+pub(super) fn tiny(starts: &[(usize, usize)], ends: &[(usize, usize)], steps: usize) -> Arc<Scenario> {
+    tiny_with(starts, ends, steps, |_| {})
+}
+
+/// [`tiny`] with `edit` applied to its config.
+pub(super) fn tiny_with(
+    starts: &[(usize, usize)],
+    ends: &[(usize, usize)],
+    steps: usize,
+    edit: impl Fn(&mut Config),
+) -> Arc<Scenario> {
     let mut c = Config::default();
     c.area.grid = 4;
     c.area.x_max = 400.0;
@@ -18,6 +27,7 @@ fn tiny(starts: &[(usize, usize)], ends: &[(usize, usize)], steps: usize) -> Arc
     c.flight.steps = steps;
     c.users.positions = vec![[120.0, 330.0], [310.0, 90.0], [250.0, 260.0], [40.0, 60.0]];
     c.gbs.position = [200.0, 200.0];
+    edit(&mut c);
     c.validate().unwrap()
 }
 
@@ -37,7 +47,7 @@ fn all_paths(sc: &Arc<Scenario>, j: usize) -> Vec<Vec<usize>> {
         }
         for a in landing_mask(sc, j, c, t + 1, 0.0).iter() {
             let mut q = p.clone();
-            q.push(sc.grid.step(c, Action::from_index(a)).unwrap());
+            q.push(sc.grid.step(c, a).unwrap());
             stack.push(q);
         }
     }
@@ -46,7 +56,7 @@ fn all_paths(sc: &Arc<Scenario>, j: usize) -> Vec<Vec<usize>> {
 
 /// plan_value with a memo of the oracle's answers (brute force calls it
 /// for the same positions many times).
-fn memo_value(
+pub(super) fn memo_value(
     sc: &Arc<Scenario>,
     paths: &[&Vec<usize>],
     oracle: &mut Oracle,
