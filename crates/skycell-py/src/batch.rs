@@ -276,10 +276,18 @@ impl BatchCore {
         self.j
     }
 
-    /// Actions per ABS (4, or 6 with several levels).
+    /// Actions per ABS (4, or 6 with several levels; more with `[abs]
+    /// speeds_mps`).
     #[getter]
     fn num_actions(&self) -> usize {
         self.actions
+    }
+
+    /// The actions' names in index order.
+    #[getter]
+    fn action_names(&self) -> Vec<String> {
+        let g = self.slots[0].env.scenario().grid();
+        (0..g.actions()).map(|a| g.action_name(a)).collect()
     }
 
     /// Places an ABS can be at (cells x levels).

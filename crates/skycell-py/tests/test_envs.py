@@ -443,6 +443,35 @@ def test_the_batch_env_takes_the_vertical_moves():
     assert obs["cell"].max() < 4 * 30 * 30
 
 
+SPEEDS = dict(abs_speeds_mps=[0.0, 10.0, 20.0])
+
+
+def test_speeds_and_hover_are_named_actions_that_every_env_takes():
+    env = skycell.ParallelEnv(**SPEEDS)
+    assert env.action_space("abs_0").n == 9
+    assert env.action_names[:5] == ("right x1", "left x1", "forward x1", "backward x1", "right x2")
+    assert env.action_names[8] == "hover"
+    assert skycell.ParallelEnv().action_names == skycell.ACTIONS
+    parallel_api_test(skycell.ParallelEnv(**SPEEDS), num_cycles=200)
+    rng = np.random.default_rng(7)
+    obs, _ = env.reset(seed=2)
+    hovers = 0
+    while env.agents:
+        act = random_legal(obs, env.agents, rng)
+        hovers += sum(v == 8 for v in act.values())
+        before = {a: int(obs[a]["cell"]) for a in act}
+        obs, _, term, trunc, info = env.step(act)
+        for a, v in act.items():
+            if v == 8 and not term[a]:
+                assert int(obs[a]["cell"]) == before[a], "hover stays in place"
+            assert not trunc[a], "the mask lets every flight land"
+    assert hovers > 0
+    batch = skycell.BatchEnv(4, seed=1, **SPEEDS)
+    assert batch.num_actions == 9 and batch.action_names == env.action_names
+    obs, _ = batch.reset()
+    assert obs["action_mask"].shape == (4, 2, 9)
+
+
 def test_an_action_beyond_the_moves_is_refused_by_name():
     env = skycell.ParallelEnv(strict_actions=True)
     env.reset(seed=1)

@@ -175,6 +175,10 @@ pub struct Grid {
     speeds: Vec<u32>,
     /// The actions' moves, in index order.
     moves: Vec<Move>,
+    /// Whether the speeds are `[1]` (the paper's moves).
+    unit: bool,
+    /// The largest cells per step, K.
+    big_k: u32,
 }
 
 impl Grid {
@@ -182,7 +186,9 @@ impl Grid {
     /// one level of height 0 (see [`Grid::with_levels`]).
     pub fn new(m: usize, x_min: f64, x_max: f64, y_min: f64, y_max: f64) -> Self {
         let (dx, dy) = ((x_max - x_min) / m as f64, (y_max - y_min) / m as f64);
-        let mut g = Self { m, x_min, y_min, dx, dy, heights_m: vec![0.0], speeds: vec![1], moves: Vec::new() };
+        let speeds = vec![1];
+        let mut g =
+            Self { m, x_min, y_min, dx, dy, heights_m: vec![0.0], speeds, moves: Vec::new(), unit: true, big_k: 1 };
         g.moves = g.build_moves();
         g
     }
@@ -202,6 +208,8 @@ impl Grid {
         assert!(cells_per_step.windows(2).all(|w| w[0] < w[1]), "speeds ascend");
         assert!(cells_per_step.iter().any(|&k| k > 0), "an ABS has a moving speed");
         assert!(cells_per_step.iter().filter(|&&k| k > 0).count() <= MAX_MOVING_SPEEDS);
+        self.unit = cells_per_step == [1];
+        self.big_k = *cells_per_step.last().expect("a speed");
         self.speeds = cells_per_step;
         self.moves = self.build_moves();
         self
@@ -236,13 +244,13 @@ impl Grid {
     /// between places are their Manhattan distance.
     #[inline]
     pub fn unit_moves(&self) -> bool {
-        self.speeds.len() == 1 && self.speeds[0] == 1
+        self.unit
     }
 
     /// The largest cells per step, K (the sub-instants of a step).
     #[inline]
     pub fn sub_instants(&self) -> u32 {
-        *self.speeds.last().expect("a speed")
+        self.big_k
     }
 
     /// The move of action `a`.
@@ -417,6 +425,9 @@ impl Grid {
     /// The moves that stay inside the grid and the levels.
     #[inline]
     pub fn inside_mask(&self, place: usize) -> ActionMask {
+        if self.unit {
+            return self.inside_unit(place);
+        }
         let (ix, iy) = self.coords(place);
         let (x, y, l) = (ix as i64, iy as i64, self.level(place) as i64);
         let (m, levels) = (self.m as i64, self.levels() as i64);
@@ -425,6 +436,35 @@ impl Grid {
             let (nx, ny, nl) = (x + mv.dx as i64, y + mv.dy as i64, l + mv.dl as i64);
             if (0..m).contains(&nx) && (0..m).contains(&ny) && (0..levels).contains(&nl) {
                 mask.insert(a);
+            }
+        }
+        mask
+    }
+
+    /// [`Grid::inside_mask`] with the paper's moves (the hot loop's).
+    #[inline]
+    fn inside_unit(&self, place: usize) -> ActionMask {
+        let (ix, iy) = self.coords(place);
+        let mut mask = ActionMask::NONE;
+        if ix + 1 < self.m {
+            mask.insert(Action::Right as usize);
+        }
+        if ix > 0 {
+            mask.insert(Action::Left as usize);
+        }
+        if iy + 1 < self.m {
+            mask.insert(Action::Forward as usize);
+        }
+        if iy > 0 {
+            mask.insert(Action::Backward as usize);
+        }
+        if self.levels() > 1 {
+            let l = self.level(place);
+            if l + 1 < self.levels() {
+                mask.insert(Action::Up as usize);
+            }
+            if l > 0 {
+                mask.insert(Action::Down as usize);
             }
         }
         mask

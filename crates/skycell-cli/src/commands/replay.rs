@@ -76,9 +76,10 @@ pub(crate) fn of_comparison(sc: &Arc<Scenario>, cmp: &Comparison, flight: u64) -
             .map(|(j, p)| skycell::report::places_of(sc, p, m.heights_m.get(j)))
             .collect();
         for (j, p) in paths.iter().enumerate() {
-            if p.first() != Some(&sc.start()[j]) || p.windows(2).any(|w| sc.grid().manhattan(w[0], w[1]) != 1) {
+            if p.first() != Some(&sc.start()[j]) || p.windows(2).any(|w| sc.grid().action_between(w[0], w[1]).is_none())
+            {
                 return Err(input(anyhow!(
-                    "compare.json: method `{}`, ABS {j}: its path does not start at the config's start or skips cells",
+                    "compare.json: method `{}`, ABS {j}: its path does not start at the config's start or makes a move the grid does not have",
                     m.name
                 )));
             }

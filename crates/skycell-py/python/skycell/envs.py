@@ -230,6 +230,8 @@ class ParallelEnv(_PZParallelEnv):
         self._index = {a: j for j, a in enumerate(self.possible_agents)}
         self._obs_spaces = {a: self._sim.observation_space() for a in self.possible_agents}
         self._act_spaces = {a: spaces.Discrete(self._sim.num_actions) for a in self.possible_agents}
+        #: The actions' names in index order (``Discrete(n)``'s meaning).
+        self.action_names = self._sim.action_names
         self.state_space = self._sim.state_space()
         self._np_random: np.random.Generator | None = None
 
@@ -348,6 +350,8 @@ class GymEnv(gymnasium.Env):
                 raise TypeError(f"others must be 'direct', a policy.json path or a callable, not {type(others).__name__}")
         self.observation_space = self._sim.observation_space()
         self.action_space = spaces.Discrete(self._sim.num_actions)
+        #: The actions' names in index order.
+        self.action_names = self._sim.action_names
 
     @property
     def core(self) -> _core.Core:
@@ -408,6 +412,8 @@ class BatchEnv(gymnasium.vector.VectorEnv):
         self.num_envs = self.core.num_envs
         self.num_abs = self.core.num_abs
         self.num_actions = self.core.num_actions
+        #: The actions' names in index order.
+        self.action_names = tuple(self.core.action_names)
         j, a = self.num_abs, self.num_actions
         self.single_observation_space = spaces.Dict(
             {

@@ -17,6 +17,10 @@ pub struct PaperStep {
     env: Environment,
     rng: FadingRng,
     flip: bool,
+    /// The two actions taken in turn by ABS 0 (ABS 1 the other way round
+    /// when `mirror`).
+    pair: [usize; 2],
+    mirror: bool,
 }
 
 impl PaperStep {
@@ -28,7 +32,17 @@ impl PaperStep {
     /// channel model, for the step's speed side by side).
     #[allow(dead_code)]
     pub fn of(sc: &std::sync::Arc<Scenario>) -> Self {
-        Self { env: Environment::new(sc), rng: FadingRng::for_stream(3, Stream::TrainFading, &[0]), flip: false }
+        let pair = [Action::Forward as usize, Action::Right as usize];
+        let rng = FadingRng::for_stream(3, Stream::TrainFading, &[0]);
+        Self { env: Environment::new(sc), rng, flip: false, pair, mirror: false }
+    }
+
+    /// Flights of `pair` taken in turn, ABS 1 the other way round when
+    /// `mirror` (the moves of two cells with several speeds).
+    #[allow(dead_code)]
+    pub fn with_moves(mut self, pair: [usize; 2], mirror: bool) -> Self {
+        (self.pair, self.mirror) = (pair, mirror);
+        self
     }
 
     /// One step (a reset first every 40).
@@ -38,8 +52,9 @@ impl PaperStep {
             self.env.reset();
         }
         self.flip = !self.flip;
-        let a = if self.flip { Action::Forward } else { Action::Right } as usize;
-        black_box(self.env.step(&[a, a], &mut self.rng).rate[0]);
+        let (a, b) = if self.flip { (self.pair[0], self.pair[1]) } else { (self.pair[1], self.pair[0]) };
+        let other = if self.mirror { b } else { a };
+        black_box(self.env.step(&[a, other], &mut self.rng).rate[0]);
     }
 }
 

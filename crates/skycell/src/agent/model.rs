@@ -49,7 +49,6 @@ use super::learner::{LearnerSpec, RuleParams, StepSize, UpdateRule, World};
 use super::{QTable, Transition};
 use crate::error::ConfigError;
 use crate::geometry::ActionMask;
-use crate::geometry::MAX_ACTIONS;
 use crate::rng::SimRng;
 
 crate::config::section! {
@@ -175,15 +174,18 @@ struct Scratch {
     value: Vec<f64>,
     /// The reachable states after t steps: `reach[first[t]..first[t + 1]]`.
     reach: Vec<Reach>,
+    /// The places the reachable states' allowed actions reach.
+    next: Vec<u32>,
     first: Vec<usize>,
 }
 
-/// A reachable flying state and its moves.
+/// A reachable flying state and its moves: the places its allowed actions
+/// reach are `Scratch::next[at..]`, in the mask's order.
 #[derive(Debug, Clone, Copy)]
 struct Reach {
     cell: u32,
     mask: ActionMask,
-    next: [u32; MAX_ACTIONS],
+    at: u32,
 }
 
 impl PartialEq for Scratch {
@@ -197,7 +199,7 @@ impl Scratch {
     /// The states reachable from the world's start, flying (not landed),
     /// after 0..T steps, with their allowed moves.
     fn build(world: &dyn World, cells: usize, steps: usize) -> Self {
-        let mut reach = Vec::new();
+        let (mut reach, mut next) = (Vec::new(), Vec::new());
         let mut first = vec![0];
         let mut seen = vec![usize::MAX; cells];
         let mut frontier = vec![world.start()];
@@ -205,22 +207,22 @@ impl Scratch {
             let mut next_frontier = Vec::new();
             for &c in &frontier {
                 let mask = world.allowed(c, t + 1);
-                let mut next = [0u32; MAX_ACTIONS];
+                let at = next.len() as u32;
                 for a in mask.iter() {
                     let n = world.next(c, a);
-                    next[a] = n as u32;
+                    next.push(n as u32);
                     if n != world.end() && seen[n] != t + 1 {
                         seen[n] = t + 1;
                         next_frontier.push(n);
                     }
                 }
-                reach.push(Reach { cell: c as u32, mask, next });
+                reach.push(Reach { cell: c as u32, mask, at });
             }
             first.push(reach.len());
             next_frontier.sort_unstable();
             frontier = next_frontier;
         }
-        Self { value: vec![0.0; cells * (steps + 1)], reach, first }
+        Self { value: vec![0.0; cells * (steps + 1)], reach, next, first }
     }
 }
 
@@ -410,15 +412,16 @@ impl ModelBased {
         }
         for t in (1..=steps).rev() {
             if per_step {
-                let Scratch { reach, first, .. } = &*self.scratch;
+                let Scratch { reach, next, first, .. } = &*self.scratch;
                 if t < steps {
                     for r in &reach[first[t]..first[t + 1]] {
                         values[r.cell as usize] = self.value_at(r.cell as usize, t, kappa, spread);
                     }
                 } else {
                     for r in &reach[first[t - 1]..first[t]] {
-                        for a in r.mask.iter().filter(|&a| r.next[a] != end) {
-                            values[r.next[a] as usize] = self.value_at(r.next[a] as usize, t, kappa, spread);
+                        let moves = &next[r.at as usize..][..r.mask.count() as usize];
+                        for &n in moves.iter().filter(|&&n| n != end) {
+                            values[n as usize] = self.value_at(n as usize, t, kappa, spread);
                         }
                     }
                 }
@@ -426,15 +429,14 @@ impl ModelBased {
                 self.values_at(t, kappa, spread, &mut values);
             }
             let corr = self.correction(t);
-            let Scratch { value, reach, first } = &mut *self.scratch;
+            let Scratch { value, reach, next: nexts, first } = &mut *self.scratch;
             let (before, after) = value.split_at_mut(t * cells);
             let now = &mut before[(t - 1) * cells..];
             for r in &reach[first[t - 1]..first[t]] {
                 let width = q.actions;
                 let row = &mut q.q[((t - 1) * cells + r.cell as usize) * width..][..width];
                 let mut best = f64::NEG_INFINITY;
-                for a in r.mask.iter() {
-                    let next = r.next[a];
+                for (a, &next) in r.mask.iter().zip(&nexts[r.at as usize..]) {
                     let v = if next == end { 0.0 } else { values[next as usize] + corr + after[next as usize] };
                     row[a] = v;
                     best = best.max(v);

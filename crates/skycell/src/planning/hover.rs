@@ -16,7 +16,7 @@ impl Planner for HoverPlanner {
     }
 
     fn about(&self) -> &'static str {
-        "fly to the cell with the best expected rate for the ABS's users, circle, leave just in time"
+        "fly to the cell with the best expected rate for the ABS's users, circle (hover where the speeds have it), leave just in time"
     }
 
     fn role(&self) -> Role {

@@ -409,8 +409,8 @@ impl Replan {
         let c_n = sc.grid.places();
         let (table, frame_of) = (&self.table, &self.frame_of);
         let r = |s: usize, c: usize| table[frame_of[s] * c_n + c];
-        let avoid = |s: usize, c: usize| s == t + 1 && taken.contains(&c);
-        let free = |_: usize, _: usize| false;
+        let avoid = |s: usize, _: usize, c: usize| s == t + 1 && taken.contains(&c);
+        let free = |_: usize, _: usize, _: usize| false;
         let (here, moves) = (self.cells[j], &self.moves[j]);
         let mut dp = SingleDp { sc, j, moves, r: &r, forbidden: &avoid, price: 0.0 };
         dp.values_from(t, here, &mut self.values);

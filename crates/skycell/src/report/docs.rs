@@ -182,6 +182,13 @@ fn step_ratio_block(artefact: &str) -> Result<String, ArtefactError> {
         ),
         _ => String::new(),
     };
+    let speeds = match (v["speeds_over_paper"].as_f64(), v["speeds_two_cells_over_paper"].as_f64()) {
+        (Some(same), Some(two)) => format!(
+            "\n| the same step with `[abs] speeds_mps = [0, 10, 20]` | step / the paper step of its round (median of {} rounds) |\n|---|---:|\n| the paper's flights | {same:.3} |\n| moves of two cells back and forth | {two:.3} |\n",
+            v["rounds"]
+        ),
+        _ => String::new(),
+    };
     Ok(format!(
         "| step of the paper scenario | its 480 fading draws | step / draws (median of {} rounds) | 10%-90% of the rounds | vector path | CPU |\n|---:|---:|---:|---|---|---|\n| {:.1} ns | {:.1} ns | **{:.3}** | {:.3}-{:.3} | {} | {} |\n",
         v["rounds"],
@@ -192,7 +199,8 @@ fn step_ratio_block(artefact: &str) -> Result<String, ArtefactError> {
         f("ratio_p90")?,
         v["simd"].as_str().unwrap_or("unknown"),
         v["cpu"].as_str().unwrap_or("unknown")
-    ) + &channels)
+    ) + &channels
+        + &speeds)
 }
 
 /// The block of `kind` from an artefact's text.

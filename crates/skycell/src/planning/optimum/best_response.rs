@@ -104,7 +104,23 @@ fn best_path(
     // Reward relative to j landed: sum_rate(j at c) - sum_rate(j landed);
     // the constant sum of landed_total is added back by plan_value.
     let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
-    let forbidden = |t: usize, c: usize| (0..sc.num_abs).any(|k| k != j && others[k][t].1 && others[k][t].0 == c);
+    // A cell another flying ABS holds after move t, or with several speeds
+    // a move that meets another's move t at a sub-instant.
+    let grid = &sc.grid;
+    let meets = |t: usize, from: usize, c: usize, k: usize| {
+        let (before, after) = (others[k][t - 1], others[k][t]);
+        before.1
+            && grid.manhattan(from, before.0) <= 2 * grid.sub_instants() as usize
+            && match (grid.action_between(from, c), grid.action_between(before.0, after.0)) {
+                (Some(a), Some(b)) => grid.cross(from, a, before.0, b),
+                _ => false,
+            }
+    };
+    let speeds = grid.sub_instants() > 1;
+    let forbidden = |t: usize, from: usize, c: usize| {
+        (0..sc.num_abs)
+            .any(|k| k != j && ((others[k][t].1 && others[k][t].0 == c) || (speeds && t > 0 && meets(t, from, c, k))))
+    };
     let dp = SingleDp { sc, j, moves, r: &r, forbidden: &forbidden, price: 0.0 };
     let v = dp.values();
     let mut path = vec![sc.start[j]];

@@ -229,7 +229,11 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
                         continue;
                     }
                     count += 1;
-                    let cross = (sc.grid.sub_instants() > 1).then_some((&sc.grid, c1, c2));
+                    // Two moves of at most K cells each can meet only from
+                    // places at most 2K moves apart.
+                    let k = sc.grid.sub_instants() as usize;
+                    let near = k > 1 && sc.grid.manhattan(c1, c2) <= 2 * k;
+                    let cross = near.then_some((&sc.grid, c1, c2));
                     let best = best_joint(&m0[..k0], &m1[..k1], both, (c_n, width_next), next_ref, cross);
                     vrow[r1] = best.0;
                     if !arow.is_empty() {
@@ -395,7 +399,7 @@ impl<'a> Joint<'a> {
             paths[1].push(c1);
             t += 1;
         }
-        let no = |_t: usize, _c: usize| false;
+        let no = |_t: usize, _from: usize, _c: usize| false;
         for (j, c) in [(0, c0), (1, c1)] {
             if c != sc.end[j] {
                 let r = |_t: usize, c: usize| tb.alone[j][c];

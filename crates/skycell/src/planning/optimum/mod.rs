@@ -495,7 +495,7 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
         .map(|j| {
             let table = best_response::with_j_at(sc, j, &nobody, make, best_response::Maximand::Total);
             let r = |t: usize, c: usize| table[t * c_n + c];
-            let no = |_t: usize, _c: usize| false;
+            let no = |_t: usize, _from: usize, _c: usize| false;
             SingleDp { sc, j, moves: &Moves::of(sc, j), r: &r, forbidden: &no, price: 0.0 }.values()
         })
         .collect();
@@ -506,7 +506,7 @@ pub fn upper_bound_timed(sc: &Arc<Scenario>, make: &best_response::MakeOracle<'_
 /// less `price` per joule of its moves (`moves`: j's).
 fn alone_values(sc: &Arc<Scenario>, j: usize, moves: &Moves, rates: &[f64], price: f64) -> Vec<f64> {
     let r = |_t: usize, c: usize| rates[c];
-    let no = |_t: usize, _c: usize| false;
+    let no = |_t: usize, _from: usize, _c: usize| false;
     SingleDp { sc, j, moves, r: &r, forbidden: &no, price }.values()
 }
 
@@ -518,7 +518,7 @@ fn bound_of(sc: &Scenario, values: &[Vec<f64>]) -> f64 {
 
 /// The first move (1-based) during which two flights hold one place at a
 /// sub-instant before its end ([`crate::geometry::Grid::cross`]; never with
-/// one speed).
+/// one speed), unless both land with it (each path ends on its final place).
 pub(crate) fn first_crossing(grid: &crate::geometry::Grid, paths: &[Vec<usize>]) -> Option<usize> {
     if grid.sub_instants() == 1 {
         return None;
@@ -531,6 +531,7 @@ pub(crate) fn first_crossing(grid: &crate::geometry::Grid, paths: &[Vec<usize>])
     (1..=steps).find(|&t| {
         paths.iter().enumerate().any(|(i, p)| {
             paths[i + 1..].iter().any(|q| match (mv(p, t), mv(q, t)) {
+                _ if p.len() == t + 1 && q.len() == t + 1 => false,
                 (Some((a, x)), Some((b, y))) => grid.cross(a, x, b, y),
                 _ => false,
             })
@@ -615,7 +616,7 @@ impl One<'_> {
     fn solve_with_values(&self, price: f64) -> (Plan, f64, Vec<f64>) {
         let (sc, rates) = (self.sc, &self.rates);
         let r = |_t: usize, c: usize| rates[c];
-        let no = |_t: usize, _c: usize| false;
+        let no = |_t: usize, _from: usize, _c: usize| false;
         let dp = SingleDp { sc, j: 0, moves: &self.moves, r: &r, forbidden: &no, price };
         let v = dp.values();
         let mut path = vec![sc.start[0]];

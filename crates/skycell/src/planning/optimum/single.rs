@@ -153,14 +153,15 @@ impl Moves {
 
 /// One ABS's DP: its reward `r(t, cell)` for flying at `cell` after move t,
 /// less `price` per joule of every move it makes (0: the rates alone), and
-/// `forbidden(t, cell)`: cells it may not be in after move t; its moves
-/// from `moves` (ABS j's).
+/// `forbidden(t, from, cell)`: move t from `from` may not reach `cell` (a
+/// cell taken then, or with several speeds a move that meets another's);
+/// its moves from `moves` (ABS j's).
 pub(crate) struct SingleDp<'a> {
     pub sc: &'a Arc<Scenario>,
     pub j: usize,
     pub moves: &'a Moves,
     pub r: &'a dyn Fn(usize, usize) -> f64,
-    pub forbidden: &'a dyn Fn(usize, usize) -> bool,
+    pub forbidden: &'a dyn Fn(usize, usize, usize) -> bool,
     pub price: f64,
 }
 
@@ -206,7 +207,7 @@ impl SingleDp<'_> {
             let cost = if self.price == 0.0 { 0.0 } else { self.price * m.joules[k] };
             let value = if n == sc.end[self.j] {
                 0.0 - cost
-            } else if (self.forbidden)(t + 1, n) {
+            } else if (self.forbidden)(t + 1, c, n) {
                 NEG
             } else {
                 let rest = v[(t + 1) * c_n + n];

@@ -192,3 +192,17 @@ fn a_move_over_another_abs_is_a_collision_in_the_environment() {
     assert_eq!(sc.energy.of_move(&sc.grid, 0, 4), p.power_w(20.0) * dt);
     assert_eq!(sc.energy.of_move(&sc.grid, 0, 0), p.power_w(10.0) * dt);
 }
+
+#[test]
+fn best_response_with_speeds_keeps_three_abss_apart_during_their_moves() {
+    for (starts, ends) in [
+        (vec![(0, 0), (3, 0), (0, 3)], vec![(3, 3), (0, 2), (3, 1)]),
+        (vec![(0, 0), (2, 0), (1, 3)], vec![(3, 0), (0, 1), (1, 0)]),
+    ] {
+        let sc = tiny_with(&starts, &ends, 6, speeds);
+        let opt = optimum(&sc, 4);
+        assert!(!opt.proven, "J = 3 with speeds is best response");
+        assert_eq!(first_crossing(&sc.grid, &opt.plan.paths), None, "{starts:?} {:?}", opt.plan.paths);
+        assert_eq!(first_shared(sc.steps, &opt.plan.paths), None, "{starts:?}");
+    }
+}

@@ -1043,6 +1043,9 @@ pub struct Profile {
     /// Per ABS, the battery's energy left after each step, kJ (empty
     /// without a battery).
     pub battery_kj: Vec<Vec<f64>>,
+    /// Per ABS, the horizontal speed of each move, m/s (empty with the
+    /// paper's one speed).
+    pub speeds_mps: Vec<Vec<f64>>,
 }
 
 impl Profile {
@@ -1065,7 +1068,15 @@ impl Profile {
                 })
                 .collect(),
         };
-        Self { title, heights_m, battery_kj }
+        let speeds_mps = if sc.grid.unit_moves() {
+            Vec::new()
+        } else {
+            let v = sc.config.abs.speed_mps;
+            let speed =
+                |w: &[usize]| sc.grid.action_between(w[0], w[1]).map_or(0.0, |a| sc.grid.move_of(a).cells as f64 * v);
+            paths.iter().map(|p| p.windows(2).map(speed).collect()).collect()
+        };
+        Self { title, heights_m, battery_kj, speeds_mps }
     }
 
     /// [`Profile::of`] from a report's points: per ABS the cell centres
@@ -1094,7 +1105,60 @@ struct Profiles<'a> {
     step_s: f64,
     heights: (f64, f64),
     battery_kj: Option<f64>,
+    /// With several speeds: the fastest, m/s, and whether the heights are
+    /// drawn too (several levels).
+    speeds: Option<(f64, bool)>,
     st: Style,
+}
+
+impl Profiles<'_> {
+    /// A panel with several speeds: each ABS's speed per move, then its
+    /// height with several levels and its battery left with one.
+    fn draw_speeds<DB: DrawingBackend>(
+        &self,
+        panel: &Profile,
+        area: &DrawingArea<DB, Shift>,
+        (top_speed, levels): (f64, bool),
+        title: &str,
+    ) -> Result<(), FigureError> {
+        let dt = self.step_s;
+        let x = -0.5 * dt..(self.steps as f64 + 0.5) * dt;
+        let fmt = |v: &f64| format!("{v:.0}");
+        let rows = 1 + usize::from(levels) + usize::from(self.battery_kj.is_some());
+        let areas = area.split_evenly((rows, 1));
+        let y = -0.05 * top_speed..top_speed * 1.1;
+        let mut chart = line_chart(&areas[0], title, x.clone(), y, "time (s)", "speed (m/s)", &fmt, self.st)?;
+        for (j, v) in panel.speeds_mps.iter().enumerate() {
+            // Move t is flown from t - 1 to t: a step line.
+            let pts = v.iter().enumerate().flat_map(|(t, &s)| [(t as f64 * dt, s), ((t + 1) as f64 * dt, s)]);
+            chart
+                .draw_series(LineSeries::new(pts, colour(j).stroke_width(2)))
+                .map_err(err)?
+                .label(format!("ABS {j}"))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour(j).stroke_width(4)));
+        }
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, self.st)?;
+        let mut next = 1;
+        if levels {
+            let span = (self.heights.1 - self.heights.0).max(1.0);
+            let y = self.heights.0 - 0.1 * span..self.heights.1 + 0.1 * span;
+            let mut chart = line_chart(&areas[next], "", x.clone(), y, "time (s)", "height (m)", &fmt, self.st)?;
+            for (j, h) in panel.heights_m.iter().enumerate() {
+                let pts = h.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
+                chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
+            }
+            next += 1;
+        }
+        if let Some(b) = self.battery_kj {
+            let mut chart =
+                line_chart(&areas[next], "", x, 0.0..b * 1.05, "time (s)", "battery left (kJ)", &fmt, self.st)?;
+            for (j, e) in panel.battery_kj.iter().enumerate() {
+                let pts = e.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
+                chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Draw for Profiles<'_> {
@@ -1109,6 +1173,11 @@ impl Draw for Profiles<'_> {
         let fmt = |v: &f64| format!("{v:.0}");
         let st = self.st;
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
+            if let Some(speeds) = self.speeds {
+                let title = if n > 1 { panel.title.as_str() } else { st.title(&panel.title) };
+                self.draw_speeds(panel, area, speeds, title)?;
+                continue;
+            }
             let (top, bottom) = match self.battery_kj {
                 Some(_) => {
                     let (t, b) = area.split_vertically(area.dim_in_pixel().1 / 2);
@@ -1143,13 +1212,14 @@ impl Draw for Profiles<'_> {
 }
 
 /// Whether [`flight_profiles`] has something to show in `sc`: several
-/// altitude levels or a battery.
+/// altitude levels, a battery or several speeds.
 pub fn has_profiles(sc: &Scenario) -> bool {
-    sc.grid.levels() > 1 || sc.energy.battery_j.is_some()
+    sc.grid.levels() > 1 || sc.energy.battery_j.is_some() || !sc.grid.unit_moves()
 }
 
 /// Each method's flight over time (one panel each): every ABS's height and,
-/// with a battery, the energy it has left (docs/energy.md).
+/// with a battery, the energy it has left; with several speeds, its speed
+/// per move first (docs/energy.md).
 pub fn flight_profiles(sc: &Scenario, panels: &[Profile], st: Style) -> Result<Figure, FigureError> {
     let steps = panels.iter().flat_map(|p| p.heights_m.iter().map(|h| h.len().saturating_sub(1))).max().unwrap_or(1);
     let heights = sc.grid.heights_m.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &h| (a.min(h), b.max(h)));
@@ -1162,6 +1232,13 @@ pub fn flight_profiles(sc: &Scenario, panels: &[Profile], st: Style) -> Result<F
         (Style::Paper, b) => (if n == 1 { 504 } else { 1008 / cols }, if b { 480 } else { 280 }),
     };
     let (steps, step_s) = (steps.max(1), sc.step_s);
-    let fig = render((w * cols, per_row * rows), &Profiles { panels, steps, step_s, heights, battery_kj, st })?;
+    let top_speed = sc.grid.sub_instants() as f64 * sc.config.abs.speed_mps;
+    let speeds = (!sc.grid.unit_moves()).then_some((top_speed, sc.grid.levels() > 1));
+    let per_row = match speeds {
+        Some((_, levels)) => 240 * (1 + u32::from(levels) + u32::from(battery_kj.is_some())),
+        None => per_row,
+    };
+    let profiles = Profiles { panels, steps, step_s, heights, battery_kj, speeds, st };
+    let fig = render((w * cols, per_row * rows), &profiles)?;
     Ok(Figure { style: st, ..fig })
 }
