@@ -78,9 +78,9 @@ pub const MAX_ACTIONS: usize = 15;
 /// The most moving speeds (`[abs] speeds_mps` without its 0).
 pub const MAX_MOVING_SPEEDS: usize = 3;
 
-/// One action's move: the change of (ix, iy, level), the cells it covers in
-/// a step along its axis (0: vertical or hover) and its speed, in cells per
-/// step (0: hover or vertical).
+/// One action's move: the change of (ix, iy, level) and the cells it covers
+/// in a step along its axis (its speed in cells per step; 0: vertical or
+/// hover).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Move {
     /// Change of ix.
@@ -232,11 +232,6 @@ impl Grid {
             moves.push(Move { dx: 0, dy: 0, dl: 0, cells: 0 });
         }
         moves
-    }
-
-    /// The speeds in cells per step, ascending (0: hover); `[1]` by default.
-    pub fn speeds(&self) -> &[u32] {
-        &self.speeds
     }
 
     /// Whether the moves are the paper's (one speed of one cell per step, no
@@ -409,12 +404,20 @@ impl Grid {
         self.place(self.cell(nx as usize, ny as usize), self.level(place))
     }
 
+    /// Whether two ABSs at `p` and `q` can meet during a step: K > 1 and
+    /// at most 2K moves apart (each covers at most K cells). Never with one
+    /// speed.
+    #[inline]
+    pub fn may_cross(&self, p: usize, q: usize) -> bool {
+        self.big_k > 1 && self.manhattan(p, q) <= 2 * self.big_k as usize
+    }
+
     /// Whether two ABSs making actions `a` from `p` and `b` from `q` in one
     /// step hold the same place at a sub-instant before the step's end
-    /// (never with one speed: K = 1).
+    /// (never with one speed: K = 1; never beyond [`Grid::may_cross`]).
     #[inline]
     pub fn cross(&self, p: usize, a: usize, q: usize, b: usize) -> bool {
-        (1..self.sub_instants()).any(|i| self.held(p, a, i) == self.held(q, b, i))
+        self.may_cross(p, q) && (1..self.big_k).any(|i| self.held(p, a, i) == self.held(q, b, i))
     }
 
     /// The action index from `a` to the place `b`, if one move leads there.

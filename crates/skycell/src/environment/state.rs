@@ -605,8 +605,7 @@ impl State {
         (0..sc.num_abs).any(|o| {
             o != j
                 && ((!self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
-                    || (sc.grid.sub_instants() > 1
-                        && self.out.acted[o]
+                    || (self.out.acted[o]
                         && sc.grid.cross(self.came_from[j], self.moved[j], self.came_from[o], self.moved[o])))
         })
     }

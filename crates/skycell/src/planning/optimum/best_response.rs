@@ -12,7 +12,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use super::single::{Moves, SingleDp};
-use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, plan_rate, plan_value, state_ok, upper_bound};
+use super::{MAX_BEST_RESPONSE_ROUNDS, Optimum, at, move_at, plan_rate, plan_value, state_ok, upper_bound};
 use crate::planning::hover::hover_plan;
 use crate::planning::{Oracle, Plan};
 use crate::scenario::Scenario;
@@ -105,18 +105,18 @@ fn best_path(
     // the constant sum of landed_total is added back by plan_value.
     let r = |t: usize, c: usize| table[t * c_n + c] - landed_total[t];
     // A cell another flying ABS holds after move t, or with several speeds
-    // a move that meets another's move t at a sub-instant.
+    // a move that meets another's move t at a sub-instant (the others'
+    // moves found once, not per state).
     let grid = &sc.grid;
-    let meets = |t: usize, from: usize, c: usize, k: usize| {
-        let (before, after) = (others[k][t - 1], others[k][t]);
-        before.1
-            && grid.manhattan(from, before.0) <= 2 * grid.sub_instants() as usize
-            && match (grid.action_between(from, c), grid.action_between(before.0, after.0)) {
-                (Some(a), Some(b)) => grid.cross(from, a, before.0, b),
-                _ => false,
-            }
-    };
     let speeds = grid.sub_instants() > 1;
+    // `moved[k][t]`: ABS k's move t (none at t = 0).
+    let moves_of = |p: &Vec<usize>| std::iter::once(None).chain((1..=sc.steps).map(|t| move_at(grid, p, t))).collect();
+    let moved: Vec<Vec<Option<(usize, usize)>>> =
+        if speeds { plan.paths.iter().map(moves_of).collect() } else { Vec::new() };
+    let meets = |t: usize, from: usize, c: usize, k: usize| match (moved[k][t], grid.action_between(from, c)) {
+        (Some((q, b)), Some(a)) => grid.cross(from, a, q, b),
+        _ => false,
+    };
     let forbidden = |t: usize, from: usize, c: usize| {
         (0..sc.num_abs)
             .any(|k| k != j && ((others[k][t].1 && others[k][t].0 == c) || (speeds && t > 0 && meets(t, from, c, k))))

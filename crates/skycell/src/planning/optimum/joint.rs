@@ -229,11 +229,8 @@ fn backward(sc: &Scenario, s: &Singles, both: &[f64], layers: &Layers, through: 
                         continue;
                     }
                     count += 1;
-                    // Two moves of at most K cells each can meet only from
-                    // places at most 2K moves apart.
-                    let k = sc.grid.sub_instants() as usize;
-                    let near = k > 1 && sc.grid.manhattan(c1, c2) <= 2 * k;
-                    let cross = near.then_some((&sc.grid, c1, c2));
+                    // Once per state, not per pair of moves.
+                    let cross = sc.grid.may_cross(c1, c2).then_some((&sc.grid, c1, c2));
                     let best = best_joint(&m0[..k0], &m1[..k1], both, (c_n, width_next), next_ref, cross);
                     vrow[r1] = best.0;
                     if !arow.is_empty() {

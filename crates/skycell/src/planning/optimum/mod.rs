@@ -524,19 +524,22 @@ pub(crate) fn first_crossing(grid: &crate::geometry::Grid, paths: &[Vec<usize>])
         return None;
     }
     let steps = paths.iter().map(Vec::len).max().unwrap_or(1).saturating_sub(1);
-    let mv = |p: &[usize], t: usize| -> Option<(usize, usize)> {
-        let (a, b) = (*p.get(t - 1)?, *p.get(t)?);
-        Some((a, grid.action_between(a, b)?))
-    };
     (1..=steps).find(|&t| {
         paths.iter().enumerate().any(|(i, p)| {
-            paths[i + 1..].iter().any(|q| match (mv(p, t), mv(q, t)) {
+            paths[i + 1..].iter().any(|q| match (move_at(grid, p, t), move_at(grid, q, t)) {
                 _ if p.len() == t + 1 && q.len() == t + 1 => false,
                 (Some((a, x)), Some((b, y))) => grid.cross(a, x, b, y),
                 _ => false,
             })
         })
     })
+}
+
+/// Move t (1-based) of a flight along `path`: the place it is made from and
+/// its action (`None` once the flight has landed).
+pub(crate) fn move_at(grid: &crate::geometry::Grid, path: &[usize], t: usize) -> Option<(usize, usize)> {
+    let (a, b) = (*path.get(t - 1)?, *path.get(t)?);
+    Some((a, grid.action_between(a, b)?))
 }
 
 /// Whether ABS j can be flying at `cell` after t moves.
