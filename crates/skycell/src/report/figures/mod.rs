@@ -1112,6 +1112,47 @@ struct Profiles<'a> {
 }
 
 impl Profiles<'_> {
+    /// One chart of a panel over the flight's time: a line per ABS through
+    /// its `(time, value)` points, with a legend of the ABSs when `legend`.
+    fn lines<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        title: &str,
+        y: std::ops::Range<f64>,
+        y_desc: &str,
+        per_abs: &[Vec<(f64, f64)>],
+        legend: bool,
+    ) -> Result<(), FigureError> {
+        let dt = self.step_s;
+        let x = -0.5 * dt..(self.steps as f64 + 0.5) * dt;
+        let fmt = |v: &f64| format!("{v:.0}");
+        let mut chart = line_chart(area, title, x, y, "time (s)", y_desc, &fmt, self.st)?;
+        for (j, pts) in per_abs.iter().enumerate() {
+            let series =
+                chart.draw_series(LineSeries::new(pts.iter().copied(), colour(j).stroke_width(2))).map_err(err)?;
+            if legend {
+                series
+                    .label(format!("ABS {j}"))
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour(j).stroke_width(4)));
+            }
+        }
+        if legend {
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, self.st)?;
+        }
+        Ok(())
+    }
+
+    /// Per ABS, its values after each step as `(time, value)` points.
+    fn over_time(&self, per_abs: &[Vec<f64>]) -> Vec<Vec<(f64, f64)>> {
+        per_abs.iter().map(|v| v.iter().enumerate().map(|(t, &x)| (t as f64 * self.step_s, x)).collect()).collect()
+    }
+
+    /// The heights' range with a margin.
+    fn height_range(&self) -> std::ops::Range<f64> {
+        let span = (self.heights.1 - self.heights.0).max(1.0);
+        self.heights.0 - 0.1 * span..self.heights.1 + 0.1 * span
+    }
+
     /// A panel with several speeds: each ABS's speed per move, then its
     /// height with several levels and its battery left with one.
     fn draw_speeds<DB: DrawingBackend>(
@@ -1122,40 +1163,24 @@ impl Profiles<'_> {
         title: &str,
     ) -> Result<(), FigureError> {
         let dt = self.step_s;
-        let x = -0.5 * dt..(self.steps as f64 + 0.5) * dt;
-        let fmt = |v: &f64| format!("{v:.0}");
         let rows = 1 + usize::from(levels) + usize::from(self.battery_kj.is_some());
         let areas = area.split_evenly((rows, 1));
-        let y = -0.05 * top_speed..top_speed * 1.1;
-        let mut chart = line_chart(&areas[0], title, x.clone(), y, "time (s)", "speed (m/s)", &fmt, self.st)?;
-        for (j, v) in panel.speeds_mps.iter().enumerate() {
-            // Move t is flown from t - 1 to t: a step line.
-            let pts = v.iter().enumerate().flat_map(|(t, &s)| [(t as f64 * dt, s), ((t + 1) as f64 * dt, s)]);
-            chart
-                .draw_series(LineSeries::new(pts, colour(j).stroke_width(2)))
-                .map_err(err)?
-                .label(format!("ABS {j}"))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour(j).stroke_width(4)));
-        }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight, self.st)?;
+        // Move t is flown from t - 1 to t: a step line.
+        let steps: Vec<Vec<(f64, f64)>> = panel
+            .speeds_mps
+            .iter()
+            .map(|v| v.iter().enumerate().flat_map(|(t, &s)| [(t as f64 * dt, s), ((t + 1) as f64 * dt, s)]).collect())
+            .collect();
+        self.lines(&areas[0], title, -0.05 * top_speed..top_speed * 1.1, "speed (m/s)", &steps, true)?;
         let mut next = 1;
         if levels {
-            let span = (self.heights.1 - self.heights.0).max(1.0);
-            let y = self.heights.0 - 0.1 * span..self.heights.1 + 0.1 * span;
-            let mut chart = line_chart(&areas[next], "", x.clone(), y, "time (s)", "height (m)", &fmt, self.st)?;
-            for (j, h) in panel.heights_m.iter().enumerate() {
-                let pts = h.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
-                chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
-            }
+            let heights = self.over_time(&panel.heights_m);
+            self.lines(&areas[next], "", self.height_range(), "height (m)", &heights, false)?;
             next += 1;
         }
         if let Some(b) = self.battery_kj {
-            let mut chart =
-                line_chart(&areas[next], "", x, 0.0..b * 1.05, "time (s)", "battery left (kJ)", &fmt, self.st)?;
-            for (j, e) in panel.battery_kj.iter().enumerate() {
-                let pts = e.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
-                chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
-            }
+            let left = self.over_time(&panel.battery_kj);
+            self.lines(&areas[next], "", 0.0..b * 1.05, "battery left (kJ)", &left, false)?;
         }
         Ok(())
     }
@@ -1167,14 +1192,10 @@ impl Draw for Profiles<'_> {
         let n = self.panels.len().max(1);
         let cols = (n as f64).sqrt().ceil() as usize;
         let areas = root.split_evenly((n.div_ceil(cols), cols));
-        // Time from the start, s.
-        let dt = self.step_s;
-        let x = -0.5 * dt..(self.steps as f64 + 0.5) * dt;
-        let fmt = |v: &f64| format!("{v:.0}");
         let st = self.st;
         for (panel, area) in self.panels.iter().zip(areas.iter()) {
+            let title = if n > 1 { panel.title.as_str() } else { st.title(&panel.title) };
             if let Some(speeds) = self.speeds {
-                let title = if n > 1 { panel.title.as_str() } else { st.title(&panel.title) };
                 self.draw_speeds(panel, area, speeds, title)?;
                 continue;
             }
@@ -1185,26 +1206,10 @@ impl Draw for Profiles<'_> {
                 }
                 None => (area.clone(), None),
             };
-            let span = (self.heights.1 - self.heights.0).max(1.0);
-            let y = self.heights.0 - 0.1 * span..self.heights.1 + 0.1 * span;
-            let title = if n > 1 { panel.title.as_str() } else { st.title(&panel.title) };
-            let mut chart = line_chart(&top, title, x.clone(), y, "time (s)", "height (m)", &fmt, st)?;
-            for (j, h) in panel.heights_m.iter().enumerate() {
-                let pts = h.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
-                chart
-                    .draw_series(LineSeries::new(pts, colour(j).stroke_width(2)))
-                    .map_err(err)?
-                    .label(format!("ABS {j}"))
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour(j).stroke_width(4)));
-            }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, st)?;
+            self.lines(&top, title, self.height_range(), "height (m)", &self.over_time(&panel.heights_m), true)?;
             if let (Some(b), Some(bottom)) = (self.battery_kj, bottom) {
-                let mut chart =
-                    line_chart(&bottom, "", x.clone(), 0.0..b * 1.05, "time (s)", "battery left (kJ)", &fmt, st)?;
-                for (j, e) in panel.battery_kj.iter().enumerate() {
-                    let pts = e.iter().enumerate().map(|(t, &v)| (t as f64 * dt, v));
-                    chart.draw_series(LineSeries::new(pts, colour(j).stroke_width(2))).map_err(err)?;
-                }
+                let left = self.over_time(&panel.battery_kj);
+                self.lines(&bottom, "", 0.0..b * 1.05, "battery left (kJ)", &left, false)?;
             }
         }
         Ok(())
