@@ -86,7 +86,6 @@ impl FlightEnergy {
                     (1, _) if l + 1 < levels => p.climb_j(gap(l), step_s),
                     (-1, _) if l > 0 => p.descent_j(gap(l - 1), step_s),
                     (_, 0) => hover,
-                    (_, 1) => horizontal_j,
                     (_, k) => p.power_w(k as f64 * speed_mps) * step_s,
                 };
             }

@@ -91,7 +91,7 @@ pub fn allowed(sc: &Scenario, j: usize, place: usize, t: usize, arrival: Arrival
 /// end (deadline mode), and with a battery leave the energy of the cheapest
 /// landing within those steps.
 fn allowed_by(sc: &Scenario, reach: &Reach, place: usize, t: usize, arrival: Arrival, spent_j: f64) -> ActionMask {
-    let left = (arrival == Arrival::Deadline).then(|| sc.steps.saturating_sub(t));
+    let left = land_by(sc, arrival).map(|last| last.saturating_sub(t));
     let mut mask = ActionMask::NONE;
     for a in sc.grid.inside_mask(place).iter() {
         let next = sc.grid.step(place, a).expect("inside the grid");

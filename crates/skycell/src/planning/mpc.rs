@@ -345,17 +345,16 @@ impl Replan {
             // Within the moves left of here, K cells a move at most (K = 1
             // with the paper's moves: the Manhattan distances).
             let k = sc.grid.sub_instants() as usize;
-            let to_end = |c: usize| sc.reach(j).map_or_else(|| sc.grid.manhattan(c, end), |r| r.to_end(c));
+            let moves = &self.moves[j];
             let reachable = |c: usize| {
                 let d = sc.grid.manhattan(here, c);
-                c != end && d <= k * (until - t) && d.div_ceil(k).saturating_add(to_end(c)) <= left
+                c != end && d <= k * (until - t) && d.div_ceil(k).saturating_add(moves.to_end(c)) <= left
             };
             // The places whose rates the DP reads in this frame's steps
             // s..=until: those where j can be flying then, within reach of
             // here (all of them `reachable`). Each takes its own rate or its
             // anchor's, chosen among the places `reachable` keeps.
             let read_to = until.min(sc.steps - 1);
-            let moves = &self.moves[j];
             self.want.fill(false);
             self.todo.clear();
             self.copied.clear();

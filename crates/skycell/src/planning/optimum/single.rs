@@ -14,8 +14,8 @@ use crate::scenario::Scenario;
 /// ([`Moves::NONE`] where the move leaves the grid or, with a battery and
 /// several levels, a full battery cannot pay it and land) and the energy
 /// of the move; each place's moves from the start and to the end; for each
-/// step, the places where j
-/// can be flying ([`state_ok`]), ascending. The DP's moves from (t, c) are
+/// step, the places where j can be flying ([`state_ok`]), ascending. The
+/// DP's moves from (t, c) are
 /// then exactly [`crate::planning::landing_mask`]'s at t + 1 with nothing
 /// spent (a test).
 #[derive(Debug, Clone)]
@@ -72,8 +72,8 @@ impl Moves {
             })
             .collect();
         // With several speeds the fewest moves to the end are the reach
-        // table's (`from_start`, read by the re-planners only, stays the
-        // Manhattan distance: they take the paper's moves).
+        // table's (`from_start` stays the Manhattan distance: only
+        // `flies_between` reads it, and only with the paper's moves).
         let from_start = (0..c_n).map(|c| grid.manhattan(sc.start[j], c) as u32).collect();
         let end_distance = match sc.reach(j) {
             Some(r) => (0..c_n).map(|c| r.to_end(c).min(u32::MAX as usize) as u32).collect(),
@@ -121,6 +121,11 @@ impl Moves {
     fn allows(&self, k: usize, left: usize) -> Option<usize> {
         let n = self.next[k];
         (n != Self::NONE && self.end_distance[n as usize] as usize <= left).then_some(n as usize)
+    }
+
+    /// The fewest moves from `place` to the end (`u32::MAX` where none).
+    pub(crate) fn to_end(&self, place: usize) -> usize {
+        self.end_distance[place] as usize
     }
 
     /// Whether the ABS, at `here` after move t, can be flying at `c` after
