@@ -130,8 +130,10 @@ pub struct ScoreArgs {
     pub config: ConfigArgs,
     /// The moves: a CSV `flight,step,abs,action` (and optionally `method`,
     /// as compare's actions.csv), or a `.npy` of shape (flights, steps, J),
-    /// -1 once an ABS landed.
-    #[arg(long, value_name = "FILE")]
+    /// -1 once an ABS landed; or a flight off the grid: a CSV
+    /// `flight,step,abs,x_m,y_m,h_m` of each ABS's position from step 0 (its
+    /// start) to its landing (as compare's positions.csv).
+    #[arg(long, visible_alias = "positions", value_name = "FILE")]
     pub actions: PathBuf,
     /// With a CSV of several methods: score this one's rows.
     #[arg(long, value_name = "NAME")]

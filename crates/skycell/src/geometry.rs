@@ -354,6 +354,38 @@ impl Grid {
         [self.x_min + (ix as f64 + 0.5) * self.dx, self.y_min + (iy as f64 + 0.5) * self.dy]
     }
 
+    /// A place's centre at its height, [x, y, h] m: where an ABS at that
+    /// place flies.
+    #[inline]
+    pub fn position(&self, place: usize) -> [f64; 3] {
+        let [x, y] = self.centre(place);
+        [x, y, self.height_m(place)]
+    }
+
+    /// The place a position is exactly at (a cell's centre at one of the
+    /// levels), if any.
+    #[inline]
+    pub fn place_at(&self, pos: [f64; 3]) -> Option<usize> {
+        let level = self.level_at(pos[2])?;
+        let p = self.place(self.snap([pos[0], pos[1]]), level);
+        (self.centre(p) == [pos[0], pos[1]]).then_some(p)
+    }
+
+    /// The place nearest a position: the cell that holds it, at the level
+    /// of the nearest height (the lower on a tie).
+    pub fn nearest_place(&self, pos: [f64; 3]) -> usize {
+        let level = (0..self.levels())
+            .min_by(|&a, &b| (self.heights_m[a] - pos[2]).abs().total_cmp(&(self.heights_m[b] - pos[2]).abs()))
+            .unwrap_or(0);
+        self.place(self.snap([pos[0], pos[1]]), level)
+    }
+
+    /// The area's bounds, [x_min, x_max, y_min, y_max] m.
+    pub fn bounds(&self) -> [f64; 4] {
+        let side = self.m as f64;
+        [self.x_min, self.x_min + side * self.dx, self.y_min, self.y_min + side * self.dy]
+    }
+
     /// The cell that holds a position inside the area (floor; the upper edge
     /// belongs to the last cell).
     pub fn snap(&self, pos: [f64; 2]) -> usize {

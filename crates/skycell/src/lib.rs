@@ -57,6 +57,7 @@ pub mod scenario;
 mod simd_test;
 pub mod stats;
 pub mod training;
+pub mod trajectory;
 
 /// The version of this library (written into every summary).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

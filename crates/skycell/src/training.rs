@@ -392,11 +392,48 @@ pub fn fly_watched(
 
 /// Flies `policy` once with evaluation flight `f`'s random streams.
 pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
+    record(sc, |watch| fly_watched(sc, policy, f, watch))
+}
+
+/// Flies the trajectory `tr` (off the grid, checked:
+/// [`crate::trajectory::Trajectory::check`]) once with evaluation flight
+/// `f`'s random streams: the same fading draws and users as [`fly`]'s, so
+/// that a grid flight given as its places' centres gives its values.
+/// `Flight::path` holds the places nearest the positions.
+pub fn fly_along(sc: &Arc<Scenario>, tr: &crate::trajectory::Trajectory, f: u64) -> Flight {
+    record(sc, |watch| {
+        let mut fading = FadingRng::for_stream(sc.config.seed, Stream::EvalFading, &[f]);
+        let mut env = Environment::for_flight(sc, crate::mobility::FlightOf::Eval(f));
+        let mut at: Vec<[f64; 3]> = tr.abs.iter().map(|p| p[0]).collect();
+        watch(&env, None);
+        loop {
+            let t = env.t() + 1;
+            for (j, a) in at.iter_mut().enumerate() {
+                if !env.landed()[j] {
+                    *a = tr.abs[j][t];
+                }
+            }
+            env.step_to(&at, &mut fading);
+            let out = env.last_outcome();
+            watch(&env, Some(out));
+            if out.done {
+                break env;
+            }
+        }
+    })
+}
+
+/// The values of one flight that `run` flies, calling its watcher before
+/// the first step and after every step.
+fn record(
+    sc: &Arc<Scenario>,
+    run: impl FnOnce(&mut dyn FnMut(&Environment, Option<&StepOutcome>)) -> Environment,
+) -> Flight {
     let j_abs = sc.num_abs;
     let mut abs = vec![AbsRecord::default(); j_abs];
     let mut path: Vec<Vec<usize>> = sc.start.iter().map(|&c| vec![c]).collect();
     let mut total = 0.0;
-    let env = fly_watched(sc, policy, f, |_, out| {
+    let env = run(&mut |_, out| {
         let Some(out) = out else { return };
         for j in 0..j_abs {
             if out.acted[j] {
@@ -438,6 +475,13 @@ pub struct Evaluation {
     /// Propulsion energy of each ABS per flight, kJ: mean and 95% CI.
     #[serde(default)]
     pub abs_energy_kj: Vec<MeanCi>,
+}
+
+/// Flies the trajectories `trs` (one per evaluation flight, checked) in
+/// parallel; returns the statistics and every flight.
+pub fn evaluate_along(sc: &Arc<Scenario>, trs: &[crate::trajectory::Trajectory]) -> (Evaluation, Vec<Flight>) {
+    let all: Vec<Flight> = trs.par_iter().enumerate().map(|(f, tr)| fly_along(sc, tr, f as u64)).collect();
+    (summarise(sc, &all), all)
 }
 
 /// Flies `policy` over `flights` evaluation flights (in parallel, same result

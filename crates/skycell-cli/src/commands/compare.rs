@@ -31,6 +31,9 @@ pub fn compare(mut a: CompareArgs) -> Result<(), Failure> {
     let planners: Vec<&dyn Planner> =
         planning::PLANNERS.all().into_iter().filter(|p| a.methods.iter().any(|m| m == p.name())).collect();
     let learner = planners.iter().find(|p| p.role() == Role::Learner).map(|p| p.name());
+    for p in &planners {
+        p.applies(&sc).map_err(|why| input(anyhow!("`--methods {}`: {why}", p.name())))?;
+    }
     // What each planner declares; a learner given its `--policy` trains nothing.
     let est = planners
         .iter()
@@ -183,8 +186,8 @@ fn learner_over_seeds(sc: &Arc<Scenario>, seeds: &[u64], first: MeanCi) -> Resul
     Ok(SeedSpread::of(seeds.to_vec(), std::iter::once(first).chain(rest).collect()))
 }
 
-/// compare.json, .csv, .md, per_flight.csv, actions.csv, config.toml and
-/// the figures.
+/// compare.json, .csv, .md, per_flight.csv, actions.csv (positions.csv
+/// for methods that fly off the grid), config.toml and the figures.
 pub fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figures::Style) -> Result<(), Failure> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     write_atomic(&out.join("compare.json"), &json_bytes(cmp))?;
@@ -195,6 +198,12 @@ pub fn write_outputs(sc: &Arc<Scenario>, cmp: &Comparison, out: &Path, st: figur
     write_atomic(&out.join("per_flight.csv"), &flights::per_flight_csv(values))?;
     let moves = cmp.methods.iter().map(|r| (r.name.as_str(), r.flight_paths.as_slice()));
     write_atomic(&out.join("actions.csv"), &flights::actions_csv(sc, moves))?;
+    // The flights of methods that fly off the grid.
+    let off: Vec<_> = cmp.methods.iter().filter(|r| !r.off_grid.is_empty()).collect();
+    if !off.is_empty() {
+        let flown = off.iter().map(|r| (r.name.as_str(), r.off_grid.as_slice()));
+        write_atomic(&out.join("positions.csv"), &skycell::trajectory::positions_csv(flown))?;
+    }
     write_atomic(&out.join("config.toml"), crate::setup::written_config(sc.config(), out).as_bytes())?;
     write_figures(sc, cmp, out, st)
 }

@@ -34,12 +34,40 @@ pub fn score(a: ScoreArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// The row of the moves in `file` (CSV or `.npy`), flown on `sc`'s
-/// evaluation flights; bad input names the flight, step and ABS.
+/// The row of the moves in `file` (CSV or `.npy`), or of the positions
+/// in it (a CSV with the columns of positions.csv: flights off the grid),
+/// flown on `sc`'s evaluation flights; bad input names the flight, step and
+/// ABS.
 pub fn scored(sc: &Arc<Scenario>, name: &str, file: &Path, method: Option<&str>) -> Result<MethodRow, Failure> {
     use skycell::experiments::score;
     let bytes = std::fs::read(file).map_err(|e| input(anyhow!("cannot read {}: {e}", file.display())))?;
     let flights = sc.config().eval.flights;
+    if skycell::trajectory::is_positions_csv(&bytes) {
+        let methods = skycell::trajectory::read_csv(&bytes, sc, flights)
+            .map_err(|e| input(anyhow!("{}: {e}", file.display())))?;
+        let names = || methods.iter().map(|(m, _)| m.as_str()).collect::<Vec<_>>().join(", ");
+        let pick = match method {
+            Some(m) => methods.iter().position(|(n, _)| n == m),
+            None if methods.len() == 1 => Some(0),
+            None => {
+                return Err(input(anyhow!(
+                    "{}: several methods ({}): name one with --method",
+                    file.display(),
+                    names()
+                )));
+            }
+        };
+        let Some(i) = pick else {
+            return Err(input(anyhow!(
+                "{}: no method {:?} (it has: {})",
+                file.display(),
+                method.unwrap_or(""),
+                names()
+            )));
+        };
+        let trs = methods.into_iter().nth(i).expect("picked").1;
+        return Ok(skycell::experiments::compare::row_along(sc, name, trs, 0.0));
+    }
     let at = |e: score::ScoreError| input(anyhow!("{}: {e}", file.display()));
     let paths = match file.extension().and_then(|e| e.to_str()) {
         Some("npy") => score::read_npy(&bytes, sc, flights).map_err(at)?,

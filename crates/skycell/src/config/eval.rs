@@ -23,6 +23,13 @@ section! {
         /// "best-response" (each ABS's best flight against the others' until none improves; not
         /// proven). J <= 2 is always the exact DP.
         optimum: String = AUTO.to_string(),
+        /// The `sca` planner (flights off the grid): its most trust-region iterations per start,
+        /// 1..=1000.
+        sca_iterations: usize = 200,
+        /// The `sca` planner: the trust region's first half-width, m (each coordinate of each
+        /// position moves at most this far in an iteration; doubled after a good step, halved after
+        /// a poor one), in (0, 1000].
+        sca_trust_m: f64 = 25.0,
     }
     rest
     /// The own keys of the objectives registered from outside the library.

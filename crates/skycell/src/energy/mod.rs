@@ -168,6 +168,24 @@ impl FlightEnergy {
     }
 }
 
+/// The energy of a straight flight from `a` to `b` (positions [x, y, h],
+/// m) in one step of `step_s` s, J (docs/model.md 12, flights off the
+/// grid): level flight at the horizontal speed v = |b - a|_xy / dt, P(v) dt,
+/// plus what a climb (or a descent) of |dh| adds to hovering through the
+/// step. A grid move is one case: a horizontal move of k cells P(k V) dt,
+/// hover P(0) dt, a level change the model's climb or descent, the same
+/// bits as [`FlightEnergy::of_move`].
+pub fn of_segment(p: &dyn EnergyModel, a: [f64; 3], b: [f64; 3], step_s: f64) -> f64 {
+    let v = (b[0] - a[0]).hypot(b[1] - a[1]) / step_s;
+    let dh = b[2] - a[2];
+    let vertical = || if dh > 0.0 { p.climb_j(dh, step_s) } else { p.descent_j(-dh, step_s) };
+    match (v == 0.0, dh == 0.0) {
+        (_, true) => p.power_w(v) * step_s,
+        (true, false) => vertical(),
+        (false, false) => p.power_w(v) * step_s + (vertical() - p.hover_w() * step_s),
+    }
+}
+
 /// The energy of a flight along `path` (the places from the start, one per
 /// step, to the landing or the last step), J.
 pub fn of_path(energy: &FlightEnergy, grid: &Grid, path: &[usize]) -> f64 {

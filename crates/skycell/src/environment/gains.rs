@@ -53,6 +53,31 @@ pub fn fill_moving(sc: &Scenario, positions: &[[f64; 2]], cells: &[usize], out: 
     }
 }
 
+/// The mean gains of a step with the ABSs at positions `at` ([x, y, h] m,
+/// off the grid) and the users at `users` (`moving`: they move, and the
+/// GBS's gains are computed too): each ABS's row is the scenario's table
+/// where its position is a place's centre (so a flight through the centres
+/// has the gains of its moves, whatever the channel), else the channel's at
+/// the position. Allocates nothing.
+#[inline]
+pub fn fill_at(sc: &Scenario, users: &[[f64; 2]], moving: bool, at: &[[f64; 3]], out: &mut [f64]) {
+    let k = users.len();
+    for (j, &a) in at.iter().enumerate() {
+        let dst = &mut out[j * k..(j + 1) * k];
+        match sc.grid.place_at(a) {
+            Some(c) if !moving => dst.copy_from_slice(&sc.abs_gain[c * k..(c + 1) * k]),
+            _ => sc.channel.mean_gains(a, users, dst),
+        }
+    }
+    if let Some(g) = &sc.gbs {
+        if moving {
+            row(sc, g.position, g.height_m, users, &mut out[at.len() * k..]);
+        } else {
+            out[at.len() * k..].copy_from_slice(&sc.gbs_gain);
+        }
+    }
+}
+
 /// The mean gains from a transmitter at `from`, `h` m up, to the users at
 /// `positions`.
 #[inline]

@@ -45,6 +45,16 @@ use signals::Signals;
 use simd::{PairKernels, batch8, kernel8};
 use state::{State, positions};
 
+pub use state::LAND_M;
+pub(crate) use state::closest2;
+
+/// Whether an ABS at `pos` off the grid is at its final place's centre
+/// `end` (both [x, y, h] m), within [`LAND_M`]: there it lands.
+#[inline]
+pub fn landed_at(pos: [f64; 3], end: [f64; 3]) -> bool {
+    state::distance2(pos, end) <= LAND_M * LAND_M
+}
+
 /// The sub-channel count the step's loops are also compiled for (the
 /// paper's N = 8: one AVX-512 register of f64): loops unroll and bounds
 /// checks go. Any other N runs the same body with the width at run time.
@@ -148,6 +158,7 @@ impl Environment {
             s.users_of.clone_from(&sc.users_of);
         }
         s.cell.copy_from_slice(&sc.start);
+        s.off_grid = false;
         s.landed.fill(false);
         s.spent_j.fill(0.0);
         s.out.spent_j.fill(0.0);
@@ -330,9 +341,36 @@ impl Environment {
                 actions[j]
             );
         }
-        let (sc, s) = (&*self.sc, &mut self.s);
         // 1. Moves and landings.
-        s.make_moves(sc, actions);
+        self.s.make_moves(&self.sc, actions);
+        self.rest_of_step(fading_rng)
+    }
+
+    /// Makes one step off the grid: every flying ABS flies straight to its
+    /// position `at[j]` = [x, y, h] m (ignored for landed ABSs), and lands
+    /// if that is its final place's centre (within 1 mm); the gains come from
+    /// the channel at those positions (the scenario's table where a
+    /// position is a place's centre), the energy from the distance flown
+    /// ([`crate::energy::of_segment`]), the collision test from the whole
+    /// step's straight flights, the distance term from the position; the
+    /// fading draws are the same as [`Environment::step`]'s. The caller
+    /// keeps the speed limit ([`crate::trajectory`] checks files). Allocates
+    /// nothing.
+    pub fn step_to(&mut self, at: &[[f64; 3]], fading_rng: &mut FadingRng) -> &StepOutcome {
+        self.s.fly_to(&self.sc, at);
+        self.rest_of_step(fading_rng)
+    }
+
+    /// Each ABS's position, [x, y, h] m: off the grid where
+    /// [`Environment::step_to`] flew it, else its place's centre.
+    pub fn position(&self, j: usize) -> [f64; 3] {
+        if self.s.off_grid { self.s.at[j] } else { self.sc.grid.position(self.s.cell[j]) }
+    }
+
+    /// The step after the moves: fading, allocation, rates and rewards.
+    #[inline]
+    fn rest_of_step(&mut self, fading_rng: &mut FadingRng) -> &StepOutcome {
+        let (sc, s) = (&*self.sc, &mut self.s);
         s.t += 1;
         // 2. Fading and gains (and who serves whom).
         s.mean_gains(sc, &*self.gains, s.t);
@@ -400,9 +438,31 @@ impl Environment {
         fades: &FadingSamples,
         out: &mut [f64],
     ) -> usize {
+        self.s.off_grid = false;
+        self.s.cell.copy_from_slice(cells);
+        self.expected_rates_now(landed, t, fades, out)
+    }
+
+    /// [`Environment::expected_rates`] with the ABSs at the positions `at`
+    /// ([x, y, h] m, off the grid; the mean gains as in
+    /// [`Environment::step_to`]).
+    pub fn expected_rates_at(
+        &mut self,
+        at: &[[f64; 3]],
+        landed: &[bool],
+        t: usize,
+        fades: &FadingSamples,
+        out: &mut [f64],
+    ) -> usize {
+        self.s.off_grid = true;
+        self.s.at.copy_from_slice(at);
+        self.expected_rates_now(landed, t, fades, out)
+    }
+
+    /// The expected rates with the ABSs where the state holds them.
+    fn expected_rates_now(&mut self, landed: &[bool], t: usize, fades: &FadingSamples, out: &mut [f64]) -> usize {
         let len = self.draws_per_step();
         let (sc, s) = (&*self.sc, &mut self.s);
-        s.cell.copy_from_slice(cells);
         s.landed.copy_from_slice(landed);
         s.mean_gains(sc, &*self.gains, t);
         out.fill(0.0);

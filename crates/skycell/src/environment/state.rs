@@ -37,6 +37,12 @@ pub(super) struct State {
     /// with several speeds: collisions during a move).
     came_from: Vec<usize>,
     moved: Vec<usize>,
+    /// Whether this flight flies positions ([`super::Environment::step_to`])
+    /// instead of moves: then `at` is where each ABS is, `came_at` where it
+    /// was before the step, and `cell` the place nearest `at`.
+    pub(super) off_grid: bool,
+    pub(super) at: Vec<[f64; 3]>,
+    came_at: Vec<[f64; 3]>,
     pub(super) landed: Vec<bool>,
     /// Propulsion energy each ABS has spent in this flight, J.
     pub(super) spent_j: Vec<f64>,
@@ -111,6 +117,9 @@ impl State {
             cell: sc.start.clone(),
             came_from: sc.start.clone(),
             moved: vec![0; j],
+            off_grid: false,
+            at: sc.start.iter().map(|&p| sc.grid.position(p)).collect(),
+            came_at: sc.start.iter().map(|&p| sc.grid.position(p)).collect(),
             landed: vec![false; j],
             spent_j: vec![0.0; j],
             power: vec![0.0; j * n],
@@ -161,19 +170,27 @@ impl State {
     #[inline]
     pub(super) fn mean_gains(&mut self, sc: &Scenario, gains: &dyn GainSource, t: usize) {
         let rows = sc.transmitter_rows();
-        match &self.paths {
-            Some(p) => match &mut self.place_gains {
-                Some(kept) => kept.fill(sc, p.at(t), t, &self.cell, &mut self.row_scale[..rows]),
-                None => gains::fill_moving(sc, p.at(t), &self.cell, &mut self.row_scale[..rows]),
-            },
-            None => gains.fill(sc, &self.cell, t, &mut self.row_scale[..rows]),
+        if self.off_grid {
+            let users = positions(&self.paths, sc, t);
+            gains::fill_at(sc, users, self.paths.is_some(), &self.at, &mut self.row_scale[..rows]);
+        } else {
+            match &self.paths {
+                Some(p) => match &mut self.place_gains {
+                    Some(kept) => kept.fill(sc, p.at(t), t, &self.cell, &mut self.row_scale[..rows]),
+                    None => gains::fill_moving(sc, p.at(t), &self.cell, &mut self.row_scale[..rows]),
+                },
+                None => gains.fill(sc, &self.cell, t, &mut self.row_scale[..rows]),
+            }
         }
         if sc.nearest_each_step && !self.landed.iter().all(|&l| l) {
             let pos = positions(&self.paths, sc, t);
             self.users_of.iter_mut().for_each(Vec::clear);
             for (k, &u) in pos.iter().enumerate() {
-                let centres = self.cell.iter().map(|&c| sc.grid.centre(c));
-                let nearest = crate::mobility::nearest_flying(u, centres, &self.landed);
+                let nearest = if self.off_grid {
+                    crate::mobility::nearest_flying(u, self.at.iter().map(|a| [a[0], a[1]]), &self.landed)
+                } else {
+                    crate::mobility::nearest_flying(u, self.cell.iter().map(|&c| sc.grid.centre(c)), &self.landed)
+                };
                 if let Some(j) = nearest {
                     self.users_of[j].push(k);
                 }
@@ -185,6 +202,7 @@ impl State {
     /// lands at once.
     #[inline]
     pub(super) fn make_moves(&mut self, sc: &Scenario, actions: &[usize]) {
+        self.off_grid = false;
         for j in 0..sc.num_abs {
             self.out.acted[j] = !self.landed[j];
             if self.landed[j] {
@@ -201,6 +219,41 @@ impl State {
             self.moved[j] = actions[j];
             self.cell[j] = next;
             if next == sc.end[j] {
+                self.landed[j] = true;
+            }
+        }
+    }
+
+    /// Every flying ABS flies straight to its position in `at` ([x, y, h]
+    /// m); one that reaches its final place's centre (within
+    /// [`LAND_M`]) lands there. The energy is
+    /// [`crate::energy::of_segment`]'s; the ABS's place is the nearest one.
+    #[inline]
+    pub(super) fn fly_to(&mut self, sc: &Scenario, at: &[[f64; 3]]) {
+        if !self.off_grid {
+            // From where the moves so far left each ABS.
+            for j in 0..sc.num_abs {
+                self.at[j] = sc.grid.position(self.cell[j]);
+            }
+        }
+        self.off_grid = true;
+        for j in 0..sc.num_abs {
+            self.out.acted[j] = !self.landed[j];
+            if self.landed[j] {
+                self.out.energy_j[j] = 0.0;
+                continue;
+            }
+            self.abs_steps += 1;
+            let e = crate::energy::of_segment(&*sc.propulsion, self.at[j], at[j], sc.step_s);
+            self.out.energy_j[j] = e;
+            self.spent_j[j] += e;
+            self.out.spent_j[j] = self.spent_j[j];
+            self.came_at[j] = self.at[j];
+            self.at[j] = at[j];
+            self.cell[j] = sc.grid.nearest_place(at[j]);
+            if super::landed_at(at[j], sc.grid.position(sc.end[j])) {
+                self.at[j] = sc.grid.position(sc.end[j]);
+                self.cell[j] = sc.end[j];
                 self.landed[j] = true;
             }
         }
@@ -289,7 +342,11 @@ impl State {
             self.out.reward[j] = if self.landed[j] {
                 0.0
             } else {
-                let d2 = sc.distance2(self.cell[j], sc.end[j]);
+                let d2 = if self.off_grid {
+                    sc.distance2_to(self.at[j], sc.end[j])
+                } else {
+                    sc.distance2(self.cell[j], sc.end[j])
+                };
                 self.weights.reward(self.weights.f1(&self.out.rate, harm, j), d2, self.out.collided[j])
                     - self.weights.beta_energy * self.out.energy_j[j] * 1e-3
             };
@@ -600,8 +657,17 @@ impl State {
     /// F3 of ABS j: another flying ABS closer than d_min after the move,
     /// or, with several speeds, another that moved this step holding the
     /// same place at a sub-instant of the step ([`crate::geometry::Grid::cross`]).
+    /// Off the grid: another ABS that flew in this step came closer than
+    /// d_min at some instant of it, both flying straight at constant speed.
     #[inline]
     pub(super) fn collides(&self, sc: &Scenario, j: usize) -> bool {
+        if self.off_grid {
+            return (0..sc.num_abs).any(|o| {
+                o != j
+                    && self.out.acted[o]
+                    && closest2(self.came_at[j], self.at[j], self.came_at[o], self.at[o]) < sc.d_min2_m2
+            });
+        }
         (0..sc.num_abs).any(|o| {
             o != j
                 && ((!self.landed[o] && sc.grid.distance2_m(self.cell[j], self.cell[o]) < sc.d_min2_m2)
@@ -609,6 +675,27 @@ impl State {
                         && sc.grid.cross(self.came_from[j], self.moved[j], self.came_from[o], self.moved[o])))
         })
     }
+}
+
+/// How near its final place's centre a position off the grid lands, m.
+pub const LAND_M: f64 = 1e-3;
+
+/// The squared distance between two positions, m^2.
+#[inline]
+pub(crate) fn distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+}
+
+/// The least squared distance, m^2, between two ABSs flying straight at
+/// constant speed over one step, one from `a0` to `a1`, the other from `b0`
+/// to `b1` (their difference w(s) = w0 + s dw, s in [0, 1]).
+#[inline]
+pub(crate) fn closest2(a0: [f64; 3], a1: [f64; 3], b0: [f64; 3], b1: [f64; 3]) -> f64 {
+    let w0: [f64; 3] = std::array::from_fn(|i| a0[i] - b0[i]);
+    let dw: [f64; 3] = std::array::from_fn(|i| (a1[i] - a0[i]) - (b1[i] - b0[i]));
+    let dd = dw.iter().map(|v| v * v).sum::<f64>();
+    let s = if dd > 0.0 { (-(0..3).map(|i| w0[i] * dw[i]).sum::<f64>() / dd).clamp(0.0, 1.0) } else { 0.0 };
+    (0..3).map(|i| (w0[i] + s * dw[i]).powi(2)).sum()
 }
 
 /// The users' positions after step `t`: this flight's paths when they

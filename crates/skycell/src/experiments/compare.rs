@@ -54,7 +54,8 @@ pub struct MethodRow {
     /// reference row, on the same draws (sum-rate objective only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gap_ci95_pct: Option<f64>,
-    /// Per ABS, the first evaluation flight as `[x_m, y_m]` cell centres.
+    /// Per ABS, the first evaluation flight as `[x_m, y_m]` points (cell
+    /// centres, or positions off the grid).
     pub trajectories: Vec<Vec<[f64; 2]>>,
     /// With several altitude levels: per ABS, the height of each point of
     /// `trajectories`, m (empty with one level).
@@ -70,6 +71,11 @@ pub struct MethodRow {
     /// compare.json).
     #[serde(skip)]
     pub per_flight: Vec<super::flights::FlightValues>,
+    /// A method that flies off the grid: every evaluation flight's
+    /// positions (`positions.csv`; `flight_paths` is then empty). Empty for
+    /// a grid method.
+    #[serde(skip)]
+    pub off_grid: Vec<crate::trajectory::Trajectory>,
 }
 
 /// `compare.json`.
@@ -100,6 +106,9 @@ pub struct Comparison {
     /// objective`; absent: the sum-rate).
     #[serde(default = "sum_rate", skip_serializing_if = "Measure::is_sum_rate")]
     pub objective: Measure,
+    /// The `sca` planner's iterations, if it ran.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sca: Option<crate::planning::sca::ScaReport>,
 }
 
 fn sum_rate() -> Measure {
@@ -149,7 +158,30 @@ impl SeedSpread {
 
 /// `policy` flown over `flights` evaluation flights: its row.
 pub(crate) fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: usize, plan_wall_s: f64) -> MethodRow {
-    let (e, all): (Evaluation, _) = training::evaluate(sc, policy, flights);
+    let (e, all) = training::evaluate(sc, policy, flights);
+    row_of(sc, name, e, all, plan_wall_s)
+}
+
+/// The trajectories `trs` (one per evaluation flight, checked) flown off
+/// the grid: their row.
+pub fn row_along(
+    sc: &Arc<Scenario>,
+    name: &str,
+    trs: Vec<crate::trajectory::Trajectory>,
+    plan_wall_s: f64,
+) -> MethodRow {
+    let (e, all) = training::evaluate_along(sc, &trs);
+    let mut r = row_of(sc, name, e, all, plan_wall_s);
+    r.trajectories = trs[0].abs.iter().map(|p| p.iter().map(|q| [q[0], q[1]]).collect()).collect();
+    if sc.grid.levels() > 1 {
+        r.heights_m = trs[0].abs.iter().map(|p| p.iter().map(|q| q[2]).collect()).collect();
+    }
+    r.flight_paths = Vec::new();
+    r.off_grid = trs;
+    r
+}
+
+fn row_of(sc: &Arc<Scenario>, name: &str, e: Evaluation, all: Vec<training::Flight>, plan_wall_s: f64) -> MethodRow {
     MethodRow {
         name: name.into(),
         avg_sum_rate: e.avg_sum_rate,
@@ -166,6 +198,7 @@ pub(crate) fn row(sc: &Arc<Scenario>, name: &str, policy: &dyn Policy, flights: 
         heights_m: crate::report::path_heights(sc, &all[0].path),
         plan_wall_s,
         flight_paths: all.into_iter().map(|f| f.path).collect(),
+        off_grid: Vec::new(),
     }
 }
 
@@ -180,7 +213,7 @@ pub fn compare(
     learned: Option<(&[QTable], f64)>,
 ) -> Comparison {
     let mut rows = Vec::new();
-    let (mut optimum, mut clairvoyant) = (None, None);
+    let (mut optimum, mut clairvoyant, mut sca) = (None, None, None);
     let mut oracle = Oracle::new(sc, samples);
     for planner in planners {
         let start = Instant::now();
@@ -189,7 +222,13 @@ pub fn compare(
         let mut ctx = Context { sc, oracle: &mut oracle, samples, learned, known_optimum };
         let planned = planner.plan(&mut ctx);
         let wall = planned.wall_s.unwrap_or_else(|| start.elapsed().as_secs_f64());
-        rows.push(row(sc, planner.name(), planned.policy.as_ref(), flights, wall));
+        rows.push(match planned.flown {
+            Some(tr) => row_along(sc, planner.name(), vec![tr; flights], wall),
+            None => row(sc, planner.name(), planned.policy.as_ref(), flights, wall),
+        });
+        if planned.sca.is_some() {
+            sca = planned.sca;
+        }
         match planner.role() {
             Role::Reference => optimum = planned.optimum,
             Role::MovingReference => clairvoyant = planned.optimum,
@@ -206,6 +245,7 @@ pub fn compare(
         learner_seeds: None,
         channel: channel_label(&sc.config.channel),
         objective: sc.objective.clone(),
+        sca,
     };
     set_gaps(&mut c);
     c

@@ -82,11 +82,23 @@ impl Planner for ClairvoyantPlanner {
             )
         };
         if flights.len() == 1 {
-            return Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info) };
+            return Planned {
+                policy: Box::new(opt.plan),
+                wall_s: Some(wall_s),
+                optimum: Some(info),
+                flown: None,
+                sca: None,
+            };
         }
         plans.push(opt.plan);
         info.paths = Vec::new();
-        Planned { policy: Box::new(PerFlight(plans)), wall_s: Some(wall_s), optimum: Some(info) }
+        Planned {
+            policy: Box::new(PerFlight(plans)),
+            wall_s: Some(wall_s),
+            optimum: Some(info),
+            flown: None,
+            sca: None,
+        }
     }
 }
 

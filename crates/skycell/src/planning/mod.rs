@@ -32,6 +32,7 @@ pub mod mpc;
 pub mod optimum;
 pub mod qlearning;
 pub mod random;
+pub mod sca;
 pub mod selfish;
 pub mod stale;
 
@@ -69,6 +70,7 @@ pub static PLANNERS: Registry<dyn Planner> = Registry::new(
         &mpc::PERFECT,
         &mpc::JOINT_PERFECT,
         &selfish::SelfishPlanner,
+        &sca::ScaPlanner,
     ],
 );
 
@@ -210,6 +212,12 @@ pub trait Planner: Sync + Send {
         let _ = c;
         crate::memory::Estimate::default()
     }
+    /// Whether the planner applies to the scenario, else why not (checked
+    /// by `skycell compare` before anything runs; `plan` may assume it).
+    fn applies(&self, sc: &Scenario) -> Result<(), String> {
+        let _ = sc;
+        Ok(())
+    }
     /// Plans for `ctx.sc`. The returned policy may borrow the scenario and
     /// the context's learned tables.
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a>;
@@ -241,12 +249,17 @@ pub struct Planned<'a> {
     pub wall_s: Option<f64>,
     /// The optimum's report on itself (only the optimum gives one).
     pub optimum: Option<OptimumInfo>,
+    /// A method that flies off the grid: its positions, flown on every
+    /// evaluation flight instead of `policy`.
+    pub flown: Option<crate::trajectory::Trajectory>,
+    /// The `sca` planner's report on its iterations.
+    pub sca: Option<sca::ScaReport>,
 }
 
 impl<'a> Planned<'a> {
     /// A policy with nothing more to report.
     pub fn policy(policy: impl Policy + 'a) -> Self {
-        Self { policy: Box::new(policy), wall_s: None, optimum: None }
+        Self { policy: Box::new(policy), wall_s: None, optimum: None, flown: None, sca: None }
     }
 }
 
@@ -316,6 +329,13 @@ impl Oracle {
     pub fn rates_at(&mut self, cells: &[usize], landed: &[bool], t: usize) -> &[f64] {
         self.capped += self.env.expected_rates(cells, landed, t, &self.fades, &mut self.out);
         &self.out
+    }
+
+    /// Expected total sum-rate with the ABSs at positions `at` off the grid
+    /// ([x, y, h] m; [`Environment::expected_rates_at`]) after step `t`.
+    pub fn sum_rate_at_positions(&mut self, at: &[[f64; 3]], landed: &[bool], t: usize) -> f64 {
+        self.capped += self.env.expected_rates_at(at, landed, t, &self.fades, &mut self.out);
+        self.out.iter().sum()
     }
 
     /// Expected total sum-rate at `cells`.

@@ -182,9 +182,9 @@ impl Planner for MpcPlanner {
         let wall_s = Some(start.elapsed().as_secs_f64());
         if plans.len() == 1 {
             let plan = plans.into_iter().next().expect("one flight");
-            return Planned { policy: Box::new(plan), wall_s, optimum: None };
+            return Planned { policy: Box::new(plan), wall_s, optimum: None, flown: None, sca: None };
         }
-        Planned { policy: Box::new(PerFlight(plans)), wall_s, optimum: None }
+        Planned { policy: Box::new(PerFlight(plans)), wall_s, optimum: None, flown: None, sca: None }
     }
 }
 

@@ -40,6 +40,12 @@ impl Planner for SelfishPlanner {
                 eq = other;
             }
         }
-        Planned { policy: Box::new(eq.plan), wall_s: Some(start.elapsed().as_secs_f64()), optimum: None }
+        Planned {
+            policy: Box::new(eq.plan),
+            wall_s: Some(start.elapsed().as_secs_f64()),
+            optimum: None,
+            flown: None,
+            sca: None,
+        }
     }
 }

@@ -32,6 +32,12 @@ impl Planner for StalePlanner {
         let start = std::time::Instant::now();
         // The planners' oracle is frozen at t = 0, whatever the mobility.
         let opt = optimum(ctx.sc, ctx.samples);
-        Planned { policy: Box::new(opt.plan), wall_s: Some(start.elapsed().as_secs_f64()), optimum: None }
+        Planned {
+            policy: Box::new(opt.plan),
+            wall_s: Some(start.elapsed().as_secs_f64()),
+            optimum: None,
+            flown: None,
+            sca: None,
+        }
     }
 }

@@ -287,6 +287,30 @@ impl Scenario {
         self.config.state_space()
     }
 
+    /// The squared distance from a position off the grid ([x, y, h] m) to
+    /// place `b` in the configured unit of F2: in cells, the offsets in cell
+    /// sides (and in level gaps, linear between the levels' heights); a
+    /// place's centre gives [`Scenario::distance2`]'s value.
+    pub fn distance2_to(&self, pos: [f64; 3], b: usize) -> f64 {
+        let g = &self.grid;
+        if let Some(a) = g.place_at(pos) {
+            return self.distance2(a, b);
+        }
+        let [bx, by, bh] = g.position(b);
+        let (dx, dy) = (pos[0] - bx, pos[1] - by);
+        match self.config.reward.distance_unit {
+            DistanceUnit::Cell => {
+                let dl = if g.levels() > 1 { level_of(&g.heights_m, pos[2]) - g.level(b) as f64 } else { 0.0 };
+                (dx / g.dx).powi(2) + (dy / g.dy).powi(2) + dl * dl
+            }
+            DistanceUnit::M | DistanceUnit::Km => {
+                let dh = if g.levels() > 1 { pos[2] - bh } else { 0.0 };
+                let m2 = dx * dx + dy * dy + dh * dh;
+                if self.config.reward.distance_unit == DistanceUnit::Km { m2 * 1e-6 } else { m2 }
+            }
+        }
+    }
+
     /// The squared distance between two cells in the configured unit of F2.
     #[inline]
     pub fn distance2(&self, a: usize, b: usize) -> f64 {
@@ -295,5 +319,16 @@ impl Scenario {
             DistanceUnit::M => self.grid.distance2_m(a, b),
             DistanceUnit::Km => self.grid.distance2_m(a, b) * 1e-6,
         }
+    }
+}
+
+/// A height's level index, fractional: linear between the levels' heights
+/// (ascending), clamped to the first and last.
+fn level_of(heights_m: &[f64], h: f64) -> f64 {
+    let last = heights_m.len() - 1;
+    match heights_m.iter().position(|&x| x >= h) {
+        None => last as f64,
+        Some(0) => 0.0,
+        Some(i) => (i - 1) as f64 + (h - heights_m[i - 1]) / (heights_m[i] - heights_m[i - 1]),
     }
 }

@@ -602,6 +602,11 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     if c.eval.flights == 0 {
         return Err(ConfigError::invalid("[eval] flights", 0, "must be >= 1"));
     }
+    if !(1..=1000).contains(&c.eval.sca_iterations) {
+        return Err(ConfigError::invalid("[eval] sca_iterations", c.eval.sca_iterations, "must be in 1..=1000"));
+    }
+    positive("[eval] sca_trust_m", c.eval.sca_trust_m)?;
+    in_range("[eval] sca_trust_m", c.eval.sca_trust_m, 0.0, 1000.0, "m")?;
     Ok(())
 }
 

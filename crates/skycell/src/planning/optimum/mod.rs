@@ -357,7 +357,7 @@ impl Planner for KnownOptimum {
     fn plan<'a>(&self, ctx: &mut Context<'a>) -> Planned<'a> {
         let plan = Plan { paths: self.0.paths.clone(), grid: ctx.sc.grid.clone() };
         let info = OptimumInfo { from_cache: true, ..self.0.clone() };
-        Planned { policy: Box::new(plan), wall_s: Some(info.wall_s), optimum: Some(info) }
+        Planned { policy: Box::new(plan), wall_s: Some(info.wall_s), optimum: Some(info), flown: None, sca: None }
     }
 }
 
@@ -393,7 +393,7 @@ impl Planner for OptimumPlanner {
         let opt = optimum(ctx.sc, ctx.samples);
         let wall_s = start.elapsed().as_secs_f64();
         let info = OptimumInfo::of(ctx.sc, &opt, wall_s);
-        Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info) }
+        Planned { policy: Box::new(opt.plan), wall_s: Some(wall_s), optimum: Some(info), flown: None, sca: None }
     }
 }
 
