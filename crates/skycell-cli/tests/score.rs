@@ -123,3 +123,49 @@ fn bad_moves_are_refused_by_flight_step_and_abs_and_write_nothing() {
     assert!(first_line(&r.get_output().stderr).contains("expected (flights, steps, ABSs)"));
     assert!(!out.exists());
 }
+
+#[test]
+fn sca_s_positions_scored_give_its_row_and_bad_positions_are_refused() {
+    let (cfg, cmp) = compare_tiny("score-sca", TINY, "4", "optimum,sca");
+    let c = read_json(&cmp.join("compare.json"));
+    assert_eq!(c["sca"]["chosen"].as_str().map(|s| s == "optimum" || s == "direct"), Some(true));
+    let positions = cmp.join("positions.csv");
+    let text = std::fs::read_to_string(&positions).unwrap();
+    assert!(text.starts_with("method,flight,step,abs,x_m,y_m,h_m\nsca,0,0,0,50,50,100\n"), "{text}");
+    let out = cmp.join("../scored-sca");
+    score(&cfg, &["--positions", &positions.display().to_string(), "--name", "mine"], &out).success();
+    let s = read_json(&out.join("compare.json"));
+    for key in ["avg_sum_rate", "reward", "energy_kj", "arrival_rate", "collisions", "gap_to_optimum_pct"] {
+        assert_eq!(row(&s, "mine")[key], row(&c, "sca")[key], "{key}");
+    }
+    assert!(std::fs::read_to_string(out.join("positions.csv")).unwrap().contains("\nmine,0,1,0,"));
+    // A step faster than the speed limit (10 m/s x 10 s = 100 m): refused,
+    // nothing written.
+    let fast = text.replacen("\nsca,0,1,0,", "\nsca,0,1,0,1", 1);
+    let file = cmp.join("../fast.csv");
+    std::fs::write(&file, fast).unwrap();
+    let out = cmp.join("../fast-out");
+    let r = score(&cfg, &["--positions", &file.display().to_string()], &out).code(2);
+    let err = first_line(&r.get_output().stderr);
+    assert!(err.contains("flight 0, step 1, ABS 0") && err.contains("faster than the speed limit 10 m/s"), "{err}");
+    assert!(!out.exists());
+    // sca where it does not apply: refused by the method's name.
+    let r = skycell()
+        .args([
+            "compare",
+            "--quiet",
+            "--no-replay",
+            "--methods",
+            "sca",
+            "--set",
+            "users.mobility=random-walk",
+            "--config",
+        ])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(cmp.join("../moving-out"))
+        .assert()
+        .code(2);
+    let err = first_line(&r.get_output().stderr);
+    assert!(err.contains("`--methods sca`: sca plans for users who stand still"), "{err}");
+}

@@ -401,26 +401,36 @@ pub fn fly(sc: &Arc<Scenario>, policy: &dyn Policy, f: u64) -> Flight {
 /// that a grid flight given as its places' centres gives its values.
 /// `Flight::path` holds the places nearest the positions.
 pub fn fly_along(sc: &Arc<Scenario>, tr: &crate::trajectory::Trajectory, f: u64) -> Flight {
-    record(sc, |watch| {
-        let mut fading = FadingRng::for_stream(sc.config.seed, Stream::EvalFading, &[f]);
-        let mut env = Environment::for_flight(sc, crate::mobility::FlightOf::Eval(f));
-        let mut at: Vec<[f64; 3]> = tr.abs.iter().map(|p| p[0]).collect();
-        watch(&env, None);
-        loop {
-            let t = env.t() + 1;
-            for (j, a) in at.iter_mut().enumerate() {
-                if !env.landed()[j] {
-                    *a = tr.abs[j][t];
-                }
-            }
-            env.step_to(&at, &mut fading);
-            let out = env.last_outcome();
-            watch(&env, Some(out));
-            if out.done {
-                break env;
+    record(sc, |watch| fly_along_watched(sc, tr, f, watch))
+}
+
+/// [`fly_along`], calling `watch` with the environment before the first
+/// step and after every step (with that step's outcome); returns the
+/// environment at the end.
+pub fn fly_along_watched(
+    sc: &Arc<Scenario>,
+    tr: &crate::trajectory::Trajectory,
+    f: u64,
+    mut watch: impl FnMut(&Environment, Option<&StepOutcome>),
+) -> Environment {
+    let mut fading = FadingRng::for_stream(sc.config.seed, Stream::EvalFading, &[f]);
+    let mut env = Environment::for_flight(sc, crate::mobility::FlightOf::Eval(f));
+    let mut at: Vec<[f64; 3]> = tr.abs.iter().map(|p| p[0]).collect();
+    watch(&env, None);
+    loop {
+        let t = env.t() + 1;
+        for (j, a) in at.iter_mut().enumerate() {
+            if !env.landed()[j] {
+                *a = tr.abs[j][t];
             }
         }
-    })
+        env.step_to(&at, &mut fading);
+        let out = env.last_outcome();
+        watch(&env, Some(out));
+        if out.done {
+            return env;
+        }
+    }
 }
 
 /// The values of one flight that `run` flies, calling its watcher before

@@ -68,10 +68,6 @@ impl Trajectory {
     /// the flight in the error.
     pub fn check(&self, sc: &Scenario, flight: usize) -> Result<(), TrajectoryError> {
         let g = sc.grid();
-        let [x0, x1, y0, y1] = g.bounds();
-        let (h0, h1) = (g.heights_m[0], *g.heights_m.last().expect("a level"));
-        let (v_max, climb) = (speed_limit_mps(sc), climb_limit_m(sc));
-        let reach = v_max * sc.step_s() * (1.0 + SLACK);
         if self.abs.len() != sc.num_abs() {
             return Err(refuse(
                 format!("flight {flight}"),
@@ -88,52 +84,8 @@ impl Trajectory {
                 }
                 _ => {}
             }
-            for (t, &p) in pos.iter().enumerate() {
-                let tol = |span: f64| span * SLACK;
-                if !p.iter().all(|v| v.is_finite()) {
-                    return Err(refuse(at(t), format!("{p:?} is not a position")));
-                }
-                if p[0] < x0 - tol(x1 - x0)
-                    || p[0] > x1 + tol(x1 - x0)
-                    || p[1] < y0 - tol(y1 - y0)
-                    || p[1] > y1 + tol(y1 - y0)
-                {
-                    return Err(refuse(
-                        at(t),
-                        format!("({}, {}) m is outside the area [{x0}, {x1}] x [{y0}, {y1}] m", p[0], p[1]),
-                    ));
-                }
-                if p[2] < h0 - tol(h0) || p[2] > h1 + tol(h1) {
-                    let allowed =
-                        if g.levels() > 1 { format!("[{h0}, {h1}] m") } else { format!("{h0} m (one level)") };
-                    return Err(refuse(at(t), format!("height {} m outside {allowed}", p[2])));
-                }
-                if t == 0 {
-                    continue;
-                }
-                let q = pos[t - 1];
-                if crate::environment::landed_at(q, end) {
-                    return Err(refuse(at(t), format!("a position after the ABS landed at step {}", t - 1)));
-                }
-                let flat = (p[0] - q[0]).hypot(p[1] - q[1]);
-                if flat > reach {
-                    return Err(refuse(
-                        at(t),
-                        format!(
-                            "{flat} m from step {}: faster than the speed limit {v_max} m/s ({} m in a step of {} s)",
-                            t - 1,
-                            v_max * sc.step_s(),
-                            sc.step_s()
-                        ),
-                    ));
-                }
-                let dh = (p[2] - q[2]).abs();
-                if dh > climb * (1.0 + SLACK) + tol(h1) {
-                    return Err(refuse(
-                        at(t),
-                        format!("climbs {dh} m from step {}: more than `[abs] climb_mps` x dt = {climb} m", t - 1),
-                    ));
-                }
+            for t in 0..pos.len() {
+                check_step(sc, pos, t, end).map_err(|rule| refuse(at(t), rule))?;
             }
             let last = *pos.last().expect("a start");
             let steps = pos.len() - 1;
@@ -149,6 +101,49 @@ impl Trajectory {
         }
         Ok(())
     }
+}
+
+/// Whether position `t` of one ABS's positions `pos` keeps the area, the
+/// heights, the landing and the limits of the step before it, else why not.
+fn check_step(sc: &Scenario, pos: &[[f64; 3]], t: usize, end: [f64; 3]) -> Result<(), String> {
+    let g = sc.grid();
+    let [x0, x1, y0, y1] = g.bounds();
+    let (h0, h1) = (g.heights_m[0], *g.heights_m.last().expect("a level"));
+    let (v_max, climb) = (speed_limit_mps(sc), climb_limit_m(sc));
+    let tol = |span: f64| span * SLACK;
+    let p = pos[t];
+    if !p.iter().all(|v| v.is_finite()) {
+        return Err(format!("{p:?} is not a position"));
+    }
+    let (sx, sy) = (tol(x1 - x0), tol(y1 - y0));
+    if p[0] < x0 - sx || p[0] > x1 + sx || p[1] < y0 - sy || p[1] > y1 + sy {
+        return Err(format!("({}, {}) m is outside the area [{x0}, {x1}] x [{y0}, {y1}] m", p[0], p[1]));
+    }
+    if p[2] < h0 - tol(h0) || p[2] > h1 + tol(h1) {
+        let allowed = if g.levels() > 1 { format!("[{h0}, {h1}] m") } else { format!("{h0} m (one level)") };
+        return Err(format!("height {} m outside {allowed}", p[2]));
+    }
+    if t == 0 {
+        return Ok(());
+    }
+    let q = pos[t - 1];
+    if crate::environment::landed_at(q, end) {
+        return Err(format!("a position after the ABS landed at step {}", t - 1));
+    }
+    let flat = (p[0] - q[0]).hypot(p[1] - q[1]);
+    if flat > v_max * sc.step_s() * (1.0 + SLACK) {
+        return Err(format!(
+            "{flat} m from step {}: faster than the speed limit {v_max} m/s ({} m in a step of {} s)",
+            t - 1,
+            v_max * sc.step_s(),
+            sc.step_s()
+        ));
+    }
+    let dh = (p[2] - q[2]).abs();
+    if dh > climb * (1.0 + SLACK) + tol(h1) {
+        return Err(format!("climbs {dh} m from step {}: more than `[abs] climb_mps` x dt = {climb} m", t - 1));
+    }
+    Ok(())
 }
 
 /// One position of one ABS after one step (`positions.csv`).

@@ -69,6 +69,28 @@ pub(crate) fn of_comparison(sc: &Arc<Scenario>, cmp: &Comparison, flight: u64) -
                 sc.num_abs()
             )));
         }
+        // A method off the grid: its positions (in-process), else flight
+        // 0's points when they are not a grid flight (from compare.json).
+        let off = m.off_grid.get(flight as usize).cloned().or_else(|| {
+            let tr = skycell::trajectory::Trajectory {
+                abs: m
+                    .trajectories
+                    .iter()
+                    .enumerate()
+                    .map(|(j, p)| {
+                        let h = |t: usize| m.heights_m.get(j).and_then(|h| h.get(t)).copied();
+                        let level0 = sc.grid().heights_m[0];
+                        p.iter().enumerate().map(|(t, q)| [q[0], q[1], h(t).unwrap_or(level0)]).collect()
+                    })
+                    .collect(),
+            };
+            let on_grid = tr.abs.iter().all(|p| p.iter().all(|&q| sc.grid().place_at(q).is_some()));
+            (!on_grid && tr.check(sc, 0).is_ok()).then_some(tr)
+        });
+        if let Some(tr) = off {
+            r.runs.push(replay::record_along(sc, &m.name, &tr, flight));
+            continue;
+        }
         let paths: Vec<Vec<usize>> = m
             .trajectories
             .iter()

@@ -411,6 +411,10 @@ pub fn markdown(c: &Comparison) -> String {
         s.push('\n');
         s.push_str(&spread.line(c.flights));
     }
+    if let Some(sca) = &c.sca {
+        s.push('\n');
+        s.push_str(&sca.line());
+    }
     s
 }
 

@@ -81,6 +81,34 @@ pub struct ScaReport {
     pub samples: usize,
 }
 
+impl ScaReport {
+    /// The sentence under compare's table: each start's objective at the
+    /// start and at the end, its steps and time, and which is flown.
+    pub fn line(&self) -> String {
+        let runs: Vec<String> = self
+            .runs
+            .iter()
+            .map(|r| match (&r.skipped, r.objective.first(), r.objective.last()) {
+                (Some(why), _, _) => format!("from `{}`: not run, {why}", r.start),
+                (None, Some(a), Some(b)) => format!(
+                    "from `{}` {a:.3} to {b:.3} bit/s/Hz in {} steps taken of {} subproblems ({:.1} s)",
+                    r.start,
+                    r.objective.len() - 1,
+                    r.iterations,
+                    r.wall_s
+                ),
+                _ => format!("from `{}`: no value", r.start),
+            })
+            .collect();
+        format!(
+            "`sca`: the planners' objective (expected rates over {} planner fading samples) {}; the flight from `{}` is flown. Each run climbs that objective off the grid and stops at a stationary point or after `[eval] sca_iterations` subproblems: not a proven optimum, and the grid optimum's certified bound is not proven for flights off the grid.\n",
+            self.samples,
+            runs.join("; "),
+            self.chosen
+        )
+    }
+}
+
 /// Whether `sca` applies to the scenario, else why not.
 pub fn applies(sc: &Scenario) -> Result<(), String> {
     let c = sc.config();
@@ -405,44 +433,7 @@ fn subproblem(
             }
         }
     }
-    // The collision distance at every instant and midpoint where both fly.
-    let pos = |j: usize, t: usize| tr.abs[j][t.min(tr.abs[j].len() - 1)];
-    let horizon = d_keep + 4.0 * trust * std::f64::consts::SQRT_2;
-    for j in 0..j_n {
-        for o in j + 1..j_n {
-            let last = (tr.abs[j].len() - 1).min(tr.abs[o].len() - 1);
-            for t in 1..=last {
-                // Instant t (weights on (t, t)), midpoint of step t (halves on t - 1 and t).
-                for (w, ts) in [(1.0, [t, t]), (0.5, [t - 1, t])] {
-                    let (pj, po) = if ts[0] == ts[1] {
-                        (pos(j, t), pos(o, t))
-                    } else {
-                        let mid = |a: [f64; 3], b: [f64; 3]| std::array::from_fn(|i| 0.5 * (a[i] + b[i]));
-                        (mid(pos(j, t - 1), pos(j, t)), mid(pos(o, t - 1), pos(o, t)))
-                    };
-                    let d0 = [pj[0] - po[0], pj[1] - po[1]];
-                    let r2 = d_keep * d_keep - (pj[2] - po[2]).powi(2);
-                    let n0 = d0[0].hypot(d0[1]);
-                    if r2 <= 0.0 || n0 > horizon {
-                        continue;
-                    }
-                    // 2 d0 . (d_j - d_o) >= r^2 - |d0|^2, as b - A d >= 0.
-                    let mut terms = Vec::with_capacity(8);
-                    let ts: &[usize] = if ts[0] == ts[1] { &ts[..1] } else { &ts };
-                    for &s in ts {
-                        for k in 0..2 {
-                            terms.push((layout.col(j, s).map(|c| c + k), -2.0 * w * d0[k]));
-                            terms.push((layout.col(o, s).map(|c| c + k), 2.0 * w * d0[k]));
-                        }
-                    }
-                    if terms.iter().all(|(c, _)| c.is_none()) {
-                        continue;
-                    }
-                    lin.push(&terms, n0 * n0 - r2);
-                }
-            }
-        }
-    }
+    collision_rows(sc, tr, layout, trust, d_keep, &mut lin);
     let n_lin = lin.b.len();
     // The speed cones: (reach, q(t) - q(t - 1)) in the second-order cone.
     let mut rows = lin;
@@ -472,6 +463,49 @@ fn subproblem(
     solver.solve();
     matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved)
         .then(|| solver.solution.x.clone())
+}
+
+/// The linearised collision distance at every step's instant and
+/// midpoint where two ABSs both fly and may come within `d_keep` of each
+/// other in this trust region, as rows of `lin`.
+fn collision_rows(sc: &Scenario, tr: &Trajectory, layout: &Layout, trust: f64, d_keep: f64, lin: &mut Rows) {
+    let j_n = sc.num_abs();
+    let pos = |j: usize, t: usize| tr.abs[j][t.min(tr.abs[j].len() - 1)];
+    let mid = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| 0.5 * (a[i] + b[i])) };
+    let horizon = d_keep + 4.0 * trust * std::f64::consts::SQRT_2;
+    let pairs = (0..j_n).flat_map(|j| (j + 1..j_n).map(move |o| (j, o)));
+    for (j, o) in pairs {
+        let last = (tr.abs[j].len() - 1).min(tr.abs[o].len() - 1);
+        for t in 1..=last {
+            // Instant t (weight 1 on t), midpoint of step t (halves on t - 1 and t).
+            let at_t: (f64, &[usize], [f64; 3], [f64; 3]) = (1.0, &[t], pos(j, t), pos(o, t));
+            let halves = [t - 1, t];
+            let mid_t = (0.5, &halves[..], mid(pos(j, t - 1), pos(j, t)), mid(pos(o, t - 1), pos(o, t)));
+            for (w, ts, pj, po) in [at_t, mid_t] {
+                let d0 = [pj[0] - po[0], pj[1] - po[1]];
+                let r2 = d_keep * d_keep - (pj[2] - po[2]).powi(2);
+                let n0 = d0[0].hypot(d0[1]);
+                if r2 <= 0.0 || n0 > horizon {
+                    continue;
+                }
+                // 2 d0 . (d_j - d_o) >= r^2 - |d0|^2, as b - A d >= 0.
+                let terms: Vec<(Option<usize>, f64)> = ts
+                    .iter()
+                    .flat_map(|&s| {
+                        (0..2).flat_map(move |k| {
+                            [
+                                (layout.col(j, s).map(|c| c + k), -2.0 * w * d0[k]),
+                                (layout.col(o, s).map(|c| c + k), 2.0 * w * d0[k]),
+                            ]
+                        })
+                    })
+                    .collect();
+                if terms.iter().any(|(c, _)| c.is_some()) {
+                    lin.push(&terms, n0 * n0 - r2);
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

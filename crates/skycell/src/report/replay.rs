@@ -202,7 +202,7 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
     }
     Frame {
         step: env.t(),
-        pos: env.cells().iter().map(|&c| sc.grid.centre(c)).collect(),
+        pos: (0..sc.num_abs).map(|j| env.position(j)).map(|p| [p[0], p[1]]).collect(),
         landed: env.landed().to_vec(),
         collided: collided.to_vec(),
         rate: rate.to_vec(),
@@ -221,7 +221,7 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
             }
             owner
         }),
-        height_m: (sc.grid.levels() > 1).then(|| env.cells().iter().map(|&c| sc.grid.height_m(c)).collect()),
+        height_m: (sc.grid.levels() > 1).then(|| (0..sc.num_abs).map(|j| env.position(j)[2]).collect()),
         battery_j: sc.energy.battery_j.map(|b| env.spent_j().iter().map(|&e| b - e).collect()),
     }
 }
@@ -229,10 +229,26 @@ fn frame(env: &Environment, rate: &[f64], reward: &[f64], collided: &[bool]) -> 
 /// Flies `policy` on evaluation flight `f`'s random streams (those of
 /// [`crate::training::fly`]) and records every step.
 pub fn record(sc: &Arc<Scenario>, method: &str, policy: &dyn Policy, f: u64) -> Run {
+    recorded(sc, method, |watch| drop(crate::training::fly_watched(sc, policy, f, watch)))
+}
+
+/// [`record`] of a flight off the grid, its positions `tr` (checked),
+/// flown by [`crate::training::fly_along`].
+pub fn record_along(sc: &Arc<Scenario>, method: &str, tr: &crate::trajectory::Trajectory, f: u64) -> Run {
+    recorded(sc, method, |watch| drop(crate::training::fly_along_watched(sc, tr, f, watch)))
+}
+
+/// The frames of the flight `fly` makes, calling its watcher before the
+/// first step and after every step.
+fn recorded(
+    sc: &Arc<Scenario>,
+    method: &str,
+    fly: impl FnOnce(&mut dyn FnMut(&Environment, Option<&crate::environment::StepOutcome>)),
+) -> Run {
     let j_abs = sc.num_abs;
     let mut frames = Vec::with_capacity(sc.steps + 1);
     let mut total = 0.0;
-    crate::training::fly_watched(sc, policy, f, |env, out| match out {
+    fly(&mut |env, out| match out {
         None => frames.push(frame(env, &vec![0.0; j_abs], &vec![0.0; j_abs], &vec![false; j_abs])),
         Some(out) => {
             // In fly's order: ABS by ABS, step by step (the same bits).
