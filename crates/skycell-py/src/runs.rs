@@ -46,7 +46,8 @@ pub(crate) fn train(py: Python<'_>, config_text: &str, overrides: Vec<String>, n
 }
 
 /// `skycell score`: the moves of `actions_csv` (`flight,step,abs,action`,
-/// every evaluation flight) flown by compare's evaluator, beside the
+/// every evaluation flight; or positions `flight,step,abs,x_m,y_m,h_m`,
+/// flights off the grid) flown by compare's evaluator, beside the
 /// reference (with `reference`); returns compare.json as text, the scored
 /// row first.
 #[pyfunction]
@@ -66,9 +67,25 @@ pub(crate) fn score(
         return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
     }
     let flights = sc.config().eval.flights;
-    let paths = score::read_csv(actions_csv.as_bytes(), &sc, flights, None).map_err(value_error)?;
+    // Positions (flights off the grid) or moves, by the header.
+    let off_grid = if skycell::trajectory::is_positions_csv(actions_csv.as_bytes()) {
+        let mut methods = skycell::trajectory::read_csv(actions_csv.as_bytes(), &sc, flights).map_err(value_error)?;
+        if methods.len() != 1 {
+            return Err(value_error(format!("positions of {} methods: give one", methods.len())));
+        }
+        Some(methods.remove(0).1)
+    } else {
+        None
+    };
+    let paths = match off_grid {
+        Some(_) => Vec::new(),
+        None => score::read_csv(actions_csv.as_bytes(), &sc, flights, None).map_err(value_error)?,
+    };
     py.detach(move || {
-        let row = score::score(&sc, &name, paths).map_err(value_error)?;
+        let row = match off_grid {
+            Some(trs) => compare::row_along(&sc, &name, trs, 0.0),
+            None => score::score(&sc, &name, paths).map_err(value_error)?,
+        };
         let planners = if reference { skycell::planning::reference_planners(&sc) } else { Vec::new() };
         let mut cmp = compare::compare(&sc, &planners, flights, samples, None);
         cmp.methods.insert(0, row);

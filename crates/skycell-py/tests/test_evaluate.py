@@ -48,3 +48,24 @@ def test_a_bad_policy_is_refused_with_its_flight_and_step():
         skycell.evaluate(lambda obs: {a: 1 for a in obs}, flights=1, reference=False, **SMALL)
     with pytest.raises(ValueError, match="flights is 0"):
         skycell.evaluate(direct_policy(6), flights=0, **SMALL)
+
+
+def test_positions_off_the_grid_score_as_compare_s_sca_row_and_bad_ones_are_refused():
+    cmp = skycell.compare(methods=["optimum", "sca"], samples=4, eval_flights=FLIGHTS, eval_sca_iterations=10, **SMALL)
+    rows = {r["name"]: r for r in cmp["methods"]}
+    # sca flies one flight on every evaluation flight: flight 0's points.
+    sca = rows["sca"]
+    flight = [[[x, y, 100.0] for x, y in path] for path in sca["trajectories"]]
+    ev = skycell.evaluate_positions([flight] * FLIGHTS, name="mine", samples=4, eval_flights=FLIGHTS, **SMALL)
+    assert ev.avg_sum_rate == sca["avg_sum_rate"]["mean"]
+    assert ev.energy_kj == sca["energy_kj"]["mean"]
+    assert (ev.reference, ev.collisions, ev.arrival_rate) == ("optimum", 0, 1.0)
+    assert ev.positions_csv.startswith("flight,step,abs,x_m,y_m,h_m\n0,0,0,")
+    # The grid optimum's centres fly as its moves.
+    opt = [[[x, y, 100.0] for x, y in path] for path in rows["optimum"]["trajectories"]]
+    ev = skycell.evaluate_positions([opt] * FLIGHTS, samples=4, eval_flights=FLIGHTS, **SMALL)
+    assert ev.avg_sum_rate == rows["optimum"]["avg_sum_rate"]["mean"] and ev.gap_pct == 0.0
+    fast = [[list(p) for p in path] for path in flight]
+    fast[0][1][0] += 600.0
+    with pytest.raises(ValueError, match="flight 0, step 1, ABS 0: .*faster than the speed limit"):
+        skycell.evaluate_positions([fast] * FLIGHTS, eval_flights=FLIGHTS, reference=False, **SMALL)

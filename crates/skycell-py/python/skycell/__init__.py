@@ -19,7 +19,7 @@ from typing import Any
 from . import _core
 from ._config import SECTIONS, ConfigError, resolve, toml_value, with_python_words
 from .envs import ACTIONS, ACTIONS_3D, BatchEnv, GymEnv, ParallelEnv, StepResult
-from .evaluate import Evaluation, evaluate
+from .evaluate import Evaluation, evaluate, evaluate_positions
 
 __version__ = _core.VERSION
 
@@ -79,6 +79,7 @@ __all__ = [
     "compare",
     "default_config",
     "evaluate",
+    "evaluate_positions",
     "parallel_env",
     "resolve",
     "toml_value",

@@ -7,6 +7,7 @@ clairvoyant flight) with the gap's paired 95% interval."""
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -46,6 +47,9 @@ class Evaluation:
     comparison: dict[str, Any] = field(repr=False)
     #: The moves flown, as ``skycell score --actions`` reads them.
     actions_csv: str = field(repr=False, default="")
+    #: The positions flown (``evaluate_positions``), as ``skycell score
+    #: --positions`` reads them.
+    positions_csv: str = field(repr=False, default="")
 
 
 def evaluate(policy: Policy, config: Any = None, *, flights: int | None = None, name: str = "policy",
@@ -86,8 +90,37 @@ def evaluate(policy: Policy, config: Any = None, *, flights: int | None = None, 
             except ValueError as e:
                 raise ValueError(f"flight {f}, step {step}: {e}") from None
             step += 1
-    text, sets = resolve(config, overrides)
     csv_text = "\n".join(rows) + "\n"
+    return _scored(config, overrides, csv_text, name, samples, reference, n, actions_csv=csv_text)
+
+
+def evaluate_positions(positions: Any, config: Any = None, *, name: str = "positions", samples: int = 64,
+                       reference: bool = True, **overrides: Any) -> Evaluation:
+    """Scores flights off the grid: ``positions[f][j]`` is ABS j's
+    [x, y, h] m at steps 0 (its start) to its landing (its final cell's
+    centre) or T, for every evaluation flight f (a nested list, or an array
+    of shape (flights, T + 1, J, 3) whose rows after an ABS landed are NaN).
+    They are flown by the evaluator's rules for positions (docs/model.md
+    2); a step faster than the speed limit, a wrong start or a flight that
+    has not landed is refused by flight, step and ABS."""
+    rows = ["flight,step,abs,x_m,y_m,h_m"]
+    for f, flight in enumerate(positions):
+        for j, path in enumerate(flight):
+            for t, p in enumerate(path):
+                x, y, h = (float(v) for v in p)
+                if math.isnan(x):
+                    break
+                rows.append(f"{f},{t},{j},{x!r},{y!r},{h!r}")
+    csv_text = "\n".join(rows) + "\n"
+    n = len(positions)
+    return _scored(config, overrides, csv_text, name, samples, reference, n, positions_csv=csv_text)
+
+
+def _scored(config: Any, overrides: dict[str, Any], csv_text: str, name: str, samples: int, reference: bool,
+            n: int, **texts: str) -> Evaluation:
+    """The row of ``csv_text`` (moves or positions) scored beside the
+    reference."""
+    text, sets = resolve(config, overrides)
     out = json.loads(with_python_words(overrides, _core.score, text, sets, csv_text, name, int(samples), reference))
     row = out["methods"][0]
     ref = "optimum" if out.get("optimum") else "clairvoyant" if out.get("clairvoyant") else None
@@ -104,5 +137,5 @@ def evaluate(policy: Policy, config: Any = None, *, flights: int | None = None, 
         reference=ref,
         flights=n,
         comparison=out,
-        actions_csv=csv_text,
+        **texts,
     )
