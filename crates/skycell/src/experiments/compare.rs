@@ -366,6 +366,9 @@ pub fn markdown(c: &Comparison) -> String {
         Some((name, _)) => format!("gap to {name}"),
         None => "gap to optimum".to_string(),
     };
+    // With a method off the grid beside it, the reference is the best grid
+    // flight, which that method may pass.
+    let gap = if c.sca.is_some() { format!("{gap} of grid flights") } else { gap };
     // Under another objective than the sum-rate its column, which the
     // gaps take.
     let efficient = !c.objective.is_sum_rate();
@@ -565,6 +568,13 @@ mod tests {
         let opt = a.methods.iter().find(|r| r.name == "optimum").unwrap().avg_sum_rate;
         for r in &a.methods {
             assert_eq!(r.arrival_rate, 1.0, "{} lands", r.name);
+            if !r.off_grid.is_empty() {
+                // Off the grid: every flight keeps the rules for positions.
+                for (f, tr) in r.off_grid.iter().enumerate() {
+                    tr.check(&sc, f).unwrap();
+                }
+                continue;
+            }
             // Every move is one cell.
             for p in &r.trajectories {
                 for w in p.windows(2) {

@@ -443,7 +443,8 @@ mod tests {
                 "clairvoyant",
                 "mpc-perfect",
                 "mpc-joint-perfect",
-                "selfish"
+                "selfish",
+                "sca"
             ]
         );
         for p in PLANNERS.all() {

@@ -18,7 +18,8 @@
 //!   by its linearisation at the current flight d0 = q_j - q_o,
 //!   2 d0 . d - |d0|^2 >= (1.5 d_min)^2 in the new difference d, which
 //!   implies it since |d|^2 >= 2 d0 . d - |d0|^2 for every d, at every
-//!   step's instant and midpoint; the flight found is then checked by
+//!   step's instant, a quarter, a half and three quarters into it and the
+//!   instant of the current flights' closest approach in it; the flight found is then checked by
 //!   the evaluator's own rule (closest approach along each straight step);
 //! - a trust region (each coordinate moves at most `[eval] sca_trust_m`)
 //!   keeps the expansion honest: a step is taken only if the objective
@@ -31,13 +32,15 @@
 //! it converges; its limit is a stationary point of the sample-average
 //! objective, not an optimum. Starts: the grid optimum's flight (its
 //! cells' centres) and the direct flight (each ABS straight to its end at a
-//! constant speed, ABS j landing at step T - j so that crossing lines are
-//! not met at one instant); a start that collides by the evaluator's rule
+//! constant speed, ABS j landing at step T - j ceil(T / 50) so that
+//! crossing lines are not met at one instant); a start that collides by the evaluator's rule
 //! is skipped and said so. The better of the runs is flown. Heights stay
 //! those of the start; with users who move, a battery, an objective other
 //! than the sum-rate, or a channel without a smooth gain in the position
 //! (a building map, frozen shadowing), `sca` does not apply
 //! ([`applies`]).
+
+mod bound;
 
 use std::time::Instant;
 
@@ -79,6 +82,9 @@ pub struct ScaReport {
     pub chosen: String,
     /// Fading samples per expected rate.
     pub samples: usize,
+    /// A certified upper bound on the objective of every flight off the
+    /// grid ([`bound::off_grid_bound`]), or why there is none.
+    pub bound: Result<f64, String>,
 }
 
 impl ScaReport {
@@ -100,8 +106,14 @@ impl ScaReport {
                 _ => format!("from `{}`: no value", r.start),
             })
             .collect();
+        let bound = match &self.bound {
+            Ok(b) => format!(
+                "no flight off the grid exceeds {b:.3} (certified: each ABS alone, every user at its nearest point of the ABS's cell, cells within V dt a step; the grid optimum's bound holds for grid flights only)"
+            ),
+            Err(why) => format!("no bound is certified for flights off the grid here ({why})"),
+        };
         format!(
-            "`sca`: the planners' objective (expected rates over {} planner fading samples) {}; the flight from `{}` is flown. Each run climbs that objective off the grid and stops at a stationary point or after `[eval] sca_iterations` subproblems: not a proven optimum, and the grid optimum's certified bound is not proven for flights off the grid.\n",
+            "`sca`: the planners' objective (expected rates over {} planner fading samples) {}; the flight from `{}` is flown. Each run climbs that objective off the grid and stops at a stationary point or after `[eval] sca_iterations` subproblems, not a proven optimum; {bound}.\n",
             self.samples,
             runs.join("; "),
             self.chosen
@@ -185,7 +197,9 @@ impl Planner for ScaPlanner {
             runs.push(run);
         }
         let (_, tr, chosen) = best.expect("the grid optimum's flight is a start that does not collide");
-        let report = ScaReport { runs, chosen: chosen.into(), samples: ctx.oracle.samples };
+        let samples = ctx.oracle.samples;
+        let bound = bound::certifiable(sc).map(|()| bound::off_grid_bound(sc, samples).expect("certifiable"));
+        let report = ScaReport { runs, chosen: chosen.into(), samples, bound };
         let plan = super::Plan { paths: optimum, grid: sc.grid.clone() };
         Planned {
             policy: Box::new(plan),
@@ -197,14 +211,19 @@ impl Planner for ScaPlanner {
     }
 }
 
+/// How many steps apart the straight flights land: ceil(T / 50).
+fn stagger(steps: usize) -> usize {
+    steps.div_ceil(50).max(1)
+}
+
 /// Each ABS straight from its start to its end at a constant speed, ABS j
-/// landing at step T - j (heights linear between the two).
+/// landing at step T - j ceil(T / 50) (heights linear between the two).
 pub fn straight(sc: &Scenario) -> Trajectory {
     let g = sc.grid();
     let abs = (0..sc.num_abs())
         .map(|j| {
             let (a, b) = (g.position(sc.start()[j]), g.position(sc.end()[j]));
-            let land = sc.steps().saturating_sub(j).max(1);
+            let land = sc.steps().saturating_sub(j * stagger(sc.steps())).max(1);
             (0..=land)
                 .map(|t| {
                     let s = t as f64 / land as f64;
@@ -263,7 +282,7 @@ const H_M: f64 = 0.5;
 const SPEED_MARGIN: f64 = 1e-7;
 
 /// The collision distance the linearised constraints keep, in d_min (a
-/// margin for the closest approach between the instants and midpoints).
+/// margin for the closest approach between the sampled instants).
 const COLLISION_MARGIN: f64 = 1.5;
 
 /// The free variables: ABS j's (x, y) after step t for 1 <= t < its
@@ -465,23 +484,29 @@ fn subproblem(
         .then(|| solver.solution.x.clone())
 }
 
-/// The linearised collision distance at every step's instant and
-/// midpoint where two ABSs both fly and may come within `d_keep` of each
+/// The linearised collision distance at every step's instant, quarters
+/// and current closest approach where two ABSs both fly and may come within `d_keep` of each
 /// other in this trust region, as rows of `lin`.
 fn collision_rows(sc: &Scenario, tr: &Trajectory, layout: &Layout, trust: f64, d_keep: f64, lin: &mut Rows) {
     let j_n = sc.num_abs();
     let pos = |j: usize, t: usize| tr.abs[j][t.min(tr.abs[j].len() - 1)];
-    let mid = |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| 0.5 * (a[i] + b[i])) };
     let horizon = d_keep + 4.0 * trust * std::f64::consts::SQRT_2;
     let pairs = (0..j_n).flat_map(|j| (j + 1..j_n).map(move |o| (j, o)));
     for (j, o) in pairs {
         let last = (tr.abs[j].len() - 1).min(tr.abs[o].len() - 1);
         for t in 1..=last {
-            // Instant t (weight 1 on t), midpoint of step t (halves on t - 1 and t).
-            let at_t: (f64, &[usize], [f64; 3], [f64; 3]) = (1.0, &[t], pos(j, t), pos(o, t));
-            let halves = [t - 1, t];
-            let mid_t = (0.5, &halves[..], mid(pos(j, t - 1), pos(j, t)), mid(pos(o, t - 1), pos(o, t)));
-            for (w, ts, pj, po) in [at_t, mid_t] {
+            // Instant t, a quarter, a half and three quarters into step t, and
+            // the instant of the current flights' closest approach in it:
+            // weight w on the positions after step t, 1 - w on those before.
+            let (a0, a1, b0, b1) = (pos(j, t - 1), pos(j, t), pos(o, t - 1), pos(o, t));
+            let w0: [f64; 2] = std::array::from_fn(|i| a0[i] - b0[i]);
+            let dw: [f64; 2] = std::array::from_fn(|i| (a1[i] - a0[i]) - (b1[i] - b0[i]));
+            let dd = dw[0] * dw[0] + dw[1] * dw[1];
+            let closest = if dd > 0.0 { (-(w0[0] * dw[0] + w0[1] * dw[1]) / dd).clamp(0.0, 1.0) } else { 1.0 };
+            for w in [1.0, 0.25, 0.5, 0.75, closest] {
+                let lerp =
+                    |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| (1.0 - w) * a[i] + w * b[i]) };
+                let (pj, po) = (lerp(pos(j, t - 1), pos(j, t)), lerp(pos(o, t - 1), pos(o, t)));
                 let d0 = [pj[0] - po[0], pj[1] - po[1]];
                 let r2 = d_keep * d_keep - (pj[2] - po[2]).powi(2);
                 let n0 = d0[0].hypot(d0[1]);
@@ -489,18 +514,14 @@ fn collision_rows(sc: &Scenario, tr: &Trajectory, layout: &Layout, trust: f64, d
                     continue;
                 }
                 // 2 d0 . (d_j - d_o) >= r^2 - |d0|^2, as b - A d >= 0.
-                let terms: Vec<(Option<usize>, f64)> = ts
-                    .iter()
-                    .flat_map(|&s| {
-                        (0..2).flat_map(move |k| {
-                            [
-                                (layout.col(j, s).map(|c| c + k), -2.0 * w * d0[k]),
-                                (layout.col(o, s).map(|c| c + k), 2.0 * w * d0[k]),
-                            ]
-                        })
-                    })
-                    .collect();
-                if terms.iter().any(|(c, _)| c.is_some()) {
+                let mut terms = Vec::with_capacity(8);
+                for (s, ws) in [(t - 1, 1.0 - w), (t, w)] {
+                    for k in 0..2 {
+                        terms.push((layout.col(j, s).map(|c| c + k), -2.0 * ws * d0[k]));
+                        terms.push((layout.col(o, s).map(|c| c + k), 2.0 * ws * d0[k]));
+                    }
+                }
+                if terms.iter().any(|&(c, v)| c.is_some() && v != 0.0) {
                     lin.push(&terms, n0 * n0 - r2);
                 }
             }

@@ -85,3 +85,34 @@ fn the_linearised_collision_distance_implies_the_true_one() {
         }
     }
 }
+
+#[test]
+fn the_off_grid_bound_lies_above_every_flight_found_and_the_grid_optimum() {
+    let mut c = crate::config::tiny();
+    c.eval.sca_iterations = 30;
+    let cmp = run(c);
+    let report = cmp.sca.as_ref().unwrap();
+    let bound = *report.bound.as_ref().unwrap();
+    let opt = cmp.optimum.as_ref().unwrap();
+    assert!(bound >= opt.expected_avg_sum_rate, "{bound} vs {}", opt.expected_avg_sum_rate);
+    for r in &report.runs {
+        assert!(r.objective.iter().all(|&v| v <= bound), "{:?} above {bound}", r.objective);
+    }
+    // Not certified where the gain need not fall with the distance.
+    let mut c = crate::config::tiny();
+    c.channel.eta_nlos = 0.5 * c.channel.eta_los;
+    assert!(bound::certifiable(&c.validate().unwrap()).unwrap_err().contains("eta_nlos >= eta_los"));
+}
+
+#[test]
+fn al_hourani_s_gain_falls_with_the_distance_under_the_bound_s_conditions() {
+    let sc = crate::config::Config::default().validate().unwrap();
+    bound::certifiable(&sc).unwrap();
+    let ch = sc.channel();
+    let mut last = f64::INFINITY;
+    for i in 0..=5000 {
+        let g = ch.mean_gain([i as f64, 0.0, 100.0], [0.0, 0.0]);
+        assert!(g <= last, "at {i} m");
+        last = g;
+    }
+}
