@@ -40,7 +40,7 @@
 //! (a building map, frozen shadowing), `sca` does not apply
 //! ([`applies`]).
 
-mod bound;
+pub mod bound;
 
 use std::time::Instant;
 

@@ -18,8 +18,8 @@
 //!
 //! The best such cell path is a DP over (step, cell). Al-Hourani's mean
 //! gain falls with the distance when `los_a` and `los_b` are > 0 (the LoS
-//! probability falls with the elevation angle's decrease) and `eta_nlos`
-//! >= `eta_los` (an NLoS link loses more), as the free-space loss grows:
+//! probability falls with the elevation angle's decrease) and `eta_los`
+//! <= `eta_nlos` (an NLoS link loses more), as the free-space loss grows:
 //! the bound is given under those conditions with one level, and not
 //! otherwise.
 
