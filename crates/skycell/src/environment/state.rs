@@ -198,23 +198,38 @@ impl State {
         }
     }
 
+    /// Whether ABS j flies in this step (it has not landed): it acts and
+    /// counts as an ABS move; a landed one spends nothing.
+    #[inline(always)]
+    fn flies(&mut self, j: usize) -> bool {
+        self.out.acted[j] = !self.landed[j];
+        if self.landed[j] {
+            self.out.energy_j[j] = 0.0;
+            return false;
+        }
+        self.abs_steps += 1;
+        true
+    }
+
+    /// ABS j spends `e` J in this step.
+    #[inline(always)]
+    fn spend(&mut self, j: usize, e: f64) {
+        self.out.energy_j[j] = e;
+        self.spent_j[j] += e;
+        self.out.spent_j[j] = self.spent_j[j];
+    }
+
     /// Every flying ABS makes its move; one that reaches its final cell
     /// lands at once.
     #[inline]
     pub(super) fn make_moves(&mut self, sc: &Scenario, actions: &[usize]) {
         self.off_grid = false;
         for j in 0..sc.num_abs {
-            self.out.acted[j] = !self.landed[j];
-            if self.landed[j] {
-                self.out.energy_j[j] = 0.0;
+            if !self.flies(j) {
                 continue;
             }
-            self.abs_steps += 1;
             let next = sc.grid.step(self.cell[j], actions[j]).unwrap_or(self.cell[j]);
-            let e = sc.energy.of_move(&sc.grid, self.cell[j], actions[j]);
-            self.out.energy_j[j] = e;
-            self.spent_j[j] += e;
-            self.out.spent_j[j] = self.spent_j[j];
+            self.spend(j, sc.energy.of_move(&sc.grid, self.cell[j], actions[j]));
             self.came_from[j] = self.cell[j];
             self.moved[j] = actions[j];
             self.cell[j] = next;
@@ -238,16 +253,10 @@ impl State {
         }
         self.off_grid = true;
         for j in 0..sc.num_abs {
-            self.out.acted[j] = !self.landed[j];
-            if self.landed[j] {
-                self.out.energy_j[j] = 0.0;
+            if !self.flies(j) {
                 continue;
             }
-            self.abs_steps += 1;
-            let e = crate::energy::of_segment(&*sc.propulsion, self.at[j], at[j], sc.step_s);
-            self.out.energy_j[j] = e;
-            self.spent_j[j] += e;
-            self.out.spent_j[j] = self.spent_j[j];
+            self.spend(j, crate::energy::of_segment(&*sc.propulsion, self.at[j], at[j], sc.step_s));
             self.came_at[j] = self.at[j];
             self.at[j] = at[j];
             self.cell[j] = sc.grid.nearest_place(at[j]);
