@@ -92,3 +92,25 @@ fn bad_requests_are_refused_by_name_and_write_nothing() {
     assert!(String::from_utf8_lossy(&r.get_output().stderr).contains("[area] origin_lat_deg"));
     assert!(!out.parent().unwrap().exists());
 }
+
+#[test]
+fn a_flight_off_the_grid_is_exported_from_its_positions() {
+    let placed = TINY.replace("grid = 6", "grid = 6\norigin_lat_deg = 48.137\norigin_lon_deg = 11.575");
+    let cmp = compare_tiny("export-sca", &placed, "2", "optimum,sca").1;
+    let positions = std::fs::read_to_string(cmp.join("positions.csv")).unwrap();
+    let out = cmp.join("../out");
+    for fmt in ["qgc-plan", "kml", "csv"] {
+        export(&cmp, &["--method", "sca", "--flight", "1", "--format", fmt], &out.join(format!("s.{fmt}"))).success();
+    }
+    // The CSV holds sca's positions of flight 1, each at its step's time.
+    let csv = std::fs::read_to_string(out.join("s.csv")).unwrap();
+    let second: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+    let row: Vec<&str> = positions.lines().find(|l| l.starts_with("sca,1,1,0,")).unwrap().split(',').collect();
+    // flight, step, t_s, abs: step 1 of ABS 0 at 10 s.
+    assert_eq!((second[0], second[1], second[2], second[3]), ("1", "1", "10", "0"), "{csv}");
+    let (x, y): (f64, f64) = (second[4].parse().unwrap(), second[5].parse().unwrap());
+    assert_eq!((x, y), (row[4].parse().unwrap(), row[5].parse().unwrap()));
+    assert!(x.fract() != 0.0 || y.fract() != 0.0, "a position off the centres: {x}, {y}");
+    let plan: serde_json::Value = serde_json::from_slice(&std::fs::read(out.join("s-abs0.qgc-plan")).unwrap()).unwrap();
+    assert_eq!(plan["fileType"], "Plan");
+}

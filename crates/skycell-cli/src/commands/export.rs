@@ -1,5 +1,6 @@
-//! `skycell export`: one evaluation flight of a run's actions.csv in a format
-//! another tool reads.
+//! `skycell export`: one evaluation flight of a run's actions.csv (or, for
+//! a method that flew off the grid, its positions.csv) in a format another
+//! tool reads.
 
 use std::path::{Path, PathBuf};
 
@@ -26,8 +27,16 @@ pub fn export(a: ExportArgs) -> Result<(), Failure> {
     }
     let cfg = skycell::config::Config::from_file_with_overrides(&config, &[]).map_err(input)?;
     let sc = cfg.validate().map_err(input)?;
-    let (methods, rows) =
+    let (mut methods, mut rows) =
         places(&sc, read_text(&paths)?.as_bytes()).map_err(|e| input(anyhow!("{}: {e}", paths.display())))?;
+    // The methods that flew off the grid (compare's positions.csv).
+    let positions = a.from.join("positions.csv");
+    if positions.is_file() {
+        let (m, r) = off_grid(&sc, read_text(&positions)?.as_bytes())
+            .map_err(|e| input(anyhow!("{}: {e}", positions.display())))?;
+        methods.extend(m);
+        rows.extend(r);
+    }
     let method = match &a.method {
         Some(m) => m.clone(),
         None => only_method(&methods, &paths)?,
@@ -59,6 +68,35 @@ fn places(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Places, Stri
     let flights = sc.config().eval.flights;
     let by_method = skycell::experiments::score::read_csv_methods(bytes, sc, flights).map_err(|e| e.to_string())?;
     let rows = by_method.iter().flat_map(|(m, paths)| skycell::report::paths::rows(sc, m, paths)).collect();
+    Ok((by_method.into_iter().map(|(m, _)| m).collect(), rows))
+}
+
+/// The methods of a positions.csv and their flights' points (each
+/// position at its step's time).
+fn off_grid(sc: &skycell::scenario::Scenario, bytes: &[u8]) -> Result<Places, String> {
+    let flights = sc.config().eval.flights;
+    let by_method = skycell::trajectory::read_csv(bytes, sc, flights).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for (method, trs) in &by_method {
+        for (flight, tr) in trs.iter().enumerate() {
+            for (abs, pos) in tr.abs.iter().enumerate() {
+                for (step, p) in pos.iter().enumerate() {
+                    let (x_m, y_m, h_m) = (p[0], p[1], p[2]);
+                    let t_s = step as f64 * sc.step_s();
+                    rows.push(skycell::report::paths::PathRow {
+                        method: method.clone(),
+                        flight,
+                        step,
+                        t_s,
+                        abs,
+                        x_m,
+                        y_m,
+                        h_m,
+                    });
+                }
+            }
+        }
+    }
     Ok((by_method.into_iter().map(|(m, _)| m).collect(), rows))
 }
 
