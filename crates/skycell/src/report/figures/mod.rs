@@ -1080,7 +1080,8 @@ impl Profile {
     }
 
     /// [`Profile::of`] from a report's points: per ABS the cell centres
-    /// visited (metres) and, with several levels, their heights.
+    /// visited (metres), or its positions off the grid, and with several
+    /// levels their heights.
     pub fn of_points(sc: &Scenario, title: String, points: &[Vec<[f64; 2]>], heights_m: &[Vec<f64>]) -> Self {
         let paths: Vec<Vec<usize>> = points
             .iter()
@@ -1095,7 +1096,18 @@ impl Profile {
                     .collect()
             })
             .collect();
-        Self::of(sc, title, &paths)
+        let mut profile = Self::of(sc, title, &paths);
+        // A flight off the grid: a step between points that are not both
+        // cell centres flies its distance over the step.
+        let centre = |p: [f64; 2]| sc.grid.centre(sc.grid.snap(p)) == p;
+        for (speeds, pts) in profile.speeds_mps.iter_mut().zip(points) {
+            for (v, w) in speeds.iter_mut().zip(pts.windows(2)) {
+                if !(centre(w[0]) && centre(w[1])) {
+                    *v = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) / sc.step_s;
+                }
+            }
+        }
+        profile
     }
 }
 
