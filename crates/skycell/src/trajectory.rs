@@ -207,15 +207,7 @@ pub fn read_csv(
     sc: &Scenario,
     flights: usize,
 ) -> Result<Vec<(String, Vec<Trajectory>)>, TrajectoryError> {
-    let mut r = ::csv::Reader::from_reader(bytes);
-    let header = r.headers().map_err(|e| refuse("the header", e.to_string()))?.clone();
-    let missing: Vec<&str> = COLUMNS.into_iter().filter(|c| !header.iter().any(|h| h == *c)).collect();
-    if !missing.is_empty() {
-        return Err(refuse(
-            "the header",
-            format!("has no column {} (it has: {})", missing.join(", "), header.iter().collect::<Vec<_>>().join(", ")),
-        ));
-    }
+    let mut r = crate::report::csv::reader_with(bytes, &COLUMNS).map_err(|e| refuse("the header", e))?;
     let mut methods: Vec<(String, Vec<Trajectory>)> = Vec::new();
     for (i, row) in r.deserialize::<PositionRow>().enumerate() {
         let line = i + 2;

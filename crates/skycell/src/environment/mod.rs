@@ -46,7 +46,7 @@ use simd::{PairKernels, batch8, kernel8};
 use state::{State, positions};
 
 pub use state::LAND_M;
-pub(crate) use state::closest2;
+pub(crate) use state::{closest_instant, closest2};
 
 /// Whether an ABS at `pos` off the grid is at its final place's centre
 /// `end` (both [x, y, h] m), within [`LAND_M`]: there it lands.

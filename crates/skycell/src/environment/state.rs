@@ -260,8 +260,9 @@ impl State {
             self.came_at[j] = self.at[j];
             self.at[j] = at[j];
             self.cell[j] = sc.grid.nearest_place(at[j]);
-            if super::landed_at(at[j], sc.grid.position(sc.end[j])) {
-                self.at[j] = sc.grid.position(sc.end[j]);
+            let end = sc.grid.position(sc.end[j]);
+            if super::landed_at(at[j], end) {
+                self.at[j] = end;
                 self.cell[j] = sc.end[j];
                 self.landed[j] = true;
             }
@@ -702,9 +703,17 @@ pub(crate) fn distance2(a: [f64; 3], b: [f64; 3]) -> f64 {
 pub(crate) fn closest2(a0: [f64; 3], a1: [f64; 3], b0: [f64; 3], b1: [f64; 3]) -> f64 {
     let w0: [f64; 3] = std::array::from_fn(|i| a0[i] - b0[i]);
     let dw: [f64; 3] = std::array::from_fn(|i| (a1[i] - a0[i]) - (b1[i] - b0[i]));
-    let dd = dw.iter().map(|v| v * v).sum::<f64>();
-    let s = if dd > 0.0 { (-(0..3).map(|i| w0[i] * dw[i]).sum::<f64>() / dd).clamp(0.0, 1.0) } else { 0.0 };
+    let s = closest_instant(w0, dw).unwrap_or(0.0);
     (0..3).map(|i| (w0[i] + s * dw[i]).powi(2)).sum()
+}
+
+/// The instant s in [0, 1] where w0 + s dw is shortest (the difference of
+/// two straight flights over one step, in D coordinates); `None` where it
+/// does not change.
+#[inline]
+pub(crate) fn closest_instant<const D: usize>(w0: [f64; D], dw: [f64; D]) -> Option<f64> {
+    let dd = dw.iter().map(|v| v * v).sum::<f64>();
+    (dd > 0.0).then(|| (-(0..D).map(|i| w0[i] * dw[i]).sum::<f64>() / dd).clamp(0.0, 1.0))
 }
 
 /// The users' positions after step `t`: this flight's paths when they

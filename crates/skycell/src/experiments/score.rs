@@ -70,16 +70,8 @@ pub fn read_csv_methods(bytes: &[u8], sc: &Scenario, flights: usize) -> Result<V
 
 /// The rows of such a CSV with their line numbers (the header is line 1).
 fn csv_rows(bytes: &[u8]) -> Result<Vec<(usize, ActionRow)>, ScoreError> {
-    let mut r = ::csv::Reader::from_reader(bytes);
-    let header = r.headers().map_err(|e| refuse("the header", e.to_string()))?.clone();
-    let missing: Vec<&str> =
-        ["flight", "step", "abs", "action"].into_iter().filter(|c| !header.iter().any(|h| h == *c)).collect();
-    if !missing.is_empty() {
-        return Err(refuse(
-            "the header",
-            format!("has no column {} (it has: {})", missing.join(", "), header.iter().collect::<Vec<_>>().join(", ")),
-        ));
-    }
+    let mut r = crate::report::csv::reader_with(bytes, &["flight", "step", "abs", "action"])
+        .map_err(|e| refuse("the header", e))?;
     r.deserialize::<ActionRow>()
         .enumerate()
         .map(|(i, row)| row.map(|row| (i + 2, row)).map_err(|e| refuse(format!("row {}", i + 2), e.to_string())))

@@ -501,8 +501,7 @@ fn collision_rows(sc: &Scenario, tr: &Trajectory, layout: &Layout, trust: f64, d
             let (a0, a1, b0, b1) = (pos(j, t - 1), pos(j, t), pos(o, t - 1), pos(o, t));
             let w0: [f64; 2] = std::array::from_fn(|i| a0[i] - b0[i]);
             let dw: [f64; 2] = std::array::from_fn(|i| (a1[i] - a0[i]) - (b1[i] - b0[i]));
-            let dd = dw[0] * dw[0] + dw[1] * dw[1];
-            let closest = if dd > 0.0 { (-(w0[0] * dw[0] + w0[1] * dw[1]) / dd).clamp(0.0, 1.0) } else { 1.0 };
+            let closest = crate::environment::closest_instant(w0, dw).unwrap_or(1.0);
             for w in [1.0, 0.25, 0.5, 0.75, closest] {
                 let lerp =
                     |a: [f64; 3], b: [f64; 3]| -> [f64; 3] { std::array::from_fn(|i| (1.0 - w) * a[i] + w * b[i]) };

@@ -30,6 +30,19 @@ pub fn records<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Vec<u8> {
     w.into_inner().expect("flush to memory")
 }
 
+/// A reader of `bytes` whose header has every column of `columns`, or
+/// why not: the reader's error, or "has no column a, b (it has: ...)".
+pub fn reader_with<'a>(bytes: &'a [u8], columns: &[&str]) -> Result<::csv::Reader<&'a [u8]>, String> {
+    let mut r = ::csv::Reader::from_reader(bytes);
+    let header = r.headers().map_err(|e| e.to_string())?;
+    let missing: Vec<&str> = columns.iter().copied().filter(|c| !header.iter().any(|h| h == *c)).collect();
+    if !missing.is_empty() {
+        let has = header.iter().collect::<Vec<_>>().join(", ");
+        return Err(format!("has no column {} (it has: {has})", missing.join(", ")));
+    }
+    Ok(r)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
