@@ -37,6 +37,29 @@ pub fn input<E: Into<anyhow::Error>>(e: E) -> Failure {
 }
 
 fn main() -> ExitCode {
+    #[cfg(feature = "deep")]
+    if std::env::var_os("CANDLE_NUM_THREADS").is_none() {
+        // The deep learners' networks run on one thread (candle's pool of
+        // two spins against the environments, which step on rayon's):
+        // set before any thread starts, so nothing reads the environment
+        // meanwhile.
+        // SAFETY: the process is single-threaded here.
+        unsafe { std::env::set_var("CANDLE_NUM_THREADS", "1") };
+    }
+    #[cfg(all(feature = "deep", target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn mallopt(param: i32, value: i32) -> i32;
+        }
+        // glibc maps every allocation of 128 KiB and more afresh and
+        // unmaps it when freed: the networks' tensors, made and dropped at
+        // every operation, page-fault all the time. Keep them in the heap.
+        // SAFETY: glibc's mallopt, called before any allocation of size.
+        unsafe {
+            mallopt(-3, 1 << 30); // M_MMAP_THRESHOLD
+            mallopt(-1, 1 << 30); // M_TRIM_THRESHOLD
+        }
+    }
     let args = cli::Cli::parse();
     match commands::run(args) {
         Ok(()) => ExitCode::SUCCESS,

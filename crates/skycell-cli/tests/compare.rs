@@ -384,3 +384,56 @@ fn an_exact_optimum_of_three_abss_above_the_memory_limit_is_refused_before_it_ru
     assert!(err.contains("refused before running") && err.contains("optimum (exact DP, J = 3)"), "{err}");
     assert!(!out.exists());
 }
+
+/// Without the `deep` feature the deep learners are refused by name,
+/// with how to build them, before anything runs.
+#[cfg(not(feature = "deep"))]
+#[test]
+fn the_deep_learners_say_how_to_build_them() {
+    let dir = tmp("compare-deep");
+    let out = dir.join("deep");
+    for m in ["ippo", "mappo"] {
+        let a = skycell().args(["compare", "--quiet", "--methods", m, "--out"]).arg(&out).assert().code(2);
+        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
+        assert!(err.contains(&format!("`--methods {m}`")) && err.contains("--features deep"), "{err}");
+        assert!(!out.exists(), "nothing written");
+    }
+}
+
+/// With the `deep` feature `compare` trains IPPO and MAPPO on a tiny
+/// scenario and flies them beside the optimum: every flight lands, a row
+/// of its own in every output, and a second run repeats them exactly.
+#[cfg(feature = "deep")]
+#[test]
+fn the_deep_learners_train_and_fly_beside_the_optimum_and_repeat() {
+    let dir = tmp("compare-deep-on");
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("tiny.toml");
+    std::fs::write(&cfg, TINY).unwrap();
+    let run = |out: &str| {
+        let out = dir.join(out);
+        skycell()
+            .args(["compare", "--quiet", "--no-replay", "--methods", "direct,optimum,ippo,mappo", "--samples", "8"])
+            .args(["--set", "eval.ppo_env_steps=8192", "--set", "eval.ppo_envs=8", "--set", "eval.ppo_rollout=32"])
+            .args(["--set", "eval.ppo_hidden=16", "--config"])
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .assert()
+            .success();
+        (read_json(&out.join("compare.json")), std::fs::read_to_string(out.join("actions.csv")).unwrap())
+    };
+    let (a, actions) = run("a");
+    let methods = a["methods"].as_array().unwrap();
+    for m in ["ippo", "mappo"] {
+        let row = methods.iter().find(|r| r["name"] == m).unwrap_or_else(|| panic!("{m} row"));
+        assert_eq!(row["arrival_rate"], 1.0, "{m} lands every flight");
+        assert!(row["avg_sum_rate"]["mean"].as_f64().unwrap() > 0.0, "{m}");
+        assert!(actions.lines().any(|l| l.starts_with(&format!("{m},"))), "{m} in actions.csv");
+    }
+    let (b, _) = run("b");
+    let rows = |c: &serde_json::Value| -> Vec<serde_json::Value> {
+        c["methods"].as_array().unwrap().iter().map(|r| r["avg_sum_rate"].clone()).collect()
+    };
+    assert_eq!(rows(&a), rows(&b), "a run repeats from its seed");
+}

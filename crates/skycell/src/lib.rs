@@ -37,6 +37,7 @@ pub mod allocation;
 pub mod channel;
 pub mod config;
 pub mod cpu;
+pub mod deep;
 pub mod energy;
 pub mod environment;
 pub mod error;

@@ -176,6 +176,34 @@ pub(crate) fn places(c: &Config) -> (crate::geometry::Grid, Vec<usize>, Vec<usiz
     (grid, start, end)
 }
 
+/// A PPO learner's training (`ippo`, `mappo`: `name`) of `c`: the
+/// rollout's rows (observation, critic input, mask and six scalars, as
+/// vectors and again as tensors), one minibatch's activations and their
+/// gradients (two layers of `ppo_hidden` units in each network, three
+/// copies), and the networks' weights with their gradients and Adam's two
+/// moments.
+pub fn ppo(c: &Config, name: &str, centralised: bool) -> Estimate {
+    let mut e = Estimate::default();
+    let j = c.abs.start.len().max(1);
+    let s = crate::deep::features::Sizes::for_abs(j);
+    let (fa, fc) = (s.actor as u64, if centralised { (s.critic + s.abs) as u64 } else { s.actor as u64 });
+    let ev = &c.eval;
+    let (h, acts) = (ev.ppo_hidden as u64, actions(c));
+    let rows = (ev.ppo_rollout as u64).saturating_mul(ev.ppo_envs as u64).saturating_mul(j as u64);
+    e.add(
+        format!("{name}: the rollout's {rows} rows of {fa} + {fc} inputs, vectors and tensors, 4 B each"),
+        rows.saturating_mul(fa + fc + acts + 6).saturating_mul(8),
+    );
+    let mini = rows / ev.ppo_minibatches.max(1) as u64;
+    e.add(
+        format!("{name}: a minibatch's activations and gradients, {mini} rows x {h} units x 4 layers x 3"),
+        mini.saturating_mul(h).saturating_mul(4 * 3 * 4),
+    );
+    let weights = (fa + 1) * h + (h + 1) * h + (h + 1) * acts + (fc + 1) * h + (h + 1) * h + h + 1;
+    e.add(format!("{name}: the networks' {weights} weights, gradients and Adam's moments, 4 x 4 B"), weights * 16);
+    e
+}
+
 /// The optimum's DP of `c` (compare, study), without the process base.
 pub fn optimum(c: &Config) -> Estimate {
     let mut e = Estimate::default();

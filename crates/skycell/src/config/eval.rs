@@ -30,6 +30,30 @@ section! {
         /// position moves at most this far in an iteration; doubled after a good step, halved after
         /// a poor one), in (0, 1000].
         sca_trust_m: f64 = 25.0,
+        /// The deep learners `ippo` and `mappo` (built with the `deep` feature): environment
+        /// steps of their training (each moves every ABS once), 1..=10^9.
+        ppo_env_steps: usize = 4_000_000,
+        /// The deep learners: environments flown in lockstep, 1..=4096.
+        ppo_envs: usize = 64,
+        /// The deep learners: steps per environment between updates, 1..=4096.
+        ppo_rollout: usize = 128,
+        /// The deep learners: passes over a rollout per update, 1..=100.
+        ppo_epochs: usize = 4,
+        /// The deep learners: minibatches per pass, 1..=1024.
+        ppo_minibatches: usize = 4,
+        /// The deep learners: Adam's first learning rate (decayed linearly to 0), in (0, 1].
+        ppo_lr: f64 = 3e-4,
+        /// The deep learners: the discount, in [0, 1].
+        ppo_gamma: f64 = 0.99,
+        /// The deep learners: the lambda of generalised advantage estimation, in [0, 1].
+        ppo_gae_lambda: f64 = 0.95,
+        /// The deep learners: PPO's clip of the probability ratio, in (0, 1).
+        ppo_clip: f64 = 0.2,
+        /// The deep learners: the weight of the entropy bonus, in [0, 1].
+        ppo_entropy: f64 = 0.003,
+        /// The deep learners: units of each of the actor's and the critic's two hidden layers,
+        /// 1..=4096.
+        ppo_hidden: usize = 64,
     }
     rest
     /// The own keys of the objectives registered from outside the library.

@@ -552,8 +552,15 @@ mod tests {
     #[test]
     fn identical_trajectories_give_identical_numbers_and_planners_stay_legal() {
         let sc = crate::config::tiny().validate().unwrap();
-        let a = compare(&sc, &planning::PLANNERS.all(), 8, 8, None);
-        let b = compare(&sc, &planning::PLANNERS.all(), 8, 8, None);
+        // Every planner that applies; the deep learners' own test flies them
+        // at a budget of their own (planning/ppo.rs).
+        let all: Vec<_> = planning::PLANNERS
+            .all()
+            .into_iter()
+            .filter(|p| p.applies(&sc).is_ok() && !["ippo", "mappo"].contains(&p.name()))
+            .collect();
+        let a = compare(&sc, &all, 8, 8, None);
+        let b = compare(&sc, &all, 8, 8, None);
         for (x, y) in a.methods.iter().zip(&b.methods) {
             assert_eq!(x.avg_sum_rate, y.avg_sum_rate, "{}", x.name);
             assert_eq!(x.trajectories, y.trajectories);

@@ -30,6 +30,7 @@ pub mod greedy;
 pub mod hover;
 pub mod mpc;
 pub mod optimum;
+pub mod ppo;
 pub mod qlearning;
 pub mod random;
 pub mod sca;
@@ -71,6 +72,8 @@ pub static PLANNERS: Registry<dyn Planner> = Registry::new(
         &mpc::JOINT_PERFECT,
         &selfish::SelfishPlanner,
         &sca::ScaPlanner,
+        &ppo::IPPO,
+        &ppo::MAPPO,
     ],
 );
 
@@ -416,7 +419,8 @@ mod tests {
         use crate::memory::{self, Estimate};
         let c = crate::config::Config::default();
         let est = PLANNERS.all().into_iter().fold(Estimate::default(), |e, p| e.union(p.memory(&c)));
-        assert_eq!(est, memory::training(&c).union(memory::optimum(&c)));
+        let deep = memory::ppo(&c, "ippo", false).union(memory::ppo(&c, "mappo", true));
+        assert_eq!(est, memory::training(&c).union(memory::optimum(&c)).union(deep));
         assert_eq!(find("optimum").unwrap().memory(&c), memory::optimum(&c));
         assert_eq!(find("stale").unwrap().memory(&c), find("clairvoyant").unwrap().memory(&c));
         assert_eq!(find("greedy").unwrap().memory(&c), Estimate::default());
@@ -444,7 +448,9 @@ mod tests {
                 "mpc-perfect",
                 "mpc-joint-perfect",
                 "selfish",
-                "sca"
+                "sca",
+                "ippo",
+                "mappo"
             ]
         );
         for p in PLANNERS.all() {

@@ -607,6 +607,31 @@ fn reward_learning_eval(c: &Config) -> Result<(), ConfigError> {
     }
     positive("[eval] sca_trust_m", c.eval.sca_trust_m)?;
     in_range("[eval] sca_trust_m", c.eval.sca_trust_m, 0.0, 1000.0, "m")?;
+    ppo_keys(&c.eval)
+}
+
+/// The deep learners' `[eval] ppo_*` keys.
+fn ppo_keys(e: &crate::config::EvalConfig) -> Result<(), ConfigError> {
+    for (key, v, hi) in [
+        ("[eval] ppo_env_steps", e.ppo_env_steps, 1_000_000_000),
+        ("[eval] ppo_envs", e.ppo_envs, 4096),
+        ("[eval] ppo_rollout", e.ppo_rollout, 4096),
+        ("[eval] ppo_epochs", e.ppo_epochs, 100),
+        ("[eval] ppo_minibatches", e.ppo_minibatches, 1024),
+        ("[eval] ppo_hidden", e.ppo_hidden, 4096),
+    ] {
+        if !(1..=hi).contains(&v) {
+            return Err(ConfigError::invalid(key, v, format!("must be in 1..={hi}")));
+        }
+    }
+    in_unit("[eval] ppo_lr", e.ppo_lr, true)?;
+    in_unit("[eval] ppo_gamma", e.ppo_gamma, false)?;
+    in_unit("[eval] ppo_gae_lambda", e.ppo_gae_lambda, false)?;
+    in_unit("[eval] ppo_entropy", e.ppo_entropy, false)?;
+    in_unit("[eval] ppo_clip", e.ppo_clip, true)?;
+    if e.ppo_clip >= 1.0 {
+        return Err(ConfigError::invalid("[eval] ppo_clip", e.ppo_clip, "must be in (0, 1)"));
+    }
     Ok(())
 }
 
