@@ -127,6 +127,9 @@ pub(crate) fn compare(
             })
         })
         .collect::<PyResult<Vec<_>>>()?;
+    for p in &planners {
+        p.applies(&sc).map_err(|why| value_error(format!("method {:?}: {why}", p.name())))?;
+    }
     if samples == 0 || samples > 100_000 {
         return Err(value_error(format!("samples is {samples}; must be in 1..=100000")));
     }

@@ -296,6 +296,10 @@ def test_compare_returns_the_cli_records():
     assert c["optimum"]["proven"] is True
     with pytest.raises(ValueError, match="unknown method"):
         skycell.compare(methods=["nope"])
+    # A method that does not apply is refused by name (the extension is
+    # built without the deep learners).
+    with pytest.raises(ValueError, match='method "ippo": .*--features deep'):
+        skycell.compare(methods=["ippo"], **SMALL)
 
 
 BATCH_SCRIPT = """
