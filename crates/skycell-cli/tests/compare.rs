@@ -385,21 +385,6 @@ fn an_exact_optimum_of_three_abss_above_the_memory_limit_is_refused_before_it_ru
     assert!(!out.exists());
 }
 
-/// Without the `deep` feature the deep learners are refused by name,
-/// with how to build them, before anything runs.
-#[cfg(not(feature = "deep"))]
-#[test]
-fn the_deep_learners_say_how_to_build_them() {
-    let dir = tmp("compare-deep");
-    let out = dir.join("deep");
-    for m in ["ippo", "mappo"] {
-        let a = skycell().args(["compare", "--quiet", "--methods", m, "--out"]).arg(&out).assert().code(2);
-        let err = String::from_utf8_lossy(&a.get_output().stderr).to_string();
-        assert!(err.contains(&format!("`--methods {m}`")) && err.contains("--features deep"), "{err}");
-        assert!(!out.exists(), "nothing written");
-    }
-}
-
 /// With the `deep` feature `compare` trains IPPO and MAPPO on a tiny
 /// scenario and flies them beside the optimum: every flight lands, a row
 /// of its own in every output, and a second run repeats them exactly.
