@@ -391,24 +391,12 @@ fn an_exact_optimum_of_three_abss_above_the_memory_limit_is_refused_before_it_ru
 #[cfg(feature = "deep")]
 #[test]
 fn the_deep_learners_train_and_fly_beside_the_optimum_and_repeat() {
-    let dir = tmp("compare-deep-on");
-    std::fs::create_dir_all(&dir).unwrap();
-    let cfg = dir.join("tiny.toml");
-    std::fs::write(&cfg, TINY).unwrap();
-    let run = |out: &str| {
-        let out = dir.join(out);
-        skycell()
-            .args(["compare", "--quiet", "--no-replay", "--methods", "direct,optimum,ippo,mappo", "--samples", "8"])
-            .args(["--set", "eval.ppo_env_steps=8192", "--set", "eval.ppo_envs=8", "--set", "eval.ppo_rollout=32"])
-            .args(["--set", "eval.ppo_hidden=16", "--config"])
-            .arg(&cfg)
-            .arg("--out")
-            .arg(&out)
-            .assert()
-            .success();
+    let config = format!("{TINY}ppo_env_steps = 8192\nppo_envs = 8\nppo_rollout = 32\nppo_hidden = 16\n");
+    let run = |name: &str| {
+        let (_, out) = compare_tiny(name, &config, "8", "direct,optimum,ippo,mappo");
         (read_json(&out.join("compare.json")), std::fs::read_to_string(out.join("actions.csv")).unwrap())
     };
-    let (a, actions) = run("a");
+    let (a, actions) = run("compare-deep-a");
     let methods = a["methods"].as_array().unwrap();
     for m in ["ippo", "mappo"] {
         let row = methods.iter().find(|r| r["name"] == m).unwrap_or_else(|| panic!("{m} row"));
@@ -416,7 +404,7 @@ fn the_deep_learners_train_and_fly_beside_the_optimum_and_repeat() {
         assert!(row["avg_sum_rate"]["mean"].as_f64().unwrap() > 0.0, "{m}");
         assert!(actions.lines().any(|l| l.starts_with(&format!("{m},"))), "{m} in actions.csv");
     }
-    let (b, _) = run("b");
+    let (b, _) = run("compare-deep-b");
     let rows = |c: &serde_json::Value| -> Vec<serde_json::Value> {
         c["methods"].as_array().unwrap().iter().map(|r| r["avg_sum_rate"].clone()).collect()
     };

@@ -58,7 +58,9 @@ impl Sizes {
 
 /// The state of one environment in the units of the inputs.
 struct Now {
-    /// Per ABS: x, y over the side, level over the levels, battery left.
+    /// Per ABS: its place (a landed ABS at its final place), x, y over the
+    /// side, level over the levels, battery left.
+    places: Vec<usize>,
     xy: Vec<[f32; 2]>,
     level: Vec<f32>,
     battery: Vec<f32>,
@@ -98,6 +100,7 @@ fn now(env: &Environment) -> Now {
         battery,
         clock: [t as f32 / sc.steps as f32, (t % 2) as f32],
         map,
+        places,
     }
 }
 
@@ -123,7 +126,7 @@ pub fn actor(env: &Environment, out: &mut Vec<f32>) {
         let end = unit(sc, sc.end[j]);
         out.extend([end[0] - n.xy[j][0], end[1] - n.xy[j][1]]);
         out.extend(n.clock);
-        let place = if env.landed()[j] { sc.end[j] } else { env.cells()[j] };
+        let place = n.places[j];
         let moves = sc.reach(j).map_or_else(|| sc.grid.manhattan(place, sc.end[j]), |r| r.to_end(place));
         out.push((left - moves as f32) / sc.steps as f32);
         out.push(n.battery[j]);
